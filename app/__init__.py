@@ -1,0 +1,1 @@
+"""sketchmo.app — the kiosk GUI, device input and the ``sketchmo`` command line."""

@@ -1,0 +1,62 @@
+"""Configuration: the shipped ``config/default.toml`` with user files merged over it."""
+from __future__ import annotations
+
+import copy
+import os
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration file could not be read; the message is one line for the user."""
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def default_config() -> dict[str, Any]:
+    """The shipped defaults as a nested dict."""
+    text = resources.files("sketchmo.config").joinpath("default.toml").read_text("utf-8")
+    return tomllib.loads(text)
+
+
+def load_config(path: str | os.PathLike | None = None) -> dict[str, Any]:
+    """Defaults, then ``$SKETCHMO_CONFIG`` if set, then ``path`` if given, merged in order.
+
+    Raises
+    ------
+    ConfigError
+        A named file is missing or is not valid TOML.
+    """
+    cfg = default_config()
+    for p in (os.environ.get("SKETCHMO_CONFIG"), path):
+        if not p:
+            continue
+        try:
+            with open(p, "rb") as fh:
+                cfg = _merge(cfg, tomllib.load(fh))
+        except OSError as exc:
+            raise ConfigError(f"config {p}: cannot read ({exc.strerror})") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"config {p}: not valid TOML ({exc})") from None
+    return cfg
+
+
+def cache_dir(cfg: dict[str, Any]) -> Path:
+    """The cache folder: ``[index] cache_dir``, else ``$XDG_CACHE_HOME/sketchmo``, else
+    ``~/.cache/sketchmo``."""
+    configured = cfg.get("index", {}).get("cache_dir") or ""
+    if configured:
+        return Path(configured).expanduser()
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg) if xdg else Path.home() / ".cache"
+    return base / "sketchmo"
