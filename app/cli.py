@@ -46,9 +46,10 @@ def error(message: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
-        args = parser.parse_args(["gui", *(argv or [])]) if "gui" in parser._subparsers._group_actions[0].choices else None  # noqa: SLF001
-        if args is None:
+    if args.command is None:  # plain `sketchmo` starts the GUI
+        try:
+            args = parser.parse_args(["gui"])
+        except SystemExit:
             print("sketchmo: the GUI is not built yet; try `sketchmo --help`", file=sys.stderr)
             return 0
     try:

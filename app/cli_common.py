@@ -1,0 +1,57 @@
+"""Helpers every subcommand shares: config loading, JSON output, one-line errors."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from sketchmo.core.config import ConfigError, load_config
+
+
+def add_common(parser: argparse.ArgumentParser, json_flag: bool = True) -> None:
+    parser.add_argument("--config", metavar="FILE", help="TOML file merged over the defaults")
+    if json_flag:
+        parser.add_argument("--json", action="store_true",
+                            help="machine-readable output on stdout (messages go to stderr)")
+
+
+def config_from(args: argparse.Namespace) -> dict[str, Any] | None:
+    """The config for a command, or None after printing why it could not be read."""
+    try:
+        return load_config(getattr(args, "config", None))
+    except ConfigError as exc:
+        error(str(exc))
+        return None
+
+
+def error(message: str) -> None:
+    print(f"sketchmo: {message}", file=sys.stderr)
+
+
+def warn(message: str) -> None:
+    print(f"sketchmo: warning: {message}", file=sys.stderr)
+
+
+def print_json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(obj, separators=(", ", ": ")) + "\n")
+    sys.stdout.flush()
+
+
+class TerminalProgress:
+    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, done: int, total: int, what: str = "") -> None:
+        if not self.tty or total <= 0:
+            return
+        width = 30
+        filled = int(width * done / total)
+        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
+                         f"{done}/{total} {what[:30]:<30}")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()

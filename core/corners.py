@@ -1,0 +1,244 @@
+"""Corner finding on pen strokes: ShortStraw and a single-corner polyline fit.
+
+The sketch labeller needs one thing from a limb stroke: where it bends (the elbow or
+knee), if it bends at all. Two finders:
+
+- :func:`shortstraw` -- Wolin, Eoff & Hammond, "ShortStraw: a simple and effective corner
+  finder for polylines", SBIM 2008: resample evenly, a point whose "straw" (the chord
+  between its W-th neighbours) is short is a corner; then split segments that are not
+  lines and merge corners between collinear neighbours.
+- :func:`best_single_corner` -- the interior point whose two-segment polyline
+  (start → corner → end) fits the stroke best in least squares. Made for limbs, which
+  bend once at most.
+
+:func:`find_limb_corner` combines them with the bend-angle threshold the labeller uses.
+All points are 2D canvas pixels, shape (n, 2).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def resample_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
+    """Resample a polyline at equal arc-length spacing, both ends kept.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+    spacing : float
+        Wanted distance between neighbours (the last gap absorbs the remainder).
+
+    Returns
+    -------
+    array, shape (m, 2), m >= 2 (m = 1 for a single point)
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 2:
+        return points.copy()
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    total = s[-1]
+    if total <= 0 or spacing <= 0:
+        return points[[0, -1]].copy()
+    m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
+    targets = np.linspace(0.0, total, m)
+    return np.stack([np.interp(targets, s, points[:, 0]), np.interp(targets, s, points[:, 1])],
+                    axis=1)
+
+
+def _path_length(points: np.ndarray, a: int, b: int) -> float:
+    return float(np.linalg.norm(np.diff(points[a:b + 1], axis=0), axis=1).sum())
+
+
+def _is_line(points: np.ndarray, a: int, b: int, threshold: float) -> bool:
+    path = _path_length(points, a, b)
+    if path <= 0:
+        return True
+    return float(np.linalg.norm(points[b] - points[a])) / path > threshold
+
+
+def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
+               line_threshold: float = 0.95, resample: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """ShortStraw corners (Wolin et al. 2008).
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+    window : int
+        Straw half-width W in resampled points (paper: 3).
+    ratio : float
+        A point is a corner candidate if its straw < ``ratio`` × median straw (paper: 0.95).
+    line_threshold : float
+        Chord / path length above which a run counts as a line (paper: 0.95).
+    resample : bool
+        Resample at the paper's spacing (bounding-box diagonal / 40) first.
+
+    Returns
+    -------
+    resampled : array, shape (m, 2)
+        The points the corners index into.
+    corners : array of int, shape (c,)
+        Indices into ``resampled``, first and last point included, increasing.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    if resample:
+        diag = float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))) if len(pts) else 0.0
+        pts = resample_polyline(pts, diag / 40.0) if diag > 0 else pts[:1]
+    n = len(pts)
+    if n < 2 * window + 1:
+        return pts, np.array([0, n - 1] if n >= 2 else [0], dtype=np.intp)
+    straws = np.full(n, np.inf)
+    straws[window:n - window] = np.linalg.norm(pts[2 * window:] - pts[:n - 2 * window], axis=1)
+    t = float(np.median(straws[window:n - window])) * ratio
+    corners = [0]
+    i = window
+    while i < n - window:
+        if straws[i] < t:
+            j = i
+            while j < n - window and straws[j] < t:
+                j += 1
+            corners.append(i + int(np.argmin(straws[i:j])))
+            i = j
+        else:
+            i += 1
+    corners.append(n - 1)
+
+    # Top-down pass: a run between corners that is not a line hides a corner.
+    k = 1
+    while k < len(corners):
+        a, b = corners[k - 1], corners[k]
+        if b - a > 2 * window and not _is_line(pts, a, b, line_threshold):
+            quarter = (b - a) // 4
+            lo, hi = a + quarter, b - quarter
+            if hi > lo:
+                c = lo + int(np.argmin(straws[lo:hi]))
+                if np.isfinite(straws[c]) and a < c < b:
+                    corners.insert(k, c)
+                    continue
+        k += 1
+    # Collinearity pass: drop a corner whose neighbours are joined by a line.
+    k = 1
+    while k < len(corners) - 1:
+        if _is_line(pts, corners[k - 1], corners[k + 1], line_threshold):
+            corners.pop(k)
+        else:
+            k += 1
+    return pts, np.asarray(corners, dtype=np.intp)
+
+
+def polyline_residuals(points: np.ndarray) -> np.ndarray:
+    """Squared-distance residual of each two-segment fit start → points[k] → end.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+
+    Returns
+    -------
+    array, shape (n,)
+        ``r[k]`` = summed squared distance of points 0..k to the line (p0, pk) and of
+        points k..n-1 to the line (pk, p_{n-1}); ``inf`` at both ends.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    n = len(p)
+    res = np.full(n, np.inf)
+    if n < 3:
+        return res
+    k = np.arange(1, n - 1)
+    idx = np.arange(n)
+
+    def line_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        # (K, 2) line ends against all points -> (K, n) squared distances to the lines.
+        d = b - a
+        dn = np.linalg.norm(d, axis=1, keepdims=True)
+        dn = np.where(dn > 1e-12, dn, 1.0)
+        u = d / dn
+        rel = p[None, :, :] - a[:, None, :]
+        cross = rel[..., 0] * u[:, None, 1] - rel[..., 1] * u[:, None, 0]
+        return cross ** 2
+
+    first = line_d2(np.broadcast_to(p[0], (len(k), 2)), p[k])
+    second = line_d2(p[k], np.broadcast_to(p[-1], (len(k), 2)))
+    mask_first = idx[None, :] <= k[:, None]
+    res[k] = np.where(mask_first, first, second).sum(axis=1)
+    return res
+
+
+def best_single_corner(points: np.ndarray) -> int | None:
+    """Index of the interior point whose two-segment polyline fits ``points`` best.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+
+    Returns
+    -------
+    int or None
+        None if the stroke has fewer than 3 points.
+    """
+    res = polyline_residuals(points)
+    if not np.isfinite(res).any():
+        return None
+    return int(np.argmin(res))
+
+
+def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
+    u, v = np.asarray(b) - np.asarray(a), np.asarray(c) - np.asarray(b)
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    if nu < 1e-12 or nv < 1e-12:
+        return 0.0
+    cos = float(np.clip(np.dot(u, v) / (nu * nv), -1.0, 1.0))
+    return float(np.degrees(np.arccos(cos)))
+
+
+def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend_deg: float = 20.0,
+                     window: int = 3, ratio: float = 0.95) -> int | None:
+    """The one corner of a limb stroke (elbow / knee), or None if it is straight.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+        The (smoothed, evenly resampled) stroke from the trunk end to the hand / foot.
+    method : {"shortstraw", "polyline"}
+        ``shortstraw``: ShortStraw's interior corners are the candidates and the one whose
+        start → corner → end polyline fits best wins. ``polyline``: every interior point
+        is a candidate.
+    min_bend_deg : float
+        The chosen corner must turn start → corner → end by at least this much.
+    window, ratio : ShortStraw parameters.
+
+    Returns
+    -------
+    int or None
+        Index into ``points``.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    n = len(p)
+    if n < 3:
+        return None
+    res = polyline_residuals(p)
+    if method == "polyline":
+        k = int(np.argmin(res))
+    elif method == "shortstraw":
+        rs, corners = shortstraw(p, window=window, ratio=ratio)
+        interior = corners[1:-1]
+        if len(interior) == 0:
+            return None
+        # ShortStraw works on its own coarser resampling, which can put a corner a little
+        # beside the sharpest point: refine each within two of its spacings on the input.
+        spacing = float(np.linalg.norm(rs[1] - rs[0])) if len(rs) > 1 else 0.0
+        d2 = ((p[None, :, :] - rs[interior][:, None, :]) ** 2).sum(axis=-1)
+        near = d2 <= (2.0 * spacing) ** 2 + 1e-9
+        near[np.arange(len(interior)), np.argmin(d2, axis=1)] = True
+        near[:, [0, -1]] = False
+        if not near.any():
+            return None
+        local = np.where(near, res[None, :], np.inf)
+        best = np.argmin(local, axis=1)
+        k = int(best[np.argmin(local[np.arange(len(interior)), best])])
+    else:
+        raise ValueError(f"unknown corner method {method!r} (shortstraw or polyline)")
+    if bend_angle_deg(p[0], p[k], p[-1]) < min_bend_deg:
+        return None
+    return k
