@@ -1,0 +1,234 @@
+"""Key postures, projection, the LD feature, the indexes and the cache — on real data."""
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from sketchmo.app.cli import main as cli_main
+from sketchmo.core.body import JOINT_INDEX, LIMB_NAMES
+from sketchmo.core.cache import open_index
+from sketchmo.core.config import load_config
+from sketchmo.core.features import limb_directions, posture_features, project_views
+from sketchmo.core.index import build_index
+from sketchmo.core.keypostures import key_postures
+from sketchmo.core.library import load_library, load_motion
+
+
+@pytest.fixture(scope="module")
+def walk(shared):
+    return load_motion(shared / "mocap" / "cmu" / "02" / "02_01.amc")
+
+
+@pytest.fixture(scope="module")
+def subject16(shared):
+    return load_library(shared / "mocap" / "cmu" / "16")
+
+
+def test_standing_still_is_one_key_posture(walk):
+    still = walk.slice(0, 1)
+    n = 240
+    rng = np.random.default_rng(1)
+    rot = np.repeat(still.rotations, n, axis=0)
+    rot += rng.normal(0, 2e-4, rot.shape)  # sensor jitter
+    rot /= np.linalg.norm(rot, axis=-1, keepdims=True)
+    still.rotations = rot
+    still.root_positions = np.repeat(still.root_positions, n, axis=0)
+    assert len(key_postures(still, 0.1)) == 1
+
+
+def test_walk_cycle_has_several_key_postures_per_second(walk):
+    cfg = load_config()
+    frames = key_postures(walk, cfg["keyposture"]["threshold"])
+    assert frames[0] == 0 and np.all(np.diff(frames) > 0)
+    assert len(frames) / walk.duration >= 2.0
+
+
+def test_threshold_moves_count_monotonically(subject16):
+    thresholds = [0.02, 0.05, 0.1, 0.2, 0.4, 0.8]
+    for m in subject16.motions[:10]:
+        counts = [len(key_postures(m, t)) for t in thresholds]
+        assert all(a >= b for a, b in zip(counts, counts[1:])), (m.id, counts)
+        assert counts[0] > counts[-1]
+
+
+def _t_pose() -> np.ndarray:
+    """A figure facing +Z, arms out sideways (its left = +X), legs straight down."""
+    j = np.zeros((12, 3))
+    at = JOINT_INDEX
+    j[at["pelvis"]] = (0, 1.0, 0)
+    j[at["spine"]] = (0, 1.2, 0)
+    j[at["neck"]] = (0, 1.5, 0)
+    j[at["head"]] = (0, 1.7, 0)
+    j[at["l_elbow"]] = (0.3, 1.5, 0)
+    j[at["l_hand"]] = (0.6, 1.5, 0)
+    j[at["r_elbow"]] = (-0.3, 1.5, 0)
+    j[at["r_hand"]] = (-0.3, 1.5, 0.3)  # right forearm points forward, at the front camera
+    j[at["l_knee"]] = (0.1, 0.5, 0)
+    j[at["l_foot"]] = (0.1, 0.0, 0)
+    j[at["r_knee"]] = (-0.1, 0.5, 0)
+    j[at["r_foot"]] = (-0.1, 0.0, 0)
+    return j
+
+
+def test_projection_front_view_right_hand_on_viewers_left():
+    proj = project_views(_t_pose(), 8)  # (8, 12, 2)
+    front = proj[0]
+    assert front[JOINT_INDEX["r_elbow"], 0] < 0 < front[JOINT_INDEX["l_elbow"], 0]
+    # view 2 looks from +X (the figure's left side): the camera's right is -Z
+    side = proj[2]
+    assert side[JOINT_INDEX["r_hand"], 0] == pytest.approx(-0.3)
+    # view 4 is the back: left and right swap on screen
+    assert proj[4][JOINT_INDEX["r_elbow"], 0] > 0
+
+
+def test_ld_feature_and_foreshortening():
+    dirs, vis = posture_features(_t_pose()[None], 8)
+    assert dirs.shape == (1, 8, 11, 2) and vis.shape == (1, 8, 11)
+    li = LIMB_NAMES.index
+    # front view: the neck→head limb points up, the left upper arm points right (+x)
+    np.testing.assert_allclose(dirs[0, 0, li("neck-head")], [0, 1], atol=1e-9)
+    np.testing.assert_allclose(dirs[0, 0, li("neck-l_elbow")], [1, 0], atol=1e-9)
+    # the right forearm points at the front camera: no length, no weight, no direction
+    assert vis[0, 0, li("r_elbow-r_hand")] == pytest.approx(0.0)
+    np.testing.assert_allclose(dirs[0, 0, li("r_elbow-r_hand")], [0, 0])
+    # from the side (view 2) it is full length, pointing to the camera's left (-x)
+    assert vis[0, 2, li("r_elbow-r_hand")] == pytest.approx(1.0)
+    np.testing.assert_allclose(dirs[0, 2, li("r_elbow-r_hand")], [-1, 0], atol=1e-9)
+    d2, _ = limb_directions(project_views(_t_pose(), 8))
+    np.testing.assert_allclose(d2, dirs[0])
+
+
+@pytest.fixture(scope="module")
+def index16(subject16):
+    return build_index(subject16, 0.05, 8)
+
+
+def test_exact_index_equals_brute_force(index16):
+    rng = np.random.default_rng(7)
+    idx = index16
+    real = idx.features[rng.integers(0, idx.n_projected, 40)].reshape(-1, 11, 2)
+    noisy = real + rng.normal(0, 0.2, real.shape)
+    rand = rng.normal(size=(20, 11, 2))
+    for q in np.concatenate([noisy, rand]):
+        q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+        rb, sb = idx.search_rows(q, 8, "brute")
+        for method in ("exact", "matrix"):
+            r, s = idx.search_rows(q, 8, method)
+            np.testing.assert_allclose(s, sb, atol=1e-4)
+            # same set (ties may reorder)
+            assert set(r) == set(rb) or np.allclose(np.sort(s), np.sort(sb), atol=1e-5)
+    # a feature taken from the index finds itself first, with score 1
+    r, s = idx.search_rows(real[0], 1, "exact")
+    assert s[0] == pytest.approx(1.0, abs=1e-5)
+
+
+def test_paper_tree_recall_is_measured(index16):
+    rng = np.random.default_rng(3)
+    idx = index16
+    qs = idx.features[rng.integers(0, idx.n_projected, 60)].reshape(-1, 11, 2)
+    qs = qs + rng.normal(0, 0.15, qs.shape)
+    qs /= np.linalg.norm(qs, axis=-1, keepdims=True)
+    recalls = {}
+    for thr in (0.01, 0.3):
+        hits = []
+        for q in qs:
+            exact = set(idx.search_rows(q, 4, "exact")[0])
+            paper = set(idx.search_rows(q, 4, "paper", paper_threshold=thr)[0])
+            hits.append(len(exact & paper) / 4)
+        recalls[thr] = float(np.mean(hits))
+    # descending both sides more often can only find more
+    assert recalls[0.3] >= recalls[0.01]
+    assert recalls[0.01] < 1.0  # a narrow search does miss: the tree is approximate
+    assert recalls[0.3] > 0.5
+
+
+def test_weighted_and_partial_queries(index16):
+    idx = index16
+    q = idx.features[123].reshape(11, 2).copy()
+    w = np.ones(11)
+    w[[5, 6]] = 0  # left arm not drawn
+    q[[5, 6]] = [[1, 0], [1, 0]]  # garbage where the limb is missing
+    rows, scores = idx.search_rows(q, 3, weights=w)
+    assert 123 in rows and scores[0] == pytest.approx(1.0, abs=1e-5)
+    rows2, _ = idx.search_rows(q, 3)
+    full = idx.search_rows(idx.features[123].reshape(11, 2), 1)[0]
+    assert full[0] == 123 or np.allclose(idx.features[full[0]], idx.features[123])
+    del rows2
+    # reranking with visibility returns the same rows, reordered by the weighted score
+    r, s = idx.search_rows(q, 50)
+    rr, ss = idx.rerank(r, q, w, use_visibility=True)
+    assert set(rr) == set(r) and np.all(np.diff(ss) <= 1e-9)
+
+
+def _small_library(shared, tmp_path):
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for f in sorted((shared / "mocap" / "cmu-bvh").glob("*.bvh"))[:4]:
+        shutil.copy(f, lib / f.name)
+    return lib
+
+
+def test_cache_rebuilds_when_a_file_changes(shared, tmp_path):
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    first = open_index(cfg, lib)
+    assert not first.cached
+    again = open_index(cfg, lib)
+    assert again.cached and again.index.n_projected == first.index.n_projected
+    np.testing.assert_array_equal(again.index.features, first.index.features)
+    # change one file's content (same name): rebuilt
+    f = sorted(lib.glob("*.bvh"))[0]
+    text = f.read_text().splitlines()
+    text = text[:-40]
+    hdr = next(i for i, ln in enumerate(text) if ln.startswith("Frames:"))
+    text[hdr] = f"Frames: {len(text) - hdr - 2}"
+    f.write_text("\n".join(text) + "\n")
+    changed = open_index(cfg, lib)
+    assert not changed.cached
+    # a parameter that changes the index: rebuilt too
+    cfg["features"]["views"] = 16
+    more = open_index(cfg, lib)
+    assert not more.cached and more.index.n_views == 16
+
+
+def test_truncated_cache_is_rebuilt_not_loaded(shared, tmp_path):
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    first = open_index(cfg, lib)
+    (cache_file,) = (tmp_path / "cache").glob("index-*.npz")
+    data = cache_file.read_bytes()
+    cache_file.write_bytes(data[: len(data) // 2])
+    messages: list[str] = []
+    again = open_index(cfg, lib, notify=messages.append)
+    assert not again.cached and len(messages) == 1 and "corrupted" in messages[0]
+    np.testing.assert_array_equal(again.index.features, first.index.features)
+    # flipped bytes in the middle: the CRC check catches them
+    data = bytearray(cache_file.read_bytes())
+    mid = len(data) // 2
+    data[mid:mid + 64] = bytes(64)
+    cache_file.write_bytes(bytes(data))
+    messages.clear()
+    third = open_index(cfg, lib, notify=messages.append)
+    assert not third.cached and messages
+    assert open_index(cfg, lib).cached
+
+
+def test_index_cli(shared, tmp_path, capsys, monkeypatch):
+    lib = _small_library(shared, tmp_path)
+    (lib / "broken.bvh").write_text("HIERARCHY\nROOT a\n{\n")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert cli_main(["index", "--library", str(lib), "--json"]) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert out["motions"] == 4 and out["views"] == 8 and out["cached"] is False
+    assert out["projected_postures"] == out["key_postures"] * 8
+    assert len(out["skipped"]) == 1 and out["skipped"][0]["file"].endswith("broken.bvh")
+    assert "broken.bvh" in cap.err
+    assert (tmp_path / "xdg" / "sketchmo").is_dir()
+    assert cli_main(["index", "--library", str(lib), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["cached"] is True
