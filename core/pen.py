@@ -44,7 +44,7 @@ __all__ = [
     "HuionFullModeDecoder", "HuionParameters", "TabletQuirks", "QuirksTable",
     "CanvasMapping", "StrokeBuilder", "find_pen_layouts", "make_decoder", "load_quirks",
     "parse_huion_parameter_block", "pressure_curve", "samples_to_strokes", "MODEL_DECODERS",
-    "is_pen_application", "decode_reports", "pen_role", "DescriptorError",
+    "is_pen_application", "decode_reports", "pen_role", "DescriptorError", "matches_full_mode",
 ]
 
 
@@ -65,20 +65,25 @@ class QuirksError(PenError):
 #: Descriptor usages the decoder understands, by role.
 ROLE_BY_USAGE: dict[int, str] = {
     0x000D0042: "tip", 0x000D0043: "secondary_tip", 0x000D0044: "barrel",
+    0x000D0046: "tablet_pick",
     0x000D005A: "barrel2", 0x000D0045: "eraser", 0x000D003C: "invert",
     0x000D0032: "in_range", 0x000D0030: "pressure", 0x000D003D: "tilt_x",
     0x000D003E: "tilt_y", 0x00010030: "x", 0x00010031: "y",
     0xFF0D0130: "x", 0xFF0D0131: "y",
 }
-SWITCH_ROLES = ("tip", "secondary_tip", "barrel", "barrel2", "eraser", "invert", "in_range")
+SWITCH_ROLES = ("tip", "secondary_tip", "barrel", "barrel2", "eraser", "invert", "in_range",
+                "tablet_pick")
 VALUE_ROLES = ("x", "y", "pressure", "tilt_x", "tilt_y")
 #: Application collections that hold a pen: Digitizer, Pen (page 0x0D and Wacom's 0xFF0D).
 PEN_APPLICATIONS = frozenset({0x000D0001, 0x000D0002, 0xFF0D0001, 0xFF0D0002})
 #: Where a descriptor switch ends up in a :class:`PenSample` unless a quirk says otherwise.
-#: Invert (eraser end in range) and Eraser (eraser end touching) both mean "eraser".
+#: Invert (eraser end in range) and Eraser (eraser end touching) both mean "eraser";
+#: hid-uclogic's generated descriptors (Huion, XP-Pen with the kernel driver bound) declare
+#: the upper side button as Tablet Pick.
 DEFAULT_REMAP: dict[str, str] = {
     "tip": "tip", "barrel": "barrel", "barrel2": "barrel2", "eraser": "eraser",
     "invert": "eraser", "secondary_tip": "ignore", "in_range": "in_range",
+    "tablet_pick": "barrel2",
 }
 REMAP_TARGETS = frozenset({"tip", "barrel", "barrel2", "eraser", "in_range", "ignore"})
 
@@ -949,8 +954,9 @@ def load_quirks(extra: str | os.PathLike | None = None) -> QuirksTable:
     return QuirksTable(data, source)
 
 
-def _full_mode_matches(descriptor: ReportDescriptor, full: dict[str, Any]) -> bool:
-    """Whether a descriptor is the vendor interface that carries full-mode reports."""
+def matches_full_mode(descriptor: ReportDescriptor, full: dict[str, Any]) -> bool:
+    """Whether a descriptor is the vendor interface that carries full-mode reports
+    (the quirks' ``full_mode`` report ID and length, on ``interface_usage_page``)."""
     rep = descriptor.report("input", int(full.get("report_id", 0x08)))
     if rep is None or rep.byte_length != int(full.get("report_length", 12)):
         return False
@@ -991,7 +997,7 @@ def make_decoder(descriptor: bytes | ReportDescriptor | None, quirks: TabletQuir
         try:
             return DescriptorPenDecoder(desc, quirks.remap, quirks.area_mm)
         except NoPenReport:
-            if not (quirks.full_mode and _full_mode_matches(desc, quirks.full_mode)):
+            if not (quirks.full_mode and matches_full_mode(desc, quirks.full_mode)):
                 raise
         fm = quirks.full_mode
         params = ({"x_max": full_mode.x_max, "y_max": full_mode.y_max,
@@ -1075,10 +1081,12 @@ class StrokeBuilder:
     """Turns pen samples into stroke events.
 
     A stroke starts ("down") on the first report with the tip down while in range,
-    continues ("move") while the tip stays down, and ends ("up", p = 0) on the first report
-    with the tip up, or — when the pen leaves range or the device goes away — at the last
-    position (:meth:`finish`). The tip bit decides, never pressure > 0 (old Wacoms report
-    pressure while hovering).
+    continues ("move") while the tip stays down, and ends ("up") on the first report with
+    the tip up — a real sample, at that report's position with p = 0. When the pen leaves
+    range or the device goes away with the tip down, :meth:`finish` ends the stroke with
+    an "up" repeating its last point (same t, position and pressure), so nothing is
+    invented. The tip bit decides, never pressure > 0 (old Wacoms report pressure while
+    hovering).
 
     Parameters
     ----------
@@ -1095,45 +1103,37 @@ class StrokeBuilder:
         self.active = False
         #: Last hover position in canvas px (None when out of range), for a cursor.
         self.hover: tuple[float, float] | None = None
-        self._last: tuple[float, float, float] | None = None  # t, x, y of the last stroke point
-
-    def _event(self, kind: str, t: float, xy: tuple[float, float], p: float) -> dict[str, Any]:
-        return {"type": kind, "t": t, "x": xy[0], "y": xy[1], "p": p}
+        #: Eraser end in use, as of the last sample.
+        self.eraser = False
+        self._last: dict[str, Any] | None = None  # the open stroke's last event
 
     def feed(self, s: PenSample) -> list[dict[str, Any]]:
-        """Events caused by one sample (0 or 1, or 2 when a stroke ends and none starts)."""
+        """Events caused by one sample (none or one)."""
         if not s.in_range:
             self.hover = None
             return self.finish()
-        xy = self.mapping.to_canvas(s.x, s.y)
-        self.hover = xy
+        x, y = self.mapping.to_canvas(s.x, s.y)
+        self.hover = (x, y)
+        self.eraser = s.eraser
         if s.tip:
-            p = pressure_curve(s.pressure, self.gamma)
-            kind = "move" if self.active else "down"
+            ev = {"type": "move" if self.active else "down", "t": s.t, "x": x, "y": y,
+                  "p": pressure_curve(s.pressure, self.gamma)}
             self.active = True
-            self._last = (s.t, xy[0], xy[1])
-            return [self._event(kind, s.t, xy, p)]
+            self._last = ev
+            return [ev]
         if self.active:
             self.active = False
             self._last = None
-            return [self._event("up", s.t, xy, 0.0)]
+            return [{"type": "up", "t": s.t, "x": x, "y": y, "p": 0.0}]
         return []
 
-    def finish(self, t: float | None = None) -> list[dict[str, Any]]:
-        """End an open stroke at its last point (e.g. the tablet was unplugged).
-
-        Parameters
-        ----------
-        t : float, optional
-            Time of the "up"; default the last point's time.
-        """
-        if not self.active or self._last is None:
-            self.active = False
+    def finish(self) -> list[dict[str, Any]]:
+        """End an open stroke at its last point (pen left range, tablet unplugged)."""
+        last, self._last = self._last, None
+        was_active, self.active = self.active, False
+        if not was_active or last is None:
             return []
-        lt, x, y = self._last
-        self.active = False
-        self._last = None
-        return [self._event("up", lt if t is None else t, (x, y), 0.0)]
+        return [{**last, "type": "up"}]
 
 
 def samples_to_strokes(samples: Iterable[PenSample], mapping: CanvasMapping,

@@ -411,13 +411,16 @@ def test_leaving_range_with_the_tip_down_ends_the_stroke_at_the_last_point():
     b = StrokeBuilder(CanvasMapping.keep_aspect(1.0, 100, 100))
     assert b.feed(_sample(0.0, False)) == [] and b.hover == (50.0, 50.0)
     assert b.feed(_sample(0.1, True, x=0.1))[0]["type"] == "down"
-    assert b.feed(_sample(0.2, True, x=0.2))[0]["type"] == "move"
+    assert b.feed(_sample(0.2, True, x=0.2, p=0.25))[0]["type"] == "move"
     assert b.feed(_sample(0.3, True, in_range=False, x=0.9)) == [
-        {"type": "up", "t": 0.2, "x": pytest.approx(20.0), "y": 50.0, "p": 0.0}]
+        {"type": "up", "t": 0.2, "x": pytest.approx(20.0), "y": 50.0, "p": 0.25}]
     assert b.hover is None and not b.active
     assert b.finish() == []
     b.feed(_sample(1.0, True))
-    assert b.finish(t=1.5) == [{"type": "up", "t": 1.5, "x": 50.0, "y": 50.0, "p": 0.0}]
+    assert b.finish() == [{"type": "up", "t": 1.0, "x": 50.0, "y": 50.0, "p": 0.5}]
+    # Tip up in range: the up is that real report, pressure 0.
+    b.feed(_sample(2.0, True))
+    assert b.feed(_sample(2.1, False, x=0.6)) == [{"type": "up", "t": 2.1, "x": pytest.approx(60.0), "y": 50.0, "p": 0.0}]
 
 
 # --- fuzzing ---------------------------------------------------------------------------------------
