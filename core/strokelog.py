@@ -54,6 +54,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from .errors import SketchmoError
+
 #: The version this module reads and writes.
 VERSION = 1
 
@@ -67,7 +69,7 @@ KNOWN_TYPES = ("session", *PEN_TYPES, *EDIT_TYPES, *RECORD_TYPES)
 _MAX_WARNINGS_PER_KIND = 5
 
 
-class StrokeLogError(ValueError):
+class StrokeLogError(SketchmoError, ValueError):
     """The log cannot be used at all; the message is one line for the user."""
 
 
