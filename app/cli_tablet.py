@@ -267,8 +267,12 @@ def run_decode(args: argparse.Namespace) -> int:
         return 1
     builder = None
     if canvas is not None:
-        builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas),
-                                float(cfg.get("tablet", {}).get("pressure_gamma", 1.0)))
+        gamma = cfg.get("tablet", {}).get("pressure_gamma", 1.0)
+        try:
+            builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas), float(gamma))
+        except (PenError, TypeError, ValueError):
+            error(f"[tablet] pressure_gamma must be a positive number, not {gamma!r}")
+            return 2
     write = sys.stdout.write
     for e in dev.events:
         s = decoder.decode(e.data, e.t)

@@ -629,13 +629,10 @@ class TabletInput:
         self._thread: threading.Thread | None = None
         self._tablet_connected = False
         self._aspect = 1.0
-        self.gamma = float(tab.get("pressure_gamma", 1.0))
-        if not (self.gamma > 0):
-            self._say(f"[tablet] pressure_gamma must be > 0, not {self.gamma}; using 1.0")
-            self.gamma = 1.0
-        self.mouse_pressure = min(1.0, max(0.0, float(tab.get("mouse_pressure", 1.0))))
-        self.rescan_interval_s = max(0.0, float(tab.get("rescan_interval_s", 1.0)))
-        self.read_timeout_ms = int(tab.get("read_timeout_ms", 20))
+        self.gamma = self._number(tab, "pressure_gamma", 1.0, 1e-3, 1e3)
+        self.mouse_pressure = self._number(tab, "mouse_pressure", 1.0, 0.0, 1.0)
+        self.rescan_interval_s = self._number(tab, "rescan_interval_s", 1.0, 0.0, 3600.0)
+        self.read_timeout_ms = int(self._number(tab, "read_timeout_ms", 20, 1, 1000))
         self._width, self._height = self._size_of(canvas)
         self._builder = StrokeBuilder(CanvasMapping.keep_aspect(1.0, self._width, self._height), self.gamma)
         self._mouse_active = False
@@ -683,6 +680,14 @@ class TabletInput:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def _number(self, tab: dict[str, Any], key: str, default: float, lo: float, hi: float) -> float:
+        """``[tablet] key`` as a number in [lo, hi]; a bad value says so once and uses the default."""
+        value = tab.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+            self._say(f"[tablet] {key} must be a number in {lo:g}..{hi:g}, not {value!r}; using {default:g}")
+            return float(default)
+        return float(value)
 
     # -- GUI side ---------------------------------------------------------------------
     @staticmethod

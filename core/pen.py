@@ -295,6 +295,11 @@ class PenSample:
     y_raw: int = 0
     pressure_raw: int = 0
 
+    @property
+    def tilt(self) -> tuple[int, int]:
+        """(tilt_x, tilt_y), raw."""
+        return (self.tilt_x, self.tilt_y)
+
     def as_dict(self, full: bool = False) -> dict[str, Any]:
         """The CLI's JSON Lines record (``full`` adds barrel2, tilt and raw values)."""
         d: dict[str, Any] = {"t": self.t, "x": self.x, "y": self.y, "pressure": self.pressure,
