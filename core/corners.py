@@ -136,8 +136,8 @@ def polyline_residuals(points: np.ndarray) -> np.ndarray:
     Returns
     -------
     array, shape (n,)
-        ``r[k]`` = summed squared distance of points 0..k to the line (p0, pk) and of
-        points k..n-1 to the line (pk, p_{n-1}); ``inf`` at both ends.
+        ``r[k]`` = summed squared distance of points 0..k to the segment p0-pk and of
+        points k..n-1 to the segment pk-p_{n-1}; ``inf`` at both ends.
     """
     p = np.asarray(points, dtype=np.float64)
     n = len(p)
@@ -147,18 +147,19 @@ def polyline_residuals(points: np.ndarray) -> np.ndarray:
     k = np.arange(1, n - 1)
     idx = np.arange(n)
 
-    def line_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        # (K, 2) line ends against all points -> (K, n) squared distances to the lines.
+    def seg_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        # (K, 2) segment ends against all points -> (K, n) squared distances to the
+        # segments (not the infinite lines: a hairpin's return leg lies on the line of
+        # its outward leg, but far from the segment).
         d = b - a
-        dn = np.linalg.norm(d, axis=1, keepdims=True)
-        dn = np.where(dn > 1e-12, dn, 1.0)
-        u = d / dn
+        dd = np.maximum((d * d).sum(axis=1), 1e-12)
         rel = p[None, :, :] - a[:, None, :]
-        cross = rel[..., 0] * u[:, None, 1] - rel[..., 1] * u[:, None, 0]
-        return cross ** 2
+        u = np.clip((rel * d[:, None, :]).sum(axis=-1) / dd[:, None], 0.0, 1.0)
+        diff = rel - u[..., None] * d[:, None, :]
+        return (diff * diff).sum(axis=-1)
 
-    first = line_d2(np.broadcast_to(p[0], (len(k), 2)), p[k])
-    second = line_d2(p[k], np.broadcast_to(p[-1], (len(k), 2)))
+    first = seg_d2(np.broadcast_to(p[0], (len(k), 2)), p[k])
+    second = seg_d2(p[k], np.broadcast_to(p[-1], (len(k), 2)))
     mask_first = idx[None, :] <= k[:, None]
     res[k] = np.where(mask_first, first, second).sum(axis=1)
     return res

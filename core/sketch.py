@@ -41,6 +41,7 @@ from scipy import interpolate
 from .body import (JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_NAMES, LIMB_TO, N_JOINTS, N_LIMBS,
                    STROKE_LIMBS, STROKES)
 from .corners import find_limb_corner
+from .errors import SketchmoError
 from .features import limb_directions
 from .strokelog import Stroke, StrokeLog
 
@@ -55,9 +56,11 @@ _SAME_POINT = 0.03
 #: The line through the arm starts may cross the torso this far (in multiples of the
 #: starts' distance) beyond either start and still count.
 _LINE_MARGIN = 0.75
+#: Most points a resampled stroke gets (the corner fit is quadratic in it).
+_MAX_POINTS = 400
 
 
-class SketchError(ValueError):
+class SketchError(SketchmoError, ValueError):
     """Input that cannot be a stroke list at all (wrong type / shape)."""
 
 
@@ -179,7 +182,8 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
     n = len(xy)
     seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
     u = np.concatenate([[0.0], np.cumsum(seg)])
-    u /= u[-1]
+    u_len = float(u[-1])
+    u /= u_len
     dense_u = np.linspace(0.0, 1.0, max(8 * n, 200))
     dense = None
     if n >= 4:
@@ -190,7 +194,12 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
                 tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=k,
                                              s=float(smoothing) * n)
             dense = np.stack(interpolate.splev(dense_u, tck), axis=1)
-            if not np.isfinite(dense).all():
+            # A spline through jittery, unevenly spaced samples can swing far out; then
+            # the raw polyline is the better curve.
+            lo, hi = xy.min(axis=0) - 3.0, xy.max(axis=0) + 3.0
+            spline_len = np.linalg.norm(np.diff(dense, axis=0), axis=1).sum()
+            if (not np.isfinite(dense).all() or (dense < lo).any() or (dense > hi).any()
+                    or spline_len > 1.25 * u_len + 5.0):
                 dense = None
         except (ValueError, TypeError, SystemError):
             dense = None  # degenerate input: fall back to the raw polyline
@@ -198,7 +207,8 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
         dense = np.stack([np.interp(dense_u, u, xy[:, 0]), np.interp(dense_u, u, xy[:, 1])],
                          axis=1)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
-    m = max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2)
+    # At most _MAX_POINTS points: a scribble across the canvas must not cost seconds.
+    m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), _MAX_POINTS)
     target = np.linspace(0.0, s[-1], m)
     ut = np.interp(target, s, dense_u)
     pts = np.stack([np.interp(target, s, dense[:, 0]), np.interp(target, s, dense[:, 1])],
@@ -207,6 +217,30 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
     if extra is not None:
         ex = np.stack([np.interp(ut, u, extra[:, c]) for c in range(extra.shape[1])], axis=1)
     return pts, ex
+
+
+def _thin(xy: np.ndarray, gap: float) -> np.ndarray:
+    """Mask keeping a sample only if it is at least ``gap`` px from the last kept one (and
+    always the last): a pen at rest jitters in place, which an interpolating spline
+    would turn into loops."""
+    n = len(xy)
+    keep = np.zeros(n, dtype=bool)
+    if n == 0:
+        return keep
+    keep[0] = True
+    last = xy[0]
+    for i in range(1, n):
+        if abs(xy[i, 0] - last[0]) + abs(xy[i, 1] - last[1]) >= gap:
+            keep[i] = True
+            last = xy[i]
+    if n > 1 and not keep[-1]:
+        # The stroke's end matters more than the sample before it: it replaces it
+        # (keeping both, a hair apart, makes the spline swing wildly).
+        j = np.flatnonzero(keep)[-1]
+        if j > 0:
+            keep[j] = False
+        keep[-1] = np.linalg.norm(xy[-1] - xy[0]) > 1e-6 or j > 0
+    return keep
 
 
 @dataclass
@@ -231,7 +265,7 @@ def _prepare(stroke: Any, i: int, cfg: Mapping[str, Any], min_len: float,
     if len(xy) == 0:
         warns.append(f"{name} has no usable samples: draw it again")
         return None
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(xy, axis=0), axis=1) > 1e-6])
+    keep = _thin(xy, float(cfg.get("min_sample_gap_px", 1.0)))
     xy = xy[keep]
     raw_len = float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum()) if len(xy) > 1 else 0.0
     if raw_len < min_len:
@@ -242,6 +276,9 @@ def _prepare(stroke: Any, i: int, cfg: Mapping[str, Any], min_len: float,
     if t is not None and p is not None and len(t) == len(keep) and len(p) == len(keep):
         extra = np.stack([np.asarray(t, float)[keep], np.asarray(p, float)[keep]], axis=1)
     pts, _ = smooth_resample(xy, float(cfg["resample_px"]), float(cfg["smoothing"]), extra)
+    # The ends are where the pen went down and up: joints (head, hands, feet) sit there,
+    # not where the smoothing spline happens to end.
+    pts[0], pts[-1] = xy[0], xy[-1]
     length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     return _Prepared(pts, length, xy)
 
@@ -298,6 +335,26 @@ def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray,
     hit = ok & (u >= 0.0) & (u <= 1.0) & (v >= lo) & (v <= hi)
     s = _arclen(pts)
     return (s[:-1] + u * np.linalg.norm(e, axis=1))[hit]
+
+
+def _corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: np.ndarray,
+                   radius: float) -> np.ndarray:
+    """Put a corner found on the smoothed stroke onto the pen's own samples.
+
+    The spline rounds a sharp corner by a few pixels; the corner vertex of a
+    start-corner-end polyline is its point farthest from the chord start-end, so among
+    the raw samples within ``radius`` of the smoothed corner take the farthest from it.
+    """
+    near = raw[np.sum((raw - corner) ** 2, axis=1) <= radius * radius]
+    if len(near) == 0:
+        return corner.copy()
+    chord = end - start
+    cn = np.linalg.norm(chord)
+    if cn < 1e-9:
+        return corner.copy()
+    rel = near - start
+    dist = np.abs(rel[:, 0] * chord[1] - rel[:, 1] * chord[0]) / cn
+    return near[int(np.argmax(dist))].copy()
 
 
 def _midpoint_index(pts: np.ndarray) -> tuple[np.ndarray, int]:
@@ -463,7 +520,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
         elif s_neck > 0.9 * L:
             warns.append("the arms start near the pelvis: arms start at the shoulders")
         joints[JOINT_INDEX["neck"]] = neck
-        joints[JOINT_INDEX["spine"]] = _point_at(torso, s_t, 0.5 * (s_neck + L))
+        frac = float(cfg["spine_fraction"])
+        joints[JOINT_INDEX["spine"]] = _point_at(torso, s_t, s_neck + frac * (L - s_neck))
         out_strokes["torso"] = torso
         tol = float(cfg["attach_tolerance"]) * L
         for r in arms:
@@ -510,7 +568,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
         if k is None:
             joints[JOINT_INDEX[mid_name]] = _midpoint_index(pts)[0]
         else:
-            joints[JOINT_INDEX[mid_name]] = pts[k]
+            joints[JOINT_INDEX[mid_name]] = _corner_on_raw(
+                prepared[role].raw, pts[k], pts[0], pts[-1], 2.0 * float(cfg["resample_px"]))
         corner_found[role] = k is not None
         joints[JOINT_INDEX[end_name]] = pts[-1]
         out_strokes[role] = pts

@@ -1,0 +1,322 @@
+"""Sketch labelling on hand-made stick figures: joints, corners, directions, bad input."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sketchmo.core.body import JOINT_INDEX, JOINTS, LIMB_NAMES, N_LIMBS
+from sketchmo.core.corners import (best_single_corner, bend_angle_deg, find_limb_corner,
+                                   polyline_residuals, resample_polyline, shortstraw)
+from sketchmo.core.features import limb_directions
+from sketchmo.core.sketch import SketchError, label_log, label_posture, sketch_settings
+from sketchmo.core.strokelog import Stroke, parse_stroke_log
+
+CANVAS = (600, 600)
+J = JOINT_INDEX
+
+#: A clear stick figure (canvas px, y down): the joints someone means when drawing it.
+FIGURE = {
+    "head": (300, 80), "neck": (300, 140), "spine": (300, 220), "pelvis": (300, 300),
+    "r_elbow": (240, 200), "r_hand": (180, 150),     # bent right arm (viewer's left)
+    "l_elbow": (350, 200), "l_hand": (400, 260),     # straight left arm
+    "r_knee": (260, 400), "r_foot": (280, 500),      # bent right leg
+    "l_knee": (330, 400), "l_foot": (360, 500),      # straight left leg
+}
+
+
+def line(*points, step: float = 2.0, wobble: float = 0.0, seed: int = 0) -> np.ndarray:
+    """Densely sampled polyline through ``points`` (as a hand would sample it)."""
+    pts = resample_polyline(np.asarray(points, dtype=float), step)
+    if wobble:
+        pts = pts + np.random.default_rng(seed).normal(0.0, wobble, pts.shape)
+    return pts
+
+
+def figure_strokes(fig=FIGURE, **kw) -> list[np.ndarray]:
+    f = {k: np.asarray(v, float) for k, v in fig.items()}
+    return [
+        line(f["head"], f["neck"], f["spine"], f["pelvis"], **kw),
+        line(f["neck"], f["r_elbow"], f["r_hand"], **kw),
+        line(f["neck"], f["l_elbow"], f["l_hand"], **kw),
+        line(f["pelvis"], f["r_knee"], f["r_foot"], **kw),
+        line(f["pelvis"], f["l_knee"], f["l_foot"], **kw),
+    ]
+
+
+def expected() -> np.ndarray:
+    return np.array([FIGURE[n] for n in JOINTS], dtype=float)
+
+
+def errors(lp) -> dict[str, float]:
+    return {n: float(e) for n, e in zip(JOINTS, np.linalg.norm(lp.joints_px - expected(), axis=1))}
+
+
+def test_clear_figure_joints_within_a_few_pixels():
+    lp = label_posture(figure_strokes(), canvas=CANVAS)
+    assert lp.ok and lp.usable and lp.warnings == []
+    err = errors(lp)
+    # Hands, feet, head, pelvis and the found corners: where they were drawn.
+    for name in ("head", "neck", "pelvis", "r_elbow", "r_hand", "l_hand", "r_knee",
+                 "r_foot", "l_foot", "spine"):
+        assert err[name] < 3.0, (name, err[name])
+    # Straight limbs: the elbow / knee is the arc-length midpoint (here the drawn one).
+    assert lp.corner_found == {"right arm": True, "left arm": False, "right leg": True,
+                               "left leg": False}
+    np.testing.assert_allclose(lp.joints_px[J["l_elbow"]], [350, 200], atol=3)
+    np.testing.assert_allclose(lp.joints_px[J["l_knee"]], [330, 400], atol=3)
+
+
+def test_straight_limb_elbow_is_the_midpoint_even_if_drawn_unevenly():
+    fig = dict(FIGURE, l_elbow=(310, 152))  # the "drawn" elbow is near the start ...
+    strokes = figure_strokes(fig)
+    lp = label_posture(strokes, canvas=CANVAS)
+    # ... but the arm is straight, so the labeller can only take the midpoint.
+    assert not lp.corner_found["left arm"]
+    np.testing.assert_allclose(lp.joints_px[J["l_elbow"]], [350, 200], atol=3)
+
+
+def test_directions_are_in_the_y_up_frame():
+    lp = label_posture(figure_strokes(), canvas=CANVAS)
+    d = dict(zip(LIMB_NAMES, lp.directions))
+    np.testing.assert_allclose(d["neck-head"], [0, 1], atol=0.02)       # head is up
+    np.testing.assert_allclose(d["pelvis-spine"], [0, 1], atol=0.02)
+    assert d["r_knee-r_foot"][1] < -0.9                                  # foot is down
+    yup = expected() * [1, -1]
+    want, lengths = limb_directions(yup)
+    cos = np.sum(want * lp.directions, axis=1)
+    assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 2.0
+    np.testing.assert_allclose(lp.lengths, lengths, rtol=0.05, atol=2)
+    np.testing.assert_allclose(np.linalg.norm(lp.directions, axis=1), 1.0)
+    # The y-up joints: y' = h - y.
+    np.testing.assert_allclose(lp.joints_yup[:, 1], 600 - lp.joints_px[:, 1])
+
+
+def test_torso_drawn_pelvis_to_head_still_labels_the_head():
+    strokes = figure_strokes()
+    strokes[0] = strokes[0][::-1]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.ok
+    assert errors(lp)["head"] < 3 and errors(lp)["pelvis"] < 3
+
+
+def test_head_decided_by_the_limbs_not_by_drawing_order():
+    # Upside-down figure (a handstand) drawn pelvis first: the arms' starts and the legs'
+    # starts, not the drawing direction, say which end is the head.
+    fig = {k: (x, 600 - y) for k, (x, y) in FIGURE.items()}
+    strokes = figure_strokes(fig)
+    strokes[0] = strokes[0][::-1]
+    lp = label_posture(strokes, canvas=CANVAS)
+    np.testing.assert_allclose(lp.joints_px[J["head"]], fig["head"], atol=3)
+    np.testing.assert_allclose(lp.joints_px[J["pelvis"]], fig["pelvis"], atol=3)
+    assert lp.directions[0][1] < -0.99   # neck→head points down in the y-up frame
+
+
+def test_limbs_drawn_backwards_still_work():
+    strokes = [s if i == 0 else s[::-1] for i, s in enumerate(figure_strokes())]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.ok
+    for name in ("r_hand", "l_hand", "r_foot", "l_foot", "r_elbow", "r_knee"):
+        assert errors(lp)[name] < 3.0, name
+
+
+def test_arm_hanging_along_the_torso_in_side_view():
+    # Side view: both arms start at the same point and one hangs along the body, its hand
+    # near the hip. The neck comes from the nearest torso point, the hand from distance.
+    fig = dict(FIGURE, r_elbow=(300, 220), r_hand=(305, 290), l_elbow=(330, 210),
+               l_hand=(360, 160))
+    lp = label_posture(figure_strokes(fig), canvas=CANVAS)
+    got = {n: lp.joints_px[J[n]] for n in ("neck", "r_hand", "head", "pelvis")}
+    np.testing.assert_allclose(got["neck"], fig["neck"], atol=3)
+    np.testing.assert_allclose(got["r_hand"], fig["r_hand"], atol=3)
+    np.testing.assert_allclose(got["head"], fig["head"], atol=3)
+
+
+def test_neck_where_the_line_between_the_arm_starts_crosses_the_torso():
+    # Arms started off the torso on either side (front view, shoulders), lower than the
+    # drawn neck: the neck is where the shoulder line crosses the torso.
+    fig = {k: np.asarray(v, float) for k, v in FIGURE.items()}
+    strokes = figure_strokes()
+    strokes[1] = line((280, 150), fig["r_elbow"], fig["r_hand"])
+    strokes[2] = line((322, 158), fig["l_elbow"], fig["l_hand"])
+    lp = label_posture(strokes, canvas=CANVAS)
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], [300, 154], atol=1.5)
+    # Spine: halfway by arc length from the neck to the pelvis.
+    np.testing.assert_allclose(lp.joints_px[J["spine"]], [300, (154 + 300) / 2], atol=1.5)
+
+
+def test_wobbly_figure_is_still_close():
+    lp = label_posture(figure_strokes(wobble=1.0), canvas=CANVAS)
+    assert lp.ok
+    assert max(errors(lp)[n] for n in ("head", "pelvis", "r_hand", "l_foot")) < 4
+    assert errors(lp)["r_elbow"] < 6 and errors(lp)["r_knee"] < 6
+
+
+def test_accepts_stroke_objects_and_labels_a_whole_log():
+    strokes = figure_strokes()
+    evs = []
+    t = 0.0
+    for s in strokes:
+        for i, (x, y) in enumerate(s):
+            kind = "down" if i == 0 else ("up" if i == len(s) - 1 else "move")
+            evs.append({"type": kind, "t": t, "x": float(x), "y": float(y), "p": 0.7})
+            t += 0.005
+    evs.append({"type": "next_posture", "t": t})
+    import json
+    text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": [600, 600]})]
+                     + [json.dumps(e) for e in evs] * 2) + "\n"
+    log = parse_stroke_log(text.replace('"t": ', '"t": ', 1))
+    assert len(log.postures) == 2
+    out = label_log(log)
+    assert all(lp.ok for lp in out)
+    assert errors(out[0])["r_hand"] < 3
+    assert isinstance(log.postures[0][0], Stroke)
+
+
+def test_config_overrides_merge_over_the_defaults():
+    assert sketch_settings()["resample_px"] > 0
+    assert sketch_settings({"min_corner_deg": 90.0})["min_corner_deg"] == 90.0
+    # A threshold above the elbow's bend turns it into the midpoint.
+    lp = label_posture(figure_strokes(), {"min_corner_deg": 120.0}, canvas=CANVAS)
+    assert not lp.corner_found["right arm"]
+    lp = label_posture(figure_strokes(), {"corner_method": "shortstraw"}, canvas=CANVAS)
+    assert lp.corner_found["right arm"] and errors(lp)["r_elbow"] < 4
+
+
+# -- rule-breaking input ------------------------------------------------------------------
+
+def test_fewer_strokes_say_what_to_draw_and_match_on_the_rest():
+    lp = label_posture(figure_strokes()[:4], canvas=CANVAS)
+    assert lp.warnings[0] == "only 4 strokes: draw the left leg"
+    assert "matching on 9 of 11 limbs (missing: left leg)" in lp.warnings
+    assert not lp.ok and lp.usable
+    assert lp.present.tolist() == [True] * 9 + [False, False]
+    assert np.isnan(lp.joints_px[J["l_foot"]]).all() and np.isnan(lp.joints_px[J["l_knee"]]).all()
+    assert (lp.directions[~lp.present] == 0).all() and (lp.lengths[~lp.present] == 0).all()
+    lp = label_posture(figure_strokes()[:2], canvas=CANVAS)
+    assert lp.warnings[0] == "only 2 strokes: draw the left arm, right leg and left leg"
+
+
+def test_no_strokes():
+    lp = label_posture([], canvas=CANVAS)
+    assert not lp.usable and "no strokes" in lp.warnings[0]
+    assert np.isnan(lp.joints_px).all()
+
+
+def test_more_strokes_use_the_first_five():
+    strokes = figure_strokes() + [line((0, 0), (100, 100)), line((5, 5), (9, 90))]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.ok
+    assert lp.warnings == ["7 strokes: a posture has 5 (torso, right arm, left arm, right leg, "
+                           "left leg); strokes 6-7 ignored (undo them)"]
+
+
+def test_zero_length_and_too_short_strokes():
+    strokes = figure_strokes()
+    strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot
+    strokes[4] = line((300, 300), (303, 302))             # 4 px < 1 % of the diagonal
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert any(m.startswith("stroke 3 (left arm) is too short (a dot") for m in lp.warnings)
+    assert any(m.startswith("stroke 5 (left leg) is too short (4 px") for m in lp.warnings)
+    assert lp.present.sum() == 7
+    assert "matching on 7 of 11 limbs (missing: left arm, left leg)" in lp.warnings
+    # The right arm alone still gives the neck.
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=3)
+
+
+def test_nan_coordinates_are_dropped_and_reported():
+    strokes = figure_strokes()
+    strokes[1] = strokes[1].copy()
+    strokes[1][[3, 10]] = np.nan
+    strokes[3] = np.full((6, 2), np.nan)
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert "stroke 2 (right arm): 2 samples with invalid coordinates left out" in lp.warnings
+    assert "stroke 4 (right leg) has no usable samples: draw it again" in lp.warnings
+    assert errors(lp)["r_hand"] < 3
+    assert lp.present.sum() == 9
+
+
+def test_missing_torso_still_matches_the_limbs():
+    lp = label_posture([np.zeros((1, 2))] + figure_strokes()[1:], canvas=CANVAS)
+    assert lp.present.tolist() == [False] * 3 + [True] * 8
+    assert np.isnan(lp.joints_px[J["head"]]).all()
+    np.testing.assert_allclose(lp.joints_px[J["pelvis"]], FIGURE["pelvis"], atol=3)
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=3)
+    assert any("matching on 8 of 11 limbs (missing: torso)" in m for m in lp.warnings)
+
+
+def test_no_arms_puts_the_neck_at_a_fraction_of_the_torso():
+    strokes = figure_strokes()
+    lp = label_posture([strokes[0], [], [], strokes[3], strokes[4]],
+                       {"neck_fraction": 0.25}, canvas=CANVAS)
+    assert any("no arms" in m for m in lp.warnings)
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], [300, 80 + 0.25 * 220], atol=2)
+
+
+def test_arms_from_the_top_of_the_torso_ask_for_the_head():
+    fig = dict(FIGURE, neck=(300, 80))
+    strokes = figure_strokes(fig)
+    strokes[0] = line((300, 80), (300, 300))
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert any("draw the head as part of the torso stroke" in m for m in lp.warnings)
+    assert not lp.present[0] and lp.present[1:].all()
+
+
+def test_limbs_far_from_the_trunk_are_warned_about():
+    strokes = figure_strokes()
+    strokes[2] = line((450, 150), (500, 200), (550, 260))
+    strokes[4] = line((420, 420), (430, 500))
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert any(m.startswith("stroke 3 (left arm) starts far from the torso") for m in lp.warnings)
+    assert any(m.startswith("stroke 5 (left leg) starts far from the pelvis") for m in lp.warnings)
+    assert lp.ok   # still labelled
+
+
+def test_not_strokes_at_all_is_an_error():
+    with pytest.raises(SketchError):
+        label_posture("torso")
+    with pytest.raises(SketchError):
+        label_posture([np.zeros((3, 3, 3))])
+
+
+def test_without_canvas_uses_the_figure_size():
+    lp = label_posture(figure_strokes())
+    assert lp.ok and lp.canvas is None
+    np.testing.assert_allclose(lp.joints_yup[:, 1], -lp.joints_px[:, 1])
+
+
+def test_labelling_is_fast():
+    import time
+    strokes = figure_strokes(wobble=0.5)
+    t = time.perf_counter()
+    for _ in range(20):
+        label_posture(strokes, canvas=CANVAS)
+    assert (time.perf_counter() - t) / 20 < 0.05   # interactive: well under 50 ms
+
+
+# -- corner finders -----------------------------------------------------------------------
+
+def test_shortstraw_finds_the_corners_of_a_polyline():
+    pts = line((0, 0), (100, 0), (100, 100), (0, 100), step=1.0)
+    rs, corners = shortstraw(pts)
+    found = rs[corners]
+    for want in ([0, 0], [100, 0], [100, 100], [0, 100]):
+        assert np.min(np.linalg.norm(found - want, axis=1)) < 4
+    assert len(corners) == 4
+    rs, corners = shortstraw(line((0, 0), (200, 3), step=1.0))
+    assert len(corners) == 2  # a line has only its ends
+
+
+def test_single_corner_and_bend_threshold():
+    pts = line((0, 0), (100, 0), (130, 60), step=2.0)
+    k = best_single_corner(pts)
+    np.testing.assert_allclose(pts[k], [100, 0], atol=2)
+    assert bend_angle_deg(pts[0], pts[k], pts[-1]) == pytest.approx(63.4, abs=1)
+    assert find_limb_corner(pts, min_bend_deg=70) is None
+    assert find_limb_corner(line((0, 0), (100, 1), (200, 0))) is None
+    # A hairpin (hand folded back to the shoulder): the corner is the far point.
+    hp = line((0, 0), (100, 0), (20, 8))
+    np.testing.assert_allclose(hp[find_limb_corner(hp)], [100, 0], atol=3)
+    assert np.isinf(polyline_residuals(pts)[[0, -1]]).all()
+    assert find_limb_corner(pts[:2]) is None
+    with pytest.raises(ValueError):
+        find_limb_corner(pts, method="magic")
