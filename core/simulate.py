@@ -13,7 +13,7 @@ typical quick sketch; 2 = sloppy):
   torso), legs a little off the pelvis;
 - corners rounded (a curve cut across the elbow / knee);
 - the ends overshot or undershot along the limb;
-- a slow wobble across the stroke plus a little tremor;
+- a slow wobble across the stroke, a little tremor and digitiser noise;
 - pen dynamics: a minimum-jerk speed profile per straight part (slow at corners and
   ends), sampled at 100-200 Hz with timing jitter, pressure ramping up and down.
 
@@ -150,9 +150,9 @@ def _intended_figure(j2: np.ndarray, rng: np.random.Generator, noise: float,
 
 
 def _fit_canvas(fig: np.ndarray, canvas: tuple[float, float], rng: np.random.Generator
-                ) -> tuple[float, np.ndarray, float]:
-    """Scale and offset putting a y-up figure in the canvas (y down); returns
-    (scale, offset, top) with ``px = (off_x + s (x - minx), off_y + s (top - y))``."""
+                ) -> tuple[float, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """Scale, offset and bounding box putting a y-up figure in the canvas (y down), at
+    55-80 % of the canvas, placed at random: ``px = off + s (x - lo_x, hi_y - y)``."""
     w, h = canvas
     lo, hi = fig.min(axis=0), fig.max(axis=0)
     size = np.maximum(hi - lo, 1e-6)
@@ -198,7 +198,8 @@ def _densify(pts: np.ndarray, step: float = 0.5) -> tuple[np.ndarray, np.ndarray
 
 
 def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h: float,
-                 t0: float, rate: float, speed: float) -> tuple[list[dict], float]:
+                 t0: float, rate: float, speed: float, snap: bool = False
+                 ) -> tuple[list[dict], float]:
     """Pen events drawing the polyline ``path`` (canvas px) starting at time ``t0``."""
     corners = len(path) - 2
     rho = np.clip(np.abs(rng.normal(0.15, 0.08, size=corners)) * noise, 0.0, 0.45) \
@@ -217,10 +218,9 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
             off += rng.normal(0.0, 0.004 * fig_h * noise) * np.sin(2 * np.pi * s / wl + rng.uniform(0, 2 * np.pi))
         for _ in range(2):
             wl = rng.uniform(8.0, 25.0)
-            off += rng.normal(0.0, 0.25 * noise) * np.sin(2 * np.pi * s / wl + rng.uniform(0, 2 * np.pi))
+            off += rng.normal(0.0, 0.5 * noise) * np.sin(2 * np.pi * s / wl + rng.uniform(0, 2 * np.pi))
         dense = dense + normal * off[:, None]
     # Minimum-jerk timing per straight part: the pen slows down at corners and ends.
-    knots = [0.0] + [s[min(a, len(s) - 1)] if False else None for a in []]
     apex_s = []
     if len(apex):
         seg_r = np.linalg.norm(np.diff(rounded, axis=0), axis=1)
@@ -247,6 +247,10 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
     ts = np.sort(ts)
     sa = np.interp(ts, times, arcs)
     xy = np.stack([np.interp(sa, s, dense[:, 0]), np.interp(sa, s, dense[:, 1])], axis=1)
+    if noise > 0:  # digitiser noise, sample by sample
+        xy += rng.normal(0.0, 0.3 * noise, size=xy.shape)
+    if snap:  # a mouse reports whole pixels
+        xy = np.round(xy)
     # Pressure: ramps in and out over a few tens of milliseconds.
     pmax = rng.uniform(0.5, 0.9)
     tin, tout = rng.uniform(0.02, 0.06), rng.uniform(0.02, 0.05)
@@ -264,7 +268,7 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
 def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Generator, *,
                      noise: float = 1.0, canvas: tuple[float, float] = (600, 600),
                      t0: float = 0.0, angle_sd_deg: float = 3.0, reverse_torso: float = 0.0,
-                     reverse_limbs: float = 0.0) -> SimulatedPosture:
+                     reverse_limbs: float = 0.0, mouse: bool = False) -> SimulatedPosture:
     """Draw one 3D posture as a person would.
 
     Parameters
@@ -285,6 +289,9 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
     reverse_torso, reverse_limbs : float
         Probabilities of drawing the torso pelvis → head, and a limb from its far end
         (both break the habit, not the rules the labeller relies on).
+    mouse : bool
+        Whole-pixel positions and pressure 1.0, as a mouse reports them (default: a pen
+        tablet, sub-pixel positions and pressure ramps).
 
     Returns
     -------
@@ -336,10 +343,12 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
     for i, path in enumerate(paths):
         if rng.random() < (reverse_torso if i == 0 else reverse_limbs):
             path = path[::-1]
-        evs, t_end = _draw_stroke(path, rng, noise, fig_h, t, rate, speed)
+        evs, t_end = _draw_stroke(path, rng, noise, fig_h, t, rate, speed, snap=mouse)
         for ev in evs:  # the canvas clips the pen
             ev["x"] = min(max(ev["x"], 0.0), float(w))
             ev["y"] = min(max(ev["y"], 0.0), float(h))
+            if mouse:
+                ev["p"] = 1.0
         events.extend(evs)
         t = t_end + rng.uniform(0.15, 0.5)
     return SimulatedPosture(events, fig, true, events[-1]["t"])
