@@ -157,6 +157,44 @@ class MotionGraph:
             out.append((int(self.edge_motion[w]), t, t + int(self.edge_step[w])))
         return out
 
+    def connect(self, motion_a: int, a_frames: np.ndarray, motion_b: int, b_frames: np.ndarray
+                ) -> tuple[int, list[tuple[int, int, int]], int] | None:
+        """A shortest transition from some frame of ``a_frames`` (motion a) to some frame of
+        ``b_frames`` (motion b).
+
+        Dijkstra from every node the a-frames are in at once; the reachable b-frame node
+        nearest (fewest transitions) wins; among its frames the last is entered (closest to
+        what follows). Returns (leave frame of a, witness transitions, enter frame of b),
+        or None when no path exists.
+        """
+        off = self.frame_offsets
+        a_nodes = self.frame_cluster[off[motion_a] + np.asarray(a_frames)]
+        b_nodes = self.frame_cluster[off[motion_b] + np.asarray(b_frames)]
+        common = np.intersect1d(a_nodes, b_nodes)
+        if len(common):  # a frame of a already looks like a frame of b: cut there
+            n = common[0]
+            return (int(a_frames[np.flatnonzero(a_nodes == n)[0]]), [],
+                    int(b_frames[np.flatnonzero(b_nodes == n)[-1]]))
+        sources = set(int(n) for n in a_nodes)
+        try:
+            dist, paths = nx.multi_source_dijkstra(self.graph, sources)
+        except nx.NodeNotFound:
+            return None
+        reach = [(dist[int(n)], i) for i, n in enumerate(b_nodes) if int(n) in dist]
+        if not reach:
+            return None
+        best = min(d for d, _ in reach)
+        i_b = max(i for d, i in reach if d == best)
+        nodes = paths[int(b_nodes[i_b])]
+        i_a = int(np.flatnonzero(a_nodes == nodes[0])[0])
+        g = self.graph
+        via = []
+        for u, v in zip(nodes, nodes[1:]):
+            w = g.edges[u, v]["witness"]
+            t = int(self.edge_frame[w])
+            via.append((int(self.edge_motion[w]), t, t + int(self.edge_step[w])))
+        return int(a_frames[i_a]), via, int(b_frames[i_b])
+
     def to_arrays(self) -> dict[str, np.ndarray]:
         return {"mg_frame_cluster": self.frame_cluster, "mg_edge_src": self.edge_src,
                 "mg_edge_dst": self.edge_dst, "mg_edge_motion": self.edge_motion,

@@ -457,21 +457,32 @@ class Retriever:
         return self._graph
 
     def _connect(self, result: SequenceResult) -> None:
-        """Find motion-graph transitions between consecutive segments."""
+        """Find a motion-graph transition between consecutive segments.
+
+        The seam may leave segment a anywhere in the ``search_s`` after its last sketch and
+        enter segment b anywhere in the ``search_s`` before its first, so the segments are
+        trimmed to where the transition goes. Where the graph has no path, the seam is a
+        direct blend (said in the result's warnings).
+        """
         g = self.graph
         result.transitions = []
+        window = float(self.cfg["motion_graph"].get("search_s", 2.0))
         for a, b in zip(result.segments, result.segments[1:]):
             ma, mb = self.index.motion_index[a.motion], self.index.motion_index[b.motion]
-            path = None if g is None else g.path(ma, a.end, mb, b.start)
-            if path is None:
-                result.synthesized = False
+            ia, ib = self.index.motions[ma], self.index.motions[mb]
+            last_a, first_b = a.frames[-1], b.frames[0]
+            a_frames = np.arange(last_a, min(ia.n_frames, last_a + int(window * ia.fps) + 1))
+            b_frames = np.arange(max(0, first_b - int(window * ib.fps)), first_b + 1)
+            found = None if g is None else g.connect(ma, a_frames, mb, b_frames)
+            if found is None:
                 result.warnings.append(
-                    f"no transition from {a.motion} to {b.motion} in the motion graph; "
-                    "the segments are returned separately")
+                    f"no motion-graph path from {a.motion} to {b.motion}: joined by a direct blend")
                 result.transitions.append([])
                 continue
+            leave, via, enter = found
+            a.end, b.start = leave, enter
             runs: list[list] = []
-            for m, t0, t1 in path:
+            for m, t0, t1 in via:
                 mid = self.index.motions[m].id
                 if runs and runs[-1][0] == mid and t0 >= runs[-1][1] and t0 - runs[-1][2] <= 8:
                     runs[-1][2] = t1
@@ -494,7 +505,8 @@ class Retriever:
         if len(groups) > 1:  # cannot splice across skeletons: play the first segment only
             seg = result.segments[0]
             pieces = [Piece(self.store.get(seg.motion), seg.start, seg.end)]
-        motion, seams = splice(pieces, blend, motion_id="result")
+        motion, seams = splice(pieces, blend, motion_id="result",
+                               blend_speed=float(self.cfg["motion_graph"].get("blend_speed", 1.0)))
         # Where did each sketch land in the output? Walk the pieces' frame counts.
         marks: list[int] = []
         starts = [0] + seams

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .motion import Motion
+from .motion import Motion, forward_kinematics
 from .rotations import (heading_angle, quat_conjugate, quat_multiply, quat_slerp,
                         yaw_quat)
 
@@ -39,11 +39,22 @@ def _resample(rot: np.ndarray, pos: np.ndarray, fps_from: float, fps_to: float):
     return r, p
 
 
-def splice(pieces: list[Piece], blend_s: float = 0.2, motion_id: str = "spliced") -> tuple[Motion, list[int]]:
+def _seam_gap(skel, prev_rot, prev_pos, new_rot, new_pos) -> float:
+    """Largest joint distance (metres) between two poses: how far the blend must move."""
+    rot = np.stack([prev_rot, new_rot])
+    pos = np.stack([prev_pos, new_pos])
+    pts = forward_kinematics(skel, pos, rot)
+    return float(np.linalg.norm(pts[1] - pts[0], axis=-1).max())
+
+
+def splice(pieces: list[Piece], blend_s: float = 0.2, motion_id: str = "spliced",
+           blend_speed: float = 1.0) -> tuple[Motion, list[int]]:
     """Join pieces into one motion on the first piece's skeleton and frame rate.
 
     All pieces must share the skeleton's joint names (the motion graph only links motions
-    of one skeleton group).
+    of one skeleton group). A seam whose poses differ a lot (a direct blend where the
+    motion graph had no path) is faded over a longer window, so that the fade moves no
+    joint faster than ``blend_speed`` m/s on top of the motion's own movement.
 
     Returns
     -------
@@ -83,7 +94,9 @@ def splice(pieces: list[Piece], blend_s: float = 0.2, motion_id: str = "spliced"
         off = quat_multiply(rot[0], quat_conjugate(prev_rot))  # per joint: new0 = off·prev
         inv_off = quat_conjugate(off)
         height_off = prev_pos[1] - pos[0, 1]
-        w = max(1, int(round(blend_s * fps)))
+        gap = _seam_gap(first.skeleton, prev_rot, prev_pos, rot[0], pos[0])
+        w = max(1, int(round(max(blend_s, gap / max(blend_speed, 1e-3)) * fps)))
+        w = min(w, max(1, len(rot) - 1))
         k = np.arange(len(rot))
         fade = np.clip(1.0 - k / w, 0.0, 1.0)
         fade = fade * fade * (3 - 2 * fade)  # smoothstep: no kink at either end
