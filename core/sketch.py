@@ -38,7 +38,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy import interpolate
 
-from .body import (JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_NAMES, LIMB_TO, N_JOINTS, N_LIMBS,
+from .body import (JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO, N_JOINTS, N_LIMBS,
                    STROKE_LIMBS, STROKES)
 from .corners import find_limb_corner
 from .errors import SketchmoError
@@ -56,6 +56,8 @@ _SAME_POINT = 0.03
 #: The line through the arm starts may cross the torso this far (in multiples of the
 #: starts' distance) beyond either start and still count.
 _LINE_MARGIN = 0.75
+#: Larger |coordinates| (px) are not a drawing.
+_MAX_COORD = 1e6
 #: Most points a resampled stroke gets (the corner fit is quadratic in it).
 _MAX_POINTS = 400
 
@@ -254,7 +256,9 @@ def _prepare(stroke: Any, i: int, cfg: Mapping[str, Any], min_len: float,
              warns: list[str]) -> _Prepared | None:
     name = _stroke_name(i)
     xy, t, p = _as_points(stroke)
-    finite = np.isfinite(xy).all(axis=1)
+    # Non-finite or absurd (beyond a million px: arithmetic would overflow) = invalid.
+    with np.errstate(invalid="ignore"):
+        finite = (np.abs(xy) < _MAX_COORD).all(axis=1)
     if not finite.all():
         bad = int((~finite).sum())
         warns.append(f"{name}: {bad} sample{'s' if bad > 1 else ''} with invalid "
@@ -295,6 +299,8 @@ def _point_at(pts: np.ndarray, s: np.ndarray, target: float) -> np.ndarray:
 
 def _dist_to_polyline(q: np.ndarray, pts: np.ndarray) -> tuple[float, float]:
     """Distance from point q to a polyline and the arc length of the nearest point."""
+    if len(pts) < 2:
+        return float(np.linalg.norm(pts[0] - q)), 0.0
     a, b = pts[:-1], pts[1:]
     d = b - a
     dd = np.maximum((d * d).sum(axis=1), 1e-12)
@@ -357,10 +363,9 @@ def _corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: 
     return near[int(np.argmax(dist))].copy()
 
 
-def _midpoint_index(pts: np.ndarray) -> tuple[np.ndarray, int]:
+def _midpoint(pts: np.ndarray) -> np.ndarray:
     s = _arclen(pts)
-    j = int(np.searchsorted(s, 0.5 * s[-1]))
-    return _point_at(pts, s, 0.5 * s[-1]), min(max(j, 1), len(pts) - 2)
+    return _point_at(pts, s, 0.5 * s[-1])
 
 
 # -- labelling -------------------------------------------------------------------------
@@ -453,7 +458,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
         pts_all = [p[np.isfinite(p).all(axis=1)] for p in pts_all if len(p)]
         pts_all = [p for p in pts_all if len(p)]
         diag = float(np.linalg.norm(np.ptp(np.concatenate(pts_all), axis=0))) if pts_all else 0.0
-    min_len = float(cfg["min_stroke_fraction"]) * diag
+    # Never below 2 px: a stroke must have a direction, whatever the canvas.
+    min_len = max(float(cfg["min_stroke_fraction"]) * diag, 2.0)
 
     prepared: dict[str, _Prepared] = {}
     for i, stroke in enumerate(strokes[:len(STROKES)]):
@@ -566,7 +572,7 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
         k = find_limb_corner(pts, method=method, min_bend_deg=float(cfg["min_corner_deg"]),
                              window=int(cfg["straw_window"]), ratio=float(cfg["straw_ratio"]))
         if k is None:
-            joints[JOINT_INDEX[mid_name]] = _midpoint_index(pts)[0]
+            joints[JOINT_INDEX[mid_name]] = _midpoint(pts)
         else:
             joints[JOINT_INDEX[mid_name]] = _corner_on_raw(
                 prepared[role].raw, pts[k], pts[0], pts[-1], 2.0 * float(cfg["resample_px"]))
@@ -607,4 +613,4 @@ def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = No
 
 
 __all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture", "smooth_resample",
-           "sketch_settings", "LIMB_NAMES"]
+           "sketch_settings"]

@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from sketchmo.core.body import JOINT_INDEX, JOINTS, LIMB_NAMES, N_LIMBS
+from sketchmo.core.body import JOINT_INDEX, JOINTS, LIMB_NAMES
 from sketchmo.core.corners import (best_single_corner, bend_angle_deg, find_limb_corner,
                                    polyline_residuals, resample_polyline, shortstraw)
 from sketchmo.core.features import limb_directions
@@ -320,3 +322,29 @@ def test_single_corner_and_bend_threshold():
     assert find_limb_corner(pts[:2]) is None
     with pytest.raises(ValueError):
         find_limb_corner(pts, method="magic")
+
+
+def test_absurd_coordinates_are_invalid_not_overflow():
+    strokes = figure_strokes()
+    strokes[1] = strokes[1] * 1e200
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert any(m.startswith("stroke 2 (right arm):") and "invalid coordinates" in m
+               for m in lp.warnings)
+    assert np.isfinite(lp.directions).all() and lp.present.sum() == 9
+
+
+coords = st.one_of(st.floats(min_value=-50, max_value=700),
+                   st.sampled_from([float("nan"), float("inf"), 300.0, 300.5]))
+stroke_st = st.lists(st.tuples(coords, coords), min_size=0, max_size=40).map(
+    lambda pts: np.asarray(pts, dtype=float).reshape(-1, 2))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(stroke_st, min_size=0, max_size=7))
+def test_any_scribble_labels_without_raising(strokes):
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.joints_px.shape == (12, 2) and lp.directions.shape == (11, 2)
+    assert np.isfinite(lp.directions).all() and np.isfinite(lp.lengths).all()
+    np.testing.assert_allclose(np.linalg.norm(lp.directions[lp.present], axis=1), 1.0)
+    assert (lp.directions[~lp.present] == 0).all()
+    assert all(isinstance(m, str) and "\n" not in m for m in lp.warnings)

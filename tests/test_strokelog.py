@@ -312,3 +312,33 @@ def test_empty_postures_are_dropped():
     assert tags(log) == [[2]]
     assert any("next_posture on an empty posture" in m for m in log.warnings)
     assert any("1 empty posture(s) left out" in m for m in log.warnings)
+
+
+def test_damaged_logs_load_or_fail_with_a_strokelogerror():
+    import random
+    base = text(*posture(1, 5), NEXT, *posture(2, 5)).encode()
+    rnd = random.Random(4)
+    loaded = 0
+    for _ in range(300):
+        b = bytearray(base)
+        for _ in range(rnd.randint(1, 20)):
+            i = rnd.randrange(len(b))
+            op = rnd.random()
+            if op < 0.4:
+                b[i] = rnd.randrange(256)
+            elif op < 0.7:
+                del b[i:i + rnd.randint(1, 80)]
+            else:
+                b[i:i] = bytes(rnd.randrange(256) for _ in range(rnd.randint(1, 8)))
+        try:
+            log = parse_stroke_log(bytes(b[:rnd.randrange(len(b) + 1)]))
+        except StrokeLogError as exc:
+            assert "\n" not in str(exc)
+            continue
+        loaded += 1
+        assert all("\n" not in w for w in log.warnings)
+        for p in log.postures:
+            for s in p:
+                assert len(s.xy) == len(s.t) == len(s.p) > 0
+                assert np.isfinite(s.xy).all() and np.all(np.diff(s.t) >= 0)
+    assert loaded > 100
