@@ -92,6 +92,7 @@ def main() -> None:
               f"projected postures; cold build {cold_s:.1f} s, warm load {warm_s:.3f} s "
               f"(cached={warm.cached})")
         cfg["keyposture"]["threshold"] = 0.015
+        cfg["features"]["views"] = 8  # the paper's 8 views
         paper = open_index(cfg, lib).index
     bench(paper, "paper scale", 50 if args.quick else 500, 10 if args.quick else 50, rng)
     if args.quick:

@@ -1,0 +1,208 @@
+"""Retrieval quality and speed, against the paper's user-study numbers.
+
+Sketches: the sketch simulator (core/simulate.py) draws real postures of the shared CMU
+motions (which are all in the library) from random azimuths, with a person's wobble,
+rounded corners, over/undershoot, changed proportions and pressure; each goes through the
+stroke log → labelling → retrieval path.
+
+- Single posture: success = one of the top k candidates is the same posture (12-joint
+  positions pelvis-centred and yaw-aligned within 0.15 m mean joint distance, or the same
+  motion within 0.25 s). Paper (user study): 93 %.
+- Sequence: 3 sketches from one motion, ≥ 0.4 s apart, distinct poses, one azimuth ± 0.2
+  rad. Strict success = the first result has a segment of the target motion covering the
+  sketched frames; lenient = the first result matched every sketch, in order, to the same
+  posture in the target motion. Paper: 85–95 % per participant. The simulated user picks
+  the candidates of the grid that are the sketched posture.
+- Speed, end to end from a finished stroke log, at paper scale (≥ 222,584 projected
+  postures): single posture (parse + label + search), 3-sketch sequence (parse + label +
+  search + sequence + splice).
+
+Run by hand: ``python tests/benchmarks/bench_retrieval.py`` (about 15 minutes; writes
+plots to tests/benchmarks/results/); ``--quick`` is the CI smoke version.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from retrieval_eval import (eval_mixed, eval_sequence, eval_single, mixed_trials,  # noqa: E402
+                            sequence_trials, single_trials)
+
+from sketchmo.core.cache import open_index  # noqa: E402
+from sketchmo.core.config import load_config  # noqa: E402
+from sketchmo.core.retrieval import Retriever, SketchFeature  # noqa: E402
+
+SHARED = Path(__file__).resolve().parents[3] / "shared"
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def pct(x: float) -> str:
+    return f"{100 * x:5.1f} %"
+
+
+def ms(a: np.ndarray) -> str:
+    return f"median {np.median(a):6.2f} ms, p95 {np.percentile(a, 95):6.2f} ms"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="small CI smoke run")
+    args = ap.parse_args()
+    quick = args.quick
+    n_single, n_seq, n_mixed = (30, 10, 6) if quick else (400, 200, 100)
+    lib = SHARED / "mocap" / "cmu" / ("02" if quick else "")
+    base = load_config()
+    tmp = tempfile.TemporaryDirectory()
+    base["index"]["cache_dir"] = tmp.name
+    report: list[str] = []
+
+    def say(line: str = "") -> None:
+        print(line, flush=True)
+        report.append(line)
+
+    opened = open_index(base, lib)
+    retr = Retriever(opened, base)
+    say(f"library: {len(opened.index.motions)} motions, {opened.index.n_projected:,} projected "
+        f"postures (views {base['features']['views']}, key-posture threshold "
+        f"{base['keyposture']['threshold']})")
+    singles = single_trials(opened, base, n_single, 1.0, seed=1)
+    seqs = sequence_trials(opened, base, n_seq, 1.0, seed=2)
+    mixed = mixed_trials(opened, base, n_mixed, 1.0, seed=3)
+
+    # --- single posture ------------------------------------------------------------------
+    r = eval_single(opened, retr, singles)
+    say("\nsingle posture (noise 1.0): " + ", ".join(f"top-{k} {pct(v)}" for k, v in r["success"].items()))
+    topk = r["success"]
+
+    # by angle between the sketch's azimuth and the nearest indexed view
+    v = opened.index.n_views
+    off = np.array([abs(((t.azimuth / (2 * np.pi) * v + 0.5) % 1.0) - 0.5) * 360.0 / v for t in singles])
+    ok4 = []
+    for t in singles:
+        one = eval_single(opened, retr, [t], top_ks=(4,))
+        ok4.append(one["success"][4])
+    ok4 = np.array(ok4)
+    bins = np.linspace(0, 180.0 / v, 4)
+    by_angle = [(f"{a:.1f}-{b:.1f}°", float(ok4[(off >= a) & (off <= b)].mean()) if np.any((off >= a) & (off <= b)) else float("nan"))
+                for a, b in zip(bins, bins[1:])]
+    say("  top-4 by angle to the nearest view: " + ", ".join(f"{k} {pct(x)}" for k, x in by_angle))
+
+    noise_levels = [0.0, 0.5, 1.0, 1.5, 2.0, 3.0] if not quick else [0.0, 2.0]
+    by_noise = []
+    for nz in noise_levels:
+        tr = single_trials(opened, base, n_single // 2, nz, seed=10)
+        by_noise.append((nz, eval_single(opened, retr, tr)["success"][4]))
+    say("  top-4 by sketch noise: " + ", ".join(f"{nz:g}: {pct(x)}" for nz, x in by_noise))
+
+    # --- beyond the paper ----------------------------------------------------------------
+    say("\nbeyond the paper (single top-4 / sequence lenient, dp + simulated user):")
+    variants = [("8 views (paper)", {"features": {"views": 8}}),
+                ("16 views (default)", {}),
+                ("32 views", {"features": {"views": 32}}),
+                ("16 views, no foreshortening weights", {"retrieval": {"weigh_foreshortening": False}})]
+    if quick:
+        variants = variants[:2]
+    for label, change in variants:
+        cfg = copy.deepcopy(base)
+        for table, kv in change.items():
+            cfg[table].update(kv)
+        o = open_index(cfg, lib)
+        rv = Retriever(o, cfg)
+        s1 = eval_single(o, rv, singles)["success"][4]
+        sq = eval_sequence(o, rv, seqs, "dp", True)
+        say(f"  {label:<38} {o.index.n_projected:>8,} postures  single {pct(s1)}  "
+            f"sequence {pct(sq['lenient'])} (strict {pct(sq['first'])})")
+    # mirror tolerance on sketches whose sides were mixed up
+    swapped = [type(t)(t.motion, t.frame, t.azimuth, t.sketch.mirrored(), t.label_s) for t in singles]
+    cfg = copy.deepcopy(base)
+    cfg["retrieval"]["mirror_tolerant"] = True
+    r_m = eval_single(opened, Retriever(opened, cfg), swapped)["success"][4]
+    r_p = eval_single(opened, retr, swapped)["success"][4]
+    r_ok = eval_single(opened, Retriever(opened, cfg), singles)["success"][4]
+    say(f"  left/right mixed up: top-4 {pct(r_p)} plain, {pct(r_m)} mirror-tolerant "
+        f"(mirror-tolerant on correct sketches: {pct(r_ok)})")
+    # partial sketches: one limb stroke left out
+    rng = np.random.default_rng(7)
+    partial = []
+    for t in singles:
+        w = t.sketch.weights.copy()
+        stroke = rng.integers(1, 5)
+        w[[3 + 2 * (stroke - 1), 4 + 2 * (stroke - 1)]] = 0.0
+        partial.append(type(t)(t.motion, t.frame, t.azimuth, SketchFeature(t.sketch.directions, w), t.label_s))
+    say(f"  one limb stroke missing: top-4 {pct(eval_single(opened, retr, partial)['success'][4])}")
+
+    # --- sequences -----------------------------------------------------------------------
+    say("\nsequences of 3 sketches from one motion (first result):")
+    seq_rows = {}
+    for method in ("greedy", "dp"):
+        for user in (True, False):
+            sq = eval_sequence(opened, retr, seqs, method, user)
+            seq_rows[(method, user)] = sq
+            who = "simulated user" if user else f"auto (top {base['retrieval']['selected']})"
+            name = "Algorithm 1 (greedy)" if method == "greedy" else "global ordering (dp)"
+            say(f"  {name:<22} {who:<18} lenient {pct(sq['lenient'])}  strict {pct(sq['first'])}  "
+                f"strict in top 5 {pct(sq['any'])}")
+    for method in ("greedy", "dp"):
+        mx = eval_mixed(opened, retr, mixed, method, True)
+        say(f"  two motions, spliced — {method:<6}: {pct(mx['success'])}")
+
+    # --- speed at paper scale ------------------------------------------------------------
+    cfg = copy.deepcopy(base)
+    cfg["keyposture"]["threshold"] = 0.02 if quick else 0.05
+    o = open_index(cfg, lib)
+    rs = Retriever(o, cfg)
+    say(f"\nspeed at paper scale: {o.index.n_projected:,} projected postures (threshold "
+        f"{cfg['keyposture']['threshold']}, {o.index.n_views} views)")
+    st = single_trials(o, cfg, n_single // 2, 1.0, seed=20)
+    eval_single(o, rs, st[:10])  # warm up
+    single_ms = eval_single(o, rs, st)["ms"]
+    say(f"  single posture, log → candidates: {ms(single_ms)}   (paper 1.5 s; Choi et al. 8.2 s)")
+    sq = sequence_trials(o, cfg, n_seq // 2, 1.0, seed=21)
+    eval_sequence(o, rs, sq[:5], "dp", False, synthesize=True)
+    seq_r = eval_sequence(o, rs, sq, "dp", False, synthesize=True)
+    # eval_sequence's times include labelling; add the splice of the best result
+    seq_ms = seq_r["ms"] + np.pad(seq_r["synth_ms"], (0, len(seq_r["ms"]) - len(seq_r["synth_ms"])))
+    say(f"  3-sketch sequence with splicing:  {ms(seq_ms)}   (paper 2.5 s)")
+    tmp.cleanup()
+
+    if quick:
+        return
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "retrieval.txt").write_text("\n".join(report) + "\n", encoding="utf-8")
+    plot(topk, by_angle, by_noise, single_ms, seq_ms)
+
+
+def plot(topk, by_angle, by_noise, single_ms, seq_ms) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 4, figsize=(16, 3.6))
+    ks = list(topk)
+    ax[0].plot(ks, [100 * topk[k] for k in ks], "o-")
+    ax[0].axhline(93, ls="--", c="gray", label="paper (user study)")
+    ax[0].set(xlabel="top k", ylabel="success %", title="single posture vs. top k", ylim=(50, 101))
+    ax[0].legend(loc="lower right")
+    ax[1].bar([a for a, _ in by_angle], [100 * x for _, x in by_angle])
+    ax[1].set(xlabel="angle to nearest view", ylabel="top-4 success %", title="vs. view angle", ylim=(50, 101))
+    ax[2].plot([n for n, _ in by_noise], [100 * x for _, x in by_noise], "o-")
+    ax[2].set(xlabel="simulator noise (1 = a quick sketch)", ylabel="top-4 success %",
+              title="vs. sketch noise", ylim=(0, 101))
+    ax[3].hist(single_ms, bins=30, alpha=0.7, label="single posture")
+    ax[3].hist(seq_ms, bins=30, alpha=0.7, label="3-sketch sequence + splice")
+    ax[3].set(xlabel="ms, log → answer", ylabel="queries", title="latency at paper scale")
+    ax[3].legend()
+    fig.tight_layout()
+    fig.savefig(RESULTS / "retrieval.png", dpi=90)
+
+
+if __name__ == "__main__":
+    main()

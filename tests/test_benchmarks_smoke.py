@@ -1,0 +1,45 @@
+"""The benchmarks' quick versions still run and print their tables (CI smoke test; the
+full runs are by hand, and their numbers live in the README)."""
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCH = Path(__file__).resolve().parent / "benchmarks"
+
+
+def run_bench(name: str, tmp_path: Path) -> str:
+    env_cache = {"XDG_CACHE_HOME": str(tmp_path / "cache")}
+    import os
+
+    proc = subprocess.run([sys.executable, str(BENCH / name), "--quick"], capture_output=True,
+                          text=True, timeout=600, env={**os.environ, **env_cache})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return proc.stdout
+
+
+def test_bench_import_quick(tmp_path):
+    out = run_bench("bench_import.py", tmp_path)
+    row = next(line for line in out.splitlines() if line.startswith("CMU ASF/AMC"))
+    motions, frames = (int(x) for x in row.split()[-4:-2])
+    assert motions == 10 and frames > 10_000
+
+
+def test_bench_index_quick(tmp_path):
+    out = run_bench("bench_index.py", tmp_path)
+    assert "cached=True" in out
+    recalls = [float(line.split()[-1]) for line in out.splitlines()
+               if line.startswith(("exact", "matrix", "brute"))]
+    assert recalls == [1.0, 1.0, 1.0]  # the exact back ends agree with each other
+
+
+@pytest.mark.parametrize("name", ["bench_retrieval.py"])
+def test_bench_retrieval_quick(tmp_path, name):
+    out = run_bench(name, tmp_path)
+    top4 = re.search(r"top-4\s+([\d.]+) %", out)
+    assert top4 and float(top4.group(1)) >= 80.0
+    assert "3-sketch sequence with splicing" in out
