@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sketchmo.core.body import JOINT_INDEX, LIMB_NAMES, N_LIMBS, figure_height
+from sketchmo.core.body import JOINT_INDEX, figure_height
 from sketchmo.core.features import limb_directions, project_views, view_bases
 from sketchmo.core.simulate import (azimuth_basis, example_postures, project_azimuth,
                                     simulate_log, simulate_posture, simulate_posture_events,
@@ -15,7 +15,7 @@ from sketchmo.core.strokelog import parse_stroke_log, read_stroke_log
 CANVAS = (600, 600)
 #: A spread of CMU motions (walk, run, jump, dance, boxing, acrobatics, ...).
 CMU_MOTIONS = ("02/02_01.amc", "02/02_05.amc", "05/05_02.amc", "09/09_01.amc",
-               "14/14_06.amc", "16/16_01.amc", "49/49_02.amc", "127/127_05.amc")
+               "14/14_06.amc", "16/16_01.amc", "49/49_02.amc", "49/49_06.amc", "127/127_05.amc")
 
 
 def strokes_of(events: list[dict]) -> list[list]:

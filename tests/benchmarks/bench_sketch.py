@@ -9,12 +9,13 @@ read back from a stroke log, and labelled. Prints one row per noise level:
 - direction error: angle between labelled and intended limb directions, in degrees, over
   limbs drawn at least 5 % of the figure height long (a limb pointing at the viewer has
   no direction to get right); "true" compares with the exact projection instead;
-- missing: % of limbs not labelled; ms: labelling time per posture (strokes → feature).
+- >90 deg: % of limbs pointing the wrong way (a hand read as the shoulder, the head as
+  the pelvis); missing: % of limbs not labelled; ms: labelling time per posture.
 
 Run by hand::
 
     python tests/benchmarks/bench_sketch.py [--postures 300] [--seed 1]
-        [--corner-method shortstraw|polyline] [--min-corner-deg 20] [--sweep]
+        [--corner-method shortstraw|polyline] [--min-corner-deg 20] [--reverse] [--sweep]
 """
 from __future__ import annotations
 
@@ -34,7 +35,8 @@ from sketchmo.core.strokelog import read_stroke_log
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 MOTIONS = ("02/02_01.amc", "02/02_05.amc", "02/02_03.amc", "05/05_02.amc", "09/09_01.amc",
-           "14/14_01.amc", "14/14_06.amc", "16/16_01.amc", "49/49_02.amc", "127/127_05.amc")
+           "14/14_02.amc", "14/14_06.amc", "16/16_01.amc", "49/49_02.amc", "49/49_06.amc",
+           "127/127_05.amc")
 NOISE_LEVELS = (0.0, 0.5, 1.0, 1.5, 2.0)
 
 
@@ -89,18 +91,19 @@ def measure(postures: np.ndarray, noise: float, cfg: dict, seed: int, tmp: Path,
         "joint_med": np.median(jerr), "joint_p90": np.percentile(jerr, 90),
         "dir_med": np.median(derr), "dir_p90": np.percentile(derr, 90),
         "dir_true_med": np.median(derr_true),
+        "flipped": 100.0 * np.mean(np.asarray(derr) > 90.0),
         "missing": 100.0 * np.mean(missing), "ms": 1000.0 * np.mean(times),
     }
 
 
 def table(rows: list[dict]) -> str:
     head = ("noise | joint err %H median / p90 | dir err deg median / p90 | vs true median "
-            "| missing % | ms/posture")
+            "| >90 deg % | missing % | ms/posture")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['noise']:5.1f} | {r['joint_med']:10.2f} / {r['joint_p90']:5.2f}      "
                      f"| {r['dir_med']:9.2f} / {r['dir_p90']:5.2f}     | {r['dir_true_med']:14.2f} "
-                     f"| {r['missing']:9.2f} | {r['ms']:10.2f}")
+                     f"| {r['flipped']:9.2f} | {r['missing']:9.2f} | {r['ms']:10.2f}")
     return "\n".join(lines)
 
 
@@ -110,6 +113,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--corner-method", default=None)
     ap.add_argument("--min-corner-deg", type=float, default=None)
+    ap.add_argument("--reverse", action="store_true",
+                    help="draw 30 %% of torsos pelvis→head and 20 %% of limbs backwards")
     ap.add_argument("--sweep", action="store_true",
                     help="compare corner methods and thresholds at noise 1")
     args = ap.parse_args()
@@ -131,9 +136,10 @@ def main() -> None:
                         print(f"{method:10s} {deg:4.0f} deg  noise {noise:.0f}: joint {r['joint_med']:.2f}/"
                               f"{r['joint_p90']:.2f} %H, dir {r['dir_med']:.2f}/{r['dir_p90']:.2f} deg")
             return
-        rows = [measure(postures, noise, cfg, args.seed, Path(tmp)) for noise in NOISE_LEVELS]
+        sim = {"reverse_torso": 0.3, "reverse_limbs": 0.2} if args.reverse else {}
+        rows = [measure(postures, noise, cfg, args.seed, Path(tmp), **sim) for noise in NOISE_LEVELS]
     print(f"{len(postures)} postures from {source}, random azimuths, canvas 600x600, "
-          f"config {cfg or 'defaults'}")
+          f"config {cfg or 'defaults'}{', strokes reversed at random' if args.reverse else ''}")
     print(table(rows))
 
 
