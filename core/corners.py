@@ -58,7 +58,8 @@ def _is_line(points: np.ndarray, a: int, b: int, threshold: float) -> bool:
 
 
 def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
-               line_threshold: float = 0.95, resample: bool = True) -> tuple[np.ndarray, np.ndarray]:
+               line_threshold: float = 0.95, resample: bool = True
+               ) -> tuple[np.ndarray, np.ndarray]:
     """ShortStraw corners (Wolin et al. 2008).
 
     Parameters

@@ -144,7 +144,8 @@ def _intended_figure(j2: np.ndarray, rng: np.random.Generator, noise: float,
         a, b = (_J[n] for n in LIMBS[li])
         v = j2[b] - j2[a]
         if noise > 0:
-            v = _rot(v, rng.normal(0.0, angle_sd_deg * noise)) * np.exp(rng.normal(0.0, 0.12 * noise))
+            turn = rng.normal(0.0, angle_sd_deg * noise)
+            v = _rot(v, turn) * np.exp(rng.normal(0.0, 0.12 * noise))
         out[b] = out[a] + v
     return out
 
@@ -168,7 +169,8 @@ def _to_px(fig: np.ndarray, s: float, off: np.ndarray, box: tuple) -> np.ndarray
     return np.stack([off[0] + s * (fig[:, 0] - lo[0]), off[1] + s * (hi[1] - fig[:, 1])], axis=1)
 
 
-def _round_corners(path: np.ndarray, rho: np.ndarray, n_arc: int = 12) -> tuple[np.ndarray, list[int]]:
+def _round_corners(path: np.ndarray, rho: np.ndarray, n_arc: int = 12
+                   ) -> tuple[np.ndarray, list[int]]:
     """Replace interior vertices by quadratic Bézier arcs cutting ``rho`` × the shorter
     neighbouring segment; returns the dense polyline and the index of each corner's apex."""
     pts = [path[0]]
@@ -213,12 +215,11 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
         tang /= np.maximum(np.linalg.norm(tang, axis=1, keepdims=True), 1e-12)
         normal = np.stack([-tang[:, 1], tang[:, 0]], axis=1)
         off = np.zeros(len(s))
-        for _ in range(3):
-            wl = total * rng.uniform(0.3, 1.2)
-            off += rng.normal(0.0, 0.004 * fig_h * noise) * np.sin(2 * np.pi * s / wl + rng.uniform(0, 2 * np.pi))
-        for _ in range(2):
-            wl = rng.uniform(8.0, 25.0)
-            off += rng.normal(0.0, 0.5 * noise) * np.sin(2 * np.pi * s / wl + rng.uniform(0, 2 * np.pi))
+        waves = [(total * rng.uniform(0.3, 1.2), 0.004 * fig_h) for _ in range(3)] + \
+            [(rng.uniform(8.0, 25.0), 0.5) for _ in range(2)]   # (wavelength, sd) in px
+        for wl, sd in waves:
+            phase = rng.uniform(0, 2 * np.pi)
+            off += rng.normal(0.0, sd * noise) * np.sin(2 * np.pi * s / wl + phase)
         dense = dense + normal * off[:, None]
     # Minimum-jerk timing per straight part: the pen slows down at corners and ends.
     apex_s = []
@@ -329,8 +330,9 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
         start = neck.copy()
         if noise > 0:
             alpha = min(abs(rng.normal(0.0, 0.06 * noise)), 0.3)
-            start = neck + alpha * (elbow - neck) + torso_dir * rng.normal(0.0, 0.015 * fig_h * noise) \
-                + np.array([torso_dir[1], -torso_dir[0]]) * rng.normal(0.0, 0.01 * fig_h * noise)
+            along = torso_dir * rng.normal(0.0, 0.015 * fig_h * noise)
+            beside = np.array([torso_dir[1], -torso_dir[0]]) * rng.normal(0.0, 0.01 * fig_h * noise)
+            start = neck + alpha * (elbow - neck) + along + beside
         paths.append(np.array([start, elbow, overshoot(elbow, g(f"{side}_hand"))]))
     for side in ("r", "l"):
         start = g("pelvis") + (rng.normal(0.0, 0.012 * fig_h * noise, size=2) if noise > 0 else 0.0)
@@ -361,7 +363,8 @@ def simulate_posture_events(joints3d: np.ndarray, azimuth: float, rng: np.random
     return simulate_posture(joints3d, azimuth, rng, **kwargs).events
 
 
-def simulate_session(postures3d: Sequence[np.ndarray] | np.ndarray, azimuths: Sequence[float] | float,
+def simulate_session(postures3d: Sequence[np.ndarray] | np.ndarray,
+                     azimuths: Sequence[float] | float,
                      rng: np.random.Generator, *, t0: float = 0.0, **kwargs
                      ) -> tuple[list[dict], list[SimulatedPosture]]:
     """Several postures drawn one after the other, each ended by ``next_posture``.

@@ -567,7 +567,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
             continue
         pts = limbs[role]
         root = joints[JOINT_INDEX[root_name]]
-        if np.isfinite(root).all() and np.linalg.norm(pts[0] - root) > np.linalg.norm(pts[-1] - root):
+        if (np.isfinite(root).all()
+                and np.linalg.norm(pts[0] - root) > np.linalg.norm(pts[-1] - root)):
             pts = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
         k = find_limb_corner(pts, method=method, min_bend_deg=float(cfg["min_corner_deg"]),
                              window=int(cfg["straw_window"]), ratio=float(cfg["straw_ratio"]))

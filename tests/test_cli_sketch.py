@@ -68,7 +68,8 @@ def test_partial_posture_and_log_warnings(capsys, tmp_path, sim_log):
     assert "only 4 strokes: draw the left leg" in p0["warnings"]
     assert any("matching on 9 of 11 limbs" in w for w in p0["warnings"])
     assert p0["directions"]["l_knee-l_foot"] is None
-    assert err.count("\n") == 1 and "warning" in err and f"line {last_down + 1}: not valid JSON" in err
+    assert err.count("\n") == 1 and "warning" in err
+    assert f"line {last_down + 1}: not valid JSON" in err
     code, out, _ = run(capsys, "sketch", "--log", str(bad))
     assert "posture 1: partial (missing left leg)" in out and "! only 4 strokes" in out
 

@@ -175,7 +175,8 @@ def cmu_postures(shared) -> np.ndarray:
     bodies = [load_motion(shared / "mocap" / "cmu" / rel).body for rel in CMU_MOTIONS
               if (shared / "mocap" / "cmu" / rel).is_file()]
     assert len(bodies) >= 4, "too few CMU motions found"
-    picks = [b[rng.integers(len(b))] for b in (bodies[i] for i in rng.integers(len(bodies), size=120))]
+    which = rng.integers(len(bodies), size=120)
+    picks = [bodies[i][rng.integers(len(bodies[i]))] for i in which]
     return np.asarray(picks)
 
 
