@@ -190,9 +190,9 @@ def test_cache_rebuilds_when_a_file_changes(shared, tmp_path):
     changed = open_index(cfg, lib)
     assert not changed.cached
     # a parameter that changes the index: rebuilt too
-    cfg["features"]["views"] = 16
+    cfg["features"]["views"] = 24
     more = open_index(cfg, lib)
-    assert not more.cached and more.index.n_views == 16
+    assert not more.cached and more.index.n_views == 24
 
 
 def test_truncated_cache_is_rebuilt_not_loaded(shared, tmp_path):
@@ -225,8 +225,9 @@ def test_index_cli(shared, tmp_path, capsys, monkeypatch):
     assert cli_main(["index", "--library", str(lib), "--json"]) == 0
     cap = capsys.readouterr()
     out = json.loads(cap.out)
-    assert out["motions"] == 4 and out["views"] == 8 and out["cached"] is False
-    assert out["projected_postures"] == out["key_postures"] * 8
+    assert out["motions"] == 4 and out["views"] == load_config()["features"]["views"]
+    assert out["cached"] is False
+    assert out["projected_postures"] == out["key_postures"] * out["views"]
     assert len(out["skipped"]) == 1 and out["skipped"][0]["file"].endswith("broken.bvh")
     assert "broken.bvh" in cap.err
     assert (tmp_path / "xdg" / "sketchmo").is_dir()
