@@ -14,7 +14,7 @@ read back from a stroke log, and labelled. Prints one row per noise level:
 
 Run by hand::
 
-    python tests/benchmarks/bench_sketch.py [--postures 300] [--seed 1]
+    python tests/benchmarks/bench_sketch.py [--postures 300] [--seed 1] [--quick]
         [--corner-method shortstraw|polyline] [--min-corner-deg 20] [--reverse] [--sweep]
 """
 from __future__ import annotations
@@ -110,6 +110,7 @@ def table(rows: list[dict]) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--postures", type=int, default=300)
+    ap.add_argument("--quick", action="store_true", help="40 postures, noise 0 and 1 (CI smoke)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--corner-method", default=None)
     ap.add_argument("--min-corner-deg", type=float, default=None)
@@ -118,6 +119,8 @@ def main() -> None:
     ap.add_argument("--sweep", action="store_true",
                     help="compare corner methods and thresholds at noise 1")
     args = ap.parse_args()
+    if args.quick:
+        args.postures = min(args.postures, 40)
     rng = np.random.default_rng(args.seed)
     postures, source = real_postures(args.postures, rng)
     cfg = {}
@@ -137,7 +140,8 @@ def main() -> None:
                               f"{r['joint_p90']:.2f} %H, dir {r['dir_med']:.2f}/{r['dir_p90']:.2f} deg")
             return
         sim = {"reverse_torso": 0.3, "reverse_limbs": 0.2} if args.reverse else {}
-        rows = [measure(postures, noise, cfg, args.seed, Path(tmp), **sim) for noise in NOISE_LEVELS]
+        levels = (0.0, 1.0) if args.quick else NOISE_LEVELS
+        rows = [measure(postures, noise, cfg, args.seed, Path(tmp), **sim) for noise in levels]
     print(f"{len(postures)} postures from {source}, random azimuths, canvas 600x600, "
           f"config {cfg or 'defaults'}{', strokes reversed at random' if args.reverse else ''}")
     print(table(rows))
