@@ -127,12 +127,14 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
     return pts, np.asarray(corners, dtype=np.intp)
 
 
-def polyline_residuals(points: np.ndarray) -> np.ndarray:
+def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None) -> np.ndarray:
     """Squared-distance residual of each two-segment fit start → points[k] → end.
 
     Parameters
     ----------
     points : array, shape (n, 2)
+    candidates : array of int, optional
+        Interior indices to evaluate (default: all); the others stay ``inf``.
 
     Returns
     -------
@@ -145,7 +147,10 @@ def polyline_residuals(points: np.ndarray) -> np.ndarray:
     res = np.full(n, np.inf)
     if n < 3:
         return res
-    k = np.arange(1, n - 1)
+    k = np.arange(1, n - 1) if candidates is None else np.asarray(candidates, dtype=np.intp)
+    k = k[(k > 0) & (k < n - 1)]
+    if not len(k):
+        return res
     idx = np.arange(n)
 
     def seg_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -219,10 +224,10 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     n = len(p)
     if n < 3:
         return None
-    res = polyline_residuals(p)
     if method == "polyline":
-        k = int(np.argmin(res))
+        k = _coarse_to_fine_corner(p)
     elif method == "shortstraw":
+        res = polyline_residuals(p)
         rs, corners = shortstraw(p, window=window, ratio=ratio)
         interior = corners[1:-1]
         if len(interior) == 0:
@@ -244,3 +249,17 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     if bend_angle_deg(p[0], p[k], p[-1]) < min_bend_deg:
         return None
     return k
+
+
+def _coarse_to_fine_corner(p: np.ndarray, coarse: int = 32) -> int:
+    """argmin of :func:`polyline_residuals`, searched on about ``coarse`` evenly spaced
+    candidates first and then refined around the best on every point: the same answer for
+    a single-bend stroke at a fraction of the cost of trying every point."""
+    n = len(p)
+    if n <= coarse + 8:
+        return int(np.argmin(polyline_residuals(p)))
+    stride = int(np.ceil(n / coarse))
+    cand = np.arange(stride, n - 1, stride)
+    k0 = int(cand[np.argmin(polyline_residuals(p, cand)[cand])])
+    near = np.arange(max(1, k0 - stride), min(n - 1, k0 + stride + 1))
+    return int(near[np.argmin(polyline_residuals(p, near)[near])])

@@ -186,7 +186,7 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
     u = np.concatenate([[0.0], np.cumsum(seg)])
     u_len = float(u[-1])
     u /= u_len
-    dense_u = np.linspace(0.0, 1.0, max(8 * n, 200))
+    dense_u = np.linspace(0.0, 1.0, max(4 * n, 120))
     dense = None
     if n >= 4:
         k = 3

@@ -43,3 +43,8 @@ def test_bench_retrieval_quick(tmp_path, name):
     top4 = re.search(r"top-4\s+([\d.]+) %", out)
     assert top4 and float(top4.group(1)) >= 80.0
     assert "3-sketch sequence with splicing" in out
+
+
+def test_bench_sketch_quick(tmp_path):
+    out = run_bench("bench_sketch.py", tmp_path)
+    assert "noise" in out and "ms" in out
