@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MotionFileError
+from .errors import MotionFileError, read_motion_text
 from .motion import Motion, Skeleton
 from .rotations import euler_to_matrix, matrix_to_quat
 
@@ -69,12 +69,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
         Unreadable file, missing sections, bad numbers, a hierarchy naming unknown bones.
     """
     path = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise MotionFileError(path, f"cannot read ({exc.strerror})") from None
-    if "\x00" in text:
-        raise MotionFileError(path, "not an ASF file (binary data)")
+    text = read_motion_text(path, "ASF")
     lines = text.splitlines()
     section = None
     length_unit, angle_deg = 1.0, True
@@ -208,12 +203,7 @@ def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray
         a truncated last frame.
     """
     path = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise MotionFileError(path, f"cannot read ({exc.strerror})") from None
-    if "\x00" in text:
-        raise MotionFileError(path, "not an AMC file (binary data)")
+    text = read_motion_text(path, "AMC")
     lines = text.splitlines()
     start = 0
     for i, line in enumerate(lines):

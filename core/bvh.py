@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MotionFileError
+from .errors import MotionFileError, read_motion_text
 from .motion import Motion, Skeleton
 from .rotations import euler_to_matrix, matrix_to_euler, matrix_to_quat, quat_to_matrix
 
@@ -45,12 +45,7 @@ def read_bvh(path: str | Path) -> Motion:
         With the line number for structural errors, wrong channel counts, non-numeric values.
     """
     path = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise MotionFileError(path, f"cannot read ({exc.strerror})") from None
-    if "\x00" in text:
-        raise MotionFileError(path, "not a BVH file (binary data)")
+    text = read_motion_text(path, "BVH")
     if not text.strip():
         raise MotionFileError(path, "empty file")
     head, sep, motion_text = text.partition("MOTION")

@@ -139,16 +139,8 @@ class MotionGraph:
     def node_of(self, motion: int, frame: int) -> int:
         return int(self.frame_cluster[self.frame_offsets[motion] + frame])
 
-    def path(self, motion_a: int, frame_a: int, motion_b: int, frame_b: int) -> list[tuple[int, int, int]] | None:
-        """Witness transitions (motion, t, t + step) of a shortest path between the nodes of
-        two frames; [] when both are in one node; None when unconnected."""
-        a, b = self.node_of(motion_a, frame_a), self.node_of(motion_b, frame_b)
-        if a == b:
-            return []
-        try:
-            nodes = nx.shortest_path(self.graph, a, b)
-        except (nx.NetworkXNoPath, nx.NodeNotFound):
-            return None
+    def _witnesses(self, nodes: list[int]) -> list[tuple[int, int, int]]:
+        """(motion, t, t + step) of each edge along a node path."""
         g = self.graph
         out = []
         for u, v in zip(nodes, nodes[1:]):
@@ -187,13 +179,7 @@ class MotionGraph:
         i_b = max(i for d, i in reach if d == best)
         nodes = paths[int(b_nodes[i_b])]
         i_a = int(np.flatnonzero(a_nodes == nodes[0])[0])
-        g = self.graph
-        via = []
-        for u, v in zip(nodes, nodes[1:]):
-            w = g.edges[u, v]["witness"]
-            t = int(self.edge_frame[w])
-            via.append((int(self.edge_motion[w]), t, t + int(self.edge_step[w])))
-        return int(a_frames[i_a]), via, int(b_frames[i_b])
+        return int(a_frames[i_a]), self._witnesses(nodes), int(b_frames[i_b])
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         return {"mg_frame_cluster": self.frame_cluster, "mg_edge_src": self.edge_src,
