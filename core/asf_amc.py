@@ -272,12 +272,15 @@ def _read_amc_regular(lines: list[str], n_root: int, bone_names: list[str],
     if any(n != "root" and n not in slot_of for n in names):
         return None
     counts = [n_root if n == "root" else dof_counts[slot_of[n]] for n in names]
-    for i, n in enumerate(names, 1):
-        prefix = n + " "
-        col = lines[i::block]
-        if not all(c.startswith(prefix) for c in col):
-            return None
     body = "\n".join(lines)
+    # Every frame must list the same bones in the same order: compare the first token of
+    # every line against the first frame's, as one array (no Python loop over frames).
+    firsts = np.array(re.findall(r"^\s*(\S+)", body, flags=re.M))
+    if firsts.size != len(lines):
+        return None
+    table_names = firsts.reshape(-1, block)[:, 1:]
+    if not np.array_equal(table_names, np.broadcast_to(np.array(names), table_names.shape)):
+        return None
     numeric = re.sub(r"^\s*[A-Za-z_]\S*", "", body, flags=re.M)
     try:
         flat = np.fromstring(numeric, sep=" ")  # noqa: NPY201 - fast C text parser

@@ -181,6 +181,7 @@ class Retriever:
         self.splice_cost = float(r.get("splice_cost", 0.3))
         self.gap_cost = float(r.get("gap_cost_per_s", 0.0))
         self.view_cost = float(r.get("view_cost_per_rad", 0.0))
+        self.max_peaks = int(r.get("peaks_per_motion", 8))
         self.search_hz = float(r.get("search_hz", 30.0))
         self.auto_pool = int(r.get("auto_pool", 32))
         self.index_kind = str(cfg["index"]["kind"])
@@ -188,6 +189,7 @@ class Retriever:
         self._frame_feats: OrderedDict[int, tuple[np.ndarray, np.ndarray]] = OrderedDict()
         self._graph: MotionGraph | None = None
         self.store = MotionStore(opened, cfg)
+        self._fps = np.array([m.fps for m in self.index.motions])
 
     # -- single posture ------------------------------------------------------------------
     def candidates(self, sketch: SketchFeature, m_c: int | None = None) -> list[Candidate]:
@@ -198,30 +200,34 @@ class Retriever:
         """
         m_c = int(m_c or self.m_c)
         pool = max(64, 8 * m_c)
-        found = self._search(sketch, pool, mirrored=False)
+        rows, scores = self._search(sketch, pool)
+        mirrored = np.zeros(len(rows), dtype=bool)
         if self.mirror:
-            found += self._search(sketch.mirrored(), pool, mirrored=True)
-            found.sort(key=lambda c: -c[1])
-        out: list[Candidate] = []
-        kept: list[tuple[int, int, int, float]] = []  # (motion idx, view, frame, fps)
+            m_rows, m_scores = self._search(sketch.mirrored(), pool)
+            rows = np.concatenate([rows, m_rows])
+            scores = np.concatenate([scores, m_scores])
+            mirrored = np.concatenate([mirrored, np.ones(len(m_rows), dtype=bool)])
+            order = np.argsort(-scores, kind="stable")
+            rows, scores, mirrored = rows[order], scores[order], mirrored[order]
         idx = self.index
-        for row, score, mirrored in found:
-            kp, view = divmod(int(row), idx.n_views)
-            mi = int(idx.kp_motion[kp])
-            frame = int(idx.kp_frame[kp])
-            fps = idx.motions[mi].fps
-            if any(m == mi and v == view and abs(f - frame) <= self.dup_s * fps
-                   for m, v, f, _ in kept):
-                continue
-            kept.append((mi, view, frame, fps))
-            info = idx.motions[mi]
-            out.append(Candidate(info.id, frame, view, float(score), kp, idx.kp_body[kp],
-                                 info.description, mirrored))
-            if len(out) >= m_c:
-                break
+        kp, view = np.divmod(rows, idx.n_views)
+        mi = idx.kp_motion[kp]
+        frame = idx.kp_frame[kp]
+        fps = self._fps[mi]
+        # A candidate is a near-duplicate of any better one of the same motion and view
+        # within the window (rows come best first); the best of each bunch stays.
+        near = ((mi[:, None] == mi[None, :]) & (view[:, None] == view[None, :])
+                & (np.abs(frame[:, None] - frame[None, :]) <= self.dup_s * fps[:, None]))
+        keep = ~np.tril(near, k=-1).any(axis=1)
+        out = []
+        for i in np.flatnonzero(keep)[:m_c]:
+            info = idx.motions[mi[i]]
+            out.append(Candidate(info.id, int(frame[i]), int(view[i]), float(scores[i]),
+                                 int(kp[i]), idx.kp_body[kp[i]], info.description,
+                                 bool(mirrored[i])))
         return out
 
-    def _search(self, sketch: SketchFeature, k: int, mirrored: bool) -> list[tuple[int, float, bool]]:
+    def _search(self, sketch: SketchFeature, k: int) -> tuple[np.ndarray, np.ndarray]:
         q, w = sketch.directions, sketch.weights
         idx = self.index
         if sketch.partial:
@@ -231,7 +237,7 @@ class Retriever:
                                            paper_threshold=self.paper_thr)
             if self.weigh_vis:
                 rows, scores = idx.rerank(rows, q, None, use_visibility=True)
-        return [(int(r), float(s), mirrored) for r, s in zip(rows, scores)]
+        return np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)
 
     # -- inside one motion ---------------------------------------------------------------
     def frame_step(self, mi: int) -> int:
@@ -390,7 +396,7 @@ class Retriever:
                 sc, views = self.frame_scores(mi, sk)
                 step = self.frame_step(mi)
                 sep = max(1, int(0.2 * self.index.motions[mi].fps / step))
-                for f in _peaks(sc, acc, sep, 8):
+                for f in _peaks(sc, acc, sep, self.max_peaks):
                     key = (mi, int(f) * step)
                     if float(sc[f]) > st.get(key, (-1.0, 0))[0]:
                         st[key] = (float(sc[f]), int(views[f]))
