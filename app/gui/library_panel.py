@@ -1,0 +1,54 @@
+"""The library panel: which library is loaded (name, counts, index status), a path field
+to open another folder, and the index build's progress (it runs in a worker thread)."""
+from __future__ import annotations
+
+from typing import Any
+
+from imgui_bundle import imgui
+
+from . import style
+from .style import vec2
+
+
+def describe(opened: Any) -> str:
+    """One line: name, counts and index status of an opened library."""
+    idx = opened.index
+    name = "synthetic demo" if opened.is_demo else opened.library_path.name or str(opened.library_path)
+    n_kp = len(idx.kp_frame) if hasattr(idx, "kp_frame") else 0
+    status = (f"index loaded from cache in {opened.build_s:.2f} s" if opened.cached
+              else f"index built in {opened.build_s:.1f} s")
+    skipped = f", {len(opened.skipped)} file(s) skipped" if opened.skipped else ""
+    return (f"{name}: {len(idx.motions)} motions, {n_kp} key postures x {idx.n_views} views; "
+            f"{status}{skipped}")
+
+
+def gui(app: Any) -> None:
+    state = app.state
+    job = state.library_job
+    imgui.align_text_to_frame_padding()
+    imgui.text("Library")
+    imgui.same_line()
+    if job is not None and not job.done:
+        done, total, what = job.progress
+        frac = done / total if total else 0.0
+        imgui.set_next_item_width(420)
+        imgui.progress_bar(frac, vec2(420, 0), f"loading {done}/{total} {what[-40:]}" if total
+                           else "opening the library ...")
+    elif state.opened is not None:
+        color = (1.0, 0.55, 0.45, 1.0) if state.library_error else (0.85, 0.9, 0.95, 1.0)
+        imgui.text_colored(imgui.ImVec4(*color), state.library_error or describe(state.opened))
+    else:
+        imgui.text_colored(imgui.ImVec4(1.0, 0.55, 0.45, 1.0), state.library_error or "none")
+    imgui.same_line()
+    right = imgui.get_content_region_avail().x
+    field_w = max(160.0, min(520.0, right - 260))
+    imgui.same_line(imgui.get_cursor_pos_x() + max(0.0, right - field_w - 200))
+    imgui.set_next_item_width(field_w)
+    enter, state.library_path_text = imgui.input_text_with_hint(
+        "##libpath", "folder of .asf/.amc/.bvh (empty = demo)", state.library_path_text,
+        imgui.InputTextFlags_.enter_returns_true)
+    imgui.same_line()
+    imgui.begin_disabled(job is not None and not job.done)
+    if imgui.button("Open folder", vec2(0, style.button_height() * 0.85)) or enter:
+        state.open_library(state.library_path_text.strip() or None)
+    imgui.end_disabled()

@@ -1,0 +1,403 @@
+"""The run loop: one window (fullscreen in kiosk mode), its layout, shortcuts, the idle
+reset, replay / screenshot / exit for headless runs, and the guard that turns any
+exception of a frame into a banner message instead of a crash.
+
+Per frame: collect finished worker jobs and search changed postures
+(``AppState.update``), feed the replay's events, draw the panels, poll the tablet (with
+the mouse in canvas pixels) and hand its events to the same ``AppState.handle``.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from imgui_bundle import hello_imgui, imgui
+from imgui_bundle.imgui import internal as imgui_internal
+
+from sketchmo.core.strokelog import StrokeLog, StrokeLogError, read_stroke_log
+
+from . import candidates, canvas, library_panel, result, status, strip
+from .replay import Replay, describe_state
+from .state import AppState
+from .style import vec2
+
+
+@dataclass
+class Options:
+    """What ``sketchmo gui`` was asked to do (see ``app/cli_gui.py``)."""
+
+    library: str | None = None
+    replay: str | None = None
+    record: str | None = None
+    screenshot: str | None = None
+    exit_after_replay: bool = False
+    fullscreen: bool = False
+    stats: str | None = None  # frame-time statistics JSON (benchmark)
+    linger_s: float = 0.0  # keep running this long after the replay (benchmark)
+
+
+class App:
+    """The window: state, devices, GL resources, and the per-frame work."""
+
+    def __init__(self, cfg: dict[str, Any], options: Options) -> None:
+        self.cfg = cfg
+        self.options = options
+        self.layout: dict[str, Any] = {}
+        self.latencies: list[float] = []
+        replay_log: StrokeLog | None = None
+        replay_error: str | None = None
+        if options.replay:
+            try:
+                replay_log = read_stroke_log(options.replay)
+            except StrokeLogError as exc:
+                replay_error = str(exc)
+        canvas_size = replay_log.canvas if replay_log is not None else None
+        self.state = AppState(cfg, kiosk=options.fullscreen, canvas_size=canvas_size)
+        st = self.state
+        self.replay: Replay | None = None
+        if options.replay:
+            if replay_log is None:
+                st.banner.add(f"cannot replay: {replay_error}", "error")
+                replay_log = StrokeLog(canvas=st.canvas_size)
+            elif replay_log.warnings:
+                st.banner.add(f"replay log {Path(options.replay).name}: "
+                              f"{len(replay_log.warnings)} problem(s), e.g. "
+                              f"{replay_log.warnings[0]}", "warning")
+            self.replay = Replay(replay_log, int(st.gui["replay_events_per_frame"]))
+        st.start_recording(options.record)
+        st.open_library(options.library, fallback_to_demo=True)
+        self.tablet: Any = None
+        try:
+            from sketchmo.app.tablet import TabletInput
+            self.tablet = TabletInput(cfg, st.canvas_size)
+        except Exception as exc:  # no tablet layer: the mouse still works
+            st.banner.add(f"tablet input unavailable ({exc}); using the mouse", "warning")
+        self.device_name = "mouse"
+        self.device_message: str | None = None
+        self.tablet_hover = None
+        self.canvas_view: canvas.CanvasView | None = None
+        self.canvas_active = False
+        self.canvas_hovered = False
+        self.painter = canvas.StrokePainter()
+        self.renderer = None
+        self.thumbnails: Any = None
+        self.viewport: Any = None
+        self.frames = 0
+        self.last_frame_t = time.perf_counter()
+        self.frame_log: list[tuple[float, float, str]] = []  # (interval ms, work ms, phase)
+        self.shot_pending = False
+        self.shot_done = False
+        self.done_at: float | None = None
+        self.errors_seen: set[str] = set()
+        self.last_input = time.monotonic()
+        self.ready_frames = 0
+
+    # -- callbacks ------------------------------------------------------------------------
+    def post_init(self) -> None:
+        """GL is up: shaders, meshes, caches; style for the screen."""
+        from .render import SkeletonRenderer, ThumbnailCache
+        from .result import Viewport3D
+
+        samples = int(self.state.gui["msaa_samples"])
+        try:
+            self.renderer = SkeletonRenderer()
+            self.thumbnails = ThumbnailCache(self.renderer, int(self.state.gui["thumbnail_px"]),
+                                             samples=samples)
+            self.viewport = Viewport3D(self.renderer, samples)
+        except Exception as exc:
+            self._report(exc, "3D rendering unavailable")
+        style = imgui.get_style()
+        scale = float(self.state.gui["kiosk_font_scale" if self.options.fullscreen else "font_scale"])
+        style.font_scale_main = scale
+        style.frame_padding = vec2(10, 7 if not self.options.fullscreen else 10)
+        style.item_spacing = vec2(10, 8)
+        style.frame_rounding = 5.0
+        style.grab_min_size = 14.0
+        style.scrollbar_size = 18.0 if self.options.fullscreen else 14.0
+        io = imgui.get_io()
+        io.config_error_recovery = True
+        io.config_error_recovery_enable_assert = False
+        io.config_error_recovery_enable_tooltip = False
+        io.config_error_recovery_enable_debug_log = True  # one of the three must be on
+
+    def show_gui(self) -> None:
+        t0 = time.perf_counter()
+        self._guarded(self._before_ui)
+        recover = imgui_internal.ErrorRecoveryState()
+        imgui_internal.error_recovery_store_state(recover)
+        try:
+            self._ui()
+        except Exception as exc:  # never a crash or a frozen window: a banner instead
+            imgui_internal.error_recovery_try_to_recover_state(recover)
+            self._report(exc)
+        self._guarded(self._after_ui)  # input, shortcuts, idle, exit: even if drawing failed
+        t1 = time.perf_counter()
+        interval = (t0 - self.last_frame_t) * 1e3
+        self.last_frame_t = t0
+        if self.options.stats and self.frames > 2:
+            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase()))
+        self.frames += 1
+
+    def _guarded(self, step: Any) -> None:
+        try:
+            step()
+        except Exception as exc:
+            self._report(exc)
+
+    def before_swap(self) -> None:
+        if not self.shot_pending:
+            return
+        self.shot_pending = False
+        self.shot_done = True
+        try:
+            self._save_screenshot()
+        except Exception as exc:
+            self._report(exc, "screenshot failed")
+
+    def before_exit(self) -> None:
+        st = self.state
+        st.stop_recording()
+        if self.tablet is not None:
+            self.tablet.close()
+        if self.options.stats:
+            self._write_stats()
+
+    # -- the frame -----------------------------------------------------------------------
+    def _before_ui(self) -> None:
+        st = self.state
+        now = time.perf_counter()
+        dt = min(0.1, now - getattr(self, "_prev", now))
+        self._prev = now
+        st.update(dt)
+        for note in st.session.notes:
+            st.banner.add(note, "warning")
+        st.session.notes.clear()
+        if self.replay is not None:
+            for ev in self.replay.next_events(st.busy):
+                self.state.handle(ev)
+        runner = hello_imgui.get_runner_params()
+        # Render continuously while anything moves; idle (low fps) otherwise.
+        runner.fps_idling.enable_idling = not (
+            self.replay is not None or st.busy or st.playback is not None
+            or bool(self.options.stats) or self.canvas_active)
+
+    def _ui(self) -> None:
+        vp = imgui.get_main_viewport()
+        imgui.set_next_window_pos(vp.work_pos)
+        imgui.set_next_window_size(vp.work_size)
+        flags = (imgui.WindowFlags_.no_decoration | imgui.WindowFlags_.no_move
+                 | imgui.WindowFlags_.no_saved_settings | imgui.WindowFlags_.no_bring_to_front_on_focus
+                 | imgui.WindowFlags_.no_scrollbar | imgui.WindowFlags_.no_scroll_with_mouse)
+        imgui.begin("##sketchmo", None, flags)
+        self._layout()
+        imgui.end()
+
+    def _after_ui(self) -> None:
+        self._input()
+        self._shortcuts()
+        self._idle()
+        self._headless()
+
+    def _layout(self) -> None:
+        status.banner(self)
+        avail = imgui.get_content_region_avail()
+        footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
+        main_h = max(200.0, avail.y - footer_h)
+        left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
+        spacing = imgui.get_style().item_spacing
+        # Left column: guide, canvas, buttons, key-posture strip.
+        imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
+        canvas.guide(self)
+        strip_h = max(170.0, main_h * 0.24)
+        controls_h = imgui.get_frame_height() * 1.25 + spacing.y * 2 + imgui.get_text_line_height() * 1.3
+        canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
+        self.canvas_view = canvas.gui(self, (imgui.get_content_region_avail().x, canvas_h))
+        canvas.controls(self)
+        imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
+        strip.gui(self, strip_h - spacing.y)
+        imgui.end_child()
+        imgui.same_line()
+        # Right column: candidate grid above, results and playback below.
+        imgui.begin_child("##right", vec2(0, main_h), 0, imgui.WindowFlags_.no_scrollbar)
+        right_w = imgui.get_content_region_avail().x
+        cand_h = main_h * 0.5
+        imgui.begin_child("##candidates", vec2(right_w, cand_h), imgui.ChildFlags_.borders,
+                          imgui.WindowFlags_.no_scrollbar)
+        candidates.gui(self, (right_w, cand_h))
+        imgui.end_child()
+        res_h = imgui.get_content_region_avail().y
+        imgui.begin_child("##result", vec2(right_w, res_h), 0, imgui.WindowFlags_.no_scrollbar)
+        result.gui(self, (right_w, res_h))
+        imgui.end_child()
+        imgui.end_child()
+        imgui.separator()
+        library_panel.gui(self)
+        status.gui(self)
+
+    def _input(self) -> None:
+        """Pen and mouse through the tablet layer into the one event handler."""
+        st = self.state
+        tab = self.tablet
+        mouse = None
+        if self.canvas_view is not None and self.replay is None:
+            io = imgui.get_io()
+            mx, my = self.canvas_view.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
+            mouse = (mx, my, bool(self.canvas_active))
+        events = []
+        if tab is not None:
+            try:
+                events = tab.poll(mouse)
+            except Exception as exc:
+                self._report(exc, "tablet")
+            self.device_name = tab.device_name
+            self.device_message = tab.message
+            self.tablet_hover = tab.hover
+        if self.replay is not None:
+            return  # a replay owns the canvas
+        for ev in events:
+            st.handle(ev)
+        if events:
+            self.last_input = time.monotonic()
+
+    def _shortcuts(self) -> None:
+        io = imgui.get_io()
+        if io.mouse_delta.x or io.mouse_delta.y or imgui.is_any_mouse_down() or io.mouse_wheel:
+            self.last_input = time.monotonic()
+        if io.want_text_input or self.replay is not None and not self.replay.finished:
+            return
+        st = self.state
+        key = imgui.Key
+
+        def pressed(*keys: Any) -> bool:
+            return any(imgui.is_key_pressed(k, False) for k in keys)
+
+        if pressed(key.z) and io.key_ctrl:
+            st.action("undo")
+        elif pressed(key.delete, key.backspace):
+            st.action("clear")
+        elif pressed(key.enter, key.keypad_enter, key.n) and st.session.current.strokes:
+            st.action("next_posture")
+        elif pressed(key.f) and st.retriever is not None and not st.busy:
+            st.action("retrieve")
+        elif pressed(key.e) and st.playback is not None and not st.busy:
+            st.request_export()
+        elif pressed(key.space) and st.playback is not None:
+            st.playback.playing = not st.playback.playing
+        elif pressed(key.escape) and self.options.fullscreen:
+            st.reset()
+        else:
+            return
+        self.last_input = time.monotonic()
+
+    def _idle(self) -> None:
+        """Kiosk: back to a clean canvas after ``[gui] idle_timeout_s`` without input."""
+        st = self.state
+        timeout = float(st.gui["idle_timeout_s"])
+        if not self.options.fullscreen or self.replay is not None or timeout <= 0:
+            return
+        if time.monotonic() - self.last_input > timeout and (not st.session.empty or st.results):
+            st.reset()
+            self.last_input = time.monotonic()
+
+    def _headless(self) -> None:
+        """Screenshot when the replay is done (or the app is ready), then exit if asked."""
+        o, st = self.options, self.state
+        ready = (self.replay.finished if self.replay is not None
+                 else st.library_job is not None and st.library_job.done and not st.busy)
+        if not ready:
+            return
+        self.ready_frames += 1
+        if self.done_at is None:
+            self.done_at = time.monotonic()
+        if o.screenshot and not self.shot_done and not self.shot_pending and self.ready_frames >= 2:
+            self.shot_pending = True
+        shot_ok = not o.screenshot or self.shot_done
+        lingered = time.monotonic() - self.done_at >= o.linger_s
+        if o.exit_after_replay and shot_ok and lingered:
+            hello_imgui.get_runner_params().app_shall_exit = True
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _phase(self) -> str:
+        st = self.state
+        if st.playback is not None and st.playback.playing:
+            return "playing+%d" % len(self.layout.get("cells") or [])
+        if st.session.empty and not st.busy:
+            return "idle"
+        return "active"
+
+    def _report(self, exc: BaseException, what: str = "internal error") -> None:
+        text = f"{what}: {type(exc).__name__}: {exc}"
+        if text not in self.errors_seen:  # the details once, for whoever reads the log
+            self.errors_seen.add(text)
+            print(f"sketchmo: {text}", file=sys.stderr)
+            traceback.print_exc(file=sys.stderr)
+        self.state.banner.add(text, "error")
+
+    def _save_screenshot(self) -> None:
+        from .screenshot import read_back_buffer, write_png
+
+        path = Path(self.options.screenshot)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        img = read_back_buffer()
+        write_png(path, img)
+        side = {"size": [img.shape[1], img.shape[0]], "layout": self.layout,
+                "display_size": [imgui.get_io().display_size.x, imgui.get_io().display_size.y],
+                "state": describe_state(self.state),
+                "thumbnails_rendered": self.thumbnails.rendered if self.thumbnails else 0}
+        Path(f"{path}.json").write_text(json.dumps(side, indent=1))
+
+    def _write_stats(self) -> None:
+        import numpy as np
+
+        phases: dict[str, dict[str, float]] = {}
+        for phase in sorted({p for _, _, p in self.frame_log}):
+            iv = np.array([i for i, _, p in self.frame_log if p == phase])
+            wk = np.array([w for _, w, p in self.frame_log if p == phase])
+            phases[phase] = {"frames": int(len(iv)), "interval_ms_median": float(np.median(iv)),
+                             "interval_ms_p95": float(np.percentile(iv, 95)),
+                             "work_ms_median": float(np.median(wk)),
+                             "work_ms_p95": float(np.percentile(wk, 95))}
+        out = {"phases": phases, "candidate_latency_ms": self.latencies,
+               "thumbnails_rendered": self.thumbnails.rendered if self.thumbnails else 0,
+               "viewport_renders": self.viewport.renders if self.viewport else 0,
+               "state": describe_state(self.state)}
+        Path(self.options.stats).write_text(json.dumps(out, indent=1))
+
+
+def run(cfg: dict[str, Any], options: Options) -> int:
+    """Open the window and run until it is closed (or the replay is done, if asked)."""
+    app = App(cfg, options)
+    gui = app.state.gui
+    rp = hello_imgui.RunnerParams()
+    rp.app_window_params.window_title = "sketchmo - find motion by sketching"
+    rp.app_window_params.window_geometry.size = (int(gui["width"]), int(gui["height"]))
+    if options.fullscreen:
+        rp.app_window_params.window_geometry.full_screen_mode = \
+            hello_imgui.FullScreenMode.full_monitor_work_area
+    rp.imgui_window_params.default_imgui_window_type = \
+        hello_imgui.DefaultImGuiWindowType.no_default_window
+    rp.imgui_window_params.show_menu_bar = False
+    rp.imgui_window_params.show_status_bar = False
+    rp.fps_idling.enable_idling = False
+    # The window itself needs no multisampling (imgui antialiases its own shapes); the
+    # 3D views are multisampled offscreen. On software GL this halves the frame time.
+    gl_options = hello_imgui.OpenGlOptions()
+    gl_options.anti_aliasing_samples = int(gui["window_msaa_samples"])
+    rp.renderer_backend_options.open_gl_options = gl_options
+    rp.ini_disable = True  # no imgui.ini left in the working folder
+    rp.callbacks.post_init = app.post_init
+    rp.callbacks.show_gui = app.show_gui
+    rp.callbacks.before_swap = app.before_swap
+    rp.callbacks.before_exit = app.before_exit
+    hello_imgui.run(rp)
+    return 0
+
+
+def _env_flag(name: str) -> bool:
+    return os.environ.get(name, "") not in ("", "0")

@@ -1,0 +1,502 @@
+"""OpenGL skeleton rendering into offscreen textures (shown with ``imgui.image``).
+
+Everything here runs on the GUI thread with the window's GL 3.3+ core context current.
+
+- :class:`SkeletonRenderer` owns the shaders and meshes: bones are instanced cylinders
+  (one draw call per skeleton: an instance buffer of bone start/end/colour rows), joints
+  instanced spheres, the ground a line grid; Lambert lighting with two lights.
+- :class:`RenderTarget` is a multisampled framebuffer resolved into a texture.
+- :class:`ThumbnailCache` renders a 12-joint body once per (key) into its own texture and
+  keeps the most recently used ones (candidate thumbnails are never re-rendered per frame).
+
+Camera convention for candidate thumbnails is the index's: view ``k`` of ``V`` looks from
+``D = (sin 2πk/V, 0, cos 2πk/V)`` at the body, with ``right = up × D`` and ``up = +Y``,
+orthographic, so a thumbnail looks like the sketch it matched.
+"""
+from __future__ import annotations
+
+import ctypes
+from collections import OrderedDict
+from typing import Hashable
+
+import numpy as np
+from OpenGL import GL
+
+from sketchmo.core.body import JOINT_INDEX, LIMB_FROM, LIMB_TO
+
+#: Colours (linear RGB 0..1): the figure's right side warm, left side cool, trunk grey.
+#: The canvas uses the same hues for the strokes, so sketch and skeleton read alike.
+RIGHT_RGB = (0.93, 0.45, 0.18)
+LEFT_RGB = (0.22, 0.55, 0.95)
+TRUNK_RGB = (0.80, 0.80, 0.78)
+
+_BODY_SIDE_JOINTS = {
+    "right": ("r_elbow", "r_hand", "r_knee", "r_foot"),
+    "left": ("l_elbow", "l_hand", "l_knee", "l_foot"),
+}
+
+_MESH_VS = """
+#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in vec3 i_a;
+layout(location = 3) in vec3 i_b;
+layout(location = 4) in vec3 i_color;
+uniform mat4 u_vp;
+uniform float u_radius;
+uniform int u_sphere;
+out vec3 v_nrm;
+out vec3 v_color;
+void main() {
+    vec3 world;
+    vec3 n;
+    if (u_sphere == 0) {
+        vec3 d = i_b - i_a;
+        float len = length(d);
+        vec3 z = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
+        vec3 t = abs(z.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+        vec3 x = normalize(cross(t, z));
+        vec3 y = cross(z, x);
+        world = i_a + (x * a_pos.x + y * a_pos.y) * u_radius + z * a_pos.z * len;
+        n = x * a_nrm.x + y * a_nrm.y;
+    } else {
+        world = i_a + a_pos * u_radius;
+        n = a_nrm;
+    }
+    v_nrm = n;
+    v_color = i_color;
+    gl_Position = u_vp * vec4(world, 1.0);
+}
+"""
+
+_MESH_FS = """
+#version 330 core
+in vec3 v_nrm;
+in vec3 v_color;
+uniform vec3 u_light;
+uniform vec3 u_fill;
+out vec4 frag;
+void main() {
+    vec3 n = normalize(v_nrm);
+    float shade = 0.32 + 0.62 * max(dot(n, u_light), 0.0) + 0.22 * max(dot(n, u_fill), 0.0);
+    frag = vec4(v_color * shade, 1.0);
+}
+"""
+
+_LINE_VS = """
+#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec4 a_color;
+uniform mat4 u_vp;
+out vec4 v_color;
+void main() {
+    v_color = a_color;
+    gl_Position = u_vp * vec4(a_pos, 1.0);
+}
+"""
+
+_LINE_FS = """
+#version 330 core
+in vec4 v_color;
+out vec4 frag;
+void main() { frag = v_color; }
+"""
+
+
+class RenderError(RuntimeError):
+    """A shader or framebuffer could not be made (one line for the banner)."""
+
+
+def _compile(vs: str, fs: str) -> int:
+    prog = GL.glCreateProgram()
+    shaders = []
+    for kind, src in ((GL.GL_VERTEX_SHADER, vs), (GL.GL_FRAGMENT_SHADER, fs)):
+        sh = GL.glCreateShader(kind)
+        GL.glShaderSource(sh, src)
+        GL.glCompileShader(sh)
+        if not GL.glGetShaderiv(sh, GL.GL_COMPILE_STATUS):
+            raise RenderError(f"shader compile failed: {GL.glGetShaderInfoLog(sh)!r}")
+        GL.glAttachShader(prog, sh)
+        shaders.append(sh)
+    GL.glLinkProgram(prog)
+    if not GL.glGetProgramiv(prog, GL.GL_LINK_STATUS):
+        raise RenderError(f"shader link failed: {GL.glGetProgramInfoLog(prog)!r}")
+    for sh in shaders:
+        GL.glDeleteShader(sh)
+    return int(prog)
+
+
+def _cylinder(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """Unit cylinder along +Z (z in 0..1, radius 1) as triangles: positions, normals."""
+    a = 2 * np.pi * np.arange(segments) / segments
+    b = np.roll(a, -1)
+    ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+    z0, z1 = np.zeros(segments), np.ones(segments)
+    # Two triangles per side quad: (a0, b0, b1), (a0, b1, a1).
+    pos = np.stack([
+        np.stack([ca, sa, z0], -1), np.stack([cb, sb, z0], -1), np.stack([cb, sb, z1], -1),
+        np.stack([ca, sa, z0], -1), np.stack([cb, sb, z1], -1), np.stack([ca, sa, z1], -1),
+    ], 1).reshape(-1, 3)
+    nrm = pos.copy()
+    nrm[:, 2] = 0.0
+    return pos.astype(np.float32), nrm.astype(np.float32)
+
+
+def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """Unit sphere as triangles (positions = normals)."""
+    th = np.linspace(0, np.pi, rings + 1)
+    ph = np.linspace(0, 2 * np.pi, segments + 1)
+    t0, t1 = th[:-1, None], th[1:, None]
+    p0, p1 = ph[None, :-1], ph[None, 1:]
+
+    def pt(t, p):
+        return np.stack(np.broadcast_arrays(np.sin(t) * np.cos(p), np.cos(t),
+                                            np.sin(t) * np.sin(p)), -1)
+
+    quads = [pt(t0, p0), pt(t1, p0), pt(t1, p1), pt(t0, p0), pt(t1, p1), pt(t0, p1)]
+    pos = np.stack(quads, 2).reshape(-1, 3).astype(np.float32)
+    return pos, pos.copy()
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 1.0, 0.0])
+            ) -> np.ndarray:
+    """World-to-camera matrix (4, 4), camera looking from ``eye`` at ``target``."""
+    f = np.asarray(target, float) - np.asarray(eye, float)
+    f /= max(np.linalg.norm(f), 1e-9)
+    s = np.cross(f, up)
+    if np.linalg.norm(s) < 1e-6:  # looking straight up/down
+        s = np.cross(f, np.array([0.0, 0.0, 1.0]))
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ np.asarray(eye, float)
+    return m
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    f = 1.0 / np.tan(np.radians(fov_y_deg) / 2)
+    m = np.zeros((4, 4))
+    m[0, 0], m[1, 1] = f / aspect, f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.ndarray:
+    m = np.eye(4)
+    m[0, 0], m[1, 1] = 1.0 / half_w, 1.0 / half_h
+    m[2, 2] = -2.0 / (far - near)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+def view_direction(view: int, n_views: int) -> np.ndarray:
+    """Camera direction D of index view ``view`` (from the body towards the camera)."""
+    a = 2 * np.pi * view / max(1, n_views)
+    return np.array([np.sin(a), 0.0, np.cos(a)])
+
+
+def body_bones(body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bone rows of a 12-joint body: (11, 2, 3) segments and (11, 3) colours."""
+    body = np.asarray(body, np.float32)
+    segs = np.stack([body[LIMB_FROM], body[LIMB_TO]], 1)
+    colors = np.empty((len(LIMB_TO), 3), np.float32)
+    colors[:] = TRUNK_RGB
+    right = [JOINT_INDEX[n] for n in _BODY_SIDE_JOINTS["right"]]
+    left = [JOINT_INDEX[n] for n in _BODY_SIDE_JOINTS["left"]]
+    colors[np.isin(LIMB_TO, right)] = RIGHT_RGB
+    colors[np.isin(LIMB_TO, left)] = LEFT_RGB
+    return segs, colors
+
+
+def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_points: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Which FK points each bone joins, and its colour, for a full skeleton.
+
+    Parameters
+    ----------
+    parents : (J,) parent joint of each joint (-1 for the root)
+    end_parents : (E,) joint each End Site hangs from
+    body_points : (12,) FK point of each body joint (to tell left from right)
+
+    Returns
+    -------
+    bone_from, bone_to : (B,) int point indices
+    colors : (B, 3) float32
+    """
+    parents = np.asarray(parents, np.intp)
+    end_parents = np.asarray(end_parents, np.intp)
+    n_j = len(parents)
+    point_parent = np.concatenate([parents, end_parents])
+    joints = np.flatnonzero(point_parent >= 0)
+    bone_to = joints
+    bone_from = point_parent[joints]
+
+    def ancestors(points: list[int]) -> np.ndarray:
+        mark = np.zeros(len(point_parent), bool)
+        for p in points:
+            while p >= 0 and not mark[p]:
+                mark[p] = True
+                p = int(point_parent[p]) if p < len(point_parent) else -1
+        return mark
+
+    bp = np.asarray(body_points, np.intp)
+    right = ancestors([int(bp[JOINT_INDEX[n]]) for n in _BODY_SIDE_JOINTS["right"]])
+    left = ancestors([int(bp[JOINT_INDEX[n]]) for n in _BODY_SIDE_JOINTS["left"]])
+    colors = np.empty((len(bone_to), 3), np.float32)
+    colors[:] = TRUNK_RGB
+    colors[right[bone_to] & ~left[bone_to]] = RIGHT_RGB
+    colors[left[bone_to] & ~right[bone_to]] = LEFT_RGB
+    del n_j
+    return bone_from.astype(np.intp), bone_to.astype(np.intp), colors
+
+
+class RenderTarget:
+    """A multisampled framebuffer resolved into a plain RGBA texture of the same size."""
+
+    def __init__(self, width: int, height: int, samples: int = 4) -> None:
+        self.width, self.height = max(1, int(width)), max(1, int(height))
+        self.samples = int(samples)
+        self.texture = int(GL.glGenTextures(1))
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.texture)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, self.width, self.height, 0,
+                        GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, None)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+        self.resolve_fbo = int(GL.glGenFramebuffers(1))
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.resolve_fbo)
+        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D,
+                                  self.texture, 0)
+        self.fbo = int(GL.glGenFramebuffers(1))
+        self.color_rb, self.depth_rb = (int(x) for x in GL.glGenRenderbuffers(2))
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
+        for rb, fmt, att in ((self.color_rb, GL.GL_RGBA8, GL.GL_COLOR_ATTACHMENT0),
+                             (self.depth_rb, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)):
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+            GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, self.samples, fmt,
+                                                self.width, self.height)
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, att, GL.GL_RENDERBUFFER, rb)
+        status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, 0)
+        if status != GL.GL_FRAMEBUFFER_COMPLETE:
+            self.delete()
+            raise RenderError(f"offscreen framebuffer incomplete (status 0x{int(status):x})")
+
+    def begin(self, clear_rgb: tuple[float, float, float]) -> tuple:
+        """Bind for drawing; returns the state to hand to :meth:`end`."""
+        prev_fbo = GL.glGetIntegerv(GL.GL_FRAMEBUFFER_BINDING)
+        prev_vp = GL.glGetIntegerv(GL.GL_VIEWPORT)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
+        GL.glViewport(0, 0, self.width, self.height)
+        GL.glClearColor(*clear_rgb, 1.0)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glDisable(GL.GL_SCISSOR_TEST)
+        GL.glDisable(GL.GL_BLEND)
+        return int(prev_fbo), [int(v) for v in prev_vp]
+
+    def end(self, saved: tuple) -> None:
+        """Resolve into the texture and restore the previous framebuffer and viewport."""
+        prev_fbo, vp = saved
+        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self.resolve_fbo)
+        GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
+                             GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
+        GL.glViewport(*vp)
+        GL.glDisable(GL.GL_DEPTH_TEST)
+
+    def delete(self) -> None:
+        GL.glDeleteFramebuffers(2, [self.fbo, self.resolve_fbo])
+        GL.glDeleteRenderbuffers(2, [self.color_rb, self.depth_rb])
+        GL.glDeleteTextures([self.texture])
+
+
+class SkeletonRenderer:
+    """Shaders, meshes and the draw calls for skeletons and the ground grid."""
+
+    def __init__(self) -> None:
+        self.mesh_prog = _compile(_MESH_VS, _MESH_FS)
+        self.line_prog = _compile(_LINE_VS, _LINE_FS)
+        self._u = {name: GL.glGetUniformLocation(self.mesh_prog, name)
+                   for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill")}
+        self._u_line_vp = GL.glGetUniformLocation(self.line_prog, "u_vp")
+        self._meshes = {}
+        for name, (pos, nrm) in (("cylinder", _cylinder()), ("sphere", _sphere())):
+            vao = int(GL.glGenVertexArrays(1))
+            vbo, ibo = (int(x) for x in GL.glGenBuffers(2))
+            GL.glBindVertexArray(vao)
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
+            data = np.ascontiguousarray(np.concatenate([pos, nrm], 1), np.float32)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+            for loc, off in ((0, 0), (1, 12)):
+                GL.glEnableVertexAttribArray(loc)
+                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 24, ctypes.c_void_p(off))
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
+            for loc, off in ((2, 0), (3, 12), (4, 24)):  # per instance: a, b, colour
+                GL.glEnableVertexAttribArray(loc)
+                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 36, ctypes.c_void_p(off))
+                GL.glVertexAttribDivisor(loc, 1)
+            GL.glBindVertexArray(0)
+            self._meshes[name] = (vao, ibo, len(pos))
+        self.line_vao = int(GL.glGenVertexArrays(1))
+        self.line_vbo = int(GL.glGenBuffers(1))
+        GL.glBindVertexArray(self.line_vao)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
+        GL.glEnableVertexAttribArray(0)
+        GL.glVertexAttribPointer(0, 3, GL.GL_FLOAT, False, 28, ctypes.c_void_p(0))
+        GL.glEnableVertexAttribArray(1)
+        GL.glVertexAttribPointer(1, 4, GL.GL_FLOAT, False, 28, ctypes.c_void_p(12))
+        GL.glBindVertexArray(0)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+
+    def _mesh_uniforms(self, vp: np.ndarray, eye_dir: np.ndarray) -> None:
+        GL.glUseProgram(self.mesh_prog)
+        GL.glUniformMatrix4fv(self._u["u_vp"], 1, GL.GL_TRUE, vp.astype(np.float32))
+        key = np.asarray(eye_dir, float) + np.array([0.3, 0.8, 0.2])
+        key /= np.linalg.norm(key)
+        GL.glUniform3f(self._u["u_light"], *key)
+        GL.glUniform3f(self._u["u_fill"], *(-key * np.array([1.0, 0.2, 1.0])))
+
+    def _instances(self, mesh: str, rows: np.ndarray, radius: float, sphere: bool) -> None:
+        vao, ibo, n_verts = self._meshes[mesh]
+        rows = np.ascontiguousarray(rows, np.float32)
+        GL.glUniform1f(self._u["u_radius"], float(radius))
+        GL.glUniform1i(self._u["u_sphere"], 1 if sphere else 0)
+        GL.glBindVertexArray(vao)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, rows.nbytes, rows, GL.GL_STREAM_DRAW)
+        GL.glDrawArraysInstanced(GL.GL_TRIANGLES, 0, n_verts, len(rows))
+        GL.glBindVertexArray(0)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+
+    def draw_skeleton(self, vp: np.ndarray, eye_dir: np.ndarray, segments: np.ndarray,
+                      colors: np.ndarray, radius: float, joints: np.ndarray | None = None,
+                      joint_radius: float | None = None) -> None:
+        """Draw bones (B, 2, 3) as lit cylinders and optional joints (N, 3) as spheres,
+        one instanced draw call each."""
+        segments = np.asarray(segments, np.float32).reshape(-1, 2, 3)
+        finite = np.isfinite(segments).all(axis=(1, 2))
+        if not finite.any():
+            return
+        self._mesh_uniforms(vp, eye_dir)
+        rows = np.concatenate([segments[finite, 0], segments[finite, 1],
+                               np.asarray(colors, np.float32)[finite]], 1)
+        self._instances("cylinder", rows, radius, sphere=False)
+        if joints is not None:
+            joints = np.asarray(joints, np.float32).reshape(-1, 3)
+            joints = joints[np.isfinite(joints).all(1)]
+            jrows = np.concatenate([joints, joints, np.broadcast_to(
+                np.array(TRUNK_RGB, np.float32) * 1.05, joints.shape)], 1)
+            self._instances("sphere", jrows, joint_radius or radius * 1.4, sphere=True)
+        GL.glUseProgram(0)
+
+    def draw_lines(self, vp: np.ndarray, vertices: np.ndarray) -> None:
+        """Draw GL_LINES from (N, 7) rows of x, y, z, r, g, b, a (blended)."""
+        vertices = np.ascontiguousarray(vertices, np.float32)
+        GL.glUseProgram(self.line_prog)
+        GL.glUniformMatrix4fv(self._u_line_vp, 1, GL.GL_TRUE, vp.astype(np.float32))
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glBindVertexArray(self.line_vao)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, vertices.nbytes, vertices, GL.GL_STREAM_DRAW)
+        GL.glDrawArrays(GL.GL_LINES, 0, len(vertices))
+        GL.glBindVertexArray(0)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
+        GL.glDisable(GL.GL_BLEND)
+        GL.glUseProgram(0)
+
+
+def ground_grid(center_xz: tuple[float, float], half: float = 5.0, step: float = 0.5
+                ) -> np.ndarray:
+    """Line vertices (N, 7) of a ground grid on y = 0 around a point, snapped to the step
+    so it does not swim as the camera follows the root; fades towards the edge."""
+    cx = np.round(center_xz[0] / step) * step
+    cz = np.round(center_xz[1] / step) * step
+    ticks = np.arange(-half, half + step / 2, step)
+    n = len(ticks)
+    major = np.isclose(np.mod(np.round(ticks / step), 2), 0)
+    alpha = np.where(major, 0.55, 0.3)
+    xs = np.empty((n, 2, 7), np.float32)  # lines along z at each x
+    xs[:, 0, :3] = np.stack([cx + ticks, np.zeros(n), np.full(n, cz - half)], 1)
+    xs[:, 1, :3] = np.stack([cx + ticks, np.zeros(n), np.full(n, cz + half)], 1)
+    zs = np.empty((n, 2, 7), np.float32)  # lines along x at each z
+    zs[:, 0, :3] = np.stack([np.full(n, cx - half), np.zeros(n), cz + ticks], 1)
+    zs[:, 1, :3] = np.stack([np.full(n, cx + half), np.zeros(n), cz + ticks], 1)
+    for arr in (xs, zs):
+        arr[:, :, 3:6] = (0.55, 0.58, 0.62)
+        arr[:, :, 6] = alpha[:, None] * (1 - np.abs(ticks) / (half + step))[:, None]
+    return np.concatenate([xs, zs]).reshape(-1, 7)
+
+
+class ThumbnailCache:
+    """Candidate skeletons rendered once each into a texture, most recently used kept.
+
+    Parameters
+    ----------
+    renderer : SkeletonRenderer
+    size : int
+        Texture edge in pixels.
+    capacity : int
+        Textures kept (older ones are deleted).
+    samples : int
+        MSAA samples.
+    """
+
+    BACKGROUND = (0.13, 0.14, 0.16)
+
+    def __init__(self, renderer: SkeletonRenderer, size: int = 160, capacity: int = 96,
+                 samples: int = 4) -> None:
+        self.renderer = renderer
+        self.size = int(size)
+        self.capacity = int(capacity)
+        self.samples = samples
+        self._targets: OrderedDict[Hashable, RenderTarget] = OrderedDict()
+        self.rendered = 0  # renders so far (tests / benchmark: never per frame)
+
+    def texture(self, key: Hashable, body: np.ndarray, view: int, n_views: int) -> int:
+        """The texture of ``body`` (12, 3) seen from index view ``view``, rendered on first use."""
+        target = self._targets.get(key)
+        if target is not None:
+            self._targets.move_to_end(key)
+            return target.texture
+        target = RenderTarget(self.size, self.size, self.samples)
+        self._render(target, np.asarray(body, float), view, n_views)
+        self._targets[key] = target
+        while len(self._targets) > self.capacity:
+            _, old = self._targets.popitem(last=False)
+            old.delete()
+        self.rendered += 1
+        return target.texture
+
+    def has(self, key: Hashable) -> bool:
+        return key in self._targets
+
+    def _render(self, target: RenderTarget, body: np.ndarray, view: int, n_views: int) -> None:
+        d = view_direction(view, n_views)
+        ok = body[np.isfinite(body).all(1)]
+        center = (ok.min(0) + ok.max(0)) / 2 if len(ok) else np.zeros(3)
+        right = np.cross([0.0, 1.0, 0.0], d)
+        proj2 = np.stack([(ok - center) @ right, (ok - center)[:, 1]], 1) if len(ok) else np.ones((1, 2))
+        half = max(float(np.abs(proj2).max()) * 1.18, 0.3)
+        vp = orthographic(half, half, 0.1, 20.0) @ look_at(center + d * 8.0, center)
+        segs, colors = body_bones(body)
+        saved = target.begin(self.BACKGROUND)
+        try:
+            self.renderer.draw_skeleton(vp, d, segs, colors, radius=half * 0.045,
+                                        joints=body, joint_radius=half * 0.06)
+        finally:
+            target.end(saved)
+
+    def clear(self) -> None:
+        for target in self._targets.values():
+            target.delete()
+        self._targets.clear()
