@@ -97,6 +97,7 @@ class App:
         self.errors_seen: set[str] = set()
         self.last_input = time.monotonic()
         self.ready_frames = 0
+        self.gl_renderer = ""
 
     # -- callbacks ------------------------------------------------------------------------
     def post_init(self) -> None:
@@ -106,10 +107,17 @@ class App:
 
         samples = int(self.state.gui["msaa_samples"])
         try:
+            from OpenGL import GL
+
+            renderer_name = (GL.glGetString(GL.GL_RENDERER) or b"").decode(errors="replace")
+            self.gl_renderer = renderer_name
+            # Software GL (llvmpipe, softpipe): multisampling the viewport every frame costs
+            # more than the rest of the frame; thumbnails are rendered once, so keep it there.
+            software = any(k in renderer_name.lower() for k in ("llvmpipe", "softpipe", "swrast"))
             self.renderer = SkeletonRenderer()
             self.thumbnails = ThumbnailCache(self.renderer, int(self.state.gui["thumbnail_px"]),
                                              samples=samples)
-            self.viewport = Viewport3D(self.renderer, samples)
+            self.viewport = Viewport3D(self.renderer, 0 if software else samples)
         except Exception as exc:
             self._report(exc, "3D rendering unavailable")
         style = imgui.get_style()
@@ -181,6 +189,7 @@ class App:
         if self.replay is not None:
             for ev in self.replay.next_events(st.busy):
                 self.state.handle(ev)
+        self._input()  # before drawing, so a stroke shows in the frame it was drawn
         runner = hello_imgui.get_runner_params()
         # Render continuously while anything moves; idle (low fps) otherwise.
         runner.fps_idling.enable_idling = not (
@@ -199,7 +208,6 @@ class App:
         imgui.end()
 
     def _after_ui(self) -> None:
-        self._input()
         self._shortcuts()
         self._idle()
         self._headless()
@@ -241,7 +249,8 @@ class App:
         status.gui(self)
 
     def _input(self) -> None:
-        """Pen and mouse through the tablet layer into the one event handler."""
+        """Pen and mouse through the tablet layer into the one event handler (the canvas
+        placement and press state are the previous frame's: the layout is stable)."""
         st = self.state
         tab = self.tablet
         mouse = None
@@ -366,6 +375,7 @@ class App:
         out = {"phases": phases, "candidate_latency_ms": self.latencies,
                "thumbnails_rendered": self.thumbnails.rendered if self.thumbnails else 0,
                "viewport_renders": self.viewport.renders if self.viewport else 0,
+               "gl_renderer": self.gl_renderer,
                "state": describe_state(self.state)}
         Path(self.options.stats).write_text(json.dumps(out, indent=1))
 

@@ -253,25 +253,32 @@ def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_point
     return bone_from.astype(np.intp), bone_to.astype(np.intp), colors
 
 
+def _color_texture(width: int, height: int) -> tuple[int, int]:
+    """An RGBA texture and a framebuffer drawing into it."""
+    tex = int(GL.glGenTextures(1))
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tex)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, width, height, 0,
+                    GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, None)
+    for name, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR),
+                        (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+                        (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE),
+                        (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)):
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, name, value)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    fbo = int(GL.glGenFramebuffers(1))
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
+    GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D, tex, 0)
+    GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
+    return tex, fbo
+
+
 class RenderTarget:
     """A multisampled framebuffer resolved into a plain RGBA texture of the same size."""
 
     def __init__(self, width: int, height: int, samples: int = 4) -> None:
         self.width, self.height = max(1, int(width)), max(1, int(height))
         self.samples = int(samples)
-        self.texture = int(GL.glGenTextures(1))
-        GL.glBindTexture(GL.GL_TEXTURE_2D, self.texture)
-        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, self.width, self.height, 0,
-                        GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, None)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE)
-        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE)
-        GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
-        self.resolve_fbo = int(GL.glGenFramebuffers(1))
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.resolve_fbo)
-        GL.glFramebufferTexture2D(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_TEXTURE_2D,
-                                  self.texture, 0)
+        self.texture, self.resolve_fbo = _color_texture(self.width, self.height)
         self.fbo = int(GL.glGenFramebuffers(1))
         self.color_rb, self.depth_rb = (int(x) for x in GL.glGenRenderbuffers(2))
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
@@ -302,11 +309,13 @@ class RenderTarget:
         GL.glDisable(GL.GL_BLEND)
         return int(prev_fbo), [int(v) for v in prev_vp]
 
-    def end(self, saved: tuple) -> None:
-        """Resolve into the texture and restore the previous framebuffer and viewport."""
+    def end(self, saved: tuple, resolve_into: int | None = None) -> None:
+        """Resolve into the texture (or the framebuffer ``resolve_into``) and restore the
+        previous framebuffer and viewport."""
         prev_fbo, vp = saved
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self.resolve_fbo)
+        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER,
+                             self.resolve_fbo if resolve_into is None else resolve_into)
         GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
                              GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
@@ -459,28 +468,34 @@ class ThumbnailCache:
         self.size = int(size)
         self.capacity = int(capacity)
         self.samples = samples
-        self._targets: OrderedDict[Hashable, RenderTarget] = OrderedDict()
+        # One multisampled scratch target; each thumbnail keeps only a resolved texture.
+        self._scratch: RenderTarget | None = None
+        self._targets: OrderedDict[Hashable, tuple[int, int]] = OrderedDict()
         self.rendered = 0  # renders so far (tests / benchmark: never per frame)
 
     def texture(self, key: Hashable, body: np.ndarray, view: int, n_views: int) -> int:
         """The texture of ``body`` (12, 3) seen from index view ``view``, rendered on first use."""
-        target = self._targets.get(key)
-        if target is not None:
+        found = self._targets.get(key)
+        if found is not None:
             self._targets.move_to_end(key)
-            return target.texture
-        target = RenderTarget(self.size, self.size, self.samples)
-        self._render(target, np.asarray(body, float), view, n_views)
-        self._targets[key] = target
+            return found[0]
+        if self._scratch is None:
+            self._scratch = RenderTarget(self.size, self.size, self.samples)
+        tex, fbo = _color_texture(self.size, self.size)
+        self._render(self._scratch, np.asarray(body, float), view, n_views, fbo)
+        self._targets[key] = (tex, fbo)
         while len(self._targets) > self.capacity:
-            _, old = self._targets.popitem(last=False)
-            old.delete()
+            _, (old_tex, old_fbo) = self._targets.popitem(last=False)
+            GL.glDeleteFramebuffers(1, [old_fbo])
+            GL.glDeleteTextures([old_tex])
         self.rendered += 1
-        return target.texture
+        return tex
 
     def has(self, key: Hashable) -> bool:
         return key in self._targets
 
-    def _render(self, target: RenderTarget, body: np.ndarray, view: int, n_views: int) -> None:
+    def _render(self, target: RenderTarget, body: np.ndarray, view: int, n_views: int,
+                into_fbo: int) -> None:
         d = view_direction(view, n_views)
         ok = body[np.isfinite(body).all(1)]
         center = (ok.min(0) + ok.max(0)) / 2 if len(ok) else np.zeros(3)
@@ -494,9 +509,10 @@ class ThumbnailCache:
             self.renderer.draw_skeleton(vp, d, segs, colors, radius=half * 0.045,
                                         joints=body, joint_radius=half * 0.06)
         finally:
-            target.end(saved)
+            target.end(saved, resolve_into=into_fbo)
 
     def clear(self) -> None:
-        for target in self._targets.values():
-            target.delete()
+        for tex, fbo in self._targets.values():
+            GL.glDeleteFramebuffers(1, [fbo])
+            GL.glDeleteTextures([tex])
         self._targets.clear()

@@ -95,7 +95,7 @@ def gui(app: Any, size: tuple[float, float]) -> None:
         imgui.push_id(i)
         sel = i == state.result_index
         label = _result_label(state, r, i + 1)
-        if imgui.selectable(f"{label}##r", sel, 0, vec2(0, imgui.get_text_line_height() * 2.2))[0]:
+        if imgui.selectable(f"{label}##r", sel)[0]:
             state.select_result(i)
         kind = "spliced through the motion graph" if r.synthesized else "one clip"
         imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), f"    score {r.score:.3f} - {kind}")
@@ -152,10 +152,8 @@ def _playback_controls(app: Any, width: float) -> None:
     n = pb.n_frames if pb is not None else 1
     frame = int(pb.frame) if pb is not None else 0
     speed_w = 150.0
-    imgui.set_next_item_width(max(80.0, width - imgui.get_cursor_pos_x() - speed_w - 90 +
-                                  imgui.get_window_pos().x - imgui.get_cursor_screen_pos().x +
-                                  imgui.get_cursor_pos_x()))
-    sx, sy = imgui.get_cursor_screen_pos()
+    imgui.set_next_item_width(max(80.0, imgui.get_content_region_avail().x - speed_w
+                                  - imgui.get_style().item_spacing.x))
     changed, frame = imgui.slider_int("##scrub", frame, 0, max(0, n - 1),
                                       f"frame %d / {n}" if pb is not None else "no result")
     smin, smax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
@@ -174,11 +172,10 @@ def _playback_controls(app: Any, width: float) -> None:
     imgui.same_line()
     imgui.set_next_item_width(speed_w)
     speed = pb.speed if pb is not None else 1.0
-    changed, speed = imgui.slider_float("speed", speed, 0.1, 2.0, "speed %.2fx")
+    changed, speed = imgui.slider_float("##speed", speed, 0.1, 2.0, "speed %.2fx")
     if changed and pb is not None:
         pb.speed = speed
     imgui.end_disabled()
-    del sx, sy
 
 
 def _export_controls(app: Any) -> None:

@@ -293,6 +293,7 @@ class AppState:
         changed = self.session.apply(ev)
         if changed == "stroke" and len(before.strokes) == 5:
             self.view(before).completed_at = time.perf_counter()
+            self.refresh(before)  # candidates in this very frame (the 100 ms budget)
         if changed in ("delete_posture", "move_posture"):
             self._forget_results()
         if kind == "retrieve":
