@@ -48,7 +48,9 @@ def gui(app: Any, size: tuple[float, float]) -> None:
         return
     cands = view.candidates
     if not cands:
-        why = ("no library loaded" if state.retriever is None else
+        why = (("the library has no usable motions; open another folder below"
+                if state.opened is not None else "the library is still loading")
+               if state.retriever is None else
                "nothing could be labelled in this sketch" if not view.labelled.usable else
                "no match found")
         _center_note(size, f"No candidates: {why}.")
@@ -112,7 +114,21 @@ def gui(app: Any, size: tuple[float, float]) -> None:
         view.completed_at = None
 
 
+_FIT_CACHE: dict[tuple[str, int, float], str] = {}
+
+
 def _fit(text: str, width: float) -> str:
+    """``text`` cut to ``width`` pixels (memoised: the grid draws the same labels every frame)."""
+    key = (text, int(width), imgui.get_font_size())
+    hit = _FIT_CACHE.get(key)
+    if hit is None:
+        if len(_FIT_CACHE) > 2000:
+            _FIT_CACHE.clear()
+        hit = _FIT_CACHE[key] = _cut(text, width)
+    return hit
+
+
+def _cut(text: str, width: float) -> str:
     if imgui.calc_text_size(text).x <= width:
         return text
     while text and imgui.calc_text_size(text + "..").x > width:

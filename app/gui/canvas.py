@@ -233,22 +233,26 @@ def controls(app: Any) -> None:
     state = app.state
     s = state.session
     h = style.button_height()
-    if imgui.button("Undo stroke  (Ctrl+Z)", vec2(0, h)):
+    labels = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
+    pad = imgui.get_style().frame_padding.x * 2 + imgui.get_style().item_spacing.x
+    need = sum(imgui.calc_text_size(t).x + pad for t in labels) + 40
+    if imgui.button(labels[0], vec2(0, h)):
         state.action("undo")
     imgui.same_line()
-    if imgui.button("Clear posture  (Del)", vec2(0, h)):
+    if imgui.button(labels[1], vec2(0, h)):
         state.action("clear")
     imgui.same_line()
     imgui.begin_disabled(not s.current.strokes)
-    if imgui.button("Next posture  (Enter)", vec2(0, h)):
+    if imgui.button(labels[2], vec2(0, h)):
         state.action("next_posture")
     imgui.end_disabled()
-    imgui.same_line()
+    if need <= imgui.get_content_region_avail().x + imgui.get_cursor_pos_x():
+        imgui.same_line()  # else on its own row: never clipped, whatever the text size
     ready = state.retriever is not None and any(p.strokes for p in s.postures)
     imgui.begin_disabled(not ready or state.busy)
     imgui.push_style_color(imgui.Col_.button, imgui.ImVec4(0.18, 0.5, 0.25, 1.0))
     imgui.push_style_color(imgui.Col_.button_hovered, imgui.ImVec4(0.22, 0.6, 0.3, 1.0))
-    if imgui.button("Find motion  (F)", vec2(-1, h)):
+    if imgui.button(labels[3], vec2(-1, h)):
         state.action("retrieve")
     imgui.pop_style_color(2)
     imgui.end_disabled()

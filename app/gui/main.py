@@ -85,6 +85,7 @@ class App:
         self.canvas_active = False
         self.canvas_hovered = False
         self.painter = canvas.StrokePainter()
+        self.strip_cache: dict[tuple, list] = {}
         self.renderer = None
         self.thumbnails: Any = None
         self.viewport: Any = None
@@ -118,6 +119,7 @@ class App:
             self.thumbnails = ThumbnailCache(self.renderer, int(self.state.gui["thumbnail_px"]),
                                              samples=samples)
             self.viewport = Viewport3D(self.renderer, 0 if software else samples)
+            self.thumbnails.warm_up()
         except Exception as exc:
             self._report(exc, "3D rendering unavailable")
         style = imgui.get_style()
@@ -222,8 +224,11 @@ class App:
         # Left column: guide, canvas, buttons, key-posture strip.
         imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         canvas.guide(self)
-        strip_h = max(170.0, main_h * 0.24)
-        controls_h = imgui.get_frame_height() * 1.25 + spacing.y * 2 + imgui.get_text_line_height() * 1.3
+        line = imgui.get_text_line_height()
+        strip_h = max(line * 10.5, main_h * 0.24)
+        controls_h = imgui.get_frame_height() * 1.25 + spacing.y * 2 + line * 1.3
+        if self.options.fullscreen:
+            controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
         canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
         self.canvas_view = canvas.gui(self, (imgui.get_content_region_avail().x, canvas_h))
         canvas.controls(self)

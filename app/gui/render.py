@@ -491,6 +491,18 @@ class ThumbnailCache:
         self.rendered += 1
         return tex
 
+    def warm_up(self) -> None:
+        """Render one throwaway thumbnail: the driver compiles its shader variants now,
+        not when the first real posture is waiting for its candidates."""
+        from sketchmo.core.simulate import example_postures
+
+        body = np.asarray(example_postures()[0], float)
+        self.texture("__warm_up__", body, 0, 8)
+        tex, fbo = self._targets.pop("__warm_up__")
+        GL.glDeleteFramebuffers(1, [fbo])
+        GL.glDeleteTextures([tex])
+        self.rendered -= 1
+
     def has(self, key: Hashable) -> bool:
         return key in self._targets
 

@@ -193,5 +193,16 @@ def _export_controls(app: Any) -> None:
         state.request_export()
     imgui.end_disabled()
     imgui.same_line()
-    where = state.last_export or f"to {state.export_dir()}"
-    imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), ("saved " if state.last_export else "") + where)
+    where = f"saved {state.last_export}" if state.last_export else f"to {state.export_dir()}"
+    imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), _fit_left(where, imgui.get_content_region_avail().x))
+    if imgui.is_item_hovered():
+        imgui.set_tooltip(where)
+
+
+def _fit_left(text: str, width: float) -> str:
+    """``text`` shortened from the left (paths: the file name matters most)."""
+    if imgui.calc_text_size(text).x <= width:
+        return text
+    while len(text) > 4 and imgui.calc_text_size(".." + text).x > width:
+        text = text[1:]
+    return ".." + text

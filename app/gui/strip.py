@@ -57,7 +57,7 @@ def gui(app: Any, height: float) -> None:
         imgui.pop_id()
         imgui.same_line(0, 14)
     if s.postures[-1].strokes:
-        if imgui.button("+ New\nposture", vec2(thumb * 0.6, thumb)):
+        if imgui.button("+ New\nposture", vec2(imgui.calc_text_size("posture").x + 24, thumb)):
             state.action("next_posture")
     imgui.end_child()
 
@@ -85,10 +85,17 @@ def _thumbnail(app: Any, i: int, p: Any, size: float) -> None:
         center = (lo + hi) / 2
         view = CanvasView((x + w / 2 - center[0] * scale, y + size / 2 - center[1] * scale), scale,
                           (cw, ch))
+        cache = app.strip_cache
+        if len(cache) > 300:
+            cache.clear()
         for k, xy in enumerate(pts):
-            scr = view.to_screen(xy[:: max(1, len(xy) // 40)] if len(xy) > 80 else xy)
-            dl.add_polyline([imgui.ImVec2(float(a), float(b)) for a, b in scr],
-                            u32(stroke_color(k)), 2.0, 0)
+            # Finished strokes keep their screen polyline while the strip does not move.
+            key = (id(xy), len(xy), round(x, 1), round(y, 1), round(scale, 4))
+            line = cache.get(key)
+            if line is None:
+                scr = view.to_screen(xy[:: max(1, len(xy) // 40)] if len(xy) > 80 else xy)
+                line = cache[key] = [imgui.ImVec2(float(a), float(b)) for a, b in scr]
+            dl.add_polyline(line, u32(stroke_color(k)), 2.0, 0)
     border = style.ACCENT if current else style.PAPER_EDGE
     dl.add_rect(vec2(x, y), vec2(x + w, y + size), u32(border), 4.0, 3.0 if current else 1.0)
     n = len(p.strokes)

@@ -1,0 +1,132 @@
+"""GUI frame-time benchmark: the real app in a real window (Xvfb + Mesa llvmpipe when no
+DISPLAY is set), measured by the app itself (``--stats``).
+
+Two runs, each ``sketchmo gui --exit-after-replay --linger S --stats JSON``:
+
+- idle: the window with an empty canvas (library loaded, nothing drawn);
+- playing: a replayed session (real CMU postures drawn by the sketch simulator, a real
+  two-trial CMU library) that ends with 16 candidate thumbnails on screen and the found
+  motion playing in the 3D viewport, then ``S`` seconds of frames.
+
+Per phase it prints the frame interval (wall time between frames: what the user sees)
+and the app's own work per frame (Python + the GL calls it makes), median and 95th
+percentile, and the candidate latency (a posture's last pen-up to all its thumbnails
+drawn) of every completed posture.
+
+Run by hand::
+
+    python tests/benchmarks/bench_gui.py [--linger 6] [--size 1600x1000] [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+SHARED = Path(__file__).resolve().parents[2].parent / "shared"
+TRIALS = ("14/14_06.amc", "14/14_14.amc")
+CANVAS = (600, 600)
+
+
+def start_xvfb(size: str) -> tuple[subprocess.Popen | None, dict]:
+    env = dict(os.environ)
+    if env.get("DISPLAY"):
+        return None, env
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        sys.exit("bench_gui: no DISPLAY and Xvfb is not installed")
+    number = next(n for n in range(120, 160) if not Path(f"/tmp/.X{n}-lock").exists())
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sock = Path(f"/tmp/.X11-unix/X{number}")
+    deadline = time.monotonic() + 15
+    while not sock.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    env.update(DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
+    return proc, env
+
+
+def make_library(root: Path) -> Path:
+    lib = root / "cmu14"
+    lib.mkdir()
+    for rel in ("14/14.asf", *TRIALS):
+        (lib / Path(rel).name).symlink_to(SHARED / "mocap" / "cmu" / rel)
+    (lib / "index.csv").symlink_to(SHARED / "mocap" / "cmu" / "index.csv")
+    return lib
+
+
+def make_log(path: Path) -> None:
+    from sketchmo.core.library import load_motion
+    from sketchmo.core.simulate import simulate_session
+    from sketchmo.core.strokelog import write_stroke_log
+
+    bodies = [load_motion(SHARED / "mocap" / "cmu" / rel).body for rel in TRIALS]
+    picks = np.stack([bodies[0][400], bodies[0][470], bodies[1][1200]])
+    events, _ = simulate_session(picks, 0.25, np.random.default_rng(7), canvas=CANVAS, noise=1.0)
+    events = events[:-1]
+    events.append({"type": "retrieve", "t": events[-1]["t"] + 0.5})
+    write_stroke_log(path, events, CANVAS)
+
+
+def run(env: dict, work: Path, name: str, args: list[str], linger: float) -> dict:
+    stats = work / f"{name}.json"
+    argv = [sys.executable, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
+            "--linger", str(linger), "--stats", str(stats), "--record", str(work / f"{name}.jsonl"),
+            "--screenshot", str(work / f"{name}.png"), *args]
+    proc = subprocess.run(argv, env=env, cwd=work, capture_output=True, text=True, timeout=300)
+    if proc.returncode != 0:
+        sys.exit(f"bench_gui: the app failed ({proc.returncode}): {proc.stderr[-2000:]}")
+    return json.loads(stats.read_text())
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--linger", type=float, default=6.0, help="seconds measured after the replay")
+    ap.add_argument("--size", default="1600x1000", help="screen (and window) size")
+    ap.add_argument("--quick", action="store_true", help="short run for CI")
+    ap.add_argument("--keep", metavar="DIR", help="keep screenshots and stats here")
+    args = ap.parse_args()
+    linger = 1.5 if args.quick else args.linger
+    xvfb, env = start_xvfb(args.size)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            work = Path(args.keep) if args.keep else Path(tmp)
+            work.mkdir(parents=True, exist_ok=True)
+            w, h = args.size.split("x")
+            (work / "bench.toml").write_text(f"[gui]\nwidth = {w}\nheight = {h}\ncandidates = 16\n")
+            env = dict(env, XDG_CACHE_HOME=str(work / "cache"), XDG_DATA_HOME=str(work / "data"))
+            lib = make_library(work) if not (work / "cmu14").exists() else work / "cmu14"
+            make_log(work / "session.jsonl")
+            common = ["--config", str(work / "bench.toml"), "--library", str(lib)]
+            idle = run(env, work, "idle", common, linger)
+            playing = run(env, work, "playing", common + ["--replay", str(work / "session.jsonl")],
+                          linger)
+    finally:
+        if xvfb is not None:
+            xvfb.terminate()
+    print(f"GL renderer: {playing.get('gl_renderer', '?')}   window {args.size}")
+    print(f"{'phase':<14} {'frames':>6} {'interval ms (median / p95)':>28} {'work ms (median / p95)':>24}")
+    rows = [("idle", idle["phases"].get("idle"))]
+    rows += [(k, v) for k, v in playing["phases"].items() if k.startswith("playing")]
+    for name, ph in rows:
+        if not ph:
+            continue
+        print(f"{name:<14} {ph['frames']:>6} {ph['interval_ms_median']:>15.1f} / "
+              f"{ph['interval_ms_p95']:>6.1f}    {ph['work_ms_median']:>12.1f} / {ph['work_ms_p95']:>6.1f}")
+    lat = playing["candidate_latency_ms"]
+    print("candidate latency ms (pen-up of the 5th stroke to all thumbnails drawn): "
+          + ", ".join(f"{v:.0f}" for v in lat))
+    print(f"thumbnails rendered: {playing['thumbnails_rendered']} (once each), "
+          f"viewport renders: {playing['viewport_renders']}")
+
+
+if __name__ == "__main__":
+    main()
