@@ -113,6 +113,36 @@ def test_bad_gui_settings_fall_back_with_a_note():
     assert len(out["notes"]) == 2
 
 
+def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
+    """Without a window: the library opens in a worker thread, a completed posture is
+    searched at once, and a kiosk reset starts a clean canvas and a new session log."""
+    from sketchmo.app.gui.state import AppState
+    from sketchmo.core.config import load_config
+    from sketchmo.core.simulate import example_postures, simulate_posture
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    state = AppState(load_config(None), kiosk=True)
+    state.start_recording(None)
+    first_log = state.record_path
+    assert first_log.parent == tmp_path / "data" / "sketchmo" / "sessions"
+    state.open_library(None)
+    deadline = time.monotonic() + 60
+    while state.busy and time.monotonic() < deadline:
+        time.sleep(0.02)
+    state.update(0.0)
+    assert state.retriever is not None and state.opened.is_demo
+    sim = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(0), canvas=CANVAS)
+    for ev in sim.events:
+        state.handle(ev)
+    view = state.views[state.session.current]
+    assert view.version == state.session.current.version and len(view.candidates) > 0
+    state.reset()
+    assert state.session.empty and not state.views and state.record_path != first_log
+    assert len(read_stroke_log(first_log).postures) == 1
+    state.stop_recording()
+
+
 # -- a real window ----------------------------------------------------------------------
 
 @pytest.fixture(scope="session")

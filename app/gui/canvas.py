@@ -228,14 +228,22 @@ def _joints(dl: Any, view: CanvasView, lp: Any) -> None:
         dl.add_text(vec2(x + dx, y - rad - 4), txt, label)
 
 
+_CONTROL_LABELS = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
+
+
+def controls_fit_one_row(width: float) -> bool:
+    """Whether the four buttons fit side by side in ``width`` pixels."""
+    pad = imgui.get_style().frame_padding.x * 2 + imgui.get_style().item_spacing.x
+    return sum(imgui.calc_text_size(t).x + pad for t in _CONTROL_LABELS) + 40 <= width
+
+
 def controls(app: Any) -> None:
     """Undo / Clear / Next posture / Find motion, with their shortcuts."""
     state = app.state
     s = state.session
     h = style.button_height()
-    labels = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
-    pad = imgui.get_style().frame_padding.x * 2 + imgui.get_style().item_spacing.x
-    need = sum(imgui.calc_text_size(t).x + pad for t in labels) + 40
+    labels = _CONTROL_LABELS
+    one_row = controls_fit_one_row(imgui.get_content_region_avail().x)
     if imgui.button(labels[0], vec2(0, h)):
         state.action("undo")
     imgui.same_line()
@@ -246,7 +254,7 @@ def controls(app: Any) -> None:
     if imgui.button(labels[2], vec2(0, h)):
         state.action("next_posture")
     imgui.end_disabled()
-    if need <= imgui.get_content_region_avail().x + imgui.get_cursor_pos_x():
+    if one_row:
         imgui.same_line()  # else on its own row: never clipped, whatever the text size
     ready = state.retriever is not None and any(p.strokes for p in s.postures)
     imgui.begin_disabled(not ready or state.busy)

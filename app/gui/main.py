@@ -9,7 +9,6 @@ the mouse in canvas pixels) and hand its events to the same ``AppState.handle``.
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 import traceback
@@ -86,6 +85,7 @@ class App:
         self.canvas_hovered = False
         self.painter = canvas.StrokePainter()
         self.strip_cache: dict[tuple, list] = {}
+        self.strip_scrolled_to: Any = None
         self.renderer = None
         self.thumbnails: Any = None
         self.viewport: Any = None
@@ -227,7 +227,7 @@ class App:
         line = imgui.get_text_line_height()
         strip_h = max(line * 10.5, main_h * 0.24)
         controls_h = imgui.get_frame_height() * 1.25 + spacing.y * 2 + line * 1.3
-        if self.options.fullscreen:
+        if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):
             controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
         canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
         self.canvas_view = canvas.gui(self, (imgui.get_content_region_avail().x, canvas_h))
@@ -412,7 +412,3 @@ def run(cfg: dict[str, Any], options: Options) -> int:
     rp.callbacks.before_exit = app.before_exit
     hello_imgui.run(rp)
     return 0
-
-
-def _env_flag(name: str) -> bool:
-    return os.environ.get(name, "") not in ("", "0")

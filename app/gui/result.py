@@ -97,8 +97,8 @@ def gui(app: Any, size: tuple[float, float]) -> None:
         label = _result_label(state, r, i + 1)
         if imgui.selectable(f"{label}##r", sel)[0]:
             state.select_result(i)
-        kind = "spliced through the motion graph" if r.synthesized else "one clip"
-        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), f"    score {r.score:.3f} - {kind}")
+        kind = f"{len(r.segments)} clips spliced" if r.synthesized else "one clip"
+        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), f"    score {r.score:.3f}, {kind}")
         if r.warnings and sel:
             for w in r.warnings[:2]:
                 imgui.push_text_wrap_pos(0)

@@ -32,6 +32,9 @@ def gui(app: Any, height: float) -> None:
         imgui.push_id(i)
         imgui.begin_group()
         _thumbnail(app, i, p, thumb)
+        if p is s.current and app.strip_scrolled_to is not p:
+            imgui.set_scroll_here_x(0.5)  # keep the posture being drawn in view
+            app.strip_scrolled_to = p
         small = vec2(0, bh * 0.9)
         imgui.begin_disabled(i == 0)
         if imgui.arrow_button("##left", imgui.Dir.left):
@@ -55,7 +58,7 @@ def gui(app: Any, height: float) -> None:
         imgui.end_disabled()
         imgui.end_group()
         imgui.pop_id()
-        imgui.same_line(0, 14)
+        imgui.same_line(0, 8)
     if s.postures[-1].strokes:
         if imgui.button("+ New\nposture", vec2(imgui.calc_text_size("posture").x + 24, thumb)):
             state.action("next_posture")
