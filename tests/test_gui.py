@@ -426,3 +426,17 @@ def test_unusable_log_and_no_replay_still_exit_cleanly(tmp_path, display_env):
     sessions = list((work / "data" / "sketchmo" / "sessions").glob("session-*.jsonl"))
     assert len(sessions) == 1 and read_stroke_log(sessions[0]).canvas == CANVAS
     assert not (work / "imgui.ini").exists()
+
+
+@pytest.mark.gui
+def test_an_exception_in_a_frame_becomes_a_banner_not_a_crash(tmp_path, display_env, cmu_bodies):
+    events = simulated_events(cmu_bodies, [(0, 250)], seed=8)
+    env = dict(display_env, SKETCHMO_GUI_FAULT_FRAME="12")
+    proc, side, work = run_app(tmp_path, env, log=events)
+    assert "injected fault" in proc.stderr  # one line; the traceback goes to a log file
+    assert "Traceback" in (work / "data" / "sketchmo" / "gui-errors.log").read_text()
+    state = side["state"]
+    assert any("internal error" in m["text"] and "injected fault" in m["text"]
+               for m in state["banner"]), state["banner"]
+    assert state["postures"][0]["candidates"] > 0  # and the app went on working
+    assert_recorded_equals_replayed(work)

@@ -9,9 +9,9 @@ the mouse in canvas pixels) and hand its events to the same ``AppState.handle``.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
-import traceback
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,8 +23,12 @@ from sketchmo.core.strokelog import StrokeLog, StrokeLogError, read_stroke_log
 
 from . import candidates, canvas, library_panel, result, status, strip
 from .replay import Replay, describe_state
-from .state import AppState
+from .state import AppState, log_exception
 from .style import vec2
+
+
+#: Tests set SKETCHMO_GUI_FAULT_FRAME=N to make frame N raise in the middle of drawing.
+_FAULT_FRAME = int(os.environ.get("SKETCHMO_GUI_FAULT_FRAME", "-1") or -1)
 
 
 @dataclass
@@ -215,6 +219,8 @@ class App:
         self._headless()
 
     def _layout(self) -> None:
+        if self.frames == _FAULT_FRAME:  # tests: prove a failing frame becomes a banner
+            raise RuntimeError("injected fault (SKETCHMO_GUI_FAULT_FRAME)")
         status.banner(self)
         avail = imgui.get_content_region_avail()
         footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
@@ -347,10 +353,10 @@ class App:
 
     def _report(self, exc: BaseException, what: str = "internal error") -> None:
         text = f"{what}: {type(exc).__name__}: {exc}"
-        if text not in self.errors_seen:  # the details once, for whoever reads the log
+        if text not in self.errors_seen:  # one line on stderr; the details in a log file
             self.errors_seen.add(text)
-            print(f"sketchmo: {text}", file=sys.stderr)
-            traceback.print_exc(file=sys.stderr)
+            where = log_exception(exc, text)
+            print(f"sketchmo: {text}{where}", file=sys.stderr)
         self.state.banner.add(text, "error")
 
     def _save_screenshot(self) -> None:

@@ -32,6 +32,20 @@ def user_data_dir() -> Path:
     return (Path(xdg) if xdg else Path.home() / ".local" / "share") / "sketchmo"
 
 
+def log_exception(exc: BaseException, what: str) -> str:
+    """Append ``exc``'s traceback to ``gui-errors.log`` in the user data folder (never
+    shown to the user); returns " (details in PATH)" or "" if it cannot be written."""
+    try:
+        log = user_data_dir() / "gui-errors.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        with open(log, "a", encoding="utf-8") as fh:
+            fh.write(f"--- {time.strftime('%Y-%m-%d %H:%M:%S')} {what}\n")
+            fh.write("".join(traceback.format_exception(exc)))
+        return f" (details in {log})"
+    except OSError:
+        return ""
+
+
 def gui_settings(cfg: dict[str, Any]) -> dict[str, Any]:
     """The ``[gui]`` table with defaults filled in and bad values replaced (with notes)."""
     table = dict(cfg.get("gui", {}))
@@ -91,8 +105,8 @@ class Job:
         except SketchmoError as exc:
             self.error = str(exc)
         except Exception as exc:  # a worker must never take the window down
-            traceback.print_exc()
             self.error = f"{type(exc).__name__}: {exc}"
+            log_exception(exc, f"{self.name}: {self.error}")
         finally:
             self.seconds = time.perf_counter() - self.started
             self.done = True
