@@ -228,7 +228,6 @@ def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_point
     """
     parents = np.asarray(parents, np.intp)
     end_parents = np.asarray(end_parents, np.intp)
-    n_j = len(parents)
     point_parent = np.concatenate([parents, end_parents])
     joints = np.flatnonzero(point_parent >= 0)
     bone_to = joints
@@ -236,10 +235,10 @@ def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_point
 
     def ancestors(points: list[int]) -> np.ndarray:
         mark = np.zeros(len(point_parent), bool)
-        for p in points:
+        for p in points:  # a few chains of a few joints, once per result
             while p >= 0 and not mark[p]:
                 mark[p] = True
-                p = int(point_parent[p]) if p < len(point_parent) else -1
+                p = int(point_parent[p])
         return mark
 
     bp = np.asarray(body_points, np.intp)
@@ -249,7 +248,6 @@ def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_point
     colors[:] = TRUNK_RGB
     colors[right[bone_to] & ~left[bone_to]] = RIGHT_RGB
     colors[left[bone_to] & ~right[bone_to]] = LEFT_RGB
-    del n_j
     return bone_from.astype(np.intp), bone_to.astype(np.intp), colors
 
 
