@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import tempfile
 import time
 import zipfile
@@ -25,10 +26,11 @@ import numpy as np
 from .config import cache_dir
 from .index import MotionInfo, PostureIndex, build_index
 from .library import Library, load_library, resolve_library_path
+from .motion import motion_from_arrays, motion_to_arrays
 from .rigs import load_profiles
 
 #: Bump when the cache layout or anything computed into it changes.
-CACHE_VERSION = 3
+CACHE_VERSION = 4
 Notify = Callable[[str], None]
 Progress = Callable[[int, int, str], None]
 
@@ -150,6 +152,18 @@ class OpenedIndex:
     frame_offsets: np.ndarray | None = None  # (M + 1,) start of each motion in frame_body
     extras: dict = field(default_factory=dict)
     n_frames: int = 0
+    motion_dir: Path | None = None  # per-motion arrays, so results need no file parsing
+
+    def cached_motion(self, motion: str):
+        """The full motion from the cache folder, or None (then parse its source file)."""
+        if self.motion_dir is None:
+            return None
+        i = self.index.motion_index[motion]
+        try:
+            with np.load(self.motion_dir / f"{i:05d}.npz", allow_pickle=False) as z:
+                return motion_from_arrays({k: z[k] for k in z.files})
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+            return None
 
     def motion_body(self, motion: str) -> np.ndarray:
         """Every frame of one motion's 12-joint body, shape (F, 12, 3)."""
@@ -211,6 +225,8 @@ def open_index(cfg: dict, library: str | Path | None = None, progress: Progress 
         try:
             arrays, meta = load_arrays(path, key)
             opened = _from_arrays(arrays, meta, root, is_demo)
+            mdir = path.with_name(path.stem.replace("index-", "motions-"))
+            opened.motion_dir = mdir if mdir.is_dir() else None
             opened.build_s = time.perf_counter() - t0
             return opened
         except CacheError as exc:
@@ -231,10 +247,27 @@ def open_index(cfg: dict, library: str | Path | None = None, progress: Progress 
         meta.update({"version": CACHE_VERSION, "key": key, "skipped": opened.skipped,
                      "n_frames": opened.n_frames})
         try:
+            opened.motion_dir = _save_motions(path.with_name(path.stem.replace("index-", "motions-")), lib)
             save_arrays(path, arrays, meta)
         except OSError as exc:
             notify(f"could not write the index cache {path} ({exc.strerror})")
     return opened
+
+
+def _save_motions(folder: Path, lib: Library) -> Path:
+    """Every motion's arrays, one .npz each, written to a temp folder renamed into place
+    (a crash leaves no half folder)."""
+    if folder.is_dir():
+        return folder
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=folder.name + ".", suffix=".tmp"))
+    try:
+        for i, m in enumerate(lib.motions):
+            np.savez(tmp / f"{i:05d}.npz", **motion_to_arrays(m))
+        os.replace(tmp, folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
 
 
 def _frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:

@@ -202,3 +202,35 @@ def global_rotations(skeleton: Skeleton, rotations: np.ndarray) -> np.ndarray:
         p = skeleton.parents[j]
         glob[:, j] = local[:, j] if p < 0 else glob[:, p] @ local[:, j]
     return glob
+
+
+def motion_to_arrays(m: Motion) -> dict[str, np.ndarray]:
+    """Everything needed to rebuild a motion without its source file (for the cache)."""
+    sk = m.skeleton
+    out = {
+        "names": np.array(sk.names), "parents": sk.parents, "offsets": sk.offsets,
+        "end_parents": sk.end_parents, "end_offsets": sk.end_offsets,
+        "euler_orders": np.array(sk.euler_orders), "root_positions": m.root_positions,
+        "rotations": m.rotations.astype(np.float32), "body_points": m.body_points,
+        "driving": m.driving if m.driving is not None else np.ones(sk.n_joints, bool),
+        "meta": np.array([m.id, m.source, m.format, m.rig, m.description]),
+        "fps": np.array([m.fps]),
+    }
+    if m.translations is not None:
+        out["translations"] = m.translations
+    return out
+
+
+def motion_from_arrays(a: dict) -> Motion:
+    """Inverse of :func:`motion_to_arrays`."""
+    sk = Skeleton([str(n) for n in a["names"]], a["parents"].astype(np.intp), a["offsets"],
+                  a["end_parents"].astype(np.intp), a["end_offsets"].reshape(-1, 3),
+                  [str(o) for o in a["euler_orders"]])
+    mid, source, fmt, rig, desc = (str(x) for x in a["meta"])
+    rot = a["rotations"].astype(np.float64)
+    rot /= np.linalg.norm(rot, axis=-1, keepdims=True)
+    return Motion(id=mid, source=source, format=fmt, fps=float(a["fps"][0]), skeleton=sk,
+                  root_positions=a["root_positions"], rotations=rot,
+                  translations=a.get("translations"), rig=rig,
+                  body_points=a["body_points"].astype(np.intp), driving=a["driving"].astype(bool),
+                  description=desc)

@@ -99,6 +99,29 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     return labels, np.array(centres).reshape(-1, vectors.shape[1])
 
 
+def _bfs_path(graph: nx.DiGraph, sources: set[int], targets: set[int]) -> list[int] | None:
+    """Fewest-edges path from any source to any target, or None; stops at the first
+    target reached (a multi-source BFS over the networkx adjacency)."""
+    parent: dict[int, int | None] = {s: None for s in sources}
+    frontier = list(sources)
+    succ = graph.succ
+    while frontier:
+        hit = next((n for n in frontier if n in targets), None)
+        if hit is not None:
+            path = [hit]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return path[::-1]
+        nxt = []
+        for u in frontier:
+            for v in succ[u]:
+                if v not in parent:
+                    parent[v] = u
+                    nxt.append(v)
+        frontier = nxt
+    return None
+
+
 @dataclass
 class MotionGraph:
     """Arrays of the motion graph (what the cache stores) and its networkx graph.
@@ -154,9 +177,9 @@ class MotionGraph:
         """A shortest transition from some frame of ``a_frames`` (motion a) to some frame of
         ``b_frames`` (motion b).
 
-        Dijkstra from every node the a-frames are in at once; the reachable b-frame node
-        nearest (fewest transitions) wins; among its frames the last is entered (closest to
-        what follows). Returns (leave frame of a, witness transitions, enter frame of b),
+        Breadth-first from every node the a-frames are in at once (edges all count one
+        transition), stopping at the first b-frame node reached; among that node's frames
+        the last is entered (closest to what follows). Returns (leave frame of a, witness transitions, enter frame of b),
         or None when no path exists.
         """
         off = self.frame_offsets
@@ -167,17 +190,10 @@ class MotionGraph:
             n = common[0]
             return (int(a_frames[np.flatnonzero(a_nodes == n)[0]]), [],
                     int(b_frames[np.flatnonzero(b_nodes == n)[-1]]))
-        sources = set(int(n) for n in a_nodes)
-        try:
-            dist, paths = nx.multi_source_dijkstra(self.graph, sources)
-        except nx.NodeNotFound:
+        nodes = _bfs_path(self.graph, {int(n) for n in a_nodes}, {int(n) for n in b_nodes})
+        if nodes is None:
             return None
-        reach = [(dist[int(n)], i) for i, n in enumerate(b_nodes) if int(n) in dist]
-        if not reach:
-            return None
-        best = min(d for d, _ in reach)
-        i_b = max(i for d, i in reach if d == best)
-        nodes = paths[int(b_nodes[i_b])]
+        i_b = int(np.flatnonzero(b_nodes == nodes[-1])[-1])
         i_a = int(np.flatnonzero(a_nodes == nodes[0])[0])
         return int(a_frames[i_a]), self._witnesses(nodes), int(b_frames[i_b])
 

@@ -148,6 +148,9 @@ class MotionStore:
             self._cache.move_to_end(motion_id)
             return self._cache[motion_id]
         info = self.opened.index.motions[self.opened.index.motion_index[motion_id]]
+        m = self.opened.cached_motion(motion_id)
+        if m is not None:
+            return self._keep(motion_id, m)
         if self._profiles is None:
             self._profiles = load_profiles(self.cfg["library"].get("rig_profiles") or None)
         with warnings.catch_warnings():
@@ -155,6 +158,9 @@ class MotionStore:
             m = load_motion(info.source, self._profiles, float(self.cfg["library"]["amc_default_fps"]))
         m.id = info.id
         m.description = info.description
+        return self._keep(motion_id, m)
+
+    def _keep(self, motion_id: str, m: Motion) -> Motion:
         self._cache[motion_id] = m
         if len(self._cache) > self.capacity:
             self._cache.popitem(last=False)
@@ -325,10 +331,12 @@ class Retriever:
             results = self._dp(sketches, lists, best_global, max_results)
         else:
             raise ValueError(f"unknown sequence method {method!r} (greedy or dp)")
-        for r in results:
-            if len(r.segments) > 1:
-                self._connect(r)
-        return results[:max_results]
+        results = results[:max_results]
+        # The best result is spliced now (its transitions are part of the answer); the
+        # alternatives when they are played (synthesize), which keeps the search fast.
+        if results and len(results[0].segments) > 1:
+            self._connect(results[0])
+        return results
 
     def _segment(self, mi: int, sketch_ids: list[int], frames: list[int], scores: list[float]) -> Segment:
         info = self.index.motions[mi]
@@ -501,6 +509,8 @@ class Retriever:
         transitions spliced. Returns the motion and the output frames where each sketch
         matched."""
         blend = float(self.cfg["motion_graph"]["blend_s"])
+        if len(result.segments) > 1 and len(result.transitions) != len(result.segments) - 1:
+            self._connect(result)
         pieces: list[Piece] = []
         for n, seg in enumerate(result.segments):
             if n and result.transitions and n - 1 < len(result.transitions):

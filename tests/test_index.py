@@ -233,3 +233,21 @@ def test_index_cli(shared, tmp_path, capsys, monkeypatch):
     assert (tmp_path / "xdg" / "sketchmo").is_dir()
     assert cli_main(["index", "--library", str(lib), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["cached"] is True
+
+
+def test_cache_keeps_whole_motions_for_playback(shared, tmp_path):
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    open_index(cfg, lib)
+    warm = open_index(cfg, lib)
+    assert warm.cached and warm.motion_dir is not None
+    for info in warm.index.motions:
+        m = warm.cached_motion(info.id)
+        src = load_motion(info.source)
+        assert m.id == info.id and m.fps == src.fps and m.skeleton.names == src.skeleton.names
+        np.testing.assert_allclose(m.body, src.body, atol=1e-4)
+    # a damaged motion file is not fatal: the caller parses the source instead
+    victim = sorted(warm.motion_dir.glob("*.npz"))[0]
+    victim.write_bytes(b"broken")
+    assert warm.cached_motion(warm.index.motions[0].id) is None
