@@ -227,6 +227,9 @@ def build_motion_graph(frame_body: np.ndarray, frame_offsets: np.ndarray,
         the frames between take the cluster of the sampled frame before them. Default 1.
     """
     n_motions = len(frame_offsets) - 1
+    if len(frame_body) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return MotionGraph(empty, empty, empty, empty, empty, np.asarray(frame_offsets), empty)
     steps = np.ones(n_motions, int) if frame_steps is None else np.maximum(1, frame_steps)
     motion_of_frame = np.repeat(np.arange(n_motions), np.diff(frame_offsets))
     local = np.arange(len(frame_body)) - np.asarray(frame_offsets)[motion_of_frame]

@@ -11,6 +11,7 @@ Beyond the paper:
 """
 from __future__ import annotations
 
+import time
 import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -196,6 +197,7 @@ class Retriever:
         self._graph: MotionGraph | None = None
         self.store = MotionStore(opened, cfg)
         self._fps = np.array([m.fps for m in self.index.motions])
+        self._feat_capacity = 256
 
     # -- single posture ------------------------------------------------------------------
     def candidates(self, sketch: SketchFeature, m_c: int | None = None) -> list[Candidate]:
@@ -205,7 +207,7 @@ class Retriever:
         best of them stays.
         """
         m_c = int(m_c or self.m_c)
-        pool = max(64, 8 * m_c)
+        pool = max(32, 3 * m_c)  # headroom for the near-duplicates collapsed below
         rows, scores = self._search(sketch, pool)
         mirrored = np.zeros(len(rows), dtype=bool)
         if self.mirror:
@@ -250,6 +252,16 @@ class Retriever:
         """In-motion search looks at about 30 postures a second (every n-th frame)."""
         return max(1, int(round(self.index.motions[mi].fps / self.search_hz)))
 
+    def prepare(self) -> float:
+        """Compute the in-motion search features of every motion now (a few hundred ms for
+        the CMU set) instead of on first use; the GUI calls it in its loading thread.
+        Returns the seconds it took."""
+        t0 = time.perf_counter()
+        self._feat_capacity = max(self._feat_capacity, len(self.index.motions))
+        for mi in range(len(self.index.motions)):
+            self.motion_features(mi)
+        return time.perf_counter() - t0
+
     def motion_features(self, mi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Features of motion ``mi`` every :meth:`frame_step` frames, in every view, ready
         for matrix products: directions (S·V, 22), directions × visibility (S·V, 22) and
@@ -264,23 +276,35 @@ class Retriever:
         flat = d.reshape(-1, 2 * N_LIMBS)
         dv = (d * v[..., None]).reshape(-1, 2 * N_LIMBS)
         self._frame_feats[mi] = (flat, dv, v.reshape(-1, N_LIMBS))
-        if len(self._frame_feats) > 256:
+        if len(self._frame_feats) > self._feat_capacity:
             self._frame_feats.popitem(last=False)
         return self._frame_feats[mi]
 
     def frame_scores(self, mi: int, sketch: SketchFeature) -> tuple[np.ndarray, np.ndarray]:
         """Best eq. 5 score over views for the sampled frames of motion ``mi`` (every
         :meth:`frame_step`-th frame), and that view."""
+        sc, views = self.frame_scores_many(mi, [sketch])
+        return sc[0], views[0]
+
+    def frame_scores_many(self, mi: int, sketches: list[SketchFeature]
+                          ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`frame_scores` for several sketches at once (one matrix product).
+
+        Returns
+        -------
+        scores, views : arrays, shape (n_sketches, sampled frames)
+        """
         flat, dv, vis = self.motion_features(mi)
-        q = (sketch.directions * sketch.weights[:, None]).reshape(-1).astype(np.float32)
-        w = sketch.weights.astype(np.float32)
+        q = np.stack([(s.directions * s.weights[:, None]).reshape(-1) for s in sketches],
+                     axis=1).astype(np.float32)  # (22, S)
+        w = np.stack([s.weights for s in sketches], axis=1).astype(np.float32)  # (11, S)
         if self.weigh_vis:
             sc = (dv @ q) / np.maximum(vis @ w, 1e-6)
         else:
-            sc = (flat @ q) / max(float(w.sum()), 1e-6)
-        sc = sc.reshape(-1, self.index.n_views)
-        best_view = np.argmax(sc, axis=1)
-        return sc[np.arange(len(sc)), best_view], best_view
+            sc = (flat @ q) / np.maximum(w.sum(axis=0), 1e-6)
+        sc = sc.T.reshape(len(sketches), -1, self.index.n_views)
+        views = np.argmax(sc, axis=2)
+        return np.take_along_axis(sc, views[..., None], axis=2)[..., 0], views
 
     def _accept(self, best_global: float) -> float:
         return max(self.accept_min, best_global - self.accept_margin)
@@ -395,20 +419,20 @@ class Retriever:
         n = len(sketches)
         motions = list(dict.fromkeys(self.index.motion_index[c.motion]
                                      for sel in selections for c in sel))
-        states: list[list[tuple[int, int, float]]] = []
-        for j, sk in enumerate(sketches):
-            acc = self._accept(best_global[j]) - 0.1  # looser: the DP weighs them
-            st = {(self.index.motion_index[c.motion], c.frame): (c.score, c.view)
-                  for c in selections[j]}
-            for mi in motions:
-                sc, views = self.frame_scores(mi, sk)
-                step = self.frame_step(mi)
-                sep = max(1, int(0.2 * self.index.motions[mi].fps / step))
-                for f in _peaks(sc, acc, sep, self.max_peaks):
+        accept = [self._accept(g) - 0.1 for g in best_global]  # looser: the DP weighs them
+        found: list[dict] = [{(self.index.motion_index[c.motion], c.frame): (c.score, c.view)
+                              for c in sel} for sel in selections]
+        for mi in motions:
+            scores, views = self.frame_scores_many(mi, sketches)
+            step = self.frame_step(mi)
+            sep = max(1, int(0.2 * self.index.motions[mi].fps / step))
+            for j in range(n):
+                sc, st = scores[j], found[j]
+                for f in _peaks(sc, accept[j], sep, self.max_peaks):
                     key = (mi, int(f) * step)
                     if float(sc[f]) > st.get(key, (-1.0, 0))[0]:
-                        st[key] = (float(sc[f]), int(views[f]))
-            states.append([(mi, f, s, v) for (mi, f), (s, v) in st.items()])
+                        st[key] = (float(sc[f]), int(views[j, f]))
+        states = [[(mi, f, s, v) for (mi, f), (s, v) in st.items()] for st in found]
         if any(not s for s in states):
             return []
         value = [np.array([st[2] for st in states[0]])]

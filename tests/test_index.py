@@ -251,3 +251,23 @@ def test_cache_keeps_whole_motions_for_playback(shared, tmp_path):
     victim = sorted(warm.motion_dir.glob("*.npz"))[0]
     victim.write_bytes(b"broken")
     assert warm.cached_motion(warm.index.motions[0].id) is None
+
+
+def test_library_of_only_broken_files_opens_empty(tmp_path, capsys):
+    lib = tmp_path / "broken"
+    lib.mkdir()
+    (lib / "a.bvh").write_text("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n")
+    (lib / "b.bvh").write_bytes(b"\x00\xff" * 50)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    opened = open_index(cfg, lib)
+    assert opened.index.motions == [] and len(opened.skipped) == 2
+    assert cli_main(["index", "--library", str(lib), "--json", "--config", _cfg_file(tmp_path)]) == 1
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["motions"] == 0 and "no usable motions" in cap.err
+
+
+def _cfg_file(tmp_path) -> str:
+    f = tmp_path / "c.toml"
+    f.write_text(f'[index]\ncache_dir = "{tmp_path / "cache2"}"\n')
+    return str(f)

@@ -400,13 +400,24 @@ class AppState:
         notes: list[str] = []
 
         def work(job: Job) -> Any:
+            from sketchmo.core.retrieval import Retriever
+
             try:
-                return open_index(cfg, path or None, progress=job.report, notify=notes.append), None
+                opened, fallback = open_index(cfg, path or None, progress=job.report,
+                                              notify=notes.append), None
             except SketchmoError as exc:
                 if not fallback_to_demo or not path:
                     raise
                 # The kiosk must stay usable: say what is wrong, carry on with the demo.
-                return open_index(cfg, None, progress=job.report, notify=notes.append), str(exc)
+                opened, fallback = open_index(cfg, None, progress=job.report,
+                                              notify=notes.append), str(exc)
+            retriever = None
+            if opened.index.motions:
+                # Built here, off the UI thread, with its in-motion search features
+                # ready, so the first "Find motion" is as fast as the rest.
+                retriever = Retriever(opened, cfg)
+                retriever.prepare()
+            return opened, fallback, retriever
 
         self.library_job = Job("library", work)
         self.library_job.notes = notes  # type: ignore[attr-defined]
@@ -419,11 +430,9 @@ class AppState:
             self.library_error = job.error
             self.banner.add(f"library not opened: {job.error}", "error")
             return
-        opened, fallback_error = job.result
+        opened, fallback_error, retriever = job.result
         if fallback_error:
             self.banner.add(f"{fallback_error}; using the synthetic demo library instead", "error")
-        from sketchmo.core.retrieval import Retriever
-
         self.opened = opened
         self.library_error = None
         self.retriever = None
@@ -433,7 +442,7 @@ class AppState:
             self.library_error = f"no usable motions in {opened.library_path}"
             self.banner.add(f"{self.library_error} ({n} file(s) skipped{first})", "error")
         else:
-            self.retriever = Retriever(opened, self.cfg)
+            self.retriever = retriever
             if opened.skipped:
                 self.banner.add(f"{len(opened.skipped)} file(s) of the library skipped "
                                 f"(first: {opened.skipped[0]['error']})", "warning")

@@ -158,8 +158,10 @@ def main() -> None:
     cfg["keyposture"]["threshold"] = 0.02 if quick else 0.05
     o = open_index(cfg, lib)
     rs = Retriever(o, cfg)
+    prep = rs.prepare()
     say(f"\nspeed at paper scale: {o.index.n_projected:,} projected postures (threshold "
-        f"{cfg['keyposture']['threshold']}, {o.index.n_views} views)")
+        f"{cfg['keyposture']['threshold']}, {o.index.n_views} views; in-motion search "
+        f"features prepared once in {prep:.2f} s)")
     st = single_trials(o, cfg, n_single // 2, 1.0, seed=20)
     eval_single(o, rs, st[:10])  # warm up
     single_ms = eval_single(o, rs, st)["ms"]
