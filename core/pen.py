@@ -540,7 +540,50 @@ def _int8(b: int) -> int:
     return b - 256 if b & 0x80 else b
 
 
-class WacomGraphireDecoder:
+class _FixedLayoutDecoder:
+    """What the per-model decoders share: maxima, area, stats, and the checks every report
+    passes before its bytes are read (not empty, the pen's report id, long enough)."""
+
+    name = ""
+    REPORT_LENGTH = 0
+    LAYOUT = ""
+
+    def __init__(self, x_max: int, y_max: int, pressure_max: int, report_id: int,
+                 descriptor: ReportDescriptor | None = None,
+                 area_mm: tuple[float, float] | None = None) -> None:
+        self.x_max, self.y_max, self.pressure_max = int(x_max), int(y_max), int(pressure_max)
+        self.report_id = report_id
+        self.area_mm = area_mm
+        self.stats = DecodeStats()
+        self._declared = _declared_input_ids(descriptor)
+
+    @property
+    def aspect(self) -> float:
+        return _aspect(self.area_mm, self.x_max, self.y_max)
+
+    def _pen_report(self, report: bytes) -> bool:
+        if not report:
+            self.stats.skip("empty report")
+            return False
+        if report[0] != self.report_id:
+            self.stats.skip("not a pen report" if report[0] in self._declared else "unknown report id",
+                            report)
+            return False
+        if len(report) < self.REPORT_LENGTH:
+            self.stats.skip("short report")
+            return False
+        return True
+
+    def describe(self) -> dict[str, Any]:
+        return {"decoder": self.name, "x_max": self.x_max, "y_max": self.y_max,
+                "pressure_max": self.pressure_max,
+                "area_mm": list(self.area_mm) if self.area_mm else None,
+                "pen_reports": [{"report_id": self.report_id, "report_length": self.REPORT_LENGTH,
+                                 "layout": self.LAYOUT, "x_max": self.x_max, "y_max": self.y_max,
+                                 "pressure_max": self.pressure_max}]}
+
+
+class WacomGraphireDecoder(_FixedLayoutDecoder):
     """Fixed-layout decoder of the Wacom GRAPHIRE protocol (PenStation2, Graphire, …).
 
     These tablets declare their pen report as opaque vendor bytes, so the layout comes
@@ -561,30 +604,16 @@ class WacomGraphireDecoder:
 
     name = "wacom_graphire"
     REPORT_LENGTH = 8
+    LAYOUT = ("byte1 bit7 prox, bits5-6 tool, bit0 tip, bit1/bit2 buttons; X LE16@2; Y LE16@4; "
+              "pressure byte6|(byte7&3)<<8")
 
     def __init__(self, x_max: int, y_max: int, pressure_max: int, report_id: int = 2,
                  descriptor: ReportDescriptor | None = None,
                  area_mm: tuple[float, float] | None = None) -> None:
-        self.x_max, self.y_max, self.pressure_max = int(x_max), int(y_max), int(pressure_max)
-        self.report_id = report_id
-        self.area_mm = area_mm
-        self.stats = DecodeStats()
-        self._declared = _declared_input_ids(descriptor)
-
-    @property
-    def aspect(self) -> float:
-        return _aspect(self.area_mm, self.x_max, self.y_max)
+        super().__init__(x_max, y_max, pressure_max, report_id, descriptor, area_mm)
 
     def decode(self, report: bytes, t: float = 0.0) -> PenSample | None:
-        if not report:
-            self.stats.skip("empty report")
-            return None
-        if report[0] != self.report_id:
-            self.stats.skip("not a pen report" if report[0] in self._declared else "unknown report id",
-                            report)
-            return None
-        if len(report) < self.REPORT_LENGTH:
-            self.stats.skip("short report")
+        if not self._pen_report(report):
             return None
         b1 = report[1]
         in_range = bool(b1 & 0x80)
@@ -603,18 +632,8 @@ class WacomGraphireDecoder:
             x_raw=x_raw, y_raw=y_raw, pressure_raw=p_raw,
         )
 
-    def describe(self) -> dict[str, Any]:
-        return {"decoder": self.name, "x_max": self.x_max, "y_max": self.y_max,
-                "pressure_max": self.pressure_max,
-                "area_mm": list(self.area_mm) if self.area_mm else None,
-                "pen_reports": [{"report_id": self.report_id, "report_length": self.REPORT_LENGTH,
-                                 "layout": "byte1 bit7 prox, bits5-6 tool, bit0 tip, bit1/bit2 "
-                                           "buttons; X LE16@2; Y LE16@4; pressure byte6|(byte7&3)<<8",
-                                 "x_max": self.x_max, "y_max": self.y_max,
-                                 "pressure_max": self.pressure_max}]}
 
-
-class HuionFullModeDecoder:
+class HuionFullModeDecoder(_FixedLayoutDecoder):
     """Huion/Gaomon "full mode" vendor report (after USB string descriptor 200 is read).
 
     Interface 0, report 0x08, 12 bytes (layout per hid-uclogic v2, NOTES §3)::
@@ -633,30 +652,17 @@ class HuionFullModeDecoder:
 
     name = "huion_v2_full"
     REPORT_LENGTH = 12
+    LAYOUT = ("byte1 0x80 in range|0x01 tip|0x02/0x04 buttons (0xE0 pad, 0xF0 ring); "
+              "X LE16@2|byte8<<16; Y LE16@4|byte9<<16; pressure LE16@6; tilt int8@10/11")
 
     def __init__(self, x_max: int, y_max: int, pressure_max: int, report_id: int = 0x08,
                  tilt_y_flipped: bool = True, descriptor: ReportDescriptor | None = None,
                  area_mm: tuple[float, float] | None = None) -> None:
-        self.x_max, self.y_max, self.pressure_max = int(x_max), int(y_max), int(pressure_max)
-        self.report_id = report_id
+        super().__init__(x_max, y_max, pressure_max, report_id, descriptor, area_mm)
         self.tilt_y_flipped = tilt_y_flipped
-        self.area_mm = area_mm
-        self.stats = DecodeStats()
-        self._declared = _declared_input_ids(descriptor)
-
-    @property
-    def aspect(self) -> float:
-        return _aspect(self.area_mm, self.x_max, self.y_max)
 
     def decode(self, report: bytes, t: float = 0.0) -> PenSample | None:
-        if not report:
-            self.stats.skip("empty report")
-            return None
-        if report[0] != self.report_id:
-            self.stats.skip("unknown report id", report)  # e.g. the 78 cc 00 08 … junk
-            return None
-        if len(report) < self.REPORT_LENGTH:
-            self.stats.skip("short report")
+        if not self._pen_report(report):  # e.g. the 78 cc 00 08 … junk: unknown report id
             return None
         b1 = report[1]
         if b1 & 0xF0 in (0xE0, 0xF0):
@@ -674,17 +680,6 @@ class HuionFullModeDecoder:
             eraser=False, tilt_x=_int8(report[10]), tilt_y=-tilt_y if self.tilt_y_flipped else tilt_y,
             x_raw=x_raw, y_raw=y_raw, pressure_raw=p_raw,
         )
-
-    def describe(self) -> dict[str, Any]:
-        return {"decoder": self.name, "x_max": self.x_max, "y_max": self.y_max,
-                "pressure_max": self.pressure_max,
-                "area_mm": list(self.area_mm) if self.area_mm else None,
-                "pen_reports": [{"report_id": self.report_id, "report_length": self.REPORT_LENGTH,
-                                 "layout": "byte1 0x80 in range|0x01 tip|0x02/0x04 buttons "
-                                           "(0xE0 pad, 0xF0 ring); X LE16@2|byte8<<16; "
-                                           "Y LE16@4|byte9<<16; pressure LE16@6; tilt int8@10/11",
-                                 "x_max": self.x_max, "y_max": self.y_max,
-                                 "pressure_max": self.pressure_max}]}
 
 
 #: Per-model decoders by the name the quirks table uses.
