@@ -186,30 +186,35 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float,
     u = np.concatenate([[0.0], np.cumsum(seg)])
     u_len = float(u[-1])
     u /= u_len
-    # Resample on the chord-length parameter of the samples: the spline's arc length is
-    # within a hair of it once the pen jitter is thinned out, so the points come out evenly
-    # spaced without evaluating and re-measuring a dense curve first.
-    m = min(max(int(np.ceil(u_len / max(step, 1e-6) - 1e-9)) + 1, 2), _MAX_POINTS)
-    ut = np.linspace(0.0, 1.0, m)
-    pts = None
+    dense_u = np.linspace(0.0, 1.0, max(4 * n, 120))
+    dense = None
     if n >= 4:
+        k = 3
         try:
             with _pywarnings.catch_warnings():
                 _pywarnings.simplefilter("ignore")  # FITPACK's "s too small" chatter
-                tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=3,
+                tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=k,
                                              s=float(smoothing) * n)
-            pts = np.stack(interpolate.splev(ut, tck), axis=1)
+            dense = np.stack(interpolate.splev(dense_u, tck), axis=1)
             # A spline through jittery, unevenly spaced samples can swing far out; then
             # the raw polyline is the better curve.
             lo, hi = xy.min(axis=0) - 3.0, xy.max(axis=0) + 3.0
-            spline_len = np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
-            if (not np.isfinite(pts).all() or (pts < lo).any() or (pts > hi).any()
+            spline_len = np.linalg.norm(np.diff(dense, axis=0), axis=1).sum()
+            if (not np.isfinite(dense).all() or (dense < lo).any() or (dense > hi).any()
                     or spline_len > 1.25 * u_len + 5.0):
-                pts = None
+                dense = None
         except (ValueError, TypeError, SystemError):
-            pts = None  # degenerate input: fall back to the raw polyline
-    if pts is None:
-        pts = np.stack([np.interp(ut, u, xy[:, 0]), np.interp(ut, u, xy[:, 1])], axis=1)
+            dense = None  # degenerate input: fall back to the raw polyline
+    if dense is None:
+        dense = np.stack([np.interp(dense_u, u, xy[:, 0]), np.interp(dense_u, u, xy[:, 1])],
+                         axis=1)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    # At most _MAX_POINTS points: a scribble across the canvas must not cost seconds.
+    m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), _MAX_POINTS)
+    target = np.linspace(0.0, s[-1], m)
+    ut = np.interp(target, s, dense_u)
+    pts = np.stack([np.interp(target, s, dense[:, 0]), np.interp(target, s, dense[:, 1])],
+                   axis=1)
     ex = None
     if extra is not None:
         ex = np.stack([np.interp(ut, u, extra[:, c]) for c in range(extra.shape[1])], axis=1)
