@@ -435,40 +435,53 @@ class Retriever:
         states = [[(mi, f, s, v) for (mi, f), (s, v) in st.items()] for st in found]
         if any(not s for s in states):
             return []
-        value = [np.array([st[2] for st in states[0]])]
-        back: list[np.ndarray] = []
+        motion_of = [np.array([st[0] for st in sts]) for sts in states]
+        frame_of = [np.array([st[1] for st in sts]) for sts in states]
+        view_of = [np.array([st[3] for st in sts]) for sts in states]
+        scores = [np.array([st[2] for st in sts]) for sts in states]
+        costs = []  # transition cost from each state of sketch j-1 to each of sketch j
         for j in range(1, n):
-            prev, cur = states[j - 1], states[j]
-            pm = np.array([p[0] for p in prev])
-            pf = np.array([p[1] for p in prev])
-            cm = np.array([c[0] for c in cur])
-            cf = np.array([c[1] for c in cur])
-            pv = np.array([p[3] for p in prev])
-            cv = np.array([c[3] for c in cur])
-            fps = np.array([self.index.motions[m].fps for m in cm])
+            pm, pf, pv = motion_of[j - 1], frame_of[j - 1], view_of[j - 1]
+            cm, cf, cv = motion_of[j], frame_of[j], view_of[j]
+            fps = self._fps[cm]
             same = (pm[:, None] == cm[None, :]) & (cf[None, :] > pf[:, None])
             gap = (cf[None, :] - pf[:, None]) / fps[None, :]
             # One camera draws the whole sequence: a change of view inside a motion costs.
             dv = np.abs(pv[:, None] - cv[None, :]) % self.index.n_views
             dv = np.minimum(dv, self.index.n_views - dv) * (2 * np.pi / self.index.n_views)
-            cost = np.where(same, self.gap_cost * gap + self.view_cost * dv, self.splice_cost)
-            total = value[-1][:, None] - cost
-            b = np.argmax(total, axis=0)
-            back.append(b)
-            value.append(total[b, np.arange(len(cur))] + np.array([c[2] for c in cur]))
-        order = np.argsort(-value[-1])
-        results: list[SequenceResult] = []
-        for end in order[: 50 * max_results]:
-            path = [int(end)]
+            costs.append(np.where(same, self.gap_cost * gap + self.view_cost * dv,
+                                  self.splice_cost))
+
+        def best_path(sc: list[np.ndarray]) -> tuple[list[int], float]:
+            value, back = sc[0], []
+            for j in range(1, n):
+                total = value[:, None] - costs[j - 1]
+                b = np.argmax(total, axis=0)
+                back.append(b)
+                value = total[b, np.arange(total.shape[1])] + sc[j]
+            path = [int(np.argmax(value))]
             for j in range(n - 1, 0, -1):
                 path.append(int(back[j - 1][path[-1]]))
-            path.reverse()
+            return path[::-1], float(value.max())
+
+        # The best path, then alternatives: each next one may not reuse (within 0.5 s) a
+        # match of an earlier answer, so the list offers other motions and other
+        # occurrences (another cycle of a repeated move), not near-copies.
+        results: list[SequenceResult] = []
+        sc = [x.copy() for x in scores]
+        for _ in range(3 * max_results):
+            path, total = best_path(sc)
+            if not np.isfinite(total) or total < -n:
+                break
             picks = [states[j][p] for j, p in enumerate(path)]
             res = self._result_from_picks(picks)
-            # Alternatives must differ: not the same motions with overlapping segments.
+            for j, p in enumerate(path):
+                near = ((motion_of[j] == motion_of[j][p]) & (np.abs(frame_of[j] - frame_of[j][p])
+                        <= 0.5 * self._fps[motion_of[j][p]]))
+                sc[j] = np.where(near, -np.inf, sc[j])
             if any(_overlapping(res, other) for other in results):
                 continue
-            res.score = float(value[-1][end]) / n
+            res.score = total / n
             results.append(res)
             if len(results) >= max_results:
                 break
