@@ -51,12 +51,31 @@ def _sha1(path: Path) -> str:
     return h.hexdigest()
 
 
+def _root_key(root: Path) -> str:
+    return hashlib.sha1(str(Path(root).resolve()).encode()).hexdigest()[:16]
+
+
+def _prune_superseded(cache: Path, root: Path, index_path: Path) -> None:
+    """Remember which cache files are the library's current ones and delete the files an
+    earlier build of the same library (other content or parameters) left behind."""
+    marker = cache / f"current-{_root_key(root)}.txt"
+    try:
+        previous = marker.read_text(encoding="utf-8").strip()
+    except OSError:
+        previous = ""
+    if previous and previous != index_path.name:
+        old = cache / previous
+        old.unlink(missing_ok=True)
+        shutil.rmtree(old.with_name(old.stem.replace("index-", "motions-")), ignore_errors=True)
+    if previous != index_path.name:
+        _atomic_write_bytes(marker, index_path.name.encode())
+
+
 def library_fingerprint(root: Path, cache: Path) -> str:
     """SHA-256 over (relative path, SHA-1) of every content file, reusing remembered SHA-1s
     of files whose size and mtime are unchanged."""
     root = Path(root)
-    key_root = hashlib.sha1(str(root.resolve()).encode()).hexdigest()[:16]
-    manifest_path = cache / f"manifest-{key_root}.json"
+    manifest_path = cache / f"manifest-{_root_key(root)}.json"
     try:
         manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -249,6 +268,7 @@ def open_index(cfg: dict, library: str | Path | None = None, progress: Progress 
         try:
             opened.motion_dir = _save_motions(path.with_name(path.stem.replace("index-", "motions-")), lib)
             save_arrays(path, arrays, meta)
+            _prune_superseded(cdir, root, path)
         except OSError as exc:
             notify(f"could not write the index cache {path} ({exc.strerror})")
     return opened

@@ -193,6 +193,10 @@ def test_cache_rebuilds_when_a_file_changes(shared, tmp_path):
     cfg["features"]["views"] = 24
     more = open_index(cfg, lib)
     assert not more.cached and more.index.n_views == 24
+    # superseded cache files of this library are removed, the current ones kept
+    assert len(list((tmp_path / "cache").glob("index-*.npz"))) == 1
+    assert len(list((tmp_path / "cache").glob("motions-*"))) == 1
+    assert open_index(cfg, lib).cached
 
 
 def test_truncated_cache_is_rebuilt_not_loaded(shared, tmp_path):
