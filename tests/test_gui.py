@@ -22,6 +22,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from virtual_display import start_xvfb  # noqa: E402
+
 from sketchmo.core.strokelog import parse_stroke_log, read_stroke_log, write_stroke_log
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -152,22 +155,12 @@ def display_env() -> dict[str, str]:
     if env.get("DISPLAY"):
         yield env
         return
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
+    if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
-    for number in range(99, 140):
-        if not Path(f"/tmp/.X{number}-lock").exists() and not Path(f"/tmp/.X11-unix/X{number}").exists():
-            break
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    sock = Path(f"/tmp/.X11-unix/X{number}")
-    deadline = time.monotonic() + 15
-    while not sock.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    if not sock.exists():
-        proc.kill()
-        pytest.fail(f"Xvfb :{number} did not start")
-    env.update(DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
+    try:
+        proc, env = start_xvfb("1600x1000")
+    except RuntimeError as exc:
+        pytest.fail(str(exc))
     yield env
     proc.terminate()
     proc.wait(timeout=10)

@@ -87,8 +87,8 @@ def test_append_resumes_and_closes_a_cut_line(tmp_path):
 
 def test_unicode_paths_and_values(tmp_path):
     path = tmp_path / "skizze-ü.jsonl"
-    write_stroke_log(path, [{"type": "export", "t": 0, "path": "/tmp/ärger.bvh"}], (5, 5))
-    assert read_stroke_log(path).events[1]["path"] == "/tmp/ärger.bvh"
+    write_stroke_log(path, [{"type": "export", "t": 0, "path": "exports/ärger.bvh"}], (5, 5))
+    assert read_stroke_log(path).events[1]["path"] == "exports/ärger.bvh"
 
 
 # -- unusable logs ----------------------------------------------------------------------

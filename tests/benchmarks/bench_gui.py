@@ -40,17 +40,13 @@ def start_xvfb(size: str) -> tuple[subprocess.Popen | None, dict]:
     env = dict(os.environ)
     if env.get("DISPLAY"):
         return None, env
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        sys.exit("bench_gui: no DISPLAY and Xvfb is not installed")
-    number = next(n for n in range(120, 160) if not Path(f"/tmp/.X{n}-lock").exists())
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    sock = Path(f"/tmp/.X11-unix/X{number}")
-    deadline = time.monotonic() + 15
-    while not sock.exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    env.update(DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from virtual_display import start_xvfb as start
+
+    try:
+        proc, env = start(size)
+    except RuntimeError as exc:
+        sys.exit(f"bench_gui: no DISPLAY and {exc}")
     return proc, env
 
 
