@@ -9,11 +9,9 @@ import os
 import select
 import shutil
 import subprocess
+import ctypes
+import ctypes.util
 import time
-from pathlib import Path
-
-#: Where every X server puts its sockets (fixed by X11 itself, not a scratch folder).
-X11_SOCKETS = Path("/tmp/.X11-unix")
 
 
 def start_xvfb(size: str = "1600x1000", timeout_s: float = 15.0) -> tuple[subprocess.Popen, dict]:
@@ -32,13 +30,29 @@ def start_xvfb(size: str = "1600x1000", timeout_s: float = 15.0) -> tuple[subpro
         number = os.read(read_fd, 64).decode().strip() if ready else ""
     finally:
         os.close(read_fd)
-    # The number is written a moment before the socket accepts connections: wait for it.
-    deadline = time.monotonic() + timeout_s
-    while (number.isdigit() and not (X11_SOCKETS / f"X{number}").exists()
-           and proc.poll() is None and time.monotonic() < deadline):
-        time.sleep(0.02)
-    if not number.isdigit() or not (X11_SOCKETS / f"X{number}").exists():
+    # The number is written a moment before the server accepts clients: wait until one
+    # can connect (what GLFW will do), asking Xlib itself.
+    if not number.isdigit() or not _wait_accepting(f":{number}", proc, timeout_s):
         proc.kill()
         raise RuntimeError("Xvfb did not start")
     env = dict(os.environ, DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
     return proc, env
+
+
+def _wait_accepting(display: str, proc: subprocess.Popen, timeout_s: float) -> bool:
+    name = ctypes.util.find_library("X11")
+    if name is None:  # no Xlib to ask: give the server a moment
+        time.sleep(1.0)
+        return proc.poll() is None
+    xlib = ctypes.CDLL(name)
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    deadline = time.monotonic() + timeout_s
+    while proc.poll() is None and time.monotonic() < deadline:
+        handle = xlib.XOpenDisplay(display.encode())
+        if handle:
+            xlib.XCloseDisplay(handle)
+            return True
+        time.sleep(0.02)
+    return False
