@@ -40,21 +40,6 @@ class MotionInfo:
     description: str
 
 
-@dataclass
-class Match:
-    """One search result: a key posture seen from one view."""
-
-    motion: str
-    frame: int  # 0-based, the motion's own frame rate
-    view: int  # 0-based (the paper's k - 1)
-    score: float  # eq. 5, in [-1, 1]
-    posture: int  # row in the index's key-posture arrays
-
-    def as_dict(self) -> dict:
-        return {"motion": self.motion, "frame": self.frame, "view": self.view,
-                "score": round(self.score, 5)}
-
-
 class PostureIndex:
     """Key postures × views with their LD features.
 
@@ -111,9 +96,6 @@ class PostureIndex:
             self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
                                    compact_nodes=False)
         return self._kdtree
-
-    def set_kdtree(self, tree: cKDTree) -> None:
-        self._kdtree = tree
 
     @property
     def paper_tree(self):
@@ -202,18 +184,6 @@ class PostureIndex:
         sc = (cos * ww).sum(axis=1) / np.maximum(ww.sum(axis=1), 1e-9)
         order = np.argsort(-sc, kind="stable")
         return rows[order], sc[order]
-
-    def search(self, query: np.ndarray, k: int = 8, method: str = "exact",
-               weights: np.ndarray | None = None, use_visibility: bool = False,
-               paper_threshold: float = 0.3) -> list[Match]:
-        """Top-k as :class:`Match` objects (see :meth:`search_rows`)."""
-        rows, scores = self.search_rows(query, k, method, weights, use_visibility, paper_threshold)
-        return [self.match(int(r), float(s)) for r, s in zip(rows, scores)]
-
-    def match(self, row: int, score: float) -> Match:
-        kp, view = divmod(row, self.n_views)
-        return Match(self.motions[self.kp_motion[kp]].id, int(self.kp_frame[kp]), int(view),
-                     score, int(kp))
 
     def postures_of(self, motion: str) -> np.ndarray:
         """Key-posture rows (into ``kp_*``) of one motion, in frame order."""

@@ -194,16 +194,6 @@ def forward_kinematics(
     return pos
 
 
-def global_rotations(skeleton: Skeleton, rotations: np.ndarray) -> np.ndarray:
-    """World rotation matrices of every joint, shape (F, J, 3, 3)."""
-    local = quat_to_matrix(rotations)
-    glob = np.empty_like(local)
-    for j in range(skeleton.n_joints):
-        p = skeleton.parents[j]
-        glob[:, j] = local[:, j] if p < 0 else glob[:, p] @ local[:, j]
-    return glob
-
-
 def motion_to_arrays(m: Motion) -> dict[str, np.ndarray]:
     """Everything needed to rebuild a motion without its source file (for the cache)."""
     sk = m.skeleton

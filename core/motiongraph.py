@@ -159,9 +159,6 @@ class MotionGraph:
             self._graph = g
         return self._graph
 
-    def node_of(self, motion: int, frame: int) -> int:
-        return int(self.frame_cluster[self.frame_offsets[motion] + frame])
-
     def _witnesses(self, nodes: list[int]) -> list[tuple[int, int, int]]:
         """(motion, t, t + step) of each edge along a node path."""
         g = self.graph

@@ -592,9 +592,3 @@ def _peaks(sc: np.ndarray, accept: float, min_sep: int, most: int) -> np.ndarray
     if len(ok) > most:
         ok = ok[np.argsort(-sc[ok], kind="stable")[:most]]
     return np.sort(ok)
-
-
-def sketch_features(postures) -> list[SketchFeature]:
-    """SketchFeatures of labelled postures (skipping those with nothing to match)."""
-    return [SketchFeature.from_labelled(p) for p in postures if p.usable]
-

@@ -9,6 +9,7 @@ import os
 import select
 import shutil
 import subprocess
+import tempfile
 import ctypes
 import ctypes.util
 import time
@@ -21,20 +22,32 @@ def start_xvfb(size: str = "1600x1000", timeout_s: float = 15.0) -> tuple[subpro
     if xvfb is None:
         raise RuntimeError("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
     read_fd, write_fd = os.pipe()
+    log = tempfile.TemporaryFile()
     proc = subprocess.Popen([xvfb, "-displayfd", str(write_fd), "-screen", "0", f"{size}x24",
                              "-nolisten", "tcp", "-noreset"], pass_fds=(write_fd,),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            stdout=subprocess.DEVNULL, stderr=log)
     os.close(write_fd)
+    # Read up to the newline: Xvfb may write the number and the newline separately, and
+    # dies ("cannot write display number") if the pipe is closed in between.
+    data = b""
+    deadline = time.monotonic() + timeout_s
     try:
-        ready, _, _ = select.select([read_fd], [], [], timeout_s)
-        number = os.read(read_fd, 64).decode().strip() if ready else ""
+        while not data.endswith(b"\n") and time.monotonic() < deadline:
+            ready, _, _ = select.select([read_fd], [], [], max(0.0, deadline - time.monotonic()))
+            chunk = os.read(read_fd, 64) if ready else b""
+            if not chunk:
+                break
+            data += chunk
     finally:
         os.close(read_fd)
+    number = data.decode().strip()
     # The number is written a moment before the server accepts clients: wait until one
     # can connect (what GLFW will do), asking Xlib itself.
     if not number.isdigit() or not _wait_accepting(f":{number}", proc, timeout_s):
         proc.kill()
-        raise RuntimeError("Xvfb did not start")
+        log.seek(0)
+        last = [ln for ln in log.read().decode(errors="replace").splitlines() if ln.strip()][-3:]
+        raise RuntimeError(f"Xvfb did not start (display {number or '?'}): {' | '.join(last)}")
     env = dict(os.environ, DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
     return proc, env
 
