@@ -54,10 +54,13 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from .body import STROKES
 from .errors import SketchmoError
 
 #: The version this module reads and writes.
 VERSION = 1
+#: Strokes that make a complete posture (the drawing rule).
+N_STROKES = len(STROKES)
 
 PEN_TYPES = ("down", "move", "up")
 EDIT_TYPES = ("next_posture", "undo", "clear", "select_posture", "delete_posture",
@@ -159,14 +162,36 @@ class _Warnings:
         return out
 
 
-class _Posture:
-    """A posture under construction; identity matters (the current one follows moves)."""
+class EditedPosture:
+    """A key posture being built by events; identity matters (the current one follows
+    moves).
 
-    __slots__ = ("strokes", "candidates")
+    Attributes
+    ----------
+    strokes : list of Stroke
+    selected : list of int or None
+        Candidate ranks the user picked (``select_candidates``); a stroke change forgets
+        them.
+    version : int
+        Bumped on every stroke change, so derived data (labels, candidates) can tell it is
+        stale.
+    """
+
+    __slots__ = ("strokes", "selected", "version")
 
     def __init__(self) -> None:
         self.strokes: list[Stroke] = []
-        self.candidates: list[int] | None = None
+        self.selected: list[int] | None = None
+        self.version = 0
+
+    def touch(self) -> None:
+        self.version += 1
+        self.selected = None
+
+    @property
+    def complete(self) -> bool:
+        """All five strokes of the drawing rule are there."""
+        return len(self.strokes) >= N_STROKES
 
 
 def _finite(value: Any) -> bool:
@@ -197,13 +222,36 @@ def _parse_header(obj: Any, lineno: int) -> tuple[int, tuple[float, float]]:
     return version, (float(canvas[0]), float(canvas[1]))
 
 
-class _Reader:
-    """The event interpreter: pen samples build strokes, edit events edit postures."""
+class _NoWarnings:
+    def add(self, kind: str, message: str) -> None:
+        pass
 
-    def __init__(self, warn: _Warnings) -> None:
-        self.warn = warn
-        self.postures: list[_Posture] = [_Posture()]
-        self.current: _Posture = self.postures[0]
+
+class PostureEditor:
+    """The one interpreter of stroke-log events: pen samples build strokes, edit events edit
+    postures. The log reader and the GUI both apply events through it, so a recorded log
+    reads back as exactly what the window showed.
+
+    Parameters
+    ----------
+    warn : object with ``add(kind, message)``, optional
+        Receives a one-line message for every event that cannot be applied as it stands
+        (default: ignore them).
+
+    Attributes
+    ----------
+    postures : list of EditedPosture
+        In order; the last may be the empty posture being started.
+    current : EditedPosture
+        The posture strokes go to.
+    open_pts : list of (x, y, t, p) or None
+        Samples of the stroke being drawn.
+    """
+
+    def __init__(self, warn: Any = None) -> None:
+        self.warn = warn if warn is not None else _NoWarnings()
+        self.postures: list[EditedPosture] = [EditedPosture()]
+        self.current: EditedPosture = self.postures[0]
         # The open stroke as lists of samples, and the line of its down event.
         self.open_pts: list[tuple[float, float, float, float]] | None = None
         self.open_line = 0
@@ -249,7 +297,7 @@ class _Reader:
         arr = np.asarray(pts, dtype=np.float64)
         self.current.strokes.append(Stroke(arr[:, :2].copy(), arr[:, 2].copy(),
                                            arr[:, 3].copy(), self.open_line))
-        self.current.candidates = None
+        self.current.touch()
 
     def _interrupt(self, lineno: int, what: str) -> None:
         if self.open_pts is not None:
@@ -257,7 +305,23 @@ class _Reader:
                                          f"(no 'up'); the stroke ends here")
             self._close()
 
-    def pen(self, ev: dict, lineno: int) -> None:
+    def apply(self, ev: dict, lineno: int = 0) -> str | None:
+        """Apply one pen or edit event (other types are not the editor's business).
+
+        Returns
+        -------
+        str or None
+            ``"stroke"`` when a stroke was completed, the event's type when it was applied,
+            None when it was ignored (with a warning) or changed nothing.
+        """
+        kind = ev.get("type")
+        if kind in PEN_TYPES:
+            return self.pen(ev, lineno)
+        if kind in EDIT_TYPES:
+            return self.edit(ev, lineno)
+        return None
+
+    def pen(self, ev: dict, lineno: int = 0) -> str | None:
         kind = ev["type"]
         if kind == "down":
             self._interrupt(lineno, "'down'")
@@ -266,12 +330,15 @@ class _Reader:
         elif self.open_pts is None:
             self.warn.add("no down", f"line {lineno}: '{kind}' outside a stroke "
                                      f"(no 'down' before it); ignored")
-            return
+            return None
         s = self._sample(ev, lineno)
         if s is not None:
             self.open_pts.append(s)
         if kind == "up":
+            n_before = len(self.current.strokes)
             self._close()
+            return "stroke" if len(self.current.strokes) > n_before else None
+        return kind
 
     # -- edits ------------------------------------------------------------------------
     def _to_fresh(self) -> None:
@@ -279,7 +346,7 @@ class _Reader:
         if self.postures and not self.postures[-1].strokes:
             self.current = self.postures[-1]
         else:
-            self.current = _Posture()
+            self.current = EditedPosture()
             self.postures.append(self.current)
 
     def _posture_index(self, ev: dict, key: str, lineno: int) -> int | None:
@@ -290,18 +357,19 @@ class _Reader:
             return None
         return i
 
-    def edit(self, ev: dict, lineno: int) -> None:
+    def edit(self, ev: dict, lineno: int = 0) -> str | None:
         kind = ev["type"]
         if kind == "undo":
             if self.open_pts is not None:  # undo during a stroke cancels it
                 self.open_pts = None
             elif self.current.strokes:
                 self.current.strokes.pop()
-                self.current.candidates = None
+                self.current.touch()
             else:
                 self.warn.add("nothing to undo", f"line {lineno}: undo on an empty posture; "
                                                  f"ignored")
-            return
+                return None
+            return kind
         self._interrupt(lineno, f"'{kind}'")
         if kind == "next_posture":
             if not self.current.strokes and self.current is self.postures[-1]:
@@ -309,38 +377,43 @@ class _Reader:
                                             f"posture; ignored")
             self._to_fresh()
         elif kind == "clear":
+            if not self.current.strokes:
+                return None
             self.current.strokes.clear()
-            self.current.candidates = None
+            self.current.touch()
         elif kind == "select_posture":
             i = self._posture_index(ev, "index", lineno)
-            if i is not None:
-                self.current = self.postures[i]
+            if i is None:
+                return None
+            self.current = self.postures[i]
         elif kind == "delete_posture":
             i = self._posture_index(ev, "index", lineno)
-            if i is not None:
-                gone = self.postures.pop(i)
-                if gone is self.current or not self.postures:
-                    self._to_fresh()
+            if i is None:
+                return None
+            gone = self.postures.pop(i)
+            if gone is self.current or not self.postures:
+                self._to_fresh()
         elif kind == "move_posture":
             i = self._posture_index(ev, "from", lineno)
             j = ev.get("to")
             if i is None:
-                return
+                return None
             if not _index(j) or not 0 <= j < len(self.postures):
                 self.warn.add("bad index", f"line {lineno}: move_posture to={j!r} is not a "
                                            f"posture (0..{len(self.postures) - 1}); ignored")
-                return
+                return None
             self.postures.insert(j, self.postures.pop(i))
         elif kind == "select_candidates":
             i = self._posture_index(ev, "posture", lineno)
             ranks = ev.get("candidates")
             if i is None:
-                return
+                return None
             if not isinstance(ranks, list) or not all(_index(r) and r >= 0 for r in ranks):
                 self.warn.add("bad candidates", f"line {lineno}: select_candidates needs "
                                                 f"\"candidates\": [ranks >= 0]; ignored")
-                return
-            self.postures[i].candidates = list(ranks)
+                return None
+            self.postures[i].selected = list(ranks)
+        return kind
 
     def finish(self, lineno: int) -> tuple[list[list[Stroke]], list[list[int] | None]]:
         if self.open_pts is not None:
@@ -351,7 +424,7 @@ class _Reader:
         n_empty = sum(1 for p in self.postures[:-1] if not p.strokes)
         if n_empty:
             self.warn.add("empty posture", f"{n_empty} empty posture(s) left out")
-        return [p.strokes for p in kept], [p.candidates for p in kept]
+        return [p.strokes for p in kept], [p.selected for p in kept]
 
 
 def _check_event(obj: Any, lineno: int, warn: _Warnings) -> dict | None:
@@ -385,7 +458,7 @@ def parse_stroke_log(data: bytes | str, source: str = "stroke log") -> StrokeLog
     lines = data.splitlines(keepends=True)
     warn = _Warnings()
     log: StrokeLog | None = None
-    reader = _Reader(warn)
+    reader = PostureEditor(warn)
     lineno = 0
     for lineno, raw in enumerate(lines, start=1):
         # Only the very last line can be cut off by a crash mid-write.
