@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from sketchmo.app.cli import main
-from sketchmo.core.body import JOINTS
-from sketchmo.core.simulate import example_postures, write_simulated_log
+from sketchmo.core.model.body import JOINTS
+from sketchmo.core.testing.simulate import example_postures, write_simulated_log
 
 
 @pytest.fixture()

@@ -9,8 +9,8 @@ import sys
 import pytest
 
 from sketchmo.app.cli import main
-from sketchmo.core.hid_recording import read_recording
-from sketchmo.core.pen import load_quirks, make_decoder
+from sketchmo.app.tablet.recording import read_recording
+from sketchmo.app.tablet.pen import load_quirks, make_decoder
 
 from test_tablet_device import FakeHid, huion_hs610, keyboard, xppen_deco01v2
 

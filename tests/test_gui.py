@@ -25,7 +25,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from virtual_display import start_xvfb  # noqa: E402
 
-from sketchmo.core.strokelog import parse_stroke_log, read_stroke_log, write_stroke_log
+from sketchmo.core.io.strokelog import parse_stroke_log, read_stroke_log, write_stroke_log
 
 ROOT = Path(__file__).resolve().parents[1]
 CANVAS = (600, 600)
@@ -121,7 +121,7 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
     searched at once, and a kiosk reset starts a clean canvas and a new session log."""
     from sketchmo.app.gui.state import AppState
     from sketchmo.core.config import load_config
-    from sketchmo.core.simulate import example_postures, simulate_posture
+    from sketchmo.core.testing.simulate import example_postures, simulate_posture
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
@@ -180,7 +180,7 @@ def cmu_library(shared, tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def cmu_bodies(shared) -> list[np.ndarray]:
-    from sketchmo.core.library import load_motion
+    from sketchmo.core.library.scan import load_motion
 
     return [load_motion(shared / "mocap" / "cmu" / rel).body for rel in CMU_TRIALS]
 
@@ -190,7 +190,7 @@ def simulated_events(bodies: list[np.ndarray], picks: list[tuple[int, int]], see
     """Pen events of postures drawn by the simulator from real frames ``(motion, frame)``;
     with ``keep_last`` the final ``next_posture`` is dropped (the last sketch stays on the
     canvas)."""
-    from sketchmo.core.simulate import simulate_session
+    from sketchmo.core.testing.simulate import simulate_session
 
     postures = np.stack([bodies[m][f] for m, f in picks])
     events, _ = simulate_session(postures, azimuth, np.random.default_rng(seed), canvas=CANVAS,
@@ -199,7 +199,7 @@ def simulated_events(bodies: list[np.ndarray], picks: list[tuple[int, int]], see
 
 
 def one_posture(bodies, motion: int, frame: int, seed: int, t0: float) -> list[dict]:
-    from sketchmo.core.simulate import simulate_posture
+    from sketchmo.core.testing.simulate import simulate_posture
 
     sim = simulate_posture(bodies[motion][frame], 0.25, np.random.default_rng(seed), t0=t0,
                            canvas=CANVAS, noise=1.0)
@@ -288,7 +288,7 @@ def test_replay_shows_strokes_and_candidates_records_and_exports(tmp_path, displ
     viewport = region(img, side["layout"]["viewport"])
     assert viewport.std() > 5  # the playing result is drawn
     assert_recorded_equals_replayed(work)
-    from sketchmo.core.library import load_motion
+    from sketchmo.core.library.scan import load_motion
     motion = load_motion(export)
     assert motion.n_frames > 1 and state["last_export"] == str(export)
 

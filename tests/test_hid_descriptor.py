@@ -11,11 +11,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sketchmo.core.hid_descriptor import (
+from sketchmo.app.tablet.descriptor import (
     DescriptorError, extract_bits, iter_items, length_in_mm, parse_descriptor, unit_name,
     usage_name,
 )
-from sketchmo.core.hid_recording import read_recording
+from sketchmo.app.tablet.recording import read_recording
 
 
 def _descriptor_files(shared: Path) -> list[Path]:

@@ -5,8 +5,8 @@ import io
 
 import pytest
 
-from sketchmo.core.hid_descriptor import parse_descriptor
-from sketchmo.core.hid_recording import (
+from sketchmo.app.tablet.descriptor import parse_descriptor
+from sketchmo.app.tablet.recording import (
     RecordingError, format_event_line, parse_recording, read_recording, write_recording,
 )
 

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 from sketchmo.app.cli import main as cli_main
-from sketchmo.core.body import JOINT_INDEX, JOINTS, figure_height
-from sketchmo.core.bvh import read_bvh, write_bvh
+from sketchmo.core.model.body import JOINT_INDEX, JOINTS, figure_height
+from sketchmo.core.io.bvh import read_bvh, write_bvh
 from sketchmo.core.errors import MotionFileError, RigError
-from sketchmo.core.library import load_library, load_motion
-from sketchmo.core.rigs import load_profiles, match_profile
-from sketchmo.core.rotations import euler_to_matrix, matrix_to_euler
+from sketchmo.core.library.scan import load_library, load_motion
+from sketchmo.core.model.rigs import load_profiles, match_profile
+from sketchmo.core.model.rotations import euler_to_matrix, matrix_to_euler
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +129,7 @@ def test_bvh_round_trip(shared, tmp_path):
 
 def test_mixamo_and_daz_names(tmp_path):
     profiles = load_profiles()
-    from sketchmo.core.demo import demo_motions
+    from sketchmo.core.library.demo import demo_motions
     m = demo_motions()[0]
     renames = {
         "mixamo_lafan": {"LowerBack": "Spine", "Spine": "Spine1", "Spine1": "Spine2"},

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from sketchmo.app.cli import main as cli_main
-from sketchmo.core.body import JOINT_INDEX, LIMB_NAMES
-from sketchmo.core.cache import open_index
+from sketchmo.core.model.body import JOINT_INDEX, LIMB_NAMES
+from sketchmo.core.library.cache import open_index
 from sketchmo.core.config import load_config
-from sketchmo.core.features import limb_directions, posture_features, project_views
-from sketchmo.core.index import build_index
-from sketchmo.core.keypostures import key_postures
-from sketchmo.core.library import load_library, load_motion
+from sketchmo.core.search.features import limb_directions, posture_features, project_views
+from sketchmo.core.search.index import build_index
+from sketchmo.core.search.keypostures import key_postures
+from sketchmo.core.library.scan import load_library, load_motion
 
 
 @pytest.fixture(scope="module")

@@ -11,9 +11,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sketchmo.core.hid_descriptor import DescriptorError, parse_descriptor
-from sketchmo.core.hid_recording import read_recording
-from sketchmo.core.pen import (
+from sketchmo.app.tablet.descriptor import DescriptorError, parse_descriptor
+from sketchmo.app.tablet.recording import read_recording
+from sketchmo.app.tablet.pen import (
     CanvasMapping, DescriptorPenDecoder, HuionFullModeDecoder, NoPenReport, PenError,
     QuirksError, StrokeBuilder, PenSample, find_pen_layouts,
     load_quirks, make_decoder, parse_huion_parameter_block, pressure_curve, samples_to_strokes,
@@ -67,11 +67,26 @@ def _layout_for(path: Path, report_id: int):
     return None
 
 
-@pytest.mark.parametrize("index", range(10))
-def test_pen_layout_matches_devices_json(shared, index):
+def _device_names() -> list[str]:
+    # Parametrised by what devices.json lists today (the shared data may gain or lose
+    # models); the test itself reads the file again through the fixture.
+    from conftest import SHARED
+    try:
+        return [d["name"] for d in _devices(SHARED)]
+    except (OSError, ValueError, KeyError):
+        return ["devices.json unreadable"]
+
+
+def test_devices_json_lists_tablets(shared):
     devices = _devices(shared)
-    assert len(devices) == 10
-    dev = devices[index]
+    assert len(devices) >= 5
+    assert len({(d["vid"], d["pid"]) for d in devices}) == len(devices)
+
+
+@pytest.mark.parametrize("name", _device_names())
+def test_pen_layout_matches_devices_json(shared, name):
+    devices = _devices(shared)
+    dev = next(d for d in devices if d["name"] == name)
     spec = _pen_spec(dev, devices)
     rid = int(spec["id"], 16)
     vid, pid = int(dev["vid"], 16), int(dev["pid"], 16)

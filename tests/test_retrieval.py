@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 from sketchmo.app.cli import main as cli_main
-from sketchmo.core.body import JOINTS
-from sketchmo.core.bvh import write_bvh
-from sketchmo.core.cache import open_index
+from sketchmo.core.model.body import JOINTS
+from sketchmo.core.io.bvh import write_bvh
+from sketchmo.core.library.cache import open_index
 from sketchmo.core.config import load_config
-from sketchmo.core.features import posture_features
-from sketchmo.core.library import load_motion
-from sketchmo.core.retrieval import Retriever, SketchFeature
-from sketchmo.core.simulate import write_simulated_log
+from sketchmo.core.search.features import posture_features
+from sketchmo.core.library.scan import load_motion
+from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
+from sketchmo.core.testing.simulate import write_simulated_log
 
 
 @pytest.fixture(scope="module")

@@ -4,13 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sketchmo.core.body import JOINT_INDEX, figure_height
-from sketchmo.core.features import limb_directions, project_views, view_bases
-from sketchmo.core.simulate import (azimuth_basis, example_postures, project_azimuth,
+from sketchmo.core.model.body import JOINT_INDEX, figure_height
+from sketchmo.core.search.features import limb_directions, project_views, view_bases
+from sketchmo.core.testing.simulate import (azimuth_basis, example_postures, project_azimuth,
                                     simulate_log, simulate_posture, simulate_posture_events,
                                     simulate_session, write_simulated_log)
-from sketchmo.core.sketch import label_posture
-from sketchmo.core.strokelog import parse_stroke_log, read_stroke_log
+from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.io.strokelog import parse_stroke_log, read_stroke_log
 
 CANVAS = (600, 600)
 #: A spread of CMU motions (walk, run, jump, dance, boxing, acrobatics, ...).
@@ -170,7 +170,7 @@ def test_hand_made_postures_zero_noise_is_nearly_exact():
 @pytest.fixture(scope="module")
 def cmu_postures(shared) -> np.ndarray:
     """120 random frames of real CMU motions (12-joint bodies, metres, Y up)."""
-    from sketchmo.core.library import load_motion
+    from sketchmo.core.library.scan import load_motion
     rng = np.random.default_rng(2014)
     bodies = [load_motion(shared / "mocap" / "cmu" / rel).body for rel in CMU_MOTIONS
               if (shared / "mocap" / "cmu" / rel).is_file()]

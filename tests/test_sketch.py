@@ -6,12 +6,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sketchmo.core.body import JOINT_INDEX, JOINTS, LIMB_NAMES
-from sketchmo.core.corners import (best_single_corner, bend_angle_deg, find_limb_corner,
+from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_NAMES
+from sketchmo.core.sketch.corners import (best_single_corner, bend_angle_deg, find_limb_corner,
                                    polyline_residuals, resample_polyline, shortstraw)
-from sketchmo.core.features import limb_directions
-from sketchmo.core.sketch import SketchError, label_log, label_posture, sketch_settings
-from sketchmo.core.strokelog import Stroke, parse_stroke_log
+from sketchmo.core.search.features import limb_directions
+from sketchmo.core.sketch.label import SketchError, label_log, label_posture, sketch_settings
+from sketchmo.core.io.strokelog import Stroke, parse_stroke_log
 
 CANVAS = (600, 600)
 J = JOINT_INDEX

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.strokelog import (StrokeLogError, StrokeLogWriter, parse_stroke_log,
+from sketchmo.core.io.strokelog import (StrokeLogError, StrokeLogWriter, parse_stroke_log,
                                      read_stroke_log, write_stroke_log)
 
 HEADER = {"type": "session", "version": 1, "canvas": [600, 400]}

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import pytest
 
-from sketchmo.app.tablet import (
+from sketchmo.app.tablet.device import (
     Backend, TabletInput, TabletOpenError, find_tablet, list_devices, load_backend, open_tablet,
     parse_device_setting, udev_rule,
 )
-from sketchmo.core.hid_recording import read_recording
-from sketchmo.core.pen import CanvasMapping, load_quirks, make_decoder, samples_to_strokes
+from sketchmo.app.tablet.recording import read_recording
+from sketchmo.app.tablet.pen import CanvasMapping, load_quirks, make_decoder, samples_to_strokes
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 RECORDINGS = SHARED / "tablets" / "recordings"

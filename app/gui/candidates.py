@@ -10,8 +10,8 @@ from typing import Any
 
 from imgui_bundle import imgui
 
-from . import style
-from .style import u32, vec2
+from sketchmo.app.gui import style
+from sketchmo.app.gui.style import u32, vec2
 
 
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:

@@ -4,7 +4,7 @@ labelled joints of a complete posture, and undo / clear / next buttons.
 The canvas has a fixed logical size in pixels (``[gui] canvas_size``, or a replayed log's);
 it is shown scaled to fit its panel. Strokes are kept in logical pixels, so the labels do
 not depend on the window size. Mouse input is converted to logical pixels and handed to
-the :class:`~sketchmo.app.tablet.TabletInput` with the pen's events (one input path).
+the :class:`~sketchmo.app.tablet.device.TabletInput` with the pen's events (one input path).
 """
 from __future__ import annotations
 
@@ -13,10 +13,10 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from sketchmo.core.body import JOINTS, STROKES
+from sketchmo.core.model.body import JOINTS, STROKES
 
-from . import style
-from .style import u32, vec2
+from sketchmo.app.gui import style
+from sketchmo.app.gui.style import u32, vec2
 
 #: Pressure → width levels: a stroke is drawn as a few polylines, one per run of samples
 #: at the same level (a handful of draw calls instead of one per segment).

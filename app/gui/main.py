@@ -19,12 +19,12 @@ from typing import Any
 from imgui_bundle import hello_imgui, imgui
 from imgui_bundle.imgui import internal as imgui_internal
 
-from sketchmo.core.strokelog import StrokeLog, StrokeLogError, read_stroke_log
+from sketchmo.core.io.strokelog import StrokeLog, StrokeLogError, read_stroke_log
 
-from . import candidates, canvas, library_panel, result, status, strip
-from .replay import Replay, describe_state
-from .state import AppState, log_exception
-from .style import vec2
+from sketchmo.app.gui import candidates, canvas, library_panel, result, status, strip
+from sketchmo.app.gui.replay import Replay, describe_state
+from sketchmo.app.gui.state import AppState, log_exception
+from sketchmo.app.gui.style import vec2
 
 
 #: Tests set SKETCHMO_GUI_FAULT_FRAME=N to make frame N raise in the middle of drawing.
@@ -77,7 +77,7 @@ class App:
         st.open_library(options.library, fallback_to_demo=True)
         self.tablet: Any = None
         try:
-            from sketchmo.app.tablet import TabletInput
+            from sketchmo.app.tablet.device import TabletInput
             self.tablet = TabletInput(cfg, st.canvas_size)
         except Exception as exc:  # no tablet layer: the mouse still works
             st.banner.add(f"tablet input unavailable ({exc}); using the mouse", "warning")
@@ -107,8 +107,8 @@ class App:
     # -- callbacks ------------------------------------------------------------------------
     def post_init(self) -> None:
         """GL is up: shaders, meshes, caches; style for the screen."""
-        from .render import SkeletonRenderer, ThumbnailCache
-        from .result import Viewport3D
+        from sketchmo.app.gui.render import SkeletonRenderer, ThumbnailCache
+        from sketchmo.app.gui.result import Viewport3D
 
         samples = int(self.state.gui["msaa_samples"])
         try:
@@ -360,7 +360,7 @@ class App:
         self.state.banner.add(text, "error")
 
     def _save_screenshot(self) -> None:
-        from .screenshot import read_back_buffer, write_png
+        from sketchmo.app.gui.screenshot import read_back_buffer, write_png
 
         path = Path(self.options.screenshot)
         path.parent.mkdir(parents=True, exist_ok=True)

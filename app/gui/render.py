@@ -22,7 +22,7 @@ from typing import Hashable
 import numpy as np
 from OpenGL import GL
 
-from sketchmo.core.body import JOINT_INDEX, LIMB_FROM, LIMB_TO
+from sketchmo.core.model.body import JOINT_INDEX, LIMB_FROM, LIMB_TO
 
 #: Colours (linear RGB 0..1): the figure's right side warm, left side cool, trunk grey.
 #: The canvas uses the same hues for the strokes, so sketch and skeleton read alike.
@@ -492,7 +492,7 @@ class ThumbnailCache:
     def warm_up(self) -> None:
         """Render one throwaway thumbnail: the driver compiles its shader variants now,
         not when the first real posture is waiting for its candidates."""
-        from sketchmo.core.simulate import example_postures
+        from sketchmo.core.testing.simulate import example_postures
 
         body = np.asarray(example_postures()[0], float)
         self.texture("__warm_up__", body, 0, 8)

@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from sketchmo.core.strokelog import PEN_TYPES, StrokeLog
+from sketchmo.core.io.strokelog import PEN_TYPES, StrokeLog
 
 
 class Replay:
-    """Feeds a read :class:`~sketchmo.core.strokelog.StrokeLog` to the app.
+    """Feeds a read :class:`~sketchmo.core.io.strokelog.StrokeLog` to the app.
 
     Parameters
     ----------

@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from . import style
-from .render import RenderTarget, ground_grid, look_at, perspective
-from .style import u32, vec2
+from sketchmo.app.gui import style
+from sketchmo.app.gui.render import RenderTarget, ground_grid, look_at, perspective
+from sketchmo.app.gui.style import u32, vec2
 
 
 class Viewport3D:

@@ -1,6 +1,6 @@
 """The sketching session: key postures edited by stroke-log events (no GUI code here).
 
-:class:`SketchSession` is the engine's :class:`~sketchmo.core.strokelog.PostureEditor` —
+:class:`SketchSession` is the engine's :class:`~sketchmo.core.io.strokelog.PostureEditor` —
 the same interpreter the log reader uses, so ``read_stroke_log(recorded).postures`` is
 what the window showed — plus the few queries the panels ask. Every event the app
 handles (tablet, mouse, button, shortcut, replayed log) goes through
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchmo.core.strokelog import N_STROKES, EditedPosture, PostureEditor
+from sketchmo.core.io.strokelog import N_STROKES, EditedPosture, PostureEditor
 
 #: A key posture being drawn.
 Posture = EditedPosture

@@ -21,9 +21,9 @@ from typing import Any, Callable
 import numpy as np
 
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.strokelog import StrokeLogError, StrokeLogWriter
+from sketchmo.core.io.strokelog import StrokeLogError, StrokeLogWriter
 
-from .session import Posture, SketchSession
+from sketchmo.app.gui.session import Posture, SketchSession
 
 
 def user_data_dir() -> Path:
@@ -173,7 +173,7 @@ class Playback:
     """
 
     def __init__(self, motion: Any, marks: list[int]) -> None:
-        from .render import skeleton_bone_table
+        from sketchmo.app.gui.render import skeleton_bone_table
 
         self.motion = motion
         self.marks = list(marks)
@@ -339,8 +339,8 @@ class AppState:
         v = self.view(posture)
         if v.version == posture.version or not self.searchable(posture):
             return True
-        from sketchmo.core.retrieval import SketchFeature
-        from sketchmo.core.sketch import label_posture
+        from sketchmo.core.retrieval.retriever import SketchFeature
+        from sketchmo.core.sketch.label import label_posture
 
         t0 = time.perf_counter()
         v.labelled = label_posture(posture.strokes, self.cfg["sketch"], canvas=self.canvas_size)
@@ -394,13 +394,13 @@ class AppState:
         if self.library_job is not None and not self.library_job.done:
             self.banner.add("a library is still loading", "info")
             return
-        from sketchmo.core.cache import open_index
+        from sketchmo.core.library.cache import open_index
 
         cfg = self.cfg
         notes: list[str] = []
 
         def work(job: Job) -> Any:
-            from sketchmo.core.retrieval import Retriever
+            from sketchmo.core.retrieval.retriever import Retriever
 
             try:
                 opened, fallback = open_index(cfg, path or None, progress=job.report,
@@ -453,7 +453,7 @@ class AppState:
     def features_and_selections(self) -> tuple[list, list, list[int]]:
         """Sketch features of the usable postures, the user's selected candidates for
         each, and which posture each came from."""
-        from sketchmo.core.retrieval import SketchFeature
+        from sketchmo.core.retrieval.retriever import SketchFeature
 
         feats, sels, which = [], [], []
         for i, p in enumerate(self.session.postures):
@@ -556,7 +556,7 @@ class AppState:
         self.action("export", path=str(self.export_target()), result=self.result_index)
 
     def export(self, path: Any, result: Any = None) -> None:
-        from sketchmo.core.bvh import write_bvh
+        from sketchmo.core.io.bvh import write_bvh
 
         if not isinstance(path, str) or not path:
             self.banner.add("export: no file name", "warning")

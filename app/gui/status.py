@@ -6,8 +6,8 @@ from typing import Any
 
 from imgui_bundle import imgui
 
-from . import style
-from .style import u32, vec2
+from sketchmo.app.gui import style
+from sketchmo.app.gui.style import u32, vec2
 
 
 def gui(app: Any) -> None:

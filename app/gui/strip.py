@@ -7,10 +7,10 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from . import style
-from .canvas import CanvasView, stroke_color
-from .session import N_STROKES
-from .style import u32, vec2
+from sketchmo.app.gui import style
+from sketchmo.app.gui.canvas import CanvasView, stroke_color
+from sketchmo.app.gui.session import N_STROKES
+from sketchmo.app.gui.style import u32, vec2
 
 
 def gui(app: Any, height: float) -> None:

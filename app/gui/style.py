@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from .render import LEFT_RGB, RIGHT_RGB, TRUNK_RGB
+from sketchmo.app.gui.render import LEFT_RGB, RIGHT_RGB, TRUNK_RGB
 
 #: Canvas paper and ink.
 PAPER = (0.97, 0.96, 0.93, 1.0)

@@ -58,9 +58,9 @@ def make_library(root: Path) -> Path:
 
 
 def make_log(path: Path) -> None:
-    from sketchmo.core.library import load_motion
-    from sketchmo.core.simulate import simulate_session
-    from sketchmo.core.strokelog import write_stroke_log
+    from sketchmo.core.library.scan import load_motion
+    from sketchmo.core.testing.simulate import simulate_session
+    from sketchmo.core.io.strokelog import write_stroke_log
 
     bodies = [load_motion(SHARED / "mocap" / "cmu" / rel).body for rel in TRIALS]
     picks = np.stack([bodies[0][400], bodies[0][470], bodies[1][1200]])

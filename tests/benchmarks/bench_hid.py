@@ -12,9 +12,9 @@ import argparse
 import time
 from pathlib import Path
 
-from sketchmo.core.hid_descriptor import parse_descriptor
-from sketchmo.core.hid_recording import read_recording
-from sketchmo.core.pen import NoPenReport, load_quirks, make_decoder
+from sketchmo.app.tablet.descriptor import parse_descriptor
+from sketchmo.app.tablet.recording import read_recording
+from sketchmo.app.tablet.pen import NoPenReport, load_quirks, make_decoder
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "tablets"
 

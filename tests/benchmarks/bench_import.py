@@ -8,7 +8,7 @@ import argparse
 import time
 from pathlib import Path
 
-from sketchmo.core.library import load_library
+from sketchmo.core.library.scan import load_library
 
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.cache import open_index
+from sketchmo.core.library.cache import open_index
 from sketchmo.core.config import load_config
-from sketchmo.core.index import PostureIndex
+from sketchmo.core.search.index import PostureIndex
 
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 

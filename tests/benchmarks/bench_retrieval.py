@@ -34,9 +34,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from retrieval_eval import (eval_mixed, eval_sequence, eval_single, mixed_trials,  # noqa: E402
                             sequence_trials, single_trials)
 
-from sketchmo.core.cache import open_index  # noqa: E402
+from sketchmo.core.library.cache import open_index  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
-from sketchmo.core.retrieval import Retriever, SketchFeature  # noqa: E402
+from sketchmo.core.retrieval.retriever import Retriever, SketchFeature  # noqa: E402
 
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 RESULTS = Path(__file__).resolve().parent / "results"

@@ -1,11 +1,11 @@
 """Sketch labelling benchmark: accuracy against drawing noise, and time per posture.
 
 Real postures from ../shared/mocap/cmu (random frames of a spread of motions), each drawn
-by the simulator (:mod:`sketchmo.core.simulate`) from a random azimuth, written to and
+by the simulator (:mod:`sketchmo.core.testing.simulate`) from a random azimuth, written to and
 read back from a stroke log, and labelled. Prints one row per noise level:
 
 - joint error: distance of each labelled joint from the one the simulated person meant to
-  draw, in % of the figure height (:func:`sketchmo.core.body.figure_height`);
+  draw, in % of the figure height (:func:`sketchmo.core.model.body.figure_height`);
 - direction error: angle between labelled and intended limb directions, in degrees, over
   limbs drawn at least 5 % of the figure height long (a limb pointing at the viewer has
   no direction to get right); "true" compares with the exact projection instead;
@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.body import figure_height
-from sketchmo.core.features import limb_directions
-from sketchmo.core.simulate import example_postures, write_simulated_log
-from sketchmo.core.sketch import label_posture
-from sketchmo.core.strokelog import read_stroke_log
+from sketchmo.core.model.body import figure_height
+from sketchmo.core.search.features import limb_directions
+from sketchmo.core.testing.simulate import example_postures, write_simulated_log
+from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.io.strokelog import read_stroke_log
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 MOTIONS = ("02/02_01.amc", "02/02_05.amc", "02/02_03.amc", "05/05_02.amc", "09/09_01.amc",
@@ -43,7 +43,7 @@ NOISE_LEVELS = (0.0, 0.5, 1.0, 1.5, 2.0)
 def real_postures(n: int, rng: np.random.Generator) -> tuple[np.ndarray, str]:
     """n random frames from the CMU motions listed above (hand-made ones without data)."""
     try:
-        from sketchmo.core.library import load_motion
+        from sketchmo.core.library.scan import load_motion
     except ImportError:
         load_motion = None
     bodies = []

@@ -10,12 +10,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sketchmo.core.cache import OpenedIndex
-from sketchmo.core.evaluate import same_posture, yaw_aligned_error
-from sketchmo.core.retrieval import Retriever, SketchFeature
-from sketchmo.core.simulate import simulate_posture
-from sketchmo.core.sketch import label_posture
-from sketchmo.core.strokelog import parse_stroke_log
+from sketchmo.core.library.cache import OpenedIndex
+from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error
+from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
+from sketchmo.core.testing.simulate import simulate_posture
+from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.io.strokelog import parse_stroke_log
 
 CANVAS = (600, 600)
 

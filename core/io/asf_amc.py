@@ -1,0 +1,410 @@
+"""Acclaim ASF/AMC (the CMU database's native format) → :class:`~sketchmo.core.model.motion.Motion`.
+
+The ASF gives bones in a rest pose (global ``direction`` × ``length``) with a local frame
+``C`` (``axis`` angles and order); an AMC frame gives each bone's rotation ``M`` about its
+``dof`` axes. A bone's world rotation is ``G = G_parent · C · M · C⁻¹`` (Acclaim's rule;
+the first axis listed is applied first). We turn each bone into a joint at the bone's start
+whose local rotation is ``C · M · C⁻¹``, so ASF and BVH motions share one FK.
+
+Lengths are scaled to metres by CMU's rule, metres = length × (1/u) × 2.54 / 100, with
+u the ASF's ``:units length`` (0.45 for the CMU set).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from sketchmo.core.errors import MotionFileError, read_motion_text
+from sketchmo.core.model.motion import Motion, Skeleton
+from sketchmo.core.model.rotations import euler_to_matrix, matrix_to_quat
+
+_AXIS = {"rx": "X", "ry": "Y", "rz": "Z", "tx": "X", "ty": "Y", "tz": "Z"}
+
+
+@dataclass
+class AsfBone:
+    name: str
+    direction: np.ndarray  # (3,) unit, global rest frame
+    length: float  # ASF units
+    axis: np.ndarray  # (3,) degrees
+    axis_order: str
+    dof: list[str]
+
+
+@dataclass
+class AsfSkeleton:
+    """A parsed ASF file (lengths still in ASF units)."""
+
+    path: str
+    name: str
+    length_unit: float  # ":units length" (CMU: 0.45)
+    angle_deg: bool
+    root_order: list[str]  # e.g. ["tx", "ty", "tz", "rx", "ry", "rz"]
+    root_axis: str
+    root_orientation: np.ndarray  # (3,) degrees
+    bones: list[AsfBone]
+    parents: dict[str, str]  # bone -> parent ("root" for the root's children)
+
+    def metres_per_unit(self) -> float:
+        # CMU's FAQ: inches = length / 0.45 ... × 2.54 cm; generalised to ":units length".
+        return (1.0 / self.length_unit) * 2.54 / 100.0
+
+
+def _floats(tokens: list[str], path: str, line: int, what: str) -> np.ndarray:
+    try:
+        return np.array([float(t) for t in tokens], dtype=np.float64)
+    except ValueError:
+        raise MotionFileError(path, f"non-numeric {what}: {' '.join(tokens)!r}", line) from None
+
+
+def read_asf(path: str | Path) -> AsfSkeleton:
+    """Parse an ASF skeleton file.
+
+    Raises
+    ------
+    MotionFileError
+        Unreadable file, missing sections, bad numbers, a hierarchy naming unknown bones.
+    """
+    path = str(path)
+    text = read_motion_text(path, "ASF")
+    lines = text.splitlines()
+    section = None
+    length_unit, angle_deg = 1.0, True
+    root_order = ["tx", "ty", "tz", "rx", "ry", "rz"]
+    root_axis, root_orient = "XYZ", np.zeros(3)
+    name = Path(path).stem
+    bones: list[AsfBone] = []
+    parents: dict[str, str] = {}
+    cur: dict | None = None
+    cur_line = 0
+    seen_bonedata = False
+    for no, raw in enumerate(lines, 1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith(":"):
+            head, *rest = line.split(None, 1)
+            section = head[1:].lower()
+            if section == "name" and rest:
+                name = rest[0].strip()
+            if section == "bonedata":
+                seen_bonedata = True
+            continue
+        tok = line.split()
+        key = tok[0].lower()
+        if section == "units":
+            if key == "length" and len(tok) > 1:
+                length_unit = float(_floats(tok[1:2], path, no, "length unit")[0])
+                if length_unit <= 0:
+                    raise MotionFileError(path, "length unit must be positive", no)
+            elif key == "angle" and len(tok) > 1:
+                angle_deg = tok[1].lower().startswith("deg")
+        elif section == "root":
+            if key == "order":
+                root_order = [t.lower() for t in tok[1:]]
+            elif key == "axis" and len(tok) > 1:
+                root_axis = tok[1].upper()
+            elif key == "orientation":
+                root_orient = _floats(tok[1:4], path, no, "root orientation")
+        elif section == "bonedata":
+            if key == "begin":
+                cur = {"dof": []}
+                cur_line = no
+            elif key == "end":
+                if cur is None:
+                    raise MotionFileError(path, "'end' without 'begin'", no)
+                for need in ("name", "direction", "length"):
+                    if need not in cur:
+                        raise MotionFileError(path, f"bone without {need}", cur_line)
+                bones.append(AsfBone(cur["name"], cur["direction"], cur["length"],
+                                     cur.get("axis", np.zeros(3)), cur.get("axis_order", "XYZ"),
+                                     cur["dof"]))
+                cur = None
+            elif cur is not None:
+                if key == "name":
+                    cur["name"] = tok[1]
+                elif key == "direction":
+                    d = _floats(tok[1:4], path, no, "direction")
+                    if d.shape != (3,):
+                        raise MotionFileError(path, "direction needs 3 numbers", no)
+                    n = np.linalg.norm(d)
+                    cur["direction"] = d / n if n > 0 else d
+                elif key == "length":
+                    cur["length"] = float(_floats(tok[1:2], path, no, "length")[0])
+                elif key == "axis":
+                    cur["axis"] = _floats(tok[1:4], path, no, "axis")
+                    cur["axis_order"] = tok[4].upper() if len(tok) > 4 else "XYZ"
+                elif key == "dof":
+                    cur["dof"] = [t.lower() for t in tok[1:]]
+                    bad = [d for d in cur["dof"] if d not in _AXIS and d != "l"]
+                    if bad:
+                        raise MotionFileError(path, f"unknown dof {bad[0]!r}", no)
+        elif section == "hierarchy":
+            if key in ("begin", "end"):
+                continue
+            for child in tok[1:]:
+                parents[child] = tok[0]
+    if not seen_bonedata:
+        raise MotionFileError(path, "not an ASF file (no :bonedata section)")
+    if cur is not None:
+        raise MotionFileError(path, "file ends inside a bone (truncated?)", cur_line)
+    names = {b.name for b in bones}
+    for child, parent in parents.items():
+        if child not in names:
+            raise MotionFileError(path, f"hierarchy names unknown bone {child!r}")
+        if parent != "root" and parent not in names:
+            raise MotionFileError(path, f"hierarchy names unknown bone {parent!r}")
+    orphans = [b.name for b in bones if b.name not in parents]
+    if orphans:
+        raise MotionFileError(path, f"bone {orphans[0]!r} is not in the hierarchy")
+    return AsfSkeleton(path, name, length_unit, angle_deg, root_order, root_axis,
+                       root_orient, bones, parents)
+
+
+def _frame_blocks(lines: list[str], start: int, path: str):
+    """Slow, exact AMC reading: yields (frame_no, {bone: (values, line_no)})."""
+    frame = None
+    values: dict[str, tuple[list[str], int]] = {}
+    for no in range(start, len(lines)):
+        line = lines[no].strip()
+        if not line or line.startswith("#"):
+            continue
+        tok = line.split()
+        if len(tok) == 1 and tok[0].isdigit():
+            if frame is not None:
+                yield frame, values
+            frame, values = int(tok[0]), {}
+            continue
+        if frame is None:
+            raise MotionFileError(path, f"data before the first frame number: {line[:40]!r}", no + 1)
+        values[tok[0]] = (tok[1:], no + 1)
+    if frame is not None:
+        yield frame, values
+
+
+def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray, int]:
+    """Parse an AMC motion for a skeleton.
+
+    Returns
+    -------
+    root : array, shape (F, len(asf.root_order))
+        Root channel values, file units and degrees, in ``asf.root_order``.
+    bones : array, shape (F, n_dof_total)
+        Bone dof values in ASF bone order, degrees.
+    n_frames : int
+
+    Raises
+    ------
+    MotionFileError
+        Unreadable, no frames, non-numeric values, a bone the ASF lacks, a wrong value count,
+        a truncated last frame.
+    """
+    path = str(path)
+    text = read_motion_text(path, "AMC")
+    lines = text.splitlines()
+    start = 0
+    for i, line in enumerate(lines):
+        s = line.strip()
+        if s.startswith(":") or s.startswith("#") or not s:
+            start = i + 1
+            continue
+        break
+    dof_counts = [len([d for d in b.dof if d != "l"]) for b in asf.bones]
+    bone_names = [b.name for b in asf.bones]
+    slot_of = {n: i for i, n in enumerate(bone_names)}
+    col0 = np.concatenate([[0], np.cumsum(dof_counts)])
+    n_root = len(asf.root_order)
+
+    fast = _read_amc_regular(lines[start:], n_root, bone_names, dof_counts)
+    if fast is not None:
+        return fast
+    # Irregular file (bones missing on some frames, odd order) or a broken one: read it
+    # line by line so errors carry their line number.
+    roots, rows = [], []
+    for frame, values in _frame_blocks(lines, start, path):
+        root = np.zeros(n_root)
+        row = np.zeros(col0[-1])
+        for bone, (vals, no) in values.items():
+            if bone == "root":
+                v = _floats(vals, path, no, "root values")
+                if len(v) != n_root:
+                    raise MotionFileError(path, f"root has {len(v)} values, expected {n_root}", no)
+                root = v
+                continue
+            if bone not in slot_of:
+                raise MotionFileError(path, f"bone {bone!r} is not in the skeleton {Path(asf.path).name}", no)
+            v = _floats(vals, path, no, f"values for {bone}")
+            k = slot_of[bone]
+            if len(v) != dof_counts[k]:
+                raise MotionFileError(
+                    path, f"bone {bone!r} has {len(v)} values, expected {dof_counts[k]} "
+                    f"(frame {frame}; truncated?)", no)
+            row[col0[k]:col0[k + 1]] = v
+        if "root" not in values:
+            raise MotionFileError(path, f"frame {frame} has no root line (truncated?)")
+        roots.append(root)
+        rows.append(row)
+    if not roots:
+        raise MotionFileError(path, "no frames")
+    return np.array(roots), np.array(rows), len(roots)
+
+
+def _read_amc_regular(lines: list[str], n_root: int, bone_names: list[str],
+                      dof_counts: list[int]):
+    """Fast path for the common case: every frame lists the same bones in the same order.
+    Returns None when the file is not regular (the slow path then reads or rejects it)."""
+    lines = [ln for ln in lines if ln.strip()]
+    if not lines or not lines[0].strip().isdigit():
+        return None
+    # Frame block = frame number + the bone lines up to the next number.
+    block = 1
+    while block < len(lines) and not lines[block].strip().isdigit():
+        block += 1
+    if len(lines) % block:
+        return None
+    names = [ln.split(None, 1)[0] for ln in lines[1:block]]
+    if "root" not in names or len(set(names)) != len(names):
+        return None
+    slot_of = {n: i for i, n in enumerate(bone_names)}
+    if any(n != "root" and n not in slot_of for n in names):
+        return None
+    counts = [n_root if n == "root" else dof_counts[slot_of[n]] for n in names]
+    body = "\n".join(lines)
+    # Every frame must list the same bones in the same order: compare the first token of
+    # every line against the first frame's, as one array (no Python loop over frames).
+    firsts = np.array(re.findall(r"^\s*(\S+)", body, flags=re.M))
+    if firsts.size != len(lines):
+        return None
+    table_names = firsts.reshape(-1, block)[:, 1:]
+    if not np.array_equal(table_names, np.broadcast_to(np.array(names), table_names.shape)):
+        return None
+    numeric = re.sub(r"^\s*[A-Za-z_]\S*", "", body, flags=re.M)
+    try:
+        flat = np.fromstring(numeric, sep=" ")  # noqa: NPY201 - fast C text parser
+    except ValueError:
+        return None
+    per_frame = 1 + sum(counts)
+    n_frames = len(lines) // block
+    if flat.size != per_frame * n_frames or not np.all(np.isfinite(flat)):
+        return None
+    table = flat.reshape(n_frames, per_frame)
+    frame_numbers = table[:, 0]
+    if not np.all(np.diff(frame_numbers) > 0):
+        return None
+    root = np.zeros((n_frames, n_root))
+    col0 = np.concatenate([[0], np.cumsum(dof_counts)]).astype(int)
+    bones = np.zeros((n_frames, int(col0[-1])))
+    c = 1
+    for n, k in zip(names, counts):
+        if n == "root":
+            root = table[:, c:c + k]
+        else:
+            s = slot_of[n]
+            bones[:, col0[s]:col0[s + 1]] = table[:, c:c + k]
+        c += k
+    return root, bones, n_frames
+
+
+def asf_to_skeleton(asf: AsfSkeleton) -> tuple[Skeleton, list[np.ndarray]]:
+    """Joints at bone starts (root first), offsets in metres, and each bone's ``C``.
+
+    Returns
+    -------
+    skeleton : Skeleton
+        Joint 0 is ``root``; joint i ≥ 1 is ASF bone i-1, ordered so parents come first.
+    frames : list of array (3, 3)
+        ``C`` (the bone's local axis frame) per joint; for the root, its orientation.
+    """
+    scale = asf.metres_per_unit()
+    by_name = {b.name: b for b in asf.bones}
+    order: list[str] = []
+    # Breadth-first from the root keeps parents before children.
+    queue = ["root"]
+    children: dict[str, list[str]] = {}
+    for b in asf.bones:
+        children.setdefault(asf.parents[b.name], []).append(b.name)
+    while queue:
+        n = queue.pop(0)
+        order.append(n)
+        queue.extend(children.get(n, []))
+    if len(order) != len(asf.bones) + 1:
+        raise MotionFileError(asf.path, "hierarchy has a cycle or unreachable bones")
+    idx = {n: i for i, n in enumerate(order)}
+    parents = np.array([-1] + [idx[asf.parents[n]] for n in order[1:]], dtype=np.intp)
+    offsets = np.zeros((len(order), 3))
+    for i, n in enumerate(order[1:], 1):
+        p = asf.parents[n]
+        if p != "root":
+            pb = by_name[p]
+            offsets[i] = pb.direction * pb.length * scale
+    leaves = [n for n in order[1:] if n not in children]
+    end_parents = np.array([idx[n] for n in leaves], dtype=np.intp)
+    end_offsets = np.array([by_name[n].direction * by_name[n].length * scale for n in leaves]
+                           ).reshape(-1, 3)
+    frames = [_axis_frame(asf.root_orientation, asf.root_axis, asf.angle_deg)]
+    frames += [_axis_frame(by_name[n].axis, by_name[n].axis_order, True) for n in order[1:]]
+    skel = Skeleton(order, parents, offsets, end_parents, end_offsets, ["ZYX"] * len(order))
+    return skel, frames
+
+
+def _axis_frame(angles: np.ndarray, order: str, degrees: bool) -> np.ndarray:
+    """``C`` from an ASF ``axis`` line: value i is about axis ``order[i]``, and (Acclaim's
+    rule) the first is applied first, so "XYZ" gives Rz · Ry · Rx."""
+    a = np.deg2rad(angles) if degrees else np.asarray(angles, float)
+    order = order.upper()
+    return euler_to_matrix(a[::-1][None, :], order[::-1])[0]
+
+
+def _dof_rotation(values_deg: np.ndarray, axes: list[str], degrees: bool) -> np.ndarray:
+    """(F, n) dof values → (F, 3, 3); the first dof listed is applied first."""
+    n_frames = values_deg.shape[0]
+    if not axes:
+        return np.broadcast_to(np.eye(3), (n_frames, 3, 3))
+    a = np.deg2rad(values_deg) if degrees else values_deg
+    order = "".join(_AXIS[d] for d in axes)
+    return euler_to_matrix(a[:, ::-1], order[::-1])
+
+
+def load_asf_amc(asf_path: str | Path, amc_path: str | Path, fps: float,
+                 asf: AsfSkeleton | None = None) -> Motion:
+    """Read an ASF/AMC pair into a Motion (metres, Y up, local quaternions).
+
+    The Motion's ``rig``, ``body_points`` and ``driving`` are filled by
+    :func:`sketchmo.core.model.rigs.attach_body`; this returns them unset.
+    """
+    asf = asf or read_asf(asf_path)
+    root_vals, bone_vals, n_frames = read_amc(amc_path, asf)
+    skel, frames = asf_to_skeleton(asf)
+    scale = asf.metres_per_unit()
+    by_name = {b.name: b for b in asf.bones}
+    bone_col = {}
+    c = 0
+    for b in asf.bones:
+        k = len([d for d in b.dof if d != "l"])
+        bone_col[b.name] = (c, c + k)
+        c += k
+    rot = np.empty((n_frames, skel.n_joints, 4))
+    # Root: translation channels and rotation channels in the ASF ":root order".
+    r_idx = [i for i, d in enumerate(asf.root_order) if d.startswith("r")]
+    root_pos = np.zeros((n_frames, 3))
+    for i, d in enumerate(asf.root_order):
+        if d.startswith("t"):
+            root_pos[:, "xyz".index(d[1])] = root_vals[:, i]
+    root_pos *= scale
+    C = frames[0]
+    M = _dof_rotation(root_vals[:, r_idx], [asf.root_order[i] for i in r_idx], asf.angle_deg)
+    rot[:, 0] = matrix_to_quat(C @ M @ C.T)
+    for j, n in enumerate(skel.names[1:], 1):
+        b = by_name[n]
+        lo, hi = bone_col[n]
+        axes = [d for d in b.dof if d != "l"]
+        M = _dof_rotation(bone_vals[:, lo:hi], axes, asf.angle_deg)
+        C = frames[j]
+        rot[:, j] = matrix_to_quat(C @ M @ C.T)
+    if not np.all(np.isfinite(rot)) or not np.all(np.isfinite(root_pos)):
+        raise MotionFileError(str(amc_path), "values are not finite numbers")
+    return Motion(id=Path(amc_path).stem, source=str(amc_path), format="amc", fps=float(fps),
+                  skeleton=skel, root_positions=root_pos, rotations=rot)

@@ -1,0 +1,255 @@
+"""Motion libraries: scan a folder of .asf/.amc/.bvh files into motions on the 12-joint body.
+
+A broken or unreadable file is reported (file, line, reason) and skipped; the rest loads.
+"""
+from __future__ import annotations
+
+import csv
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from sketchmo.core.io.asf_amc import AsfSkeleton, load_asf_amc, read_asf
+from sketchmo.core.model.body import figure_height
+from sketchmo.core.io.bvh import detect_unit, read_bvh, scale_motion
+from sketchmo.core.errors import MotionFileError, RigError, SketchmoError
+from sketchmo.core.model.motion import Motion
+from sketchmo.core.model.rigs import attach_body, load_profiles
+
+MOTION_SUFFIXES = (".amc", ".bvh")
+
+#: progress(done, total, what) — called after each file.
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass
+class SkippedFile:
+    """A file the scan could not use, with a one-line reason."""
+
+    file: str
+    error: str
+    line: int | None = None
+
+    def message(self) -> str:
+        return self.error
+
+
+@dataclass
+class Library:
+    """Motions loaded from one folder (or the demo library)."""
+
+    root: str
+    motions: list[Motion]
+    skipped: list[SkippedFile] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.by_id = {m.id: m for m in self.motions}
+
+    @property
+    def n_frames(self) -> int:
+        return sum(m.n_frames for m in self.motions)
+
+
+def motion_files(root: str | Path) -> list[Path]:
+    """Every .amc and .bvh below ``root`` (recursive, sorted); ``root`` may be one file."""
+    root = Path(root)
+    if root.is_file():
+        return [root]
+    return sorted(p for p in root.rglob("*") if p.suffix.lower() in MOTION_SUFFIXES and p.is_file())
+
+
+def _find_asf(amc: Path) -> Path:
+    folder = amc.parent
+    subject = amc.stem.split("_")[0]
+    for cand in (folder / f"{subject}.asf", folder / f"{subject}.ASF"):
+        if cand.is_file():
+            return cand
+    asfs = sorted(folder.glob("*.asf")) + sorted(folder.glob("*.ASF"))
+    if len(asfs) == 1:
+        return asfs[0]
+    if not asfs:
+        raise MotionFileError(str(amc), "no .asf skeleton beside this .amc")
+    raise MotionFileError(str(amc), f"several .asf files beside this .amc and none is {subject}.asf")
+
+
+@dataclass
+class CmuIndex:
+    """``index.csv`` of the CMU database: (subject, trial) → description, fps."""
+
+    entries: dict[tuple[int, int], tuple[str, float]]
+
+    @classmethod
+    def find(cls, start: Path, levels: int = 3) -> "CmuIndex | None":
+        folder = start if start.is_dir() else start.parent
+        for _ in range(levels + 1):
+            f = folder / "index.csv"
+            if f.is_file():
+                try:
+                    return cls.read(f)
+                except (OSError, ValueError, KeyError, csv.Error):
+                    return None
+            if folder.parent == folder:
+                break
+            folder = folder.parent
+        return None
+
+    @classmethod
+    def read(cls, path: Path) -> "CmuIndex":
+        entries = {}
+        with open(path, newline="", encoding="utf-8") as fh:
+            for row in csv.DictReader(fh):
+                try:
+                    entries[(int(row["subject"]), int(row["trial"]))] = (
+                        row.get("description", "").strip(), float(row.get("fps") or 120))
+                except ValueError:
+                    continue
+        return cls(entries)
+
+    def lookup(self, stem: str) -> tuple[str, float] | None:
+        parts = stem.split("_")
+        if len(parts) != 2:
+            return None
+        try:
+            return self.entries.get((int(parts[0]), int(parts[1])))
+        except ValueError:
+            return None
+
+
+def load_motion(path: str | Path, profiles: dict | None = None, default_fps: float = 120.0,
+                cmu_index: CmuIndex | None = None,
+                asf_cache: dict[Path, AsfSkeleton] | None = None) -> Motion:
+    """Load one .amc (with its subject's .asf beside it) or .bvh file onto the 12-joint body.
+
+    Parameters
+    ----------
+    path : .amc or .bvh file
+    profiles : rig profiles (default: the built-in ones)
+    default_fps : frame rate for AMC files the CMU index does not list
+    cmu_index : CmuIndex, optional
+        Descriptions and frame rates; looked up beside the file when not given.
+
+    Returns
+    -------
+    Motion
+        Metres, Y up, with ``rig``, ``body_points`` and ``driving`` set.
+
+    Raises
+    ------
+    MotionFileError, RigError
+    """
+    path = Path(path)
+    profiles = profiles if profiles is not None else load_profiles()
+    if cmu_index is None:
+        cmu_index = CmuIndex.find(path)
+    suffix = path.suffix.lower()
+    desc = ""
+    if suffix == ".amc":
+        asf_path = _find_asf(path)
+        asf = None
+        if asf_cache is not None:
+            asf = asf_cache.get(asf_path)
+        if asf is None:
+            asf = read_asf(asf_path)
+            if asf_cache is not None:
+                asf_cache[asf_path] = asf
+        fps = default_fps
+        info = cmu_index.lookup(path.stem) if cmu_index else None
+        if info:
+            desc, fps = info
+        motion = load_asf_amc(asf_path, path, fps, asf)
+        _attach(motion, profiles)
+    elif suffix == ".bvh":
+        motion = read_bvh(path)  # a truncated file warns (the library collects it)
+        _attach(motion, profiles)
+        # Unit detection from the body's posture-independent size on frame 0.
+        size = float(figure_height(motion.slice(0, 1).body)[0])
+        _unit, scale = detect_unit(size)
+        scale_motion(motion, scale)
+        desc = path.stem.replace("dataset-1_", "").replace("_", " ")
+    else:
+        raise MotionFileError(str(path), f"unsupported file type {path.suffix!r} (want .amc or .bvh)")
+    motion.description = desc
+    if not np.all(np.isfinite(motion.body)):
+        raise MotionFileError(str(path), "forward kinematics gave non-finite positions")
+    return motion
+
+
+def _attach(motion: Motion, profiles: dict) -> None:
+    try:
+        attach_body(motion, profiles)
+    except RigError as exc:
+        raise RigError(f"{motion.source}: {exc}") from None
+
+
+def load_library(root: str | Path, profiles: dict | None = None, default_fps: float = 120.0,
+                 progress: Progress | None = None) -> Library:
+    """Load every motion below a folder; broken files are skipped with a reason.
+
+    Motion ids are file stems, prefixed with the sub-folder when two stems clash.
+
+    Raises
+    ------
+    MotionFileError
+        ``root`` does not exist (a library with only broken files is returned, empty).
+    """
+    root = Path(root)
+    if not root.exists():
+        raise MotionFileError(str(root), "no such file or folder")
+    profiles = profiles if profiles is not None else load_profiles()
+    files = motion_files(root)
+    cmu_index = CmuIndex.find(root)
+    asf_cache: dict[Path, AsfSkeleton] = {}
+    motions: list[Motion] = []
+    skipped: list[SkippedFile] = []
+    notes: list[str] = []
+    for n, f in enumerate(files, 1):
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                m = load_motion(f, profiles, default_fps,
+                                cmu_index or CmuIndex.find(f, levels=1), asf_cache)
+            notes.extend(str(w.message) for w in caught)
+            motions.append(m)
+        except MotionFileError as exc:
+            skipped.append(SkippedFile(str(f), str(exc), exc.line))
+        except SketchmoError as exc:
+            skipped.append(SkippedFile(str(f), str(exc)))
+        except (ValueError, IndexError, MemoryError, OverflowError) as exc:
+            skipped.append(SkippedFile(str(f), f"{f}: cannot read ({type(exc).__name__}: {exc})"))
+        if progress:
+            progress(n, len(files), f.name)
+    _unique_ids(motions, root)
+    return Library(str(root), motions, skipped, notes)
+
+
+def _unique_ids(motions: list[Motion], root: Path) -> None:
+    seen: dict[str, int] = {}
+    for m in motions:
+        seen[m.id] = seen.get(m.id, 0) + 1
+    for m in motions:
+        if seen[m.id] > 1:
+            try:
+                rel = Path(m.source).resolve().relative_to(root.resolve())
+                m.id = "/".join(rel.with_suffix("").parts)
+            except ValueError:
+                m.id = f"{Path(m.source).parent.name}/{m.id}"
+
+
+def resolve_library_path(cfg: dict, explicit: str | Path | None = None) -> tuple[Path, bool]:
+    """The library to use: ``explicit``, else ``[library] path``, else the demo library.
+
+    Returns
+    -------
+    (path, is_demo)
+    """
+    from sketchmo.core.config import cache_dir
+    from sketchmo.core.library.demo import demo_library_path
+
+    chosen = explicit or cfg.get("library", {}).get("path") or ""
+    if chosen:
+        return Path(chosen).expanduser(), False
+    return demo_library_path(cache_dir(cfg)), True

@@ -1,0 +1,258 @@
+"""The motion graph (paper §6): clusters of all postures, linked where a motion goes from
+one cluster to the next.
+
+Clustering: postures are compared as 12-joint bodies centred on the pelvis and turned to
+face +Z (so a posture's heading and place do not matter, and rigs of different skeletons
+compare in metres); the distance is the RMS joint distance. Frames are taken in library
+order; each joins the nearest existing centre within the threshold (found with a k-d tree
+over the centres, never an all-pairs loop) or opens a new cluster. Motions of different
+skeletons are clustered apart, because a splice must stay on one skeleton.
+
+Nodes are clusters; an edge a → b exists where some motion has frame t in a and t + 1 in b,
+and remembers one such (motion, t) as its witness, so a path is turned back into frames.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+from scipy.spatial import cKDTree
+
+from sketchmo.core.model.body import JOINT_INDEX
+
+_L = [JOINT_INDEX[n] for n in ("l_knee", "l_elbow")]
+_R = [JOINT_INDEX[n] for n in ("r_knee", "r_elbow")]
+_PELVIS = JOINT_INDEX["pelvis"]
+
+
+def canonical_bodies(bodies: np.ndarray) -> np.ndarray:
+    """Pelvis-centred bodies turned about +Y so the figure faces +Z.
+
+    The facing is taken from the body itself (left knee and elbow minus right, crossed with
+    up), so it works for any rig.
+
+    Parameters
+    ----------
+    bodies : array, shape (N, 12, 3)
+
+    Returns
+    -------
+    array, shape (N, 12, 3)
+    """
+    b = np.asarray(bodies, dtype=np.float64) - np.asarray(bodies)[:, _PELVIS:_PELVIS + 1]
+    lateral = b[:, _L].mean(axis=1) - b[:, _R].mean(axis=1)
+    # facing = lateral × up, in the ground plane
+    fx, fz = -lateral[:, 2], lateral[:, 0]
+    ang = np.arctan2(fx, fz)  # heading of the facing direction, 0 = +Z
+    c, s = np.cos(-ang), np.sin(-ang)
+    x, z = b[..., 0], b[..., 2]
+    out = b.copy()
+    out[..., 0] = c[:, None] * x + s[:, None] * z
+    out[..., 2] = -s[:, None] * x + c[:, None] * z
+    return out
+
+
+def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+    """Sequential leader clustering: each vector joins the nearest centre within
+    ``threshold`` (Euclidean), else becomes a new centre.
+
+    Vectorised in batches: a batch is first matched against the existing centres with a
+    k-d tree; the rest of the batch is clustered among itself by repeatedly taking the
+    first unassigned vector as a new centre and assigning everything within the
+    threshold, so the Python loop runs per new centre, not per vector. Within a batch a
+    vector may thus join a centre opened later in that batch — a small, deliberate
+    departure from strict order that keeps every member within the threshold.
+
+    Returns
+    -------
+    labels : array of int, shape (N,)
+    centres : array, shape (C, D)
+    """
+    vectors = np.asarray(vectors, dtype=np.float64)
+    n = vectors.shape[0]
+    labels = np.full(n, -1, dtype=np.int64)
+    centres: list[np.ndarray] = []
+    tree = None
+    for lo in range(0, n, batch):
+        hi = min(n, lo + batch)
+        chunk = vectors[lo:hi]
+        lab = np.full(hi - lo, -1, dtype=np.int64)
+        if tree is not None:
+            d, i = tree.query(chunk, k=1, distance_upper_bound=threshold)
+            ok = np.isfinite(d)
+            lab[ok] = i[ok]
+        first_new = len(centres)
+        rest = np.flatnonzero(lab < 0)
+        new_centres = []
+        while len(rest):
+            c = chunk[rest[0]]
+            d = np.linalg.norm(chunk[rest] - c, axis=1)
+            near = d <= threshold
+            lab[rest[near]] = first_new + len(new_centres)
+            new_centres.append(c)
+            rest = rest[~near]
+        if new_centres:
+            centres.extend(new_centres)
+            tree = cKDTree(np.array(centres))
+        labels[lo:hi] = lab
+    return labels, np.array(centres).reshape(-1, vectors.shape[1])
+
+
+def _bfs_path(graph: nx.DiGraph, sources: set[int], targets: set[int]) -> list[int] | None:
+    """Fewest-edges path from any source to any target, or None; stops at the first
+    target reached (a multi-source BFS over the networkx adjacency)."""
+    parent: dict[int, int | None] = {s: None for s in sources}
+    frontier = list(sources)
+    succ = graph.succ
+    while frontier:
+        hit = next((n for n in frontier if n in targets), None)
+        if hit is not None:
+            path = [hit]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return path[::-1]
+        nxt = []
+        for u in frontier:
+            for v in succ[u]:
+                if v not in parent:
+                    parent[v] = u
+                    nxt.append(v)
+        frontier = nxt
+    return None
+
+
+@dataclass
+class MotionGraph:
+    """Arrays of the motion graph (what the cache stores) and its networkx graph.
+
+    Attributes
+    ----------
+    frame_cluster : array of int, shape (total frames,)
+        Cluster (node) of every frame, frames in library order.
+    edge_src, edge_dst : arrays of int, shape (E,)
+    edge_motion, edge_frame, edge_step : arrays of int, shape (E,)
+        Witness: motion index and frame t with t in src and t + step in dst.
+    frame_offsets : array of int, shape (M + 1,)
+    """
+
+    frame_cluster: np.ndarray
+    edge_src: np.ndarray
+    edge_dst: np.ndarray
+    edge_motion: np.ndarray
+    edge_frame: np.ndarray
+    frame_offsets: np.ndarray
+    edge_step: np.ndarray
+    _graph: nx.DiGraph | None = None
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.frame_cluster.max()) + 1 if len(self.frame_cluster) else 0
+
+    @property
+    def graph(self) -> nx.DiGraph:
+        if self._graph is None:
+            g = nx.DiGraph()
+            g.add_nodes_from(range(self.n_nodes))
+            g.add_edges_from(zip(self.edge_src.tolist(), self.edge_dst.tolist(),
+                                 ({"witness": i} for i in range(len(self.edge_src)))))
+            self._graph = g
+        return self._graph
+
+    def _witnesses(self, nodes: list[int]) -> list[tuple[int, int, int]]:
+        """(motion, t, t + step) of each edge along a node path."""
+        g = self.graph
+        out = []
+        for u, v in zip(nodes, nodes[1:]):
+            w = g.edges[u, v]["witness"]
+            t = int(self.edge_frame[w])
+            out.append((int(self.edge_motion[w]), t, t + int(self.edge_step[w])))
+        return out
+
+    def connect(self, motion_a: int, a_frames: np.ndarray, motion_b: int, b_frames: np.ndarray
+                ) -> tuple[int, list[tuple[int, int, int]], int] | None:
+        """A shortest transition from some frame of ``a_frames`` (motion a) to some frame of
+        ``b_frames`` (motion b).
+
+        Breadth-first from every node the a-frames are in at once (edges all count one
+        transition), stopping at the first b-frame node reached; among that node's frames
+        the last is entered (closest to what follows). Returns (leave frame of a, witness transitions, enter frame of b),
+        or None when no path exists.
+        """
+        off = self.frame_offsets
+        a_nodes = self.frame_cluster[off[motion_a] + np.asarray(a_frames)]
+        b_nodes = self.frame_cluster[off[motion_b] + np.asarray(b_frames)]
+        common = np.intersect1d(a_nodes, b_nodes)
+        if len(common):  # a frame of a already looks like a frame of b: cut there
+            n = common[0]
+            return (int(a_frames[np.flatnonzero(a_nodes == n)[0]]), [],
+                    int(b_frames[np.flatnonzero(b_nodes == n)[-1]]))
+        nodes = _bfs_path(self.graph, {int(n) for n in a_nodes}, {int(n) for n in b_nodes})
+        if nodes is None:
+            return None
+        i_b = int(np.flatnonzero(b_nodes == nodes[-1])[-1])
+        i_a = int(np.flatnonzero(a_nodes == nodes[0])[0])
+        return int(a_frames[i_a]), self._witnesses(nodes), int(b_frames[i_b])
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        return {"mg_frame_cluster": self.frame_cluster, "mg_edge_src": self.edge_src,
+                "mg_edge_dst": self.edge_dst, "mg_edge_motion": self.edge_motion,
+                "mg_edge_frame": self.edge_frame, "mg_edge_step": self.edge_step}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, frame_offsets: np.ndarray) -> "MotionGraph":
+        return cls(arrays["mg_frame_cluster"], arrays["mg_edge_src"], arrays["mg_edge_dst"],
+                   arrays["mg_edge_motion"], arrays["mg_edge_frame"], frame_offsets,
+                   arrays["mg_edge_step"])
+
+
+def build_motion_graph(frame_body: np.ndarray, frame_offsets: np.ndarray,
+                       skeleton_groups: np.ndarray, threshold: float,
+                       frame_steps: np.ndarray | None = None) -> MotionGraph:
+    """Cluster every frame and link clusters adjacent in a motion.
+
+    Parameters
+    ----------
+    frame_body : array, shape (total frames, 12, 3)
+    frame_offsets : array of int, shape (M + 1,)
+    skeleton_groups : array of int, shape (M,)
+        Motions with the same value share a skeleton topology and may be spliced.
+    threshold : float
+        RMS joint distance, metres.
+    frame_steps : array of int, shape (M,), optional
+        Cluster every n-th frame of each motion (e.g. 4 at 120 fps = 30 postures a second);
+        the frames between take the cluster of the sampled frame before them. Default 1.
+    """
+    n_motions = len(frame_offsets) - 1
+    if len(frame_body) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return MotionGraph(empty, empty, empty, empty, empty, np.asarray(frame_offsets), empty)
+    steps = np.ones(n_motions, int) if frame_steps is None else np.maximum(1, frame_steps)
+    motion_of_frame = np.repeat(np.arange(n_motions), np.diff(frame_offsets))
+    local = np.arange(len(frame_body)) - np.asarray(frame_offsets)[motion_of_frame]
+    sampled = np.flatnonzero(local % steps[motion_of_frame] == 0)
+    canon = canonical_bodies(frame_body[sampled]).reshape(len(sampled), -1) / np.sqrt(12.0)
+    lab_s = np.zeros(len(sampled), dtype=np.int64)
+    group_s = np.asarray(skeleton_groups)[motion_of_frame[sampled]]
+    base = 0
+    for g in np.unique(group_s):
+        sel = np.flatnonzero(group_s == g)
+        lab, centres = leader_clusters(canon[sel], threshold)
+        lab_s[sel] = lab + base
+        base += len(centres)
+    # Every frame takes the cluster of the sampled frame at or before it (same motion).
+    labels = lab_s[np.searchsorted(sampled, np.arange(len(frame_body)), side="right") - 1] \
+        if len(sampled) else np.zeros(0, np.int64)
+    # Edges: consecutive sampled frames of one motion in different clusters.
+    ms = motion_of_frame[sampled]
+    same = ms[:-1] == ms[1:]
+    src, dst = lab_s[:-1], lab_s[1:]
+    keep = same & (src != dst)
+    wit = sampled[:-1][keep]
+    src, dst = src[keep], dst[keep]
+    pair = src * (base + 1) + dst
+    _, first = np.unique(pair, return_index=True)
+    wm = motion_of_frame[wit[first]]
+    wf = wit[first] - np.asarray(frame_offsets)[wm]
+    return MotionGraph(labels, src[first], dst[first], wm.astype(np.int64), wf.astype(np.int64),
+                       np.asarray(frame_offsets), steps[wm].astype(np.int64))

@@ -1,0 +1,225 @@
+"""The posture index: every key posture of a library, projected onto every view, searchable
+by limb-direction similarity (paper §5.4, eq. 5).
+
+For unit limb directions, eq. 5's mean cosine is ``Sim(a, b) = 1 − ‖a − b‖² / (2·11)`` with
+a and b the 22-number features, so the best Sim is the nearest 22-D vector. Three exact
+back ends and the paper's tree answer the same question:
+
+- ``"exact"``: scipy's cKDTree, exact top-k by eq. 5 (the default: fastest);
+- ``"matrix"``: a blocked float32 matrix product (exact; also does weighted and partial
+  queries — limbs missing from a sketch, foreshortened limbs — exactly);
+- ``"brute"``: plain float64 numpy over everything (the reference);
+- ``"paper"``: the paper's k-d tree (:mod:`sketchmo.core.search.paper_tree`), approximate.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from sketchmo.core.model.body import N_LIMBS
+from sketchmo.core.search.features import posture_features
+from sketchmo.core.search.keypostures import key_postures
+from sketchmo.core.library.scan import Library
+
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass
+class MotionInfo:
+    """What the index keeps of a motion (the motion itself is loaded again on demand)."""
+
+    id: str
+    source: str
+    format: str
+    fps: float
+    n_frames: int
+    rig: str
+    description: str
+
+
+class PostureIndex:
+    """Key postures × views with their LD features.
+
+    Attributes
+    ----------
+    motions : list of MotionInfo
+    kp_motion : array of int, shape (K,)
+        Motion (index into ``motions``) of each key posture.
+    kp_frame : array of int, shape (K,)
+    kp_body : array, shape (K, 12, 3), float32
+        The 3D 12-joint body of each key posture, metres.
+    directions : array, shape (K, V, 11, 2), float32
+    visibility : array, shape (K, V, 11), float32
+        Projected over 3D limb length (foreshortening), per view.
+    n_views : int
+    """
+
+    def __init__(self, motions, kp_motion, kp_frame, kp_body, directions, visibility,
+                 n_views: int, params: dict | None = None):
+        self.motions: list[MotionInfo] = list(motions)
+        self.kp_motion = np.asarray(kp_motion, dtype=np.int32)
+        self.kp_frame = np.asarray(kp_frame, dtype=np.int32)
+        self.kp_body = np.asarray(kp_body, dtype=np.float32)
+        self.directions = np.asarray(directions, dtype=np.float32)
+        self.visibility = np.asarray(visibility, dtype=np.float32)
+        self.n_views = int(n_views)
+        self.params = dict(params or {})
+        self.motion_index = {m.id: i for i, m in enumerate(self.motions)}
+        self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
+        self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
+        self._kdtree: cKDTree | None = None
+        self._flat_vis: np.ndarray | None = None
+        self._paper = None
+
+    # -- sizes ---------------------------------------------------------------------------
+    @property
+    def n_key_postures(self) -> int:
+        return int(self.kp_frame.shape[0])
+
+    @property
+    def n_projected(self) -> int:
+        return self._flat.shape[0]
+
+    @property
+    def features(self) -> np.ndarray:
+        """All projected postures' features, shape (K·V, 22), float32; row r is key posture
+        ``r // V`` in view ``r % V``."""
+        return self._flat
+
+    # -- back ends -----------------------------------------------------------------------
+    @property
+    def kdtree(self) -> cKDTree:
+        if self._kdtree is None:
+            self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
+                                   compact_nodes=False)
+        return self._kdtree
+
+    @property
+    def paper_tree(self):
+        if self._paper is None:
+            from sketchmo.core.search.paper_tree import PaperTree
+
+            self._paper = PaperTree(self._flat.reshape(-1, N_LIMBS, 2),
+                                    leaf_size=int(self.params.get("paper_tree_leaf_size", 16)))
+        return self._paper
+
+    def search_rows(self, query: np.ndarray, k: int, method: str = "exact",
+                    weights: np.ndarray | None = None, use_visibility: bool = False,
+                    paper_threshold: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+        """Top-k projected postures for one sketch feature.
+
+        Parameters
+        ----------
+        query : array, shape (11, 2)
+            Unit limb directions, y up; rows of missing limbs are ignored when their
+            weight is 0.
+        k : int
+        method : {"exact", "matrix", "brute", "paper"}
+        weights : array, shape (11,), optional
+            Per-limb weights of the sketch (0 = limb not drawn). Weighted or partial queries
+            always run on the matrix back end (exact).
+        use_visibility : bool
+            Weigh each database limb by its foreshortening too (matrix back end).
+
+        Returns
+        -------
+        rows : array of int, shape (k,)
+            Rows of :attr:`features`, best first.
+        scores : array, shape (k,)
+            Eq. 5 (weighted mean cosine), best first.
+        """
+        q = np.asarray(query, dtype=np.float64).reshape(N_LIMBS, 2)
+        k = int(min(max(k, 1), self.n_projected))
+        plain = weights is None or np.all(np.asarray(weights) == 1.0)
+        if not plain or use_visibility:
+            return self._search_weighted(q, k, weights, use_visibility)
+        if method == "exact":
+            dist, rows = self.kdtree.query(q.reshape(-1).astype(np.float32), k=k)
+            rows = np.atleast_1d(rows)
+            scores = 1.0 - np.atleast_1d(dist) ** 2 / (2.0 * N_LIMBS)
+            return rows.astype(np.intp), scores
+        if method == "matrix":
+            return self._search_weighted(q, k, None, False)
+        if method == "brute":
+            cos = np.einsum("nlc,lc->nl", self._flat.reshape(-1, N_LIMBS, 2).astype(np.float64), q)
+            sim = cos.mean(axis=1)
+            rows = np.argsort(-sim, kind="stable")[:k]
+            return rows, sim[rows]
+        if method == "paper":
+            rows = self.paper_tree.search(q, k, threshold=paper_threshold)
+            cos = np.einsum("nlc,lc->nl", self._flat[rows].reshape(-1, N_LIMBS, 2), q)
+            return rows, cos.mean(axis=1)
+        raise ValueError(f"unknown index method {method!r} (exact, matrix, brute or paper)")
+
+    def _search_weighted(self, q, k, weights, use_visibility):
+        w = np.ones(N_LIMBS) if weights is None else np.asarray(weights, dtype=np.float64)
+        qw = (q * w[:, None]).reshape(-1).astype(np.float32)
+        if use_visibility:
+            # Σ_l w_l v_l cos_l / Σ_l w_l v_l: two exact matrix-vector products.
+            if self._flat_vis is None:
+                self._flat_vis = (self._flat.reshape(-1, N_LIMBS, 2)
+                                  * self._vis_flat[:, :, None]).reshape(self.n_projected, -1)
+            sc = (self._flat_vis @ qw) / np.maximum(self._vis_flat @ w.astype(np.float32), 1e-6)
+        else:
+            sc = (self._flat @ qw) / max(float(w.sum()), 1e-9)
+        part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
+        order = part[np.argsort(-sc[part], kind="stable")]
+        return order.astype(np.intp), sc[order].astype(np.float64)
+
+    def rerank(self, rows: np.ndarray, query: np.ndarray, weights: np.ndarray | None = None,
+               use_visibility: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Score given rows by the weighted eq. 5 and sort them, best first.
+
+        Used to weigh foreshortened limbs cheaply: an exact unweighted top-K from the
+        k-d tree, re-scored with the weights.
+        """
+        rows = np.asarray(rows, dtype=np.intp)
+        q = np.asarray(query, dtype=np.float64).reshape(N_LIMBS, 2)
+        w = np.ones(N_LIMBS) if weights is None else np.asarray(weights, dtype=np.float64)
+        cos = np.einsum("nlc,lc->nl", self._flat[rows].reshape(-1, N_LIMBS, 2), q)
+        ww = w[None, :] * (self._vis_flat[rows] if use_visibility else 1.0)
+        sc = (cos * ww).sum(axis=1) / np.maximum(ww.sum(axis=1), 1e-9)
+        order = np.argsort(-sc, kind="stable")
+        return rows[order], sc[order]
+
+    def postures_of(self, motion: str) -> np.ndarray:
+        """Key-posture rows (into ``kp_*``) of one motion, in frame order."""
+        mi = self.motion_index[motion]
+        return np.flatnonzero(self.kp_motion == mi)
+
+
+def build_index(library: Library, threshold: float, n_views: int,
+                progress: Progress | None = None, params: dict | None = None) -> PostureIndex:
+    """Key postures of every motion (eq. 1 clustering), projected onto ``n_views`` views.
+
+    Parameters
+    ----------
+    library : Library
+    threshold : float
+        Key-posture threshold, rad² (see :mod:`sketchmo.core.search.keypostures`).
+    n_views : int
+    progress : callable(done, total, what), optional
+    """
+    infos, kp_m, kp_f, bodies = [], [], [], []
+    total = len(library.motions)
+    for i, m in enumerate(library.motions):
+        frames = key_postures(m, threshold)
+        infos.append(MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description))
+        kp_m.append(np.full(len(frames), i, dtype=np.int32))
+        kp_f.append(frames.astype(np.int32))
+        bodies.append(m.body[frames])
+        if progress:
+            progress(i + 1, total, m.id)
+    if bodies:
+        body = np.concatenate(bodies).astype(np.float32)
+        kp_motion = np.concatenate(kp_m)
+        kp_frame = np.concatenate(kp_f)
+    else:
+        body = np.zeros((0, 12, 3), np.float32)
+        kp_motion = kp_frame = np.zeros(0, np.int32)
+    directions, visibility = posture_features(body, n_views)
+    p = {"threshold": threshold, "views": n_views, **(params or {})}
+    return PostureIndex(infos, kp_motion, kp_frame, body, directions, visibility, n_views, p)
