@@ -8,8 +8,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from sketchmo.core.errors import SketchmoError
 
-class ConfigError(ValueError):
+
+class ConfigError(SketchmoError, ValueError):
     """A configuration file could not be read; the message is one line for the user."""
 
 

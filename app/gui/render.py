@@ -23,6 +23,7 @@ import numpy as np
 from OpenGL import GL
 
 from sketchmo.core.model.body import JOINT_INDEX, LIMB_FROM, LIMB_TO
+from sketchmo.core.search.features import azimuth_direction
 
 #: Colours (linear RGB 0..1): the figure's right side warm, left side cool, trunk grey.
 #: The canvas uses the same hues for the strokes, so sketch and skeleton read alike.
@@ -194,8 +195,7 @@ def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.nd
 
 def view_direction(view: int, n_views: int) -> np.ndarray:
     """Camera direction D of index view ``view`` (from the body towards the camera)."""
-    a = 2 * np.pi * view / max(1, n_views)
-    return np.array([np.sin(a), 0.0, np.cos(a)])
+    return azimuth_direction(2 * np.pi * view / max(1, n_views))
 
 
 def body_bones(body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -492,7 +492,7 @@ class ThumbnailCache:
     def warm_up(self) -> None:
         """Render one throwaway thumbnail: the driver compiles its shader variants now,
         not when the first real posture is waiting for its candidates."""
-        from sketchmo.core.testing.simulate import example_postures
+        from sketchmo.core.model.examples import example_postures
 
         body = np.asarray(example_postures()[0], float)
         self.texture("__warm_up__", body, 0, 8)

@@ -24,6 +24,7 @@ from typing import Callable
 import numpy as np
 
 from sketchmo.core.config import cache_dir
+from sketchmo.core.errors import SketchmoError
 from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
 from sketchmo.core.library.scan import Library, load_library, resolve_library_path
 from sketchmo.core.model.motion import motion_from_arrays, motion_to_arrays
@@ -124,7 +125,7 @@ def save_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
     _atomic_write(path, lambda fh: np.savez(fh, __meta__=header, **arrays))
 
 
-class CacheError(Exception):
+class CacheError(SketchmoError):
     """A cache file is unreadable, truncated, corrupted or stale (one-line message)."""
 
 

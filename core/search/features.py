@@ -21,30 +21,71 @@ from sketchmo.core.model.body import limb_vectors
 _TINY = 1e-9
 
 
+def azimuth_direction(azimuth: np.ndarray | float) -> np.ndarray:
+    """Camera direction D = (sin a, 0, cos a) at azimuth ``a`` (radians): from the body
+    towards the camera, which looks back along -D.
+
+    Returns
+    -------
+    array, shape (..., 3)
+    """
+    a = np.asarray(azimuth, dtype=np.float64)
+    return np.stack([np.sin(a), np.zeros_like(a), np.cos(a)], axis=-1)
+
+
+def azimuth_basis(azimuth: np.ndarray | float) -> np.ndarray:
+    """Projection matrix of the view at ``azimuth`` (radians): the one view basis that
+    the index, the sketch simulator and the renderer share.
+
+    Returns
+    -------
+    array, shape (..., 3, 2)
+        Columns ``right = up x D`` and ``up = +Y``, so ``points @ basis`` gives the 2D
+        coordinates (y up, no mirroring) a camera at +D sees.
+    """
+    d = azimuth_direction(azimuth)
+    up = np.array([0.0, 1.0, 0.0])
+    right = np.cross(up, d)
+    return np.stack([right, np.broadcast_to(up, right.shape)], axis=-1)
+
+
 def view_directions(n_views: int) -> np.ndarray:
-    """Camera directions D_k.
+    """Camera directions D_k of the index's views, at azimuths 2*pi*k/n_views.
 
     Returns
     -------
     array, shape (n_views, 3)
     """
-    a = 2.0 * np.pi * np.arange(n_views) / n_views
-    return np.stack([np.sin(a), np.zeros_like(a), np.cos(a)], axis=-1)
+    return azimuth_direction(2.0 * np.pi * np.arange(n_views) / n_views)
 
 
 def view_bases(n_views: int) -> np.ndarray:
-    """Projection matrices of the views.
+    """Projection matrices of the index's views.
 
     Returns
     -------
     array, shape (n_views, 3, 2)
-        Columns are the view's ``right`` and ``up`` axes, so ``points @ bases[k]`` gives the
-        2D coordinates seen in view k.
+        ``points @ bases[k]`` gives the 2D coordinates seen in view k.
     """
-    d = view_directions(n_views)
-    up = np.array([0.0, 1.0, 0.0])
-    right = np.cross(up, d)
-    return np.stack([right, np.broadcast_to(up, right.shape)], axis=-1)
+    return azimuth_basis(2.0 * np.pi * np.arange(n_views) / n_views)
+
+
+def project_azimuth(points: np.ndarray, azimuth: float) -> np.ndarray:
+    """Orthographic projection at an arbitrary azimuth.
+
+    Parameters
+    ----------
+    points : array, shape (..., 3)
+        Metres, Y up.
+    azimuth : float
+        Radians.
+
+    Returns
+    -------
+    array, shape (..., 2)
+        y-up 2D coordinates in metres.
+    """
+    return np.asarray(points, dtype=np.float64) @ azimuth_basis(float(azimuth))
 
 
 def project_views(points: np.ndarray, n_views: int) -> np.ndarray:

@@ -30,76 +30,12 @@ import numpy as np
 
 from sketchmo.core.model.body import JOINT_INDEX, LIMBS, N_JOINTS, figure_height
 from sketchmo.core.io.strokelog import write_stroke_log
+from sketchmo.core.model.examples import example_postures  # noqa: F401  (re-exported for tests)
+from sketchmo.core.search.features import azimuth_basis, project_azimuth  # noqa: F401
 
 _J = JOINT_INDEX
 #: Limbs in the order the intended figure is rebuilt from the pelvis outwards.
 _BUILD_ORDER = (2, 1, 0, 3, 4, 5, 6, 7, 8, 9, 10)
-
-
-def azimuth_basis(azimuth: float) -> np.ndarray:
-    """Projection matrix of the view at ``azimuth`` (radians).
-
-    Returns
-    -------
-    array, shape (3, 2)
-        Columns ``right = up × D`` and ``up = +Y`` for ``D = (sin a, 0, cos a)``; equal to
-        ``features.view_bases(n)[k]`` at ``a = 2πk/n``.
-    """
-    a = float(azimuth)
-    return np.array([[np.cos(a), 0.0], [0.0, 1.0], [-np.sin(a), 0.0]])
-
-
-def project_azimuth(points: np.ndarray, azimuth: float) -> np.ndarray:
-    """Orthographic projection at an arbitrary azimuth.
-
-    Parameters
-    ----------
-    points : array, shape (..., 3)
-        Metres, Y up.
-    azimuth : float
-        Radians.
-
-    Returns
-    -------
-    array, shape (..., 2)
-        y-up 2D coordinates in metres.
-    """
-    return np.asarray(points, dtype=np.float64) @ azimuth_basis(azimuth)
-
-
-def example_postures() -> np.ndarray:
-    """A few hand-made 3D postures for tests and demos without mocap data.
-
-    Returns
-    -------
-    array, shape (6, 12, 3)
-        Metres, Y up, facing +Z (the figure's right is -X), :data:`JOINTS` order:
-        standing, arms out, walking, squatting with arms forward, star jump, kick.
-    """
-    def pose(head, neck, spine, pelvis, re, rh, le, lh, rk, rf, lk, lf):
-        return [head, neck, spine, pelvis, re, rh, le, lh, rk, rf, lk, lf]
-
-    poses = [
-        pose((0, 1.72, 0), (0, 1.5, 0), (0, 1.22, 0), (0, 0.95, 0),
-             (-0.2, 1.2, 0), (-0.22, 0.95, 0.05), (0.2, 1.2, 0), (0.22, 0.95, 0.05),
-             (-0.1, 0.5, 0.02), (-0.1, 0.05, 0), (0.1, 0.5, 0.02), (0.1, 0.05, 0)),
-        pose((0, 1.72, 0), (0, 1.5, 0), (0, 1.22, 0), (0, 0.95, 0),
-             (-0.45, 1.46, 0), (-0.72, 1.47, 0), (0.45, 1.46, 0), (0.72, 1.47, 0),
-             (-0.1, 0.5, 0), (-0.12, 0.05, 0), (0.1, 0.5, 0), (0.12, 0.05, 0)),
-        pose((0, 1.7, 0.03), (0, 1.48, 0.02), (0, 1.21, 0), (0, 0.94, 0),
-             (-0.19, 1.22, 0.14), (-0.2, 1.02, 0.32), (0.19, 1.21, -0.14), (0.2, 0.98, -0.28),
-             (-0.1, 0.52, 0.16), (-0.1, 0.06, 0.26), (0.1, 0.5, -0.1), (0.1, 0.12, -0.36)),
-        pose((0, 1.22, 0.26), (0, 1.05, 0.15), (0, 0.8, 0.0), (0, 0.56, -0.12),
-             (-0.2, 1.0, 0.42), (-0.2, 1.0, 0.7), (0.2, 1.0, 0.42), (0.2, 1.0, 0.7),
-             (-0.16, 0.56, 0.33), (-0.16, 0.05, 0.12), (0.16, 0.56, 0.33), (0.16, 0.05, 0.12)),
-        pose((0, 1.72, 0), (0, 1.5, 0), (0, 1.22, 0), (0, 0.95, 0),
-             (-0.36, 1.74, 0), (-0.55, 1.98, 0), (0.36, 1.74, 0), (0.55, 1.98, 0),
-             (-0.24, 0.52, 0), (-0.4, 0.06, 0), (0.24, 0.52, 0), (0.4, 0.06, 0)),
-        pose((0, 1.68, -0.08), (0, 1.47, -0.06), (0, 1.2, -0.03), (0, 0.95, 0),
-             (-0.22, 1.3, 0.2), (-0.22, 1.45, 0.45), (0.22, 1.25, -0.15), (0.25, 1.05, -0.3),
-             (-0.1, 0.95, 0.45), (-0.1, 0.95, 0.9), (0.1, 0.5, 0.0), (0.1, 0.05, 0.0)),
-    ]
-    return np.asarray(poses, dtype=np.float64)
 
 
 @dataclass
