@@ -15,13 +15,30 @@ class ConfigError(SketchmoError, ValueError):
     """A configuration file could not be read; the message is one line for the user."""
 
 
-def _merge(base: dict, over: dict) -> dict:
+def merge_tables(base: dict, over: dict) -> dict:
+    """The one TOML merge rule (config files, tablet quirks, rig profiles): ``over`` laid
+    over ``base``.
+
+    Tables (dicts) present in both merge key by key, recursively; any other value of
+    ``over`` (number, string, array, or a table where ``base`` has a non-table) replaces
+    ``base``'s. Keys keep ``base``'s order, new keys follow in ``over``'s order. Neither
+    argument is changed; the result shares no mutable value with them.
+
+    Parameters
+    ----------
+    base, over : dict
+        Parsed TOML tables.
+
+    Returns
+    -------
+    dict
+    """
     out = copy.deepcopy(base)
     for key, value in over.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
+            out[key] = merge_tables(out[key], value)
         else:
-            out[key] = value
+            out[key] = copy.deepcopy(value)
     return out
 
 
@@ -45,7 +62,7 @@ def load_config(path: str | os.PathLike | None = None) -> dict[str, Any]:
             continue
         try:
             with open(p, "rb") as fh:
-                cfg = _merge(cfg, tomllib.load(fh))
+                cfg = merge_tables(cfg, tomllib.load(fh))
         except OSError as exc:
             raise ConfigError(f"config {p}: cannot read ({exc.strerror})") from None
         except tomllib.TOMLDecodeError as exc:

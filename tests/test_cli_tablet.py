@@ -10,7 +10,7 @@ import pytest
 
 from sketchmo.app.cli import main
 from sketchmo.app.tablet.recording import read_recording
-from sketchmo.app.tablet.pen import load_quirks, make_decoder
+from sketchmo.app.tablet.quirks import load_quirks, make_decoder
 
 from test_tablet_device import FakeHid, huion_hs610, keyboard, xppen_deco01v2
 

@@ -11,10 +11,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sketchmo.app.tablet.descriptor import (
-    DescriptorError, extract_bits, iter_items, length_in_mm, parse_descriptor, unit_name,
-    usage_name,
-)
+from sketchmo.app.tablet.errors import DescriptorError
+from sketchmo.app.tablet.items import iter_items
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.usages import length_in_mm, unit_name, usage_name
 from sketchmo.app.tablet.recording import read_recording
 
 
@@ -290,16 +290,6 @@ def test_nested_collections_record_their_path():
     assert f.collection.usage == 0x000D0042  # a collection takes the first pending usage
     assert f.application.usage == 0x000D0002
     assert len(d.top_level_collections) == 1
-
-
-def test_extract_bits():
-    report = bytes([0x0A, 0xC1, 0xFF, 0x7F, 0x34, 0x12, 0xFF, 0x1F, 0xEF, 0x00])
-    assert extract_bits(report, 16, 16) == 32767
-    assert extract_bits(report, 8, 1) == 1 and extract_bits(report, 14, 1) == 1
-    assert extract_bits(report, 64, 8, signed=True) == -17
-    assert extract_bits(report, 12, 12) == 0xFFC  # straddles bytes
-    with pytest.raises(IndexError):
-        extract_bits(report, 72, 16)
 
 
 # --- fuzzing ------------------------------------------------------------------------------------

@@ -5,9 +5,10 @@ import io
 
 import pytest
 
-from sketchmo.app.tablet.descriptor import parse_descriptor
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.errors import RecordingError
 from sketchmo.app.tablet.recording import (
-    RecordingError, format_event_line, parse_recording, read_recording, write_recording,
+    format_event_line, parse_recording, read_recording, write_recording,
 )
 
 # Reports per recording, counted from the E: lines (grep -c '^E:').

@@ -11,12 +11,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sketchmo.app.tablet.descriptor import DescriptorError, parse_descriptor
+from sketchmo.app.tablet.decoders import DescriptorPenDecoder, HuionFullModeDecoder
+from sketchmo.app.tablet.errors import DescriptorError, NoPenReport, PenError, QuirksError
+from sketchmo.app.tablet.layout import find_pen_layouts
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.quirks import load_quirks, make_decoder, parse_huion_parameter_block
 from sketchmo.app.tablet.recording import read_recording
-from sketchmo.app.tablet.pen import (
-    CanvasMapping, DescriptorPenDecoder, HuionFullModeDecoder, NoPenReport, PenError,
-    QuirksError, StrokeBuilder, PenSample, find_pen_layouts,
-    load_quirks, make_decoder, parse_huion_parameter_block, pressure_curve, samples_to_strokes,
+from sketchmo.app.tablet.samples import PenSample
+from sketchmo.app.tablet.strokes import (
+    CanvasMapping, StrokeBuilder, pressure_curve, samples_to_strokes,
 )
 
 QUIRKS = load_quirks()

@@ -18,12 +18,15 @@ from pathlib import Path
 
 import pytest
 
-from sketchmo.app.tablet.device import (
-    Backend, TabletInput, TabletOpenError, find_tablet, list_devices, load_backend, open_tablet,
-    parse_device_setting, udev_rule,
-)
+from sketchmo.app.tablet.backend import Backend
+from sketchmo.app.tablet.device import TabletInput, load_backend
+from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting, udev_rule
+from sketchmo.app.tablet.errors import TabletOpenError
+from sketchmo.app.tablet.opening import open_tablet
+from sketchmo.app.tablet.quirks import load_quirks, make_decoder
 from sketchmo.app.tablet.recording import read_recording
-from sketchmo.app.tablet.pen import CanvasMapping, load_quirks, make_decoder, samples_to_strokes
+from sketchmo.app.tablet.strokes import CanvasMapping, samples_to_strokes
+from sketchmo.core.config import default_config, merge_tables
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 RECORDINGS = SHARED / "tablets" / "recordings"
@@ -199,8 +202,8 @@ def keyboard() -> FakeInterface:
 
 
 def config(**tablet) -> dict:
-    return {"tablet": {"device": "", "pressure_gamma": 1.0, "quirks": "", "rescan_interval_s": 0.02,
-                       "read_timeout_ms": 2, **tablet}}
+    """The shipped config with fast rescans and reads (and ``tablet`` overrides)."""
+    return merge_tables(default_config(), {"tablet": {"rescan_interval_s": 0.02, "read_timeout_ms": 2, **tablet}})
 
 
 def pump(ti: TabletInput, until, timeout: float = 10.0, mouse=None) -> list[dict]:

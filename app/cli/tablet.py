@@ -13,16 +13,23 @@ import time
 from pathlib import Path
 from typing import Any
 
-from sketchmo.app.tablet.descriptor import DescriptorError, parse_descriptor
+from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting
+from sketchmo.app.tablet.errors import (
+    DescriptorError, NoPenReport, PenError, RecordingError, TabletOpenError,
+)
+from sketchmo.app.tablet.opening import open_tablet
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.quirks import FULL_MODE_STRING_INDEX, load_quirks, make_decoder
 from sketchmo.app.tablet.recording import (
-    RecordedDevice, RecordingError, format_event_line, parse_recording, read_recording,
-    write_recording,
+    RecordedDevice, format_event_line, parse_recording, read_recording, write_recording,
 )
-from sketchmo.app.tablet.pen import (
-    CanvasMapping, NoPenReport, PenError, StrokeBuilder, load_quirks, make_decoder,
-)
+from sketchmo.app.tablet.strokes import CanvasMapping, StrokeBuilder
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
+
+
+#: How long one read of ``tablet record`` waits: bounds how late ``--seconds`` stops it.
+RECORD_READ_TIMEOUT_MS = 100
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -79,13 +86,13 @@ def _ids(text: str | None) -> tuple[int, int] | None:
 
 
 def _quirks_table(cfg: dict[str, Any]):
-    return load_quirks(cfg.get("tablet", {}).get("quirks") or None)
+    return load_quirks(cfg["tablet"]["quirks"] or None)
 
 
 # --- list ---------------------------------------------------------------------------------------
 
 def run_list(args: argparse.Namespace) -> int:
-    from sketchmo.app.tablet.device import list_devices, load_backend  # hidapi is imported only when needed
+    from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
     cfg = config_from(args)
     if cfg is None:
@@ -95,7 +102,7 @@ def run_list(args: argparse.Namespace) -> int:
     except PenError as exc:
         error(str(exc))
         return 1
-    backend, reason = load_backend(str(cfg.get("tablet", {}).get("backend", "auto")))
+    backend, reason = load_backend(str(cfg["tablet"]["backend"]))
     if backend is None:
         error(reason)
         return 1
@@ -179,7 +186,7 @@ def run_describe(args: argparse.Namespace) -> int:
             entry.update(decoder.describe())
             if q.full_mode and not q.decoder and decoder.name == q.full_mode.get("decoder"):
                 entry["note"] = (f"vendor full-mode report: the tablet sends it only after USB string "
-                                 f"descriptor {q.full_mode.get('string_index', 200)} is read")
+                                 f"descriptor {q.full_mode.get('string_index', FULL_MODE_STRING_INDEX)} is read")
         except NoPenReport as exc:
             entry.update(decoder=None, pen_reports=[], note=str(exc))
         out.append(entry)
@@ -267,7 +274,7 @@ def run_decode(args: argparse.Namespace) -> int:
         return 1
     builder = None
     if canvas is not None:
-        gamma = cfg.get("tablet", {}).get("pressure_gamma", 1.0)
+        gamma = cfg["tablet"]["pressure_gamma"]
         try:
             builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas), float(gamma))
         except (PenError, TypeError, ValueError):
@@ -303,22 +310,21 @@ def _canvas(text: str) -> tuple[float, float]:
 # --- record --------------------------------------------------------------------------------------
 
 def run_record(args: argparse.Namespace) -> int:
-    from sketchmo.app.tablet.device import (TabletOpenError, find_tablet, list_devices, load_backend,
-                         parse_device_setting)
+    from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
     cfg = config_from(args)
     if cfg is None:
         return 2
-    tab = cfg.get("tablet", {})
+    tab = cfg["tablet"]
     try:
         quirks = _quirks_table(cfg)
         forced = _ids(args.device)
         if forced is None:
-            mode, forced = parse_device_setting(str(tab.get("device", "")))
+            mode, forced = parse_device_setting(str(tab["device"]))
     except (PenError, ValueError) as exc:
         error(str(exc))
         return 1
-    backend, reason = load_backend(str(tab.get("backend", "auto")))
+    backend, reason = load_backend(str(tab["backend"]))
     if backend is None:
         error(f"cannot record: {reason}")
         return 1
@@ -332,7 +338,6 @@ def run_record(args: argparse.Namespace) -> int:
         what = f"{forced[0]:04x}:{forced[1]:04x}" if forced else "pen tablet"
         error(f"no {what} found ({len(infos)} HID interface(s) seen); plug one in, or see `sketchmo tablet list`")
         return 1
-    from sketchmo.app.tablet.device import open_tablet
     try:
         tablet = open_tablet(backend, groups[0], quirks)
     except TabletOpenError as exc:
@@ -366,7 +371,7 @@ def run_record(args: argparse.Namespace) -> int:
                 if args.count and n >= args.count:
                     break
                 try:
-                    data = tablet.read(100)
+                    data = tablet.read(RECORD_READ_TIMEOUT_MS)
                 except OSError:
                     warn("the tablet went away; recording stopped")
                     break

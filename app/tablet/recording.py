@@ -22,12 +22,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Iterable
 
+from sketchmo.app.tablet.errors import RecordingError
+
 __all__ = ["RecordingError", "RecordedEvent", "RecordedDevice", "HidRecording",
            "parse_recording", "read_recording", "write_recording", "format_event_line"]
-
-
-class RecordingError(ValueError):
-    """A recording file is malformed; the message is one line naming the file and line."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,14 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
+from sketchmo.core.config import merge_tables
 from sketchmo.core.model.body import JOINTS
 from sketchmo.core.errors import RigError
 from sketchmo.core.model.motion import Motion, Skeleton
 
 
 def load_profiles(extra: str | Path | None = None) -> dict[str, dict]:
-    """The built-in profiles, with a user file's profiles merged over them (same name
-    replaces, new names are tried first)."""
+    """The built-in profiles, with a user file's profiles merged over them (a same-named
+    profile changes only the keys the user gives; the user's profiles are tried first)."""
     text = resources.files("sketchmo.config").joinpath("rigs.toml").read_text("utf-8")
     profiles = tomllib.loads(text)
     if extra:
@@ -28,7 +29,8 @@ def load_profiles(extra: str | Path | None = None) -> dict[str, dict]:
                 user = tomllib.load(fh)
         except (OSError, tomllib.TOMLDecodeError) as exc:
             raise RigError(f"rig profiles {extra}: {exc}") from None
-        profiles = {**user, **{k: v for k, v in profiles.items() if k not in user}}
+        merged = merge_tables(profiles, user)  # a built-in profile named again changes key by key
+        profiles = {name: merged[name] for name in (*user, *profiles)}  # the user's are tried first
     return profiles
 
 

@@ -12,9 +12,10 @@ import argparse
 import time
 from pathlib import Path
 
-from sketchmo.app.tablet.descriptor import parse_descriptor
+from sketchmo.app.tablet.errors import NoPenReport
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.quirks import load_quirks, make_decoder
 from sketchmo.app.tablet.recording import read_recording
-from sketchmo.app.tablet.pen import NoPenReport, load_quirks, make_decoder
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "tablets"
 
