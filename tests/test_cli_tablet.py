@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import subprocess
 import sys
 
@@ -76,8 +77,16 @@ def test_describe_legacy_wacom_and_binary_and_hex_files(shared, capsys, tmp_path
         rc, out, _ = run(capsys, "tablet", "describe", "--descriptor", str(tmp_path / f), "--json")
         rep = json.loads(out)["descriptors"][0]
         assert rc == 0 and (rep["x_max"], rep["pressure_max"]) == (32767, 8191), f
+    # The text form lists the same pen fields as the JSON form, one line each.
     rc, out, _ = run(capsys, "tablet", "describe", "--descriptor", str(tmp_path / "rd.bin"))
-    assert rc == 0 and "pen report 0x0a, 10 bytes" in out and "tilt_x" in out
+    assert rc == 0 and "  pen report 0x0a, 10 bytes\n" in out
+    text_fields = [(int(m[1]), int(m[2]), int(m[3]), int(m[4]), m[5], m[6]) for m in re.finditer(
+        r"^    bit +(\d+) \(byte +(\d+) bit (\d)\) +(\d+) bits  (\S+) +(\S+) ", out, re.MULTILINE)]
+    (json_report,) = rep["pen_reports"]
+    assert text_fields == [(f["bit_offset"], f["byte"], f["bit"], f["bit_size"], f["role"], f["usage"])
+                           for f in json_report["fields"]]
+    assert [f[4] for f in text_fields] == ["tip", "barrel", "eraser", "invert", "invert", "invert",
+                                           "in_range", "x", "y", "pressure", "tilt_x", "tilt_y"]
 
 
 def test_describe_errors_are_one_line(capsys, tmp_path):
@@ -171,8 +180,16 @@ def test_list_json_shows_pens_and_reasons(capsys, fake_hidraw):
     assert rows["fake:huion:1"]["name"] == "Huion HS610"
     assert rows["fake:huion:1"]["reasons"][-1].startswith("descriptor: pen report 0x0a")
     assert rows["fake:kbd:0"]["looks_like_pen"] is False
+    # The text form: one line per interface (marked when it looks like a pen), its reasons below.
     rc, out, _ = run(capsys, "tablet", "list")
-    assert rc == 0 and "PEN? 256c:006d" in out
+    lines = out.splitlines()
+    assert rc == 0 and lines[0] == f"backend: hidraw, {len(doc['devices'])} HID interface(s)"
+    for d in doc["devices"]:
+        (i,) = [n for n, l in enumerate(lines) if l.endswith(f"[{d['path']}]")]
+        mark = "PEN?" if d["looks_like_pen"] else "    "
+        assert lines[i].startswith(f"{mark} {d['vendor_id']}:{d['product_id']} if{d['interface']:<2} ")
+        assert d["name"] in lines[i]
+        assert lines[i + 1:i + 1 + len(d["reasons"])] == [f"       - {r}" for r in d["reasons"]]
 
 
 def test_list_without_hidapi_is_one_line(capsys, monkeypatch):

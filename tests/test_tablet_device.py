@@ -401,6 +401,10 @@ def test_mouse_does_not_draw_while_the_pen_is_in_range():
         pump(ti, lambda ev, ti: ti.hover is not None)
         assert ti.poll((10.0, 10.0, True)) == []  # the pen's own pointer click: ignored
         assert ti.poll((10.0, 10.0, False)) == []
+        # Control: once the tablet is gone, the same click draws.
+        world.unplug(0x28BD, 0x0905)
+        pump(ti, lambda ev, ti: ti.device_name == "mouse")
+        assert [e["type"] for e in ti.poll((10.0, 10.0, True)) + ti.poll((10.0, 10.0, False))] == ["down", "up"]
 
 
 def test_canvas_rect_and_resize():

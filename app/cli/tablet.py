@@ -11,13 +11,13 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting
 from sketchmo.app.tablet.errors import (
     DescriptorError, NoPenReport, PenError, RecordingError, TabletOpenError,
 )
-from sketchmo.app.tablet.opening import open_tablet
+from sketchmo.app.tablet.opening import OpenTablet, open_tablet
 from sketchmo.app.tablet.parser import parse_descriptor
 from sketchmo.app.tablet.quirks import FULL_MODE_STRING_INDEX, load_quirks, make_decoder
 from sketchmo.app.tablet.recording import (
@@ -30,6 +30,8 @@ from sketchmo.app.cli.common import add_common, config_from, error, print_json, 
 
 #: How long one read of ``tablet record`` waits: bounds how late ``--seconds`` stops it.
 RECORD_READ_TIMEOUT_MS = 100
+#: ``tablet record`` flushes the file every this many reports (a crash loses fewer).
+RECORD_FLUSH_EVERY = 100
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -346,7 +348,6 @@ def run_record(args: argparse.Namespace) -> int:
     for note in tablet.notes:
         warn(note)
     out = Path(args.out)
-    n = 0
     try:
         fh = open(out, "w", encoding="utf-8")
     except OSError as exc:
@@ -355,6 +356,7 @@ def run_record(args: argparse.Namespace) -> int:
         return 1
     print(f"sketchmo: recording {tablet.name} ({tablet.info.path_text}) to {out}; Ctrl-C stops",
           file=sys.stderr)
+    n = 0
     try:
         with fh:
             write_recording(
@@ -363,28 +365,9 @@ def run_record(args: argparse.Namespace) -> int:
                 comments=[f"recorded by sketchmo tablet record, {time.strftime('%Y-%m-%d %H:%M:%S')}",
                           f"backend {backend.name}, interface {tablet.info.interface}, "
                           f"path {tablet.info.path_text}, decoder {tablet.decoder.name}"])
-            start = time.monotonic()
-            t0 = None
-            while True:
-                if args.seconds and time.monotonic() - start >= args.seconds:
-                    break
-                if args.count and n >= args.count:
-                    break
-                try:
-                    data = tablet.read(RECORD_READ_TIMEOUT_MS)
-                except OSError:
-                    warn("the tablet went away; recording stopped")
-                    break
-                if not data:
-                    continue
-                now = time.monotonic()
-                t0 = now if t0 is None else t0
-                fh.write(format_event_line(now - t0, data) + "\n")
-                n += 1
-                if n % 100 == 0:
-                    fh.flush()
+            n = _record_events(tablet, fh, args.seconds, args.count)
     except KeyboardInterrupt:
-        pass  # Ctrl-C is how a recording normally ends
+        pass  # Ctrl-C before the first report
     finally:
         tablet.close()
     print(f"sketchmo: {n} report(s) written to {out}", file=sys.stderr)
@@ -392,3 +375,29 @@ def run_record(args: argparse.Namespace) -> int:
         print_json({"out": str(out), "device": tablet.name, "vendor_id": f"{tablet.info.vendor_id:04x}",
                     "product_id": f"{tablet.info.product_id:04x}", "reports": n})
     return 0
+
+
+def _record_events(tablet: OpenTablet, fh: IO[str], seconds: float, count: int) -> int:
+    """Write the tablet's reports as ``E:`` lines until ``seconds`` or ``count`` (0 = no
+    limit), Ctrl-C or unplugging; returns how many were written."""
+    n = 0
+    start = time.monotonic()
+    t0 = None
+    try:
+        while not (seconds and time.monotonic() - start >= seconds) and not (count and n >= count):
+            try:
+                data = tablet.read(RECORD_READ_TIMEOUT_MS)
+            except OSError:
+                warn("the tablet went away; recording stopped")
+                break
+            if not data:
+                continue
+            now = time.monotonic()
+            t0 = now if t0 is None else t0
+            fh.write(format_event_line(now - t0, data) + "\n")
+            n += 1
+            if n % RECORD_FLUSH_EVERY == 0:
+                fh.flush()
+    except KeyboardInterrupt:
+        pass  # Ctrl-C is how a recording normally ends
+    return n

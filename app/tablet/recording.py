@@ -138,77 +138,95 @@ def parse_recording(text: str, source: str = "<text>") -> HidRecording:
     RecordingError
         A line is malformed (bad hex, length mismatch, bad time, bad ``I:``).
     """
-    devices: list[RecordedDevice] = []
-    by_index: dict[int, RecordedDevice] = {}
-    comments: list[str] = []
-    current: RecordedDevice | None = None
-    heading = ""
+    parser = _RecordingParser(source)
+    for lineno, raw_line in enumerate(text.splitlines(), start=1):
+        parser.line(raw_line.strip(), lineno)
+    return HidRecording(parser.devices, parser.comments, source)
 
-    def new_device() -> RecordedDevice:
-        dev = RecordedDevice(label=heading)
-        devices.append(dev)
+
+class _RecordingParser:
+    """State of one pass over a recording: the devices so far, the one being described,
+    and the last ``## `` heading (the label of the next descriptor)."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.devices: list[RecordedDevice] = []
+        self.by_index: dict[int, RecordedDevice] = {}
+        self.comments: list[str] = []
+        self.current: RecordedDevice | None = None
+        self.heading = ""
+
+    def new_device(self) -> RecordedDevice:
+        dev = RecordedDevice(label=self.heading)
+        self.devices.append(dev)
         return dev
 
-    for lineno, raw_line in enumerate(text.splitlines(), start=1):
-        line = raw_line.strip()
+    def line(self, line: str, lineno: int) -> None:
         if not line:
-            continue
-        where = f"{source}:{lineno}"
+            return
+        where = f"{self.source}:{lineno}"
         if line.startswith("#"):
-            comments.append(line)
+            self.comments.append(line)
             if line.startswith("## "):
-                heading = line[3:].strip()
-            continue
+                self.heading = line[3:].strip()
+            return
         if len(line) < 2 or line[1] != ":":
             raise RecordingError(f"{where}: not a hid-recorder line ({line[:40]!r})")
         tag, rest = line[0], line[2:].split()
         if tag == "D":
-            if not rest or not rest[0].isdigit():
-                raise RecordingError(f"{where}: D: line needs a device index")
-            idx = int(rest[0])
-            if idx not in by_index:
-                # The first D: adopts the device already being described (hid-recorder
-                # writes "D: 0" after the header of device 0).
-                if current is not None and current not in by_index.values():
-                    by_index[idx] = current
-                else:
-                    by_index[idx] = new_device()
-            current = by_index[idx]
-            continue
-        if current is None:
-            current = new_device()
+            self.device_index(rest, where)
+            return
+        if self.current is None:
+            self.current = self.new_device()
+        current = self.current
         if tag == "N":
             if current.name and current.descriptor is not None and not current.events:
-                current = new_device()
+                current = self.current = self.new_device()
             current.name = line[2:].strip()
         elif tag == "P":
             current.phys = line[2:].strip()
         elif tag == "I":
-            if len(rest) != 3:
-                raise RecordingError(f"{where}: I: line needs '<bus> <vid> <pid>'")
-            try:
-                current.bus, current.vendor_id, current.product_id = (int(x, 16) for x in rest)
-            except ValueError:
-                raise RecordingError(f"{where}: I: line has non-hex values") from None
+            self.identity(rest, where)
         elif tag == "R":
-            data = _length_and_bytes(rest, where, "R:")
-            if current.descriptor is not None:
-                # Another interface of the same file: a new entry that inherits identity.
-                prev = current
-                current = new_device()
-                current.name, current.bus = prev.name, prev.bus
-                current.vendor_id, current.product_id = prev.vendor_id, prev.product_id
-            current.descriptor = data
-            current.label = heading
+            self.descriptor(_length_and_bytes(rest, where, "R:"))
         elif tag == "E":
             if len(rest) < 2 or not _TIME.match(rest[0]):
                 raise RecordingError(f"{where}: E: line needs '<sec.usec> <length> <hex bytes>'")
             data = _length_and_bytes(rest[1:], where, "E:")
             current.events.append(RecordedEvent(float(rest[0]), rest[0], data, lineno))
-        else:
-            # Newer hid-recorder versions may add tags; unknown ones carry nothing we use.
-            continue
-    return HidRecording(devices, comments, source)
+        # Other tags: newer hid-recorder versions may add some; they carry nothing we use.
+
+    def device_index(self, rest: list[str], where: str) -> None:
+        if not rest or not rest[0].isdigit():
+            raise RecordingError(f"{where}: D: line needs a device index")
+        idx = int(rest[0])
+        if idx not in self.by_index:
+            # The first D: adopts the device already being described (hid-recorder
+            # writes "D: 0" after the header of device 0).
+            if self.current is not None and self.current not in self.by_index.values():
+                self.by_index[idx] = self.current
+            else:
+                self.by_index[idx] = self.new_device()
+        self.current = self.by_index[idx]
+
+    def identity(self, rest: list[str], where: str) -> None:
+        if len(rest) != 3:
+            raise RecordingError(f"{where}: I: line needs '<bus> <vid> <pid>'")
+        try:
+            self.current.bus, self.current.vendor_id, self.current.product_id = (int(x, 16) for x in rest)
+        except ValueError:
+            raise RecordingError(f"{where}: I: line has non-hex values") from None
+
+    def descriptor(self, data: bytes) -> None:
+        current = self.current
+        if current.descriptor is not None:
+            # Another interface of the same file: a new entry that inherits identity.
+            prev = current
+            current = self.current = self.new_device()
+            current.name, current.bus = prev.name, prev.bus
+            current.vendor_id, current.product_id = prev.vendor_id, prev.product_id
+        current.descriptor = data
+        current.label = self.heading
 
 
 def read_recording(path: str | os.PathLike) -> HidRecording:
