@@ -1,5 +1,5 @@
-"""The device layer (app/tablet.py) driven by a fake hidapi whose device objects replay
-real recorded reports from ../shared/tablets/recordings.
+"""The device layer (app/tablet: discovery, opening, device) driven by a fake hidapi whose
+device objects replay real recorded reports from ../shared/tablets/recordings.
 
 The fake stands in for hardware only: it offers what cython-hidapi offers (``enumerate()``
 and ``device()`` with ``open_path``, ``get_report_descriptor``, ``read``, …) and behaves like
@@ -219,7 +219,7 @@ def pump(ti: TabletInput, until, timeout: float = 10.0, mouse=None) -> list[dict
 
 
 def offline_events(iface: FakeInterface, reports: list[bytes], quirks=QUIRKS, **kw) -> tuple[list[dict], object]:
-    """What the same reports give through the core pipeline directly (times aside)."""
+    """What the same reports give through the pure decode -> strokes pipeline directly (times aside)."""
     dec = make_decoder(iface.descriptor, quirks.for_device(iface.vendor_id, iface.product_id), **kw)
     samples = [s for r in reports if (s := dec.decode(r, 0.0)) is not None]
     mapping = CanvasMapping.keep_aspect(dec.aspect, *CANVAS)

@@ -261,7 +261,7 @@ class WacomGraphireDecoder(_FixedLayoutDecoder):
 class HuionFullModeDecoder(_FixedLayoutDecoder):
     """Huion/Gaomon "full mode" vendor report (after USB string descriptor 200 is read).
 
-    Interface 0, report 0x08, 12 bytes (layout per hid-uclogic v2, NOTES §3)::
+    Interface 0, report 0x08, 12 bytes (layout per hid-uclogic v2, shared/tablets/NOTES.md §3)::
 
         byte 1: 0x80 in range | 0x01 tip | 0x02 lower button | 0x04 upper button;
                 0x00 = left proximity; 0xE0 = pad buttons; 0xF0 = touch ring

@@ -5,7 +5,7 @@ parsed descriptor.
 usages (Tip Switch, In Range, Tip Pressure, Barrel, Secondary Barrel, Eraser, Invert, X/Y
 Tilt) with X/Y from Generic Desktop, inside a Digitizer or Pen application collection;
 Wacom's vendor page 0xFF0D counts as an alias of the Digitizer page, with X/Y at
-FF0D:0130/0131 (NOTES §2).
+FF0D:0130/0131 (shared/tablets/NOTES.md §2).
 """
 from __future__ import annotations
 
@@ -101,14 +101,10 @@ class PenValue:
 
     @classmethod
     def from_field(cls, role: str, f: Field, index: int) -> "PenValue":
+        """Value ``index`` of a variable field."""
         return cls(role, f.usage_at(index), f.value_bit_offset(index), f.bit_size, f.is_signed,
                    f.logical_min, f.logical_max, f.physical_min, f.physical_max, f.unit,
                    f.unit_exponent)
-
-    @property
-    def end_byte(self) -> int:
-        """Bytes a report needs to hold this value."""
-        return (self.bit_offset + self.bit_size + 7) // 8
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -188,7 +184,7 @@ def find_pen_layouts(descriptor: ReportDescriptor) -> list[PenLayout]:
     A report counts as a pen report when, inside a Digitizer/Pen application collection
     (page 0x0D or 0xFF0D), it has absolute variable X and Y and at least one of Tip
     Switch, In Range or Tip Pressure. Constant (padding) fields are never read: firmwares
-    set "constant" bits (NOTES §1), so only declared usages count.
+    set "constant" bits (shared/tablets/NOTES.md §1), so only declared usages count.
 
     Returns
     -------

@@ -36,8 +36,8 @@ USB_STRING_HEADER_BYTES = len(USB_STRING_HEADER)
 #: The USB string descriptor whose reading switches Huion v2 firmwares to full mode
 #: (hid-uclogic ``uclogic_params_pen_init_v2``), unless the quirks name another.
 FULL_MODE_STRING_INDEX = 200
-#: Huion's string-200 block (NOTES §3): (start, end) byte ranges of X max (LE24), Y max
-#: (LE24), pressure max (LE16) and resolution in lines per inch (LE16).
+#: Huion's string-200 block (shared/tablets/NOTES.md §3): (start, end) byte ranges of
+#: X max (LE24), Y max (LE24), pressure max (LE16) and resolution in lines per inch (LE16).
 HUION_BLOCK_FIELDS = ((2, 5), (5, 8), (8, 10), (10, 12))
 HUION_BLOCK_MIN_BYTES = HUION_BLOCK_FIELDS[-1][1]
 #: The maxima a per-model decoder cannot do without.

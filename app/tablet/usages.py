@@ -3,29 +3,22 @@
 Tables, not bare numbers (the habit of the kernel HID maintainers' hid-tools, whose
 ``hidtools.hut`` maps page -> usage id -> name): code says ``usage_of(PAGE_DIGITIZER,
 "Tip Switch")`` and gets the extended usage ``0x000D0042``. Names follow the HID Usage
-Tables 1.5; Wacom's vendor page 0xFF0D follows hid-tools' ``ff0d_wacom.hut``.
+Tables 1.5; Wacom's vendor page 0xFF0D is named after hid-tools' ``ff0d_wacom.hut``.
 
 An *extended usage* is the 32-bit value ``page << 16 | usage id``.
 """
 from __future__ import annotations
 
-__all__ = ["PAGE_GENERIC_DESKTOP", "PAGE_KEYBOARD", "PAGE_BUTTON", "PAGE_CONSUMER",
-           "PAGE_DIGITIZER", "PAGE_WACOM", "PAGE_NAMES", "USAGE_NAMES", "extended",
-           "usage_of", "usage_name", "unit_name", "length_in_mm"]
+__all__ = ["PAGE_GENERIC_DESKTOP", "PAGE_BUTTON", "PAGE_DIGITIZER", "PAGE_WACOM",
+           "WACOM_MIRROR_LIMIT", "USAGE_NAMES", "extended", "usage_of", "usage_name",
+           "unit_name", "length_in_mm"]
 
 PAGE_GENERIC_DESKTOP = 0x01
-PAGE_KEYBOARD = 0x07
 PAGE_BUTTON = 0x09
-PAGE_CONSUMER = 0x0C
 PAGE_DIGITIZER = 0x0D
 #: Wacom's vendor page: ids below :data:`WACOM_MIRROR_LIMIT` mirror the Digitizer page.
 PAGE_WACOM = 0xFF0D
 WACOM_MIRROR_LIMIT = 0x100
-
-PAGE_NAMES: dict[int, str] = {
-    PAGE_GENERIC_DESKTOP: "Generic Desktop", PAGE_KEYBOARD: "Keyboard", PAGE_BUTTON: "Button",
-    PAGE_CONSUMER: "Consumer", PAGE_DIGITIZER: "Digitizer", PAGE_WACOM: "Wacom",
-}
 
 #: page -> usage id -> name, for the usages a pen tablet's descriptor uses.
 USAGE_NAMES: dict[int, dict[int, str]] = {
