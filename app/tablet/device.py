@@ -7,7 +7,8 @@ reads ``device_name`` (tablet name or ``"mouse"``) and ``message`` (a one-line s
 the user, or None) for the status bar.
 
 - A background thread owns the device: it scans for a tablet every
-  ``[tablet] rescan_interval_s``, opens it (descriptor, quirks, init reports), reads
+  ``[tablet] rescan_interval_s`` (:mod:`~sketchmo.app.tablet.discovery`), opens it
+  (:mod:`~sketchmo.app.tablet.opening`: descriptor, quirks, init reports), reads
   reports into a queue, and on a read error (unplugged) reports the loss and goes back to
   scanning. So unplugging mid-stroke ends the stroke at its last point and falls back to
   the mouse; plugging in again resumes the tablet.
@@ -45,7 +46,7 @@ from sketchmo.core.config import default_config
 
 __all__ = ["TabletInput", "load_backend", "BACKEND_CHOICES", "SETTING_RANGES"]
 
-#: ``[tablet] backend`` values, and the hidapi modules each tries in order.
+#: ``[tablet] backend`` values.
 BACKEND_CHOICES = ("auto", "hidraw", "hid")
 #: Accepted range of each numeric ``[tablet]`` setting; a value outside it is reported
 #: once and the shipped default (config/default.toml) is used instead.
@@ -57,6 +58,7 @@ SETTING_RANGES: dict[str, tuple[float, float]] = {
 }
 #: How long close() waits for the device thread: a few read timeouts, at most.
 THREAD_JOIN_TIMEOUT_S = 2.0
+
 
 def load_backend(choice: str) -> tuple[Backend | None, str]:
     """Import hidapi.

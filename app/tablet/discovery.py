@@ -15,7 +15,7 @@ from sketchmo.app.tablet.backend import Backend
 from sketchmo.app.tablet.errors import NoPenReport
 from sketchmo.app.tablet.layout import find_pen_layouts, is_pen_application
 from sketchmo.app.tablet.parser import parse_descriptor
-from sketchmo.app.tablet.quirks import QuirksTable, make_decoder, matches_full_mode
+from sketchmo.app.tablet.quirks import USB_ID_MAX, QuirksTable, make_decoder, matches_full_mode
 from sketchmo.app.tablet.usages import PAGE_DIGITIZER, PAGE_WACOM, USAGE_NAMES
 
 __all__ = ["DeviceInfo", "list_devices", "find_tablet", "udev_rule", "permission_message",
@@ -23,8 +23,6 @@ __all__ = ["DeviceInfo", "list_devices", "find_tablet", "udev_rule", "permission
 
 #: Where the udev rule goes (Linux).
 UDEV_RULE_FILE = "/etc/udev/rules.d/70-sketchmo-tablets.rules"
-#: USB IDs are 16-bit.
-USB_ID_MAX = 0xFFFF
 
 
 @dataclass

@@ -12,6 +12,7 @@ from sketchmo.app.tablet.errors import DescriptorError
 from sketchmo.app.tablet.items import (
     ITEM_GLOBAL, ITEM_LOCAL, ITEM_LONG, ITEM_MAIN, REPORT_KINDS, Item, iter_items,
 )
+from sketchmo.app.tablet.usages import extended
 
 __all__ = ["parse_descriptor", "DescriptorError"]
 
@@ -100,15 +101,15 @@ class _Locals:
                 continue
             if (lo >> 16) == page:
                 break
-            entry[0] = (page << 16) | (lo & 0xFFFF)
-            entry[1] = (page << 16) | (hi & 0xFFFF)
+            entry[0] = extended(page, lo)
+            entry[1] = extended(page, hi)
 
 
 def _complete_usage(value: int, size: int, page: int) -> tuple[int, bool]:
     """Extended usage for a Usage/Usage Min/Usage Max item of ``size`` data bytes."""
     if size == 4:  # a 32-bit usage carries its own page (HID 1.11 §6.2.2.8)
         return value, True
-    return (page << 16) | (value & 0xFFFF), False
+    return extended(page, value), False
 
 
 class _Parser:
@@ -221,7 +222,7 @@ class _Parser:
             # Spec: both ends of a range must be on the same page; keep the page of the
             # minimum, as Linux does.
             self.warnings.append(f"byte {it.offset}: usage range crosses usage pages")
-            hi = (lo & 0xFFFF0000) | (hi & 0xFFFF)
+            hi = extended(lo >> 16, hi)
         if hi < lo:
             self.warnings.append(f"byte {it.offset}: Usage Maximum below Usage Minimum ignored")
             return

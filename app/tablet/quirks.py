@@ -29,6 +29,8 @@ __all__ = ["HuionParameters", "parse_huion_parameter_block", "TabletQuirks", "Qu
            "load_quirks", "matches_full_mode", "make_decoder"]
 
 MM_PER_INCH = 25.4
+#: USB vendor and product IDs are 16-bit.
+USB_ID_MAX = 0xFFFF
 #: A USB string descriptor starts with bLength and bDescriptorType (0x03); hidapi hands
 #: back only the text, so a placeholder header is put back before parsing.
 USB_STRING_HEADER = b"\x00\x03"
@@ -216,7 +218,7 @@ class QuirksTable:
             value = int(text, 16)
         except ValueError:
             raise QuirksError(f"{where}: {text!r} is not a hex USB ID") from None
-        if not 0 <= value <= 0xFFFF:
+        if not 0 <= value <= USB_ID_MAX:
             raise QuirksError(f"{where}: {text!r} is not a 16-bit USB ID")
         return value
 
