@@ -291,7 +291,9 @@ def test_unplug_mid_stroke_ends_the_stroke_then_mouse_then_replug_resumes():
     expected, _ = offline_events(ifaces[1], ifaces[1].reports[:cut])  # ends with finish()'s up
     assert shape(expected)[-1] == ("up", *shape(expected)[-2][1:])  # at the last point, its pressure
     with TabletInput(config(), CANVAS, backend=world.backend()) as ti:
-        events = pump(ti, lambda ev, ti: ti.device_name == "mouse" and ti.messages[-1].endswith("using the mouse"))
+        # (Before the tablet connects the device is "mouse" too, with no message yet.)
+        events = pump(ti, lambda ev, ti: ti.device_name == "mouse" and bool(ti.messages)
+                      and ti.messages[-1].endswith("disconnected; using the mouse"))
         assert shape(events) == shape(expected)  # nothing lost, nothing invented
         assert events[-1]["t"] == events[-2]["t"]
         assert ti.messages == ["tablet: XP-Pen Deco 01 V2", "tablet XP-Pen Deco 01 V2 disconnected; using the mouse"]

@@ -65,7 +65,8 @@ def _unit_exponent(item: Item) -> int:
 
 
 class _Locals:
-    """Local state: usages as [lo, hi, extended] ranges plus a pending Usage Minimum."""
+    """Local state: usages as [lo, hi, has_own_page] ranges (has_own_page: a 32-bit usage
+    item named its page) plus a pending Usage Minimum."""
 
     __slots__ = ("usages", "usage_min", "delimiter_depth", "delimiter_first_done", "total")
 
@@ -80,12 +81,12 @@ class _Locals:
         # Inside a delimiter set only the first alternative usage is kept (as Linux does).
         return not (self.delimiter_depth and self.delimiter_first_done)
 
-    def add(self, lo: int, hi: int, extended: bool) -> None:
+    def add(self, lo: int, hi: int, has_own_page: bool) -> None:
         span = hi - lo + 1
         if self.total + span > MAX_USAGES_PER_ITEM:
             raise DescriptorError(f"more than {MAX_USAGES_PER_ITEM} usages before one main item")
         self.total += span
-        self.usages.append([lo, hi, extended])
+        self.usages.append([lo, hi, has_own_page])
 
     def repage_trailing(self, page: int) -> None:
         """Give the current usage page to usages declared before a late Usage Page item.
@@ -96,8 +97,8 @@ class _Locals:
         non-extended usages back to the last one that already has the current page; so do we.
         """
         for entry in reversed(self.usages):
-            lo, hi, extended = entry
-            if extended:
+            lo, hi, has_own_page = entry
+            if has_own_page:
                 continue
             if (lo >> 16) == page:
                 break
