@@ -9,7 +9,7 @@ import pytest
 
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.model.body import JOINT_INDEX, LIMB_NAMES
-from sketchmo.core.library.cache import open_index
+from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import limb_directions, posture_features, project_views
 from sketchmo.core.search.index import build_index
@@ -175,9 +175,9 @@ def test_cache_rebuilds_when_a_file_changes(shared, tmp_path):
     lib = _small_library(shared, tmp_path)
     cfg = load_config()
     cfg["index"]["cache_dir"] = str(tmp_path / "cache")
-    first = open_index(cfg, lib)
+    first = open_library(cfg, lib)
     assert not first.cached
-    again = open_index(cfg, lib)
+    again = open_library(cfg, lib)
     assert again.cached and again.index.n_projected == first.index.n_projected
     np.testing.assert_array_equal(again.index.features, first.index.features)
     # change one file's content (same name): rebuilt
@@ -187,28 +187,28 @@ def test_cache_rebuilds_when_a_file_changes(shared, tmp_path):
     hdr = next(i for i, ln in enumerate(text) if ln.startswith("Frames:"))
     text[hdr] = f"Frames: {len(text) - hdr - 2}"
     f.write_text("\n".join(text) + "\n")
-    changed = open_index(cfg, lib)
+    changed = open_library(cfg, lib)
     assert not changed.cached
     # a parameter that changes the index: rebuilt too
     cfg["features"]["views"] = 24
-    more = open_index(cfg, lib)
+    more = open_library(cfg, lib)
     assert not more.cached and more.index.n_views == 24
     # superseded cache files of this library are removed, the current ones kept
     assert len(list((tmp_path / "cache").glob("index-*.npz"))) == 1
     assert len(list((tmp_path / "cache").glob("motions-*"))) == 1
-    assert open_index(cfg, lib).cached
+    assert open_library(cfg, lib).cached
 
 
 def test_truncated_cache_is_rebuilt_not_loaded(shared, tmp_path):
     lib = _small_library(shared, tmp_path)
     cfg = load_config()
     cfg["index"]["cache_dir"] = str(tmp_path / "cache")
-    first = open_index(cfg, lib)
+    first = open_library(cfg, lib)
     (cache_file,) = (tmp_path / "cache").glob("index-*.npz")
     data = cache_file.read_bytes()
     cache_file.write_bytes(data[: len(data) // 2])
     messages: list[str] = []
-    again = open_index(cfg, lib, notify=messages.append)
+    again = open_library(cfg, lib, notify=messages.append)
     assert not again.cached and len(messages) == 1 and "corrupted" in messages[0]
     np.testing.assert_array_equal(again.index.features, first.index.features)
     # flipped bytes in the middle: the CRC check catches them
@@ -217,9 +217,9 @@ def test_truncated_cache_is_rebuilt_not_loaded(shared, tmp_path):
     data[mid:mid + 64] = bytes(64)
     cache_file.write_bytes(bytes(data))
     messages.clear()
-    third = open_index(cfg, lib, notify=messages.append)
+    third = open_library(cfg, lib, notify=messages.append)
     assert not third.cached and messages
-    assert open_index(cfg, lib).cached
+    assert open_library(cfg, lib).cached
 
 
 def test_index_cli(shared, tmp_path, capsys, monkeypatch):
@@ -243,8 +243,8 @@ def test_cache_keeps_whole_motions_for_playback(shared, tmp_path):
     lib = _small_library(shared, tmp_path)
     cfg = load_config()
     cfg["index"]["cache_dir"] = str(tmp_path / "cache")
-    open_index(cfg, lib)
-    warm = open_index(cfg, lib)
+    open_library(cfg, lib)
+    warm = open_library(cfg, lib)
     assert warm.cached and warm.motion_dir is not None
     for info in warm.index.motions:
         m = warm.cached_motion(info.id)
@@ -264,7 +264,7 @@ def test_library_of_only_broken_files_opens_empty(tmp_path, capsys):
     (lib / "b.bvh").write_bytes(b"\x00\xff" * 50)
     cfg = load_config()
     cfg["index"]["cache_dir"] = str(tmp_path / "cache")
-    opened = open_index(cfg, lib)
+    opened = open_library(cfg, lib)
     assert opened.index.motions == [] and len(opened.skipped) == 2
     assert cli_main(["index", "--library", str(lib), "--json", "--config", _cfg_file(tmp_path)]) == 1
     cap = capsys.readouterr()

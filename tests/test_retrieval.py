@@ -9,7 +9,7 @@ import pytest
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.model.body import JOINTS
 from sketchmo.core.io.bvh import write_bvh
-from sketchmo.core.library.cache import open_index
+from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import posture_features
 from sketchmo.core.library.scan import load_motion
@@ -26,7 +26,7 @@ def cfg(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def opened(cfg, shared):
-    return open_index(cfg, shared / "mocap" / "cmu" / "02")
+    return open_library(cfg, shared / "mocap" / "cmu" / "02")
 
 
 @pytest.fixture(scope="module")

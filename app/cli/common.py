@@ -33,6 +33,15 @@ def warn(message: str) -> None:
     print(f"sketchmo: warning: {message}", file=sys.stderr)
 
 
+def report_library_problems(loaded: Any) -> None:
+    """One warning line per skipped file and per file that loaded with damage (cached
+    builds remember both, so every command that opens the library says them)."""
+    for skipped in loaded.skipped:
+        warn(f"skipped {skipped['error']}")
+    for note in loaded.warnings:
+        warn(note)
+
+
 def print_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(obj, separators=(", ", ": ")) + "\n")
     sys.stdout.flush()

@@ -9,7 +9,8 @@ from sketchmo.core.errors import SketchmoError
 from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.rigs import load_profiles
 
-from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
+from sketchmo.app.cli.common import (add_common, config_from, error, print_json,
+                                     report_library_problems, warn)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,24 +69,24 @@ def run_index(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
-    from sketchmo.core.library.cache import open_index
+    from sketchmo.core.library.build import open_library
 
     from sketchmo.app.cli.common import TerminalProgress
 
     try:
-        opened = open_index(cfg, args.library, progress=TerminalProgress("loading motions"),
+        opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),
                             notify=warn, use_cache=not args.rebuild)
     except SketchmoError as exc:
         error(str(exc))
         return 1
     idx = opened.index
-    for s in opened.skipped:
-        warn(f"skipped {s['error']}")
+    report_library_problems(opened)
     out = {
         "library": str(opened.library_path), "demo": opened.is_demo,
         "motions": len(idx.motions), "frames": int(opened.n_frames),
         "key_postures": idx.n_key_postures, "views": idx.n_views,
         "projected_postures": idx.n_projected, "skipped": opened.skipped,
+        "warnings": opened.warnings,
         "build_s": round(opened.build_s, 3), "cached": opened.cached,
     }
     if args.json:

@@ -8,7 +8,8 @@ from pathlib import Path
 from sketchmo.core.io.bvh import write_bvh
 from sketchmo.core.errors import SketchmoError
 
-from sketchmo.app.cli.common import TerminalProgress, add_common, config_from, error, print_json, warn
+from sketchmo.app.cli.common import (TerminalProgress, add_common, config_from, error,
+                                     print_json, report_library_problems, warn)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -35,7 +36,7 @@ def run_query(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
-    from sketchmo.core.library.cache import open_index
+    from sketchmo.core.library.build import open_library
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import label_log
     from sketchmo.core.io.strokelog import read_stroke_log
@@ -45,11 +46,12 @@ def run_query(args: argparse.Namespace) -> int:
         return 2
     t0 = time.perf_counter()
     try:
-        opened = open_index(cfg, args.library, progress=TerminalProgress("loading motions"),
+        opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),
                             notify=warn)
     except SketchmoError as exc:
         error(str(exc))
         return 1
+    report_library_problems(opened)
     if not opened.index.motions:
         error(f"no usable motions in {opened.library_path}")
         return 1

@@ -394,7 +394,7 @@ class AppState:
         if self.library_job is not None and not self.library_job.done:
             self.banner.add("a library is still loading", "info")
             return
-        from sketchmo.core.library.cache import open_index
+        from sketchmo.core.library.build import open_library
 
         cfg = self.cfg
         notes: list[str] = []
@@ -403,13 +403,13 @@ class AppState:
             from sketchmo.core.retrieval.retriever import Retriever
 
             try:
-                opened, fallback = open_index(cfg, path or None, progress=job.report,
+                opened, fallback = open_library(cfg, path or None, progress=job.report,
                                               notify=notes.append), None
             except SketchmoError as exc:
                 if not fallback_to_demo or not path:
                     raise
                 # The kiosk must stay usable: say what is wrong, carry on with the demo.
-                opened, fallback = open_index(cfg, None, progress=job.report,
+                opened, fallback = open_library(cfg, None, progress=job.report,
                                               notify=notes.append), str(exc)
             retriever = None
             if opened.index.motions:
@@ -446,6 +446,9 @@ class AppState:
             if opened.skipped:
                 self.banner.add(f"{len(opened.skipped)} file(s) of the library skipped "
                                 f"(first: {opened.skipped[0]['error']})", "warning")
+            if opened.warnings:
+                more = f" (+{len(opened.warnings) - 1} more)" if len(opened.warnings) > 1 else ""
+                self.banner.add(f"{opened.warnings[0]}{more}", "warning")
         self.library_path_text = "" if opened.is_demo else str(opened.library_path)
         self.invalidate_candidates()
 

@@ -1,4 +1,4 @@
-"""The on-disk index cache: build once, load in well under a second afterwards.
+"""The on-disk cache of built libraries: content fingerprint and atomic array store.
 
 The cache file is keyed by the library's content and by every parameter that changes the
 index. Content: every motion file, skeleton and CMU ``index.csv`` below the library folder,
@@ -19,21 +19,17 @@ import time
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from sketchmo.core.config import cache_dir
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
-from sketchmo.core.library.scan import Library, load_library, resolve_library_path
-from sketchmo.core.model.motion import motion_from_arrays, motion_to_arrays
-from sketchmo.core.model.rigs import load_profiles
+from sketchmo.core.library.scan import Library
+from sketchmo.core.model.motion import motion_to_arrays
 
-#: Bump when the cache layout or anything computed into it changes.
-CACHE_VERSION = 4
-Notify = Callable[[str], None]
-Progress = Callable[[int, int, str], None]
+#: Bump when the cache layout or anything computed into it changes (5: the motion graph
+#: and the scan's warnings are always stored; caches written without them are stale).
+CACHE_VERSION = 5
 
 
 def _content_files(root: Path) -> list[Path]:
@@ -52,11 +48,16 @@ def _sha1(path: Path) -> str:
     return h.hexdigest()
 
 
+def motions_folder(index_path: Path) -> Path:
+    """The folder of per-motion arrays that belongs to an index file."""
+    return index_path.with_name(index_path.stem.replace("index-", "motions-"))
+
+
 def _root_key(root: Path) -> str:
     return hashlib.sha1(str(Path(root).resolve()).encode()).hexdigest()[:16]
 
 
-def _prune_superseded(cache: Path, root: Path, index_path: Path) -> None:
+def prune_superseded(cache: Path, root: Path, index_path: Path) -> None:
     """Remember which cache files are the library's current ones and delete the files an
     earlier build of the same library (other content or parameters) left behind."""
     marker = cache / f"current-{_root_key(root)}.txt"
@@ -67,7 +68,7 @@ def _prune_superseded(cache: Path, root: Path, index_path: Path) -> None:
     if previous and previous != index_path.name:
         old = cache / previous
         old.unlink(missing_ok=True)
-        shutil.rmtree(old.with_name(old.stem.replace("index-", "motions-")), ignore_errors=True)
+        shutil.rmtree(motions_folder(old), ignore_errors=True)
     if previous != index_path.name:
         _atomic_write_bytes(marker, index_path.name.encode())
 
@@ -147,135 +148,7 @@ def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dic
     return arrays, meta
 
 
-def index_to_arrays(index: PostureIndex, frame_body: np.ndarray,
-                    frame_offsets: np.ndarray) -> tuple[dict, dict]:
-    arrays = {"kp_motion": index.kp_motion, "kp_frame": index.kp_frame,
-              "kp_body": index.kp_body, "directions": index.directions,
-              "visibility": index.visibility, "frame_body": frame_body,
-              "frame_offsets": frame_offsets}
-    meta = {"motions": [m.__dict__ for m in index.motions], "n_views": index.n_views,
-            "params": index.params}
-    return arrays, meta
-
-
-@dataclass
-class OpenedIndex:
-    """An index ready to search, with what the caller should tell the user."""
-
-    index: PostureIndex
-    library_path: Path
-    is_demo: bool
-    cached: bool
-    build_s: float
-    skipped: list[dict] = field(default_factory=list)
-    frame_body: np.ndarray | None = None  # (total frames, 12, 3) float32, every frame
-    frame_offsets: np.ndarray | None = None  # (M + 1,) start of each motion in frame_body
-    extras: dict = field(default_factory=dict)
-    n_frames: int = 0
-    motion_dir: Path | None = None  # per-motion arrays, so results need no file parsing
-
-    def cached_motion(self, motion: str):
-        """The full motion from the cache folder, or None (then parse its source file)."""
-        if self.motion_dir is None:
-            return None
-        i = self.index.motion_index[motion]
-        try:
-            with np.load(self.motion_dir / f"{i:05d}.npz", allow_pickle=False) as z:
-                return motion_from_arrays({k: z[k] for k in z.files})
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-            return None
-
-    def motion_body(self, motion: str) -> np.ndarray:
-        """Every frame of one motion's 12-joint body, shape (F, 12, 3)."""
-        i = self.index.motion_index[motion]
-        return self.frame_body[self.frame_offsets[i]:self.frame_offsets[i + 1]]
-
-
-#: Functions that add derived data (e.g. the motion graph) to a fresh build:
-#: ``hook(opened, library, cfg) -> dict of arrays`` stored with the index.
-BUILD_HOOKS: list[Callable] = []
-
-
-def index_params(cfg: dict) -> dict:
-    return {
-        "threshold": float(cfg["keyposture"]["threshold"]),
-        "views": int(cfg["features"]["views"]),
-        "amc_default_fps": float(cfg["library"]["amc_default_fps"]),
-        "graph_threshold": float(cfg["motion_graph"]["threshold"]),
-        "paper_tree_leaf_size": int(cfg["index"]["paper_tree_leaf_size"]),
-    }
-
-
-def open_index(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,
-               notify: Notify | None = None, use_cache: bool = True) -> OpenedIndex:
-    """Load the index of a library from the cache, or build (and cache) it.
-
-    Parameters
-    ----------
-    cfg : configuration dict
-    library : folder or file; default ``[library] path`` or the demo library
-    progress : callable(done, total, what), optional — build progress (terminal bar, GUI)
-    notify : callable(str), optional — one-line messages (stale or corrupted cache, …)
-
-    Raises
-    ------
-    MotionFileError
-        The library folder does not exist.
-    """
-    notify = notify or (lambda msg: None)
-    root, is_demo = resolve_library_path(cfg, library)
-    params = index_params(cfg)
-    rig_file = cfg["library"].get("rig_profiles") or ""
-    profiles = load_profiles(rig_file or None)
-    cdir = cache_dir(cfg)
-    key = None
-    path = None
-    if use_cache and root.exists():
-        try:
-            content = library_fingerprint(root, cdir)
-            key = hashlib.sha256(json.dumps(
-                {"content": content, "params": params, "profiles": profiles,
-                 "version": CACHE_VERSION}, sort_keys=True).encode()).hexdigest()
-            path = cdir / f"index-{key[:24]}.npz"
-        except OSError as exc:
-            notify(f"cache folder {cdir} unusable ({exc.strerror}); building in memory")
-            path = None
-    if path is not None and path.exists():
-        t0 = time.perf_counter()
-        try:
-            arrays, meta = load_arrays(path, key)
-            opened = _from_arrays(arrays, meta, root, is_demo)
-            mdir = path.with_name(path.stem.replace("index-", "motions-"))
-            opened.motion_dir = mdir if mdir.is_dir() else None
-            opened.build_s = time.perf_counter() - t0
-            return opened
-        except CacheError as exc:
-            notify(str(exc))
-    t0 = time.perf_counter()
-    lib = load_library(root, profiles, params["amc_default_fps"], progress=progress)
-    index = build_index(lib, params["threshold"], params["views"], params=params)
-    frame_body, frame_offsets = _frame_bodies(lib)
-    opened = OpenedIndex(index, root, is_demo, False, 0.0,
-                         [{"file": s.file, "error": s.error} for s in lib.skipped],
-                         frame_body, frame_offsets, n_frames=lib.n_frames)
-    for hook in BUILD_HOOKS:
-        opened.extras.update(hook(opened, lib, cfg))
-    opened.build_s = time.perf_counter() - t0
-    if path is not None:
-        arrays, meta = index_to_arrays(index, frame_body, frame_offsets)
-        arrays.update({f"extra_{k}": v for k, v in opened.extras.items()})
-        meta.update({"version": CACHE_VERSION, "key": key, "skipped": opened.skipped,
-                     "n_frames": opened.n_frames})
-        try:
-            opened.motion_dir = _save_motions(path.with_name(path.stem.replace("index-", "motions-")), lib)
-            save_arrays(path, arrays, meta)
-            _prune_superseded(cdir, root, path)
-        except OSError as exc:
-            notify(f"could not write the index cache {path} ({exc.strerror})")
-    return opened
-
-
-def _save_motions(folder: Path, lib: Library) -> Path:
+def save_motions(folder: Path, lib: Library) -> Path:
     """Every motion's arrays, one .npz each, written to a temp folder renamed into place
     (a crash leaves no half folder)."""
     if folder.is_dir():
@@ -289,23 +162,3 @@ def _save_motions(folder: Path, lib: Library) -> Path:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return folder
-
-
-def _frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:
-    offsets = np.zeros(len(lib.motions) + 1, dtype=np.int64)
-    for i, m in enumerate(lib.motions):
-        offsets[i + 1] = offsets[i] + m.n_frames
-    if not lib.motions:
-        return np.zeros((0, 12, 3), np.float32), offsets
-    return np.concatenate([m.body for m in lib.motions]).astype(np.float32), offsets
-
-
-def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> OpenedIndex:
-    motions = [MotionInfo(**m) for m in meta["motions"]]
-    index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
-                         arrays["directions"], arrays["visibility"], meta["n_views"],
-                         meta.get("params"))
-    extras = {k[len("extra_"):]: v for k, v in arrays.items() if k.startswith("extra_")}
-    return OpenedIndex(index, root, is_demo, True, 0.0, meta.get("skipped", []),
-                       arrays["frame_body"], arrays["frame_offsets"], extras,
-                       int(meta.get("n_frames", 0)))

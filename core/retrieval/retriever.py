@@ -20,11 +20,11 @@ import numpy as np
 from scipy.ndimage import maximum_filter1d
 
 from sketchmo.core.model.body import MIRROR_LIMBS, N_LIMBS
-from sketchmo.core.library.cache import BUILD_HOOKS, OpenedIndex
+from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.core.search.features import posture_features
-from sketchmo.core.library.scan import Library, load_motion
+from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.motion import Motion
-from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
+from sketchmo.core.retrieval.motiongraph import MotionGraph
 from sketchmo.core.model.rigs import load_profiles
 from sketchmo.core.retrieval.splice import Piece, splice
 
@@ -116,28 +116,10 @@ class SequenceResult:
         return d
 
 
-def skeleton_groups(lib: Library) -> np.ndarray:
-    """Motions that can be spliced together share a group: same rig and joint names."""
-    keys: dict[tuple, int] = {}
-    return np.array([keys.setdefault((m.rig, tuple(m.skeleton.names)), len(keys))
-                     for m in lib.motions], dtype=np.int64)
-
-
-def _graph_hook(opened: OpenedIndex, lib: Library, cfg: dict) -> dict:
-    steps = np.array([max(1, int(round(m.fps / 30.0))) for m in lib.motions], dtype=np.int64)
-    g = build_motion_graph(opened.frame_body, opened.frame_offsets, skeleton_groups(lib),
-                           float(cfg["motion_graph"]["threshold"]), steps)
-    return g.to_arrays()
-
-
-if _graph_hook not in BUILD_HOOKS:
-    BUILD_HOOKS.append(_graph_hook)
-
-
 class MotionStore:
     """Full motions loaded again from their files on demand (most recently used kept)."""
 
-    def __init__(self, opened: OpenedIndex, cfg: dict, capacity: int = 16):
+    def __init__(self, opened: LoadedLibrary, cfg: dict, capacity: int = 16):
         self.opened = opened
         self.cfg = cfg
         self.capacity = capacity
@@ -169,9 +151,9 @@ class MotionStore:
 
 
 class Retriever:
-    """Searches one opened index (see :func:`sketchmo.core.library.cache.open_index`)."""
+    """Searches one opened index (see :func:`sketchmo.core.library.build.open_library`)."""
 
-    def __init__(self, opened: OpenedIndex, cfg: dict):
+    def __init__(self, opened: LoadedLibrary, cfg: dict):
         self.opened = opened
         self.index = opened.index
         self.cfg = cfg
@@ -194,7 +176,6 @@ class Retriever:
         self.index_kind = str(cfg["index"]["kind"])
         self.paper_thr = float(cfg["index"]["paper_tree_threshold"])
         self._frame_feats: OrderedDict[int, tuple[np.ndarray, np.ndarray]] = OrderedDict()
-        self._graph: MotionGraph | None = None
         self.store = MotionStore(opened, cfg)
         self._fps = np.array([m.fps for m in self.index.motions])
         self._feat_capacity = 256
@@ -502,10 +483,8 @@ class Retriever:
 
     # -- splicing ------------------------------------------------------------------------
     @property
-    def graph(self) -> MotionGraph | None:
-        if self._graph is None and "mg_frame_cluster" in self.opened.extras:
-            self._graph = MotionGraph.from_arrays(self.opened.extras, self.opened.frame_offsets)
-        return self._graph
+    def graph(self) -> MotionGraph:
+        return self.opened.graph
 
     def _connect(self, result: SequenceResult) -> None:
         """Find a motion-graph transition between consecutive segments.
@@ -524,7 +503,7 @@ class Retriever:
             last_a, first_b = a.frames[-1], b.frames[0]
             a_frames = np.arange(last_a, min(ia.n_frames, last_a + int(window * ia.fps) + 1))
             b_frames = np.arange(max(0, first_b - int(window * ib.fps)), first_b + 1)
-            found = None if g is None else g.connect(ma, a_frames, mb, b_frames)
+            found = g.connect(ma, a_frames, mb, b_frames)
             if found is None:
                 result.warnings.append(
                     f"no motion-graph path from {a.motion} to {b.motion}: joined by a direct blend")

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.library.cache import open_index
+from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.index import PostureIndex
 
@@ -82,10 +82,10 @@ def main() -> None:
         lib = SHARED / "mocap" / "cmu" / ("02" if args.quick else "")
         # Cold build and warm load at the default threshold.
         t = time.perf_counter()
-        cold = open_index(cfg, lib)
+        cold = open_library(cfg, lib)
         cold_s = time.perf_counter() - t
         t = time.perf_counter()
-        warm = open_index(cfg, lib)
+        warm = open_library(cfg, lib)
         warm.index.kdtree
         warm_s = time.perf_counter() - t
         print(f"default threshold {cfg['keyposture']['threshold']}: {cold.index.n_projected:,} "
@@ -93,7 +93,7 @@ def main() -> None:
               f"(cached={warm.cached})")
         cfg["keyposture"]["threshold"] = 0.015
         cfg["features"]["views"] = 8  # the paper's 8 views
-        paper = open_index(cfg, lib).index
+        paper = open_library(cfg, lib).index
     bench(paper, "paper scale", 50 if args.quick else 500, 10 if args.quick else 50, rng)
     if args.quick:
         return

@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from retrieval_eval import (eval_mixed, eval_sequence, eval_single, mixed_trials,  # noqa: E402
                             sequence_trials, single_trials)
 
-from sketchmo.core.library.cache import open_index  # noqa: E402
+from sketchmo.core.library.build import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature  # noqa: E402
 
@@ -66,7 +66,7 @@ def main() -> None:
         print(line, flush=True)
         report.append(line)
 
-    opened = open_index(base, lib)
+    opened = open_library(base, lib)
     retr = Retriever(opened, base)
     say(f"library: {len(opened.index.motions)} motions, {opened.index.n_projected:,} projected "
         f"postures (views {base['features']['views']}, key-posture threshold "
@@ -112,7 +112,7 @@ def main() -> None:
         cfg = copy.deepcopy(base)
         for table, kv in change.items():
             cfg[table].update(kv)
-        o = open_index(cfg, lib)
+        o = open_library(cfg, lib)
         rv = Retriever(o, cfg)
         s1 = eval_single(o, rv, singles)["success"][4]
         sq = eval_sequence(o, rv, seqs, "dp", True)
@@ -155,7 +155,7 @@ def main() -> None:
     # --- speed at paper scale ------------------------------------------------------------
     cfg = copy.deepcopy(base)
     cfg["keyposture"]["threshold"] = 0.02 if quick else 0.05
-    o = open_index(cfg, lib)
+    o = open_library(cfg, lib)
     rs = Retriever(o, cfg)
     prep = rs.prepare()
     say(f"\nspeed at paper scale: {o.index.n_projected:,} projected postures (threshold "

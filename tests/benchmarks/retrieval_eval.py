@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sketchmo.core.library.cache import OpenedIndex
+from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.testing.simulate import simulate_posture
@@ -50,7 +50,7 @@ class SequenceTrial:
     label_s: float
 
 
-def single_trials(opened: OpenedIndex, cfg: dict, n: int, noise: float, seed: int) -> list[SingleTrial]:
+def single_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: int) -> list[SingleTrial]:
     rng = np.random.default_rng(seed)
     idx = opened.index
     out = []
@@ -64,7 +64,7 @@ def single_trials(opened: OpenedIndex, cfg: dict, n: int, noise: float, seed: in
     return out
 
 
-def sequence_trials(opened: OpenedIndex, cfg: dict, n: int, noise: float, seed: int,
+def sequence_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: int,
                     view_jitter: float = 0.2) -> list[SequenceTrial]:
     """3-sketch queries from one motion: frames ≥ 0.4 s apart, poses distinct (pairwise
     yaw-aligned error ≥ 0.1 m), drawn from one azimuth ± ``view_jitter`` rad."""
@@ -98,7 +98,7 @@ def simulated_user(retriever: Retriever, sketch: SketchFeature, body_truth: np.n
     return picked or grid[:1]
 
 
-def eval_single(opened: OpenedIndex, retriever: Retriever, trials: list[SingleTrial],
+def eval_single(opened: LoadedLibrary, retriever: Retriever, trials: list[SingleTrial],
                 top_ks=(1, 2, 4, 8)) -> dict:
     idx = opened.index
     hits = {k: 0 for k in top_ks}
@@ -116,7 +116,7 @@ def eval_single(opened: OpenedIndex, retriever: Retriever, trials: list[SingleTr
     return {"success": {k: hits[k] / n for k in top_ks}, "ms": np.array(times) * 1e3}
 
 
-def eval_sequence(opened: OpenedIndex, retriever: Retriever, trials: list[SequenceTrial],
+def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[SequenceTrial],
                   method: str, user: bool, synthesize: bool = False) -> dict:
     """Success: the first result has a segment of the target motion covering the sketched
     frames (``any`` also counts later results in the list)."""
@@ -163,7 +163,7 @@ class MixedTrial:
     label_s: float
 
 
-def mixed_trials(opened: OpenedIndex, cfg: dict, n: int, noise: float, seed: int) -> list[MixedTrial]:
+def mixed_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: int) -> list[MixedTrial]:
     """Two sketches from motion A (≥ 0.4 s apart, distinct) then one from motion B: the
     answer has to be spliced."""
     rng = np.random.default_rng(seed)
@@ -189,7 +189,7 @@ def mixed_trials(opened: OpenedIndex, cfg: dict, n: int, noise: float, seed: int
     return out
 
 
-def eval_mixed(opened: OpenedIndex, retriever: Retriever, trials: list[MixedTrial], method: str,
+def eval_mixed(opened: LoadedLibrary, retriever: Retriever, trials: list[MixedTrial], method: str,
                user: bool) -> dict:
     """Success: the first result has a segment of A covering both of A's frames and a
     segment of B containing B's frame."""

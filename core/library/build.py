@@ -1,0 +1,236 @@
+"""The build pipeline: a library folder to everything retrieval searches, in one place.
+
+    files --scan--> motions --key postures + views + LD features--> index
+          --every frame's body--> motion graph          (all cached together)
+
+:func:`open_library` loads a build from the cache or runs :func:`build_stages`, which
+always builds every stage: nothing depends on which modules happen to be imported (an
+index written by ``sketchmo index`` is the one ``query`` and the GUI read back).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from sketchmo.core.config import cache_dir
+from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fingerprint,
+                                         load_arrays, motions_folder, prune_superseded,
+                                         save_arrays, save_motions)
+from sketchmo.core.library.scan import Library, load_library, resolve_library_path
+from sketchmo.core.model.motion import Motion, motion_from_arrays
+from sketchmo.core.model.rigs import load_profiles
+from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
+from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
+
+Notify = Callable[[str], None]
+#: progress(done, total, what), called after each file of the scan.
+Progress = Callable[[int, int, str], None]
+
+#: The motion graph samples this many postures a second of every motion.
+GRAPH_HZ = 30.0
+
+
+@dataclass
+class LoadedLibrary:
+    """A library ready to search: its index, every frame's body, its motion graph, and
+    what the caller should tell the user.
+
+    Attributes
+    ----------
+    index : PostureIndex
+    frame_body : array, shape (total frames, 12, 3), float32
+        Every frame of every motion on the 12-joint body, motions one after another.
+    frame_offsets : array of int, shape (M + 1,)
+        Where each motion starts in ``frame_body``.
+    graph : MotionGraph
+    skipped : list of {"file", "error"}
+        Files the scan could not use.
+    warnings : list of str
+        One line each about files that loaded with damage (a cut-off BVH, ...).
+    motion_dir : Path or None
+        Per-motion arrays in the cache, so results play without parsing files again.
+    """
+
+    index: PostureIndex
+    library_path: Path
+    is_demo: bool
+    cached: bool
+    build_s: float
+    frame_body: np.ndarray
+    frame_offsets: np.ndarray
+    graph: MotionGraph
+    skipped: list[dict] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    n_frames: int = 0
+    motion_dir: Path | None = None
+
+    def cached_motion(self, motion: str) -> Motion | None:
+        """The full motion from the cache folder, or None (then parse its source file)."""
+        if self.motion_dir is None:
+            return None
+        i = self.index.motion_index[motion]
+        try:
+            with np.load(self.motion_dir / f"{i:05d}.npz", allow_pickle=False) as z:
+                return motion_from_arrays({k: z[k] for k in z.files})
+        except (OSError, ValueError, KeyError, EOFError):
+            return None
+
+    def motion_body(self, motion: str) -> np.ndarray:
+        """Every frame of one motion's 12-joint body, shape (F, 12, 3)."""
+        i = self.index.motion_index[motion]
+        return self.frame_body[self.frame_offsets[i]:self.frame_offsets[i + 1]]
+
+
+def build_params(cfg: dict) -> dict:
+    """Every configuration value that changes what the pipeline builds (part of the
+    cache key)."""
+    return {
+        "threshold": float(cfg["keyposture"]["threshold"]),
+        "views": int(cfg["features"]["views"]),
+        "amc_default_fps": float(cfg["library"]["amc_default_fps"]),
+        "graph_threshold": float(cfg["motion_graph"]["threshold"]),
+        "paper_tree_leaf_size": int(cfg["index"]["paper_tree_leaf_size"]),
+    }
+
+
+def skeleton_groups(lib: Library) -> np.ndarray:
+    """Motions that can be spliced together share a group: same rig and joint names.
+
+    Returns
+    -------
+    array of int, shape (M,)
+    """
+    keys: dict[tuple, int] = {}
+    return np.array([keys.setdefault((m.rig, tuple(m.skeleton.names)), len(keys))
+                     for m in lib.motions], dtype=np.int64)
+
+
+def frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:
+    """Every frame's 12-joint body, motions concatenated.
+
+    Returns
+    -------
+    frame_body : array, shape (total frames, 12, 3), float32
+    frame_offsets : array of int, shape (M + 1,)
+    """
+    offsets = np.zeros(len(lib.motions) + 1, dtype=np.int64)
+    np.cumsum([m.n_frames for m in lib.motions], out=offsets[1:])
+    if not lib.motions:
+        return np.zeros((0, 12, 3), np.float32), offsets
+    return np.concatenate([m.body for m in lib.motions]).astype(np.float32), offsets
+
+
+def build_stages(lib: Library, params: dict) -> tuple[PostureIndex, np.ndarray, np.ndarray,
+                                                       MotionGraph]:
+    """Every stage after the scan: key postures, views and LD features (the index), every
+    frame's body, the motion graph.
+
+    Returns
+    -------
+    index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph
+    """
+    index = build_index(lib, params["threshold"], params["views"], params=params)
+    frame_body, frame_offsets = frame_bodies(lib)
+    steps = np.array([max(1, int(round(m.fps / GRAPH_HZ))) for m in lib.motions], dtype=np.int64)
+    graph = build_motion_graph(frame_body, frame_offsets, skeleton_groups(lib),
+                               params["graph_threshold"], steps)
+    return index, frame_body, frame_offsets, graph
+
+
+def _cache_key(cfg: dict, root: Path, params: dict, profiles: dict, notify: Notify
+               ) -> tuple[str, Path] | None:
+    cdir = cache_dir(cfg)
+    try:
+        content = library_fingerprint(root, cdir)
+    except OSError as exc:
+        notify(f"cache folder {cdir} unusable ({exc.strerror}); building in memory")
+        return None
+    key = hashlib.sha256(json.dumps(
+        {"content": content, "params": params, "profiles": profiles,
+         "version": CACHE_VERSION}, sort_keys=True).encode()).hexdigest()
+    return key, cdir / f"index-{key[:24]}.npz"
+
+
+def _to_arrays(built: LoadedLibrary) -> tuple[dict, dict]:
+    idx = built.index
+    arrays = {"kp_motion": idx.kp_motion, "kp_frame": idx.kp_frame, "kp_body": idx.kp_body,
+              "directions": idx.directions, "visibility": idx.visibility,
+              "frame_body": built.frame_body, "frame_offsets": built.frame_offsets,
+              **built.graph.to_arrays()}
+    meta = {"motions": [m.__dict__ for m in idx.motions], "n_views": idx.n_views,
+            "params": idx.params, "skipped": built.skipped, "warnings": built.warnings,
+            "n_frames": built.n_frames}
+    return arrays, meta
+
+
+def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedLibrary:
+    motions = [MotionInfo(**m) for m in meta["motions"]]
+    index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
+                         arrays["directions"], arrays["visibility"], meta["n_views"],
+                         meta.get("params"))
+    graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
+    return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
+                         arrays["frame_offsets"], graph, meta.get("skipped", []),
+                         meta.get("warnings", []), int(meta.get("n_frames", 0)))
+
+
+def open_library(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,
+                 notify: Notify | None = None, use_cache: bool = True) -> LoadedLibrary:
+    """Load a library's build from the cache, or run the whole pipeline (and cache it).
+
+    Parameters
+    ----------
+    cfg : configuration dict
+    library : folder or file; default ``[library] path`` or the demo library
+    progress : callable(done, total, what), optional — scan progress (terminal bar, GUI)
+    notify : callable(str), optional — one-line messages about the cache (stale,
+        corrupted, unwritable); the scan's own warnings are in the result's ``warnings``
+
+    Raises
+    ------
+    MotionFileError
+        The library folder does not exist.
+    """
+    notify = notify or (lambda msg: None)
+    root, is_demo = resolve_library_path(cfg, library)
+    params = build_params(cfg)
+    profiles = load_profiles(cfg["library"].get("rig_profiles") or None)
+    keyed = _cache_key(cfg, root, params, profiles, notify) if use_cache and root.exists() else None
+    if keyed is not None and keyed[1].exists():
+        key, path = keyed
+        t0 = time.perf_counter()
+        try:
+            arrays, meta = load_arrays(path, key)
+            loaded = _from_arrays(arrays, meta, root, is_demo)
+        except (CacheError, KeyError) as exc:
+            notify(str(exc) if isinstance(exc, CacheError)
+                   else f"index cache {path.name} lacks {exc}; rebuilding")
+        else:
+            mdir = motions_folder(path)
+            loaded.motion_dir = mdir if mdir.is_dir() else None
+            loaded.build_s = time.perf_counter() - t0
+            return loaded
+    t0 = time.perf_counter()
+    lib = load_library(root, profiles, params["amc_default_fps"], progress=progress)
+    index, frame_body, frame_offsets, graph = build_stages(lib, params)
+    built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
+                          [{"file": s.file, "error": s.error} for s in lib.skipped],
+                          list(lib.warnings), lib.n_frames)
+    built.build_s = time.perf_counter() - t0
+    if keyed is not None:
+        key, path = keyed
+        arrays, meta = _to_arrays(built)
+        meta.update({"version": CACHE_VERSION, "key": key})
+        try:
+            built.motion_dir = save_motions(motions_folder(path), lib)
+            save_arrays(path, arrays, meta)
+            prune_superseded(path.parent, root, path)
+        except OSError as exc:
+            notify(f"could not write the index cache {path} ({exc.strerror})")
+    return built
