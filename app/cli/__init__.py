@@ -28,13 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in SUBCOMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:  # not written yet: leave it out
-                continue
-            raise
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 
@@ -47,11 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:  # plain `sketchmo` starts the GUI
-        try:
-            args = parser.parse_args(["gui"])
-        except SystemExit:
-            print("sketchmo: the GUI is not built yet; try `sketchmo --help`", file=sys.stderr)
-            return 0
+        args = parser.parse_args(["gui"])
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

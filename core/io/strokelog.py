@@ -97,15 +97,6 @@ class Stroke:
     p: np.ndarray
     line: int = 0
 
-    @classmethod
-    def from_points(cls, xy: Any, t: Any = None, p: Any = None, line: int = 0) -> "Stroke":
-        """Build a stroke from an (n, 2) point array; ``t`` defaults to 100 Hz, ``p`` to 1."""
-        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        n = len(xy)
-        t = np.arange(n) / 100.0 if t is None else np.asarray(t, dtype=np.float64)
-        p = np.ones(n) if p is None else np.asarray(p, dtype=np.float64)
-        return cls(xy, t, p, line)
-
     def __len__(self) -> int:
         return len(self.xy)
 

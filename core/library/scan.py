@@ -33,9 +33,6 @@ class SkippedFile:
     error: str
     line: int | None = None
 
-    def message(self) -> str:
-        return self.error
-
 
 @dataclass
 class Library:
