@@ -1,13 +1,23 @@
 """Rotation helpers, vectorised over any leading axes.
 
+scipy's ``Rotation`` does the conversions where speed does not matter (matrix to Euler
+angles with its gimbal-lock handling, slerp). Euler angles to matrices, matrices to
+quaternions and quaternions to matrices stay written out: they run on every rotation of
+every frame at import and in forward kinematics, where ``Rotation`` measured 4x, 2x and
+1.5x slower (124,000 rotations: 74 vs 294 ms, 50 vs 94 ms, 20 vs 31 ms).
+
 Conventions: quaternions are ``(w, x, y, z)``, unit, arrays of shape ``(..., 4)``; rotation
 matrices act on column vectors, shape ``(..., 3, 3)``; angles in radians unless a name says
 ``deg``. An Euler order string lists axes in the order their matrices are multiplied left
-to right, e.g. ``"ZYX"`` means ``R = Rz @ Ry @ Rx`` (the BVH reading of its channel list).
+to right, e.g. ``"ZYX"`` means ``R = Rz @ Ry @ Rx`` (the BVH reading of its channel list):
+scipy's *intrinsic* (upper-case) sequence of the same letters.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
@@ -73,21 +83,12 @@ def matrix_to_euler(m: np.ndarray, order: str) -> np.ndarray:
     -------
     array, shape (..., 3), radians; the middle angle in [-π/2, π/2].
     """
-    m = np.asarray(m, dtype=np.float64)
-    i, j, k = (_AXES[a] for a in order.upper())
-    # parity: +1 for cyclic orders (XYZ, YZX, ZXY)
-    sign = 1.0 if (j - i) % 3 == 1 else -1.0
-    # For R = Ri Rj Rk: R[i,k] = sign * sin(b)
-    sb = np.clip(sign * m[..., i, k], -1.0, 1.0)
-    b = np.arcsin(sb)
-    a = np.arctan2(-sign * m[..., j, k], m[..., k, k])
-    c = np.arctan2(-sign * m[..., i, j], m[..., i, i])
-    # Gimbal lock: put all of the rotation into a.
-    lock = np.abs(sb) > 1.0 - 1e-9
-    if np.any(lock):
-        a = np.where(lock, np.arctan2(sign * m[..., k, j], m[..., j, j]), a)
-        c = np.where(lock, 0.0, c)
-    return np.stack([a, b, c], axis=-1)
+    with warnings.catch_warnings():
+        # At gimbal lock scipy warns and puts the whole rotation into the first angle (the
+        # third is 0), which is what we want; the warning would reach the user as a
+        # damaged-file note.
+        warnings.simplefilter("ignore", UserWarning)
+        return Rotation.from_matrix(np.asarray(m, dtype=np.float64)).as_euler(order.upper())
 
 
 def matrix_to_quat(m: np.ndarray) -> np.ndarray:
@@ -170,17 +171,13 @@ def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
     """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    t = np.asarray(t, dtype=np.float64)[..., None]
-    dot = np.sum(a * b, axis=-1, keepdims=True)
-    b = np.where(dot < 0, -b, b)
-    dot = np.abs(dot)
-    theta = np.arccos(np.clip(dot, -1.0, 1.0))
-    sin = np.sin(theta)
-    small = sin < 1e-6
-    wa = np.where(small, 1.0 - t, np.sin((1.0 - t) * theta) / np.where(small, 1.0, sin))
-    wb = np.where(small, t, np.sin(t * theta) / np.where(small, 1.0, sin))
-    out = wa * a + wb * b
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+    t = np.asarray(t, dtype=np.float64)
+    shape = np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
+    ra = Rotation.from_quat(np.broadcast_to(a, shape + (4,)), scalar_first=True)
+    rb = Rotation.from_quat(np.broadcast_to(b, shape + (4,)), scalar_first=True)
+    # a · exp(t · log(a⁻¹ b)): rotvecs take the short arc, as slerp must.
+    step = Rotation.from_rotvec((ra.inv() * rb).as_rotvec() * np.broadcast_to(t, shape)[..., None])
+    return (ra * step).as_quat(scalar_first=True)
 
 
 def yaw_quat(angle: np.ndarray) -> np.ndarray:
