@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,111 +37,132 @@ def _tokens_with_lines(text: str):
             yield tok, no
 
 
-def read_bvh(path: str | Path) -> Motion:
-    """Parse a BVH file. Lengths stay in file units (``Motion.format == "bvh"``).
+@dataclass
+class _Hierarchy:
+    """What the HIERARCHY section declares: joints in file order, End Sites, channels."""
 
-    Raises
-    ------
-    MotionFileError
-        With the line number for structural errors, wrong channel counts, non-numeric values.
+    names: list[str] = field(default_factory=list)
+    parents: list[int] = field(default_factory=list)
+    offsets: list[np.ndarray] = field(default_factory=list)
+    channels: list[list[str]] = field(default_factory=list)
+    end_parents: list[int] = field(default_factory=list)
+    end_offsets: list[np.ndarray] = field(default_factory=list)
+
+
+class _HierarchyParser:
+    """Reads the HIERARCHY tokens one keyword at a time; every error names its line."""
+
+    _END_SITE = -2  # ``pending`` value: the next "{" opens an End Site
+
+    def __init__(self, path: str, head: str) -> None:
+        self.path = path
+        self.toks = list(_tokens_with_lines(head))
+        self.i = 1  # after "HIERARCHY"
+        self.h = _Hierarchy()
+        self.stack: list[int] = []  # open joints (an End Site repeats its parent)
+        self.in_end: list[bool] = []  # per open brace: is it an End Site's
+        self.pending: int | None = None  # joint (or _END_SITE) whose "{" comes next
+
+    def fail(self, reason: str, line: int | None) -> MotionFileError:
+        return MotionFileError(self.path, reason, line)
+
+    def need(self, k: int, what: str) -> list[tuple[str, int]]:
+        if self.i + k > len(self.toks):
+            raise self.fail(f"hierarchy ends early, expected {what} (truncated?)",
+                            self.toks[-1][1] if self.toks else 1)
+        return self.toks[self.i:self.i + k]
+
+    def parse(self) -> _Hierarchy:
+        keywords = {"ROOT": self.joint, "JOINT": self.joint, "END": self.end_site,
+                    "{": self.open, "}": self.close, "OFFSET": self.offset,
+                    "CHANNELS": self.channel_list}
+        while self.i < len(self.toks):
+            tok, no = self.toks[self.i]
+            handler = keywords.get(tok.upper())
+            if handler is None:
+                raise self.fail(f"unexpected {tok!r} in HIERARCHY", no)
+            handler(tok.upper(), no)
+        if self.stack:
+            raise self.fail("unbalanced '{' in HIERARCHY (truncated?)", None)
+        if not self.h.names:
+            raise self.fail("no ROOT joint", None)
+        return self.h
+
+    def joint(self, kind: str, no: int) -> None:
+        (name, _), = self.need(2, "a joint name")[1:]
+        if kind == "ROOT" and self.h.names:
+            raise self.fail("more than one ROOT (only one skeleton per file)", no)
+        if kind == "JOINT" and not self.stack:
+            raise self.fail("JOINT outside ROOT", no)
+        self.h.names.append(name)
+        self.h.parents.append(self.stack[-1] if self.stack else -1)
+        self.h.offsets.append(np.zeros(3))
+        self.h.channels.append([])
+        self.pending = len(self.h.names) - 1
+        self.i += 2
+
+    def end_site(self, _kind: str, no: int) -> None:
+        if not self.stack:
+            raise self.fail("End Site outside a joint", no)
+        self.h.end_parents.append(self.stack[-1])
+        self.h.end_offsets.append(np.zeros(3))
+        self.pending = self._END_SITE
+        self.i += 2
+
+    def open(self, _kind: str, no: int) -> None:
+        if self.pending is None:
+            raise self.fail("unexpected '{'", no)
+        end = self.pending == self._END_SITE
+        self.in_end.append(end)
+        self.stack.append(self.stack[-1] if end else self.pending)
+        self.pending = None
+        self.i += 1
+
+    def close(self, _kind: str, no: int) -> None:
+        if not self.stack:
+            raise self.fail("unbalanced '}'", no)
+        self.stack.pop()
+        self.in_end.pop()
+        self.i += 1
+
+    def offset(self, _kind: str, no: int) -> None:
+        vals = self.need(4, "3 offset numbers")[1:]
+        try:
+            v = np.array([float(t) for t, _ in vals])
+        except ValueError:
+            raise self.fail("non-numeric OFFSET", no) from None
+        if self.in_end and self.in_end[-1]:
+            self.h.end_offsets[-1] = v
+        elif self.stack:
+            self.h.offsets[self.stack[-1]] = v
+        self.i += 4
+
+    def channel_list(self, _kind: str, no: int) -> None:
+        (cnt, _), = self.need(2, "a channel count")[1:]
+        try:
+            n = int(cnt)
+        except ValueError:
+            raise self.fail(f"channel count {cnt!r} is not a number", no) from None
+        ch = [t.lower() for t, _ in self.need(2 + n, f"{n} channel names")[2:]]
+        bad = [c for c in ch if c not in _ROT and c not in _POS]
+        if bad or n < 0:
+            raise self.fail(f"unknown channel {bad[0] if bad else cnt!r}", no)
+        if not self.stack or (self.in_end and self.in_end[-1]):
+            raise self.fail("CHANNELS outside a joint", no)
+        self.h.channels[self.stack[-1]] = ch
+        self.i += 2 + n
+
+
+def _read_frames(path: str, motion_text: str, motion_line0: int, n_ch: int
+                 ) -> tuple[np.ndarray, float]:
+    """The MOTION section: "Frames: N", "Frame Time: t", then N lines of numbers.
+
+    Returns
+    -------
+    table : array, shape (frames, n_ch)
+        A file cut short keeps the frames that are there (with a warning).
+    frame_time : float, seconds
     """
-    path = str(path)
-    text = read_motion_text(path, "BVH")
-    if not text.strip():
-        raise MotionFileError(path, "empty file")
-    head, sep, motion_text = text.partition("MOTION")
-    if not head.lstrip().upper().startswith("HIERARCHY"):
-        raise MotionFileError(path, "not a BVH file (no HIERARCHY at the start)", 1)
-    if not sep:
-        raise MotionFileError(path, "no MOTION section (truncated?)")
-    motion_line0 = head.count("\n") + 1
-
-    names: list[str] = []
-    parents: list[int] = []
-    offsets: list[np.ndarray] = []
-    channels: list[list[str]] = []
-    end_parents: list[int] = []
-    end_offsets: list[np.ndarray] = []
-    stack: list[int] = []
-    toks = list(_tokens_with_lines(head))
-    i = 1
-    pending: int | None = None  # joint (or -2 - end) whose "{" we expect
-    in_end: list[bool] = []
-
-    def need(k: int, what: str) -> list[tuple[str, int]]:
-        if i + k > len(toks):
-            raise MotionFileError(path, f"hierarchy ends early, expected {what} (truncated?)",
-                                  toks[-1][1] if toks else 1)
-        return toks[i:i + k]
-
-    while i < len(toks):
-        tok, no = toks[i]
-        up = tok.upper()
-        if up in ("ROOT", "JOINT"):
-            (name, _), = need(2, "a joint name")[1:]
-            if up == "ROOT" and names:
-                raise MotionFileError(path, "more than one ROOT (only one skeleton per file)", no)
-            if up == "JOINT" and not stack:
-                raise MotionFileError(path, "JOINT outside ROOT", no)
-            names.append(name)
-            parents.append(stack[-1] if stack else -1)
-            offsets.append(np.zeros(3))
-            channels.append([])
-            pending = len(names) - 1
-            i += 2
-        elif up == "END":
-            if not stack:
-                raise MotionFileError(path, "End Site outside a joint", no)
-            end_parents.append(stack[-1])
-            end_offsets.append(np.zeros(3))
-            pending = -2
-            i += 2
-        elif tok == "{":
-            if pending is None:
-                raise MotionFileError(path, "unexpected '{'", no)
-            in_end.append(pending == -2)
-            stack.append(stack[-1] if pending == -2 else pending)
-            pending = None
-            i += 1
-        elif tok == "}":
-            if not stack:
-                raise MotionFileError(path, "unbalanced '}'", no)
-            stack.pop()
-            in_end.pop()
-            i += 1
-        elif up == "OFFSET":
-            vals = need(4, "3 offset numbers")[1:]
-            try:
-                v = np.array([float(t) for t, _ in vals])
-            except ValueError:
-                raise MotionFileError(path, "non-numeric OFFSET", no) from None
-            if in_end and in_end[-1]:
-                end_offsets[-1] = v
-            elif stack:
-                offsets[stack[-1]] = v
-            i += 4
-        elif up == "CHANNELS":
-            (cnt, _), = need(2, "a channel count")[1:]
-            try:
-                n = int(cnt)
-            except ValueError:
-                raise MotionFileError(path, f"channel count {cnt!r} is not a number", no) from None
-            ch = [t.lower() for t, _ in need(2 + n, f"{n} channel names")[2:]]
-            bad = [c for c in ch if c not in _ROT and c not in _POS]
-            if bad or n < 0:
-                raise MotionFileError(path, f"unknown channel {bad[0] if bad else cnt!r}", no)
-            if not stack or (in_end and in_end[-1]):
-                raise MotionFileError(path, "CHANNELS outside a joint", no)
-            channels[stack[-1]] = ch
-            i += 2 + n
-        else:
-            raise MotionFileError(path, f"unexpected {tok!r} in HIERARCHY", no)
-    if stack:
-        raise MotionFileError(path, "unbalanced '{' in HIERARCHY (truncated?)")
-    if not names:
-        raise MotionFileError(path, "no ROOT joint")
-
-    # MOTION: "Frames: N", "Frame Time: t", then N lines of numbers.
     mlines = motion_text.splitlines()
     hdr: dict[str, str] = {}
     k = 0
@@ -161,45 +183,75 @@ def read_bvh(path: str | Path) -> Motion:
         raise MotionFileError(path, "bad or missing 'Frames:' / 'Frame Time:'", motion_line0) from None
     if frame_time <= 0 or not np.isfinite(frame_time):
         raise MotionFileError(path, f"Frame Time must be positive, got {frame_time}", motion_line0)
-    n_ch = sum(len(c) for c in channels)
     data_lines = [ln for ln in mlines[k:] if ln.strip()]
-    data_line0 = motion_line0 + k
-    table = _parse_table(path, data_lines, n_ch, data_line0)
+    table = _parse_table(path, data_lines, n_ch, motion_line0 + k)
     if table.shape[0] < n_frames:
         if table.shape[0] == 0:
             raise MotionFileError(path, f"no frames (header says {n_frames})")
-        # A file cut short: keep the frames that are there, and say so.
         warnings.warn(f"{path}: {table.shape[0]} of {n_frames} frames (truncated file)")
-    table = table[:n_frames]
-    n_frames = table.shape[0]
+    return table[:n_frames], frame_time
 
-    n_j = len(names)
-    offs = np.array(offsets)
+
+def _channels_to_pose(h: _Hierarchy, table: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[str]]:
+    """Channel columns to arrays.
+
+    Returns
+    -------
+    rotations : array, shape (F, J, 4)
+    root_positions : array, shape (F, 3)
+    translations : array, shape (F, J, 3), or None when no joint but the root moves
+    euler_orders : list of str, per joint (for writing the file back)
+    """
+    n_frames, n_j = table.shape[0], len(h.names)
+    offs = np.array(h.offsets)
     rot = np.empty((n_frames, n_j, 4))
     trans = None
     root_pos = np.broadcast_to(offs[0], (n_frames, 3)).copy()
     col = 0
     euler_orders = []
-    for j, ch in enumerate(channels):
+    for j, ch in enumerate(h.channels):
         cols = table[:, col:col + len(ch)]
         col += len(ch)
         rot_axes = "".join(_ROT[c] for c in ch if c in _ROT)
         euler_orders.append(rot_axes if len(rot_axes) == 3 else "ZYX")
         rcols = [i for i, c in enumerate(ch) if c in _ROT]
-        m = euler_to_matrix(np.deg2rad(cols[:, rcols]), rot_axes)
-        rot[:, j] = matrix_to_quat(m)
+        rot[:, j] = matrix_to_quat(euler_to_matrix(np.deg2rad(cols[:, rcols]), rot_axes))
         pcols = [(i, _POS[c]) for i, c in enumerate(ch) if c in _POS]
-        if pcols:
-            if j == 0:
-                for i, a in pcols:
-                    root_pos[:, a] = cols[:, i]
-            else:
-                if trans is None:
-                    trans = np.broadcast_to(offs, (n_frames, n_j, 3)).copy()
-                for i, a in pcols:
-                    trans[:, j, a] = cols[:, i]
-    skel = Skeleton(names, np.array(parents, dtype=np.intp), offs,
-                    np.array(end_parents, dtype=np.intp), np.array(end_offsets).reshape(-1, 3),
+        if pcols and j == 0:
+            for i, a in pcols:
+                root_pos[:, a] = cols[:, i]
+        elif pcols:
+            if trans is None:
+                trans = np.broadcast_to(offs, (n_frames, n_j, 3)).copy()
+            for i, a in pcols:
+                trans[:, j, a] = cols[:, i]
+    return rot, root_pos, trans, euler_orders
+
+
+def read_bvh(path: str | Path) -> Motion:
+    """Parse a BVH file. Lengths stay in file units (``Motion.format == "bvh"``).
+
+    Raises
+    ------
+    MotionFileError
+        With the line number for structural errors, wrong channel counts, non-numeric values.
+    """
+    path = str(path)
+    text = read_motion_text(path, "BVH")
+    if not text.strip():
+        raise MotionFileError(path, "empty file")
+    head, sep, motion_text = text.partition("MOTION")
+    if not head.lstrip().upper().startswith("HIERARCHY"):
+        raise MotionFileError(path, "not a BVH file (no HIERARCHY at the start)", 1)
+    if not sep:
+        raise MotionFileError(path, "no MOTION section (truncated?)")
+    h = _HierarchyParser(path, head).parse()
+    table, frame_time = _read_frames(path, motion_text, head.count("\n") + 1,
+                                     sum(len(c) for c in h.channels))
+    rot, root_pos, trans, euler_orders = _channels_to_pose(h, table)
+    skel = Skeleton(h.names, np.array(h.parents, dtype=np.intp), np.array(h.offsets),
+                    np.array(h.end_parents, dtype=np.intp), np.array(h.end_offsets).reshape(-1, 3),
                     euler_orders)
     fps = 1.0 / frame_time
     if abs(fps - round(fps)) < 0.01:  # "0.008333" means 120 fps, not 120.0048
