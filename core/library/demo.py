@@ -195,18 +195,27 @@ def _kick():
     return p.motion("demo_kick", "front kick with the right leg (synthetic demo)")
 
 
+def _crouch(p: "_Pose", amount: np.ndarray, hip: float, knee: float, ankle: float,
+            arm: float, forearm: float, back: float, drop: float, back_shift: float) -> None:
+    """Both legs and arms flexed together, pelvis lowered and moved back: squats and
+    sitting down are the same movement with other angles (degrees at ``amount`` = 1)."""
+    for side in ("Left", "Right"):
+        p.set(f"{side}UpLeg", flex=hip * amount)
+        p.set(f"{side}Leg", flex=knee * amount)
+        p.set(f"{side}Foot", flex=ankle * amount)
+        p.set(f"{side}Arm", flex=arm * amount)
+        p.set(f"{side}ForeArm", flex=forearm * amount)
+    p.set("LowerBack", flex=back * amount)
+    p.root[:, 1] = _HIP_HEIGHT - drop * amount
+    p.root[:, 2] = -back_shift * amount
+
+
 def _squat():
     t = _t(4.0)
     p = _Pose(len(t))
     d = _smooth(t, [(0, 0), (1, 1), (1.5, 1), (2.5, 0), (3.2, 1), (4, 0)])
-    for side in ("Left", "Right"):
-        p.set(f"{side}UpLeg", flex=-100 * d)
-        p.set(f"{side}Leg", flex=120 * d)
-        p.set(f"{side}Foot", flex=-20 * d)
-        p.set(f"{side}Arm", flex=-90 * d)
-    p.set("LowerBack", flex=30 * d)
-    p.root[:, 1] = _HIP_HEIGHT - 0.45 * d
-    p.root[:, 2] = -0.2 * d
+    _crouch(p, d, hip=-100, knee=120, ankle=-20, arm=-90, forearm=0, back=30, drop=0.45,
+            back_shift=0.2)
     return p.motion("demo_squat", "squats, arms forward (synthetic demo)")
 
 
@@ -238,14 +247,8 @@ def _sit():
     t = _t(4.0)
     p = _Pose(len(t))
     s = _smooth(t, [(0, 0), (1.5, 1), (2.5, 1), (4, 0)])
-    for side in ("Left", "Right"):
-        p.set(f"{side}UpLeg", flex=-90 * s)
-        p.set(f"{side}Leg", flex=90 * s)
-        p.set(f"{side}Arm", flex=-30 * s)
-        p.set(f"{side}ForeArm", flex=-40 * s)
-    p.set("LowerBack", flex=15 * s)
-    p.root[:, 1] = _HIP_HEIGHT - 0.43 * s
-    p.root[:, 2] = -0.35 * s
+    _crouch(p, s, hip=-90, knee=90, ankle=0, arm=-30, forearm=-40, back=15, drop=0.43,
+            back_shift=0.35)
     return p.motion("demo_sit", "sit down on a chair and stand up (synthetic demo)")
 
 
