@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.errors import MotionFileError, read_motion_text
+from sketchmo.core.errors import MotionFileError
+from sketchmo.core.io.text import read_motion_text
 from sketchmo.core.model.motion import Motion, Skeleton
 from sketchmo.core.model.rotations import euler_to_matrix, matrix_to_quat
 
