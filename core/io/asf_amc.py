@@ -61,6 +61,123 @@ def _floats(tokens: list[str], path: str, line: int, what: str) -> np.ndarray:
         raise MotionFileError(path, f"non-numeric {what}: {' '.join(tokens)!r}", line) from None
 
 
+class _AsfReader:
+    """Reads an ASF file line by line; each ``:section`` has its own method."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.name = Path(path).stem
+        self.length_unit, self.angle_deg = 1.0, True
+        self.root_order = ["tx", "ty", "tz", "rx", "ry", "rz"]
+        self.root_axis, self.root_orient = "XYZ", np.zeros(3)
+        self.bones: list[AsfBone] = []
+        self.parents: dict[str, str] = {}
+        self.bone: dict | None = None  # the bone between "begin" and "end"
+        self.bone_line = 0
+        self.seen_bonedata = False
+
+    def read(self, text: str) -> AsfSkeleton:
+        sections = {"units": self.units, "root": self.root, "bonedata": self.bonedata,
+                    "hierarchy": self.hierarchy}
+        section = None
+        for no, raw in enumerate(text.splitlines(), 1):
+            line = raw.split("#", 1)[0].strip()
+            if not line:
+                continue
+            if line.startswith(":"):
+                head, *rest = line.split(None, 1)
+                section = head[1:].lower()
+                if section == "name" and rest:
+                    self.name = rest[0].strip()
+                self.seen_bonedata |= section == "bonedata"
+                continue
+            tok = line.split()
+            if section in sections:
+                sections[section](tok[0].lower(), tok, no)
+        self.check()
+        return AsfSkeleton(self.path, self.name, self.length_unit, self.angle_deg,
+                           self.root_order, self.root_axis, self.root_orient, self.bones,
+                           self.parents)
+
+    def units(self, key: str, tok: list[str], no: int) -> None:
+        if key == "length" and len(tok) > 1:
+            self.length_unit = float(_floats(tok[1:2], self.path, no, "length unit")[0])
+            if self.length_unit <= 0:
+                raise MotionFileError(self.path, "length unit must be positive", no)
+        elif key == "angle" and len(tok) > 1:
+            self.angle_deg = tok[1].lower().startswith("deg")
+
+    def root(self, key: str, tok: list[str], no: int) -> None:
+        if key == "order":
+            self.root_order = [t.lower() for t in tok[1:]]
+        elif key == "axis" and len(tok) > 1:
+            self.root_axis = tok[1].upper()
+        elif key == "orientation":
+            self.root_orient = _floats(tok[1:4], self.path, no, "root orientation")
+
+    def bonedata(self, key: str, tok: list[str], no: int) -> None:
+        if key == "begin":
+            self.bone, self.bone_line = {"dof": []}, no
+        elif key == "end":
+            self.end_bone(no)
+        elif self.bone is not None:
+            self.bone_field(key, tok, no)
+
+    def end_bone(self, no: int) -> None:
+        cur = self.bone
+        if cur is None:
+            raise MotionFileError(self.path, "'end' without 'begin'", no)
+        for need in ("name", "direction", "length"):
+            if need not in cur:
+                raise MotionFileError(self.path, f"bone without {need}", self.bone_line)
+        self.bones.append(AsfBone(cur["name"], cur["direction"], cur["length"],
+                                  cur.get("axis", np.zeros(3)), cur.get("axis_order", "XYZ"),
+                                  cur["dof"]))
+        self.bone = None
+
+    def bone_field(self, key: str, tok: list[str], no: int) -> None:
+        cur, path = self.bone, self.path
+        if key == "name":
+            cur["name"] = tok[1]
+        elif key == "direction":
+            d = _floats(tok[1:4], path, no, "direction")
+            if d.shape != (3,):
+                raise MotionFileError(path, "direction needs 3 numbers", no)
+            n = np.linalg.norm(d)
+            cur["direction"] = d / n if n > 0 else d
+        elif key == "length":
+            cur["length"] = float(_floats(tok[1:2], path, no, "length")[0])
+        elif key == "axis":
+            cur["axis"] = _floats(tok[1:4], path, no, "axis")
+            cur["axis_order"] = tok[4].upper() if len(tok) > 4 else "XYZ"
+        elif key == "dof":
+            cur["dof"] = [t.lower() for t in tok[1:]]
+            bad = [d for d in cur["dof"] if d not in _AXIS and d != "l"]
+            if bad:
+                raise MotionFileError(path, f"unknown dof {bad[0]!r}", no)
+
+    def hierarchy(self, key: str, tok: list[str], no: int) -> None:
+        if key not in ("begin", "end"):
+            for child in tok[1:]:
+                self.parents[child] = tok[0]
+
+    def check(self) -> None:
+        path = self.path
+        if not self.seen_bonedata:
+            raise MotionFileError(path, "not an ASF file (no :bonedata section)")
+        if self.bone is not None:
+            raise MotionFileError(path, "file ends inside a bone (truncated?)", self.bone_line)
+        names = {b.name for b in self.bones}
+        for child, parent in self.parents.items():
+            if child not in names:
+                raise MotionFileError(path, f"hierarchy names unknown bone {child!r}")
+            if parent != "root" and parent not in names:
+                raise MotionFileError(path, f"hierarchy names unknown bone {parent!r}")
+        orphans = [b.name for b in self.bones if b.name not in self.parents]
+        if orphans:
+            raise MotionFileError(path, f"bone {orphans[0]!r} is not in the hierarchy")
+
+
 def read_asf(path: str | Path) -> AsfSkeleton:
     """Parse an ASF skeleton file.
 
@@ -70,99 +187,7 @@ def read_asf(path: str | Path) -> AsfSkeleton:
         Unreadable file, missing sections, bad numbers, a hierarchy naming unknown bones.
     """
     path = str(path)
-    text = read_motion_text(path, "ASF")
-    lines = text.splitlines()
-    section = None
-    length_unit, angle_deg = 1.0, True
-    root_order = ["tx", "ty", "tz", "rx", "ry", "rz"]
-    root_axis, root_orient = "XYZ", np.zeros(3)
-    name = Path(path).stem
-    bones: list[AsfBone] = []
-    parents: dict[str, str] = {}
-    cur: dict | None = None
-    cur_line = 0
-    seen_bonedata = False
-    for no, raw in enumerate(lines, 1):
-        line = raw.split("#", 1)[0].strip()
-        if not line:
-            continue
-        if line.startswith(":"):
-            head, *rest = line.split(None, 1)
-            section = head[1:].lower()
-            if section == "name" and rest:
-                name = rest[0].strip()
-            if section == "bonedata":
-                seen_bonedata = True
-            continue
-        tok = line.split()
-        key = tok[0].lower()
-        if section == "units":
-            if key == "length" and len(tok) > 1:
-                length_unit = float(_floats(tok[1:2], path, no, "length unit")[0])
-                if length_unit <= 0:
-                    raise MotionFileError(path, "length unit must be positive", no)
-            elif key == "angle" and len(tok) > 1:
-                angle_deg = tok[1].lower().startswith("deg")
-        elif section == "root":
-            if key == "order":
-                root_order = [t.lower() for t in tok[1:]]
-            elif key == "axis" and len(tok) > 1:
-                root_axis = tok[1].upper()
-            elif key == "orientation":
-                root_orient = _floats(tok[1:4], path, no, "root orientation")
-        elif section == "bonedata":
-            if key == "begin":
-                cur = {"dof": []}
-                cur_line = no
-            elif key == "end":
-                if cur is None:
-                    raise MotionFileError(path, "'end' without 'begin'", no)
-                for need in ("name", "direction", "length"):
-                    if need not in cur:
-                        raise MotionFileError(path, f"bone without {need}", cur_line)
-                bones.append(AsfBone(cur["name"], cur["direction"], cur["length"],
-                                     cur.get("axis", np.zeros(3)), cur.get("axis_order", "XYZ"),
-                                     cur["dof"]))
-                cur = None
-            elif cur is not None:
-                if key == "name":
-                    cur["name"] = tok[1]
-                elif key == "direction":
-                    d = _floats(tok[1:4], path, no, "direction")
-                    if d.shape != (3,):
-                        raise MotionFileError(path, "direction needs 3 numbers", no)
-                    n = np.linalg.norm(d)
-                    cur["direction"] = d / n if n > 0 else d
-                elif key == "length":
-                    cur["length"] = float(_floats(tok[1:2], path, no, "length")[0])
-                elif key == "axis":
-                    cur["axis"] = _floats(tok[1:4], path, no, "axis")
-                    cur["axis_order"] = tok[4].upper() if len(tok) > 4 else "XYZ"
-                elif key == "dof":
-                    cur["dof"] = [t.lower() for t in tok[1:]]
-                    bad = [d for d in cur["dof"] if d not in _AXIS and d != "l"]
-                    if bad:
-                        raise MotionFileError(path, f"unknown dof {bad[0]!r}", no)
-        elif section == "hierarchy":
-            if key in ("begin", "end"):
-                continue
-            for child in tok[1:]:
-                parents[child] = tok[0]
-    if not seen_bonedata:
-        raise MotionFileError(path, "not an ASF file (no :bonedata section)")
-    if cur is not None:
-        raise MotionFileError(path, "file ends inside a bone (truncated?)", cur_line)
-    names = {b.name for b in bones}
-    for child, parent in parents.items():
-        if child not in names:
-            raise MotionFileError(path, f"hierarchy names unknown bone {child!r}")
-        if parent != "root" and parent not in names:
-            raise MotionFileError(path, f"hierarchy names unknown bone {parent!r}")
-    orphans = [b.name for b in bones if b.name not in parents]
-    if orphans:
-        raise MotionFileError(path, f"bone {orphans[0]!r} is not in the hierarchy")
-    return AsfSkeleton(path, name, length_unit, angle_deg, root_order, root_axis,
-                       root_orient, bones, parents)
+    return _AsfReader(path).read(read_motion_text(path, "ASF"))
 
 
 def _frame_blocks(lines: list[str], start: int, path: str):
