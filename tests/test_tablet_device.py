@@ -1,5 +1,5 @@
-"""The device layer (app/tablet.py) driven by a fake hidapi whose device objects replay
-real recorded reports from ../shared/tablets/recordings.
+"""The device layer (app/tablet: discovery, opening, device) driven by a fake hidapi whose
+device objects replay real recorded reports from ../shared/tablets/recordings.
 
 The fake stands in for hardware only: it offers what cython-hidapi offers (``enumerate()``
 and ``device()`` with ``open_path``, ``get_report_descriptor``, ``read``, …) and behaves like
@@ -18,12 +18,15 @@ from pathlib import Path
 
 import pytest
 
-from sketchmo.app.tablet.device import (
-    Backend, TabletInput, TabletOpenError, find_tablet, list_devices, load_backend, open_tablet,
-    parse_device_setting, udev_rule,
-)
+from sketchmo.app.tablet.backend import Backend
+from sketchmo.app.tablet.device import TabletInput, load_backend
+from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting, udev_rule
+from sketchmo.app.tablet.errors import TabletOpenError
+from sketchmo.app.tablet.opening import open_tablet
+from sketchmo.app.tablet.quirks import load_quirks, make_decoder
 from sketchmo.app.tablet.recording import read_recording
-from sketchmo.app.tablet.pen import CanvasMapping, load_quirks, make_decoder, samples_to_strokes
+from sketchmo.app.tablet.strokes import CanvasMapping, samples_to_strokes
+from sketchmo.core.config import default_config, merge_tables
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 RECORDINGS = SHARED / "tablets" / "recordings"
@@ -199,8 +202,8 @@ def keyboard() -> FakeInterface:
 
 
 def config(**tablet) -> dict:
-    return {"tablet": {"device": "", "pressure_gamma": 1.0, "quirks": "", "rescan_interval_s": 0.02,
-                       "read_timeout_ms": 2, **tablet}}
+    """The shipped config with fast rescans and reads (and ``tablet`` overrides)."""
+    return merge_tables(default_config(), {"tablet": {"rescan_interval_s": 0.02, "read_timeout_ms": 2, **tablet}})
 
 
 def pump(ti: TabletInput, until, timeout: float = 10.0, mouse=None) -> list[dict]:
@@ -216,7 +219,7 @@ def pump(ti: TabletInput, until, timeout: float = 10.0, mouse=None) -> list[dict
 
 
 def offline_events(iface: FakeInterface, reports: list[bytes], quirks=QUIRKS, **kw) -> tuple[list[dict], object]:
-    """What the same reports give through the core pipeline directly (times aside)."""
+    """What the same reports give through the pure decode -> strokes pipeline directly (times aside)."""
     dec = make_decoder(iface.descriptor, quirks.for_device(iface.vendor_id, iface.product_id), **kw)
     samples = [s for r in reports if (s := dec.decode(r, 0.0)) is not None]
     mapping = CanvasMapping.keep_aspect(dec.aspect, *CANVAS)
@@ -398,6 +401,10 @@ def test_mouse_does_not_draw_while_the_pen_is_in_range():
         pump(ti, lambda ev, ti: ti.hover is not None)
         assert ti.poll((10.0, 10.0, True)) == []  # the pen's own pointer click: ignored
         assert ti.poll((10.0, 10.0, False)) == []
+        # Control: once the tablet is gone, the same click draws.
+        world.unplug(0x28BD, 0x0905)
+        pump(ti, lambda ev, ti: ti.device_name == "mouse")
+        assert [e["type"] for e in ti.poll((10.0, 10.0, True)) + ti.poll((10.0, 10.0, False))] == ["down", "up"]
 
 
 def test_canvas_rect_and_resize():

@@ -11,18 +11,27 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
-from sketchmo.app.tablet.descriptor import DescriptorError, parse_descriptor
+from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting
+from sketchmo.app.tablet.errors import (
+    DescriptorError, NoPenReport, PenError, RecordingError, TabletOpenError,
+)
+from sketchmo.app.tablet.opening import OpenTablet, open_tablet
+from sketchmo.app.tablet.parser import parse_descriptor
+from sketchmo.app.tablet.quirks import FULL_MODE_STRING_INDEX, load_quirks, make_decoder
 from sketchmo.app.tablet.recording import (
-    RecordedDevice, RecordingError, format_event_line, parse_recording, read_recording,
-    write_recording,
+    RecordedDevice, format_event_line, parse_recording, read_recording, write_recording,
 )
-from sketchmo.app.tablet.pen import (
-    CanvasMapping, NoPenReport, PenError, StrokeBuilder, load_quirks, make_decoder,
-)
+from sketchmo.app.tablet.strokes import CanvasMapping, StrokeBuilder
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
+
+
+#: How long one read of ``tablet record`` waits: bounds how late ``--seconds`` stops it.
+RECORD_READ_TIMEOUT_MS = 100
+#: ``tablet record`` flushes the file every this many reports (a crash loses fewer).
+RECORD_FLUSH_EVERY = 100
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -79,13 +88,13 @@ def _ids(text: str | None) -> tuple[int, int] | None:
 
 
 def _quirks_table(cfg: dict[str, Any]):
-    return load_quirks(cfg.get("tablet", {}).get("quirks") or None)
+    return load_quirks(cfg["tablet"]["quirks"] or None)
 
 
 # --- list ---------------------------------------------------------------------------------------
 
 def run_list(args: argparse.Namespace) -> int:
-    from sketchmo.app.tablet.device import list_devices, load_backend  # hidapi is imported only when needed
+    from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
     cfg = config_from(args)
     if cfg is None:
@@ -95,7 +104,7 @@ def run_list(args: argparse.Namespace) -> int:
     except PenError as exc:
         error(str(exc))
         return 1
-    backend, reason = load_backend(str(cfg.get("tablet", {}).get("backend", "auto")))
+    backend, reason = load_backend(str(cfg["tablet"]["backend"]))
     if backend is None:
         error(reason)
         return 1
@@ -179,7 +188,7 @@ def run_describe(args: argparse.Namespace) -> int:
             entry.update(decoder.describe())
             if q.full_mode and not q.decoder and decoder.name == q.full_mode.get("decoder"):
                 entry["note"] = (f"vendor full-mode report: the tablet sends it only after USB string "
-                                 f"descriptor {q.full_mode.get('string_index', 200)} is read")
+                                 f"descriptor {q.full_mode.get('string_index', FULL_MODE_STRING_INDEX)} is read")
         except NoPenReport as exc:
             entry.update(decoder=None, pen_reports=[], note=str(exc))
         out.append(entry)
@@ -267,7 +276,7 @@ def run_decode(args: argparse.Namespace) -> int:
         return 1
     builder = None
     if canvas is not None:
-        gamma = cfg.get("tablet", {}).get("pressure_gamma", 1.0)
+        gamma = cfg["tablet"]["pressure_gamma"]
         try:
             builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas), float(gamma))
         except (PenError, TypeError, ValueError):
@@ -303,22 +312,21 @@ def _canvas(text: str) -> tuple[float, float]:
 # --- record --------------------------------------------------------------------------------------
 
 def run_record(args: argparse.Namespace) -> int:
-    from sketchmo.app.tablet.device import (TabletOpenError, find_tablet, list_devices, load_backend,
-                         parse_device_setting)
+    from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
     cfg = config_from(args)
     if cfg is None:
         return 2
-    tab = cfg.get("tablet", {})
+    tab = cfg["tablet"]
     try:
         quirks = _quirks_table(cfg)
         forced = _ids(args.device)
         if forced is None:
-            mode, forced = parse_device_setting(str(tab.get("device", "")))
+            mode, forced = parse_device_setting(str(tab["device"]))
     except (PenError, ValueError) as exc:
         error(str(exc))
         return 1
-    backend, reason = load_backend(str(tab.get("backend", "auto")))
+    backend, reason = load_backend(str(tab["backend"]))
     if backend is None:
         error(f"cannot record: {reason}")
         return 1
@@ -332,7 +340,6 @@ def run_record(args: argparse.Namespace) -> int:
         what = f"{forced[0]:04x}:{forced[1]:04x}" if forced else "pen tablet"
         error(f"no {what} found ({len(infos)} HID interface(s) seen); plug one in, or see `sketchmo tablet list`")
         return 1
-    from sketchmo.app.tablet.device import open_tablet
     try:
         tablet = open_tablet(backend, groups[0], quirks)
     except TabletOpenError as exc:
@@ -341,7 +348,6 @@ def run_record(args: argparse.Namespace) -> int:
     for note in tablet.notes:
         warn(note)
     out = Path(args.out)
-    n = 0
     try:
         fh = open(out, "w", encoding="utf-8")
     except OSError as exc:
@@ -350,6 +356,7 @@ def run_record(args: argparse.Namespace) -> int:
         return 1
     print(f"sketchmo: recording {tablet.name} ({tablet.info.path_text}) to {out}; Ctrl-C stops",
           file=sys.stderr)
+    n = 0
     try:
         with fh:
             write_recording(
@@ -358,28 +365,9 @@ def run_record(args: argparse.Namespace) -> int:
                 comments=[f"recorded by sketchmo tablet record, {time.strftime('%Y-%m-%d %H:%M:%S')}",
                           f"backend {backend.name}, interface {tablet.info.interface}, "
                           f"path {tablet.info.path_text}, decoder {tablet.decoder.name}"])
-            start = time.monotonic()
-            t0 = None
-            while True:
-                if args.seconds and time.monotonic() - start >= args.seconds:
-                    break
-                if args.count and n >= args.count:
-                    break
-                try:
-                    data = tablet.read(100)
-                except OSError:
-                    warn("the tablet went away; recording stopped")
-                    break
-                if not data:
-                    continue
-                now = time.monotonic()
-                t0 = now if t0 is None else t0
-                fh.write(format_event_line(now - t0, data) + "\n")
-                n += 1
-                if n % 100 == 0:
-                    fh.flush()
+            n = _record_events(tablet, fh, args.seconds, args.count)
     except KeyboardInterrupt:
-        pass  # Ctrl-C is how a recording normally ends
+        pass  # Ctrl-C before the first report
     finally:
         tablet.close()
     print(f"sketchmo: {n} report(s) written to {out}", file=sys.stderr)
@@ -387,3 +375,29 @@ def run_record(args: argparse.Namespace) -> int:
         print_json({"out": str(out), "device": tablet.name, "vendor_id": f"{tablet.info.vendor_id:04x}",
                     "product_id": f"{tablet.info.product_id:04x}", "reports": n})
     return 0
+
+
+def _record_events(tablet: OpenTablet, fh: IO[str], seconds: float, count: int) -> int:
+    """Write the tablet's reports as ``E:`` lines until ``seconds`` or ``count`` (0 = no
+    limit), Ctrl-C or unplugging; returns how many were written."""
+    n = 0
+    start = time.monotonic()
+    t0 = None
+    try:
+        while not (seconds and time.monotonic() - start >= seconds) and not (count and n >= count):
+            try:
+                data = tablet.read(RECORD_READ_TIMEOUT_MS)
+            except OSError:
+                warn("the tablet went away; recording stopped")
+                break
+            if not data:
+                continue
+            now = time.monotonic()
+            t0 = now if t0 is None else t0
+            fh.write(format_event_line(now - t0, data) + "\n")
+            n += 1
+            if n % RECORD_FLUSH_EVERY == 0:
+                fh.flush()
+    except KeyboardInterrupt:
+        pass  # Ctrl-C is how a recording normally ends
+    return n
