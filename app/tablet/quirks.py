@@ -107,7 +107,7 @@ def _is_printable_utf16(payload: bytes) -> bool:
 # --- quirks -------------------------------------------------------------------------------
 
 _QUIRK_KEYS = {"name", "remap", "area_mm", "decoder", "x_max", "y_max", "pressure_max",
-               "report_id", "init", "full_mode", "note", "pen_interface_usage_page"}
+               "report_id", "init", "full_mode", "note"}
 _INIT_KEYS = {"feature_reports", "output_reports", "output_usage_page", "send", "note"}
 _FULL_MODE_KEYS = {"string_index", "decoder", "report_id", "report_length",
                    "interface_usage_page", "x_max", "y_max", "pressure_max", "tilt_y_flipped",
