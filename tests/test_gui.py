@@ -107,13 +107,20 @@ def test_png_round_trip(tmp_path):
     np.testing.assert_array_equal(read_png(tmp_path / "x.png"), img)
 
 
-def test_bad_gui_settings_fall_back_with_a_note():
+def test_bad_gui_settings_fall_back_to_the_shipped_defaults_with_a_note():
     from sketchmo.app.gui.state import gui_settings
+    from sketchmo.core.config import default_config
 
-    out = gui_settings({"gui": {"canvas_size": [0, "x"], "idle_timeout_s": -3, "thumbnail_px": 96}})
-    assert out["canvas_size"] == [600, 600] and out["idle_timeout_s"] == 120
-    assert out["thumbnail_px"] == 96
-    assert len(out["notes"]) == 2
+    shipped = default_config()["gui"]
+    out, notes = gui_settings({"gui": {"canvas_size": [0, "x"], "idle_timeout_s": -3,
+                                       "thumbnail_px": 96, "understood_min_score": 1.5}})
+    assert out.canvas_size == tuple(float(v) for v in shipped["canvas_size"])
+    assert out.idle_timeout_s == shipped["idle_timeout_s"]
+    assert out.understood_min_score == shipped["understood_min_score"]
+    assert out.thumbnail_px == 96
+    assert len(notes) == 3 and all(n.startswith("[gui] ") for n in notes)
+    # Every setting comes from config/default.toml: nothing is defaulted in the code.
+    assert gui_settings({})[0] == gui_settings({"gui": shipped})[0] and not gui_settings({})[1]
 
 
 def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
@@ -125,7 +132,7 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
-    state = AppState(load_config(None), kiosk=True)
+    state = AppState.create(load_config(None), kiosk=True)
     state.start_recording(None)
     first_log = state.record_path
     assert first_log.parent == tmp_path / "data" / "sketchmo" / "sessions"
@@ -134,14 +141,14 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
     while state.busy and time.monotonic() < deadline:
         time.sleep(0.02)
     state.update(0.0)
-    assert state.retriever is not None and state.opened.is_demo
+    assert state.library.retriever is not None and state.library.opened.is_demo
     sim = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(0), canvas=CANVAS)
     for ev in sim.events:
         state.handle(ev)
-    view = state.views[state.session.current]
-    assert view.version == state.session.current.version and len(view.candidates) > 0
+    results = state.current_results(state.session.current)
+    assert results is not None and len(results.candidates) > 0 and results.reading.complete
     state.reset()
-    assert state.session.empty and not state.views and state.record_path != first_log
+    assert state.session.empty and not state.per_posture and state.record_path != first_log
     assert len(read_stroke_log(first_log).postures) == 1
     state.stop_recording()
 
@@ -244,9 +251,9 @@ def region(img: np.ndarray, rect: list[float]) -> np.ndarray:
 
 def stroke_pixels(img: np.ndarray, rect: list[float]) -> int:
     """Pixels in the canvas that are ink, not paper (paper is near-white and grey-ish)."""
-    from sketchmo.app.gui import style
+    from sketchmo.app.gui import palette
 
-    paper = np.array(style.PAPER[:3]) * 255
+    paper = np.array(palette.PAPER[:3]) * 255
     px = region(img, rect)
     return int((np.abs(px - paper).sum(-1) > 120).sum())
 
@@ -280,8 +287,8 @@ def test_replay_shows_strokes_and_candidates_records_and_exports(tmp_path, displ
     assert stroke_pixels(img, side["layout"]["canvas"]) > 1500
     cells = side["layout"]["cells"]
     assert len(cells) >= 8
-    from sketchmo.app.gui.render import ThumbnailCache
-    bg = np.array(ThumbnailCache.BACKGROUND) * 255
+    from sketchmo.app.gui.palette import THUMBNAIL_BG
+    bg = np.array(THUMBNAIL_BG) * 255
     for cell in cells:  # every thumbnail shows a skeleton
         px = region(img, cell)
         assert (np.abs(px - bg).sum(-1) > 60).sum() > 150, cell
@@ -344,8 +351,8 @@ def test_missing_library_folder_shows_the_error_and_keeps_running(tmp_path, disp
     assert state["postures"][0]["candidates"] > 0
     banner = side["layout"]["banner"]
     img = screenshot(work)
-    from sketchmo.app.gui import style
-    red = np.array(style.ERROR_BG[:3]) * 255
+    from sketchmo.app.gui import palette
+    red = np.array(palette.ERROR_BG[:3]) * 255
     assert (np.abs(region(img, banner) - red).sum(-1) < 40).sum() > 2000  # the banner is shown
     assert_recorded_equals_replayed(work)
 

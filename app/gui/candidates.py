@@ -1,17 +1,21 @@
-"""The candidate grid: the top matches of the selected sketch as 3D skeletons seen from
-the view they matched in, with motion name, description and score. Click to pick or
-unpick (the user's selection for the sequence search). Shown as soon as a posture is
-complete; thumbnails come from the texture cache, rendered once each."""
+"""The candidate grid: the top matches of the posture being drawn as 3D skeletons seen
+from the view they matched in, with motion name, description and score. Click to pick or
+unpick (the user's selection for the sequence search). Live: it follows the drawing from
+the moment there is a body and a limb (matched on the parts drawn, marked "so far"), and
+is final when the figure is complete. Thumbnails come from the texture cache, rendered
+once each."""
 from __future__ import annotations
 
 import math
-import time
-from typing import Any
 
+import numpy as np
 from imgui_bundle import imgui
 
-from sketchmo.app.gui import style
-from sketchmo.app.gui.style import u32, vec2
+from sketchmo.core.search.features import azimuth_direction
+
+from sketchmo.app.gui import palette
+from sketchmo.app.gui.state import AppState
+from sketchmo.app.gui.style import u32, vec2, vec4
 
 
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:
@@ -25,36 +29,44 @@ def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple
     return best
 
 
-def gui(app: Any, size: tuple[float, float]) -> None:
-    state = app.state
+def _direction(view: int, n_views: int) -> np.ndarray:
+    """Camera direction (3,) of index view ``view`` of ``n_views`` (the index's azimuths)."""
+    return azimuth_direction(2 * np.pi * view / max(1, n_views))
+
+
+def gui(state: AppState, size: tuple[float, float]) -> None:
+    layout = state.screen.layout
+    layout["cells"] = []
     posture = state.grid_posture()
-    idx = state.session.postures.index(posture) if posture is not None else -1
-    view = state.views.get(posture) if posture is not None else None
     if posture is None:
         imgui.text("Candidates")
-        _center_note(size, "Draw a key posture on the canvas: its closest matches in the "
-                     "library appear here as soon as its 5 strokes are done.")
-        app.layout["cells"] = []
+        _center_note("Draw a key posture on the canvas: its closest matches in the library "
+                     "appear here while you draw, as soon as there is a body and a limb.")
         return
+    idx = state.session.postures.index(posture)
+    results = state.current_results(posture)
+    reading = results.reading if results is not None else None
     imgui.text(f"Candidates for key posture {idx + 1}")
     imgui.same_line()
-    imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM),
+    final = reading is not None and reading.complete
+    layout["candidates_final"] = final
+    if results is not None and results.candidates and not final:
+        imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
+        imgui.same_line()
+    imgui.text_colored(vec4(palette.TEXT_DIM),
                        "click the ones that fit to pick them (none picked = automatic)")
-    if view is None or view.version != posture.version:
-        msg = (f"Key posture {idx + 1}: draw stroke {len(posture.strokes) + 1} of 5 ..."
-               if not posture.complete and posture is state.session.current else "searching ...")
-        _center_note(size, msg)
-        app.layout["cells"] = []
+    if results is None:
+        _center_note("searching ...")
         return
-    cands = view.candidates
+    cands = results.candidates
     if not cands:
+        lib = state.library
         why = (("the library has no usable motions; open another folder below"
-                if state.opened is not None else "the library is still loading")
-               if state.retriever is None else
-               "nothing could be labelled in this sketch" if not view.labelled.usable else
-               "no match found")
-        _center_note(size, f"No candidates: {why}.")
-        app.layout["cells"] = []
+                if lib.opened is not None else "the library is still loading")
+               if lib.retriever is None else
+               "draw the body and a limb to see matches" if reading is None or not reading.searchable
+               else "no match found")
+        _center_note(f"No candidates yet: {why}.")
         return
     gap = 8.0
     line_h = imgui.get_text_line_height()
@@ -65,10 +77,11 @@ def gui(app: Any, size: tuple[float, float]) -> None:
     x0, y0 = imgui.get_cursor_screen_pos()
     dl = imgui.get_window_draw_list()
     selected = set(posture.selected or [])
-    n_views = state.opened.index.n_views if state.opened is not None else 8
-    lib_key = id(state.opened)
+    opened = state.library.opened
+    n_views = opened.index.n_views if opened is not None else 8
+    thumbs = state.graphics.thumbnails
+    lib_key = id(opened)
     cells = []
-    all_ready = True
     for rank, c in enumerate(cands):
         r, k = divmod(rank, cols)
         x = x0 + k * (edge + gap)
@@ -77,41 +90,42 @@ def gui(app: Any, size: tuple[float, float]) -> None:
         imgui.push_id(rank)
         if imgui.invisible_button("##cand", vec2(edge, edge + label_h)):
             picked = sorted(selected ^ {rank})
-            state.action("select_candidates", posture=idx, candidates=picked)
+            state.request("select_candidates", posture=idx, candidates=picked)
             selected = set(picked)
         hovered = imgui.is_item_hovered()
         imgui.pop_id()
-        tex = app.thumbnails.texture((lib_key, c.motion, c.frame, c.view), c.body, c.view, n_views)
-        dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
-                     vec2(0, 1), vec2(1, 0))
+        if thumbs is not None:
+            segs, colors = palette.body_bones(c.body)
+            tex = thumbs.texture((lib_key, c.motion, c.frame, c.view), segs, colors, c.body,
+                                 _direction(c.view, n_views))
+            dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
+                         vec2(0, 1), vec2(1, 0))
         on = rank in selected
-        border = style.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
+        border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
         dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
                     4.0 if on else 1.0)
         if on:
             dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
-                               u32(style.ACCENT), 3.0)
+                               u32(palette.ACCENT), 3.0)
             dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
         dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
         name = _fit(c.motion, edge - 8)
         dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
         desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
         info = _fit(f"{c.score:.3f}  {desc}", edge - 8)
-        dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(style.TEXT_DIM), info)
+        dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
         if hovered:
             imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
                               f"score {c.score:.4f}" + ("  (mirrored)" if c.mirrored else ""))
         cells.append([round(x, 1), round(y, 1), round(x + edge, 1), round(y + edge, 1)])
-        all_ready = all_ready and app.thumbnails.has((lib_key, c.motion, c.frame, c.view))
     rows = math.ceil(len(cands) / cols)
     imgui.set_cursor_screen_pos(vec2(x0, y0 + rows * (edge + label_h + gap) - gap))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
-    app.layout["cells"] = cells
-    if all_ready and view.completed_at is not None:
-        # Latency: last stroke's pen-up to every thumbnail on screen.
-        state.candidate_latency_ms = (time.perf_counter() - view.completed_at) * 1e3
-        app.latencies.append(state.candidate_latency_ms)
-        view.completed_at = None
+    layout["cells"] = cells
+    if results.completed_at is not None and thumbs is not None and all(
+            thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
+        # Latency: the figure's last pen-up to every thumbnail on screen.
+        state.request("candidates_shown", posture=posture)
 
 
 _FIT_CACHE: dict[tuple[str, int, float], str] = {}
@@ -136,11 +150,11 @@ def _cut(text: str, width: float) -> str:
     return text + ".."
 
 
-def _center_note(size: tuple[float, float], text: str) -> None:
+def _center_note(text: str) -> None:
     avail = imgui.get_content_region_avail()
     imgui.dummy(vec2(1, avail.y * 0.35))
     imgui.indent(24)
     imgui.push_text_wrap_pos(imgui.get_cursor_pos_x() + avail.x - 48)
-    imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), text)
+    imgui.text_colored(vec4(palette.TEXT_DIM), text)
     imgui.pop_text_wrap_pos()
     imgui.unindent(24)

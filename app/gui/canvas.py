@@ -1,24 +1,32 @@
-"""The drawing canvas: the stroke guide, the strokes (width following pen pressure), the
-labelled joints of a complete posture, and undo / clear / next buttons.
+"""The drawing canvas: the hint above it, the strokes (width following pen pressure,
+coloured by the part each was read as), the reading (labelled joints and limbs), the
+buttons and the messages under it.
 
 The canvas has a fixed logical size in pixels (``[gui] canvas_size``, or a replayed log's);
-it is shown scaled to fit its panel. Strokes are kept in logical pixels, so the labels do
-not depend on the window size. Mouse input is converted to logical pixels and handed to
-the :class:`~sketchmo.app.tablet.device.TabletInput` with the pen's events (one input path).
+it is shown scaled to fit its panel. Strokes are kept in logical pixels, so the reading
+does not depend on the window size. The run loop turns the mouse into logical pixels with
+the placement :func:`gui` returns and hands it to the tablet layer with the pen's events
+(one input path).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from imgui_bundle import imgui
 
-from sketchmo.core.model.body import JOINTS, STROKES
+from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
 
-from sketchmo.app.gui import style
-from sketchmo.app.gui.style import u32, vec2
+from sketchmo.app.gui import palette
+from sketchmo.app.gui.reading import PARTS, Reading
+from sketchmo.app.gui.state import AppState, CanvasView, PostureResults
+from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
-#: Pressure → width levels: a stroke is drawn as a few polylines, one per run of samples
+#: The hint above the canvas: what to draw, not in which order.
+HINT = "head, body, arms, legs - any order"
+
+#: Pressure -> width levels: a stroke is drawn as a few polylines, one per run of samples
 #: at the same level (a handful of draw calls instead of one per segment).
 _WIDTH_LEVELS = 6
 
@@ -26,26 +34,15 @@ _JOINT_SHORT = {"head": "head", "neck": "neck", "spine": "spine", "pelvis": "pel
                 "r_elbow": "R elbow", "r_hand": "R hand", "l_elbow": "L elbow",
                 "l_hand": "L hand", "r_knee": "R knee", "r_foot": "R foot",
                 "l_knee": "L knee", "l_foot": "L foot"}
+_LIMB_INKS = palette.limb_inks()
 
 
-class CanvasView:
-    """Where the canvas is on screen this frame (logical px ↔ screen px)."""
+@dataclass
+class CanvasFrame:
+    """What the canvas reports to the run loop: where it is, and whether it is pressed."""
 
-    def __init__(self, origin: tuple[float, float], scale: float, size: tuple[float, float]):
-        self.origin = np.array(origin, float)
-        self.scale = float(scale)
-        self.size = size
-
-    def to_screen(self, xy: np.ndarray) -> np.ndarray:
-        return self.origin + np.asarray(xy, float) * self.scale
-
-    def to_canvas(self, x: float, y: float) -> tuple[float, float]:
-        return ((x - self.origin[0]) / self.scale, (y - self.origin[1]) / self.scale)
-
-    @property
-    def rect(self) -> tuple[float, float, float, float]:
-        x0, y0 = self.origin
-        return (x0, y0, x0 + self.size[0] * self.scale, y0 + self.size[1] * self.scale)
+    view: CanvasView
+    active: bool
 
 
 def stroke_runs(xy: np.ndarray, p: np.ndarray, width: float) -> list[tuple[np.ndarray, float]]:
@@ -69,94 +66,86 @@ def stroke_runs(xy: np.ndarray, p: np.ndarray, width: float) -> list[tuple[np.nd
     return out
 
 
-def _screen_runs(xy: np.ndarray, p: np.ndarray, view: CanvasView, width: float
-                 ) -> list[tuple[list, float]]:
-    return [([imgui.ImVec2(float(x), float(y)) for x, y in view.to_screen(q)], t)
-            for q, t in stroke_runs(xy, p, width)]
-
-
 class StrokePainter:
     """Draws strokes with a cache of their screen-space polylines (finished strokes do
     not change, so their ImVec2 lists are built once per canvas placement)."""
 
+    MAX_CACHED = 400
+
     def __init__(self) -> None:
         self._cache: dict[tuple, list[tuple[list, float]]] = {}
 
-    def _runs(self, key: tuple, xy: np.ndarray, p: np.ndarray, view: CanvasView, width: float
-              ) -> list[tuple[list, float]]:
-        runs = self._cache.get(key)
-        if runs is None:
-            runs = _screen_runs(xy, p, view, width)
-            if len(self._cache) > 400:
-                self._cache.clear()
-            self._cache[key] = runs
-        return runs
+    @staticmethod
+    def _screen_runs(xy: np.ndarray, p: np.ndarray, view: CanvasView, width: float
+                     ) -> list[tuple[list, float]]:
+        return [([imgui.ImVec2(float(x), float(y)) for x, y in view.to_screen(q)], t)
+                for q, t in stroke_runs(xy, p, width)]
 
     def draw(self, dl: Any, xy: np.ndarray, p: np.ndarray, view: CanvasView, color: tuple,
              width: float, cache_key: Any = None) -> None:
+        runs = None
         if cache_key is not None:
-            key = (cache_key, tuple(view.origin), view.scale, width)
-            runs = self._runs(key, xy, p, view, width)
+            key = (cache_key, view.origin, view.scale, width)
+            runs = self._cache.get(key)
+            if runs is None:
+                if len(self._cache) > self.MAX_CACHED:
+                    self._cache.clear()
+                runs = self._cache[key] = self._screen_runs(xy, p, view, width)
         else:
-            runs = _screen_runs(xy, p, view, width)
+            runs = self._screen_runs(xy, p, view, width)
         col = u32(color)
         for pts, thick in runs:
             dl.add_polyline(pts, col, thick, 0)
 
 
-def stroke_color(i: int) -> tuple:
-    return style.STROKE_INK[i] if i < len(style.STROKE_INK) else style.EXTRA_INK
+_PAINTER = StrokePainter()
 
 
-def guide(app: Any) -> None:
-    """The drawing rule, the next stroke highlighted: 1 torso → 2 right arm → …"""
-    s = app.state.session
-    nxt = s.next_stroke
-    dl = imgui.get_window_draw_list()
-    posture_no = s.current_index + 1
+def stroke_inks(reading: Reading | None, n: int) -> list[tuple]:
+    """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading)."""
+    parts = reading.parts if reading is not None else []
+    return [palette.stroke_ink(parts[i] if i < len(parts) else None) for i in range(n)]
+
+
+def guide(state: AppState) -> None:
+    """Which posture this is, the hint (what to draw, any order) and the parts found so
+    far, each in its colour."""
+    s = state.session
+    cur = s.current
+    results = state.current_results(cur)
+    reading = results.reading if results is not None else None
     n_drawn = len(s.drawn_postures())
-    label = f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else "")
-    imgui.text(label)
+    posture_no = s.current_index + 1
+    imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     imgui.same_line()
-    if nxt < len(STROKES):
-        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), f"draw stroke {nxt + 1}: {STROKES[nxt]}")
+    if reading is not None and reading.complete:
+        imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
     else:
-        imgui.text_colored(imgui.ImVec4(0.45, 0.85, 0.5, 1.0),
-                           "complete - Enter: next posture, F: find the motion")
-    # Chips.
+        imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
+    found = set(reading.found) if reading is not None else set()
     pad = imgui.get_style().frame_padding
+    dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
     h = imgui.get_text_line_height() + 2 * pad.y
-    arrow = h * 0.45
-    for i, name in enumerate(STROKES):
-        text = f"{i + 1} {name}"
-        w = imgui.calc_text_size(text).x + 2 * pad.x
-        done, is_next = i < nxt, i == nxt
-        ink = stroke_color(i)
-        if is_next:
-            dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(style.ACCENT), 6.0)
-            col = u32((0.08, 0.08, 0.08, 1.0))
-        elif done:
-            dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32((*ink[:3], 0.9)), 6.0)
+    chips = []
+    for part in PARTS:
+        w = imgui.calc_text_size(part).x + 2 * pad.x
+        if part in found:
+            dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0)
             col = u32((1, 1, 1, 1))
         else:
-            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(style.TEXT_DIM), 6.0, 1.0)
-            col = u32(style.TEXT_DIM)
-        dl.add_text(vec2(x + pad.x, y + pad.y), col, text)
-        x += w
-        if i < len(STROKES) - 1:
-            cx, cy = x + arrow * 0.9, y + h / 2
-            dl.add_triangle_filled(vec2(cx - arrow * 0.35, cy - arrow * 0.45),
-                                   vec2(cx - arrow * 0.35, cy + arrow * 0.45),
-                                   vec2(cx + arrow * 0.45, cy), u32(style.TEXT_DIM))
-            x += arrow * 1.8
+            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.TEXT_DIM), 6.0, 1.0)
+            col = u32(palette.TEXT_DIM)
+        dl.add_text(vec2(x + pad.x, y + pad.y), col, part)
+        chips.append([round(x, 1), round(y, 1), round(x + w, 1), round(y + h, 1)])
+        x += w + pad.x
+    state.screen.layout["part_chips"] = dict(zip(PARTS, chips))
+    state.screen.layout["hint"] = HINT
     imgui.dummy(vec2(1, h + pad.y))
 
 
-def gui(app: Any, size: tuple[float, float]) -> CanvasView:
-    """The canvas in a box of ``size`` screen pixels; returns its placement (for mouse
-    input, which the run loop feeds to the tablet layer)."""
-    state = app.state
+def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
+    """The canvas in a box of ``size`` screen pixels; returns its placement."""
     cw, ch = state.canvas_size
     scale = max(0.05, min(size[0] / cw, size[1] / ch))
     x0, y0 = imgui.get_cursor_screen_pos()
@@ -164,46 +153,48 @@ def gui(app: Any, size: tuple[float, float]) -> CanvasView:
     view = CanvasView((x0, y0), scale, (cw, ch))
     r = view.rect
     dl = imgui.get_window_draw_list()
-    dl.add_rect_filled(vec2(r[0], r[1]), vec2(r[2], r[3]), u32(style.PAPER), 4.0)
-    dl.add_rect(vec2(r[0], r[1]), vec2(r[2], r[3]), u32(style.PAPER_EDGE), 4.0, 1.0)
+    dl.add_rect_filled(vec2(r[0], r[1]), vec2(r[2], r[3]), u32(palette.PAPER), 4.0)
+    dl.add_rect(vec2(r[0], r[1]), vec2(r[2], r[3]), u32(palette.PAPER_EDGE), 4.0, 1.0)
     imgui.set_cursor_screen_pos(vec2(r[0], r[1]))
     imgui.invisible_button("##canvas", vec2(max(1.0, r[2] - r[0]), max(1.0, r[3] - r[1])))
-    app.canvas_active = imgui.is_item_active()
-    app.canvas_hovered = imgui.is_item_hovered()
+    active = imgui.is_item_active()
     dl.push_clip_rect(vec2(r[0], r[1]), vec2(r[2], r[3]), True)
     s = state.session
     width = max(1.5, 3.2 * scale * max(cw, ch) / 600)
-    painter: StrokePainter = app.painter
-    if not s.current.strokes and s.open_stroke is None:
+    if not s.current.strokes and s.open_pts is None:
         # Onion skin: the previous posture, faint, to keep scale and placement.
         prev = state.grid_posture()
         if prev is not None:
             for st in prev.strokes:
-                painter.draw(dl, st.xy, st.p, view, style.GHOST, width * 0.8, ("ghost", id(st)))
+                _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8, ("ghost", id(st)))
         _empty_hint(dl, view, s.current_index + 1)
-    for i, st in enumerate(s.current.strokes):
-        painter.draw(dl, st.xy, st.p, view, stroke_color(i), width, id(st))
+    results = state.current_results(s.current)
+    reading = results.reading if results is not None else None
+    inks = stroke_inks(reading, len(s.current.strokes))
+    for st, ink in zip(s.current.strokes, inks):
+        _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (id(st), ink))
     open_pts = s.open_points()
     if len(open_pts):
-        painter.draw(dl, open_pts[:, :2], open_pts[:, 3], view, stroke_color(len(s.current.strokes)),
-                     width)
-    v = state.views.get(s.current)
-    if v is not None and v.labelled is not None and v.version == s.current.version:
-        _joints(dl, view, v.labelled)
-    hover = app.tablet_hover
+        _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
+    if reading is not None:
+        _reading_overlay(dl, view, reading)
+        if not results.understood(state.settings.understood_min_score):
+            _role_labels(dl, view, reading, s.current.strokes)
+    hover = state.screen.tablet_hover
     if hover is not None:
         c = view.to_screen(np.asarray(hover, float))
         dl.add_circle(vec2(*c), 5.0, u32((0.2, 0.2, 0.2, 0.8)), 16, 1.5)
     dl.pop_clip_rect()
-    app.layout["canvas"] = [round(float(v_), 1) for v_ in r]
-    return view
+    state.screen.layout["canvas"] = [round(float(v_), 1) for v_ in r]
+    state.screen.layout["stroke_inks"] = [[round(c, 3) for c in ink[:3]] for ink in inks]
+    return CanvasFrame(view, active)
 
 
 def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
     r = view.rect
     lines = [f"Draw key posture {posture_no} here",
-             "5 strokes: torso (head down to pelvis), then right arm,",
-             "left arm, right leg, left leg (the figure's right)"]
+             f"a stick figure: {HINT}",
+             "(the figure's right arm and leg in front view are on your left)"]
     y = r[1] + (r[3] - r[1]) * 0.06
     for i, text in enumerate(lines):
         w = imgui.calc_text_size(text).x
@@ -212,11 +203,17 @@ def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
         y += imgui.get_text_line_height_with_spacing()
 
 
-def _joints(dl: Any, view: CanvasView, lp: Any) -> None:
+def _reading_overlay(dl: Any, view: CanvasView, reading: Reading) -> None:
+    """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
+    lp = reading.labelled
     pts = view.to_screen(lp.joints_px)
+    present = np.asarray(lp.present, bool)
+    for k in np.flatnonzero(present):
+        a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
+        if np.isfinite(a).all() and np.isfinite(b).all():
+            dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
     rad = max(3.0, 5.0 * view.scale)
-    col, ring = u32(style.JOINT), u32((1, 1, 1, 1))
-    txt = u32((0.05, 0.35, 0.12, 1.0))
+    col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
     for name, (x, y) in zip(JOINTS, pts):
         if not (np.isfinite(x) and np.isfinite(y)):
             continue
@@ -228,6 +225,19 @@ def _joints(dl: Any, view: CanvasView, lp: Any) -> None:
         dl.add_text(vec2(x + dx, y - rad - 4), txt, label)
 
 
+def _role_labels(dl: Any, view: CanvasView, reading: Reading, strokes: list) -> None:
+    """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
+    for i, st in enumerate(strokes):
+        parts = reading.parts[i] if i < len(reading.parts) else []
+        text = f"{i + 1}: " + (" + ".join(p for p in parts if p != "head") or "left out")
+        mid = view.to_screen(st.xy[len(st.xy) // 2])
+        w = imgui.calc_text_size(text).x
+        h = imgui.get_text_line_height()
+        x, y = float(mid[0]) + 6, float(mid[1]) - h / 2
+        dl.add_rect_filled(vec2(x - 3, y - 1), vec2(x + w + 3, y + h + 1), u32((1, 1, 1, 0.85)), 3.0)
+        dl.add_text(vec2(x, y), u32(palette.stroke_ink(parts)), text)
+
+
 _CONTROL_LABELS = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
 
 
@@ -237,34 +247,58 @@ def controls_fit_one_row(width: float) -> bool:
     return sum(imgui.calc_text_size(t).x + pad for t in _CONTROL_LABELS) + 40 <= width
 
 
-def controls(app: Any) -> None:
-    """Undo / Clear / Next posture / Find motion, with their shortcuts."""
-    state = app.state
+#: Messages under the canvas buttons, and the text lines the layout keeps for them.
+MESSAGES_SHOWN = 3
+MESSAGE_ROWS = 4
+
+
+def controls(state: AppState) -> None:
+    """Undo / Clear / Next posture / Find motion, with their shortcuts, then the messages
+    about the current posture's reading."""
     s = state.session
-    h = style.button_height()
+    h = button_height()
     labels = _CONTROL_LABELS
     one_row = controls_fit_one_row(imgui.get_content_region_avail().x)
     if imgui.button(labels[0], vec2(0, h)):
-        state.action("undo")
+        state.request("undo")
     imgui.same_line()
     if imgui.button(labels[1], vec2(0, h)):
-        state.action("clear")
+        state.request("clear")
     imgui.same_line()
     imgui.begin_disabled(not s.current.strokes)
     if imgui.button(labels[2], vec2(0, h)):
-        state.action("next_posture")
+        state.request("next_posture")
     imgui.end_disabled()
     if one_row:
         imgui.same_line()  # else on its own row: never clipped, whatever the text size
-    ready = state.retriever is not None and any(p.strokes for p in s.postures)
+    ready = state.library.retriever is not None and any(p.strokes for p in s.postures)
     imgui.begin_disabled(not ready or state.busy)
     imgui.push_style_color(imgui.Col_.button, imgui.ImVec4(0.18, 0.5, 0.25, 1.0))
     imgui.push_style_color(imgui.Col_.button_hovered, imgui.ImVec4(0.22, 0.6, 0.3, 1.0))
     if imgui.button(labels[3], vec2(-1, h)):
-        state.action("retrieve")
+        state.request("retrieve")
     imgui.pop_style_color(2)
     imgui.end_disabled()
-    v = state.views.get(s.current)
-    if v is not None and v.labelled is not None and v.labelled.warnings:
-        for w in v.labelled.warnings[:2]:
-            imgui.text_colored(imgui.ImVec4(1.0, 0.75, 0.35, 1.0), f"! {w}")
+    lines = posture_messages(state, s.current, state.current_results(s.current))
+    state.screen.layout["messages"] = lines
+    imgui.push_text_wrap_pos(0)
+    for text in lines[:MESSAGES_SHOWN]:
+        imgui.text_colored(vec4(palette.WARN_TEXT), f"! {text}")
+    imgui.pop_text_wrap_pos()
+
+
+def posture_messages(state: AppState, posture: Any, results: PostureResults | None) -> list[str]:
+    """What to tell the user about a posture's reading, most important first."""
+    if results is None or results.reading is None:
+        return []
+    reading = results.reading
+    out = []
+    if not results.understood(state.settings.understood_min_score):
+        best = results.candidates[0].score
+        out.append(f"Not understood: the best match scores only {best:.2f} (a figure read "
+                   f"right scores about 0.99). The labels show how each stroke was read.")
+    out += reading.messages(final=state.is_final(posture, results))
+    if reading.lr_ambiguous:
+        out.append("left and right could not be told apart: Swap L/R (below) if they are "
+                   "the wrong way round")
+    return out

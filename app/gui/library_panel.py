@@ -6,8 +6,8 @@ from typing import Any
 
 from imgui_bundle import imgui
 
-from sketchmo.app.gui import style
-from sketchmo.app.gui.style import vec2
+from sketchmo.app.gui.state import AppState
+from sketchmo.app.gui.style import button_height, vec2, vec4
 
 
 def describe(opened: Any) -> str:
@@ -22,33 +22,35 @@ def describe(opened: Any) -> str:
             f"{status}{skipped}")
 
 
-def gui(app: Any) -> None:
-    state = app.state
-    job = state.library_job
+def gui(state: AppState) -> None:
+    lib = state.library
+    job = lib.job
     imgui.align_text_to_frame_padding()
     imgui.text("Library")
     imgui.same_line()
-    if job is not None and not job.done:
+    if job is not None and job.running:
         done, total, what = job.progress
         frac = done / total if total else 0.0
         imgui.set_next_item_width(420)
         imgui.progress_bar(frac, vec2(420, 0), f"loading {done}/{total} {what[-40:]}" if total
                            else "opening the library ...")
-    elif state.opened is not None:
-        color = (1.0, 0.55, 0.45, 1.0) if state.library_error else (0.85, 0.9, 0.95, 1.0)
-        imgui.text_colored(imgui.ImVec4(*color), state.library_error or describe(state.opened))
+    elif lib.opened is not None:
+        color = (1.0, 0.55, 0.45, 1.0) if lib.error else (0.85, 0.9, 0.95, 1.0)
+        imgui.text_colored(vec4(color), lib.error or describe(lib.opened))
     else:
-        imgui.text_colored(imgui.ImVec4(1.0, 0.55, 0.45, 1.0), state.library_error or "none")
+        imgui.text_colored(vec4((1.0, 0.55, 0.45, 1.0)), lib.error or "none")
     imgui.same_line()
     right = imgui.get_content_region_avail().x
     field_w = max(160.0, min(520.0, right - 260))
     imgui.same_line(imgui.get_cursor_pos_x() + max(0.0, right - field_w - 200))
     imgui.set_next_item_width(field_w)
-    enter, state.library_path_text = imgui.input_text_with_hint(
-        "##libpath", "folder of .asf/.amc/.bvh (empty = demo)", state.library_path_text,
+    enter, text = imgui.input_text_with_hint(
+        "##libpath", "folder of .asf/.amc/.bvh (empty = demo)", lib.path_text,
         imgui.InputTextFlags_.enter_returns_true)
+    if text != lib.path_text:
+        state.request("library_path_text", text=text)
     imgui.same_line()
-    imgui.begin_disabled(job is not None and not job.done)
-    if imgui.button("Open folder", vec2(0, style.button_height() * 0.85)) or enter:
-        state.open_library(state.library_path_text.strip() or None)
+    imgui.begin_disabled(job is not None and job.running)
+    if imgui.button("Open folder", vec2(0, button_height() * 0.85)) or enter:
+        state.request("open_library", path=text.strip() or None)
     imgui.end_disabled()

@@ -3,8 +3,10 @@ reset, replay / screenshot / exit for headless runs, and the guard that turns an
 exception of a frame into a banner message instead of a crash.
 
 Per frame: collect finished worker jobs and search changed postures
-(``AppState.update``), feed the replay's events, draw the panels, poll the tablet (with
-the mouse in canvas pixels) and hand its events to the same ``AppState.handle``.
+(``AppState.update``), feed the replay's events, poll the tablet (with the mouse in
+canvas pixels) and hand its events to the same ``AppState.handle``, draw the panels
+(each ``panel.gui(state)`` reads the state and records intents), then apply the intents
+and shortcuts.
 """
 from __future__ import annotations
 
@@ -22,8 +24,9 @@ from imgui_bundle.imgui import internal as imgui_internal
 from sketchmo.core.io.strokelog import StrokeLog, StrokeLogError, read_stroke_log
 
 from sketchmo.app.gui import candidates, canvas, library_panel, result, status, strip
+from sketchmo.app.gui.jobs import log_exception
 from sketchmo.app.gui.replay import Replay, describe_state
-from sketchmo.app.gui.state import AppState, log_exception
+from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import vec2
 
 
@@ -33,7 +36,7 @@ _FAULT_FRAME = int(os.environ.get("SKETCHMO_GUI_FAULT_FRAME", "-1") or -1)
 
 @dataclass
 class Options:
-    """What ``sketchmo gui`` was asked to do (see ``app/cli_gui.py``)."""
+    """What ``sketchmo gui`` was asked to do (see ``app/cli/gui.py``)."""
 
     library: str | None = None
     replay: str | None = None
@@ -49,10 +52,7 @@ class App:
     """The window: state, devices, GL resources, and the per-frame work."""
 
     def __init__(self, cfg: dict[str, Any], options: Options) -> None:
-        self.cfg = cfg
         self.options = options
-        self.layout: dict[str, Any] = {}
-        self.latencies: list[float] = []
         replay_log: StrokeLog | None = None
         replay_error: str | None = None
         if options.replay:
@@ -61,8 +61,7 @@ class App:
             except StrokeLogError as exc:
                 replay_error = str(exc)
         canvas_size = replay_log.canvas if replay_log is not None else None
-        self.state = AppState(cfg, kiosk=options.fullscreen, canvas_size=canvas_size)
-        st = self.state
+        self.state = st = AppState.create(cfg, kiosk=options.fullscreen, canvas_size=canvas_size)
         self.replay: Replay | None = None
         if options.replay:
             if replay_log is None:
@@ -72,7 +71,7 @@ class App:
                 st.banner.add(f"replay log {Path(options.replay).name}: "
                               f"{len(replay_log.warnings)} problem(s), e.g. "
                               f"{replay_log.warnings[0]}", "warning")
-            self.replay = Replay(replay_log, int(st.gui["replay_events_per_frame"]))
+            self.replay = Replay(replay_log, int(st.settings.replay_events_per_frame))
         st.start_recording(options.record)
         st.open_library(options.library, fallback_to_demo=True)
         self.tablet: Any = None
@@ -81,20 +80,9 @@ class App:
             self.tablet = TabletInput(cfg, st.canvas_size)
         except Exception as exc:  # no tablet layer: the mouse still works
             st.banner.add(f"tablet input unavailable ({exc}); using the mouse", "warning")
-        self.device_name = "mouse"
-        self.device_message: str | None = None
-        self.tablet_hover = None
-        self.canvas_view: canvas.CanvasView | None = None
-        self.canvas_active = False
-        self.canvas_hovered = False
-        self.painter = canvas.StrokePainter()
-        self.strip_cache: dict[tuple, list] = {}
-        self.strip_scrolled_to: Any = None
-        self.renderer = None
-        self.thumbnails: Any = None
-        self.viewport: Any = None
         self.frames = 0
         self.last_frame_t = time.perf_counter()
+        self.prev_update_t: float | None = None
         self.frame_log: list[tuple[float, float, str]] = []  # (interval ms, work ms, phase)
         self.shot_pending = False
         self.shot_done = False
@@ -107,10 +95,12 @@ class App:
     # -- callbacks ------------------------------------------------------------------------
     def post_init(self) -> None:
         """GL is up: shaders, meshes, caches; style for the screen."""
+        from sketchmo.app.gui.palette import THUMBNAIL_BG
         from sketchmo.app.gui.render import SkeletonRenderer, ThumbnailCache
         from sketchmo.app.gui.result import Viewport3D
 
-        samples = int(self.state.gui["msaa_samples"])
+        settings = self.state.settings
+        samples = int(settings.msaa_samples)
         try:
             from OpenGL import GL
 
@@ -119,15 +109,17 @@ class App:
             # Software GL (llvmpipe, softpipe): multisampling the viewport every frame costs
             # more than the rest of the frame; thumbnails are rendered once, so keep it there.
             software = any(k in renderer_name.lower() for k in ("llvmpipe", "softpipe", "swrast"))
-            self.renderer = SkeletonRenderer()
-            self.thumbnails = ThumbnailCache(self.renderer, int(self.state.gui["thumbnail_px"]),
-                                             samples=samples)
-            self.viewport = Viewport3D(self.renderer, 0 if software else samples)
-            self.thumbnails.warm_up()
+            renderer = SkeletonRenderer()
+            thumbnails = ThumbnailCache(renderer, int(settings.thumbnail_px), THUMBNAIL_BG,
+                                        samples=samples)
+            thumbnails.warm_up()
+            self.state.graphics.renderer = renderer
+            self.state.graphics.thumbnails = thumbnails
+            self.state.graphics.viewport = Viewport3D(renderer, 0 if software else samples)
         except Exception as exc:
             self._report(exc, "3D rendering unavailable")
         style = imgui.get_style()
-        scale = float(self.state.gui["kiosk_font_scale" if self.options.fullscreen else "font_scale"])
+        scale = float(settings.kiosk_font_scale if self.options.fullscreen else settings.font_scale)
         style.font_scale_main = scale
         style.frame_padding = vec2(10, 7 if not self.options.fullscreen else 10)
         style.item_spacing = vec2(10, 8)
@@ -186,21 +178,21 @@ class App:
     def _before_ui(self) -> None:
         st = self.state
         now = time.perf_counter()
-        dt = min(0.1, now - getattr(self, "_prev", now))
-        self._prev = now
+        dt = min(0.1, now - (self.prev_update_t if self.prev_update_t is not None else now))
+        self.prev_update_t = now
         st.update(dt)
-        for note in st.session.notes:
-            st.banner.add(note, "warning")
-        st.session.notes.clear()
         if self.replay is not None:
             for ev in self.replay.next_events(st.busy):
-                self.state.handle(ev)
+                st.handle(ev)
+            st.screen.replay_progress = (None if self.replay.finished
+                                         else (self.replay.position, len(self.replay.events)))
         self._input()  # before drawing, so a stroke shows in the frame it was drawn
         runner = hello_imgui.get_runner_params()
         # Render continuously while anything moves; idle (low fps) otherwise.
         runner.fps_idling.enable_idling = not (
-            self.replay is not None or st.busy or st.playback is not None
-            or bool(self.options.stats) or self.canvas_active)
+            self.replay is not None or st.busy
+            or st.motions.playback is not None or bool(self.options.stats)
+            or st.screen.canvas_active)
 
     def _ui(self) -> None:
         vp = imgui.get_main_viewport()
@@ -215,31 +207,35 @@ class App:
 
     def _after_ui(self) -> None:
         self._shortcuts()
+        self.state.apply_intents()
         self._idle()
         self._headless()
 
     def _layout(self) -> None:
         if self.frames == _FAULT_FRAME:  # tests: prove a failing frame becomes a banner
             raise RuntimeError("injected fault (SKETCHMO_GUI_FAULT_FRAME)")
-        status.banner(self)
+        st = self.state
+        status.banner(st)
         avail = imgui.get_content_region_avail()
         footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
         main_h = max(200.0, avail.y - footer_h)
         left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
         spacing = imgui.get_style().item_spacing
-        # Left column: guide, canvas, buttons, key-posture strip.
+        # Left column: guide, canvas, buttons and messages, key-posture strip.
         imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
-        canvas.guide(self)
+        canvas.guide(st)
         line = imgui.get_text_line_height()
         strip_h = max(line * 10.5, main_h * 0.24)
-        controls_h = imgui.get_frame_height() * 1.25 + spacing.y * 2 + line * 1.3
+        controls_h = (imgui.get_frame_height() * 1.25 + spacing.y * 2
+                      + imgui.get_text_line_height_with_spacing() * canvas.MESSAGE_ROWS)
         if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):
             controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
         canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
-        self.canvas_view = canvas.gui(self, (imgui.get_content_region_avail().x, canvas_h))
-        canvas.controls(self)
+        frame = canvas.gui(st, (imgui.get_content_region_avail().x, canvas_h))
+        st.screen.canvas, st.screen.canvas_active = frame.view, frame.active
+        canvas.controls(st)
         imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
-        strip.gui(self, strip_h - spacing.y)
+        strip.gui(st, strip_h - spacing.y)
         imgui.end_child()
         imgui.same_line()
         # Right column: candidate grid above, results and playback below.
@@ -248,36 +244,37 @@ class App:
         cand_h = main_h * 0.5
         imgui.begin_child("##candidates", vec2(right_w, cand_h), imgui.ChildFlags_.borders,
                           imgui.WindowFlags_.no_scrollbar)
-        candidates.gui(self, (right_w, cand_h))
+        candidates.gui(st, (right_w, cand_h))
         imgui.end_child()
         res_h = imgui.get_content_region_avail().y
         imgui.begin_child("##result", vec2(right_w, res_h), 0, imgui.WindowFlags_.no_scrollbar)
-        result.gui(self, (right_w, res_h))
+        result.gui(st, (right_w, res_h))
         imgui.end_child()
         imgui.end_child()
         imgui.separator()
-        library_panel.gui(self)
-        status.gui(self)
+        library_panel.gui(st)
+        status.gui(st)
 
     def _input(self) -> None:
         """Pen and mouse through the tablet layer into the one event handler (the canvas
         placement and press state are the previous frame's: the layout is stable)."""
         st = self.state
+        scr = st.screen
         tab = self.tablet
         mouse = None
-        if self.canvas_view is not None and self.replay is None:
+        if scr.canvas is not None and self.replay is None:
             io = imgui.get_io()
-            mx, my = self.canvas_view.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
-            mouse = (mx, my, bool(self.canvas_active))
+            mx, my = scr.canvas.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
+            mouse = (mx, my, bool(scr.canvas_active))
         events = []
         if tab is not None:
             try:
                 events = tab.poll(mouse)
             except Exception as exc:
                 self._report(exc, "tablet")
-            self.device_name = tab.device_name
-            self.device_message = tab.message
-            self.tablet_hover = tab.hover
+            scr.device_name = tab.device_name
+            scr.device_message = tab.message
+            scr.tablet_hover = tab.hover
         if self.replay is not None:
             return  # a replay owns the canvas
         for ev in events:
@@ -298,19 +295,19 @@ class App:
             return any(imgui.is_key_pressed(k, False) for k in keys)
 
         if pressed(key.z) and io.key_ctrl:
-            st.action("undo")
+            st.request("undo")
         elif pressed(key.delete, key.backspace):
-            st.action("clear")
+            st.request("clear")
         elif pressed(key.enter, key.keypad_enter, key.n) and st.session.current.strokes:
-            st.action("next_posture")
-        elif pressed(key.f) and st.retriever is not None and not st.busy:
-            st.action("retrieve")
-        elif pressed(key.e) and st.playback is not None and not st.busy:
-            st.request_export()
-        elif pressed(key.space) and st.playback is not None:
-            st.playback.playing = not st.playback.playing
+            st.request("next_posture")
+        elif pressed(key.f) and st.library.retriever is not None and not st.busy:
+            st.request("retrieve")
+        elif pressed(key.e) and st.motions.playback is not None and not st.busy:
+            st.request("export")
+        elif pressed(key.space) and st.motions.playback is not None:
+            st.request("play_pause")
         elif pressed(key.escape) and self.options.fullscreen:
-            st.reset()
+            st.request("reset")
         else:
             return
         self.last_input = time.monotonic()
@@ -318,10 +315,11 @@ class App:
     def _idle(self) -> None:
         """Kiosk: back to a clean canvas after ``[gui] idle_timeout_s`` without input."""
         st = self.state
-        timeout = float(st.gui["idle_timeout_s"])
+        timeout = float(st.settings.idle_timeout_s)
         if not self.options.fullscreen or self.replay is not None or timeout <= 0:
             return
-        if time.monotonic() - self.last_input > timeout and (not st.session.empty or st.results):
+        if time.monotonic() - self.last_input > timeout and (not st.session.empty
+                                                             or st.motions.found):
             st.reset()
             self.last_input = time.monotonic()
 
@@ -329,7 +327,7 @@ class App:
         """Screenshot when the replay is done (or the app is ready), then exit if asked."""
         o, st = self.options, self.state
         ready = (self.replay.finished if self.replay is not None
-                 else st.library_job is not None and st.library_job.done and not st.busy)
+                 else st.library.job is not None and st.library.job.done and not st.busy)
         if not ready:
             return
         self.ready_frames += 1
@@ -345,8 +343,8 @@ class App:
     # -- helpers ---------------------------------------------------------------------------
     def _phase(self) -> str:
         st = self.state
-        if st.playback is not None and st.playback.playing:
-            return "playing+%d" % len(self.layout.get("cells") or [])
+        if st.motions.playback is not None and st.motions.playback.playing:
+            return "playing+%d" % len(st.screen.layout.get("cells") or [])
         if st.session.empty and not st.busy:
             return "idle"
         return "active"
@@ -366,10 +364,11 @@ class App:
         path.parent.mkdir(parents=True, exist_ok=True)
         img = read_back_buffer()
         write_png(path, img)
-        side = {"size": [img.shape[1], img.shape[0]], "layout": self.layout,
+        thumbnails = self.state.graphics.thumbnails
+        side = {"size": [img.shape[1], img.shape[0]], "layout": self.state.screen.layout,
                 "display_size": [imgui.get_io().display_size.x, imgui.get_io().display_size.y],
                 "state": describe_state(self.state),
-                "thumbnails_rendered": self.thumbnails.rendered if self.thumbnails else 0}
+                "thumbnails_rendered": thumbnails.rendered if thumbnails else 0}
         Path(f"{path}.json").write_text(json.dumps(side, indent=1))
 
     def _write_stats(self) -> None:
@@ -383,9 +382,10 @@ class App:
                              "interval_ms_p95": float(np.percentile(iv, 95)),
                              "work_ms_median": float(np.median(wk)),
                              "work_ms_p95": float(np.percentile(wk, 95))}
-        out = {"phases": phases, "candidate_latency_ms": self.latencies,
-               "thumbnails_rendered": self.thumbnails.rendered if self.thumbnails else 0,
-               "viewport_renders": self.viewport.renders if self.viewport else 0,
+        gfx = self.state.graphics
+        out = {"phases": phases, "candidate_latency_ms": self.state.candidate_latencies_ms,
+               "thumbnails_rendered": gfx.thumbnails.rendered if gfx.thumbnails else 0,
+               "viewport_renders": gfx.viewport.renders if gfx.viewport else 0,
                "gl_renderer": self.gl_renderer,
                "state": describe_state(self.state)}
         Path(self.options.stats).write_text(json.dumps(out, indent=1))
@@ -394,10 +394,10 @@ class App:
 def run(cfg: dict[str, Any], options: Options) -> int:
     """Open the window and run until it is closed (or the replay is done, if asked)."""
     app = App(cfg, options)
-    gui = app.state.gui
+    settings = app.state.settings
     rp = hello_imgui.RunnerParams()
     rp.app_window_params.window_title = "sketchmo - find motion by sketching"
-    rp.app_window_params.window_geometry.size = (int(gui["width"]), int(gui["height"]))
+    rp.app_window_params.window_geometry.size = (int(settings.width), int(settings.height))
     if options.fullscreen:
         rp.app_window_params.window_geometry.full_screen_mode = \
             hello_imgui.FullScreenMode.full_monitor_work_area
@@ -409,7 +409,7 @@ def run(cfg: dict[str, Any], options: Options) -> int:
     # The window itself needs no multisampling (imgui antialiases its own shapes); the
     # 3D views are multisampled offscreen. On software GL this halves the frame time.
     gl_options = hello_imgui.OpenGlOptions()
-    gl_options.anti_aliasing_samples = int(gui["window_msaa_samples"])
+    gl_options.anti_aliasing_samples = int(settings.window_msaa_samples)
     rp.renderer_backend_options.open_gl_options = gl_options
     rp.ini_disable = True  # no imgui.ini left in the working folder
     rp.callbacks.post_init = app.post_init

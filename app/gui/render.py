@@ -9,9 +9,11 @@ Everything here runs on the GUI thread with the window's GL 3.3+ core context cu
 - :class:`ThumbnailCache` renders a 12-joint body once per (key) into its own texture and
   keeps the most recently used ones (candidate thumbnails are never re-rendered per frame).
 
-Camera convention for candidate thumbnails is the index's: view ``k`` of ``V`` looks from
-``D = (sin 2πk/V, 0, cos 2πk/V)`` at the body, with ``right = up × D`` and ``up = +Y``,
-orthographic, so a thumbnail looks like the sketch it matched.
+The renderer takes arrays only -- bone segments (B, 2, 3), their colours (B, 3), joint
+points (N, 3), a camera direction (3,) -- and knows nothing of bodies, sides or views
+(``palette`` colours the bones, the candidate panel turns a view number into a direction).
+A thumbnail is orthographic, looking from ``D`` at the body with ``right = up × D`` and
+``up = +Y``, so it looks like the sketch it matched.
 """
 from __future__ import annotations
 
@@ -21,20 +23,6 @@ from typing import Hashable
 
 import numpy as np
 from OpenGL import GL
-
-from sketchmo.core.model.body import JOINT_INDEX, LIMB_FROM, LIMB_TO
-from sketchmo.core.search.features import azimuth_direction
-
-#: Colours (linear RGB 0..1): the figure's right side warm, left side cool, trunk grey.
-#: The canvas uses the same hues for the strokes, so sketch and skeleton read alike.
-RIGHT_RGB = (0.93, 0.45, 0.18)
-LEFT_RGB = (0.22, 0.55, 0.95)
-TRUNK_RGB = (0.80, 0.80, 0.78)
-
-_BODY_SIDE_JOINTS = {
-    "right": ("r_elbow", "r_hand", "r_knee", "r_foot"),
-    "left": ("l_elbow", "l_hand", "l_knee", "l_foot"),
-}
 
 _MESH_VS = """
 #version 330 core
@@ -193,64 +181,6 @@ def orthographic(half_w: float, half_h: float, near: float, far: float) -> np.nd
     return m
 
 
-def view_direction(view: int, n_views: int) -> np.ndarray:
-    """Camera direction D of index view ``view`` (from the body towards the camera)."""
-    return azimuth_direction(2 * np.pi * view / max(1, n_views))
-
-
-def body_bones(body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Bone rows of a 12-joint body: (11, 2, 3) segments and (11, 3) colours."""
-    body = np.asarray(body, np.float32)
-    segs = np.stack([body[LIMB_FROM], body[LIMB_TO]], 1)
-    colors = np.empty((len(LIMB_TO), 3), np.float32)
-    colors[:] = TRUNK_RGB
-    right = [JOINT_INDEX[n] for n in _BODY_SIDE_JOINTS["right"]]
-    left = [JOINT_INDEX[n] for n in _BODY_SIDE_JOINTS["left"]]
-    colors[np.isin(LIMB_TO, right)] = RIGHT_RGB
-    colors[np.isin(LIMB_TO, left)] = LEFT_RGB
-    return segs, colors
-
-
-def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_points: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Which FK points each bone joins, and its colour, for a full skeleton.
-
-    Parameters
-    ----------
-    parents : (J,) parent joint of each joint (-1 for the root)
-    end_parents : (E,) joint each End Site hangs from
-    body_points : (12,) FK point of each body joint (to tell left from right)
-
-    Returns
-    -------
-    bone_from, bone_to : (B,) int point indices
-    colors : (B, 3) float32
-    """
-    parents = np.asarray(parents, np.intp)
-    end_parents = np.asarray(end_parents, np.intp)
-    point_parent = np.concatenate([parents, end_parents])
-    joints = np.flatnonzero(point_parent >= 0)
-    bone_to = joints
-    bone_from = point_parent[joints]
-
-    def ancestors(points: list[int]) -> np.ndarray:
-        mark = np.zeros(len(point_parent), bool)
-        for p in points:  # a few chains of a few joints, once per result
-            while p >= 0 and not mark[p]:
-                mark[p] = True
-                p = int(point_parent[p])
-        return mark
-
-    bp = np.asarray(body_points, np.intp)
-    right = ancestors([int(bp[JOINT_INDEX[n]]) for n in _BODY_SIDE_JOINTS["right"]])
-    left = ancestors([int(bp[JOINT_INDEX[n]]) for n in _BODY_SIDE_JOINTS["left"]])
-    colors = np.empty((len(bone_to), 3), np.float32)
-    colors[:] = TRUNK_RGB
-    colors[right[bone_to] & ~left[bone_to]] = RIGHT_RGB
-    colors[left[bone_to] & ~right[bone_to]] = LEFT_RGB
-    return bone_from.astype(np.intp), bone_to.astype(np.intp), colors
-
-
 def _color_texture(width: int, height: int) -> tuple[int, int]:
     """An RGBA texture and a framebuffer drawing into it."""
     tex = int(GL.glGenTextures(1))
@@ -386,9 +316,10 @@ class SkeletonRenderer:
 
     def draw_skeleton(self, vp: np.ndarray, eye_dir: np.ndarray, segments: np.ndarray,
                       colors: np.ndarray, radius: float, joints: np.ndarray | None = None,
-                      joint_radius: float | None = None) -> None:
-        """Draw bones (B, 2, 3) as lit cylinders and optional joints (N, 3) as spheres,
-        one instanced draw call each."""
+                      joint_radius: float | None = None,
+                      joint_rgb: tuple[float, float, float] = (0.84, 0.84, 0.82)) -> None:
+        """Draw bones (B, 2, 3) as lit cylinders (colours (B, 3)) and optional joints (N, 3)
+        as spheres of ``joint_rgb``, one instanced draw call each."""
         segments = np.asarray(segments, np.float32).reshape(-1, 2, 3)
         finite = np.isfinite(segments).all(axis=(1, 2))
         if not finite.any():
@@ -401,7 +332,7 @@ class SkeletonRenderer:
             joints = np.asarray(joints, np.float32).reshape(-1, 3)
             joints = joints[np.isfinite(joints).all(1)]
             jrows = np.concatenate([joints, joints, np.broadcast_to(
-                np.array(TRUNK_RGB, np.float32) * 1.05, joints.shape)], 1)
+                np.array(joint_rgb, np.float32), joints.shape)], 1)
             self._instances("sphere", jrows, joint_radius or radius * 1.4, sphere=True)
         GL.glUseProgram(0)
 
@@ -445,25 +376,25 @@ def ground_grid(center_xz: tuple[float, float], half: float = 5.0, step: float =
 
 
 class ThumbnailCache:
-    """Candidate skeletons rendered once each into a texture, most recently used kept.
+    """Skeletons rendered once each into a texture, the most recently used kept.
 
     Parameters
     ----------
     renderer : SkeletonRenderer
     size : int
         Texture edge in pixels.
+    background : (r, g, b)
     capacity : int
         Textures kept (older ones are deleted).
     samples : int
         MSAA samples.
     """
 
-    BACKGROUND = (0.13, 0.14, 0.16)
-
-    def __init__(self, renderer: SkeletonRenderer, size: int = 160, capacity: int = 96,
-                 samples: int = 4) -> None:
+    def __init__(self, renderer: SkeletonRenderer, size: int, background: tuple[float, float, float],
+                 capacity: int = 96, samples: int = 4) -> None:
         self.renderer = renderer
         self.size = int(size)
+        self.background = tuple(background)
         self.capacity = int(capacity)
         self.samples = samples
         # One multisampled scratch target; each thumbnail keeps only a resolved texture.
@@ -471,8 +402,10 @@ class ThumbnailCache:
         self._targets: OrderedDict[Hashable, tuple[int, int]] = OrderedDict()
         self.rendered = 0  # renders so far (tests / benchmark: never per frame)
 
-    def texture(self, key: Hashable, body: np.ndarray, view: int, n_views: int) -> int:
-        """The texture of ``body`` (12, 3) seen from index view ``view``, rendered on first use."""
+    def texture(self, key: Hashable, segments: np.ndarray, colors: np.ndarray,
+                joints: np.ndarray, direction: np.ndarray) -> int:
+        """The texture of bones ``segments`` (B, 2, 3) coloured ``colors`` (B, 3) with
+        ``joints`` (N, 3), seen from ``direction`` (3,); rendered on first use of ``key``."""
         found = self._targets.get(key)
         if found is not None:
             self._targets.move_to_end(key)
@@ -480,7 +413,8 @@ class ThumbnailCache:
         if self._scratch is None:
             self._scratch = RenderTarget(self.size, self.size, self.samples)
         tex, fbo = _color_texture(self.size, self.size)
-        self._render(self._scratch, np.asarray(body, float), view, n_views, fbo)
+        self._render(self._scratch, np.asarray(segments, float), colors, np.asarray(joints, float),
+                     np.asarray(direction, float), fbo)
         self._targets[key] = (tex, fbo)
         while len(self._targets) > self.capacity:
             _, (old_tex, old_fbo) = self._targets.popitem(last=False)
@@ -490,12 +424,10 @@ class ThumbnailCache:
         return tex
 
     def warm_up(self) -> None:
-        """Render one throwaway thumbnail: the driver compiles its shader variants now,
-        not when the first real posture is waiting for its candidates."""
-        from sketchmo.core.model.examples import example_postures
-
-        body = np.asarray(example_postures()[0], float)
-        self.texture("__warm_up__", body, 0, 8)
+        """Render one throwaway thumbnail (a single bone): the driver compiles its shader
+        variants now, not when the first real posture is waiting for its candidates."""
+        bone = np.array([[[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]]])
+        self.texture("__warm_up__", bone, np.ones((1, 3)), bone[0], np.array([0.0, 0.0, 1.0]))
         tex, fbo = self._targets.pop("__warm_up__")
         GL.glDeleteFramebuffers(1, [fbo])
         GL.glDeleteTextures([tex])
@@ -504,25 +436,18 @@ class ThumbnailCache:
     def has(self, key: Hashable) -> bool:
         return key in self._targets
 
-    def _render(self, target: RenderTarget, body: np.ndarray, view: int, n_views: int,
-                into_fbo: int) -> None:
-        d = view_direction(view, n_views)
-        ok = body[np.isfinite(body).all(1)]
+    def _render(self, target: RenderTarget, segments: np.ndarray, colors: np.ndarray,
+                joints: np.ndarray, d: np.ndarray, into_fbo: int) -> None:
+        ok = joints[np.isfinite(joints).all(1)]
         center = (ok.min(0) + ok.max(0)) / 2 if len(ok) else np.zeros(3)
         right = np.cross([0.0, 1.0, 0.0], d)
         proj2 = np.stack([(ok - center) @ right, (ok - center)[:, 1]], 1) if len(ok) else np.ones((1, 2))
+        # A margin around the figure so the joint spheres are not cut at the edge.
         half = max(float(np.abs(proj2).max()) * 1.18, 0.3)
         vp = orthographic(half, half, 0.1, 20.0) @ look_at(center + d * 8.0, center)
-        segs, colors = body_bones(body)
-        saved = target.begin(self.BACKGROUND)
+        saved = target.begin(self.background)
         try:
-            self.renderer.draw_skeleton(vp, d, segs, colors, radius=half * 0.045,
-                                        joints=body, joint_radius=half * 0.06)
+            self.renderer.draw_skeleton(vp, d, segments, colors, radius=half * 0.045,
+                                        joints=joints, joint_radius=half * 0.06)
         finally:
             target.end(saved, resolve_into=into_fbo)
-
-    def clear(self) -> None:
-        for tex, fbo in self._targets.values():
-            GL.glDeleteFramebuffers(1, [fbo])
-            GL.glDeleteTextures([tex])
-        self._targets.clear()

@@ -105,32 +105,42 @@ def logs_equal(a: list[dict], b: list[dict], time_tolerance: float = 1e-6) -> tu
 
 def describe_state(state: Any) -> dict[str, Any]:
     """A JSON summary of what the window shows (for tests and the benchmark)."""
+    from sketchmo.app.gui.canvas import posture_messages
+
     s = state.session
+    min_score = state.settings.understood_min_score
     postures = []
     for p in s.postures:
-        v = state.views.get(p)
+        r = state.current_results(p)
+        reading = r.reading if r is not None else None
         postures.append({
-            "strokes": len(p.strokes), "selected": p.selected,
-            "candidates": len(v.candidates) if v is not None and v.version == p.version else 0,
-            "labelled": bool(v is not None and v.labelled is not None and v.version == p.version
-                             and v.labelled.usable),
+            "strokes": len(p.strokes), "selected": p.selected, "swapped": p.swapped,
+            "candidates": len(r.candidates) if r is not None else 0,
+            "best_score": float(r.candidates[0].score) if r is not None and r.candidates else None,
+            "labelled": bool(reading is not None and reading.labelled.usable),
+            "complete": bool(reading is not None and reading.complete),
+            "understood": r.understood(min_score) if r is not None else True,
+            "parts": reading.parts if reading is not None else [],
+            "present": ([bool(v) for v in reading.labelled.present] if reading is not None else []),
+            "messages": posture_messages(state, p, r),
         })
-    pb = state.playback
+    mo, lib = state.motions, state.library
+    pb = mo.playback
     return {
         "postures": postures,
         "current": s.current_index,
-        "results": len(state.results),
-        "result_index": state.result_index,
+        "results": len(mo.found),
+        "result_index": mo.selected,
         "playing": bool(pb is not None and pb.playing),
         "playback_frames": pb.n_frames if pb is not None else 0,
         "playback_frame": float(pb.frame) if pb is not None else None,
         "banner": [{"level": m.level, "text": m.text} for m in state.banner.messages],
-        "library": None if state.opened is None else {
-            "demo": bool(state.opened.is_demo), "motions": len(state.opened.index.motions),
-            "path": str(state.opened.library_path)},
-        "library_error": state.library_error,
+        "library": None if lib.opened is None else {
+            "demo": bool(lib.opened.is_demo), "motions": len(lib.opened.index.motions),
+            "path": str(lib.opened.library_path)},
+        "library_error": lib.error,
         "record_path": str(state.record_path) if state.record_path else None,
-        "last_export": state.last_export,
+        "last_export": mo.last_export,
         "timings_ms": {k: round(v, 3) for k, v in state.timings.items()},
-        "candidate_latency_ms": state.candidate_latency_ms,
+        "candidate_latencies_ms": [round(v, 2) for v in state.candidate_latencies_ms],
     }

@@ -10,15 +10,14 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from sketchmo.app.gui import style
+from sketchmo.app.gui import palette
 from sketchmo.app.gui.render import RenderTarget, ground_grid, look_at, perspective
-from sketchmo.app.gui.style import u32, vec2
+from sketchmo.app.gui.state import AppState
+from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
 
 class Viewport3D:
     """An orbit camera and the offscreen target the playing motion is drawn into."""
-
-    BACKGROUND = (0.16, 0.17, 0.20)
 
     def __init__(self, renderer: Any, samples: int = 4) -> None:
         self.renderer = renderer
@@ -43,7 +42,7 @@ class Viewport3D:
             self.target = RenderTarget(width, height, self.samples)
         self._drawn = key
         segs = playback.segments()
-        root = playback.points[int(playback.frame) % playback.n_frames, 0]
+        root = playback.root()
         ground = playback.ground_y
         target = np.array([root[0], ground + 0.9, root[2]])
         eye_dir = np.array([math.sin(self.yaw) * math.cos(self.pitch), math.sin(self.pitch),
@@ -52,7 +51,7 @@ class Viewport3D:
         vp = perspective(40.0, width / height, 0.05, 100.0) @ look_at(eye, target)
         grid = ground_grid((float(root[0]), float(root[2])))
         grid[:, 1] = ground
-        saved = self.target.begin(self.BACKGROUND)
+        saved = self.target.begin(palette.VIEWPORT_BG)
         try:
             self.renderer.draw_lines(vp, grid)
             self.renderer.draw_skeleton(vp, eye_dir, segs, playback.colors, radius=0.026,
@@ -70,7 +69,7 @@ class Viewport3D:
         self.distance = min(max(self.distance * (0.9 ** wheel), 1.0), 20.0)
 
 
-def _result_label(state: Any, r: Any, n: int) -> str:
+def _result_label(r: Any, n: int) -> str:
     if r.synthesized:
         motions = " + ".join(s.motion for s in r.segments)
         return f"{n}. spliced: {motions}"
@@ -78,76 +77,75 @@ def _result_label(state: Any, r: Any, n: int) -> str:
     return f"{n}. {s.motion}  frames {s.start}-{s.end}"
 
 
-def gui(app: Any, size: tuple[float, float]) -> None:
-    state = app.state
+def gui(state: AppState, size: tuple[float, float]) -> None:
+    mo = state.motions
     list_w = min(360.0, size[0] * 0.36)
     imgui.begin_child("##results", vec2(list_w, size[1]), imgui.ChildFlags_.borders)
     imgui.text("Results")
-    if state.retrieve_job is not None and not state.retrieve_job.done:
-        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), "searching the library ...")
-    elif not state.results:
+    if mo.search_job is not None and mo.search_job.running:
+        imgui.text_colored(vec4(palette.TEXT_DIM), "searching the library ...")
+    elif not mo.found:
         imgui.push_text_wrap_pos(0)
-        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM),
+        imgui.text_colored(vec4(palette.TEXT_DIM),
                            "Draw one or more key postures, then press Find motion (F): the "
                            "motions that pass through them in order are listed here.")
         imgui.pop_text_wrap_pos()
-    for i, r in enumerate(state.results):
+    for i, r in enumerate(mo.found):
         imgui.push_id(i)
-        sel = i == state.result_index
-        label = _result_label(state, r, i + 1)
-        if imgui.selectable(f"{label}##r", sel)[0]:
-            state.select_result(i)
+        sel = i == mo.selected
+        if imgui.selectable(f"{_result_label(r, i + 1)}##r", sel)[0]:
+            state.request("select_result", index=i)
         kind = f"{len(r.segments)} clips spliced" if r.synthesized else "one clip"
-        imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), f"    score {r.score:.3f}, {kind}")
+        imgui.text_colored(vec4(palette.TEXT_DIM), f"    score {r.score:.3f}, {kind}")
         if r.warnings and sel:
             for w in r.warnings[:2]:
                 imgui.push_text_wrap_pos(0)
-                imgui.text_colored(imgui.ImVec4(1.0, 0.75, 0.35, 1.0), f"    ! {w}")
+                imgui.text_colored(vec4(palette.WARN_TEXT), f"    ! {w}")
                 imgui.pop_text_wrap_pos()
         imgui.pop_id()
     imgui.end_child()
     imgui.same_line()
     imgui.begin_group()
     avail = imgui.get_content_region_avail()
-    bh = style.button_height()
+    bh = button_height()
     controls_h = bh * 2 + imgui.get_style().item_spacing.y * 3 + 22
     vw, vh = avail.x, max(60.0, size[1] - controls_h)
-    pb = state.playback
+    pb = mo.playback
+    viewport = state.graphics.viewport
     x, y = imgui.get_cursor_screen_pos()
     dl = imgui.get_window_draw_list()
-    if pb is not None:
-        tex = app.viewport.render(pb, vw, vh)
+    if pb is not None and viewport is not None:
+        tex = viewport.render(pb, vw, vh)
         imgui.image(imgui.ImTextureRef(tex), vec2(vw, vh), vec2(0, 1), vec2(1, 0))
         imgui.set_cursor_screen_pos(vec2(x, y))
         imgui.invisible_button("##view3d", vec2(vw, vh))
-        if imgui.is_item_active():
-            d = imgui.get_io().mouse_delta
-            app.viewport.drag(d.x, d.y)
-        if imgui.is_item_hovered() and imgui.get_io().mouse_wheel:
-            app.viewport.zoom(imgui.get_io().mouse_wheel)
-        dl.add_text(vec2(x + 8, y + 6), u32(style.TEXT_DIM), "drag: orbit   wheel: zoom")
+        io = imgui.get_io()
+        if imgui.is_item_active() and (io.mouse_delta.x or io.mouse_delta.y):
+            state.request("orbit", dx=io.mouse_delta.x, dy=io.mouse_delta.y)
+        if imgui.is_item_hovered() and io.mouse_wheel:
+            state.request("zoom", wheel=io.mouse_wheel)
+        dl.add_text(vec2(x + 8, y + 6), u32(palette.TEXT_DIM), "drag: orbit   wheel: zoom")
     else:
-        dl.add_rect_filled(vec2(x, y), vec2(x + vw, y + vh), u32((*Viewport3D.BACKGROUND, 1.0)), 4.0)
+        dl.add_rect_filled(vec2(x, y), vec2(x + vw, y + vh), u32((*palette.VIEWPORT_BG, 1.0)), 4.0)
         msg = "the selected result plays here"
-        if state.play_job is not None and not state.play_job.done:
+        if mo.play_job is not None and mo.play_job.running:
             msg = "splicing ..."
         w = imgui.calc_text_size(msg).x
-        dl.add_text(vec2(x + (vw - w) / 2, y + vh / 2), u32(style.TEXT_DIM), msg)
+        dl.add_text(vec2(x + (vw - w) / 2, y + vh / 2), u32(palette.TEXT_DIM), msg)
         imgui.dummy(vec2(vw, vh))
-    app.layout["viewport"] = [round(x, 1), round(y, 1), round(x + vw, 1), round(y + vh, 1)]
-    _playback_controls(app, vw)
-    _export_controls(app)
+    state.screen.layout["viewport"] = [round(x, 1), round(y, 1), round(x + vw, 1), round(y + vh, 1)]
+    _playback_controls(state)
+    _export_controls(state)
     imgui.end_group()
 
 
-def _playback_controls(app: Any, width: float) -> None:
-    state = app.state
-    pb = state.playback
-    bh = style.button_height()
+def _playback_controls(state: AppState) -> None:
+    pb = state.motions.playback
+    bh = button_height()
     imgui.begin_disabled(pb is None)
     label = "Pause (Space)" if pb is not None and pb.playing else "Play (Space)"
-    if imgui.button(label, vec2(imgui.calc_text_size("Pause (Space)").x + 24, bh)) and pb:
-        pb.playing = not pb.playing
+    if imgui.button(label, vec2(imgui.calc_text_size("Pause (Space)").x + 24, bh)):
+        state.request("play_pause")
     imgui.same_line()
     n = pb.n_frames if pb is not None else 1
     frame = int(pb.frame) if pb is not None else 0
@@ -157,44 +155,44 @@ def _playback_controls(app: Any, width: float) -> None:
     changed, frame = imgui.slider_int("##scrub", frame, 0, max(0, n - 1),
                                       f"frame %d / {n}" if pb is not None else "no result")
     smin, smax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-    if changed and pb is not None:
-        pb.frame = float(frame)
-        pb.playing = False
+    if changed:
+        state.request("seek", frame=frame)
     if pb is not None and n > 1:
         dl = imgui.get_window_draw_list()
         grab = imgui.get_style().grab_min_size
         for k, m in enumerate(pb.marks):  # where each sketched posture matched
             mx = smin.x + grab / 2 + (smax.x - smin.x - grab) * m / (n - 1)
             dl.add_triangle_filled(vec2(mx - 6, smin.y - 1), vec2(mx + 6, smin.y - 1),
-                                   vec2(mx, smin.y + 7), u32(style.ACCENT))
-            dl.add_line(vec2(mx, smin.y), vec2(mx, smax.y), u32(style.ACCENT), 2.0)
-            dl.add_text(vec2(mx + 3, smax.y + 1), u32(style.ACCENT), f"{k + 1}")
+                                   vec2(mx, smin.y + 7), u32(palette.ACCENT))
+            dl.add_line(vec2(mx, smin.y), vec2(mx, smax.y), u32(palette.ACCENT), 2.0)
+            dl.add_text(vec2(mx + 3, smax.y + 1), u32(palette.ACCENT), f"{k + 1}")
     imgui.same_line()
     imgui.set_next_item_width(speed_w)
-    speed = pb.speed if pb is not None else 1.0
-    changed, speed = imgui.slider_float("##speed", speed, 0.1, 2.0, "speed %.2fx")
-    if changed and pb is not None:
-        pb.speed = speed
+    changed, speed = imgui.slider_float("##speed", pb.speed if pb is not None else 1.0, 0.1, 2.0,
+                                        "speed %.2fx")
+    if changed:
+        state.request("speed", speed=speed)
     imgui.end_disabled()
 
 
-def _export_controls(app: Any) -> None:
-    state = app.state
-    bh = style.button_height()
+def _export_controls(state: AppState) -> None:
+    mo = state.motions
     imgui.dummy(vec2(1, 10))
     imgui.align_text_to_frame_padding()
     imgui.text("Export BVH")
     imgui.same_line()
     imgui.set_next_item_width(260)
-    _, state.export_name = imgui.input_text("##export_name", state.export_name)
+    changed, text = imgui.input_text("##export_name", mo.export_name)
+    if changed:
+        state.request("export_name", text=text)
     imgui.same_line()
-    imgui.begin_disabled(state.playback is None or state.busy)
-    if imgui.button("Export  (E)", vec2(0, bh)):
-        state.request_export()
+    imgui.begin_disabled(mo.playback is None or state.busy)
+    if imgui.button("Export  (E)", vec2(0, button_height())):
+        state.request("export")
     imgui.end_disabled()
     imgui.same_line()
-    where = f"saved {state.last_export}" if state.last_export else f"to {state.export_dir()}"
-    imgui.text_colored(imgui.ImVec4(*style.TEXT_DIM), _fit_left(where, imgui.get_content_region_avail().x))
+    where = f"saved {mo.last_export}" if mo.last_export else f"to {state.export_dir()}"
+    imgui.text_colored(vec4(palette.TEXT_DIM), _fit_left(where, imgui.get_content_region_avail().x))
     if imgui.is_item_hovered():
         imgui.set_tooltip(where)
 

@@ -10,20 +10,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchmo.core.io.strokelog import N_STROKES, EditedPosture, PostureEditor
+from sketchmo.core.io.strokelog import EditedPosture, PostureEditor
 
 #: A key posture being drawn.
 Posture = EditedPosture
 
-__all__ = ["N_STROKES", "Posture", "SketchSession"]
+__all__ = ["Posture", "SketchSession"]
 
 #: Editor warnings worth telling the user: a GUI action that named something not there.
 #: (A move outside a stroke — the pen left the canvas — or undo on nothing is routine.)
 _SHOWN = ("bad index", "bad candidates")
 
 
+#: Notes kept until the frame loop moves them to the banner (a replay can feed many events
+#: in one frame; the banner shows only its last few lines anyway).
+_MAX_NOTES = 20
+
+
 class _Notes:
-    """Keeps the editor's user-worthy warnings (at most 20) for the banner."""
+    """Keeps the editor's user-worthy warnings for the banner."""
 
     def __init__(self) -> None:
         self.lines: list[str] = []
@@ -31,7 +36,7 @@ class _Notes:
     def add(self, kind: str, message: str) -> None:
         if kind in _SHOWN:
             self.lines.append(message.removeprefix("line 0: "))
-            del self.lines[:-20]
+            del self.lines[:-_MAX_NOTES]
 
 
 class SketchSession(PostureEditor):
@@ -52,18 +57,8 @@ class SketchSession(PostureEditor):
         return self._notes.lines
 
     @property
-    def open_stroke(self) -> list[tuple[float, float, float, float]] | None:
-        """Samples (x, y, t, p) of the stroke being drawn, or None."""
-        return self.open_pts
-
-    @property
     def current_index(self) -> int:
         return self.postures.index(self.current)
-
-    @property
-    def next_stroke(self) -> int:
-        """0-based index of the stroke to draw next (may be 5+)."""
-        return len(self.current.strokes) + (1 if self.open_pts is not None else 0)
 
     def drawn_postures(self) -> list[EditedPosture]:
         """Postures with at least one stroke, in order (what a reader of the log keeps)."""

@@ -1,263 +1,275 @@
-"""The app state: session, library, candidates, results, playback, banner (no drawing).
+"""The app state, typed: settings, the sketching session and what was read and found for
+each posture, the library, the motion results, what the screen reports back (no drawing).
 
-One :class:`AppState` per window. Its :meth:`AppState.handle` is the single entry point
-of every event -- pen, mouse, buttons, shortcuts and replayed logs alike: the event is
-recorded to the session's stroke log first (flushed per event), then applied.
+Panels get the one :class:`AppState` and draw from it; they never change it directly:
+they record *intents* (:meth:`AppState.request`) that :meth:`AppState.apply_intents`
+applies after the frame is drawn. Every edit -- pen, buttons, shortcuts and replayed logs
+alike -- goes through :meth:`AppState.handle`: recorded to the session's stroke log first
+(flushed per event), then applied by the session (core's
+:class:`~sketchmo.core.io.strokelog.PostureEditor`, the log reader's interpreter).
 
 Slow work (opening a library, the sequence search, splicing) runs in a worker thread
-(:class:`Job`); the retriever is shared under a lock, and the per-frame candidate search
-only runs when the lock is free, so a frame never waits for the worker.
+(:class:`~sketchmo.app.gui.jobs.Job`); the retriever is shared under a lock, and the
+per-stroke candidate search only runs when the lock is free, so a frame never waits for
+the worker.
 """
 from __future__ import annotations
 
 import os
 import threading
 import time
-import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
+from sketchmo.core.config import default_config
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.io.strokelog import StrokeLogError, StrokeLogWriter
+from sketchmo.core.io.strokelog import EDIT_TYPES, StrokeLogError, StrokeLogWriter
+from sketchmo.core.library.cache import OpenedIndex
 
+from sketchmo.app.gui.banner import Banner
+from sketchmo.app.gui.jobs import Job, user_data_dir
+from sketchmo.app.gui.playback import Playback
+from sketchmo.app.gui.reading import Reading, read_posture
 from sketchmo.app.gui.session import Posture, SketchSession
 
 
-def user_data_dir() -> Path:
-    """``$XDG_DATA_HOME/sketchmo``, else ``~/.local/share/sketchmo``."""
-    xdg = os.environ.get("XDG_DATA_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".local" / "share") / "sketchmo"
+# -- settings ---------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class GuiSettings:
+    """The ``[gui]`` table (see config/default.toml for what each one means)."""
+
+    width: int
+    height: int
+    canvas_size: tuple[float, float]
+    idle_timeout_s: float
+    sessions_dir: str
+    export_dir: str
+    export_name: str
+    thumbnail_px: int
+    candidates: int
+    msaa_samples: int
+    window_msaa_samples: int
+    font_scale: float
+    kiosk_font_scale: float
+    replay_events_per_frame: int
+    banner_info_s: float
+    banner_warning_s: float
+    banner_kiosk_error_s: float
+    banner_lines: int
+    understood_min_score: float
 
 
-def log_exception(exc: BaseException, what: str) -> str:
-    """Append ``exc``'s traceback to ``gui-errors.log`` in the user data folder (never
-    shown to the user); returns " (details in PATH)" or "" if it cannot be written."""
-    try:
-        log = user_data_dir() / "gui-errors.log"
-        log.parent.mkdir(parents=True, exist_ok=True)
-        with open(log, "a", encoding="utf-8") as fh:
-            fh.write(f"--- {time.strftime('%Y-%m-%d %H:%M:%S')} {what}\n")
-            fh.write("".join(traceback.format_exception(exc)))
-        return f" (details in {log})"
-    except OSError:
-        return ""
+def _valid(key: str, value: Any, default: Any) -> bool:
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if key == "canvas_size":
+        return (isinstance(value, list) and len(value) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and 16 <= v <= 8192
+                        for v in value))
+    if isinstance(default, str):
+        return isinstance(value, str)
+    if key == "understood_min_score":
+        return number and 0.0 <= value <= 1.0
+    return number and value >= 0
 
 
-def gui_settings(cfg: dict[str, Any]) -> dict[str, Any]:
-    """The ``[gui]`` table with defaults filled in and bad values replaced (with notes)."""
-    table = dict(cfg.get("gui", {}))
+def gui_settings(cfg: dict[str, Any]) -> tuple[GuiSettings, list[str]]:
+    """The ``[gui]`` settings of ``cfg``; a bad value is replaced by the shipped default
+    (config/default.toml, which has every key) with a note saying so."""
+    shipped = default_config()["gui"]
+    table = cfg.get("gui", {})
     notes: list[str] = []
-    defaults: dict[str, Any] = {
-        "width": 1600, "height": 1000, "canvas_size": [600, 600], "idle_timeout_s": 120,
-        "sessions_dir": "", "export_dir": "", "thumbnail_px": 160, "candidates": 12,
-        "replay_events_per_frame": 40, "msaa_samples": 4, "window_msaa_samples": 0, "font_scale": 1.0,
-        "kiosk_font_scale": 1.35, "export_name": "sketchmo_result.bvh",
-    }
-    out: dict[str, Any] = {}
-    for key, default in defaults.items():
-        value = table.get(key, default)
-        if key == "canvas_size":
-            ok = (isinstance(value, list) and len(value) == 2
-                  and all(isinstance(v, (int, float)) and not isinstance(v, bool) and 16 <= v <= 8192
-                          for v in value))
-        elif isinstance(default, str):
-            ok = isinstance(value, str)
-        else:
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value >= 0
-        if not ok:
-            notes.append(f"[gui] {key} = {value!r} is not valid; using {default!r}")
+    values: dict[str, Any] = {}
+    for f in fields(GuiSettings):
+        default = shipped[f.name]
+        value = table.get(f.name, default)
+        if not _valid(f.name, value, default):
+            notes.append(f"[gui] {f.name} = {value!r} is not valid; using {default!r}")
             value = default
-        out[key] = value
-    out["notes"] = notes
-    return out
+        values[f.name] = tuple(float(v) for v in value) if f.name == "canvas_size" else value
+    return GuiSettings(**values), notes
 
 
-class Job:
-    """A function run in a daemon thread; the GUI polls :attr:`done`.
+# -- per posture ----------------------------------------------------------------------
+
+@dataclass
+class PostureResults:
+    """What was read and found for one posture (valid while ``version`` matches the
+    posture's).
 
     Attributes
     ----------
-    name : str
-    result : Any
-    error : str or None
-        One line (``SketchmoError`` text, or the exception type and message).
-    progress : (done, total, what)
+    version : int
+        The posture version these results are of (-1: none yet).
+    reading : Reading or None
+    candidates : list of Candidate
+        Best first, in the sketch's frame (views as matched).
+    completed_at : float or None
+        ``perf_counter`` when the stroke that completed the figure ended, until its
+        candidates were all on screen (the latency measure).
     """
-
-    def __init__(self, name: str, fn: Callable[["Job"], Any]) -> None:
-        self.name = name
-        self.result: Any = None
-        self.error: str | None = None
-        self.progress: tuple[int, int, str] = (0, 0, "")
-        self.done = False
-        self.started = time.perf_counter()
-        self.seconds = 0.0
-        self._fn = fn
-        self._thread = threading.Thread(target=self._run, name=f"sketchmo-{name}", daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        try:
-            self.result = self._fn(self)
-        except SketchmoError as exc:
-            self.error = str(exc)
-        except Exception as exc:  # a worker must never take the window down
-            self.error = f"{type(exc).__name__}: {exc}"
-            log_exception(exc, f"{self.name}: {self.error}")
-        finally:
-            self.seconds = time.perf_counter() - self.started
-            self.done = True
-
-    def report(self, done: int, total: int, what: str = "") -> None:
-        """Progress callback (called from the worker thread)."""
-        self.progress = (int(done), int(total), str(what))
-
-
-@dataclass
-class Message:
-    text: str
-    level: str  # "error" | "warning" | "info"
-    at: float
-
-
-class Banner:
-    """Messages across the top of the window: errors stay until dismissed (or a kiosk
-    reset), the rest fade after a while."""
-
-    INFO_S = 8.0
-    WARNING_S = 20.0
-
-    def __init__(self) -> None:
-        self.messages: list[Message] = []
-
-    def add(self, text: str, level: str = "error") -> None:
-        text = " ".join(str(text).split())  # one line
-        for m in self.messages:
-            if m.text == text:
-                m.at = time.monotonic()
-                return
-        self.messages.append(Message(text, level, time.monotonic()))
-        del self.messages[:-6]
-
-    def expire(self, kiosk: bool) -> None:
-        now = time.monotonic()
-        keep_error = 60.0 if kiosk else float("inf")
-        life = {"info": self.INFO_S, "warning": self.WARNING_S, "error": keep_error}
-        self.messages = [m for m in self.messages if now - m.at < life.get(m.level, 10.0)]
-
-    def clear(self) -> None:
-        self.messages.clear()
-
-
-@dataclass
-class PostureView:
-    """What was derived from one posture's strokes (valid while ``version`` matches)."""
 
     version: int = -1
-    labelled: Any = None  # LabelledPosture
-    candidates: list = field(default_factory=list)  # list[Candidate]
-    completed_at: float | None = None  # when its last stroke ended (latency measure)
+    reading: Reading | None = None
+    candidates: list = field(default_factory=list)
+    completed_at: float | None = None
+
+    def understood(self, min_score: float) -> bool:
+        """False when a complete figure's best match scores below ``min_score`` (it was
+        most likely read wrongly); True otherwise (also while nothing is found yet)."""
+        if self.reading is None or not self.reading.complete or not self.candidates:
+            return True
+        return float(self.candidates[0].score) >= min_score
 
 
-class Playback:
-    """A synthesized result playing in the viewport.
+# -- the library, the motion results, the screen ------------------------------------------
 
-    Parameters
-    ----------
-    motion : Motion
-    marks : list of int
-        Output frames where each sketched posture matched.
-    """
+@dataclass
+class LibraryState:
+    """The loaded library and its retriever (both None while loading or after an error)."""
 
-    def __init__(self, motion: Any, marks: list[int]) -> None:
-        from sketchmo.app.gui.render import skeleton_bone_table
+    opened: OpenedIndex | None = None
+    retriever: Any = None  # Retriever
+    error: str | None = None
+    job: Job | None = None
+    path_text: str = ""  # the library bar's folder field
 
-        self.motion = motion
-        self.marks = list(marks)
-        self.points = motion.points  # (F, P, 3) float32, computed once
-        self.bone_from, self.bone_to, self.colors = skeleton_bone_table(
-            motion.skeleton.parents, motion.skeleton.end_parents, motion.body_points)
-        self.frame = 0.0
-        self.playing = True
-        self.speed = 1.0
-        foot = self.points[..., 1].min()
-        self.ground_y = float(foot) if np.isfinite(foot) else 0.0
+
+@dataclass
+class MotionResults:
+    """Motions found through the postures, the one playing, and export."""
+
+    found: list = field(default_factory=list)  # list[SequenceResult]
+    selected: int = -1
+    playback: Playback | None = None
+    search_job: Job | None = None
+    play_job: Job | None = None
+    export_name: str = ""
+    last_export: str | None = None
+
+    def forget(self) -> None:
+        self.found, self.selected, self.playback = [], -1, None
+
+
+@dataclass
+class CanvasView:
+    """Where the canvas is on screen this frame (logical px <-> screen px)."""
+
+    origin: tuple[float, float]
+    scale: float
+    size: tuple[float, float]
+
+    def to_screen(self, xy: np.ndarray) -> np.ndarray:
+        """Canvas pixels (..., 2) to screen pixels (..., 2)."""
+        return np.asarray(self.origin, float) + np.asarray(xy, float) * self.scale
+
+    def to_canvas(self, x: float, y: float) -> tuple[float, float]:
+        return ((x - self.origin[0]) / self.scale, (y - self.origin[1]) / self.scale)
 
     @property
-    def n_frames(self) -> int:
-        return int(self.points.shape[0])
-
-    def advance(self, dt: float) -> None:
-        if self.playing and self.n_frames > 1:
-            self.frame = (self.frame + dt * self.motion.fps * self.speed) % self.n_frames
-
-    def segments(self) -> np.ndarray:
-        """Bones of the current frame, shape (B, 2, 3), one array op (no loop)."""
-        pts = self.points[int(self.frame) % self.n_frames]
-        return np.stack([pts[self.bone_from], pts[self.bone_to]], 1)
+    def rect(self) -> tuple[float, float, float, float]:
+        x0, y0 = self.origin
+        return (x0, y0, x0 + self.size[0] * self.scale, y0 + self.size[1] * self.scale)
 
 
+@dataclass
+class Screen:
+    """What the run loop tells the panels (input device, replay progress, the canvas's
+    placement and press state) and what they report back (``layout``: rectangles of the
+    drawn parts, written into the screenshot's sidecar for tests)."""
+
+    device_name: str = "mouse"
+    device_message: str | None = None
+    tablet_hover: tuple[float, float] | None = None
+    replay_progress: tuple[int, int] | None = None  # (fed, total) while replaying
+    canvas: CanvasView | None = None
+    canvas_active: bool = False
+    layout: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Graphics:
+    """The GL objects the panels draw with (None until the window is up, or if 3D
+    rendering is unavailable)."""
+
+    renderer: Any = None  # SkeletonRenderer
+    thumbnails: Any = None  # ThumbnailCache
+    viewport: Any = None  # Viewport3D
+
+
+@dataclass
+class Intent:
+    """Something the user asked for in a panel, applied after the frame is drawn."""
+
+    kind: str
+    fields: dict[str, Any] = field(default_factory=dict)
+
+
+#: Intents that are stroke-log events (recorded, then applied by the session).
+_LOGGED = (*EDIT_TYPES, "retrieve")
+
+
+# -- the state ---------------------------------------------------------------------------
+
+@dataclass
 class AppState:
-    """Everything the panels show and change.
+    """Everything the panels show. Build with :meth:`create`."""
 
-    Parameters
-    ----------
-    cfg : dict
-        The full config.
-    kiosk : bool
-        Fullscreen kiosk mode (idle reset, larger targets).
-    canvas_size : (w, h), optional
-        Logical canvas size in pixels (a replayed log's); default ``[gui] canvas_size``.
-    """
+    cfg: dict[str, Any]
+    settings: GuiSettings
+    kiosk: bool
+    canvas_size: tuple[float, float]
+    banner: Banner
+    session: SketchSession = field(default_factory=SketchSession)
+    per_posture: dict[Posture, PostureResults] = field(default_factory=dict)
+    library: LibraryState = field(default_factory=LibraryState)
+    motions: MotionResults = field(default_factory=MotionResults)
+    screen: Screen = field(default_factory=Screen)
+    graphics: Graphics = field(default_factory=Graphics)
+    intents: list[Intent] = field(default_factory=list)
+    writer: StrokeLogWriter | None = None
+    record_path: Path | None = None
+    #: Label and search time of the last search (ms), for the status bar.
+    timings: dict[str, float] = field(default_factory=dict)
+    #: Last stroke of a complete figure to all its candidates on screen (ms), per figure.
+    candidate_latencies_ms: list[float] = field(default_factory=list)
+    lock: threading.Lock = field(default_factory=threading.Lock)
 
-    def __init__(self, cfg: dict[str, Any], kiosk: bool = False,
-                 canvas_size: tuple[float, float] | None = None) -> None:
-        self.cfg = cfg
-        self.gui = gui_settings(cfg)
-        self.kiosk = kiosk
-        self.banner = Banner()
-        for note in self.gui.pop("notes"):
-            self.banner.add(note, "warning")
-        w, h = canvas_size or self.gui["canvas_size"]
-        self.canvas_size = (float(w), float(h))
-        self.session = SketchSession()
-        self.views: dict[Posture, PostureView] = {}
-        self.writer: StrokeLogWriter | None = None
-        self.record_path: Path | None = None
-        self.clock = time.monotonic
-        # library
-        self.opened: Any = None
-        self.retriever: Any = None
-        self.library_error: str | None = None
-        self.lock = threading.Lock()
-        self.library_job: Job | None = None
-        self.library_path_text = ""
-        # results
-        self.results: list = []
-        self.result_index = -1
-        self.playback: Playback | None = None
-        self.retrieve_job: Job | None = None
-        self.play_job: Job | None = None
-        self.export_name = str(self.gui["export_name"])
-        self.last_export: str | None = None
-        self.timings: dict[str, float] = {}
-        self.candidate_latency_ms: float | None = None
-        self.last_input = time.monotonic()
-        self.device_name = "mouse"
-        self.device_message: str | None = None
-        self.thumbnails_rendered = 0
+    @classmethod
+    def create(cls, cfg: dict[str, Any], kiosk: bool = False,
+               canvas_size: tuple[float, float] | None = None) -> "AppState":
+        """The state for a window.
+
+        Parameters
+        ----------
+        cfg : dict
+            The full config.
+        kiosk : bool
+            Fullscreen kiosk mode (idle reset, larger targets, errors fade).
+        canvas_size : (w, h), optional
+            Logical canvas size in pixels (a replayed log's); default ``[gui] canvas_size``.
+        """
+        settings, notes = gui_settings(cfg)
+        banner = Banner(settings.banner_info_s, settings.banner_warning_s,
+                        settings.banner_kiosk_error_s, settings.banner_lines)
+        for note in notes:
+            banner.add(note, "warning")
+        w, h = canvas_size or settings.canvas_size
+        state = cls(cfg, settings, kiosk, (float(w), float(h)), banner)
+        state.motions.export_name = settings.export_name
+        return state
 
     # -- directories -----------------------------------------------------------------
     def sessions_dir(self) -> Path:
-        return Path(self.gui["sessions_dir"]).expanduser() if self.gui["sessions_dir"] \
-            else user_data_dir() / "sessions"
+        d = self.settings.sessions_dir
+        return Path(d).expanduser() if d else user_data_dir() / "sessions"
 
     def export_dir(self) -> Path:
-        return Path(self.gui["export_dir"]).expanduser() if self.gui["export_dir"] \
-            else user_data_dir() / "exports"
+        d = self.settings.export_dir
+        return Path(d).expanduser() if d else user_data_dir() / "exports"
 
     # -- recording ---------------------------------------------------------------------
     def start_recording(self, path: str | os.PathLike | None = None) -> None:
@@ -290,10 +302,55 @@ class AppState:
             self.writer.close()
             self.writer = None
 
+    # -- intents: what the panels ask for ----------------------------------------------
+    def request(self, kind: str, **fields_: Any) -> None:
+        """Record a user intent (a panel's button, field or drag); applied after drawing."""
+        self.intents.append(Intent(kind, fields_))
+
+    def apply_intents(self) -> None:
+        """Apply the intents the panels recorded this frame, in order."""
+        pending, self.intents = self.intents, []
+        for it in pending:
+            self.apply_intent(it)
+
+    def apply_intent(self, it: Intent) -> None:
+        f, mo = it.fields, self.motions
+        if it.kind in _LOGGED:
+            self.action(it.kind, **f)
+        elif it.kind == "export":
+            self.request_export()
+        elif it.kind == "open_library":
+            self.open_library(f.get("path"))
+        elif it.kind == "library_path_text":
+            self.library.path_text = str(f["text"])
+        elif it.kind == "export_name":
+            mo.export_name = str(f["text"])
+        elif it.kind == "select_result":
+            self.select_result(int(f["index"]))
+        elif it.kind == "dismiss":
+            self.banner.dismiss(int(f["index"]))
+        elif it.kind == "candidates_shown":
+            self._candidates_shown(f["posture"])
+        elif it.kind == "reset":
+            self.reset()
+        elif mo.playback is not None and it.kind in ("play_pause", "seek", "speed"):
+            pb = mo.playback
+            if it.kind == "play_pause":
+                pb.playing = not pb.playing
+            elif it.kind == "seek":
+                pb.frame, pb.playing = float(f["frame"]), False
+            else:
+                pb.speed = float(f["speed"])
+        elif self.graphics.viewport is not None and it.kind in ("orbit", "zoom"):
+            if it.kind == "orbit":
+                self.graphics.viewport.drag(f["dx"], f["dy"])
+            else:
+                self.graphics.viewport.zoom(f["wheel"])
+
     # -- the one event path -----------------------------------------------------------
-    def action(self, kind: str, **fields: Any) -> None:
+    def action(self, kind: str, **fields_: Any) -> None:
         """A GUI action (button or shortcut) as an event through :meth:`handle`."""
-        self.handle({"type": kind, "t": round(self.clock(), 4), **fields})
+        self.handle({"type": kind, "t": round(time.monotonic(), 4), **fields_})
 
     def handle(self, ev: dict) -> None:
         """Record then apply one event (pen, edit, retrieve, export)."""
@@ -305,71 +362,88 @@ class AppState:
         kind = ev.get("type")
         before = self.session.current
         changed = self.session.apply(ev)
-        if changed == "stroke" and len(before.strokes) == 5:
-            self.view(before).completed_at = time.perf_counter()
-            self.refresh(before)  # candidates in this very frame (the 100 ms budget)
+        if changed == "stroke":
+            # Live candidates: every stroke is read and searched in this very frame, so
+            # the grid follows the drawing (the budget is 100 ms from pen-up).
+            results = self.results_of(before)
+            results.completed_at = time.perf_counter()
+            self.label_and_search(before)
+            if results.reading is None or not results.reading.complete:
+                results.completed_at = None  # the latency is measured on finished figures
         if changed in ("delete_posture", "move_posture"):
-            self._forget_results()
+            self.motions.forget()
         if kind == "retrieve":
             self.start_retrieval()
         elif kind == "export":
             self.export(ev.get("path"), ev.get("result"))
         if changed:
-            self._prune_views()
+            self._prune_results()
 
     # -- derived data -----------------------------------------------------------------
-    def view(self, posture: Posture) -> PostureView:
-        v = self.views.get(posture)
-        if v is None:
-            v = self.views[posture] = PostureView()
-        return v
+    def results_of(self, posture: Posture) -> PostureResults:
+        r = self.per_posture.get(posture)
+        if r is None:
+            r = self.per_posture[posture] = PostureResults()
+        return r
 
-    def _prune_views(self) -> None:
+    def current_results(self, posture: Posture | None) -> PostureResults | None:
+        """``posture``'s results if they are of its strokes as they are now, else None."""
+        r = self.per_posture.get(posture) if posture is not None else None
+        return r if r is not None and r.version == posture.version else None
+
+    def _prune_results(self) -> None:
         alive = set(self.session.postures)
-        for p in [p for p in self.views if p not in alive]:
-            del self.views[p]
+        for p in [p for p in self.per_posture if p not in alive]:
+            del self.per_posture[p]
 
-    def searchable(self, posture: Posture) -> bool:
-        """Complete postures are searched at once; a partial one once the user moved on."""
-        return posture.complete or (posture is not self.session.current and bool(posture.strokes))
+    def is_final(self, posture: Posture, results: PostureResults | None) -> bool:
+        """The posture is meant to be done: its figure is complete, or the user moved on."""
+        complete = results is not None and results.reading is not None and results.reading.complete
+        return complete or posture is not self.session.current
 
-    def refresh(self, posture: Posture, wait: bool = False) -> bool:
-        """Label and search ``posture`` if its strokes changed. Returns False when the
-        retriever was busy (try again next frame) unless ``wait``."""
-        v = self.view(posture)
-        if v.version == posture.version or not self.searchable(posture):
+    def label_and_search(self, posture: Posture, wait: bool = False) -> bool:
+        """Read ``posture``'s strokes and search the library with them, if its strokes
+        changed. Searches once the reading has a trunk and a limb (matched on the limbs
+        present). Returns False when the retriever was busy (try again next frame) unless
+        ``wait``."""
+        r = self.results_of(posture)
+        if r.version == posture.version:
+            return True
+        if not posture.strokes:
+            r.version, r.reading, r.candidates = posture.version, None, []
             return True
         from sketchmo.core.retrieval.retriever import SketchFeature
-        from sketchmo.core.sketch.label import label_posture
 
         t0 = time.perf_counter()
-        v.labelled = label_posture(posture.strokes, self.cfg["sketch"], canvas=self.canvas_size)
+        reading = read_posture(posture.strokes, self.cfg["sketch"], self.canvas_size,
+                               swapped=posture.swapped)
         t1 = time.perf_counter()
-        v.candidates = []
-        if self.retriever is not None and v.labelled.usable:
+        candidates: list = []
+        retriever = self.library.retriever
+        if retriever is not None and reading.searchable:
             if not self.lock.acquire(blocking=wait):
                 return False
             try:
-                v.candidates = self.retriever.candidates(SketchFeature.from_labelled(v.labelled),
-                                                         int(self.gui["candidates"]) or None)
+                candidates = retriever.candidates(SketchFeature.from_labelled(reading.labelled),
+                                                  int(self.settings.candidates) or None)
             finally:
                 self.lock.release()
         t2 = time.perf_counter()
-        v.version = posture.version
+        r.version, r.reading, r.candidates = posture.version, reading, candidates
         self.timings["label"] = (t1 - t0) * 1e3
         self.timings["search"] = (t2 - t1) * 1e3
         return True
 
-    def refresh_all(self, wait: bool = False) -> None:
+    def label_and_search_all(self, wait: bool = False) -> None:
         for p in self.session.postures:
-            if not self.refresh(p, wait=wait):
+            if not self.label_and_search(p, wait=wait):
                 return
 
-    def invalidate_candidates(self) -> None:
-        """The library changed: every posture is searched again."""
-        for v in self.views.values():
-            v.version = -1
-        self._forget_results()
+    def _candidates_shown(self, posture: Posture) -> None:
+        r = self.per_posture.get(posture)
+        if r is not None and r.completed_at is not None:
+            self.candidate_latencies_ms.append((time.perf_counter() - r.completed_at) * 1e3)
+            r.completed_at = None
 
     def grid_posture(self) -> Posture | None:
         """The posture whose candidates the grid shows: the current one, or while a new
@@ -378,20 +452,17 @@ class AppState:
         if cur.strokes:
             return cur
         idx = self.session.current_index
-        for p in reversed(self.session.postures[:idx]):
-            if p.strokes:
-                return p
-        return None
+        return next((p for p in reversed(self.session.postures[:idx]) if p.strokes), None)
 
     # -- library ------------------------------------------------------------------------
     @property
     def busy(self) -> bool:
-        return any(j is not None and not j.done
-                   for j in (self.library_job, self.retrieve_job, self.play_job))
+        return any(j is not None and j.running
+                   for j in (self.library.job, self.motions.search_job, self.motions.play_job))
 
     def open_library(self, path: str | None, fallback_to_demo: bool = False) -> None:
         """Open (or build) a library's index in a worker thread."""
-        if self.library_job is not None and not self.library_job.done:
+        if self.library.job is not None and self.library.job.running:
             self.banner.add("a library is still loading", "info")
             return
         from sketchmo.core.library.cache import open_index
@@ -419,126 +490,120 @@ class AppState:
                 retriever.prepare()
             return opened, fallback, retriever
 
-        self.library_job = Job("library", work)
-        self.library_job.notes = notes  # type: ignore[attr-defined]
-        self.library_job.path = path  # type: ignore[attr-defined]
+        self.library.job = Job("library", work, notes=notes)
 
     def _library_done(self, job: Job) -> None:
-        for note in getattr(job, "notes", []):
+        lib = self.library
+        for note in job.context.get("notes", []):
             self.banner.add(note, "warning")
         if job.error:
-            self.library_error = job.error
+            lib.error = job.error
             self.banner.add(f"library not opened: {job.error}", "error")
             return
         opened, fallback_error, retriever = job.result
         if fallback_error:
             self.banner.add(f"{fallback_error}; using the synthetic demo library instead", "error")
-        self.opened = opened
-        self.library_error = None
-        self.retriever = None
+        lib.opened, lib.error, lib.retriever = opened, None, None
         if not opened.index.motions:
             n = len(opened.skipped)
             first = f": {opened.skipped[0]['error']}" if n else ""
-            self.library_error = f"no usable motions in {opened.library_path}"
-            self.banner.add(f"{self.library_error} ({n} file(s) skipped{first})", "error")
+            lib.error = f"no usable motions in {opened.library_path}"
+            self.banner.add(f"{lib.error} ({n} file(s) skipped{first})", "error")
         else:
-            self.retriever = retriever
+            lib.retriever = retriever
             if opened.skipped:
                 self.banner.add(f"{len(opened.skipped)} file(s) of the library skipped "
                                 f"(first: {opened.skipped[0]['error']})", "warning")
-        self.library_path_text = "" if opened.is_demo else str(opened.library_path)
-        self.invalidate_candidates()
+        lib.path_text = "" if opened.is_demo else str(opened.library_path)
+        # Another library: every posture is searched again, the motions found are gone.
+        for r in self.per_posture.values():
+            r.version = -1
+        self.motions.forget()
 
     # -- retrieval ----------------------------------------------------------------------
-    def features_and_selections(self) -> tuple[list, list, list[int]]:
-        """Sketch features of the usable postures, the user's selected candidates for
-        each, and which posture each came from."""
+    def features_and_selections(self) -> tuple[list, list]:
+        """Sketch features of the searchable postures and the user's picked candidates
+        for each."""
         from sketchmo.core.retrieval.retriever import SketchFeature
 
-        feats, sels, which = [], [], []
-        for i, p in enumerate(self.session.postures):
-            v = self.views.get(p)
-            if v is None or v.labelled is None or not v.labelled.usable or v.version != p.version:
+        feats, sels = [], []
+        for p in self.session.postures:
+            r = self.current_results(p)
+            if r is None or r.reading is None or not r.reading.labelled.usable:
                 continue
-            feats.append(SketchFeature.from_labelled(v.labelled))
-            ranks = p.selected or []
-            sels.append([v.candidates[r] for r in ranks if r < len(v.candidates)])
-            which.append(i)
-        return feats, sels, which
+            feats.append(SketchFeature.from_labelled(r.reading.labelled))
+            sels.append([r.candidates[k] for k in p.selected or [] if k < len(r.candidates)])
+        return feats, sels
 
     def start_retrieval(self) -> None:
         """The "Find motion" action: the sequence search in a worker thread."""
-        if self.retriever is None:
+        retriever = self.library.retriever
+        if retriever is None:
             self.banner.add("no library loaded: nothing to search", "warning")
             return
-        if self.retrieve_job is not None and not self.retrieve_job.done:
+        if self.motions.search_job is not None and self.motions.search_job.running:
             return
-        self.refresh_all(wait=True)
-        feats, sels, which = self.features_and_selections()
+        self.label_and_search_all(wait=True)
+        feats, sels = self.features_and_selections()
         if not feats:
-            self.banner.add("draw a key posture first (five strokes)", "info")
+            self.banner.add("draw a key posture first (head, body, arms, legs)", "info")
             return
-        retriever, lock = self.retriever, self.lock
+        lock = self.lock
         use_sel = sels if any(sels) else None
 
         def work(job: Job) -> Any:
             with lock:
                 t0 = time.perf_counter()
-                results = retriever.sequence(feats, use_sel)
+                found = retriever.sequence(feats, use_sel)
                 t1 = time.perf_counter()
-                played = retriever.synthesize(results[0]) if results else None
+                played = retriever.synthesize(found[0]) if found else None
                 t2 = time.perf_counter()
-            return results, played, (t1 - t0) * 1e3, (t2 - t1) * 1e3
+            return found, played, (t1 - t0) * 1e3, (t2 - t1) * 1e3
 
-        self._forget_results()
-        self.retrieve_job = Job("retrieve", work)
+        self.motions.forget()
+        self.motions.search_job = Job("retrieve", work)
 
     def _retrieval_done(self, job: Job) -> None:
         if job.error:
             self.banner.add(f"motion search failed: {job.error}", "error")
             return
-        results, played, seq_ms, synth_ms = job.result
-        self.results = results
+        found, played, seq_ms, synth_ms = job.result
+        self.motions.found = found
         self.timings["sequence"] = seq_ms
         self.timings["splice"] = synth_ms
-        if not results:
+        if not found:
             self.banner.add("no motion contains these key postures in order; try fewer "
                             "postures or select other candidates", "info")
             return
-        self.result_index = 0
+        self.motions.selected = 0
         self._play(played)
 
     def _play(self, played: tuple | None) -> None:
         if played is None:
             return
         motion, marks = played
-        speed = self.playback.speed if self.playback else 1.0
-        self.playback = Playback(motion, marks)
-        self.playback.speed = speed
+        old = self.motions.playback
+        self.motions.playback = Playback(motion, marks, old.speed if old else 1.0)
 
     def select_result(self, i: int) -> None:
         """Play result ``i`` (spliced in a worker thread)."""
-        if not 0 <= i < len(self.results) or i == self.result_index or self.busy:
+        mo = self.motions
+        if not 0 <= i < len(mo.found) or i == mo.selected or self.busy:
             return
-        self.result_index = i
-        retriever, lock, result = self.retriever, self.lock, self.results[i]
+        mo.selected = i
+        retriever, lock, result = self.library.retriever, self.lock, mo.found[i]
 
         def work(job: Job) -> Any:
             with lock:
                 return retriever.synthesize(result)
 
-        self.play_job = Job("play", work)
-
-    def _forget_results(self) -> None:
-        self.results = []
-        self.result_index = -1
-        self.playback = None
+        mo.play_job = Job("play", work)
 
     # -- export -------------------------------------------------------------------------
     def export_target(self) -> Path:
         """Where the Export button writes: the kiosk folder, the name field, never over an
         existing file (a number is added)."""
-        name = os.path.basename(self.export_name.strip()) or "sketchmo_result.bvh"
+        name = os.path.basename(self.motions.export_name.strip()) or self.settings.export_name
         if not name.lower().endswith(".bvh"):
             name += ".bvh"
         target = self.export_dir() / name
@@ -550,22 +615,23 @@ class AppState:
 
     def request_export(self) -> None:
         """The Export button: logs an export event with the chosen path, which writes it."""
-        if self.playback is None:
+        if self.motions.playback is None:
             self.banner.add("nothing to export yet: press Find motion first", "info")
             return
-        self.action("export", path=str(self.export_target()), result=self.result_index)
+        self.action("export", path=str(self.export_target()), result=self.motions.selected)
 
     def export(self, path: Any, result: Any = None) -> None:
         from sketchmo.core.io.bvh import write_bvh
 
+        mo = self.motions
         if not isinstance(path, str) or not path:
             self.banner.add("export: no file name", "warning")
             return
-        if isinstance(result, int) and result != self.result_index and 0 <= result < len(self.results):
+        if isinstance(result, int) and result != mo.selected and 0 <= result < len(mo.found):
             with self.lock:
-                motion, _ = self.retriever.synthesize(self.results[result])
-        elif self.playback is not None:
-            motion = self.playback.motion
+                motion, _ = self.library.retriever.synthesize(mo.found[result])
+        elif mo.playback is not None:
+            motion = mo.playback.motion
         else:
             self.banner.add("nothing to export yet: press Find motion first", "info")
             return
@@ -575,38 +641,41 @@ class AppState:
         except (OSError, SketchmoError, ValueError) as exc:
             self.banner.add(f"export to {path} failed: {getattr(exc, 'strerror', None) or exc}")
             return
-        self.last_export = path
+        mo.last_export = path
         self.banner.add(f"exported {path}", "info")
 
     # -- per frame ------------------------------------------------------------------------
     def update(self, dt: float) -> None:
-        """Collect finished jobs, search stale postures, advance playback."""
-        for attr, done in (("library_job", self._library_done),
-                           ("retrieve_job", self._retrieval_done),
-                           ("play_job", None)):
-            job = getattr(self, attr)
-            if job is not None and job.done and not getattr(job, "collected", False):
-                job.collected = True  # type: ignore[attr-defined]
-                if done is not None:
-                    done(job)
-                elif job.error:
-                    self.banner.add(f"could not play that result: {job.error}")
-                else:
-                    self._play(job.result)
+        """Collect finished jobs, search stale postures, advance playback, fade messages."""
+        mo = self.motions
+        for job, done in ((self.library.job, self._library_done),
+                          (mo.search_job, self._retrieval_done), (mo.play_job, self._played)):
+            if job is not None and job.done and not job.collected:
+                job.collected = True
+                done(job)
+        for note in self.session.notes:
+            self.banner.add(note, "warning")
+        self.session.notes.clear()
         grid = self.grid_posture()
         if grid is not None:
-            self.refresh(grid)  # first: it is what the user looks at
-        self.refresh_all()
-        if self.playback is not None:
-            self.playback.advance(dt)
+            self.label_and_search(grid)  # first: it is what the user looks at
+        self.label_and_search_all()
+        if mo.playback is not None:
+            mo.playback.advance(dt)
         self.banner.expire(self.kiosk)
+
+    def _played(self, job: Job) -> None:
+        if job.error:
+            self.banner.add(f"could not play that result: {job.error}")
+        else:
+            self._play(job.result)
 
     def reset(self) -> None:
         """A clean canvas for the next visitor: new session (and log), no results."""
         self.session = SketchSession()
-        self.views.clear()
-        self._forget_results()
+        self.per_posture.clear()
+        self.motions.forget()
         self.banner.clear()
-        self.candidate_latency_ms = None
+        self.intents.clear()
         if self.writer is not None:
             self.start_recording(None)

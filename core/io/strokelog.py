@@ -33,6 +33,11 @@ GUI actions (they edit the postures; the reader applies them so that
 ``{"type": "select_candidates", "t": s, "posture": i, "candidates": [r, ...]}``
     The user's choice among posture ``i``'s retrieved candidates (0-based ranks). Kept
     with the posture (it follows moves); redrawing the posture forgets it.
+``{"type": "swap_sides", "t": s, "posture": i}``
+    Exchanges the figure's left and right in posture ``i``'s reading (the user saw it
+    read the wrong way round); a second one undoes it. The candidates are searched again,
+    so the posture's picks are forgotten; ``clear`` resets it. Readers that predate it
+    warn "unknown event type" and keep the rest of the log.
 ``{"type": "retrieve", "t": s}`` and ``{"type": "export", "t": s, "path": "..."}``
     Recorded for replay; they do not change the postures.
 
@@ -64,7 +69,7 @@ N_STROKES = len(STROKES)
 
 PEN_TYPES = ("down", "move", "up")
 EDIT_TYPES = ("next_posture", "undo", "clear", "select_posture", "delete_posture",
-              "move_posture", "select_candidates")
+              "move_posture", "select_candidates", "swap_sides")
 RECORD_TYPES = ("retrieve", "export")
 KNOWN_TYPES = ("session", *PEN_TYPES, *EDIT_TYPES, *RECORD_TYPES)
 
@@ -175,14 +180,17 @@ class EditedPosture:
     version : int
         Bumped on every stroke change, so derived data (labels, candidates) can tell it is
         stale.
+    swapped : bool
+        The user exchanged the reading's left and right (``swap_sides``); ``clear`` resets it.
     """
 
-    __slots__ = ("strokes", "selected", "version")
+    __slots__ = ("strokes", "selected", "version", "swapped")
 
     def __init__(self) -> None:
         self.strokes: list[Stroke] = []
         self.selected: list[int] | None = None
         self.version = 0
+        self.swapped = False
 
     def touch(self) -> None:
         self.version += 1
@@ -380,7 +388,14 @@ class PostureEditor:
             if not self.current.strokes:
                 return None
             self.current.strokes.clear()
+            self.current.swapped = False
             self.current.touch()
+        elif kind == "swap_sides":
+            i = self._posture_index(ev, "posture", lineno)
+            if i is None:
+                return None
+            self.postures[i].swapped = not self.postures[i].swapped
+            self.postures[i].touch()  # a new reading: new candidates, the picks forgotten
         elif kind == "select_posture":
             i = self._posture_index(ev, "index", lineno)
             if i is None:

@@ -1,0 +1,50 @@
+"""A found motion playing in the 3D viewport: its FK points, bone table and clock."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sketchmo.app.gui.palette import skeleton_bone_table
+
+
+class Playback:
+    """A synthesized result playing in the viewport.
+
+    Parameters
+    ----------
+    motion : Motion
+    marks : list of int
+        Output frames where each sketched posture matched.
+    speed : float
+        Playback speed (a new result keeps the previous one's).
+    """
+
+    def __init__(self, motion: Any, marks: list[int], speed: float = 1.0) -> None:
+        self.motion = motion
+        self.marks = list(marks)
+        self.points = motion.points  # (F, P, 3) float32, computed once
+        self.bone_from, self.bone_to, self.colors = skeleton_bone_table(
+            motion.skeleton.parents, motion.skeleton.end_parents, motion.body_points)
+        self.frame = 0.0
+        self.playing = True
+        self.speed = float(speed)
+        foot = self.points[..., 1].min()
+        self.ground_y = float(foot) if np.isfinite(foot) else 0.0
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.points.shape[0])
+
+    def advance(self, dt: float) -> None:
+        if self.playing and self.n_frames > 1:
+            self.frame = (self.frame + dt * self.motion.fps * self.speed) % self.n_frames
+
+    def segments(self) -> np.ndarray:
+        """Bones of the current frame, shape (B, 2, 3), one array op (no loop)."""
+        pts = self.points[int(self.frame) % self.n_frames]
+        return np.stack([pts[self.bone_from], pts[self.bone_to]], 1)
+
+    def root(self) -> np.ndarray:
+        """The root point (3,) of the current frame (the camera follows it)."""
+        return self.points[int(self.frame) % self.n_frames, 0]
