@@ -440,3 +440,163 @@ def test_an_exception_in_a_frame_becomes_a_banner_not_a_crash(tmp_path, display_
                for m in state["banner"]), state["banner"]
     assert state["postures"][0]["candidates"] > 0  # and the app went on working
     assert_recorded_equals_replayed(work)
+
+
+# -- reading the drawing: live candidates, the hint, swap, "not understood" ----------------
+
+def strokes_of(events: list[dict], n: int) -> list[dict]:
+    """The events of the first ``n`` strokes."""
+    ups = [i for i, e in enumerate(events) if e["type"] == "up"]
+    return events[:ups[n - 1] + 1]
+
+
+def test_swap_sides_is_an_edit_event_that_old_logs_never_see():
+    """swap_sides toggles one posture's reading, forgets its picks, is undone by a second
+    one and reset by clear; a bad index is a warning; logs without it read as before."""
+    from sketchmo.core.io.strokelog import PostureEditor
+
+    down = {"type": "down", "t": 0.0, "x": 10.0, "y": 10.0, "p": 1.0}
+    up = {"type": "up", "t": 0.1, "x": 10.0, "y": 90.0, "p": 1.0}
+    warnings = []
+
+    class Warn:
+        def add(self, kind, message):
+            warnings.append(kind)
+
+    ed = PostureEditor(Warn())
+    for ev in (down, up, {"type": "select_candidates", "t": 0.2, "posture": 0, "candidates": [1]}):
+        ed.apply(ev)
+    version = ed.current.version
+    assert ed.apply({"type": "swap_sides", "t": 0.3, "posture": 0}) == "swap_sides"
+    assert ed.current.swapped and ed.current.selected is None and ed.current.version > version
+    ed.apply({"type": "swap_sides", "t": 0.4, "posture": 0})
+    assert not ed.current.swapped
+    ed.apply({"type": "swap_sides", "t": 0.5, "posture": 0})
+    ed.apply({"type": "clear", "t": 0.6})
+    assert not ed.current.swapped
+    assert ed.apply({"type": "swap_sides", "t": 0.7, "posture": 3}) is None
+    assert warnings == ["bad index"]
+    header = json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})
+    old = parse_stroke_log("\n".join([header, json.dumps(down), json.dumps(up)]) + "\n")
+    assert not old.warnings and len(old.postures) == 1
+
+
+def test_reading_falls_back_to_the_rule_order_and_mirrors_left_and_right(cmu_bodies):
+    """Before the order-free labeller lands, stroke i is read as STROKES[i]; a swapped
+    reading exchanges the figure's sides in the feature retrieval is given."""
+    from sketchmo.app.gui.reading import read_posture
+    from sketchmo.core.config import load_config
+    from sketchmo.core.io.strokelog import parse_stroke_log as parse
+    from sketchmo.core.model.body import MIRROR_LIMBS
+
+    events = one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0)
+    header = json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})
+    strokes = parse(header + "\n" + "\n".join(json.dumps(e) for e in events) + "\n").postures[0]
+    sketch_cfg = load_config(None)["sketch"]
+    two = read_posture(strokes[:2], sketch_cfg, CANVAS)
+    assert two.searchable and not two.complete
+    assert two.parts[1] == ["right arm"] and "left leg" in two.missing
+    assert any("no left arm and no right leg and no left leg found" in m
+               for m in two.messages(final=True))
+    assert not any("found" in m for m in two.messages(final=False))
+    assert not read_posture(strokes[:1], sketch_cfg, CANVAS).searchable  # a trunk, no limb
+    full = read_posture(strokes, sketch_cfg, CANVAS)
+    swapped = read_posture(strokes, sketch_cfg, CANVAS, swapped=True)
+    assert full.complete and swapped.complete and not full.missing
+    assert swapped.parts[1] == ["left arm"] and swapped.parts[4] == ["right leg"]
+    np.testing.assert_allclose(swapped.labelled.directions,
+                               np.asarray(full.labelled.directions)[MIRROR_LIMBS])
+
+
+def canvas_ink_pixels(img: np.ndarray, rect: list[float], ink: tuple, tol: float = 45) -> int:
+    """Pixels within ``tol`` (summed over RGB, 0..255) of the colour ``ink`` in ``rect``."""
+    px = region(img, rect)
+    return int((np.abs(px - np.array(ink[:3]) * 255).sum(-1) < tol).sum())
+
+
+@pytest.mark.gui
+def test_candidates_are_live_after_the_second_stroke_with_the_hint(tmp_path, display_env,
+                                                                  cmu_library, cmu_bodies):
+    from sketchmo.app.gui import palette
+    from sketchmo.app.gui.canvas import HINT
+
+    events = strokes_of(one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0), 2)
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=events)
+    posture = side["state"]["postures"][0]
+    assert posture["strokes"] == 2 and not posture["complete"]
+    assert posture["candidates"] >= 8  # searched on the parts drawn, no fifth stroke needed
+    layout = side["layout"]
+    assert layout["candidates_final"] is False and len(layout["cells"]) >= 8
+    assert layout["hint"] == HINT and "any order" in HINT
+    img = screenshot(work)
+    bg = np.array(palette.THUMBNAIL_BG) * 255
+    for cell in layout["cells"]:
+        assert (np.abs(region(img, cell) - bg).sum(-1) > 60).sum() > 150, cell
+    chips = layout["part_chips"]
+    found, not_found = chips["right arm"], chips["left leg"]
+    assert canvas_ink_pixels(img, found, palette.CHIP_INK["right arm"]) > 100
+    assert canvas_ink_pixels(img, not_found, palette.CHIP_INK["left leg"]) < 10
+    # The second stroke is drawn in the right arm's ink (read as it), the first in the trunk's.
+    assert layout["stroke_inks"] == [[round(c, 3) for c in palette.stroke_ink(p)[:3]]
+                                     for p in (["head", "torso"], ["right arm"])]
+    assert canvas_ink_pixels(img, layout["canvas"], palette.PART_INK["right arm"]) > 150
+    assert_recorded_equals_replayed(work)
+
+
+@pytest.mark.gui
+def test_swap_control_flips_the_reading_and_replays(tmp_path, display_env, cmu_library,
+                                                    cmu_bodies):
+    from sketchmo.app.gui import palette
+
+    events = simulated_events(cmu_bodies, [(0, 400), (1, 1200)], seed=5)
+    events.append(after(events, "swap_sides", posture=1))
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=events)
+    plain, swapped = side["state"]["postures"][:2]
+    assert not plain["swapped"] and swapped["swapped"]
+    assert plain["parts"][1] == ["right arm"] and swapped["parts"][1] == ["left arm"]
+    assert swapped["parts"][3] == ["left leg"] and swapped["candidates"] >= 8
+    layout = side["layout"]
+    img = screenshot(work)
+    # The swapped posture's Swap button is highlighted, the other one is not.
+    on, off = layout["swap_buttons"][1], layout["swap_buttons"][0]
+    accent = (*[c * 0.55 + b * 0.45 for c, b in zip(palette.ACCENT[:3], (0.08, 0.08, 0.09))],)
+    assert canvas_ink_pixels(img, on, accent) > canvas_ink_pixels(img, off, accent) + 100
+    # On the canvas the second stroke is now in the left arm's ink.
+    assert layout["stroke_inks"][1] == [round(c, 3) for c in palette.PART_INK["left arm"][:3]]
+    assert_recorded_equals_replayed(work)
+    recorded = read_stroke_log(work / "recorded.jsonl")
+    assert not recorded.warnings  # the swap is a known edit event
+    assert [e for e in recorded.events if e["type"] == "swap_sides"][0]["posture"] == 1
+
+
+@pytest.mark.gui
+def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
+        tmp_path, display_env, cmu_library, cmu_bodies):
+    """The threshold is config ([gui] understood_min_score): raised above any score, every
+    complete figure counts as misread, so the message and the stroke labels must appear;
+    with the shipped threshold the same drawing is understood and says nothing of it."""
+    from sketchmo.app.gui import palette
+
+    events = simulated_events(cmu_bodies, [(1, 1200)], seed=5)
+    strict = tmp_path / "strict.toml"
+    strict.write_text("[gui]\nunderstood_min_score = 1.0\n")
+    runs = {}
+    for name, extra in (("shipped", []), ("strict", ["--config", str(strict)])):
+        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), *extra,
+                                   log=events, name=name)
+        runs[name] = (side, screenshot(work))
+    ok, bad = runs["shipped"][0]["state"]["postures"][0], runs["strict"][0]["state"]["postures"][0]
+    assert ok["complete"] and ok["understood"] and ok["best_score"] > 0.93
+    assert not any("not understood" in m.lower() for m in ok["messages"])
+    assert not bad["understood"]
+    assert bad["messages"][0].startswith("Not understood: the best match scores only")
+    # Under the canvas: the message in warning ink; on the canvas: a label per stroke.
+    layout = runs["strict"][0]["layout"]
+    x0, _, x1, y1 = layout["canvas"]
+    below = [x0 - 60, y1, x1 + 60, y1 + 140]
+    warn_ok = canvas_ink_pixels(runs["shipped"][1], below, palette.WARN_TEXT)
+    warn_bad = canvas_ink_pixels(runs["strict"][1], below, palette.WARN_TEXT)
+    assert warn_bad > warn_ok + 200
+    white = (1.0, 1.0, 1.0)  # the labels' backing (the paper is 36 away from it)
+    assert (canvas_ink_pixels(runs["strict"][1], layout["canvas"], white, tol=15)
+            > canvas_ink_pixels(runs["shipped"][1], layout["canvas"], white, tol=15) + 300)

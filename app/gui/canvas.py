@@ -118,7 +118,10 @@ def guide(state: AppState) -> None:
     posture_no = s.current_index + 1
     imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     imgui.same_line()
-    if reading is not None and reading.complete:
+    if results is not None and not results.understood(state.settings.understood_min_score):
+        imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
+                           "read; Undo or Clear to redraw")
+    elif reading is not None and reading.complete:
         imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
     else:
         imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
@@ -177,8 +180,10 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
     if reading is not None:
-        _reading_overlay(dl, view, reading)
-        if not results.understood(state.settings.understood_min_score):
+        misread = not results.understood(state.settings.understood_min_score)
+        # A misread figure: the strokes' roles are what matters, joint names would clutter.
+        _reading_overlay(dl, view, reading, joint_names=not misread)
+        if misread:
             _role_labels(dl, view, reading, s.current.strokes)
     hover = state.screen.tablet_hover
     if hover is not None:
@@ -203,7 +208,7 @@ def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
         y += imgui.get_text_line_height_with_spacing()
 
 
-def _reading_overlay(dl: Any, view: CanvasView, reading: Reading) -> None:
+def _reading_overlay(dl: Any, view: CanvasView, reading: Reading, joint_names: bool) -> None:
     """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
     lp = reading.labelled
     pts = view.to_screen(lp.joints_px)
@@ -214,14 +219,20 @@ def _reading_overlay(dl: Any, view: CanvasView, reading: Reading) -> None:
             dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
     rad = max(3.0, 5.0 * view.scale)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
+    trunk_x = pts[:4, 0][np.isfinite(pts[:4, 0])]
+    mid_x = float(trunk_x.mean()) if len(trunk_x) else float(np.nanmean(pts[:, 0]))
     for name, (x, y) in zip(JOINTS, pts):
         if not (np.isfinite(x) and np.isfinite(y)):
             continue
         dl.add_circle_filled(vec2(x, y), rad + 1.5, ring)
         dl.add_circle_filled(vec2(x, y), rad, col)
+        if not joint_names:
+            continue
         label = _JOINT_SHORT.get(name, name)
-        # The figure's right is drawn on the viewer's left (front view): labels go outside.
-        dx = -(rad + 3 + imgui.calc_text_size(label).x) if name.startswith("r_") else rad + 3
+        # Labels go outside the figure: a limb joint left of the trunk has its label on
+        # the left, the rest on the right.
+        outside_left = name.startswith(("r_", "l_")) and x < mid_x
+        dx = -(rad + 3 + imgui.calc_text_size(label).x) if outside_left else rad + 3
         dl.add_text(vec2(x + dx, y - rad - 4), txt, label)
 
 
