@@ -384,6 +384,7 @@ class App:
                              "work_ms_p95": float(np.percentile(wk, 95))}
         gfx = self.state.graphics
         out = {"phases": phases, "candidate_latency_ms": self.state.candidate_latencies_ms,
+               "stroke_update_ms": self.state.stroke_update_ms,
                "thumbnails_rendered": gfx.thumbnails.rendered if gfx.thumbnails else 0,
                "viewport_renders": gfx.viewport.renders if gfx.viewport else 0,
                "gl_renderer": self.gl_renderer,

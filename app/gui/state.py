@@ -236,6 +236,8 @@ class AppState:
     timings: dict[str, float] = field(default_factory=dict)
     #: Last stroke of a complete figure to all its candidates on screen (ms), per figure.
     candidate_latencies_ms: list[float] = field(default_factory=list)
+    #: Reading and searching after each stroke (ms): the live grid's cost (benchmark).
+    stroke_update_ms: list[float] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
 
     @classmethod
@@ -366,8 +368,9 @@ class AppState:
             # Live candidates: every stroke is read and searched in this very frame, so
             # the grid follows the drawing (the budget is 100 ms from pen-up).
             results = self.results_of(before)
-            results.completed_at = time.perf_counter()
+            results.completed_at = t0 = time.perf_counter()
             self.label_and_search(before)
+            self.stroke_update_ms.append((time.perf_counter() - t0) * 1e3)
             if results.reading is None or not results.reading.complete:
                 results.completed_at = None  # the latency is measured on finished figures
         if changed in ("delete_posture", "move_posture"):

@@ -11,7 +11,8 @@ Two runs, each ``sketchmo gui --exit-after-replay --linger S --stats JSON``:
 Per phase it prints the frame interval (wall time between frames: what the user sees)
 and the app's own work per frame (Python + the GL calls it makes), median and 95th
 percentile, and the candidate latency (a posture's last pen-up to all its thumbnails
-drawn) of every completed posture.
+drawn) of every completed posture, and the reading + search done after every stroke
+(the live candidate grid).
 
 Run by hand::
 
@@ -116,8 +117,11 @@ def main() -> None:
         print(f"{name:<14} {ph['frames']:>6} {ph['interval_ms_median']:>15.1f} / "
               f"{ph['interval_ms_p95']:>6.1f}    {ph['work_ms_median']:>12.1f} / {ph['work_ms_p95']:>6.1f}")
     lat = playing["candidate_latency_ms"]
-    print("candidate latency ms (pen-up of the 5th stroke to all thumbnails drawn): "
+    print("candidate latency ms (the pen-up completing a figure to all its thumbnails drawn): "
           + ", ".join(f"{v:.0f}" for v in lat))
+    per_stroke = np.array(playing.get("stroke_update_ms") or [np.nan])
+    print(f"read + search after each stroke (live candidates), {len(per_stroke)} strokes: "
+          f"median {np.median(per_stroke):.1f} ms, p95 {np.percentile(per_stroke, 95):.1f} ms")
     print(f"thumbnails rendered: {playing['thumbnails_rendered']} (once each), "
           f"viewport renders: {playing['viewport_renders']}")
 
