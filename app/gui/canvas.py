@@ -260,7 +260,7 @@ def controls_fit_one_row(width: float) -> bool:
 
 #: Messages under the canvas buttons, and the text lines the layout keeps for them.
 MESSAGES_SHOWN = 3
-MESSAGE_ROWS = 4
+MESSAGE_ROWS = 3
 
 
 def controls(state: AppState) -> None:

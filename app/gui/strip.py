@@ -29,7 +29,8 @@ def gui(state: AppState, height: float) -> None:
     bh = button_height()
     child_h = height - imgui.get_text_line_height_with_spacing() - 4
     sp = imgui.get_style()
-    thumb = max(48.0, child_h - bh * 0.9 - sp.item_spacing.y - 2 * sp.window_padding.y
+    # Two rows of small buttons under each thumbnail (a narrow posture: more fit the strip).
+    thumb = max(48.0, child_h - 2 * (bh * 0.9 + sp.item_spacing.y) - 2 * sp.window_padding.y
                 - sp.scrollbar_size - 4)
     imgui.begin_child("##strip", vec2(0, child_h), imgui.ChildFlags_.borders,
                       imgui.WindowFlags_.horizontal_scrollbar)
@@ -53,6 +54,10 @@ def gui(state: AppState, height: float) -> None:
             state.request("move_posture", **{"from": i, "to": i + 1})
         imgui.end_disabled()
         imgui.same_line()
+        imgui.begin_disabled(not p.strokes and n == 1)
+        if imgui.button("Delete", small):
+            state.request("delete_posture", index=i)
+        imgui.end_disabled()
         imgui.begin_disabled(not p.strokes)
         if imgui.button("Redraw", small):
             state.request("select_posture", index=i)
@@ -72,11 +77,6 @@ def gui(state: AppState, height: float) -> None:
         rmin, rmax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
         swaps.append([round(rmin.x, 1), round(rmin.y, 1), round(rmax.x, 1), round(rmax.y, 1)])
         imgui.end_disabled()
-        imgui.same_line()
-        imgui.begin_disabled(not p.strokes and n == 1)
-        if imgui.button("Delete", small):
-            state.request("delete_posture", index=i)
-        imgui.end_disabled()
         imgui.end_group()
         imgui.pop_id()
         imgui.same_line(0, 8)
@@ -91,7 +91,8 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
     s = state.session
     current = p is s.current
     x, y = imgui.get_cursor_screen_pos()
-    w = max(size, imgui.calc_text_size("Redraw Swap L/R Delete").x + 2 * imgui.get_frame_height() + 30)
+    pad = imgui.get_style().frame_padding.x * 2 + imgui.get_style().item_spacing.x
+    w = max(size, imgui.calc_text_size("RedrawSwap L/R").x + 2 * pad)
     if imgui.invisible_button("##thumb", vec2(w, size)) and not current:
         state.request("select_posture", index=i)
     dl = imgui.get_window_draw_list()
@@ -128,8 +129,12 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
                        imgui.get_text_line_height()), u32(border if current else (0.3, 0.3, 0.3, 1)), 3.0)
     dl.add_text(vec2(x + 5, y + 3), u32((0.05, 0.05, 0.05, 1) if current else (1, 1, 1, 1)), label)
     n = len(p.strokes)
-    status = ("complete" if reading is not None and reading.complete
-              else f"{n} stroke{'s' if n != 1 else ''}")
+    if results is not None and not results.understood(state.settings.understood_min_score):
+        status = "not understood"
+    elif reading is not None and reading.complete:
+        status = "complete"
+    else:
+        status = f"{n} stroke{'s' if n != 1 else ''}"
     if p.swapped:
         status += ", L/R swapped"
     if p.selected:
