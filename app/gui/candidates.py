@@ -122,9 +122,9 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     imgui.set_cursor_screen_pos(vec2(x0, y0 + rows * (edge + label_h + gap) - gap))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
     layout["cells"] = cells
-    if results.completed_at is not None and thumbs is not None and all(
+    if results.stroke_ended_at is not None and thumbs is not None and all(
             thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
-        # Latency: the figure's last pen-up to every thumbnail on screen.
+        # Latency: the last pen-up to every thumbnail on screen.
         state.request("candidates_shown", posture=posture)
 
 

@@ -20,7 +20,7 @@ from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.reading import PARTS, Reading
-from sketchmo.app.gui.state import AppState, CanvasView, PostureResults
+from sketchmo.app.gui.state import AppState, CanvasView
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
 #: The hint above the canvas: what to draw, not in which order.
@@ -290,26 +290,12 @@ def controls(state: AppState) -> None:
         state.request("retrieve")
     imgui.pop_style_color(2)
     imgui.end_disabled()
-    lines = posture_messages(state, s.current, state.current_results(s.current))
-    state.screen.layout["messages"] = lines
+    notes = state.posture_notes(s.current)
+    state.screen.layout["messages"] = [n.text for n in notes]
     imgui.push_text_wrap_pos(0)
-    for text in lines[:MESSAGES_SHOWN]:
-        imgui.text_colored(vec4(palette.WARN_TEXT), f"! {text}")
+    for n in notes[:MESSAGES_SHOWN]:
+        if n.warning:
+            imgui.text_colored(vec4(palette.WARN_TEXT), f"! {n.text}")
+        else:
+            imgui.text_colored(vec4(palette.TEXT_DIM), n.text)
     imgui.pop_text_wrap_pos()
-
-
-def posture_messages(state: AppState, posture: Any, results: PostureResults | None) -> list[str]:
-    """What to tell the user about a posture's reading, most important first."""
-    if results is None or results.reading is None:
-        return []
-    reading = results.reading
-    out = []
-    if not results.understood(state.settings.understood_min_score):
-        best = results.candidates[0].score
-        out.append(f"Not understood: the best match scores only {best:.2f} (a figure read "
-                   f"right scores about 0.99). The labels show how each stroke was read.")
-    out += reading.messages(final=state.is_final(posture, results))
-    if reading.lr_ambiguous:
-        out.append("left and right could not be told apart: Swap L/R (below) if they are "
-                   "the wrong way round")
-    return out

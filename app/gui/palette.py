@@ -91,10 +91,14 @@ def limb_inks() -> list[tuple[float, float, float, float]]:
     return ink
 
 
+#: :func:`limb_colors`, computed once (the candidate grid asks every frame).
+LIMB_RGB = limb_colors()
+
+
 def body_bones(body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Bones of a 12-joint body: segments (11, 2, 3) and colours (11, 3)."""
     body = np.asarray(body, np.float32)
-    return np.stack([body[LIMB_FROM], body[LIMB_TO]], 1), limb_colors()
+    return np.stack([body[LIMB_FROM], body[LIMB_TO]], 1), LIMB_RGB
 
 
 def skeleton_bone_table(parents: np.ndarray, end_parents: np.ndarray, body_points: np.ndarray

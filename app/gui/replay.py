@@ -25,7 +25,6 @@ class Replay:
     """
 
     def __init__(self, log: StrokeLog, pen_events_per_frame: int = 40) -> None:
-        self.log = log
         self.events = [ev for ev in log.events if ev.get("type") != "session"]
         self.per_frame = max(1, int(pen_events_per_frame))
         self.position = 0
@@ -105,8 +104,6 @@ def logs_equal(a: list[dict], b: list[dict], time_tolerance: float = 1e-6) -> tu
 
 def describe_state(state: Any) -> dict[str, Any]:
     """A JSON summary of what the window shows (for tests and the benchmark)."""
-    from sketchmo.app.gui.canvas import posture_messages
-
     s = state.session
     min_score = state.settings.understood_min_score
     postures = []
@@ -122,7 +119,7 @@ def describe_state(state: Any) -> dict[str, Any]:
             "understood": r.understood(min_score) if r is not None else True,
             "parts": reading.parts if reading is not None else [],
             "present": ([bool(v) for v in reading.labelled.present] if reading is not None else []),
-            "messages": posture_messages(state, p, r),
+            "messages": [n.text for n in state.posture_notes(p)],
         })
     mo, lib = state.motions, state.library
     pb = mo.playback

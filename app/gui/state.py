@@ -107,15 +107,15 @@ class PostureResults:
     reading : Reading or None
     candidates : list of Candidate
         Best first, in the sketch's frame (views as matched).
-    completed_at : float or None
-        ``perf_counter`` when the stroke that completed the figure ended, until its
-        candidates were all on screen (the latency measure).
+    stroke_ended_at : float or None
+        ``perf_counter`` when the posture's last stroke ended, until its candidates were
+        all on screen (the latency measure).
     """
 
     version: int = -1
     reading: Reading | None = None
     candidates: list = field(default_factory=list)
-    completed_at: float | None = None
+    stroke_ended_at: float | None = None
 
     def understood(self, min_score: float) -> bool:
         """False when a complete figure's best match scores below ``min_score`` (it was
@@ -201,6 +201,14 @@ class Graphics:
 
 
 @dataclass
+class Note:
+    """A line under the canvas about the posture's reading."""
+
+    text: str
+    warning: bool = True  # else a neutral note
+
+
+@dataclass
 class Intent:
     """Something the user asked for in a panel, applied after the frame is drawn."""
 
@@ -214,7 +222,7 @@ _LOGGED = (*EDIT_TYPES, "retrieve")
 
 # -- the state ---------------------------------------------------------------------------
 
-@dataclass
+@dataclass(eq=False)
 class AppState:
     """Everything the panels show. Build with :meth:`create`."""
 
@@ -367,12 +375,9 @@ class AppState:
         if changed == "stroke":
             # Live candidates: every stroke is read and searched in this very frame, so
             # the grid follows the drawing (the budget is 100 ms from pen-up).
-            results = self.results_of(before)
-            results.completed_at = t0 = time.perf_counter()
+            self.results_of(before).stroke_ended_at = t0 = time.perf_counter()
             self.label_and_search(before)
             self.stroke_update_ms.append((time.perf_counter() - t0) * 1e3)
-            if results.reading is None or not results.reading.complete:
-                results.completed_at = None  # the latency is measured on finished figures
         if changed in ("delete_posture", "move_posture"):
             self.motions.forget()
         if kind == "retrieve":
@@ -403,6 +408,23 @@ class AppState:
         """The posture is meant to be done: its figure is complete, or the user moved on."""
         complete = results is not None and results.reading is not None and results.reading.complete
         return complete or posture is not self.session.current
+
+    def posture_notes(self, posture: Posture) -> list[Note]:
+        """What to tell the user about ``posture``'s reading, most important first."""
+        results = self.current_results(posture)
+        if results is None or results.reading is None:
+            return []
+        reading = results.reading
+        out = []
+        if not results.understood(self.settings.understood_min_score):
+            best = results.candidates[0].score
+            out.append(Note(f"Not understood: the best match scores only {best:.2f} (a figure "
+                            f"read right scores about 0.99). The labels show how each stroke "
+                            f"was read."))
+        out += [Note(m) for m in reading.messages(final=self.is_final(posture, results))]
+        if reading.lr_ambiguous:
+            out.append(Note("left and right were guessed: Swap L/R below flips them", False))
+        return out
 
     def label_and_search(self, posture: Posture, wait: bool = False) -> bool:
         """Read ``posture``'s strokes and search the library with them, if its strokes
@@ -444,9 +466,11 @@ class AppState:
 
     def _candidates_shown(self, posture: Posture) -> None:
         r = self.per_posture.get(posture)
-        if r is not None and r.completed_at is not None:
-            self.candidate_latencies_ms.append((time.perf_counter() - r.completed_at) * 1e3)
-            r.completed_at = None
+        if r is None or r.stroke_ended_at is None:
+            return
+        if r.reading is not None and r.reading.complete:  # measured on finished figures
+            self.candidate_latencies_ms.append((time.perf_counter() - r.stroke_ended_at) * 1e3)
+        r.stroke_ended_at = None
 
     def grid_posture(self) -> Posture | None:
         """The posture whose candidates the grid shows: the current one, or while a new

@@ -36,13 +36,15 @@ def gui(state: AppState, height: float) -> None:
                       imgui.WindowFlags_.horizontal_scrollbar)
     n = len(s.postures)
     swaps = []
+    # The strip's own memory (imgui's per-window storage): which slot it last scrolled to.
+    storage, scrolled_key = imgui.get_state_storage(), imgui.get_id("scrolled_to")
     for i, p in enumerate(list(s.postures)):
         imgui.push_id(i)
         imgui.begin_group()
         _thumbnail(state, i, p, thumb)
-        if p is s.current and state.screen.layout.get("strip_scrolled_to") != id(p):
+        if p is s.current and storage.get_int(scrolled_key, -1) != i:
             imgui.set_scroll_here_x(0.5)  # keep the posture being drawn in view
-            state.screen.layout["strip_scrolled_to"] = id(p)
+            storage.set_int(scrolled_key, i)
         small = vec2(0, bh * 0.9)
         imgui.begin_disabled(i == 0)
         if imgui.arrow_button("##left", imgui.Dir.left):
