@@ -178,8 +178,10 @@ class CanvasView:
 @dataclass
 class Screen:
     """What the run loop tells the panels (input device, replay progress, the canvas's
-    placement and press state) and what they report back (``layout``: rectangles of the
-    drawn parts, written into the screenshot's sidecar for tests)."""
+    placement and press state) and what they report back: ``layout``, where each part was
+    drawn and with what (rectangles, inks, the messages shown), written into the
+    screenshot's sidecar for tests. It is the one thing panels write, and the app never
+    reads it back to decide anything."""
 
     device_name: str = "mouse"
     device_message: str | None = None
