@@ -344,7 +344,8 @@ class App:
     def _phase(self) -> str:
         st = self.state
         if st.motions.playback is not None and st.motions.playback.playing:
-            return "playing+%d" % len(st.screen.layout.get("cells") or [])
+            shown = st.current_results(st.grid_posture())
+            return "playing+%d" % (len(shown.candidates) if shown is not None else 0)
         if st.session.empty and not st.busy:
             return "idle"
         return "active"
