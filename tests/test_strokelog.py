@@ -342,3 +342,14 @@ def test_damaged_logs_load_or_fail_with_a_strokelogerror():
                 assert len(s.xy) == len(s.t) == len(s.p) > 0
                 assert np.isfinite(s.xy).all() and np.all(np.diff(s.t) >= 0)
     assert loaded > 100
+
+
+def test_swap_sides_reaches_the_read_log_per_posture():
+    log = parse_stroke_log(text(
+        *stroke(0, 0, 10, 10), {"type": "next_posture", "t": 1.0},
+        *stroke(0, 0, 20, 20, t0=2.0), {"type": "swap_sides", "t": 3.0, "posture": 1},
+        {"type": "next_posture", "t": 4.0}, *stroke(0, 0, 5, 5, t0=5.0),
+        {"type": "swap_sides", "t": 6.0, "posture": 0},
+        {"type": "swap_sides", "t": 6.5, "posture": 0}))  # swapped back
+    assert len(log.postures) == 3 and log.swapped == [False, True, False]
+    assert not log.warnings

@@ -121,6 +121,9 @@ class StrokeLog:
     candidates : list of (list of int) or None
         Per posture, the candidate ranks the user selected (``select_candidates``), or
         None.
+    swapped : list of bool
+        Per posture, whether the user exchanged the reading's left and right
+        (``swap_sides``).
     events : list of dict
         Every well-formed event, header included, in file order (for replay).
     warnings : list of str
@@ -131,6 +134,7 @@ class StrokeLog:
     version: int = VERSION
     postures: list[list[Stroke]] = field(default_factory=list)
     candidates: list[list[int] | None] = field(default_factory=list)
+    swapped: list[bool] = field(default_factory=list)
     events: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
 
@@ -421,7 +425,8 @@ class PostureEditor:
             self.postures[i].selected = list(ranks)
         return kind
 
-    def finish(self, lineno: int) -> tuple[list[list[Stroke]], list[list[int] | None]]:
+    def finish(self, lineno: int) -> list["EditedPosture"]:
+        """The postures the user ended with (empty ones dropped, with a warning)."""
         if self.open_pts is not None:
             self.warn.add("cut off", f"line {lineno}: the log ends inside a stroke (cut off?); "
                                      f"the stroke keeps its {len(self.open_pts)} samples")
@@ -430,7 +435,7 @@ class PostureEditor:
         n_empty = sum(1 for p in self.postures[:-1] if not p.strokes)
         if n_empty:
             self.warn.add("empty posture", f"{n_empty} empty posture(s) left out")
-        return [p.strokes for p in kept], [p.selected for p in kept]
+        return kept
 
 
 def _check_event(obj: Any, lineno: int, warn: _Warnings) -> dict | None:
@@ -517,7 +522,10 @@ def parse_stroke_log(data: bytes | str, source: str = "stroke log") -> StrokeLog
                                              f"ignored")
     if log is None:
         raise StrokeLogError(f"{source}: empty (no session header)")
-    log.postures, log.candidates = reader.finish(lineno)
+    kept = reader.finish(lineno)
+    log.postures = [p.strokes for p in kept]
+    log.candidates = [p.selected for p in kept]
+    log.swapped = [p.swapped for p in kept]
     log.warnings = warn.finish()
     return log
 
