@@ -1,0 +1,142 @@
+"""Curve helpers shared by the sketch labeller, the corner finder and the sketch simulator.
+
+One implementation of arc length, evenly spaced resampling and point lookup along a
+polyline, so that the labeller and the simulator that tests it measure strokes the same
+way. All points are 2D, shape (n, 2); lengths are in the points' units.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def arc_length(points: np.ndarray) -> np.ndarray:
+    """Cumulative arc length along a polyline.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+
+    Returns
+    -------
+    array, shape (n,)
+        0 at the first point, the total length at the last (empty for n = 0).
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) == 0:
+        return np.zeros(0)
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+
+
+def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) -> np.ndarray:
+    """Points of a polyline at given arc lengths (linear between vertices, clamped).
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+    s : array, shape (n,)
+        Its cumulative arc length (:func:`arc_length`).
+    targets : float or array, shape (m,)
+
+    Returns
+    -------
+    array, shape (2,) for a scalar target, (m, 2) otherwise
+    """
+    t = np.asarray(targets, dtype=np.float64)
+    out = np.stack([np.interp(t, s, points[:, 0]), np.interp(t, s, points[:, 1])], axis=-1)
+    return out
+
+
+def point_at(points: np.ndarray, s: np.ndarray, target: float) -> np.ndarray:
+    """The point at arc length ``target``, shape (2,) (see :func:`points_at`)."""
+    return points_at(points, s, float(target))
+
+
+def resample(points: np.ndarray, spacing: float, max_points: int | None = None) -> np.ndarray:
+    """Resample a polyline at equal arc-length spacing, both ends kept.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+    spacing : float
+        Wanted distance between neighbours (rounded so that the gaps are equal).
+    max_points : int, optional
+        At most this many points (the spacing grows instead).
+
+    Returns
+    -------
+    array, shape (m, 2), m >= 2 (a copy of the input for n < 2)
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 2:
+        return points.copy()
+    s = arc_length(points)
+    total = float(s[-1])
+    if total <= 0 or spacing <= 0:
+        return points[[0, -1]].copy()
+    m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
+    if max_points is not None:
+        m = min(m, max(int(max_points), 2))
+    return points_at(points, s, np.linspace(0.0, total, m))
+
+
+def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
+    """Distance from a point to a polyline and the arc length of the nearest point on it.
+
+    Parameters
+    ----------
+    q : array, shape (2,)
+    points : array, shape (n, 2), n >= 1
+
+    Returns
+    -------
+    (distance, arc length)
+    """
+    d, s = nearest_on_polyline_many(np.asarray(q, float)[None, :], points)
+    return float(d[0]), float(s[0])
+
+
+def nearest_on_polyline_many(qs: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`nearest_on_polyline` for several points at once.
+
+    Parameters
+    ----------
+    qs : array, shape (k, 2)
+    points : array, shape (n, 2), n >= 1
+
+    Returns
+    -------
+    distances, arc lengths : arrays, shape (k,)
+    """
+    qs = np.asarray(qs, dtype=np.float64).reshape(-1, 2)
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 2:
+        return np.linalg.norm(qs - points[:1], axis=1), np.zeros(len(qs))
+    a, d = points[:-1], np.diff(points, axis=0)
+    dd = np.maximum((d * d).sum(axis=1), 1e-12)
+    rel = qs[:, None, :] - a[None, :, :]
+    u = np.clip((rel * d[None]).sum(axis=-1) / dd[None], 0.0, 1.0)
+    diff = rel - u[..., None] * d[None]
+    dist = np.sqrt((diff * diff).sum(axis=-1))
+    j = np.argmin(dist, axis=1)
+    s = arc_length(points)
+    rows = np.arange(len(qs))
+    return dist[rows, j], s[j] + u[rows, j] * np.sqrt(dd[j])
+
+
+def sub_polyline(points: np.ndarray, s: np.ndarray, s0: float, s1: float) -> np.ndarray:
+    """The part of a polyline between arc lengths ``s0`` < ``s1``, ends interpolated.
+
+    Returns
+    -------
+    array, shape (m, 2), m >= 2
+    """
+    inside = points[(s > s0) & (s < s1)]
+    return np.concatenate([point_at(points, s, s0)[None], inside, point_at(points, s, s1)[None]])
+
+
+def turning_angle_deg(points: np.ndarray) -> np.ndarray:
+    """Turn of the path at each interior vertex, degrees (0 = straight on), shape (n - 2,)."""
+    d = np.diff(np.asarray(points, dtype=np.float64), axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.diff(ang)
+    return np.degrees(np.abs((turn + np.pi) % (2 * np.pi) - np.pi))
