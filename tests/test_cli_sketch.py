@@ -65,13 +65,17 @@ def test_partial_posture_and_log_warnings(capsys, tmp_path, sim_log):
     doc = json.loads(out)
     p0 = doc["postures"][0]
     assert p0["ok"] is False and p0["joints"]["l_foot"] is None
-    assert "only 4 strokes: draw the left leg" in p0["warnings"]
+    assert "no left leg found" in p0["warnings"]
     assert any("matching on 9 of 11 limbs" in w for w in p0["warnings"])
     assert p0["directions"]["l_knee-l_foot"] is None
+    assert p0["reading"] == "rule" and p0["missing"] == ["left leg"]
+    assert [s["parts"] for s in p0["strokes"]] == [["head", "torso"], ["right arm"],
+                                                   ["left arm"], ["right leg"]]
     assert err.count("\n") == 1 and "warning" in err
     assert f"line {last_down + 1}: not valid JSON" in err
     code, out, _ = run(capsys, "sketch", "--log", str(bad))
-    assert "posture 1: partial (missing left leg)" in out and "! only 4 strokes" in out
+    assert "posture 1: partial (missing left leg), rule reading" in out
+    assert "! no left leg found" in out
 
 
 @pytest.mark.parametrize("content, message", [

@@ -188,14 +188,15 @@ def test_config_overrides_merge_over_the_defaults():
 
 def test_fewer_strokes_say_what_to_draw_and_match_on_the_rest():
     lp = label_posture(figure_strokes()[:4], canvas=CANVAS)
-    assert lp.warnings[0] == "only 4 strokes: draw the left leg"
-    assert "matching on 9 of 11 limbs (missing: left leg)" in lp.warnings
+    assert lp.warnings[0] == "no left leg found"
+    assert lp.missing == ["left leg"] and lp.reading == "rule" and not lp.complete
+    assert "matching on 9 of 11 limbs" in lp.warnings
     assert not lp.ok and lp.usable
     assert lp.present.tolist() == [True] * 9 + [False, False]
     assert np.isnan(lp.joints_px[J["l_foot"]]).all() and np.isnan(lp.joints_px[J["l_knee"]]).all()
     assert (lp.directions[~lp.present] == 0).all() and (lp.lengths[~lp.present] == 0).all()
     lp = label_posture(figure_strokes()[:2], canvas=CANVAS)
-    assert lp.warnings[0] == "only 2 strokes: draw the left arm, right leg and left leg"
+    assert lp.warnings[:3] == ["no left arm found", "no right leg found", "no left leg found"]
 
 
 def test_no_strokes():
@@ -204,12 +205,15 @@ def test_no_strokes():
     assert np.isnan(lp.joints_px).all()
 
 
-def test_more_strokes_use_the_first_five():
+def test_extra_strokes_are_left_out_with_the_reason():
     strokes = figure_strokes() + [line((0, 0), (100, 100)), line((5, 5), (9, 90))]
     lp = label_posture(strokes, canvas=CANVAS)
-    assert lp.ok
-    assert lp.warnings == ["7 strokes: a posture has 5 (torso, right arm, left arm, right leg, "
-                           "left leg); strokes 6-7 ignored (undo them)"]
+    assert lp.ok and lp.reading == "rule"
+    assert lp.warnings == ["stroke 6 does not touch the figure: left out",
+                           "stroke 7 does not touch the figure: left out"]
+    assert lp.ignored == {5: lp.warnings[0], 6: lp.warnings[1]}
+    assert lp.parts == [["head", "torso"], ["right arm"], ["left arm"], ["right leg"],
+                        ["left leg"], [], []]
 
 
 def test_zero_length_and_too_short_strokes():
@@ -217,10 +221,10 @@ def test_zero_length_and_too_short_strokes():
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot
     strokes[4] = line((300, 300), (303, 302))             # 4 px < 1 % of the diagonal
     lp = label_posture(strokes, canvas=CANVAS)
-    assert any(m.startswith("stroke 3 (left arm) is too short (a dot") for m in lp.warnings)
-    assert any(m.startswith("stroke 5 (left leg) is too short (4 px") for m in lp.warnings)
-    assert lp.present.sum() == 7
-    assert "matching on 7 of 11 limbs (missing: left arm, left leg)" in lp.warnings
+    assert "stroke 3 is too short to be a part (at least 8 px): left out" in lp.warnings
+    assert "stroke 5 is too short to be a part (at least 8 px): left out" in lp.warnings
+    assert lp.present.sum() == 7 and lp.missing == ["left arm", "left leg"]
+    assert "no left arm found" in lp.warnings and "matching on 7 of 11 limbs" in lp.warnings
     # The right arm alone still gives the neck.
     np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=3)
 
@@ -231,8 +235,8 @@ def test_nan_coordinates_are_dropped_and_reported():
     strokes[1][[3, 10]] = np.nan
     strokes[3] = np.full((6, 2), np.nan)
     lp = label_posture(strokes, canvas=CANVAS)
-    assert "stroke 2 (right arm): 2 samples with invalid coordinates left out" in lp.warnings
-    assert "stroke 4 (right leg) has no usable samples: draw it again" in lp.warnings
+    assert "stroke 2: 2 samples with invalid coordinates left out" in lp.warnings
+    assert "stroke 4 has no usable samples: draw it again" in lp.warnings
     assert errors(lp)["r_hand"] < 3
     assert lp.present.sum() == 9
 
@@ -243,7 +247,7 @@ def test_missing_torso_still_matches_the_limbs():
     assert np.isnan(lp.joints_px[J["head"]]).all()
     np.testing.assert_allclose(lp.joints_px[J["pelvis"]], FIGURE["pelvis"], atol=3)
     np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=3)
-    assert any("matching on 8 of 11 limbs (missing: torso)" in m for m in lp.warnings)
+    assert "no torso found" in lp.warnings and "matching on 8 of 11 limbs" in lp.warnings
 
 
 def test_no_arms_puts_the_neck_at_a_fraction_of_the_torso():
@@ -259,7 +263,8 @@ def test_arms_from_the_top_of_the_torso_ask_for_the_head():
     strokes = figure_strokes(fig)
     strokes[0] = line((300, 80), (300, 300))
     lp = label_posture(strokes, canvas=CANVAS)
-    assert any("draw the head as part of the torso stroke" in m for m in lp.warnings)
+    assert any("draw the head too" in m for m in lp.warnings)
+    assert "no head found" in lp.warnings
     assert not lp.present[0] and lp.present[1:].all()
 
 
@@ -328,7 +333,7 @@ def test_absurd_coordinates_are_invalid_not_overflow():
     strokes = figure_strokes()
     strokes[1] = strokes[1] * 1e200
     lp = label_posture(strokes, canvas=CANVAS)
-    assert any(m.startswith("stroke 2 (right arm):") and "invalid coordinates" in m
+    assert any(m.startswith("stroke 2:") and "invalid coordinates" in m
                for m in lp.warnings)
     assert np.isfinite(lp.directions).all() and lp.present.sum() == 9
 

@@ -1,6 +1,8 @@
 """``sketchmo sketch``: label the key postures of a stroke log (what the GUI recorded).
 
-Prints, per posture, the 12 joints in canvas pixels and what was wrong with the drawing.
+Prints, per posture, how its strokes were read (each stroke's parts, or why it was left
+out; the rule's stroke order or an inferred reading), the 12 joints in canvas pixels and
+what was wrong with the drawing.
 Exit status 0 whenever the log could be read (even if a posture has problems: they are
 in its warnings); 2 if the log is unusable (missing file, no session header, unknown
 version) or the config cannot be read.
@@ -34,6 +36,12 @@ def _posture_json(i: int, lp, candidates) -> dict:
                        for name, d, ok in zip(LIMB_NAMES, lp.directions, lp.present)},
         "present": [name for name, ok in zip(LIMB_NAMES, lp.present) if ok],
         "ok": lp.ok,
+        "reading": lp.reading,
+        "lr_ambiguous": lp.lr_ambiguous,
+        "missing": list(lp.missing),
+        "strokes": [({"index": k, "parts": parts} if parts else
+                     {"index": k, "parts": [], "ignored": lp.ignored.get(k, "")})
+                    for k, parts in enumerate(lp.parts)],
         "candidates": candidates,
         "warnings": list(lp.warnings),
     }
@@ -68,7 +76,12 @@ def run_sketch(args: argparse.Namespace) -> int:
         missing = [r for r, ids in STROKE_LIMBS.items() if not lp.present[list(ids)].all()]
         state = "ok" if lp.ok else ("partial (missing " + ", ".join(missing) + ")"
                                     if lp.usable else "unusable")
-        print(f"posture {i + 1}: {state}")
+        how = "rule reading" if lp.reading == "rule" else "inferred reading" + (
+            ", left/right undecided" if lp.lr_ambiguous else "")
+        print(f"posture {i + 1}: {state}, {how}")
+        for k, parts in enumerate(lp.parts):
+            print(f"  stroke {k + 1}: " + (", ".join(parts) if parts else
+                                           "ignored (" + lp.ignored.get(k, "") + ")"))
         for name, xy in lp.joints_dict().items():
             where = "-" if xy is None else f"{xy[0]:7.1f} {xy[1]:7.1f}"
             print(f"  {name:<8} {where}")

@@ -37,6 +37,12 @@ BINS = {
 #: the data still costs a bounded amount (-log 1e-3 ~ 6.9), a person may draw it.
 _FLOOR = 1e-3
 _J = JOINT_INDEX
+#: How sloppily the measured bodies are "drawn" (:func:`as_drawn`): the sketch simulator's
+#: noise-2 setting (12 % length and 3 deg angle sd per limb at noise 1).
+DRAWN_LENGTH_SD = 0.24
+DRAWN_ANGLE_SD_DEG = 6.0
+#: Limbs in the order a figure is rebuilt from the pelvis outwards (as the simulator does).
+_BUILD_ORDER = (2, 1, 0, 3, 4, 5, 6, 7, 8, 9, 10)
 
 
 def figure_features(j2: np.ndarray) -> dict[str, np.ndarray]:
@@ -90,6 +96,23 @@ def project(bodies: np.ndarray) -> np.ndarray:
     return np.concatenate(views)
 
 
+def as_drawn(j2: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """2D figures (n, 12, 2) as a sloppy person draws them: rebuilt from the pelvis with
+    every limb's length changed log-normally (sd :data:`DRAWN_LENGTH_SD`) and turned
+    (sd :data:`DRAWN_ANGLE_SD_DEG`). The priors score *drawings*, whose proportions vary
+    far more than real bodies'."""
+    from sketchmo.core.model.body import LIMBS
+    out = j2.copy()
+    for a, b in (LIMBS[i] for i in _BUILD_ORDER):
+        ia, ib = _J[a], _J[b]
+        v = j2[:, ib] - j2[:, ia]
+        t = np.radians(rng.normal(0.0, DRAWN_ANGLE_SD_DEG, len(v)))
+        c, s = np.cos(t), np.sin(t)
+        v = np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=1)
+        out[:, ib] = out[:, ia] + v * np.exp(rng.normal(0.0, DRAWN_LENGTH_SD, len(v)))[:, None]
+    return out
+
+
 def histograms(features: dict[str, np.ndarray]) -> dict[str, dict]:
     """Cost histograms (``-log(p / p_max)``, floored) of the features."""
     table = {}
@@ -117,14 +140,15 @@ def main() -> None:
             bodies.append(load_motion(amc).body[::args.every])
             n_motions += 1
     all_bodies = np.concatenate(bodies)
-    table = histograms(figure_features(project(all_bodies)))
+    table = histograms(figure_features(as_drawn(project(all_bodies), np.random.default_rng(0))))
     out = Path(__file__).with_name("priors_table.py")
     out.write_text(
         '"""Stick-figure priors measured by :mod:`sketchmo.core.sketch.measure_priors` (generated:\n'
         'do not edit; run ``python -m sketchmo.core.sketch.measure_priors`` to remake).\n\n'
         f"Source: CMU subjects {', '.join(TUNING_SUBJECTS)}, {n_motions} motions, every "
         f"{args.every}th frame\n({len(all_bodies)} bodies), 16 azimuths x elevations 0 / 10 / 25 "
-        'degrees. Each feature: histogram\nrange [lo, hi), per-bin cost -log(p / p_max).\n"""\n'
+        'degrees, drawn with limb lengths / angles off by '
+        f'{DRAWN_LENGTH_SD:.0%} / {DRAWN_ANGLE_SD_DEG:g} deg sd.\nEach feature: histogram\nrange [lo, hi), per-bin cost -log(p / p_max).\n"""\n'
         + "PRIORS = {\n" + "".join(f"    {k!r}: {v!r},\n" for k, v in table.items()) + "}\n")
     print(f"{n_motions} motions, {len(all_bodies)} bodies -> {out}")
     for name, h in table.items():

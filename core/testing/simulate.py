@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -32,6 +32,7 @@ from sketchmo.core.model.body import JOINT_INDEX, LIMBS, N_JOINTS, figure_height
 from sketchmo.core.io.strokelog import write_stroke_log
 from sketchmo.core.model.examples import example_postures  # noqa: F401  (re-exported for tests)
 from sketchmo.core.search.features import azimuth_basis, project_azimuth  # noqa: F401
+from sketchmo.core.sketch.curves import arc_length, points_at, resample
 
 _J = JOINT_INDEX
 #: Limbs in the order the intended figure is rebuilt from the pelvis outwards.
@@ -128,17 +129,16 @@ def _round_corners(path: np.ndarray, rho: np.ndarray, n_arc: int = 12
 
 
 def _densify(pts: np.ndarray, step: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    m = max(int(s[-1] / step) + 2, 2)
-    st = np.linspace(0.0, s[-1], m)
-    return np.stack([np.interp(st, s, pts[:, 0]), np.interp(st, s, pts[:, 1])], axis=1), st
+    dense = resample(pts, step)
+    return dense, arc_length(dense)
 
 
 def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h: float,
-                 t0: float, rate: float, speed: float, snap: bool = False
-                 ) -> tuple[list[dict], float]:
-    """Pen events drawing the polyline ``path`` (canvas px) starting at time ``t0``."""
+                 t0: float, rate: float, speed: float, snap: bool = False,
+                 tremor: tuple[float, float] | None = None, pressure: float | None = None,
+                 sparse: bool = False) -> tuple[list[dict], float]:
+    """Pen events drawing the polyline ``path`` (canvas px) starting at time ``t0``
+    (``tremor``, ``pressure``, ``sparse``: see :class:`DrawnStroke`)."""
     corners = len(path) - 2
     rho = np.clip(np.abs(rng.normal(0.15, 0.08, size=corners)) * noise, 0.0, 0.45) \
         if noise > 0 else np.zeros(corners)
@@ -182,14 +182,25 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
         ts[1:-1] += rng.uniform(-0.1, 0.1, size=n - 1) * dt
     ts[-1] = t_acc
     ts = np.sort(ts)
-    sa = np.interp(ts, times, arcs)
-    xy = np.stack([np.interp(sa, s, dense[:, 0]), np.interp(sa, s, dense[:, 1])], axis=1)
+    if sparse:  # a flick: the pen reports only at the polyline's corners
+        ts = np.linspace(0.0, t_acc, len(path))
+        sa = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+        sa = sa * (total / max(sa[-1], 1e-9))
+    else:
+        sa = np.interp(ts, times, arcs)
+    xy = points_at(dense, s, sa)
+    if tremor is not None:  # physiological tremor: a wobble across the stroke in time
+        tang = np.gradient(xy, axis=0) if len(xy) > 1 else np.zeros_like(xy)
+        tang /= np.maximum(np.linalg.norm(tang, axis=1, keepdims=True), 1e-12)
+        amp, hz = tremor
+        xy = xy + np.stack([-tang[:, 1], tang[:, 0]], axis=1) * (
+            amp * np.sin(2 * np.pi * hz * ts + rng.uniform(0, 2 * np.pi)))[:, None]
     if noise > 0:  # digitiser noise, sample by sample
         xy += rng.normal(0.0, 0.3 * noise, size=xy.shape)
     if snap:  # a mouse reports whole pixels
         xy = np.round(xy)
     # Pressure: ramps in and out over a few tens of milliseconds.
-    pmax = rng.uniform(0.5, 0.9)
+    pmax = rng.uniform(0.5, 0.9) if pressure is None else pressure
     tin, tout = rng.uniform(0.02, 0.06), rng.uniform(0.02, 0.05)
     ramp = np.clip(np.minimum(ts / tin, (t_acc - ts) / tout), 0.0, 1.0)
     p = np.clip(pmax * (0.15 + 0.85 * ramp * ramp * (3 - 2 * ramp)) +
@@ -202,51 +213,25 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
     return events, t0 + t_acc
 
 
-def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Generator, *,
-                     noise: float = 1.0, canvas: tuple[float, float] = (600, 600),
-                     t0: float = 0.0, angle_sd_deg: float = 3.0, reverse_torso: float = 0.0,
-                     reverse_limbs: float = 0.0, mouse: bool = False) -> SimulatedPosture:
-    """Draw one 3D posture as a person would.
+@dataclass
+class DrawnStroke:
+    """One stroke to draw: its polyline (canvas px) and how it is drawn.
 
-    Parameters
-    ----------
-    joints3d : array, shape (12, 3)
-        Metres, Y up, :data:`~sketchmo.core.model.body.JOINTS` order.
-    azimuth : float
-        View azimuth in radians (camera at ``(sin a, 0, cos a)``).
-    rng : numpy.random.Generator
-    noise : float
-        Sloppiness, 0 = exact (see the module docstring).
-    canvas : (w, h)
-        Canvas size in pixels.
-    t0 : float
-        Time of the first sample, seconds.
-    angle_sd_deg : float
-        Limb-angle error of the intended figure at noise 1.
-    reverse_torso, reverse_limbs : float
-        Probabilities of drawing the torso pelvis → head, and a limb from its far end
-        (both break the habit, not the rules the labeller relies on).
-    mouse : bool
-        Whole-pixel positions and pressure 1.0, as a mouse reports them (default: a pen
-        tablet, sub-pixel positions and pressure ramps).
-
-    Returns
-    -------
-    SimulatedPosture
+    ``tremor``: (amplitude px, frequency Hz) of a wobble across the stroke; ``pressure``:
+    peak pressure (None = a pen's usual 0.5-0.9); ``sparse``: only the polyline's vertices
+    are sampled (a fast mouse flick gives 2-3 samples).
     """
-    joints3d = np.asarray(joints3d, dtype=np.float64)
-    if joints3d.shape != (N_JOINTS, 3) or not np.isfinite(joints3d).all():
-        raise ValueError(f"joints3d must be a finite (12, 3) array, not {joints3d.shape}")
-    noise = max(float(noise), 0.0)
-    true2 = project_azimuth(joints3d, azimuth)
-    fig2 = _intended_figure(true2, rng, noise, angle_sd_deg)
-    s, off, box = _fit_canvas(fig2, canvas, rng)
-    fig = _to_px(fig2, s, off, box)
-    true = _to_px(true2, s, off, box)
-    fig_h = float(figure_height(fig))
-    rate = rng.uniform(100.0, 200.0)
-    speed = rng.uniform(500.0, 1200.0)  # px/s peak-ish drawing speed
-    g = lambda name: fig[_J[name]]  # noqa: E731
+
+    path: np.ndarray
+    tremor: tuple[float, float] | None = None
+    pressure: float | None = None
+    sparse: bool = False
+
+
+def rule_paths(g, rng: np.random.Generator, noise: float, fig_h: float) -> list[np.ndarray]:
+    """The five strokes of the drawing rule as polylines (canvas px): torso head -> pelvis,
+    right arm, left arm, right leg, left leg, from the trunk outwards. ``g(name)`` gives the
+    intended figure's joint."""
 
     def overshoot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         # Move end b along a→b by a random over/undershoot (never past the middle).
@@ -275,13 +260,72 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
         knee = g(f"{side}_knee")
         paths.append(np.array([start, knee, overshoot(knee, g(f"{side}_foot"))]))
 
+    return paths
+
+
+def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Generator, *,
+                     noise: float = 1.0, canvas: tuple[float, float] = (600, 600),
+                     t0: float = 0.0, angle_sd_deg: float = 3.0, reverse_torso: float = 0.0,
+                     reverse_limbs: float = 0.0, mouse: bool = False,
+                     way: Callable | None = None) -> SimulatedPosture:
+    """Draw one 3D posture as a person would.
+
+    Parameters
+    ----------
+    joints3d : array, shape (12, 3)
+        Metres, Y up, :data:`~sketchmo.core.model.body.JOINTS` order.
+    azimuth : float
+        View azimuth in radians (camera at ``(sin a, 0, cos a)``).
+    rng : numpy.random.Generator
+    noise : float
+        Sloppiness, 0 = exact (see the module docstring).
+    canvas : (w, h)
+        Canvas size in pixels.
+    t0 : float
+        Time of the first sample, seconds.
+    angle_sd_deg : float
+        Limb-angle error of the intended figure at noise 1.
+    reverse_torso, reverse_limbs : float
+        Probabilities of drawing the torso pelvis → head, and a limb from its far end
+        (both break the habit, not the rules the labeller relies on).
+    mouse : bool
+        Whole-pixel positions and pressure 1.0, as a mouse reports them (default: a pen
+        tablet, sub-pixel positions and pressure ramps).
+    way : callable, optional
+        ``way(strokes, g, rng, fig_h) -> strokes``: re-draws the rule's five
+        :class:`DrawnStroke` the way a person does (see :mod:`.drawing_ways`); ``g(name)``
+        gives a joint of the intended figure.
+
+    Returns
+    -------
+    SimulatedPosture
+    """
+    joints3d = np.asarray(joints3d, dtype=np.float64)
+    if joints3d.shape != (N_JOINTS, 3) or not np.isfinite(joints3d).all():
+        raise ValueError(f"joints3d must be a finite (12, 3) array, not {joints3d.shape}")
+    noise = max(float(noise), 0.0)
+    true2 = project_azimuth(joints3d, azimuth)
+    fig2 = _intended_figure(true2, rng, noise, angle_sd_deg)
+    s, off, box = _fit_canvas(fig2, canvas, rng)
+    fig = _to_px(fig2, s, off, box)
+    true = _to_px(true2, s, off, box)
+    fig_h = float(figure_height(fig))
+    rate = rng.uniform(100.0, 200.0)
+    speed = rng.uniform(500.0, 1200.0)  # px/s peak-ish drawing speed
+    g = lambda name: fig[_J[name]]  # noqa: E731
+    paths = rule_paths(g, rng, noise, fig_h)
+    strokes = [DrawnStroke(p) for p in paths]
+    for i, st in enumerate(strokes):
+        if rng.random() < (reverse_torso if i == 0 else reverse_limbs):
+            st.path = st.path[::-1]
+    if way is not None:
+        strokes = way(strokes, g, rng, fig_h)
     w, h = canvas
     events: list[dict] = []
     t = float(t0)
-    for i, path in enumerate(paths):
-        if rng.random() < (reverse_torso if i == 0 else reverse_limbs):
-            path = path[::-1]
-        evs, t_end = _draw_stroke(path, rng, noise, fig_h, t, rate, speed, snap=mouse)
+    for st in strokes:
+        evs, t_end = _draw_stroke(st.path, rng, noise, fig_h, t, rate, speed, snap=mouse,
+                                  tremor=st.tremor, pressure=st.pressure, sparse=st.sparse)
         for ev in evs:  # the canvas clips the pen
             ev["x"] = min(max(ev["x"], 0.0), float(w))
             ev["y"] = min(max(ev["y"], 0.0), float(h))

@@ -1,0 +1,240 @@
+"""Phase 3 of sketch understanding: joints of a read figure.
+
+Given what each part of the figure was drawn as -- the trunk as one polyline from its head
+end to the pelvis (a drawn head loop or dot put in front of it), and each limb as a
+polyline -- place the 12 joints:
+
+- which trunk end is the head is decided from all limbs together (legs start at the
+  pelvis, arms on the upper trunk); the drawing direction only breaks ties. The same
+  decision orients each limb (its start is the end at the trunk);
+- neck = where the trunk crosses the line joining the two arms' starts (the nearest trunk
+  point if it does not); spine = halfway by arc length from neck to pelvis;
+- hands / feet = the limb ends away from the neck / pelvis; elbow / knee = the limb's
+  corner (:func:`sketchmo.core.sketch.corners.find_limb_corner`) put back on the pen's
+  samples, or its arc-length midpoint if it has none.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS
+from sketchmo.core.sketch.corners import find_limb_corner
+from sketchmo.core.sketch.curves import arc_length, nearest_on_polyline, point_at
+
+#: Cost (in trunk lengths) of reading a limb against its drawing direction, and of reading
+#: the trunk as drawn pelvis -> head. Small: only ties are decided by drawing direction.
+_REVERSE_LIMB_COST = 0.08
+_REVERSE_TORSO_COST = 0.03
+#: Arms start on this upper fraction of the trunk (by arc length from the head).
+UPPER_TORSO = 0.5
+#: Two arm starts closer than this (trunk lengths) define no line: side views.
+_SAME_POINT = 0.03
+#: The line through the arm starts may cross the trunk this far (in multiples of the
+#: starts' distance) beyond either start and still count.
+_LINE_MARGIN = 0.75
+#: A neck closer to the head end than this (trunk fraction) means no head was drawn; one
+#: farther than the second number means the arms were drawn from the hips.
+_NECK_AT_TOP = 0.03
+_NECK_AT_PELVIS = 0.9
+#: Joints of each limb: (corner, far end, root).
+LIMB_JOINTS = {
+    "right arm": ("r_elbow", "r_hand", "neck"), "left arm": ("l_elbow", "l_hand", "neck"),
+    "right leg": ("r_knee", "r_foot", "pelvis"), "left leg": ("l_knee", "l_foot", "pelvis"),
+}
+_J = JOINT_INDEX
+
+
+@dataclass
+class Figure:
+    """Joints placed on a read figure (canvas px, y down; NaN where unknown)."""
+
+    joints: np.ndarray
+    strokes: dict[str, np.ndarray] = field(default_factory=dict)
+    corner_found: dict[str, bool] = field(default_factory=dict)
+    neck_ok: bool = True
+    #: Arc length of the neck along ``strokes["torso"]`` (None without a trunk).
+    s_neck: float | None = None
+
+
+def orient_limb_cost(pts: np.ndarray, anchor: np.ndarray, scale: float) -> tuple[float, bool]:
+    """Best (cost, reversed) for a limb whose start must lie near the points ``anchor``."""
+    d0 = np.min(np.linalg.norm(anchor - pts[0], axis=1))
+    d1 = np.min(np.linalg.norm(anchor - pts[-1], axis=1))
+    fwd, rev = d0 / scale, d1 / scale + _REVERSE_LIMB_COST
+    return (fwd, False) if fwd <= rev else (rev, True)
+
+
+def head_is_last(torso: np.ndarray, limbs: dict[str, np.ndarray], scale: float) -> bool:
+    """True if the trunk's *last* point is the head (it was drawn pelvis -> head)."""
+    f = arc_length(torso) / max(arc_length(torso)[-1], 1e-12)
+    costs = []
+    for last in (False, True):
+        upper = torso[f >= 1.0 - UPPER_TORSO] if last else torso[f <= UPPER_TORSO]
+        pelvis = torso[:1] if last else torso[-1:]
+        c = _REVERSE_TORSO_COST if last else 0.0
+        for role, pts in limbs.items():
+            c += orient_limb_cost(pts, upper if "arm" in role else pelvis, scale)[0]
+        costs.append(c)
+    return costs[1] < costs[0]
+
+
+def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray,
+                    lo: float, hi: float) -> np.ndarray:
+    """Arc lengths where the polyline crosses the line p0 + v (p1 - p0), v in [lo, hi]."""
+    a, e = pts[:-1], np.diff(pts, axis=0)
+    r = p1 - p0
+
+    def cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
+
+    den = cross(r, e)
+    ok = np.abs(den) > 1e-12
+    den = np.where(ok, den, 1.0)
+    w = a - p0
+    v, u = cross(w, e) / den, cross(w, r) / den
+    hit = ok & (u >= 0.0) & (u <= 1.0) & (v >= lo) & (v <= hi)
+    return (arc_length(pts)[:-1] + u * np.linalg.norm(e, axis=1))[hit]
+
+
+def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarray) -> float:
+    """Arc length of the neck along the trunk from the arm starts."""
+    L = s_t[-1]
+    if len(starts) == 2 and np.linalg.norm(starts[1] - starts[0]) > _SAME_POINT * L:
+        p0, p1 = starts
+        cross = _line_crossings(p0, p1, torso, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
+        if len(cross):
+            pts_c = np.stack([point_at(torso, s_t, c) for c in cross])
+            return float(cross[np.argmin(np.linalg.norm(pts_c - 0.5 * (p0 + p1), axis=1))])
+        d = p1 - p0
+        u = np.clip(((torso - p0) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
+        return float(s_t[int(np.argmin(np.linalg.norm(torso - (p0 + u[:, None] * d), axis=1)))])
+    return nearest_on_polyline(np.mean(starts, axis=0), torso)[1]
+
+
+def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
+                cfg: Mapping[str, Any], warns: list[str]) -> None:
+    """Head, neck, spine and pelvis on the trunk; orients ``torso`` and ``limbs`` in place
+    (trunk head -> pelvis, limbs trunk -> far end)."""
+    scale = max(float(arc_length(torso)[-1]), 1e-6)
+    if head_is_last(torso, limbs, scale):
+        torso = torso[::-1].copy()
+    s_t = arc_length(torso)
+    L = s_t[-1]
+    upper = torso[s_t <= UPPER_TORSO * L]
+    for role in list(limbs):
+        if orient_limb_cost(limbs[role], upper if "arm" in role else torso[-1:], scale)[1]:
+            limbs[role] = limbs[role][::-1].copy()
+    arms = [r for r in ("right arm", "left arm") if r in limbs]
+    if not arms:
+        s_neck = float(cfg["neck_fraction"]) * L
+        warns.append(f"no arms: the neck is placed at {cfg['neck_fraction']:.0%} of the torso")
+    # Two passes so that hands and starts agree ("hand = the end away from the neck").
+    for _ in range(2 if arms else 0):
+        s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t)
+        neck = point_at(torso, s_t, s_neck)
+        flipped = False
+        for r in arms:
+            if np.linalg.norm(limbs[r][0] - neck) > np.linalg.norm(limbs[r][-1] - neck):
+                limbs[r] = limbs[r][::-1].copy()
+                flipped = True
+        if not flipped:
+            break
+    if s_neck < _NECK_AT_TOP * L:
+        fig.neck_ok = False
+        warns.append("the arms start at the very top of the torso: draw the head too "
+                     "(a circle, or the torso stroke from the top of the head)")
+    elif s_neck > _NECK_AT_PELVIS * L:
+        warns.append("the arms start near the pelvis: arms start at the shoulders")
+    frac = float(cfg["spine_fraction"])
+    fig.joints[_J["head"]], fig.joints[_J["pelvis"]] = torso[0], torso[-1]
+    fig.joints[_J["neck"]] = point_at(torso, s_t, s_neck)
+    fig.joints[_J["spine"]] = point_at(torso, s_t, s_neck + frac * (L - s_neck))
+    fig.strokes["torso"], fig.s_neck = torso, s_neck
+
+
+def place_trunk_without_torso(fig: Figure, limbs: dict[str, np.ndarray]) -> None:
+    """No trunk drawn: neck and pelvis from where the arms / legs start (orienting each
+    pair of limbs so that their starts are closest)."""
+    for a, b in (("right arm", "left arm"), ("right leg", "left leg")):
+        if a in limbs and b in limbs:
+            best = min(((np.linalg.norm((limbs[a][-1] if ra else limbs[a][0])
+                                        - (limbs[b][-1] if rb else limbs[b][0]))
+                         + 1e-6 * (ra + rb), ra, rb)
+                        for ra in (False, True) for rb in (False, True)))
+            if best[1]:
+                limbs[a] = limbs[a][::-1].copy()
+            if best[2]:
+                limbs[b] = limbs[b][::-1].copy()
+    for root, roles in (("neck", ("right arm", "left arm")), ("pelvis", ("right leg", "left leg"))):
+        starts = [limbs[r][0] for r in roles if r in limbs]
+        if starts:
+            fig.joints[_J[root]] = np.mean(starts, axis=0)
+
+
+def corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: np.ndarray,
+                  radius: float) -> np.ndarray:
+    """Put a corner found on the smoothed stroke onto the pen's own samples: among the raw
+    samples within ``radius`` of it, the one farthest from the chord start-end (the corner
+    vertex of a start-corner-end polyline; the spline rounds it by a few px)."""
+    near = raw[np.sum((raw - corner) ** 2, axis=1) <= radius * radius]
+    chord = end - start
+    cn = float(np.linalg.norm(chord))
+    if len(near) == 0 or cn < 1e-9:
+        return corner.copy()
+    rel = near - start
+    dist = np.abs(rel[:, 0] * chord[1] - rel[:, 1] * chord[0]) / cn
+    return near[int(np.argmax(dist))].copy()
+
+
+def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
+                cfg: Mapping[str, Any]) -> None:
+    """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
+    for role, (mid_name, end_name, root_name) in LIMB_JOINTS.items():
+        if role not in limbs:
+            continue
+        pts = limbs[role]
+        root = fig.joints[_J[root_name]]
+        if (np.isfinite(root).all()
+                and np.linalg.norm(pts[0] - root) > np.linalg.norm(pts[-1] - root)):
+            pts = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
+        k = find_limb_corner(pts, method=str(cfg["corner_method"]),
+                             min_bend_deg=float(cfg["min_corner_deg"]),
+                             window=int(cfg["straw_window"]), ratio=float(cfg["straw_ratio"]))
+        if k is None:
+            s = arc_length(pts)
+            fig.joints[_J[mid_name]] = point_at(pts, s, 0.5 * s[-1])
+        else:
+            fig.joints[_J[mid_name]] = corner_on_raw(raws[role], pts[k], pts[0], pts[-1],
+                                                     2.0 * float(cfg["resample_px"]))
+        fig.corner_found[role] = k is not None
+        fig.joints[_J[end_name]] = pts[-1]
+        fig.strokes[role] = pts
+
+
+def place_joints(torso: np.ndarray | None, limbs: dict[str, np.ndarray],
+                 raws: Mapping[str, np.ndarray], cfg: Mapping[str, Any],
+                 warns: list[str]) -> Figure:
+    """All joints of a read figure.
+
+    Parameters
+    ----------
+    torso : array, shape (m, 2), or None
+        The trunk polyline, head loop / dot in front if one was drawn.
+    limbs : dict role -> array (k, 2)
+        "right arm", "left arm", "right leg", "left leg" (any subset).
+    raws : dict role -> array (n, 2)
+        The pen samples each limb was drawn with (corners are put back on them).
+    """
+    fig = Figure(np.full((N_JOINTS, 2), np.nan))
+    limbs = dict(limbs)
+    if torso is not None:
+        place_trunk(fig, torso, limbs, cfg, warns)
+    else:
+        place_trunk_without_torso(fig, limbs)
+    place_limbs(fig, limbs, raws, cfg)
+    return fig

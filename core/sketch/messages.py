@@ -1,0 +1,104 @@
+"""Phase 4 of sketch understanding: which limbs are present, and what to tell the user.
+
+Messages name the real problem in the user's words: which part is missing ("no left leg
+found"), which stroke was left out and why ("stroke 7 looks like a ground line, not part
+of the figure"), which limb starts far from the trunk. They never ask to undo a stroke
+that was read as part of the figure.
+"""
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, STROKE_LIMBS
+from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import turning_angle_deg
+from sketchmo.core.sketch.figure import Figure
+
+#: Part names, in the order messages list them.
+PARTS = ("head", "torso", "right arm", "left arm", "right leg", "left leg")
+#: A ground line: nearly straight (chord / length above this) ...
+_GROUND_STRAIGHT = 0.9
+#: ... nearly level (|dy| below this fraction of |dx|) ...
+_GROUND_LEVEL = 0.3
+#: ... and no higher than this fraction of the figure's height above its lowest point.
+_GROUND_LOW = 0.15
+#: A scribble: its path is this many times its extent, or it turns this many degrees in all.
+_SCRIBBLE_PATH = 2.5
+_SCRIBBLE_TURN_DEG = 720.0
+
+
+def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
+    """Which of the 11 limbs are labelled, shape (11,) bool."""
+    present = np.zeros(N_LIMBS, dtype=bool)
+    for role, limb_ids in STROKE_LIMBS.items():
+        if role in fig.strokes or (role == "torso" and has_torso):
+            present[list(limb_ids)] = True
+    if not fig.neck_ok:
+        present[0] = False
+    present &= np.isfinite(yup[LIMB_FROM]).all(axis=1) & np.isfinite(yup[LIMB_TO]).all(axis=1)
+    return present
+
+
+def missing_parts(present: np.ndarray, has_head: bool) -> list[str]:
+    """Parts not found, in :data:`PARTS` order."""
+    out = [] if has_head and present[0] else ["head"]
+    out += [role for role, ids in STROKE_LIMBS.items()
+            if role != "torso" and not present[list(ids)].all()]
+    if not present[[1, 2]].all():
+        out.insert(1 if out and out[0] == "head" else 0, "torso")
+    return out
+
+
+def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
+                   min_len: float, complete: bool) -> str:
+    """Why stroke ``st`` is not part of the figure, in the user's words."""
+    name = f"stroke {st.index + 1}" if st is not None else "a stroke"
+    if st is None or st.is_dot:
+        return f"{name} is too short to be a part (at least {min_len:.0f} px): left out"
+    pts = st.pts
+    chord = float(np.linalg.norm(pts[-1] - pts[0]))
+    d = pts[-1] - pts[0]
+    if len(figure_pts):
+        lo_y = float(figure_pts[:, 1].max())
+        height = float(np.ptp(figure_pts[:, 1])) or 1.0
+        if (chord > _GROUND_STRAIGHT * st.length and abs(d[1]) < _GROUND_LEVEL * abs(d[0])
+                and pts[:, 1].mean() > lo_y - _GROUND_LOW * height):
+            return f"{name} looks like a ground line, not part of the figure"
+    extent = float(np.linalg.norm(np.ptp(pts, axis=0)))
+    if (st.length > _SCRIBBLE_PATH * max(extent, 1e-6)
+            or turning_angle_deg(pts).sum() > _SCRIBBLE_TURN_DEG):
+        return f"{name} looks like a scribble, not part of the figure"
+    if len(figure_pts):
+        gap = float(np.min(np.linalg.norm(figure_pts[None, :, :] - pts[::4, None, :], axis=-1)))
+        if gap > tol:
+            return f"{name} does not touch the figure: left out"
+    if complete:
+        return f"{name} is extra: the figure already has a head, torso, two arms and two legs"
+    return f"{name} does not fit the figure as an arm, leg or torso: left out"
+
+
+def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
+                    cfg: Mapping[str, Any]) -> list[str]:
+    """Limbs that start far from the trunk (still labelled)."""
+    out: list[str] = []
+    torso = fig.strokes.get("torso")
+    if torso is None:
+        return out
+    L = float(np.linalg.norm(np.diff(torso, axis=0), axis=1).sum())
+    tol = float(cfg["attach_tolerance"]) * L
+    n_upper = max(int(len(torso) * 0.5), 1)
+    for role, pts in fig.strokes.items():
+        if role == "torso":
+            continue
+        which = ", ".join(f"stroke {i + 1}" for i in roles_of.get(role, ()))
+        if "arm" in role:
+            d = float(np.min(np.linalg.norm(torso[:n_upper] - pts[0], axis=1)))
+            where, rule = "torso", "arms start at the torso"
+        else:
+            d = float(np.linalg.norm(pts[0] - torso[-1]))
+            where, rule = "pelvis", "legs start at the pelvis"
+        if d > tol:
+            out.append(f"{which} ({role}) starts far from the {where} ({d:.0f} px): {rule}")
+    return out

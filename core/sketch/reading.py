@@ -1,0 +1,492 @@
+"""Phase 2 of sketch understanding: which strokes are which part of the figure.
+
+A posture is whatever strokes the person drew: any count, any order, any direction. The
+reader
+
+1. sets aside closed loops and dots (head candidates);
+2. splits the other strokes where they cross each other and where another stroke's end
+   touches them (a merged-arms stroke at the trunk, an inverted-V legs stroke at the
+   pelvis, a trunk at the arms' starts), giving *pieces*;
+3. enumerates readings: a trunk (a run of pieces of one stroke, or two runs of two strokes
+   joined end to end), oriented either way, an optional head loop / dot at its top, and
+   two arms and two legs, each a run of pieces not in the trunk; everything else is
+   ignored;
+4. scores each reading by how plausible a stick figure it is -- limb lengths relative to
+   the trunk, where the limbs meet the trunk, which way they point -- with priors measured
+   on CMU bodies from many views (:mod:`sketchmo.core.sketch.priors_table`), plus costs
+   for a missing part and for an ignored piece; keeps the best.
+
+The rule's reading (strokes in the order torso, right arm, left arm, right leg, left leg)
+is scored the same way and wins unless an inferred reading beats it by ``rule_margin``:
+drawings that follow the rule read exactly as before. Left and right come from the rule's
+order; an inferred reading calls the earlier-drawn arm (leg) the right one and marks the
+posture left/right-ambiguous.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from sketchmo.core.model.body import STROKES
+from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, resample,
+                                         sub_polyline)
+from sketchmo.core.sketch.priors_table import PRIORS
+
+LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
+#: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
+_CROSS_POINTS = 48
+#: Top-scoring limb candidates per role kept when pairing them (more never won in the
+#: drawing benchmark; fewer keeps a 12-stroke drawing fast).
+_TOP_LIMBS = 6
+#: Points along a run tested for lying on the trunk.
+_OVERLAP_SAMPLES = 8
+#: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
+_TRUNK_POINTS = 24
+#: Longest run of pieces of one stroke read as one part.
+_MAX_RUN = 3
+
+
+@dataclass
+class Piece:
+    stroke: int
+    order: int
+    pts: np.ndarray
+    length: float
+
+
+@dataclass
+class Run:
+    """Consecutive pieces (or, for a trunk, two runs joined end to end)."""
+
+    pieces: tuple[int, ...]
+    mask: int
+    pts: np.ndarray
+    length: float
+    key: tuple[int, int]        # (stroke, first piece order): drawing order
+    strokes: tuple[int, ...]
+
+
+@dataclass
+class Blob:
+    """A closed loop or a dot: a head candidate."""
+
+    stroke: int
+    centre: np.ndarray
+    radius: float
+    mask: int = 0           # the pieces of a loop (it may also be read as a limb)
+
+
+@dataclass
+class Reading:
+    """One way of reading the strokes as a figure.
+
+    ``torso`` runs from the head (a loop's top or a dot when one was drawn) to the pelvis;
+    ``limbs`` map a role to its polyline from the trunk end; ``roles`` map a stroke index
+    to the parts it was read as.
+    """
+
+    kind: str
+    cost: float
+    torso: np.ndarray | None = None
+    torso_strokes: tuple[int, ...] = ()
+    head_stroke: int | None = None
+    limbs: dict[str, np.ndarray] = field(default_factory=dict)
+    limb_strokes: dict[str, tuple[int, ...]] = field(default_factory=dict)
+    raws: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def roles(self) -> dict[int, list[str]]:
+        out: dict[int, list[str]] = {}
+        for s in self.torso_strokes:
+            out.setdefault(s, []).append("torso")
+        if self.head_stroke is not None:
+            out.setdefault(self.head_stroke, []).append("head")
+        for role, strokes in self.limb_strokes.items():
+            for s in strokes:
+                out.setdefault(s, []).append(role)
+        return out
+
+
+def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped."""
+    h = PRIORS[name]
+    cost = np.asarray(h["cost"])
+    n = len(cost)
+    idx = np.clip(((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int), 0, n - 1)
+    return np.minimum(cost[idx], cap)
+
+
+# -- pieces ----------------------------------------------------------------------------
+
+def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
+               ) -> tuple[list[Blob], list[CleanStroke]]:
+    """Dots and closed loops (head candidates), and the strokes that are not dots (loops
+    included: a folded arm can look like one)."""
+    blobs, lines = [], []
+    for st in strokes:
+        if st.is_dot:
+            blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
+            continue
+        gap = float(np.linalg.norm(st.pts[-1] - st.pts[0]))
+        ext = np.ptp(st.pts, axis=0)
+        round_enough = ext.min() > 0.4 * ext.max()
+        if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
+            centre = st.pts.mean(axis=0)
+            radius = float(np.mean(np.linalg.norm(st.pts - centre, axis=1)))
+            blobs.append(Blob(st.index, centre, radius))
+        lines.append(st)
+    return blobs, lines
+
+
+def _crossings(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Arc lengths along ``a`` where it crosses ``b`` (both polylines)."""
+    p, r = a[:-1], np.diff(a, axis=0)
+    q, s = b[:-1], np.diff(b, axis=0)
+    rxs = r[:, None, 0] * s[None, :, 1] - r[:, None, 1] * s[None, :, 0]
+    qp = q[None, :, :] - p[:, None, :]
+    ok = np.abs(rxs) > 1e-12
+    den = np.where(ok, rxs, 1.0)
+    t = (qp[..., 0] * s[None, :, 1] - qp[..., 1] * s[None, :, 0]) / den
+    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / den
+    hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    i, _ = np.nonzero(hit)
+    return arc_length(a)[i] + t[hit] * np.linalg.norm(r[i], axis=1)
+
+
+def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float) -> list[Piece]:
+    """Cut strokes where they cross each other and where another stroke's end touches them."""
+    coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
+    ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
+    owner = np.repeat(np.arange(len(lines)), 2)
+    pieces: list[Piece] = []
+    for k, st in enumerate(lines):
+        cuts = []
+        others = owner != k
+        if others.any():
+            d, s = nearest_on_polyline_many(ends[others], st.pts)
+            cuts.extend(s[d < tol])
+        for m, other in enumerate(coarse):
+            if m != k:
+                cuts.extend(_crossings(coarse[k], other))
+        L = st.length
+        cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
+        bounds = [0.0]
+        for c in cuts:
+            if c - bounds[-1] >= min_piece:
+                bounds.append(float(c))
+        bounds.append(L)
+        s_st = arc_length(st.pts)
+        for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:])):
+            pts = sub_polyline(st.pts, s_st, s0, s1)
+            pieces.append(Piece(st.index, j, pts, float(s1 - s0)))
+    return pieces
+
+
+def runs_of(pieces: Sequence[Piece]) -> list[Run]:
+    """Runs of consecutive pieces of one stroke (up to _MAX_RUN, and every whole stroke)."""
+    by_stroke: dict[int, list[int]] = {}
+    for i, p in enumerate(pieces):
+        by_stroke.setdefault(p.stroke, []).append(i)
+    out = []
+    for stroke, ids in by_stroke.items():
+        for a in range(len(ids)):
+            for b in range(a, len(ids)):
+                if b - a + 1 > _MAX_RUN and not (a == 0 and b == len(ids) - 1):
+                    continue
+                sel = ids[a:b + 1]
+                pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
+                out.append(Run(tuple(sel), sum(1 << i for i in sel), pts,
+                               sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
+                               (stroke,)))
+    return out
+
+
+# -- scoring ---------------------------------------------------------------------------
+
+@dataclass
+class _Trunk:
+    pts: np.ndarray            # head -> pelvis
+    mask: int
+    strokes: tuple[int, ...]
+    cost: float
+    blob: Blob | None = None
+
+
+def _limb_costs(trunk: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+                cfg: Mapping[str, Any], samples: np.ndarray | None = None,
+                tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of each run as an arm and as a leg, rooted at either end.
+
+    Parameters
+    ----------
+    trunk : array, shape (m, 2), head -> pelvis
+    ends : array, shape (R, 2, 2)
+        Each run's first and last point.
+    lengths : array, shape (R,)
+    samples : array, shape (R, k, 2), optional
+        Points along each run: the fraction of them within ``tol`` of the trunk costs
+        ``overlap_cost`` (a limb drawn on top of the trunk is more likely a trunk piece).
+
+    Returns
+    -------
+    arm, leg : arrays, shape (R, 2)
+        ``[r, k]``: run r with its end k at the trunk.
+    """
+    L = max(float(arc_length(trunk)[-1]), 1e-6)
+    up = trunk[0] - trunk[-1]
+    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
+    flat = ends.reshape(-1, 2)
+    d_trunk, s_trunk = nearest_on_polyline_many(flat, trunk)
+    d_trunk, frac = d_trunk.reshape(-1, 2), (s_trunk / L).reshape(-1, 2)
+    d_pelvis = np.linalg.norm(ends - trunk[-1], axis=-1)
+    v = ends[:, ::-1] - ends             # root -> far end, for k = 0, 1
+    vn = np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
+    cos_up = (v @ up) / vn
+    log_len = np.log(np.maximum(lengths / L, 1e-6))[:, None]
+    reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
+    arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
+           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
+    leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
+           + prior_cost("log_leg", log_len, cap) + reverse)
+    if samples is not None and len(samples):
+        d_on = nearest_on_polyline_many(samples.reshape(-1, 2), trunk)[0].reshape(samples.shape[:2])
+        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=1)[:, None]
+        arm, leg = arm + over, leg + over
+    return arm, leg
+
+
+def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
+                keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
+    """The ``keep`` cheapest ways to pick two disjoint runs (or fewer, each absent one
+    costing ``missing``): (cost, mask, run ids)."""
+    order = [int(i) for i in np.argsort(cost) if valid[i]][:_TOP_LIMBS]
+    out = [(2 * missing, 0, ())]
+    for x, a in enumerate(order):
+        out.append((cost[a] + missing, masks[a], (a,)))
+        for b in order[x + 1:]:
+            if not masks[a] & masks[b]:
+                out.append((cost[a] + cost[b], masks[a] | masks[b], (a, b)))
+    out.sort(key=lambda t: t[0])
+    return out[:keep]
+
+
+def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
+            cfg: Mapping[str, Any]) -> list[_Trunk]:
+    """Every trunk the reader tries: each run either way, two whole-stroke-end runs joined
+    end to end, each with or without a head blob at its top."""
+    base: list[_Trunk] = []
+    for r in runs:
+        for pts in (r.pts, r.pts[::-1]):
+            base.append(_Trunk(pts, r.mask, r.strokes, 0.0))
+    stroke_len = {}
+    for p in pieces:
+        stroke_len[p.stroke] = stroke_len.get(p.stroke, 0) + 1
+    ends_at = [r for r in runs if r.pieces and (pieces[r.pieces[0]].order == 0
+                                                 or pieces[r.pieces[-1]].order
+                                                 == stroke_len[r.strokes[0]] - 1)]
+    join_cost = float(cfg["join_cost"])
+    for a in ends_at:
+        for b in ends_at:
+            if a.strokes[0] == b.strokes[0]:
+                continue
+            for pa in (a.pts, a.pts[::-1]):
+                for pb in (b.pts, b.pts[::-1]):
+                    gap = float(np.linalg.norm(pa[-1] - pb[0]))
+                    if gap < tol:
+                        base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                                           a.strokes + b.strokes, join_cost))
+    out = list(base)
+    sd = float(cfg["attach_sd"])
+    for t in base:
+        L = max(float(arc_length(t.pts)[-1]), 1e-6)
+        for bl in blobs:
+            off = bl.centre - t.pts[0]
+            dist = float(np.linalg.norm(off))
+            gap = abs(dist - bl.radius)
+            if gap < 2 * tol and dist > 1e-6:
+                top = bl.centre + off / dist * bl.radius
+                if not t.mask & bl.mask:
+                    out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
+                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl))
+    return out
+
+
+# -- search ----------------------------------------------------------------------------
+
+@dataclass
+class _Setup:
+    strokes: dict[int, CleanStroke]
+    blobs: list[Blob]
+    pieces: list[Piece]
+    runs: list[Run]
+    ends: np.ndarray           # (R, 2, 2)
+    samples: np.ndarray        # (R, k, 2) interior points of each run
+    lengths: np.ndarray        # (R,)
+    ignore: np.ndarray         # (R,) ignore cost of each run's pieces
+    piece_ignore: np.ndarray   # (P,)
+    blob_ignore: float
+    tol: float
+
+
+def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
+           split: bool = True) -> _Setup:
+    tol = float(cfg["touch_fraction"]) * size
+    blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
+    if split:
+            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size)
+    else:  # whole strokes: all the rule's reading needs
+        pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
+    runs = runs_of(pieces)
+    ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
+    lengths = np.array([r.length for r in runs])
+    samples = np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
+                        [:_OVERLAP_SAMPLES] for r in runs]) if runs else np.zeros((0, 0, 2))
+    # Ignoring a piece costs a little plus its length (in figure sizes): a long stroke
+    # left out is less likely than a short tick.
+    piece_ignore = np.array([float(cfg["ignore_piece_cost"])
+                             + float(cfg["ignore_length_cost"]) * p.length / max(size, 1e-6)
+                             for p in pieces])
+    ignore = np.array([piece_ignore[list(r.pieces)].sum() for r in runs])
+    for bl in blobs:
+        bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
+    return _Setup({s.index: s for s in strokes}, blobs, pieces, runs, ends, samples, lengths, ignore,
+                  piece_ignore, float(cfg["ignore_piece_cost"]), tol)
+
+
+def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
+              arm_roots: Sequence[int], legs: Sequence[int], leg_roots: Sequence[int],
+              su: _Setup) -> Reading:
+    """A :class:`Reading` from chosen runs (the earlier-drawn of a pair is the right one)."""
+    rd = Reading(kind, cost)
+    if trunk is not None:
+        rd.torso, rd.torso_strokes = trunk.pts, trunk.strokes
+        rd.head_stroke = trunk.blob.stroke if trunk.blob is not None else None
+    for names, ids, roots in ((("right arm", "left arm"), arms, arm_roots),
+                              (("right leg", "left leg"), legs, leg_roots)):
+        pairs = sorted(zip(ids, roots), key=lambda t: su.runs[t[0]].key)
+        for role, (r, k) in zip(names, pairs):
+            run = su.runs[r]
+            rd.limbs[role] = run.pts if k == 0 else run.pts[::-1]
+            rd.limb_strokes[role] = run.strokes
+            rd.raws[role] = su.strokes[run.strokes[0]].raw
+    return rd
+
+
+def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
+    """The most plausible reading of the strokes as a figure (None: nothing to read)."""
+    if not su.runs:
+        return None
+    missing = float(cfg["missing_part_cost"])
+    masks = [r.mask for r in su.runs]
+    dots = [bl for bl in su.blobs if not bl.mask]
+    total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
+    best: tuple[float, Any] | None = None
+    min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
+    for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg):
+        L = float(arc_length(t.pts)[-1])
+        if L < min_trunk:
+            continue
+        coarse = resample(t.pts, L / _TRUNK_POINTS)
+        arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
+        valid = np.array([not (m & t.mask) for m in masks])
+        arm_k, leg_k = np.argmin(arm, axis=1), np.argmin(leg, axis=1)
+        arm_eff = arm.min(axis=1) - su.ignore
+        leg_eff = leg.min(axis=1) - su.ignore
+        trunk_ign = sum(su.piece_ignore[i] for i in range(len(su.pieces)) if t.mask >> i & 1)
+        dot_ign = su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
+        base = t.cost + total_ignore - trunk_ign - dot_ign
+        if best is not None and base + 4 * float(np.min(np.minimum(arm_eff, leg_eff).clip(max=missing))) > best[0]:
+            continue
+        arm_pairs = _best_pairs(arm_eff, masks, valid, missing, 8)
+        leg_pairs = _best_pairs(leg_eff, masks, valid, missing, 8)
+        for ca, ma, ia in arm_pairs:
+            for cl, ml, il in leg_pairs:
+                c = base + ca + cl
+                if not ma & ml and (best is None or c < best[0]):
+                    best = (c, (t, ia, [int(arm_k[i]) for i in ia], il, [int(leg_k[i]) for i in il]))
+    if best is None:
+        return None
+    c, (t, ia, ka, il, kl) = best
+    return _assemble("inferred", c, t, ia, ka, il, kl, su)
+
+
+def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading | None:
+    """The rule's reading: stroke i is part :data:`STROKES` [i]; scored like any other."""
+    whole = {}
+    for i, r in enumerate(su.runs):
+        st = su.strokes[r.strokes[0]]
+        if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
+            whole[r.strokes[0]] = i
+    missing = float(cfg["missing_part_cost"])
+    used = [whole.get(i) for i in range(min(n_strokes, len(STROKES)))]
+    used += [None] * (len(STROKES) - len(used))
+    ignored = sum(su.piece_ignore[i] for i, p in enumerate(su.pieces) if p.stroke >= len(STROKES))
+    ignored += su.blob_ignore * sum(b.stroke >= len(STROKES) and not b.mask for b in su.blobs)
+    best = None
+    trunk_run = used[0]
+    options = ([su.runs[trunk_run].pts, su.runs[trunk_run].pts[::-1]]
+               if trunk_run is not None else [None])
+    for pts in options:
+        c = ignored + (missing * 3 if pts is None else 0.0)
+        roots = []
+        if pts is not None:
+            # No overlap cost: the person said which stroke is which (an arm may hang
+            # along the trunk).
+            arm, leg = _limb_costs(resample(pts, su.runs[trunk_run].length / _TRUNK_POINTS),
+                                   su.ends, su.lengths, cfg)
+        for slot, r in enumerate(used[1:]):
+            if r is None or pts is None:
+                c += missing if r is None else 0.0
+                roots.append(0)
+                continue
+            costs = arm[r] if slot < 2 else leg[r]
+            roots.append(int(np.argmin(costs)))
+            # A stroke the person drew as this part costs no more than the part missing.
+            c += min(float(costs.min()), missing)
+        if best is None or c < best[0]:
+            best = (c, pts, roots)
+    c, pts, roots = best
+    rd = Reading("rule", c)
+    if pts is not None:
+        # As drawn: the figure phase decides which end is the head exactly as before
+        # (drawing direction breaking ties), and orients the limbs to match.
+        rd.torso, rd.torso_strokes = su.runs[trunk_run].pts, (0,)
+    for slot, (role, r) in enumerate(zip(LIMB_ROLES, used[1:])):
+        if r is not None:
+            run = su.runs[r]
+            rd.limbs[role] = run.pts if pts is None or roots[slot] == 0 else run.pts[::-1]
+            rd.limb_strokes[role] = run.strokes
+            rd.raws[role] = su.strokes[run.strokes[0]].raw
+    return rd
+
+
+def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str, Any],
+                size: float) -> tuple[Reading | None, Reading | None]:
+    """The reading to use and the rule's reading (for messages).
+
+    Parameters
+    ----------
+    strokes : the posture's usable cleaned strokes (their ``index`` is the drawing order)
+    n_strokes : how many strokes the posture has (usable or not)
+    size : float
+        Figure size in px (touch tolerances are fractions of it).
+
+    Returns
+    -------
+    chosen, rule : Reading or None
+    """
+    whole = _setup(strokes, cfg, size, split=False)
+    rule = rule_reading(whole, n_strokes, cfg)
+    if rule is not None and (rule.cost <= float(cfg["rule_sure_cost"]) or not whole.runs):
+        return rule, rule
+    su = _setup(strokes, cfg, size)
+    inferred = infer_reading(su, cfg)
+    if rule is not None and (inferred is None
+                             or rule.cost <= inferred.cost + float(cfg["rule_margin"])):
+        return rule, rule
+    return inferred, rule
