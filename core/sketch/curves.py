@@ -79,6 +79,25 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     return points_at(points, s, np.linspace(0.0, total, m))
 
 
+def resample_count(points: np.ndarray, n: int) -> np.ndarray:
+    """``n`` points evenly spaced by arc length along a polyline, both ends kept.
+
+    Parameters
+    ----------
+    points : array, shape (m, 2), m >= 1
+    n : int, >= 2
+
+    Returns
+    -------
+    array, shape (n, 2)
+    """
+    points = np.asarray(points, dtype=np.float64)
+    s = arc_length(points)
+    if len(points) < 2 or s[-1] <= 0:
+        return np.repeat(points[:1], n, axis=0)
+    return points_at(points, s, np.linspace(0.0, s[-1], n))
+
+
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
     """Distance from a point to a polyline and the arc length of the nearest point on it.
 

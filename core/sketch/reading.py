@@ -34,7 +34,7 @@ import numpy as np
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, resample,
-                                         sub_polyline)
+                                         resample_count, sub_polyline)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -44,9 +44,13 @@ _CROSS_POINTS = 48
 #: drawing benchmark; fewer keeps a 12-stroke drawing fast).
 _TOP_LIMBS = 6
 #: Points along a run tested for lying on the trunk.
-_OVERLAP_SAMPLES = 8
+_OVERLAP_SAMPLES = 4
 #: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
-_TRUNK_POINTS = 24
+_TRUNK_POINTS = 12
+#: A closed loop is a head when its points' distance to its centre varies by less than
+#: this fraction (a drawn circle or oval; a merged-arms stroke with the hands together is
+#: not one).
+_LOOP_RADIUS_SPREAD = 0.3
 #: Longest run of pieces of one stroke read as one part.
 _MAX_RUN = 3
 
@@ -98,6 +102,10 @@ class Reading:
     limbs: dict[str, np.ndarray] = field(default_factory=dict)
     limb_strokes: dict[str, tuple[int, ...]] = field(default_factory=dict)
     raws: dict[str, np.ndarray] = field(default_factory=dict)
+    #: A rule reading good enough that no other is looked for.
+    sure: bool = False
+    #: A rule reading with a stroke that fits its part worse than the part missing.
+    capped: bool = False
 
     def roles(self) -> dict[int, list[str]]:
         out: dict[int, list[str]] = {}
@@ -136,8 +144,10 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         round_enough = ext.min() > 0.4 * ext.max()
         if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
             centre = st.pts.mean(axis=0)
-            radius = float(np.mean(np.linalg.norm(st.pts - centre, axis=1)))
-            blobs.append(Blob(st.index, centre, radius))
+            r = np.linalg.norm(st.pts - centre, axis=1)
+            # Round: about as far from its centre all the way (not hand-elbow-neck-...).
+            if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
+                blobs.append(Blob(st.index, centre, float(r.mean())))
         lines.append(st)
     return blobs, lines
 
@@ -172,6 +182,11 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float) -> 
         for m, other in enumerate(coarse):
             if m != k:
                 cuts.extend(_crossings(coarse[k], other))
+                # Where they come closest (an arms stroke passing beside the trunk).
+                d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
+                i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
+                if d2[i, j] < tol * tol:
+                    cuts.append(float(arc_length(coarse[k])[i]))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
         bounds = [0.0]
@@ -216,14 +231,41 @@ class _Trunk:
     blob: Blob | None = None
 
 
-def _limb_costs(trunk: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
-                cfg: Mapping[str, Any], samples: np.ndarray | None = None,
-                tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Cost of each run as an arm and as a leg, rooted at either end.
+def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from each point to each polyline and the arc length of the nearest point.
 
     Parameters
     ----------
-    trunk : array, shape (m, 2), head -> pelvis
+    qs : array, shape (Q, 2)
+    polys : array, shape (T, M, 2), M >= 2
+
+    Returns
+    -------
+    distances, arc lengths : arrays, shape (T, Q)
+    """
+    a, d = polys[:, :-1], np.diff(polys, axis=1)                      # (T, M-1, 2)
+    dd = np.maximum((d * d).sum(-1), 1e-12)                           # (T, M-1)
+    rel = qs[None, :, None, :] - a[:, None, :, :]                     # (T, Q, M-1, 2)
+    u = np.clip((rel * d[:, None]).sum(-1) / dd[:, None], 0.0, 1.0)   # (T, Q, M-1)
+    diff = rel - u[..., None] * d[:, None]
+    dist = (diff * diff).sum(-1)
+    j = np.argmin(dist, axis=2)                                       # (T, Q)
+    seg_len = np.sqrt(dd)
+    s0 = np.concatenate([np.zeros((len(polys), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    tt = np.arange(len(polys))[:, None]
+    return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
+            s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
+
+
+def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+                cfg: Mapping[str, Any], samples: np.ndarray | None = None,
+                tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Trunk polylines, head -> pelvis, evenly resampled (M points each).
     ends : array, shape (R, 2, 2)
         Each run's first and last point.
     lengths : array, shape (R,)
@@ -233,29 +275,29 @@ def _limb_costs(trunk: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
 
     Returns
     -------
-    arm, leg : arrays, shape (R, 2)
-        ``[r, k]``: run r with its end k at the trunk.
+    arm, leg : arrays, shape (T, R, 2)
+        ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk.
     """
-    L = max(float(arc_length(trunk)[-1]), 1e-6)
-    up = trunk[0] - trunk[-1]
-    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    n_t, n_r = len(trunks), len(ends)
+    L = np.maximum(np.linalg.norm(np.diff(trunks, axis=1), axis=-1).sum(1), 1e-6)[:, None, None]
+    up = trunks[:, 0] - trunks[:, -1]
+    up = up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
-    flat = ends.reshape(-1, 2)
-    d_trunk, s_trunk = nearest_on_polyline_many(flat, trunk)
-    d_trunk, frac = d_trunk.reshape(-1, 2), (s_trunk / L).reshape(-1, 2)
-    d_pelvis = np.linalg.norm(ends - trunk[-1], axis=-1)
-    v = ends[:, ::-1] - ends             # root -> far end, for k = 0, 1
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
+    d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_pelvis = np.linalg.norm(ends[None] - trunks[:, None, None, -1], axis=-1)  # (T, R, 2)
+    v = ends[:, ::-1] - ends                                         # root -> far end
     vn = np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
-    cos_up = (v @ up) / vn
-    log_len = np.log(np.maximum(lengths / L, 1e-6))[:, None]
+    cos_up = np.einsum("rkc,tc->trk", v, up) / vn[None]
+    log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
     arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
            + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
     leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
            + prior_cost("log_leg", log_len, cap) + reverse)
-    if samples is not None and len(samples):
-        d_on = nearest_on_polyline_many(samples.reshape(-1, 2), trunk)[0].reshape(samples.shape[:2])
-        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=1)[:, None]
+    if samples is not None and samples.size:
+        d_on = _nearest_batch(samples.reshape(-1, 2), trunks)[0].reshape(n_t, n_r, -1)
+        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=2)[..., None]
         arm, leg = arm + over, leg + over
     return arm, leg
 
@@ -286,16 +328,25 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     stroke_len = {}
     for p in pieces:
         stroke_len[p.stroke] = stroke_len.get(p.stroke, 0) + 1
-    ends_at = [r for r in runs if r.pieces and (pieces[r.pieces[0]].order == 0
-                                                 or pieces[r.pieces[-1]].order
-                                                 == stroke_len[r.strokes[0]] - 1)]
+    def pen_ends(r: Run) -> tuple[bool, bool]:
+        """Are the run's first / last points where the pen went down or up?"""
+        return (pieces[r.pieces[0]].order == 0,
+                pieces[r.pieces[-1]].order == stroke_len[r.strokes[0]] - 1)
+
+    ends_at = [r for r in runs if any(pen_ends(r))]
     join_cost = float(cfg["join_cost"])
     for a in ends_at:
+        a_first, a_last = pen_ends(a)
         for b in ends_at:
             if a.strokes[0] == b.strokes[0]:
                 continue
-            for pa in (a.pts, a.pts[::-1]):
-                for pb in (b.pts, b.pts[::-1]):
+            b_first, b_last = pen_ends(b)
+            # Two strokes make one trunk where one's pen-up meets the other's pen-down
+            # (or any two pen ends): never at a cut.
+            for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
+                for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
+                    if not (ok_a and ok_b):
+                        continue
                     gap = float(np.linalg.norm(pa[-1] - pb[0]))
                     if gap < tol:
                         base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
@@ -378,41 +429,53 @@ def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
 
 
 def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
-    """The most plausible reading of the strokes as a figure (None: nothing to read)."""
+    """The most plausible reading of the strokes as a figure (None: nothing to read).
+
+    All trunks are scored at once; they are then tried cheapest lower bound first (its
+    two best arms and two best legs, overlaps allowed), stopping once the bound passes
+    the best full reading found.
+    """
     if not su.runs:
         return None
     missing = float(cfg["missing_part_cost"])
     masks = [r.mask for r in su.runs]
     dots = [bl for bl in su.blobs if not bl.mask]
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
-    best: tuple[float, Any] | None = None
     min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
-    for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg):
-        L = float(arc_length(t.pts)[-1])
-        if L < min_trunk:
-            continue
-        coarse = resample(t.pts, L / _TRUNK_POINTS)
-        arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
-        valid = np.array([not (m & t.mask) for m in masks])
-        arm_k, leg_k = np.argmin(arm, axis=1), np.argmin(leg, axis=1)
-        arm_eff = arm.min(axis=1) - su.ignore
-        leg_eff = leg.min(axis=1) - su.ignore
-        trunk_ign = sum(su.piece_ignore[i] for i in range(len(su.pieces)) if t.mask >> i & 1)
-        dot_ign = su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
-        base = t.cost + total_ignore - trunk_ign - dot_ign
-        if best is not None and base + 4 * float(np.min(np.minimum(arm_eff, leg_eff).clip(max=missing))) > best[0]:
-            continue
-        arm_pairs = _best_pairs(arm_eff, masks, valid, missing, 8)
-        leg_pairs = _best_pairs(leg_eff, masks, valid, missing, 8)
+    trunks = [t for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
+              if float(arc_length(t.pts)[-1]) >= min_trunk]
+    if not trunks:
+        return None
+    coarse = np.stack([resample_count(t.pts, _TRUNK_POINTS) for t in trunks])
+    arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
+    valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
+    arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
+    arm_eff = np.where(valid, arm.min(axis=2) - su.ignore, np.inf)
+    leg_eff = np.where(valid, leg.min(axis=2) - su.ignore, np.inf)
+    piece_bits = np.array([[t.mask >> i & 1 for i in range(len(su.pieces))] for t in trunks])
+    base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
+            - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
+                        for t in trunks]))
+
+    def two_best(eff: np.ndarray) -> np.ndarray:
+        e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
+        return e.sum(axis=1) if e.shape[1] == 2 else e.sum(axis=1) + missing
+
+    lower = base + two_best(arm_eff) + two_best(leg_eff)
+    best: tuple[float, Any] | None = None
+    for ti in np.argsort(lower):
+        if best is not None and lower[ti] >= best[0]:
+            break
+        arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, 8)
+        leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, 8)
         for ca, ma, ia in arm_pairs:
             for cl, ml, il in leg_pairs:
-                c = base + ca + cl
+                c = base[ti] + ca + cl
                 if not ma & ml and (best is None or c < best[0]):
-                    best = (c, (t, ia, [int(arm_k[i]) for i in ia], il, [int(leg_k[i]) for i in il]))
-    if best is None:
-        return None
-    c, (t, ia, ka, il, kl) = best
-    return _assemble("inferred", c, t, ia, ka, il, kl, su)
+                    best = (c, (ti, ia, il))
+    c, (ti, ia, il) = best
+    return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[ti, i]) for i in ia], il,
+                     [int(leg_k[ti, i]) for i in il], su)
 
 
 def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading | None:
@@ -428,17 +491,20 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     ignored = sum(su.piece_ignore[i] for i, p in enumerate(su.pieces) if p.stroke >= len(STROKES))
     ignored += su.blob_ignore * sum(b.stroke >= len(STROKES) and not b.mask for b in su.blobs)
     best = None
+    capped: dict[int, bool] = {}
     trunk_run = used[0]
     options = ([su.runs[trunk_run].pts, su.runs[trunk_run].pts[::-1]]
                if trunk_run is not None else [None])
     for pts in options:
+        capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
         roots = []
         if pts is not None:
             # No overlap cost: the person said which stroke is which (an arm may hang
             # along the trunk).
-            arm, leg = _limb_costs(resample(pts, su.runs[trunk_run].length / _TRUNK_POINTS),
-                                   su.ends, su.lengths, cfg)
+            arm, leg = _limb_costs(resample_count(pts, _TRUNK_POINTS)[None], su.ends,
+                                   su.lengths, cfg)
+            arm, leg = arm[0], leg[0]
         for slot, r in enumerate(used[1:]):
             if r is None or pts is None:
                 c += missing if r is None else 0.0
@@ -446,12 +512,16 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
                 continue
             costs = arm[r] if slot < 2 else leg[r]
             roots.append(int(np.argmin(costs)))
-            # A stroke the person drew as this part costs no more than the part missing.
+            # A stroke the person drew as this part costs no more than the part missing
+            # (but then the rule's reading is not sure).
             c += min(float(costs.min()), missing)
+            capped[id(pts)] = capped.get(id(pts), False) or float(costs.min()) > missing
         if best is None or c < best[0]:
             best = (c, pts, roots)
     c, pts, roots = best
     rd = Reading("rule", c)
+    rd.capped = capped[id(pts)]
+    rd.sure = c <= float(cfg["rule_sure_cost"]) and not rd.capped
     if pts is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -482,11 +552,11 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str
     """
     whole = _setup(strokes, cfg, size, split=False)
     rule = rule_reading(whole, n_strokes, cfg)
-    if rule is not None and (rule.cost <= float(cfg["rule_sure_cost"]) or not whole.runs):
+    if rule is not None and (rule.sure or not whole.runs):
         return rule, rule
     su = _setup(strokes, cfg, size)
     inferred = infer_reading(su, cfg)
-    if rule is not None and (inferred is None
-                             or rule.cost <= inferred.cost + float(cfg["rule_margin"])):
+    margin = float(cfg["rule_margin"]) if rule is not None and not rule.capped else 0.0
+    if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):
         return rule, rule
     return inferred, rule

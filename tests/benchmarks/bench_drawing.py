@@ -1,0 +1,192 @@
+"""Drawing-way benchmark: real CMU postures drawn the ways people draw stick figures.
+
+Each way (:data:`sketchmo.core.testing.drawing_ways.WAYS`: the rule, a head circle, another
+stroke order, merged arms and legs, the torso in two strokes, an extra stroke first or
+last, strokes backwards, heavy tremor with near-zero pressure, 2-3 samples a stroke,
+left / right swapped, the torso drawn on into a leg) re-draws simulated sketches
+(noise 1, random azimuth) of random frames of the *held-out* CMU subjects (09, 16, 127, 03;
+the figure reader's priors and thresholds were tuned on 02, 05, 14, 49). Each drawing goes
+through stroke log -> labelling -> retrieval on the shared CMU library, and the table
+gives per way:
+
+- labelled / warned / rejected: complete without a message / usable with messages or
+  missing parts / nothing to match;
+- rule %: postures read in the rule's order;
+- joint error: distance of each labelled joint from the one the simulated person meant,
+  % of the figure height (median / p90; for an inferred reading, whose left and right are
+  undecided, the better of the reading and its left/right swap);
+- top-1 / top-4: the sketched posture among the first 1 / 4 candidates (benchmark rule of
+  bench_retrieval.py). For the "left/right swapped" way and for postures flagged
+  ``lr_ambiguous`` it counts when either the labelled or the mirrored reading finds it
+  (retrieval searches both for a flagged posture);
+- label ms: median labelling time (contended machine: indicative only).
+
+Run by hand::
+
+    python tests/benchmarks/bench_drawing.py [--trials 100] [--seed 1] [--quick]
+
+Writes tests/benchmarks/results/drawing.txt and drawing.png (not with --quick).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sketchmo.core.config import load_config
+from sketchmo.core.io.strokelog import parse_stroke_log
+from sketchmo.core.library.cache import open_index
+from sketchmo.core.model.body import figure_height
+from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
+from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.testing.drawing_ways import WAYS
+from sketchmo.core.testing.evaluate import same_posture
+from sketchmo.core.testing.simulate import simulate_posture
+
+SHARED = Path(__file__).resolve().parents[3] / "shared"
+RESULTS = Path(__file__).resolve().parent / "results"
+HELD_OUT = ("09", "16", "127", "03")
+CANVAS = (600, 600)
+
+
+def draw_and_label(body: np.ndarray, azimuth: float, way, rng, cfg: dict):
+    """Simulate, write / read as a stroke log, label: (LabelledPosture, sim, seconds)."""
+    sim = simulate_posture(body, azimuth, rng, noise=1.0, canvas=CANVAS, way=way)
+    text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                     + [json.dumps(e) for e in sim.events])
+    log = parse_stroke_log(text)
+    t = time.perf_counter()
+    lp = label_posture(log.postures[0], cfg["sketch"], canvas=log.canvas)
+    return lp, sim, time.perf_counter() - t
+
+
+def joint_errors(lp, sim) -> np.ndarray:
+    """Per-joint error in % of figure height (the better left/right reading if undecided)."""
+    h = float(figure_height(sim.joints_px))
+    errs = [np.linalg.norm(lp.joints_px - sim.joints_px, axis=1) / h * 100.0]
+    if lp.lr_ambiguous:
+        errs.append(np.linalg.norm(lp.swapped().joints_px - sim.joints_px, axis=1) / h * 100.0)
+    best = min(errs, key=lambda e: np.nanmedian(e) if np.isfinite(e).any() else np.inf)
+    return best
+
+
+def found(retr: Retriever, feats: list[SketchFeature], truth, motion: str, frame: int,
+          fps: float) -> tuple[bool, bool]:
+    """(top-1, top-4) success over one or more readings of the sketch."""
+    top1 = top4 = False
+    for f in feats:
+        cands = retr.candidates(f, 4)
+        ok = [same_posture(c.body, truth, c.motion, c.frame, motion, frame, fps) for c in cands]
+        top1 |= bool(ok[:1] and ok[0])
+        top4 |= any(ok)
+    return top1, top4
+
+
+def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict,
+                seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    counts = {"labelled": 0, "warned": 0, "rejected": 0, "rule": 0, "top1": 0, "top4": 0}
+    jerr, times = [], []
+    for motion, frame, az in trials:
+        info = opened.index.motions[motion]
+        truth = opened.motion_body(info.id)[frame]
+        lp, sim, dt = draw_and_label(truth, az, way, rng, cfg)
+        times.append(dt)
+        kind = ("rejected" if not lp.usable else
+                "labelled" if lp.complete and not lp.warnings else "warned")
+        counts[kind] += 1
+        counts["rule"] += lp.reading == "rule"
+        e = joint_errors(lp, sim)
+        jerr.extend(e[np.isfinite(e)])
+        feat = SketchFeature.from_labelled(lp)
+        feats = [feat, feat.mirrored()] if (lp.lr_ambiguous or name == "left/right swapped") \
+            else [feat]
+        t1, t4 = found(retr, feats, truth, info.id, frame, info.fps) if lp.usable else (False, False)
+        counts["top1"] += t1
+        counts["top4"] += t4
+    n = max(len(trials), 1)
+    jerr = np.asarray(jerr) if jerr else np.array([np.nan])
+    return {"way": name, **{k: 100.0 * v / n for k, v in counts.items()},
+            "joint_med": float(np.median(jerr)), "joint_p90": float(np.percentile(jerr, 90)),
+            "ms": 1000.0 * float(np.median(times)), "ms_max": 1000.0 * float(np.max(times))}
+
+
+def table(rows: list[dict]) -> str:
+    head = (f"{'way':<20} | labelled / warned / rejected % | rule % | joint err %H med / p90 "
+            f"| top-1 % | top-4 % | label ms med / max")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['way']:<20} | {r['labelled']:8.0f} / {r['warned']:6.0f} / "
+                     f"{r['rejected']:8.0f} | {r['rule']:6.0f} | {r['joint_med']:11.2f} / "
+                     f"{r['joint_p90']:5.2f} | {r['top1']:7.1f} | {r['top4']:7.1f} | "
+                     f"{r['ms']:8.1f} / {r['ms_max']:5.0f}")
+    return "\n".join(lines)
+
+
+def plot(rows: list[dict], path: Path) -> None:
+    """Bars of top-4 per way, with the rule baseline - 3 points as a line (Pillow)."""
+    from PIL import Image, ImageDraw
+
+    w, h, left, bar = 900, 60 + 28 * len(rows), 170, 26
+    img = Image.new("RGB", (w, h), "white")
+    d = ImageDraw.Draw(img)
+    d.text((10, 8), "top-4 retrieval per way of drawing (held-out CMU subjects); "
+                    "line: rule baseline - 3 points", fill="black")
+    scale = (w - left - 60) / 100.0
+    base = rows[0]["top4"]
+    for i, r in enumerate(rows):
+        y = 34 + 28 * i
+        d.text((10, y + 6), r["way"], fill="black")
+        ok = r["top4"] >= base - 3.0
+        d.rectangle([left, y, left + r["top4"] * scale, y + bar - 6],
+                    fill=(80, 150, 80) if ok else (200, 90, 70))
+        d.text((left + r["top4"] * scale + 5, y + 6), f"{r['top4']:.0f} %", fill="black")
+    x = left + (base - 3.0) * scale
+    d.line([x, 30, x, h - 10], fill=(40, 40, 200), width=2)
+    img.save(path)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--trials", type=int, default=100, help="postures per way")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--quick", action="store_true",
+                    help="CI smoke: subject 09's library, 5 postures per way, no files written")
+    args = ap.parse_args()
+    cfg = load_config()
+    tmp = tempfile.TemporaryDirectory() if args.quick else None
+    if tmp is not None:
+        cfg["index"]["cache_dir"] = tmp.name
+        args.trials = min(args.trials, 5)
+    lib = SHARED / "mocap" / "cmu" / ("09" if args.quick else "")
+    opened = open_index(cfg, lib)
+    retr = Retriever(opened, cfg)
+    rng = np.random.default_rng(args.seed)
+    pool = [i for i, m in enumerate(opened.index.motions)
+            if Path(m.source).parent.name in HELD_OUT]
+    trials = []
+    for _ in range(args.trials):
+        mi = pool[int(rng.integers(len(pool)))]
+        n_frames = len(opened.motion_body(opened.index.motions[mi].id))
+        trials.append((mi, int(rng.integers(n_frames)), float(rng.uniform(0, 2 * np.pi))))
+    rows = [measure_way(name, way, trials, opened, retr, cfg, args.seed + 1)
+            for name, way in WAYS.items()]
+    text = (f"{len(trials)} postures per way from held-out CMU subjects {', '.join(HELD_OUT)}; "
+            f"library {lib.name or 'cmu'} ({len(opened.index.motions)} motions, "
+            f"{opened.index.n_projected:,} projected postures); noise 1, random azimuths\n"
+            + table(rows))
+    print(text)
+    if not args.quick:
+        RESULTS.mkdir(exist_ok=True)
+        (RESULTS / "drawing.txt").write_text(text + "\n")
+        plot(rows, RESULTS / "drawing.png")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
