@@ -16,7 +16,7 @@ from scipy import interpolate
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import arc_length, points_at
+from sketchmo.core.sketch.curves import arc_length, points_at, resample_count, turning_angle_deg
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -28,6 +28,14 @@ MAX_POINTS = 400
 #: this factor (plus the margin).
 _SPLINE_MARGIN_PX = 3.0
 _SPLINE_MAX_STRETCH = 1.25
+
+
+#: A scribble: its path is this many times its extent, or it turns this many degrees in all
+#: (a drawn circle is about 2.2 times its extent and turns 360 degrees).
+SCRIBBLE_PATH = 2.5
+SCRIBBLE_TURN_DEG = 720.0
+#: Points the turning is measured on (coarse: a shaky line must not add up to turns).
+_TURN_POINTS = 16
 
 
 class SketchError(SketchmoError, ValueError):
@@ -141,6 +149,16 @@ class CleanStroke:
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
+
+    @property
+    def is_scribble(self) -> bool:
+        """Far more path than extent, or turning round and round: not a body part."""
+        if self.is_dot:
+            return False
+        extent = float(np.linalg.norm(np.ptp(self.pts, axis=0)))
+        return (self.length > SCRIBBLE_PATH * max(extent, 1e-6)
+                or float(turning_angle_deg(resample_count(self.pts, _TURN_POINTS)).sum())
+                > SCRIBBLE_TURN_DEG)
 
 
 def clean_stroke(stroke: Any, i: int, cfg: Mapping[str, Any], min_len: float,

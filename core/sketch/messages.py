@@ -13,7 +13,6 @@ import numpy as np
 
 from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, STROKE_LIMBS
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import turning_angle_deg
 from sketchmo.core.sketch.figure import Figure
 
 #: Part names, in the order messages list them.
@@ -24,9 +23,6 @@ _GROUND_STRAIGHT = 0.9
 _GROUND_LEVEL = 0.3
 #: ... and no higher than this fraction of the figure's height above its lowest point.
 _GROUND_LOW = 0.15
-#: A scribble: its path is this many times its extent, or it turns this many degrees in all.
-_SCRIBBLE_PATH = 2.5
-_SCRIBBLE_TURN_DEG = 720.0
 
 
 def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
@@ -66,9 +62,7 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
         if (chord > _GROUND_STRAIGHT * st.length and abs(d[1]) < _GROUND_LEVEL * abs(d[0])
                 and pts[:, 1].mean() > lo_y - _GROUND_LOW * height):
             return f"{name} looks like a ground line, not part of the figure"
-    extent = float(np.linalg.norm(np.ptp(pts, axis=0)))
-    if (st.length > _SCRIBBLE_PATH * max(extent, 1e-6)
-            or turning_angle_deg(pts).sum() > _SCRIBBLE_TURN_DEG):
+    if st.is_scribble:
         return f"{name} looks like a scribble, not part of the figure"
     if len(figure_pts):
         gap = float(np.min(np.linalg.norm(figure_pts[None, :, :] - pts[::4, None, :], axis=-1)))

@@ -51,6 +51,9 @@ _TRUNK_POINTS = 12
 #: this fraction (a drawn circle or oval; a merged-arms stroke with the hands together is
 #: not one).
 _LOOP_RADIUS_SPREAD = 0.3
+#: Two strokes join into one trunk only if they turn by less than this at the joint
+#: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
+_JOIN_MIN_COS = 0.5
 #: Longest run of pieces of one stroke read as one part.
 _MAX_RUN = 3
 
@@ -317,6 +320,16 @@ def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missi
     return out[:keep]
 
 
+def _continues(pa: np.ndarray, pb: np.ndarray) -> bool:
+    """Does ``pb`` carry on from where ``pa`` ends (a torso drawn in two strokes), rather
+    than turn back (two legs from the pelvis)? Compares the chords of the third of each
+    next to the joint."""
+    ka, kb = max(len(pa) // 3, 1), max(len(pb) // 3, 1)
+    u, v = pa[-1] - pa[-1 - ka], pb[kb] - pb[0]
+    nu, nv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
+    return nu > 0 and nv > 0 and float(u @ v) / (nu * nv) > _JOIN_MIN_COS
+
+
 def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
             cfg: Mapping[str, Any]) -> list[_Trunk]:
     """Every trunk the reader tries: each run either way, two whole-stroke-end runs joined
@@ -348,7 +361,7 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
                     if not (ok_a and ok_b):
                         continue
                     gap = float(np.linalg.norm(pa[-1] - pb[0]))
-                    if gap < tol:
+                    if gap < tol and _continues(pa, pb):
                         base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
                                            a.strokes + b.strokes, join_cost))
     out = list(base)
@@ -397,11 +410,10 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     lengths = np.array([r.length for r in runs])
     samples = np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
                         [:_OVERLAP_SAMPLES] for r in runs]) if runs else np.zeros((0, 0, 2))
-    # Ignoring a piece costs a little plus its length (in figure sizes): a long stroke
-    # left out is less likely than a short tick.
-    piece_ignore = np.array([float(cfg["ignore_piece_cost"])
-                             + float(cfg["ignore_length_cost"]) * p.length / max(size, 1e-6)
-                             for p in pieces])
+    # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
+    # long stroke left out is less likely than a short tick.
+    piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
+                             * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
     ignore = np.array([piece_ignore[list(r.pieces)].sum() for r in runs])
     for bl in blobs:
         bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
@@ -521,7 +533,9 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     c, pts, roots = best
     rd = Reading("rule", c)
     rd.capped = capped[id(pts)]
-    rd.sure = c <= float(cfg["rule_sure_cost"]) and not rd.capped
+    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
+    n_missing = sum(r is None for r in used) + (pts is None) * 2
+    rd.sure = c - missing * n_missing <= float(cfg["rule_sure_cost"]) and not rd.capped
     if pts is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -554,7 +568,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str
     rule = rule_reading(whole, n_strokes, cfg)
     if rule is not None and (rule.sure or not whole.runs):
         return rule, rule
-    su = _setup(strokes, cfg, size)
+    # Scribbles are never a part: left out before reading (the messages say why).
+    su = _setup([st for st in strokes if not st.is_scribble], cfg, size)
     inferred = infer_reading(su, cfg)
     margin = float(cfg["rule_margin"]) if rule is not None and not rule.capped else 0.0
     if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):

@@ -117,9 +117,20 @@ def leg_from_trunk(strokes, g, rng, fig_h):
     return [DrawnStroke(np.concatenate([t, rl[1:]])), strokes[1], strokes[2], strokes[4]]
 
 
+def cluttered(strokes, g, rng, fig_h):
+    """Twelve strokes: a head circle, the torso in two, the four limbs, a ground line and
+    five scribbles around the figure (a busy kiosk drawing)."""
+    out = torso_two(head_circle(strokes, g, rng, fig_h)[1:], g, rng, fig_h)
+    out = head_circle(strokes, g, rng, fig_h)[:1] + out + [DrawnStroke(_ground(g, rng, fig_h))]
+    while len(out) < 12:
+        out.append(DrawnStroke(_scribble(g, rng, fig_h)))
+    return out
+
+
 WAYS: dict[str, Way] = {
     "rule": rule, "head circle": head_circle, "any order": any_order,
     "merged arms+legs": merged_limbs, "torso in two": torso_two, "extra first": extra_first,
     "extra last": extra_last, "backwards": backwards, "tremor+no pressure": tremor,
     "2-3 samples": sparse, "left/right swapped": lr_swapped, "leg from trunk": leg_from_trunk,
+    "cluttered, 12 strokes": cluttered,
 }

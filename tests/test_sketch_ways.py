@@ -1,0 +1,134 @@
+"""Real CMU postures drawn the ways people draw stick figures are read as the right figure;
+the rule's reading wins on rule drawings; the messages name the real problem."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from sketchmo.core.io.strokelog import parse_stroke_log
+from sketchmo.core.model.body import JOINT_INDEX, figure_height
+from sketchmo.core.sketch.label import LabelledPosture, label_posture
+from sketchmo.core.testing.drawing_ways import WAYS
+from sketchmo.core.testing.simulate import simulate_posture
+
+CANVAS = (600, 600)
+#: Subjects held out of the reader's tuning (its priors come from 02, 05, 14, 49).
+MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
+
+
+@pytest.fixture(scope="module")
+def bodies(shared) -> np.ndarray:
+    from sketchmo.core.library.scan import load_motion
+    rng = np.random.default_rng(11)
+    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
+             if (shared / "mocap" / "cmu" / m).is_file()]
+    assert len(found) >= 3
+    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(5)])
+
+
+def drawn(body: np.ndarray, way: str, rng: np.random.Generator):
+    sim = simulate_posture(body, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
+                           way=WAYS[way])
+    text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                     + [json.dumps(e) for e in sim.events])
+    log = parse_stroke_log(text)
+    return label_posture(log.postures[0], canvas=log.canvas), sim, log.postures[0]
+
+
+def joint_error(lp: LabelledPosture, sim) -> float:
+    """Median joint error, % of the figure height (the better side if left/right is open)."""
+    h = float(figure_height(sim.joints_px))
+    cands = [lp] + ([lp.swapped()] if lp.lr_ambiguous else [])
+    return min(float(np.nanmedian(np.linalg.norm(c.joints_px - sim.joints_px, axis=1))) / h * 100
+               for c in cands)
+
+
+@pytest.mark.parametrize("way, max_median, min_complete", [
+    ("rule", 3.0, 1.0), ("head circle", 3.0, 0.85), ("any order", 4.0, 0.75),
+    ("merged arms+legs", 3.0, 0.85), ("torso in two", 3.0, 0.85), ("extra first", 3.0, 0.85),
+    ("backwards", 3.0, 0.95), ("2-3 samples", 3.0, 0.95), ("tremor+no pressure", 3.5, 0.95),
+    ("leg from trunk", 3.0, 0.85), ("cluttered, 12 strokes", 4.0, 0.75),
+])
+def test_each_way_reads_as_the_right_figure(bodies, way, max_median, min_complete):
+    rng = np.random.default_rng(5)
+    errs, complete = [], []
+    for b in bodies:
+        lp, sim, _ = drawn(b, way, rng)
+        errs.append(joint_error(lp, sim))
+        complete.append(lp.complete)
+    assert np.median(errs) < max_median, errs
+    assert np.mean(complete) >= min_complete, complete
+
+
+def test_rule_drawings_keep_the_rule_reading_and_lr(bodies):
+    rng = np.random.default_rng(6)
+    for b in bodies:
+        for way in ("rule", "backwards", "extra last"):
+            lp, sim, strokes = drawn(b, way, rng)
+            assert lp.reading == "rule" and not lp.lr_ambiguous, (way, lp.warnings)
+            assert lp.parts[:5] == [["head", "torso"], ["right arm"], ["left arm"],
+                                    ["right leg"], ["left leg"]]
+            # The right hand is where the right arm stroke's far end is.
+            far = [np.asarray(strokes[1].xy)[k] for k in (0, -1)]
+            hand = lp.joints_px[JOINT_INDEX["r_hand"]]
+            assert min(np.linalg.norm(hand - f) for f in far) < 1.0
+
+
+def test_head_circle_is_the_head_and_no_stroke_is_called_extra(bodies):
+    rng = np.random.default_rng(7)
+    lp, sim, _ = drawn(bodies[0], "head circle", rng)
+    assert lp.reading == "inferred" and lp.lr_ambiguous
+    assert lp.parts[0] == ["head"] and "torso" in lp.parts[1]
+    assert lp.ignored == {} and not any("undo" in w or "ignored" in w for w in lp.warnings)
+    assert joint_error(lp, sim) < 4.0
+
+
+def test_merged_limbs_are_split_and_not_reported_missing(bodies):
+    rng = np.random.default_rng(8)
+    lp, sim, _ = drawn(bodies[1], "merged arms+legs", rng)
+    assert len(lp.parts) == 3 and lp.complete, lp.warnings
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"]
+    assert sorted(lp.parts[2]) == ["left leg", "right leg"]
+    assert not any("only 3 strokes" in w or "draw the right leg" in w for w in lp.warnings)
+
+
+def test_ground_line_first_is_left_out_with_its_reason(bodies):
+    rng = np.random.default_rng(9)
+    for b in bodies[:6]:
+        lp, sim, strokes = drawn(b, "extra first", rng)
+        pts = np.asarray(strokes[0].xy)
+        if np.ptp(pts[:, 1]) < 0.1 * np.ptp(pts[:, 0]):        # the ground line variant
+            assert lp.parts[0] == [] and lp.complete
+            assert lp.ignored[0] == "stroke 1 looks like a ground line, not part of the figure"
+            assert lp.ignored[0] in lp.warnings
+            return
+    pytest.fail("no ground line drawn")
+
+
+def test_missing_leg_is_named(bodies):
+    rng = np.random.default_rng(10)
+    lp, sim, strokes = drawn(bodies[2], "any order", rng)
+    # Leave out a stroke read as a leg: the message names the leg, nothing else is asked.
+    drop = next(i for i, p in enumerate(lp.parts) if p in (["left leg"], ["right leg"]))
+    rest = [s for i, s in enumerate(strokes) if i != drop]
+    lp2 = label_posture(rest, canvas=CANVAS)
+    assert lp2.missing == ["left leg"] or lp2.missing == ["right leg"]
+    assert f"no {lp2.missing[0]} found" in lp2.warnings
+    assert not any("undo" in w for w in lp2.warnings)
+
+
+def test_swapped_exchanges_left_and_right(bodies):
+    lp, _, _ = drawn(bodies[3], "head circle", np.random.default_rng(12))
+    sw = lp.swapped()
+    J = JOINT_INDEX
+    np.testing.assert_array_equal(sw.joints_px[J["r_hand"]], lp.joints_px[J["l_hand"]])
+    np.testing.assert_array_equal(sw.joints_px[J["head"]], lp.joints_px[J["head"]])
+    assert sw.lr_ambiguous == lp.lr_ambiguous and sw.present.sum() == lp.present.sum()
+    assert {k for k in sw.strokes} == {k for k in lp.strokes}
+    np.testing.assert_array_equal(sw.strokes["left arm"], lp.strokes["right arm"])
+    flat = lambda parts: sorted(p for ps in parts for p in ps)  # noqa: E731
+    assert flat(sw.parts) == flat(lp.parts)
+    assert sw.swapped().joints_px.tolist() == lp.joints_px.tolist() or np.allclose(
+        np.nan_to_num(sw.swapped().joints_px), np.nan_to_num(lp.joints_px))
