@@ -48,3 +48,9 @@ def test_bench_retrieval_quick(tmp_path, name):
 def test_bench_sketch_quick(tmp_path):
     out = run_bench("bench_sketch.py", tmp_path)
     assert "noise" in out and "ms" in out
+
+
+def test_bench_drawing_quick(tmp_path):
+    out = run_bench("bench_drawing.py", tmp_path)
+    rows = [line for line in out.splitlines() if "|" in line and not line.startswith("way")]
+    assert len(rows) >= 12 and rows[0].startswith("rule")

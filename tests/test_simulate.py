@@ -39,17 +39,15 @@ def score(postures3d: np.ndarray, noise: float, seed: int, **kw):
         lp = label_posture(strokes, canvas=CANVAS)
         if not lp.ok:
             not_ok.append(lp.warnings)
-    # A sloppy (noise 2) drawing now and then starts its arms at the very top of the torso,
-    # which no labeller can read as a head (the old one did not either).
-    assert len(not_ok) <= max(1, len(sims) // 50), not_ok
-    for strokes, sim in zip(strokes_of(events), sims):
-        lp = label_posture(strokes, canvas=CANVAS)
         h = figure_height(sim.joints_px)
         joint_err.append(np.linalg.norm(lp.joints_px - sim.joints_px, axis=1) / h * 100)
         d, length = limb_directions(sim.joints_px * [1, -1])
         cos = np.clip(np.sum(d * lp.directions, axis=1), -1, 1)
         e = np.degrees(np.arccos(cos))
         dir_err.append(np.where(length > 0.05 * h, e, np.nan))
+    # A sloppy (noise 2) drawing now and then starts its arms at the very top of the torso,
+    # which no labeller can read as a head (the old one did not either).
+    assert len(not_ok) <= max(1, len(sims) // 50), not_ok
     return np.asarray(joint_err), np.asarray(dir_err)
 
 

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_NAMES
 from sketchmo.core.sketch.corners import (best_single_corner, bend_angle_deg, find_limb_corner,
-                                   polyline_residuals, resample_polyline, shortstraw)
+                                   polyline_residuals, shortstraw)
+from sketchmo.core.sketch.curves import resample as resample_polyline
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.label import SketchError, label_log, label_posture, sketch_settings
 from sketchmo.core.io.strokelog import Stroke, parse_stroke_log

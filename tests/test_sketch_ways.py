@@ -132,3 +132,12 @@ def test_swapped_exchanges_left_and_right(bodies):
     assert flat(sw.parts) == flat(lp.parts)
     assert sw.swapped().joints_px.tolist() == lp.joints_px.tolist() or np.allclose(
         np.nan_to_num(sw.swapped().joints_px), np.nan_to_num(lp.joints_px))
+
+
+def test_torso_in_two_strokes_names_head_and_torso(bodies):
+    rng = np.random.default_rng(13)
+    named = []
+    for b in bodies:
+        lp, sim, _ = drawn(b, "torso in two", rng)
+        named.append(lp.parts[0] == ["head"] and lp.parts[1] == ["torso"])
+    assert np.mean(named) >= 0.8, named

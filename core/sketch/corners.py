@@ -18,32 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def resample_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
-    """Resample a polyline at equal arc-length spacing, both ends kept.
-
-    Parameters
-    ----------
-    points : array, shape (n, 2)
-    spacing : float
-        Wanted distance between neighbours (the last gap absorbs the remainder).
-
-    Returns
-    -------
-    array, shape (m, 2), m >= 2 (m = 1 for a single point)
-    """
-    points = np.asarray(points, dtype=np.float64)
-    if len(points) < 2:
-        return points.copy()
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    total = s[-1]
-    if total <= 0 or spacing <= 0:
-        return points[[0, -1]].copy()
-    m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
-    targets = np.linspace(0.0, total, m)
-    return np.stack([np.interp(targets, s, points[:, 0]), np.interp(targets, s, points[:, 1])],
-                    axis=1)
+from sketchmo.core.sketch.curves import resample as resample_polyline
 
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:

@@ -35,9 +35,12 @@ import numpy as np
 from sketchmo.core.model.body import JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
-from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_stroke, smooth_resample
+from sketchmo.core.sketch.clean import (CleanStroke, SketchError, as_points, clean_stroke,
+                                        smooth_resample)
 from sketchmo.core.sketch.figure import Figure, place_joints
-from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
+from sketchmo.core.sketch.curves import arc_length
+from sketchmo.core.sketch.messages import (PARTS, attach_warnings, ignored_reason, missing_parts,
+                                           presence)
 from sketchmo.core.sketch.reading import Reading, read_figure
 
 
@@ -163,35 +166,26 @@ def _diagonal(points: Sequence[np.ndarray]) -> float:
 
 
 def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
-    """Per stroke, the parts it was read as ("head" for the trunk's part above the neck)."""
+    """Per stroke, the parts it was read as. A trunk stroke is "head" and "torso" when the
+    neck is inside it; of a trunk drawn in two strokes, the one that ends at the neck is
+    the "head", the other the "torso"; a head loop or dot is the "head"."""
     parts: list[list[str]] = [[] for _ in range(n)]
     for i, roles in rd.roles().items():
         parts[i] = [r for r in roles if r != "torso"]
     if rd.torso is not None and fig.s_neck is not None:
-        order = list(rd.torso_strokes)
-        if fig.strokes["torso"][0].tolist() != rd.torso[0].tolist():
-            order.reverse()
-        top = 0.0 if rd.head_stroke is None else 1.0
+        flipped = fig.strokes["torso"][0].tolist() != rd.torso[0].tolist()
+        order = list(rd.torso_strokes)[::-1] if flipped else list(rd.torso_strokes)
+        s = arc_length(rd.torso[::-1] if flipped else rd.torso)
+        split = len(rd.torso) - rd.torso_split if flipped else rd.torso_split
+        head_end = s[split - 1] if len(order) > 1 and split else s[-1]
         for k, i in enumerate(order):
-            here = []
+            here = ["torso"]
             if k == 0 and rd.head_stroke is None and fig.neck_ok:
-                here.append("head")
-            if not (k == 0 and len(order) > 1 and top == 0.0 and _above_neck(rd, fig)):
-                here.append("torso")
+                # Its part above the neck is the head; all of it if it ends at the neck.
+                here = ["head"] if len(order) > 1 and head_end <= 1.1 * fig.s_neck \
+                    else ["head", "torso"]
             parts[i] = here + parts[i]
-    return [sorted(set(p), key=("head", "torso", "right arm", "left arm", "right leg",
-                                "left leg").index) for p in parts]
-
-
-def _above_neck(rd: Reading, fig: Figure) -> bool:
-    """Two-stroke trunk: does its first (head-side) stroke end at the neck?"""
-    first_len = float(np.linalg.norm(np.diff(rd.torso, axis=0), axis=1)[: _first_len(rd)].sum())
-    return first_len <= 1.2 * float(fig.s_neck)
-
-
-def _first_len(rd: Reading) -> int:
-    # The joined trunk concatenates two runs: the first one's points come first.
-    return max(len(rd.torso) // 2, 1)
+    return [sorted(set(p), key=PARTS.index) for p in parts]
 
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
@@ -276,8 +270,7 @@ def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
                            warns + list(ignored.values()),
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),
                            parts=[[] for _ in range(n)], ignored=ignored,
-                           missing=["head", "torso", "right arm", "left arm", "right leg",
-                                    "left leg"])
+                           missing=list(PARTS))
 
 
 def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = None

@@ -105,6 +105,8 @@ class Reading:
     limbs: dict[str, np.ndarray] = field(default_factory=dict)
     limb_strokes: dict[str, tuple[int, ...]] = field(default_factory=dict)
     raws: dict[str, np.ndarray] = field(default_factory=dict)
+    #: A trunk of two strokes: how many of ``torso``'s points the first one drew.
+    torso_split: int = 0
     #: A rule reading good enough that no other is looked for.
     sure: bool = False
     #: A rule reading with a stroke that fits its part worse than the part missing.
@@ -232,6 +234,7 @@ class _Trunk:
     strokes: tuple[int, ...]
     cost: float
     blob: Blob | None = None
+    split: int = 0             # joined trunk: points of its first (head-side) stroke
 
 
 def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -363,7 +366,7 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
                     gap = float(np.linalg.norm(pa[-1] - pb[0]))
                     if gap < tol and _continues(pa, pb):
                         base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
-                                           a.strokes + b.strokes, join_cost))
+                                           a.strokes + b.strokes, join_cost, split=len(pa)))
     out = list(base)
     sd = float(cfg["attach_sd"])
     for t in base:
@@ -376,7 +379,8 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
                 top = bl.centre + off / dist * bl.radius
                 if not t.mask & bl.mask:
                     out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
-                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl))
+                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl,
+                                      t.split + 1 if t.split else 0))
     return out
 
 
@@ -429,6 +433,7 @@ def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
     if trunk is not None:
         rd.torso, rd.torso_strokes = trunk.pts, trunk.strokes
         rd.head_stroke = trunk.blob.stroke if trunk.blob is not None else None
+        rd.torso_split = trunk.split
     for names, ids, roots in ((("right arm", "left arm"), arms, arm_roots),
                               (("right leg", "left leg"), legs, leg_roots)):
         pairs = sorted(zip(ids, roots), key=lambda t: su.runs[t[0]].key)
