@@ -40,9 +40,12 @@ from sketchmo.core.sketch.priors_table import PRIORS
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
-#: Top-scoring limb candidates per role kept when pairing them (more never won in the
-#: drawing benchmark; fewer keeps a 12-stroke drawing fast).
-_TOP_LIMBS = 6
+#: Top-scoring limb candidates per role kept when pairing them, and cheapest arm pairs and
+#: leg pairs combined per trunk. Measured on the tuning subjects (30 drawings a way): 6 / 8
+#: missed the best reading of 1 in 6 "any order" drawings, 14 / 40 about none, no slower
+#: (the best reading is found sooner, so fewer trunks are tried).
+_TOP_LIMBS = 14
+_TOP_PAIRS = 40
 #: Points along a run tested for lying on the trunk.
 _OVERLAP_SAMPLES = 4
 #: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
@@ -54,6 +57,8 @@ _LOOP_RADIUS_SPREAD = 0.3
 #: Two strokes join into one trunk only if they turn by less than this at the joint
 #: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
 _JOIN_MIN_COS = 0.5
+#: Strokes passing within this many touch tolerances of each other are cut there.
+_NEAR_FACTOR = 1.5
 #: Longest run of pieces of one stroke read as one part.
 _MAX_RUN = 3
 
@@ -172,8 +177,24 @@ def _crossings(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return arc_length(a)[i] + t[hit] * np.linalg.norm(r[i], axis=1)
 
 
-def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float) -> list[Piece]:
-    """Cut strokes where they cross each other and where another stroke's end touches them."""
+def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
+    """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
+    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex)."""
+    n = len(pts)
+    if n < 2 * window + 1:
+        return []
+    a, b = pts[window:n - window] - pts[:n - 2 * window], pts[2 * window:] - pts[window:n - window]
+    cos = (a * b).sum(1) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-12)
+    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    s = arc_length(pts)[window:n - window]
+    peak = (turn >= min_turn_deg) & (turn >= np.roll(turn, 1)) & (turn >= np.roll(turn, -1))
+    return [float(x) for x in s[peak]]
+
+
+def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
+                 cusp_deg: float = 180.0) -> list[Piece]:
+    """Cut strokes where they cross each other, where another stroke's end touches them or
+    it passes close by, and at sharp corners (turning ``cusp_deg`` or more)."""
     coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
     ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
     owner = np.repeat(np.arange(len(lines)), 2)
@@ -190,8 +211,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float) -> 
                 # Where they come closest (an arms stroke passing beside the trunk).
                 d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
                 i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
-                if d2[i, j] < tol * tol:
+                if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
                     cuts.append(float(arc_length(coarse[k])[i]))
+        cuts.extend(_cusps(coarse[k], cusp_deg))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
         bounds = [0.0]
@@ -406,7 +428,8 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     tol = float(cfg["touch_fraction"]) * size
     blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
     if split:
-            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size)
+            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
+                              float(cfg["cusp_deg"]))
     else:  # whole strokes: all the rule's reading needs
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
     runs = runs_of(pieces)
@@ -483,8 +506,8 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     for ti in np.argsort(lower):
         if best is not None and lower[ti] >= best[0]:
             break
-        arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, 8)
-        leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, 8)
+        arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
+        leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
         for ca, ma, ia in arm_pairs:
             for cl, ml, il in leg_pairs:
                 c = base[ti] + ca + cl
