@@ -198,6 +198,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
     ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
     owner = np.repeat(np.arange(len(lines)), 2)
+    near = _NEAR_FACTOR * tol
+    lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
+    hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = []
@@ -205,14 +208,17 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         if others.any():
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
+        s_coarse = arc_length(coarse[k])
         for m, other in enumerate(coarse):
-            if m != k:
-                cuts.extend(_crossings(coarse[k], other))
-                # Where they come closest (an arms stroke passing beside the trunk).
-                d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
-                i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
-                if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
-                    cuts.append(float(arc_length(coarse[k])[i]))
+            # Strokes whose boxes (grown by the near distance) do not overlap never meet.
+            if m == k or (lo[k] > hi[m]).any() or (lo[m] > hi[k]).any():
+                continue
+            cuts.extend(_crossings(coarse[k], other))
+            # Where they come closest (an arms stroke passing beside the trunk).
+            d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
+            i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
+            if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
+                cuts.append(float(s_coarse[i]))
         cuts.extend(_cusps(coarse[k], cusp_deg))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
@@ -373,22 +379,30 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
 
     ends_at = [r for r in runs if any(pen_ends(r))]
     join_cost = float(cfg["join_cost"])
-    for a in ends_at:
-        a_first, a_last = pen_ends(a)
-        for b in ends_at:
-            if a.strokes[0] == b.strokes[0]:
-                continue
-            b_first, b_last = pen_ends(b)
-            # Two strokes make one trunk where one's pen-up meets the other's pen-down
-            # (or any two pen ends): never at a cut.
-            for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
-                for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
-                    if not (ok_a and ok_b):
-                        continue
-                    gap = float(np.linalg.norm(pa[-1] - pb[0]))
-                    if gap < tol and _continues(pa, pb):
-                        base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
-                                           a.strokes + b.strokes, join_cost, split=len(pa)))
+    if not ends_at:
+        return _with_blobs(base, blobs, tol, cfg)
+    tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
+    gaps = np.linalg.norm(tips[:, None, :, None] - tips[None, :, None, :], axis=-1)
+    close = (gaps < tol).any(axis=(2, 3))
+    for x, y in zip(*np.nonzero(close)):
+        a, b = ends_at[x], ends_at[y]
+        if a.strokes[0] == b.strokes[0]:
+            continue
+        (a_first, a_last), (b_first, b_last) = pen_ends(a), pen_ends(b)
+        # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any
+        # two pen ends): never at a cut.
+        for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
+            for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
+                if (ok_a and ok_b and float(np.linalg.norm(pa[-1] - pb[0])) < tol
+                        and _continues(pa, pb)):
+                    base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                                       a.strokes + b.strokes, join_cost, split=len(pa)))
+    return _with_blobs(base, blobs, tol, cfg)
+
+
+def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
+                cfg: Mapping[str, Any]) -> list[_Trunk]:
+    """The trunks, and each with a head loop / dot at its top where one is close."""
     out = list(base)
     sd = float(cfg["attach_sd"])
     for t in base:
@@ -508,10 +522,15 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
             break
         arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
         leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
+        # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
         for ca, ma, ia in arm_pairs:
+            if best is not None and base[ti] + ca + leg_pairs[0][0] >= best[0]:
+                break
             for cl, ml, il in leg_pairs:
                 c = base[ti] + ca + cl
-                if not ma & ml and (best is None or c < best[0]):
+                if best is not None and c >= best[0]:
+                    break
+                if not ma & ml:
                     best = (c, (ti, ia, il))
     c, (ti, ia, il) = best
     return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[ti, i]) for i in ia], il,
