@@ -24,8 +24,10 @@ gives per way:
 Run by hand::
 
     python tests/benchmarks/bench_drawing.py [--trials 100] [--seed 1] [--quick]
+        [--subjects 02,05,14,49]   # the tuning subjects instead (what the settings were tuned on)
 
-Writes tests/benchmarks/results/drawing.txt and drawing.png (not with --quick).
+Writes tests/benchmarks/results/drawing.txt and drawing.png (held-out subjects, not with
+--quick).
 """
 from __future__ import annotations
 
@@ -51,6 +53,7 @@ from sketchmo.core.testing.simulate import simulate_posture
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 RESULTS = Path(__file__).resolve().parent / "results"
 HELD_OUT = ("09", "16", "127", "03")
+TUNING = ("02", "05", "14", "49")
 CANVAS = (600, 600)
 
 
@@ -157,7 +160,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--quick", action="store_true",
                     help="CI smoke: subject 09's library, 5 postures per way, no files written")
+    ap.add_argument("--subjects", default=",".join(HELD_OUT),
+                    help="CMU subjects to draw postures of (default: the held-out ones)")
     args = ap.parse_args()
+    subjects = tuple(args.subjects.split(","))
     cfg = load_config()
     tmp = tempfile.TemporaryDirectory() if args.quick else None
     if tmp is not None:
@@ -168,7 +174,9 @@ def main() -> None:
     retr = Retriever(opened, cfg)
     rng = np.random.default_rng(args.seed)
     pool = [i for i, m in enumerate(opened.index.motions)
-            if Path(m.source).parent.name in HELD_OUT]
+            if Path(m.source).parent.name in subjects]
+    if not pool:
+        sys.exit(f"no motions of subjects {args.subjects} in {lib}")
     trials = []
     for _ in range(args.trials):
         mi = pool[int(rng.integers(len(pool)))]
@@ -176,12 +184,13 @@ def main() -> None:
         trials.append((mi, int(rng.integers(n_frames)), float(rng.uniform(0, 2 * np.pi))))
     rows = [measure_way(name, way, trials, opened, retr, cfg, args.seed + 1)
             for name, way in WAYS.items()]
-    text = (f"{len(trials)} postures per way from held-out CMU subjects {', '.join(HELD_OUT)}; "
+    which = "held-out" if subjects == HELD_OUT else "tuning" if set(subjects) <= set(TUNING) else ""
+    text = (f"{len(trials)} postures per way from {which} CMU subjects {', '.join(subjects)}; "
             f"library {lib.name or 'cmu'} ({len(opened.index.motions)} motions, "
             f"{opened.index.n_projected:,} projected postures); noise 1, random azimuths\n"
             + table(rows))
     print(text)
-    if not args.quick:
+    if not args.quick and subjects == HELD_OUT:
         RESULTS.mkdir(exist_ok=True)
         (RESULTS / "drawing.txt").write_text(text + "\n")
         plot(rows, RESULTS / "drawing.png")
