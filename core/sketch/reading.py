@@ -1,0 +1,624 @@
+"""Phase 2 of sketch understanding: which strokes are which part of the figure.
+
+A posture is whatever strokes the person drew: any count, any order, any direction. The
+reader
+
+1. sets aside closed loops and dots (head candidates);
+2. splits the other strokes where they cross each other and where another stroke's end
+   touches them (a merged-arms stroke at the trunk, an inverted-V legs stroke at the
+   pelvis, a trunk at the arms' starts), giving *pieces*;
+3. enumerates readings: a trunk (a run of pieces of one stroke, or two runs of two strokes
+   joined end to end), oriented either way, an optional head loop / dot at its top, and
+   two arms and two legs, each a run of pieces not in the trunk; everything else is
+   ignored;
+4. scores each reading by how plausible a stick figure it is -- limb lengths relative to
+   the trunk, where the limbs meet the trunk, which way they point -- with priors measured
+   on CMU bodies from many views (:mod:`sketchmo.core.sketch.priors_table`), plus costs
+   for a missing part and for an ignored piece; keeps the best.
+
+The rule's reading (strokes in the order torso, right arm, left arm, right leg, left leg)
+is scored the same way and wins unless an inferred reading beats it by ``rule_margin``:
+drawings that follow the rule read exactly as before. Left and right come from the rule's
+order; an inferred reading calls the earlier-drawn arm (leg) the right one and marks the
+posture left/right-ambiguous.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from sketchmo.core.model.body import STROKES
+from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, resample,
+                                         resample_count, sub_polyline)
+from sketchmo.core.sketch.priors_table import PRIORS
+
+LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
+#: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
+_CROSS_POINTS = 48
+#: Top-scoring limb candidates per role kept when pairing them, and cheapest arm pairs and
+#: leg pairs combined per trunk. Measured on the tuning subjects (30 drawings a way): 6 / 8
+#: missed the best reading of 1 in 6 "any order" drawings, 14 / 40 about none, no slower
+#: (the best reading is found sooner, so fewer trunks are tried).
+_TOP_LIMBS = 14
+_TOP_PAIRS = 40
+#: Points along a run tested for lying on the trunk.
+_OVERLAP_SAMPLES = 4
+#: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
+_TRUNK_POINTS = 12
+#: A closed loop is a head when its points' distance to its centre varies by less than
+#: this fraction (a drawn circle or oval; a merged-arms stroke with the hands together is
+#: not one).
+_LOOP_RADIUS_SPREAD = 0.3
+#: Two strokes join into one trunk only if they turn by less than this at the joint
+#: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
+_JOIN_MIN_COS = 0.5
+#: Strokes passing within this many touch tolerances of each other are cut there.
+_NEAR_FACTOR = 1.5
+#: Longest run of pieces of one stroke read as one part.
+_MAX_RUN = 3
+
+
+@dataclass
+class Piece:
+    stroke: int
+    order: int
+    pts: np.ndarray
+    length: float
+
+
+@dataclass
+class Run:
+    """Consecutive pieces (or, for a trunk, two runs joined end to end)."""
+
+    pieces: tuple[int, ...]
+    mask: int
+    pts: np.ndarray
+    length: float
+    key: tuple[int, int]        # (stroke, first piece order): drawing order
+    strokes: tuple[int, ...]
+
+
+@dataclass
+class Blob:
+    """A closed loop or a dot: a head candidate."""
+
+    stroke: int
+    centre: np.ndarray
+    radius: float
+    mask: int = 0           # the pieces of a loop (it may also be read as a limb)
+
+
+@dataclass
+class Reading:
+    """One way of reading the strokes as a figure.
+
+    ``torso`` runs from the head (a loop's top or a dot when one was drawn) to the pelvis;
+    ``limbs`` map a role to its polyline from the trunk end; ``roles`` map a stroke index
+    to the parts it was read as.
+    """
+
+    kind: str
+    cost: float
+    torso: np.ndarray | None = None
+    torso_strokes: tuple[int, ...] = ()
+    head_stroke: int | None = None
+    limbs: dict[str, np.ndarray] = field(default_factory=dict)
+    limb_strokes: dict[str, tuple[int, ...]] = field(default_factory=dict)
+    raws: dict[str, np.ndarray] = field(default_factory=dict)
+    #: A trunk of two strokes: how many of ``torso``'s points the first one drew.
+    torso_split: int = 0
+    #: A rule reading good enough that no other is looked for.
+    sure: bool = False
+    #: A rule reading with a stroke that fits its part worse than the part missing.
+    capped: bool = False
+
+    def roles(self) -> dict[int, list[str]]:
+        out: dict[int, list[str]] = {}
+        for s in self.torso_strokes:
+            out.setdefault(s, []).append("torso")
+        if self.head_stroke is not None:
+            out.setdefault(self.head_stroke, []).append("head")
+        for role, strokes in self.limb_strokes.items():
+            for s in strokes:
+                out.setdefault(s, []).append(role)
+        return out
+
+
+def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped."""
+    h = PRIORS[name]
+    cost = np.asarray(h["cost"])
+    n = len(cost)
+    idx = np.clip(((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int), 0, n - 1)
+    return np.minimum(cost[idx], cap)
+
+
+# -- pieces ----------------------------------------------------------------------------
+
+def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
+               ) -> tuple[list[Blob], list[CleanStroke]]:
+    """Dots and closed loops (head candidates), and the strokes that are not dots (loops
+    included: a folded arm can look like one)."""
+    blobs, lines = [], []
+    for st in strokes:
+        if st.is_dot:
+            blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
+            continue
+        gap = float(np.linalg.norm(st.pts[-1] - st.pts[0]))
+        ext = np.ptp(st.pts, axis=0)
+        round_enough = ext.min() > 0.4 * ext.max()
+        if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
+            centre = st.pts.mean(axis=0)
+            r = np.linalg.norm(st.pts - centre, axis=1)
+            # Round: about as far from its centre all the way (not hand-elbow-neck-...).
+            if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
+                blobs.append(Blob(st.index, centre, float(r.mean())))
+        lines.append(st)
+    return blobs, lines
+
+
+def _crossings(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Arc lengths along ``a`` where it crosses ``b`` (both polylines)."""
+    p, r = a[:-1], np.diff(a, axis=0)
+    q, s = b[:-1], np.diff(b, axis=0)
+    rxs = r[:, None, 0] * s[None, :, 1] - r[:, None, 1] * s[None, :, 0]
+    qp = q[None, :, :] - p[:, None, :]
+    ok = np.abs(rxs) > 1e-12
+    den = np.where(ok, rxs, 1.0)
+    t = (qp[..., 0] * s[None, :, 1] - qp[..., 1] * s[None, :, 0]) / den
+    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / den
+    hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    i, _ = np.nonzero(hit)
+    return arc_length(a)[i] + t[hit] * np.linalg.norm(r[i], axis=1)
+
+
+def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
+    """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
+    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex)."""
+    n = len(pts)
+    if n < 2 * window + 1:
+        return []
+    a, b = pts[window:n - window] - pts[:n - 2 * window], pts[2 * window:] - pts[window:n - window]
+    cos = (a * b).sum(1) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-12)
+    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    s = arc_length(pts)[window:n - window]
+    peak = (turn >= min_turn_deg) & (turn >= np.roll(turn, 1)) & (turn >= np.roll(turn, -1))
+    return [float(x) for x in s[peak]]
+
+
+def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
+                 cusp_deg: float = 180.0) -> list[Piece]:
+    """Cut strokes where they cross each other, where another stroke's end touches them or
+    it passes close by, and at sharp corners (turning ``cusp_deg`` or more)."""
+    coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
+    ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
+    owner = np.repeat(np.arange(len(lines)), 2)
+    near = _NEAR_FACTOR * tol
+    lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
+    hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
+    pieces: list[Piece] = []
+    for k, st in enumerate(lines):
+        cuts = []
+        others = owner != k
+        if others.any():
+            d, s = nearest_on_polyline_many(ends[others], st.pts)
+            cuts.extend(s[d < tol])
+        s_coarse = arc_length(coarse[k])
+        for m, other in enumerate(coarse):
+            # Strokes whose boxes (grown by the near distance) do not overlap never meet.
+            if m == k or (lo[k] > hi[m]).any() or (lo[m] > hi[k]).any():
+                continue
+            cuts.extend(_crossings(coarse[k], other))
+            # Where they come closest (an arms stroke passing beside the trunk).
+            d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
+            i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
+            if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
+                cuts.append(float(s_coarse[i]))
+        cuts.extend(_cusps(coarse[k], cusp_deg))
+        L = st.length
+        cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
+        bounds = [0.0]
+        for c in cuts:
+            if c - bounds[-1] >= min_piece:
+                bounds.append(float(c))
+        bounds.append(L)
+        s_st = arc_length(st.pts)
+        for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:])):
+            pts = sub_polyline(st.pts, s_st, s0, s1)
+            pieces.append(Piece(st.index, j, pts, float(s1 - s0)))
+    return pieces
+
+
+def runs_of(pieces: Sequence[Piece]) -> list[Run]:
+    """Runs of consecutive pieces of one stroke (up to _MAX_RUN, and every whole stroke)."""
+    by_stroke: dict[int, list[int]] = {}
+    for i, p in enumerate(pieces):
+        by_stroke.setdefault(p.stroke, []).append(i)
+    out = []
+    for stroke, ids in by_stroke.items():
+        for a in range(len(ids)):
+            for b in range(a, len(ids)):
+                if b - a + 1 > _MAX_RUN and not (a == 0 and b == len(ids) - 1):
+                    continue
+                sel = ids[a:b + 1]
+                pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
+                out.append(Run(tuple(sel), sum(1 << i for i in sel), pts,
+                               sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
+                               (stroke,)))
+    return out
+
+
+# -- scoring ---------------------------------------------------------------------------
+
+@dataclass
+class _Trunk:
+    pts: np.ndarray            # head -> pelvis
+    mask: int
+    strokes: tuple[int, ...]
+    cost: float
+    blob: Blob | None = None
+    split: int = 0             # joined trunk: points of its first (head-side) stroke
+
+
+def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from each point to each polyline and the arc length of the nearest point.
+
+    Parameters
+    ----------
+    qs : array, shape (Q, 2)
+    polys : array, shape (T, M, 2), M >= 2
+
+    Returns
+    -------
+    distances, arc lengths : arrays, shape (T, Q)
+    """
+    a, d = polys[:, :-1], np.diff(polys, axis=1)                      # (T, M-1, 2)
+    dd = np.maximum((d * d).sum(-1), 1e-12)                           # (T, M-1)
+    rel = qs[None, :, None, :] - a[:, None, :, :]                     # (T, Q, M-1, 2)
+    u = np.clip((rel * d[:, None]).sum(-1) / dd[:, None], 0.0, 1.0)   # (T, Q, M-1)
+    diff = rel - u[..., None] * d[:, None]
+    dist = (diff * diff).sum(-1)
+    j = np.argmin(dist, axis=2)                                       # (T, Q)
+    seg_len = np.sqrt(dd)
+    s0 = np.concatenate([np.zeros((len(polys), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    tt = np.arange(len(polys))[:, None]
+    return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
+            s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
+
+
+def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+                cfg: Mapping[str, Any], samples: np.ndarray | None = None,
+                tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Trunk polylines, head -> pelvis, evenly resampled (M points each).
+    ends : array, shape (R, 2, 2)
+        Each run's first and last point.
+    lengths : array, shape (R,)
+    samples : array, shape (R, k, 2), optional
+        Points along each run: the fraction of them within ``tol`` of the trunk costs
+        ``overlap_cost`` (a limb drawn on top of the trunk is more likely a trunk piece).
+
+    Returns
+    -------
+    arm, leg : arrays, shape (T, R, 2)
+        ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk.
+    """
+    n_t, n_r = len(trunks), len(ends)
+    L = np.maximum(np.linalg.norm(np.diff(trunks, axis=1), axis=-1).sum(1), 1e-6)[:, None, None]
+    up = trunks[:, 0] - trunks[:, -1]
+    up = up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)   # (T, 2)
+    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
+    d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_pelvis = np.linalg.norm(ends[None] - trunks[:, None, None, -1], axis=-1)  # (T, R, 2)
+    v = ends[:, ::-1] - ends                                         # root -> far end
+    vn = np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
+    cos_up = np.einsum("rkc,tc->trk", v, up) / vn[None]
+    log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
+    reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
+    arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
+           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
+    leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
+           + prior_cost("log_leg", log_len, cap) + reverse)
+    if samples is not None and samples.size:
+        d_on = _nearest_batch(samples.reshape(-1, 2), trunks)[0].reshape(n_t, n_r, -1)
+        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=2)[..., None]
+        arm, leg = arm + over, leg + over
+    return arm, leg
+
+
+def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
+                keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
+    """The ``keep`` cheapest ways to pick two disjoint runs (or fewer, each absent one
+    costing ``missing``): (cost, mask, run ids)."""
+    order = [int(i) for i in np.argsort(cost) if valid[i]][:_TOP_LIMBS]
+    out = [(2 * missing, 0, ())]
+    for x, a in enumerate(order):
+        out.append((cost[a] + missing, masks[a], (a,)))
+        for b in order[x + 1:]:
+            if not masks[a] & masks[b]:
+                out.append((cost[a] + cost[b], masks[a] | masks[b], (a, b)))
+    out.sort(key=lambda t: t[0])
+    return out[:keep]
+
+
+def _continues(pa: np.ndarray, pb: np.ndarray) -> bool:
+    """Does ``pb`` carry on from where ``pa`` ends (a torso drawn in two strokes), rather
+    than turn back (two legs from the pelvis)? Compares the chords of the third of each
+    next to the joint."""
+    ka, kb = max(len(pa) // 3, 1), max(len(pb) // 3, 1)
+    u, v = pa[-1] - pa[-1 - ka], pb[kb] - pb[0]
+    nu, nv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
+    return nu > 0 and nv > 0 and float(u @ v) / (nu * nv) > _JOIN_MIN_COS
+
+
+def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
+            cfg: Mapping[str, Any]) -> list[_Trunk]:
+    """Every trunk the reader tries: each run either way, two whole-stroke-end runs joined
+    end to end, each with or without a head blob at its top."""
+    base: list[_Trunk] = []
+    for r in runs:
+        for pts in (r.pts, r.pts[::-1]):
+            base.append(_Trunk(pts, r.mask, r.strokes, 0.0))
+    stroke_len = {}
+    for p in pieces:
+        stroke_len[p.stroke] = stroke_len.get(p.stroke, 0) + 1
+    def pen_ends(r: Run) -> tuple[bool, bool]:
+        """Are the run's first / last points where the pen went down or up?"""
+        return (pieces[r.pieces[0]].order == 0,
+                pieces[r.pieces[-1]].order == stroke_len[r.strokes[0]] - 1)
+
+    ends_at = [r for r in runs if any(pen_ends(r))]
+    join_cost = float(cfg["join_cost"])
+    if not ends_at:
+        return _with_blobs(base, blobs, tol, cfg)
+    tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
+    gaps = np.linalg.norm(tips[:, None, :, None] - tips[None, :, None, :], axis=-1)
+    close = (gaps < tol).any(axis=(2, 3))
+    for x, y in zip(*np.nonzero(close)):
+        a, b = ends_at[x], ends_at[y]
+        if a.strokes[0] == b.strokes[0]:
+            continue
+        (a_first, a_last), (b_first, b_last) = pen_ends(a), pen_ends(b)
+        # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any
+        # two pen ends): never at a cut.
+        for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
+            for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
+                if (ok_a and ok_b and float(np.linalg.norm(pa[-1] - pb[0])) < tol
+                        and _continues(pa, pb)):
+                    base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                                       a.strokes + b.strokes, join_cost, split=len(pa)))
+    return _with_blobs(base, blobs, tol, cfg)
+
+
+def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
+                cfg: Mapping[str, Any]) -> list[_Trunk]:
+    """The trunks, and each with a head loop / dot at its top where one is close."""
+    out = list(base)
+    sd = float(cfg["attach_sd"])
+    for t in base:
+        L = max(float(arc_length(t.pts)[-1]), 1e-6)
+        for bl in blobs:
+            off = bl.centre - t.pts[0]
+            dist = float(np.linalg.norm(off))
+            gap = abs(dist - bl.radius)
+            if gap < 2 * tol and dist > 1e-6:
+                top = bl.centre + off / dist * bl.radius
+                if not t.mask & bl.mask:
+                    out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
+                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl,
+                                      t.split + 1 if t.split else 0))
+    return out
+
+
+# -- search ----------------------------------------------------------------------------
+
+@dataclass
+class _Setup:
+    strokes: dict[int, CleanStroke]
+    blobs: list[Blob]
+    pieces: list[Piece]
+    runs: list[Run]
+    ends: np.ndarray           # (R, 2, 2)
+    samples: np.ndarray        # (R, k, 2) interior points of each run
+    lengths: np.ndarray        # (R,)
+    ignore: np.ndarray         # (R,) ignore cost of each run's pieces
+    piece_ignore: np.ndarray   # (P,)
+    blob_ignore: float
+    tol: float
+
+
+def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
+           split: bool = True) -> _Setup:
+    tol = float(cfg["touch_fraction"]) * size
+    blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
+    if split:
+            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
+                              float(cfg["cusp_deg"]))
+    else:  # whole strokes: all the rule's reading needs
+        pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
+    runs = runs_of(pieces)
+    ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
+    lengths = np.array([r.length for r in runs])
+    samples = np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
+                        [:_OVERLAP_SAMPLES] for r in runs]) if runs else np.zeros((0, 0, 2))
+    # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
+    # long stroke left out is less likely than a short tick.
+    piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
+                             * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
+    ignore = np.array([piece_ignore[list(r.pieces)].sum() for r in runs])
+    for bl in blobs:
+        bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
+    return _Setup({s.index: s for s in strokes}, blobs, pieces, runs, ends, samples, lengths, ignore,
+                  piece_ignore, float(cfg["ignore_piece_cost"]), tol)
+
+
+def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
+              arm_roots: Sequence[int], legs: Sequence[int], leg_roots: Sequence[int],
+              su: _Setup) -> Reading:
+    """A :class:`Reading` from chosen runs (the earlier-drawn of a pair is the right one)."""
+    rd = Reading(kind, cost)
+    if trunk is not None:
+        rd.torso, rd.torso_strokes = trunk.pts, trunk.strokes
+        rd.head_stroke = trunk.blob.stroke if trunk.blob is not None else None
+        rd.torso_split = trunk.split
+    for names, ids, roots in ((("right arm", "left arm"), arms, arm_roots),
+                              (("right leg", "left leg"), legs, leg_roots)):
+        pairs = sorted(zip(ids, roots), key=lambda t: su.runs[t[0]].key)
+        for role, (r, k) in zip(names, pairs):
+            run = su.runs[r]
+            rd.limbs[role] = run.pts if k == 0 else run.pts[::-1]
+            rd.limb_strokes[role] = run.strokes
+            rd.raws[role] = su.strokes[run.strokes[0]].raw
+    return rd
+
+
+def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
+    """The most plausible reading of the strokes as a figure (None: nothing to read).
+
+    All trunks are scored at once; they are then tried cheapest lower bound first (its
+    two best arms and two best legs, overlaps allowed), stopping once the bound passes
+    the best full reading found.
+    """
+    if not su.runs:
+        return None
+    missing = float(cfg["missing_part_cost"])
+    masks = [r.mask for r in su.runs]
+    dots = [bl for bl in su.blobs if not bl.mask]
+    total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
+    min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
+    trunks = [t for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
+              if float(arc_length(t.pts)[-1]) >= min_trunk]
+    if not trunks:
+        return None
+    coarse = np.stack([resample_count(t.pts, _TRUNK_POINTS) for t in trunks])
+    arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
+    valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
+    arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
+    arm_eff = np.where(valid, arm.min(axis=2) - su.ignore, np.inf)
+    leg_eff = np.where(valid, leg.min(axis=2) - su.ignore, np.inf)
+    piece_bits = np.array([[t.mask >> i & 1 for i in range(len(su.pieces))] for t in trunks])
+    base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
+            - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
+                        for t in trunks]))
+
+    def two_best(eff: np.ndarray) -> np.ndarray:
+        e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
+        return e.sum(axis=1) if e.shape[1] == 2 else e.sum(axis=1) + missing
+
+    lower = base + two_best(arm_eff) + two_best(leg_eff)
+    best: tuple[float, Any] | None = None
+    for ti in np.argsort(lower):
+        if best is not None and lower[ti] >= best[0]:
+            break
+        arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
+        leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
+        # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
+        for ca, ma, ia in arm_pairs:
+            if best is not None and base[ti] + ca + leg_pairs[0][0] >= best[0]:
+                break
+            for cl, ml, il in leg_pairs:
+                c = base[ti] + ca + cl
+                if best is not None and c >= best[0]:
+                    break
+                if not ma & ml:
+                    best = (c, (ti, ia, il))
+    c, (ti, ia, il) = best
+    return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[ti, i]) for i in ia], il,
+                     [int(leg_k[ti, i]) for i in il], su)
+
+
+def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading | None:
+    """The rule's reading: stroke i is part :data:`STROKES` [i]; scored like any other."""
+    whole = {}
+    for i, r in enumerate(su.runs):
+        st = su.strokes[r.strokes[0]]
+        if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
+            whole[r.strokes[0]] = i
+    missing = float(cfg["missing_part_cost"])
+    used = [whole.get(i) for i in range(min(n_strokes, len(STROKES)))]
+    used += [None] * (len(STROKES) - len(used))
+    ignored = sum(su.piece_ignore[i] for i, p in enumerate(su.pieces) if p.stroke >= len(STROKES))
+    ignored += su.blob_ignore * sum(b.stroke >= len(STROKES) and not b.mask for b in su.blobs)
+    best = None
+    capped: dict[int, bool] = {}
+    trunk_run = used[0]
+    options = ([su.runs[trunk_run].pts, su.runs[trunk_run].pts[::-1]]
+               if trunk_run is not None else [None])
+    for pts in options:
+        capped[id(pts)] = False
+        c = ignored + (missing * 3 if pts is None else 0.0)
+        roots = []
+        if pts is not None:
+            # No overlap cost: the person said which stroke is which (an arm may hang
+            # along the trunk).
+            arm, leg = _limb_costs(resample_count(pts, _TRUNK_POINTS)[None], su.ends,
+                                   su.lengths, cfg)
+            arm, leg = arm[0], leg[0]
+        for slot, r in enumerate(used[1:]):
+            if r is None or pts is None:
+                c += missing if r is None else 0.0
+                roots.append(0)
+                continue
+            costs = arm[r] if slot < 2 else leg[r]
+            roots.append(int(np.argmin(costs)))
+            # A stroke the person drew as this part costs no more than the part missing
+            # (but then the rule's reading is not sure).
+            c += min(float(costs.min()), missing)
+            capped[id(pts)] = capped.get(id(pts), False) or float(costs.min()) > missing
+        if best is None or c < best[0]:
+            best = (c, pts, roots)
+    c, pts, roots = best
+    rd = Reading("rule", c)
+    rd.capped = capped[id(pts)]
+    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
+    n_missing = sum(r is None for r in used) + (pts is None) * 2
+    rd.sure = c - missing * n_missing <= float(cfg["rule_sure_cost"]) and not rd.capped
+    if pts is not None:
+        # As drawn: the figure phase decides which end is the head exactly as before
+        # (drawing direction breaking ties), and orients the limbs to match.
+        rd.torso, rd.torso_strokes = su.runs[trunk_run].pts, (0,)
+    for slot, (role, r) in enumerate(zip(LIMB_ROLES, used[1:])):
+        if r is not None:
+            run = su.runs[r]
+            rd.limbs[role] = run.pts if pts is None or roots[slot] == 0 else run.pts[::-1]
+            rd.limb_strokes[role] = run.strokes
+            rd.raws[role] = su.strokes[run.strokes[0]].raw
+    return rd
+
+
+def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str, Any],
+                size: float) -> tuple[Reading | None, Reading | None]:
+    """The reading to use and the rule's reading (for messages).
+
+    Parameters
+    ----------
+    strokes : the posture's usable cleaned strokes (their ``index`` is the drawing order)
+    n_strokes : how many strokes the posture has (usable or not)
+    size : float
+        Figure size in px (touch tolerances are fractions of it).
+
+    Returns
+    -------
+    chosen, rule : Reading or None
+    """
+    whole = _setup(strokes, cfg, size, split=False)
+    rule = rule_reading(whole, n_strokes, cfg)
+    if rule is not None and (rule.sure or not whole.runs):
+        return rule, rule
+    # Scribbles are never a part: left out before reading (the messages say why).
+    su = _setup([st for st in strokes if not st.is_scribble], cfg, size)
+    inferred = infer_reading(su, cfg)
+    margin = float(cfg["rule_margin"]) if rule is not None and not rule.capped else 0.0
+    if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):
+        return rule, rule
+    return inferred, rule
