@@ -120,3 +120,18 @@ def test_installed_entry_point_never_prints_a_traceback(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0
     assert "Traceback" not in proc.stderr
+
+
+def test_a_posture_swapped_in_the_gui_is_read_swapped(capsys, sim_log):
+    path, _ = sim_log
+    code, out, _ = run(capsys, "sketch", "--log", str(path), "--json")
+    plain = json.loads(out)["postures"]
+    with open(path, "a", encoding="utf-8") as fh:
+        fh.write(json.dumps({"type": "swap_sides", "t": 99.0, "posture": 1}) + "\n")
+    code, out, err = run(capsys, "sketch", "--log", str(path), "--json")
+    swapped = json.loads(out)["postures"]
+    assert code == 0 and "swap_sides" not in err
+    assert swapped[0]["joints"] == plain[0]["joints"] and swapped[2]["joints"] == plain[2]["joints"]
+    for name in JOINTS:
+        other = name.replace("l_", "#").replace("r_", "l_").replace("#", "r_")
+        assert swapped[1]["joints"][name] == plain[1]["joints"][other]

@@ -275,8 +275,14 @@ def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
 
 def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = None
               ) -> list[LabelledPosture]:
-    """Label every posture of a read stroke log (see :func:`label_posture`)."""
-    return [label_posture(p, config_sketch_table, canvas=log.canvas) for p in log.postures]
+    """Label every posture of a read stroke log (see :func:`label_posture`); a posture the
+    user swapped left/right (``swap_sides``) is read swapped, as the GUI showed it."""
+    swapped = log.swapped or [False] * len(log.postures)
+    out = []
+    for strokes, swap in zip(log.postures, swapped):
+        lp = label_posture(strokes, config_sketch_table, canvas=log.canvas)
+        out.append(lp.swapped() if swap else lp)
+    return out
 
 
 __all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture", "smooth_resample",
