@@ -42,7 +42,7 @@ import numpy as np
 
 from sketchmo.core.config import load_config
 from sketchmo.core.io.strokelog import parse_stroke_log
-from sketchmo.core.library.cache import open_index
+from sketchmo.core.library.build import open_library
 from sketchmo.core.model.body import figure_height
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.sketch.label import label_posture
@@ -170,7 +170,7 @@ def main() -> None:
         cfg["index"]["cache_dir"] = tmp.name
         args.trials = min(args.trials, 5)
     lib = SHARED / "mocap" / "cmu" / ("09" if args.quick else "")
-    opened = open_index(cfg, lib)
+    opened = open_library(cfg, lib)
     retr = Retriever(opened, cfg)
     rng = np.random.default_rng(args.seed)
     pool = [i for i, m in enumerate(opened.index.motions)
