@@ -28,8 +28,9 @@ from sketchmo.core.library.scan import Library
 from sketchmo.core.model.motion import motion_to_arrays
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
-#: and the scan's warnings are always stored; caches written without them are stale).
-CACHE_VERSION = 5
+#: and the scan's warnings are always stored; 6: the body's spine is halfway along the
+#: pelvis -> neck chain).
+CACHE_VERSION = 6
 
 
 def _content_files(root: Path) -> list[Path]:
