@@ -26,15 +26,13 @@ from sketchmo.core.library.scan import Library, load_library, resolve_library_pa
 from sketchmo.core.model.motion import Motion, motion_from_arrays
 from sketchmo.core.model.rigs import load_profiles
 from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
+from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
+                                                 frame_steps)
 from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
 
 Notify = Callable[[str], None]
 #: progress(done, total, what), called after each file of the scan.
 Progress = Callable[[int, int, str], None]
-
-#: The motion graph samples this many postures a second of every motion.
-GRAPH_HZ = 30.0
-
 
 @dataclass
 class LoadedLibrary:
@@ -49,6 +47,8 @@ class LoadedLibrary:
     frame_offsets : array of int, shape (M + 1,)
         Where each motion starts in ``frame_body``.
     graph : MotionGraph
+    frame_features : FrameFeatures
+        The in-motion search's features of every sampled frame.
     skipped : list of {"file", "error"}
         Files the scan could not use.
     warnings : list of str
@@ -65,6 +65,7 @@ class LoadedLibrary:
     frame_body: np.ndarray
     frame_offsets: np.ndarray
     graph: MotionGraph
+    frame_features: FrameFeatures
     skipped: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     n_frames: int = 0
@@ -95,7 +96,9 @@ def build_params(cfg: dict) -> dict:
         "views": int(cfg["features"]["views"]),
         "amc_default_fps": float(cfg["library"]["amc_default_fps"]),
         "graph_threshold": float(cfg["motion_graph"]["threshold"]),
+        "graph_hz": float(cfg["motion_graph"]["sample_hz"]),
         "paper_tree_leaf_size": int(cfg["index"]["paper_tree_leaf_size"]),
+        "search_hz": float(cfg["retrieval"]["search_hz"]),
     }
 
 
@@ -127,20 +130,22 @@ def frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_stages(lib: Library, params: dict) -> tuple[PostureIndex, np.ndarray, np.ndarray,
-                                                       MotionGraph]:
+                                                       MotionGraph, FrameFeatures]:
     """Every stage after the scan: key postures, views and LD features (the index), every
-    frame's body, the motion graph.
+    frame's body, the motion graph, the in-motion search's frame features.
 
     Returns
     -------
-    index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph
+    index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
     index = build_index(lib, params["threshold"], params["views"], params=params)
     frame_body, frame_offsets = frame_bodies(lib)
-    steps = np.array([max(1, int(round(m.fps / GRAPH_HZ))) for m in lib.motions], dtype=np.int64)
+    fps = np.array([m.fps for m in lib.motions], dtype=np.float64)
     graph = build_motion_graph(frame_body, frame_offsets, skeleton_groups(lib),
-                               params["graph_threshold"], steps)
-    return index, frame_body, frame_offsets, graph
+                               params["graph_threshold"], frame_steps(fps, params["graph_hz"]))
+    features = build_frame_features(frame_body, frame_offsets,
+                                    frame_steps(fps, params["search_hz"]), params["views"])
+    return index, frame_body, frame_offsets, graph, features
 
 
 def _cache_key(cfg: dict, root: Path, params: dict, profiles: dict, notify: Notify
@@ -161,8 +166,9 @@ def _to_arrays(built: LoadedLibrary) -> tuple[dict, dict]:
     idx = built.index
     arrays = {"kp_motion": idx.kp_motion, "kp_frame": idx.kp_frame, "kp_body": idx.kp_body,
               "directions": idx.directions, "visibility": idx.visibility,
+              "weighted": idx.weighted,
               "frame_body": built.frame_body, "frame_offsets": built.frame_offsets,
-              **built.graph.to_arrays()}
+              **built.graph.to_arrays(), **built.frame_features.to_arrays()}
     meta = {"motions": [m.__dict__ for m in idx.motions], "n_views": idx.n_views,
             "params": idx.params, "skipped": built.skipped, "warnings": built.warnings,
             "n_frames": built.n_frames}
@@ -173,10 +179,11 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedL
     motions = [MotionInfo(**m) for m in meta["motions"]]
     index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
                          arrays["directions"], arrays["visibility"], meta["n_views"],
-                         meta.get("params"))
+                         meta.get("params"), arrays["weighted"])
     graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
     return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
-                         arrays["frame_offsets"], graph, meta.get("skipped", []),
+                         arrays["frame_offsets"], graph, FrameFeatures.from_arrays(arrays),
+                         meta.get("skipped", []),
                          meta.get("warnings", []), int(meta.get("n_frames", 0)))
 
 
@@ -200,7 +207,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     notify = notify or (lambda msg: None)
     root, is_demo = resolve_library_path(cfg, library)
     params = build_params(cfg)
-    profiles = load_profiles(cfg["library"].get("rig_profiles") or None)
+    profiles = load_profiles(cfg["library"]["rig_profiles"] or None)
     keyed = _cache_key(cfg, root, params, profiles, notify) if use_cache and root.exists() else None
     if keyed is not None and keyed[1].exists():
         key, path = keyed
@@ -214,14 +221,17 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         else:
             mdir = motions_folder(path)
             loaded.motion_dir = mdir if mdir.is_dir() else None
+            loaded.index.prepare(cfg["index"]["kind"])
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
     lib = load_library(root, profiles, params["amc_default_fps"], progress=progress)
-    index, frame_body, frame_offsets, graph = build_stages(lib, params)
+    index, frame_body, frame_offsets, graph, features = build_stages(lib, params)
     built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
+                          features,
                           [{"file": s.file, "error": s.error} for s in lib.skipped],
                           list(lib.warnings), lib.n_frames)
+    index.prepare(cfg["index"]["kind"])
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
         key, path = keyed

@@ -28,8 +28,9 @@ from sketchmo.core.library.scan import Library
 from sketchmo.core.model.motion import motion_to_arrays
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
-#: and the scan's warnings are always stored; caches written without them are stale).
-CACHE_VERSION = 5
+#: and the scan's warnings are always stored; 6: the in-motion search's frame features
+#: and the index's directions × visibility are stored, large members memory-mapped).
+CACHE_VERSION = 6
 
 
 def _content_files(root: Path) -> list[Path]:
@@ -130,11 +131,58 @@ class CacheError(SketchmoError):
     """A cache file is unreadable, truncated, corrupted or stale (one-line message)."""
 
 
+#: Members at least this large are memory-mapped, not read into memory.
+MMAP_MIN_BYTES = 1 << 20
+
+
+def _verify_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo) -> None:
+    """Stream one member through its CRC check without keeping it (zipfile raises
+    BadZipFile at the end on a mismatch)."""
+    with zf.open(info) as fh:
+        while fh.read(1 << 22):
+            pass
+
+
+def _mapped_member(path: Path, raw, info: zipfile.ZipInfo) -> np.ndarray:
+    """A stored (uncompressed) .npy member as a read-only memory map of the file."""
+    if info.compress_type != zipfile.ZIP_STORED:
+        raise ValueError("compressed member")
+    raw.seek(info.header_offset)
+    local = raw.read(30)
+    if local[:4] != b"PK\x03\x04":
+        raise ValueError("bad local header")
+    name_len, extra_len = int.from_bytes(local[26:28], "little"), int.from_bytes(local[28:30], "little")
+    raw.seek(info.header_offset + 30 + name_len + extra_len)
+    version = np.lib.format.read_magic(raw)
+    read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                   else np.lib.format.read_array_header_2_0)
+    shape, fortran, dtype = read_header(raw)
+    if dtype.hasobject:
+        raise ValueError("object array")
+    offset = raw.tell()
+    if offset + int(np.prod(shape)) * dtype.itemsize > path.stat().st_size:
+        raise ValueError("member runs past the end of the file")
+    return np.memmap(path, dtype=dtype, mode="r", offset=offset, shape=shape,
+                     order="F" if fortran else "C")
+
+
 def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dict]:
-    """Read a cache file fully (every member's CRC is checked) and check its key."""
+    """Read a cache file and check its key and every member's CRC.
+
+    Members of :data:`MMAP_MIN_BYTES` or more come back memory-mapped (read-only): they
+    are CRC-checked by streaming, but only the pages a search touches stay in memory.
+    """
+    arrays: dict[str, np.ndarray] = {}
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
+        with zipfile.ZipFile(path) as zf, open(path, "rb") as raw:
+            for info in zf.infolist():
+                name = info.filename.removesuffix(".npy")
+                _verify_member(zf, info)
+                if info.file_size >= MMAP_MIN_BYTES:
+                    arrays[name] = _mapped_member(path, raw, info)
+                else:
+                    with zf.open(info) as fh:
+                        arrays[name] = np.lib.format.read_array(fh, allow_pickle=False)
     except FileNotFoundError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:

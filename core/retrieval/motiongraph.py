@@ -10,12 +10,13 @@ skeletons are clustered apart, because a splice must stay on one skeleton.
 
 Nodes are clusters; an edge a → b exists where some motion has frame t in a and t + 1 in b,
 and remembers one such (motion, t) as its witness, so a path is turned back into frames.
+The graph is held as CSR arrays (edges sorted by source), built from the stored edge arrays
+when the library loads; paths are found by a vectorised breadth-first search over them.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -99,32 +100,49 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     return labels, np.array(centres).reshape(-1, vectors.shape[1])
 
 
-def _bfs_path(graph: nx.DiGraph, sources: set[int], targets: set[int]) -> list[int] | None:
+def _bfs_path(indptr: np.ndarray, indices: np.ndarray, sources: np.ndarray,
+              is_target: np.ndarray) -> tuple[list[int], list[int]] | None:
     """Fewest-edges path from any source to any target, or None; stops at the first
-    target reached (a multi-source BFS over the networkx adjacency)."""
-    parent: dict[int, int | None] = {s: None for s in sources}
-    frontier = list(sources)
-    succ = graph.succ
-    while frontier:
-        hit = next((n for n in frontier if n in targets), None)
-        if hit is not None:
-            path = [hit]
-            while parent[path[-1]] is not None:
-                path.append(parent[path[-1]])
-            return path[::-1]
-        nxt = []
-        for u in frontier:
-            for v in succ[u]:
-                if v not in parent:
-                    parent[v] = u
-                    nxt.append(v)
-        frontier = nxt
+    level that reaches a target (a level-synchronous multi-source BFS over CSR arrays).
+
+    Returns
+    -------
+    (nodes, edges): the node path and the CSR positions of its edges.
+    """
+    n = len(indptr) - 1
+    parent = np.full(n, -1, dtype=np.int64)
+    via = np.full(n, -1, dtype=np.int64)
+    seen = np.zeros(n, dtype=bool)
+    frontier = np.unique(sources)
+    seen[frontier] = True
+    while len(frontier):
+        hit = frontier[is_target[frontier]]
+        if len(hit):
+            nodes, edges = [int(hit[0])], []
+            while parent[nodes[-1]] >= 0:
+                edges.append(int(via[nodes[-1]]))
+                nodes.append(int(parent[nodes[-1]]))
+            return nodes[::-1], edges[::-1]
+        start, count = indptr[frontier], indptr[frontier + 1] - indptr[frontier]
+        total = int(count.sum())
+        if not total:
+            return None
+        # Positions of every out-edge of the frontier, frontier node by frontier node.
+        first = np.repeat(start - np.cumsum(count) + count, count)
+        pos = first + np.arange(total)
+        nbr, src = indices[pos], np.repeat(frontier, count)
+        fresh = ~seen[nbr]
+        nbr, src, pos = nbr[fresh], src[fresh], pos[fresh]
+        nbr, keep = np.unique(nbr, return_index=True)  # the first edge to reach each node
+        parent[nbr], via[nbr] = src[keep], pos[keep]
+        seen[nbr] = True
+        frontier = nbr
     return None
 
 
 @dataclass
 class MotionGraph:
-    """Arrays of the motion graph (what the cache stores) and its networkx graph.
+    """Arrays of the motion graph (what the cache stores) and its CSR adjacency.
 
     Attributes
     ----------
@@ -143,28 +161,25 @@ class MotionGraph:
     edge_frame: np.ndarray
     frame_offsets: np.ndarray
     edge_step: np.ndarray
-    _graph: nx.DiGraph | None = None
+
+    def __post_init__(self) -> None:
+        # CSR adjacency: edges sorted by source (stable, so equal sources keep their order).
+        order = np.argsort(self.edge_src, kind="stable")
+        self._edge_of = order
+        self._indices = np.asarray(self.edge_dst)[order]
+        self._indptr = np.zeros(self.n_nodes + 1, dtype=np.int64)
+        np.cumsum(np.bincount(np.asarray(self.edge_src, dtype=np.int64), minlength=self.n_nodes),
+                  out=self._indptr[1:])
 
     @property
     def n_nodes(self) -> int:
         return int(self.frame_cluster.max()) + 1 if len(self.frame_cluster) else 0
 
-    @property
-    def graph(self) -> nx.DiGraph:
-        if self._graph is None:
-            g = nx.DiGraph()
-            g.add_nodes_from(range(self.n_nodes))
-            g.add_edges_from(zip(self.edge_src.tolist(), self.edge_dst.tolist(),
-                                 ({"witness": i} for i in range(len(self.edge_src)))))
-            self._graph = g
-        return self._graph
-
-    def _witnesses(self, nodes: list[int]) -> list[tuple[int, int, int]]:
-        """(motion, t, t + step) of each edge along a node path."""
-        g = self.graph
+    def _witnesses(self, csr_edges: list[int]) -> list[tuple[int, int, int]]:
+        """(motion, t, t + step) of each edge (CSR positions) along a path."""
         out = []
-        for u, v in zip(nodes, nodes[1:]):
-            w = g.edges[u, v]["witness"]
+        for e in csr_edges:
+            w = self._edge_of[e]
             t = int(self.edge_frame[w])
             out.append((int(self.edge_motion[w]), t, t + int(self.edge_step[w])))
         return out
@@ -187,12 +202,15 @@ class MotionGraph:
             n = common[0]
             return (int(a_frames[np.flatnonzero(a_nodes == n)[0]]), [],
                     int(b_frames[np.flatnonzero(b_nodes == n)[-1]]))
-        nodes = _bfs_path(self.graph, {int(n) for n in a_nodes}, {int(n) for n in b_nodes})
-        if nodes is None:
+        is_target = np.zeros(self.n_nodes, dtype=bool)
+        is_target[b_nodes] = True
+        found = _bfs_path(self._indptr, self._indices, a_nodes, is_target)
+        if found is None:
             return None
+        nodes, edges = found
         i_b = int(np.flatnonzero(b_nodes == nodes[-1])[-1])
         i_a = int(np.flatnonzero(a_nodes == nodes[0])[0])
-        return int(a_frames[i_a]), self._witnesses(nodes), int(b_frames[i_b])
+        return int(a_frames[i_a]), self._witnesses(edges), int(b_frames[i_b])
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         return {"mg_frame_cluster": self.frame_cluster, "mg_edge_src": self.edge_src,

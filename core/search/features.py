@@ -148,23 +148,3 @@ def posture_features(joints3d: np.ndarray, n_views: int) -> tuple[np.ndarray, np
     lengths3d = np.linalg.norm(limb_vectors(joints3d), axis=-1)[:, None, :]
     visibility = np.clip(lengths2d / np.maximum(lengths3d, _TINY), 0.0, 1.0)
     return directions, visibility
-
-
-def similarity(a: np.ndarray, b: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
-    """Eq. 5: the (weighted) mean cosine between corresponding limbs.
-
-    Parameters
-    ----------
-    a, b : arrays, shape (..., 11, 2), broadcastable
-    weights : array, shape (..., 11), optional
-        Per-limb weights (default all 1).
-
-    Returns
-    -------
-    array, shape (...)
-    """
-    cos = np.sum(np.asarray(a) * np.asarray(b), axis=-1)
-    if weights is None:
-        return cos.mean(axis=-1)
-    w = np.asarray(weights, dtype=np.float64)
-    return np.sum(cos * w, axis=-1) / np.maximum(np.sum(w, axis=-1), _TINY)

@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 from sketchmo.core.model.body import N_LIMBS
 from sketchmo.core.search.features import posture_features
 from sketchmo.core.search.keypostures import key_postures
+from sketchmo.core.search.scoring import score_projected
 from sketchmo.core.library.scan import Library
 
 Progress = Callable[[int, int, str], None]
@@ -55,10 +56,12 @@ class PostureIndex:
     visibility : array, shape (K, V, 11), float32
         Projected over 3D limb length (foreshortening), per view.
     n_views : int
+    weighted : array, shape (K, V, 11, 2), float32, optional
+        ``directions × visibility`` (computed when not given; the cache stores it).
     """
 
     def __init__(self, motions, kp_motion, kp_frame, kp_body, directions, visibility,
-                 n_views: int, params: dict | None = None):
+                 n_views: int, params: dict | None = None, weighted: np.ndarray | None = None):
         self.motions: list[MotionInfo] = list(motions)
         self.kp_motion = np.asarray(kp_motion, dtype=np.int32)
         self.kp_frame = np.asarray(kp_frame, dtype=np.int32)
@@ -71,7 +74,10 @@ class PostureIndex:
         self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
         self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
         self._kdtree: cKDTree | None = None
-        self._flat_vis: np.ndarray | None = None
+        if weighted is None:
+            weighted = self.directions * self.visibility[..., None]
+        self.weighted = np.asarray(weighted, dtype=np.float32)
+        self._flat_vis = self.weighted.reshape(-1, 2 * N_LIMBS)
         self._paper = None
 
     # -- sizes ---------------------------------------------------------------------------
@@ -96,6 +102,14 @@ class PostureIndex:
             self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
                                    compact_nodes=False)
         return self._kdtree
+
+    def prepare(self, method: str) -> None:
+        """Build the search structure of ``method`` now (the library load does this, so
+        the first query does not pay for it)."""
+        if self.n_projected and method == "exact":
+            self.kdtree  # noqa: B018
+        elif self.n_projected and method == "paper":
+            self.paper_tree  # noqa: B018
 
     @property
     def paper_tree(self):
@@ -144,27 +158,19 @@ class PostureIndex:
         if method == "matrix":
             return self._search_weighted(q, k, None, False)
         if method == "brute":
-            cos = np.einsum("nlc,lc->nl", self._flat.reshape(-1, N_LIMBS, 2).astype(np.float64), q)
-            sim = cos.mean(axis=1)
+            sim = score_projected(self._flat.astype(np.float64), q)[:, 0]
             rows = np.argsort(-sim, kind="stable")[:k]
             return rows, sim[rows]
         if method == "paper":
             rows = self.paper_tree.search(q, k, threshold=paper_threshold)
-            cos = np.einsum("nlc,lc->nl", self._flat[rows].reshape(-1, N_LIMBS, 2), q)
-            return rows, cos.mean(axis=1)
+            return rows, score_projected(self._flat[rows], q)[:, 0].astype(np.float64)
         raise ValueError(f"unknown index method {method!r} (exact, matrix, brute or paper)")
 
     def _search_weighted(self, q, k, weights, use_visibility):
-        w = np.ones(N_LIMBS) if weights is None else np.asarray(weights, dtype=np.float64)
-        qw = (q * w[:, None]).reshape(-1).astype(np.float32)
         if use_visibility:
-            # Σ_l w_l v_l cos_l / Σ_l w_l v_l: two exact matrix-vector products.
-            if self._flat_vis is None:
-                self._flat_vis = (self._flat.reshape(-1, N_LIMBS, 2)
-                                  * self._vis_flat[:, :, None]).reshape(self.n_projected, -1)
-            sc = (self._flat_vis @ qw) / np.maximum(self._vis_flat @ w.astype(np.float32), 1e-6)
+            sc = score_projected(self._flat, q, weights, self._vis_flat, self._flat_vis)[:, 0]
         else:
-            sc = (self._flat @ qw) / max(float(w.sum()), 1e-9)
+            sc = score_projected(self._flat, q, weights)[:, 0]
         part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
         order = part[np.argsort(-sc[part], kind="stable")]
         return order.astype(np.intp), sc[order].astype(np.float64)
@@ -177,13 +183,13 @@ class PostureIndex:
         k-d tree, re-scored with the weights.
         """
         rows = np.asarray(rows, dtype=np.intp)
-        q = np.asarray(query, dtype=np.float64).reshape(N_LIMBS, 2)
-        w = np.ones(N_LIMBS) if weights is None else np.asarray(weights, dtype=np.float64)
-        cos = np.einsum("nlc,lc->nl", self._flat[rows].reshape(-1, N_LIMBS, 2), q)
-        ww = w[None, :] * (self._vis_flat[rows] if use_visibility else 1.0)
-        sc = (cos * ww).sum(axis=1) / np.maximum(ww.sum(axis=1), 1e-9)
+        if use_visibility:
+            sc = score_projected(self._flat[rows], query, weights, self._vis_flat[rows],
+                                 self._flat_vis[rows])[:, 0]
+        else:
+            sc = score_projected(self._flat[rows], query, weights)[:, 0]
         order = np.argsort(-sc, kind="stable")
-        return rows[order], sc[order]
+        return rows[order], sc[order].astype(np.float64)
 
     def postures_of(self, motion: str) -> np.ndarray:
         """Key-posture rows (into ``kp_*``) of one motion, in frame order."""

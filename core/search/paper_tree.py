@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sketchmo.core.search.scoring import score_projected
+
 
 class PaperTree:
     """Build once over directions of shape (N, 11, 2); :meth:`search` returns rows."""
@@ -107,7 +109,7 @@ class PaperTree:
         rows = self.candidates(target, threshold)
         if len(rows) == 0:
             return rows
-        sim = np.einsum("nlc,lc->n", self.dirs[rows], np.asarray(target, np.float32))
+        sim = score_projected(self.dirs[rows], target)[:, 0]
         k = min(k, len(rows))
         part = np.argpartition(-sim, k - 1)[:k]
         return rows[part[np.argsort(-sim[part], kind="stable")]]

@@ -1,0 +1,126 @@
+"""The global ordering search (``sequence_method = "dp"``, beyond the paper).
+
+States for sketch j: the best frame of each stretch scoring ≥ the acceptance level in
+every motion of any selected candidate, plus the selected candidates. Moving on inside one
+motion (later frame) costs a little per second of gap and per radian of view change;
+switching motion costs ``splice_cost``. The best total score wins; alternatives follow.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sketchmo.core.retrieval.results import Candidate, SequenceResult, SketchFeature, overlapping
+from sketchmo.core.retrieval.sequence import InMotionSearch, peaks
+
+
+@dataclass
+class _States:
+    """Every sketch's matches as arrays (one entry per state)."""
+
+    motion: list[np.ndarray]
+    frame: list[np.ndarray]
+    view: list[np.ndarray]
+    score: list[np.ndarray]
+
+
+def _collect_states(search: InMotionSearch, readings: list[list[SketchFeature]],
+                    selections: list[list[Candidate]], best_global: list[float]) -> _States | None:
+    st, idx = search.st, search.index
+    motions = list(dict.fromkeys(idx.motion_index[c.motion] for sel in selections for c in sel))
+    # Looser than the greedy search's level: the DP weighs the matches against each other.
+    accept = [st.accept(g) - st.dp_accept_slack for g in best_global]
+    found: list[dict] = [{(idx.motion_index[c.motion], c.frame): (c.score, c.view) for c in sel}
+                         for sel in selections]
+    for mi in motions:
+        scores, views = search.scores(mi, readings)
+        step = search.frame_step(mi)
+        sep = max(1, int(st.peak_separation_s * search.fps[mi] / step))
+        for j, table in enumerate(found):
+            sc = scores[j]
+            for f in peaks(sc, accept[j], sep, st.peaks_per_motion):
+                key = (mi, int(f) * step)
+                if float(sc[f]) > table.get(key, (-1.0, 0))[0]:
+                    table[key] = (float(sc[f]), int(views[j, f]))
+    if any(not table for table in found):
+        return None
+    rows = [[(mi, f, s, v) for (mi, f), (s, v) in table.items()] for table in found]
+    return _States(*([np.array([r[k] for r in rs]) for rs in rows] for k in (0, 1, 3, 2)))
+
+
+def _transition_costs(search: InMotionSearch, s: _States) -> list[np.ndarray]:
+    """Cost from each state of sketch j-1 to each of sketch j, for j = 1 .. n-1."""
+    st, n_views = search.st, search.index.n_views
+    costs = []
+    for j in range(1, len(s.motion)):
+        pm, pf, pv = s.motion[j - 1], s.frame[j - 1], s.view[j - 1]
+        cm, cf, cv = s.motion[j], s.frame[j], s.view[j]
+        same = (pm[:, None] == cm[None, :]) & (cf[None, :] > pf[:, None])
+        gap = (cf[None, :] - pf[:, None]) / search.fps[cm][None, :]
+        # One camera draws the whole sequence: a change of view inside a motion costs.
+        dv = np.abs(pv[:, None] - cv[None, :]) % n_views
+        dv = np.minimum(dv, n_views - dv) * (2 * np.pi / n_views)
+        costs.append(np.where(same, st.gap_cost_per_s * gap + st.view_cost_per_rad * dv,
+                              st.splice_cost))
+    return costs
+
+
+def _best_path(scores: list[np.ndarray], costs: list[np.ndarray]) -> tuple[list[int], float]:
+    value, back = scores[0], []
+    for j in range(1, len(scores)):
+        total = value[:, None] - costs[j - 1]
+        b = np.argmax(total, axis=0)
+        back.append(b)
+        value = total[b, np.arange(total.shape[1])] + scores[j]
+    path = [int(np.argmax(value))]
+    for j in range(len(scores) - 1, 0, -1):
+        path.append(int(back[j - 1][path[-1]]))
+    return path[::-1], float(value.max())
+
+
+def _result_from_path(search: InMotionSearch, s: _States, path: list[int]) -> SequenceResult:
+    """Consecutive picks in one motion, later frames, form one segment."""
+    picks = [(int(s.motion[j][p]), int(s.frame[j][p]), float(s.score[j][p]))
+             for j, p in enumerate(path)]
+    segs, run = [], [0]
+    for j in range(1, len(picks) + 1):
+        if j < len(picks) and picks[j][0] == picks[run[-1]][0] and picks[j][1] > picks[run[-1]][1]:
+            run.append(j)
+            continue
+        segs.append(search.segment(picks[run[0]][0], run, [picks[r][1] for r in run],
+                                   [picks[r][2] for r in run]))
+        run = [j]
+    return SequenceResult(segs, len(segs) > 1, float(np.mean([p[2] for p in picks])))
+
+
+def global_ordering(search: InMotionSearch, readings: list[list[SketchFeature]],
+                    selections: list[list[Candidate]], best_global: list[float],
+                    max_results: int) -> list[SequenceResult]:
+    """The best path, then alternatives: each next one may not reuse (within
+    ``alternative_exclusion_s``) a match of an earlier answer, so the list offers other
+    motions and other occurrences (another cycle of a repeated move), not near-copies."""
+    s = _collect_states(search, readings, selections, best_global)
+    if s is None:
+        return []
+    n = len(readings)
+    costs = _transition_costs(search, s)
+    window = search.st.alternative_exclusion_s
+    results: list[SequenceResult] = []
+    sc = [x.astype(np.float64) for x in s.score]
+    for _ in range(3 * max_results):
+        path, total = _best_path(sc, costs)
+        if not np.isfinite(total) or total < -n:
+            break
+        res = _result_from_path(search, s, path)
+        for j, p in enumerate(path):
+            near = ((s.motion[j] == s.motion[j][p])
+                    & (np.abs(s.frame[j] - s.frame[j][p]) <= window * search.fps[s.motion[j][p]]))
+            sc[j] = np.where(near, -np.inf, sc[j])
+        if any(overlapping(res, other) for other in results):
+            continue
+        res.score = total / n
+        results.append(res)
+        if len(results) >= max_results:
+            break
+    return results

@@ -1,0 +1,168 @@
+"""The sequence search: motions containing the sketched postures in order.
+
+- ``"greedy"``: the paper's Algorithm 1;
+- ``"dp"``: the global ordering search (beyond the paper): dynamic programming over every
+  sketch's matches, with temporal order inside a motion free and a cost for each splice,
+  so one badly drawn key posture no longer splits the result.
+
+Both look inside motions through :class:`InMotionSearch`, which scores the stored frame
+features (:mod:`sketchmo.core.search.frame_features`) with the one eq. 5 scorer.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from sketchmo.core.retrieval.candidates import both_readings
+from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,
+                                             SketchFeature, overlapping)
+from sketchmo.core.retrieval.settings import RetrievalSettings
+from sketchmo.core.search.features import view_bases
+from sketchmo.core.search.frame_features import FrameFeatures
+from sketchmo.core.search.index import PostureIndex
+from sketchmo.core.search.scoring import score_limb_units
+
+
+def sketch_readings(sketches: list[SketchFeature], selections: list[list[Candidate] | None],
+                    st: RetrievalSettings) -> list[list[SketchFeature]]:
+    """Per sketch, the readings the in-motion search scores (the best counts).
+
+    The user's picks decide: picked candidates all of the mirrored reading mean the
+    mirrored sketch, all of the plain one the plain sketch. With no pick (or mixed picks)
+    a sketch whose left/right is undecided is scored both ways.
+    """
+    out = []
+    for sk, sel in zip(sketches, selections):
+        kinds = {c.mirrored for c in sel} if sel else set()
+        if kinds == {True}:
+            out.append([sk.mirrored()])
+        elif kinds == {False} or not both_readings(sk, st):
+            out.append([sk])
+        else:
+            out.append([sk, sk.mirrored()])
+    return out
+
+
+def peaks(sc: np.ndarray, accept: float, min_sep: int, most: int) -> np.ndarray:
+    """Indices of the best local maxima ≥ accept (maxima of a ±min_sep window), at most
+    ``most`` of them, in increasing order."""
+    if not len(sc):
+        return np.zeros(0, np.intp)
+    local = maximum_filter1d(sc, size=2 * min_sep + 1, mode="nearest")
+    ok = np.flatnonzero((sc >= accept) & (sc >= local))
+    if len(ok) > most:
+        ok = ok[np.argsort(-sc[ok], kind="stable")[:most]]
+    return np.sort(ok)
+
+
+class InMotionSearch:
+    """Eq. 5 of sketches against every sampled frame of one motion, in every view."""
+
+    def __init__(self, index: PostureIndex, features: FrameFeatures, st: RetrievalSettings):
+        self.index, self.features, self.st = index, features, st
+        self.bases = view_bases(index.n_views)
+        self.fps = np.array([m.fps for m in index.motions], dtype=np.float64)
+
+    def frame_step(self, mi: int) -> int:
+        """The in-motion search looks at every n-th frame of motion ``mi``."""
+        return int(self.features.steps[mi])
+
+    def scores(self, mi: int, readings: list[list[SketchFeature]]
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """Best score over views (and over each sketch's readings) of every sampled frame.
+
+        Returns
+        -------
+        scores, views : arrays, shape (n_sketches, sampled frames)
+        """
+        units, den, _ = self.features.of_motion(mi)
+        flat = [r for rs in readings for r in rs]
+        sc = score_limb_units(units, self.bases, np.stack([r.directions for r in flat]),
+                              np.stack([r.weights for r in flat]),
+                              self.st.weigh_foreshortening, den)  # (R, S, V)
+        views = np.argmax(sc, axis=2)
+        best = np.take_along_axis(sc, views[..., None], axis=2)[..., 0]
+        ends = np.cumsum([len(rs) for rs in readings])
+        out_s, out_v = [], []
+        for lo, hi in zip(np.r_[0, ends[:-1]], ends):
+            pick = np.argmax(best[lo:hi], axis=0)
+            out_s.append(best[lo:hi][pick, np.arange(best.shape[1])])
+            out_v.append(views[lo:hi][pick, np.arange(best.shape[1])])
+        return np.array(out_s).reshape(len(readings), -1), np.array(out_v).reshape(len(readings), -1)
+
+    def find_after(self, mi: int, readings: list[SketchFeature], after: int, accept: float
+                   ) -> tuple[int, float] | None:
+        """The best-scoring frame after ``after`` if it scores ≥ ``accept``, else None."""
+        sc = self.scores(mi, [readings])[0][0]
+        step = self.frame_step(mi)
+        first = after // step + 1
+        sc = sc[first:]
+        if not len(sc):
+            return None
+        f = int(np.argmax(sc))
+        if sc[f] < accept:
+            return None
+        return (first + f) * step, float(sc[f])
+
+    def segment(self, mi: int, sketch_ids: list[int], frames: list[int], scores: list[float]
+                ) -> Segment:
+        """The matched frames of one motion with ``segment_margin_s`` around them."""
+        info = self.index.motions[mi]
+        margin = int(round(self.st.segment_margin_s * info.fps))
+        return Segment(info.id, max(0, frames[0] - margin),
+                       min(info.n_frames - 1, frames[-1] + margin),
+                       list(sketch_ids), list(frames), list(scores))
+
+
+def single_posture(search: InMotionSearch, candidates: list[Candidate], max_results: int
+                   ) -> list[SequenceResult]:
+    """A one-posture query's answers straight from its candidates (no sequence search):
+    each candidate's frame with its margin, overlapping ones left out."""
+    out: list[SequenceResult] = []
+    for c in candidates:
+        mi = search.index.motion_index[c.motion]
+        res = SequenceResult([search.segment(mi, [0], [c.frame], [c.score])], False, c.score)
+        if not any(overlapping(res, o) for o in out):
+            out.append(res)
+        if len(out) >= max_results:
+            break
+    return out
+
+
+def greedy(search: InMotionSearch, readings: list[list[SketchFeature]],
+           selections: list[list[Candidate]], best_global: list[float]) -> list[SequenceResult]:
+    """Algorithm 1: from S_i, follow each selected candidate's motion as far as the later
+    sketches are found in order; keep the motions reaching the largest k; go on at k+1."""
+    n = len(readings)
+    i = 0
+    groups: list[list[Segment]] = []
+    while i < n:
+        best_k, best = i, []
+        for cand in selections[i]:
+            mi = search.index.motion_index[cand.motion]
+            frames, scores, k = [cand.frame], [cand.score], i
+            for j in range(i + 1, n):
+                hit = search.find_after(mi, readings[j], frames[-1], search.st.accept(best_global[j]))
+                if hit is None:
+                    break
+                frames.append(hit[0])
+                scores.append(hit[1])
+                k = j
+            seg = search.segment(mi, list(range(i, k + 1)), frames, scores)
+            if k > best_k:
+                best_k, best = k, [seg]
+            elif k == best_k and all(s.motion != seg.motion for s in best):
+                best.append(seg)
+        if not best:  # no candidates at all for this sketch
+            i += 1
+            continue
+        best.sort(key=lambda s: -float(np.mean(s.scores)))
+        groups.append(best)
+        i = best_k + 1
+    if not groups:
+        return []
+    if len(groups) == 1:
+        return [SequenceResult([seg], False, float(np.mean(seg.scores))) for seg in groups[0]]
+    segs = [g[0] for g in groups]
+    score = float(np.mean([s for seg in segs for s in seg.scores]))
+    return [SequenceResult(segs, True, score)]
