@@ -10,31 +10,38 @@ import argparse
 import importlib
 import sys
 
-#: Subcommand modules; each defines ``register(subparsers)`` that adds its parsers and sets
-#: ``func`` (a callable taking the parsed args and returning the exit status).
-SUBCOMMAND_MODULES = (
-    "sketchmo.app.cli.library",
-    "sketchmo.app.cli.sketch",
-    "sketchmo.app.cli.query",
-    "sketchmo.app.cli.tablet",
-    "sketchmo.app.cli.gui",
-)
+#: Every subcommand: name -> (module that defines ``register(subparsers)``, one-line help).
+#: Only the module of the command being run is imported: `sketchmo --help` and every
+#: command pay for their own imports, never for another command's (labelling's scipy,
+#: the tablet stack, the GUI).
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "inspect": ("sketchmo.app.cli.library", "show a motion file's 12-joint body on one frame"),
+    "index": ("sketchmo.app.cli.library", "build (or load from the cache) a library's posture index"),
+    "sketch": ("sketchmo.app.cli.sketch", "label the sketched postures of a stroke log"),
+    "query": ("sketchmo.app.cli.query", "retrieve motions for sketched key postures (stroke logs)"),
+    "tablet": ("sketchmo.app.cli.tablet", "pen tablets: list, describe, decode, record"),
+    "gui": ("sketchmo.app.cli.gui", "the sketching app (pen tablet or mouse)"),
+}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_of(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv`` (the first word that is not an option)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; ``command``'s module is imported and registers its real parser, every
+    other subcommand is a help-only placeholder (parsing it again with its name loads it)."""
     parser = argparse.ArgumentParser(
         prog="sketchmo",
         description="Find motion-capture clips by sketching stick-figure key postures.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in SUBCOMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name == name:  # not written yet: leave it out
-                continue
-            raise
-        module.register(sub)
+    if command in SUBCOMMANDS:
+        importlib.import_module(SUBCOMMANDS[command][0]).register(sub)
+    for name, (_module, help_text) in SUBCOMMANDS.items():
+        if name not in sub.choices:
+            sub.add_parser(name, help=help_text, add_help=False)
     return parser
 
 
@@ -44,14 +51,14 @@ def error(message: str) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:  # plain `sketchmo` starts the GUI
-        try:
-            args = parser.parse_args(["gui"])
-        except SystemExit:
-            print("sketchmo: the GUI is not built yet; try `sketchmo --help`", file=sys.stderr)
-            return 0
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command_of(argv)
+    if command is None and not argv:  # plain `sketchmo` starts the GUI
+        argv, command = ["gui"], "gui"
+    args = build_parser(command).parse_args(argv)
+    if args.command is None:
+        build_parser().print_usage(sys.stderr)
+        return 2
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:

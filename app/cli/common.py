@@ -25,6 +25,19 @@ def config_from(args: argparse.Namespace) -> dict[str, Any] | None:
         return None
 
 
+def limit_blas_threads(cfg: dict[str, Any]) -> None:
+    """Cap BLAS threads at ``[retrieval] blas_threads`` (0 = leave the default) for the
+    rest of the process: the default one thread per core costs more CPU than it saves
+    here, and the kiosk also rasterises in software. The GUI calls this at start too."""
+    n = int(cfg["retrieval"]["blas_threads"])
+    if n <= 0:
+        return
+    import numpy  # noqa: F401  (threadpoolctl limits the BLAS libraries already loaded)
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=n, user_api="blas")
+
+
 def error(message: str) -> None:
     print(f"sketchmo: {message}", file=sys.stderr)
 

@@ -4,13 +4,11 @@ from __future__ import annotations
 import argparse
 import warnings
 
-from sketchmo.core.model.body import JOINTS
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.library.scan import load_motion
-from sketchmo.core.model.rigs import load_profiles
 
-from sketchmo.app.cli.common import (add_common, config_from, error, print_json,
-                                     report_library_problems, warn)
+from sketchmo.app.cli.common import (TerminalProgress, add_common, config_from, error,
+                                     limit_blas_threads, print_json, report_library_problems,
+                                     warn)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,8 +24,12 @@ def run_inspect(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    from sketchmo.core.library.scan import load_motion
+    from sketchmo.core.model.body import JOINTS
+    from sketchmo.core.model.rigs import load_profiles
+
     try:
-        profiles = load_profiles(cfg["library"].get("rig_profiles") or None)
+        profiles = load_profiles(cfg["library"]["rig_profiles"] or None)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             motion = load_motion(args.file, profiles, cfg["library"]["amc_default_fps"])
@@ -69,9 +71,8 @@ def run_index(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    limit_blas_threads(cfg)
     from sketchmo.core.library.build import open_library
-
-    from sketchmo.app.cli.common import TerminalProgress
 
     try:
         opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),

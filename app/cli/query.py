@@ -5,11 +5,11 @@ import argparse
 import time
 from pathlib import Path
 
-from sketchmo.core.io.bvh import write_bvh
 from sketchmo.core.errors import SketchmoError
 
 from sketchmo.app.cli.common import (TerminalProgress, add_common, config_from, error,
-                                     print_json, report_library_problems, warn)
+                                     limit_blas_threads, print_json, report_library_problems,
+                                     warn)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -36,10 +36,11 @@ def run_query(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    limit_blas_threads(cfg)
+    from sketchmo.core.io.strokelog import read_stroke_log
     from sketchmo.core.library.build import open_library
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import label_log
-    from sketchmo.core.io.strokelog import read_stroke_log
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
@@ -97,6 +98,8 @@ def run_query(args: argparse.Namespace) -> int:
             if not results:
                 warn(f"{log_path}: nothing retrieved, so nothing exported")
             else:
+                from sketchmo.core.io.bvh import write_bvh
+
                 try:
                     motion, _marks = retriever.synthesize(results[0])
                     write_bvh(target, motion)

@@ -148,6 +148,12 @@ def build_stages(lib: Library, params: dict) -> tuple[PostureIndex, np.ndarray, 
     return index, frame_body, frame_offsets, graph, features
 
 
+def prepare_search(index: PostureIndex, cfg: dict) -> None:
+    """Build the search structure ``[index] kind`` uses (the k-d tree) when the library
+    loads, not on the first query."""
+    index.prepare(index.resolve(str(cfg["index"]["kind"]), int(cfg["index"]["matrix_max_rows"])))
+
+
 def _cache_key(cfg: dict, root: Path, params: dict, profiles: dict, notify: Notify
                ) -> tuple[str, Path] | None:
     cdir = cache_dir(cfg)
@@ -221,7 +227,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         else:
             mdir = motions_folder(path)
             loaded.motion_dir = mdir if mdir.is_dir() else None
-            loaded.index.prepare(cfg["index"]["kind"])
+            prepare_search(loaded.index, cfg)
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
@@ -231,7 +237,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
                           features,
                           [{"file": s.file, "error": s.error} for s in lib.skipped],
                           list(lib.warnings), lib.n_frames)
-    index.prepare(cfg["index"]["kind"])
+    prepare_search(index, cfg)
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
         key, path = keyed

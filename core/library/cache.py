@@ -121,10 +121,34 @@ def _atomic_write_bytes(path: Path, data: bytes) -> None:
     _atomic_write(path, lambda fh: fh.write(data))
 
 
+#: Array data in the cache starts at multiples of this many bytes: a memory map of a
+#: misaligned float32 array is not handed to BLAS (numpy's fallback loop is several
+#: times slower).
+ALIGN = 64
+_PAD_FIELD = 0x5350  # a private zip extra-field id ("PS"), ignored by readers
+
+
+def _write_aligned_npz(fh, arrays: dict[str, np.ndarray]) -> None:
+    """An .npz (stored, not compressed) whose members' array data are ALIGN-aligned:
+    padding goes into each member's local-header extra field."""
+    with zipfile.ZipFile(fh, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name, arr in arrays.items():
+            arr = np.ascontiguousarray(arr)
+            info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_STORED
+            zip64 = arr.nbytes > (1 << 30)  # zipfile appends its 20-byte zip64 field
+            start = zf.fp.tell() + 30 + len(info.filename.encode()) + 4 + (20 if zip64 else 0)
+            pad = -start % ALIGN
+            info.extra = _PAD_FIELD.to_bytes(2, "little") + pad.to_bytes(2, "little") + bytes(pad)
+            with zf.open(info, "w", force_zip64=zip64) as out:
+                np.lib.format.write_array(out, arr, allow_pickle=False)
+
+
 def save_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
-    """Write arrays and a JSON meta record as one .npz, atomically."""
+    """Write arrays and a JSON meta record as one .npz, atomically, array data aligned
+    for memory mapping."""
     header = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
-    _atomic_write(path, lambda fh: np.savez(fh, __meta__=header, **arrays))
+    _atomic_write(path, lambda fh: _write_aligned_npz(fh, {"__meta__": header, **arrays}))
 
 
 class CacheError(SketchmoError):

@@ -13,10 +13,12 @@ def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: Retrieva
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Top-k projected-posture rows and their eq. 5 scores, best first."""
     q, w = sketch.directions, sketch.weights
-    if sketch.partial:
+    kind = index.resolve(st.index_kind, st.matrix_max_rows)
+    if sketch.partial or (kind == "matrix" and st.weigh_foreshortening):
+        # The matrix product scores the weighted eq. 5 exactly over every posture.
         rows, scores = index.search_rows(q, k, weights=w, use_visibility=st.weigh_foreshortening)
     else:
-        rows, scores = index.search_rows(q, k, method=st.index_kind,
+        rows, scores = index.search_rows(q, k, method=kind,
                                          paper_threshold=st.paper_tree_threshold)
         if st.weigh_foreshortening:
             rows, scores = index.rerank(rows, q, None, use_visibility=True)

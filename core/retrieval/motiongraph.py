@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from sketchmo.core.model.body import JOINT_INDEX
 
@@ -70,6 +69,8 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     labels : array of int, shape (N,)
     centres : array, shape (C, D)
     """
+    from scipy.spatial import cKDTree  # build time only: queries never import it
+
     vectors = np.asarray(vectors, dtype=np.float64)
     n = vectors.shape[0]
     labels = np.full(n, -1, dtype=np.int64)

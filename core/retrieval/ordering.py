@@ -37,9 +37,10 @@ def _collect_states(search: InMotionSearch, readings: list[list[SketchFeature]],
         scores, views = search.scores(mi, readings)
         step = search.frame_step(mi)
         sep = max(1, int(st.peak_separation_s * search.fps[mi] / step))
-        for j, table in enumerate(found):
+        for j, (table, at) in enumerate(zip(found, peaks(scores, accept, sep,
+                                                         st.peaks_per_motion))):
             sc = scores[j]
-            for f in peaks(sc, accept[j], sep, st.peaks_per_motion):
+            for f in at:
                 key = (mi, int(f) * step)
                 if float(sc[f]) > table.get(key, (-1.0, 0))[0]:
                     table[key] = (float(sc[f]), int(views[j, f]))

@@ -49,7 +49,8 @@ class Retriever:
         not); the in-motion features and the graph are ready with the library. Returns the
         seconds it took. Kept for callers that prepare in a loading thread (the GUI)."""
         t0 = time.perf_counter()
-        self.index.prepare(self.settings.index_kind)
+        self.index.prepare(self.index.resolve(self.settings.index_kind,
+                                              self.settings.matrix_max_rows))
         return time.perf_counter() - t0
 
     def candidates(self, sketch: SketchFeature, m_c: int | None = None) -> list[Candidate]:

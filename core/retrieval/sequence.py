@@ -11,7 +11,6 @@ features (:mod:`sketchmo.core.search.frame_features`) with the one eq. 5 scorer.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d
 
 from sketchmo.core.retrieval.candidates import both_readings
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,
@@ -43,16 +42,28 @@ def sketch_readings(sketches: list[SketchFeature], selections: list[list[Candida
     return out
 
 
-def peaks(sc: np.ndarray, accept: float, min_sep: int, most: int) -> np.ndarray:
-    """Indices of the best local maxima ≥ accept (maxima of a ±min_sep window), at most
-    ``most`` of them, in increasing order."""
-    if not len(sc):
-        return np.zeros(0, np.intp)
-    local = maximum_filter1d(sc, size=2 * min_sep + 1, mode="nearest")
-    ok = np.flatnonzero((sc >= accept) & (sc >= local))
-    if len(ok) > most:
-        ok = ok[np.argsort(-sc[ok], kind="stable")[:most]]
-    return np.sort(ok)
+def peaks(sc: np.ndarray, accept: np.ndarray, min_sep: int, most: int) -> list[np.ndarray]:
+    """Per row, the indices of the best local maxima ≥ that row's accept level (maxima of
+    a ±min_sep window, edges repeated), at most ``most`` of them, in increasing order.
+
+    Parameters
+    ----------
+    sc : array, shape (rows, N)
+    accept : array, shape (rows,)
+    """
+    sc = np.atleast_2d(sc)
+    local = sc.copy()
+    for k in range(1, min(min_sep, sc.shape[1] - 1) + 1):  # sliding max, shift by shift
+        np.maximum(local[:, k:], sc[:, :-k], out=local[:, k:])
+        np.maximum(local[:, :-k], sc[:, k:], out=local[:, :-k])
+    ok = (sc >= np.asarray(accept, dtype=sc.dtype)[:, None]) & (sc >= local)
+    out = []
+    for row, mask in zip(sc, ok):
+        idx = np.flatnonzero(mask)
+        if len(idx) > most:
+            idx = np.sort(idx[np.argsort(-row[idx], kind="stable")[:most]])
+        out.append(idx)
+    return out
 
 
 class InMotionSearch:

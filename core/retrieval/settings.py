@@ -30,6 +30,7 @@ class RetrievalSettings:
     view_cost_per_rad: float
     motion_store_size: int
     index_kind: str
+    matrix_max_rows: int
     paper_tree_threshold: float
     graph_search_s: float
     blend_s: float
@@ -55,7 +56,8 @@ class RetrievalSettings:
             splice_cost=float(r["splice_cost"]), gap_cost_per_s=float(r["gap_cost_per_s"]),
             view_cost_per_rad=float(r["view_cost_per_rad"]),
             motion_store_size=int(r["motion_store_size"]),
-            index_kind=str(i["kind"]), paper_tree_threshold=float(i["paper_tree_threshold"]),
+            index_kind=str(i["kind"]), matrix_max_rows=int(i["matrix_max_rows"]),
+            paper_tree_threshold=float(i["paper_tree_threshold"]),
             graph_search_s=float(g["search_s"]), blend_s=float(g["blend_s"]),
             blend_speed=float(g["blend_speed"]),
             transition_merge_frames=int(g["transition_merge_frames"]))

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from sketchmo.core.model.body import N_LIMBS
 from sketchmo.core.search.features import posture_features
@@ -73,7 +72,7 @@ class PostureIndex:
         self.motion_index = {m.id: i for i, m in enumerate(self.motions)}
         self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
         self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
-        self._kdtree: cKDTree | None = None
+        self._kdtree = None
         if weighted is None:
             weighted = self.directions * self.visibility[..., None]
         self.weighted = np.asarray(weighted, dtype=np.float32)
@@ -96,9 +95,20 @@ class PostureIndex:
         return self._flat
 
     # -- back ends -----------------------------------------------------------------------
+    def resolve(self, method: str, matrix_max_rows: int) -> str:
+        """``"auto"``: the exact matrix product up to ``matrix_max_rows`` projected postures
+        (no tree to build, no scipy.spatial import: a short-lived process starts faster),
+        the exact k-d tree above; any other method as given."""
+        if method != "auto":
+            return method
+        return "matrix" if self.n_projected <= matrix_max_rows else "exact"
+
     @property
-    def kdtree(self) -> cKDTree:
+    def kdtree(self):
+        """scipy's cKDTree over :attr:`features` (built on first use or by :meth:`prepare`)."""
         if self._kdtree is None:
+            from scipy.spatial import cKDTree
+
             self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
                                    compact_nodes=False)
         return self._kdtree
