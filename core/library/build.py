@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,14 +24,15 @@ import numpy as np
 from sketchmo.core.config import cache_dir
 from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fingerprint,
                                          load_arrays, motions_folder, prune_superseded,
-                                         save_arrays, save_motions)
-from sketchmo.core.library.scan import Library, load_library, resolve_library_path
-from sketchmo.core.model.motion import Motion, motion_from_arrays
+                                         save_arrays)
+from sketchmo.core.library.scan import resolve_library_path, scan_library
+from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
 from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
 from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
                                                  frame_steps)
-from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
+from sketchmo.core.search.index import MotionInfo, PostureIndex, index_from_key_postures
+from sketchmo.core.search.keypostures import key_postures
 
 Notify = Callable[[str], None]
 #: progress(done, total, what), called after each file of the scan.
@@ -78,9 +82,11 @@ class LoadedLibrary:
         i = self.index.motion_index[motion]
         try:
             with np.load(self.motion_dir / f"{i:05d}.npz", allow_pickle=False) as z:
-                return motion_from_arrays({k: z[k] for k in z.files})
+                m = motion_from_arrays({k: z[k] for k in z.files})
         except (OSError, ValueError, KeyError, EOFError):
             return None
+        m.id = motion  # the arrays were written before clashing ids were made unique
+        return m
 
     def motion_body(self, motion: str) -> np.ndarray:
         """Every frame of one motion's 12-joint body, shape (F, 12, 3)."""
@@ -102,50 +108,76 @@ def build_params(cfg: dict) -> dict:
     }
 
 
-def skeleton_groups(lib: Library) -> np.ndarray:
-    """Motions that can be spliced together share a group: same rig and joint names.
+@dataclass
+class MotionDigest:
+    """What the build keeps of one motion; the full motion stays in the scan's worker
+    (which also writes its arrays to the cache's motion folder).
 
-    Returns
-    -------
-    array of int, shape (M,)
+    Attributes
+    ----------
+    info : MotionInfo
+    skeleton_key : (rig, joint names) — motions with the same key can be spliced
+    key_frames : array of int, shape (K,)
+    body : array, shape (F, 12, 3), float32
+    file_number : int
+        The file's place in the scan (names its cached arrays until it has an index).
     """
-    keys: dict[tuple, int] = {}
-    return np.array([keys.setdefault((m.rig, tuple(m.skeleton.names)), len(keys))
-                     for m in lib.motions], dtype=np.int64)
+
+    info: MotionInfo
+    skeleton_key: tuple
+    key_frames: np.ndarray
+    body: np.ndarray
+    file_number: int
 
 
-def frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:
-    """Every frame's 12-joint body, motions concatenated.
+@dataclass(frozen=True)
+class Digester:
+    """Turns a loaded motion into its :class:`MotionDigest` (picklable: it runs in the
+    scan's worker processes)."""
 
-    Returns
-    -------
-    frame_body : array, shape (total frames, 12, 3), float32
-    frame_offsets : array of int, shape (M + 1,)
-    """
-    offsets = np.zeros(len(lib.motions) + 1, dtype=np.int64)
-    np.cumsum([m.n_frames for m in lib.motions], out=offsets[1:])
-    if not lib.motions:
-        return np.zeros((0, 12, 3), np.float32), offsets
-    return np.concatenate([m.body for m in lib.motions]).astype(np.float32), offsets
+    threshold: float
+    motion_dir: str | None = None
+
+    def __call__(self, m: Motion, file_number: int) -> MotionDigest:
+        if self.motion_dir is not None:
+            np.savez(Path(self.motion_dir) / f"file-{file_number:05d}.npz", **motion_to_arrays(m))
+        info = MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description)
+        return MotionDigest(info, (m.rig, tuple(m.skeleton.names)),
+                            key_postures(m, self.threshold).astype(np.int32),
+                            np.asarray(m.body, dtype=np.float32), file_number)
 
 
-def build_stages(lib: Library, params: dict) -> tuple[PostureIndex, np.ndarray, np.ndarray,
-                                                       MotionGraph, FrameFeatures]:
-    """Every stage after the scan: key postures, views and LD features (the index), every
-    frame's body, the motion graph, the in-motion search's frame features.
+def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
+        PostureIndex, np.ndarray, np.ndarray, MotionGraph, FrameFeatures]:
+    """Every stage after the scan: views and LD features of the key postures (the index),
+    every frame's body, the motion graph, the in-motion search's frame features.
 
     Returns
     -------
     index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
-    index = build_index(lib, params["threshold"], params["views"], params=params)
-    frame_body, frame_offsets = frame_bodies(lib)
-    fps = np.array([m.fps for m in lib.motions], dtype=np.float64)
-    graph = build_motion_graph(frame_body, frame_offsets, skeleton_groups(lib),
-                               params["graph_threshold"], frame_steps(fps, params["graph_hz"]))
-    features = build_frame_features(frame_body, frame_offsets,
-                                    frame_steps(fps, params["search_hz"]), params["views"])
-    return index, frame_body, frame_offsets, graph, features
+    index = index_from_key_postures([d.info for d in digests], [d.key_frames for d in digests],
+                                    [d.body[d.key_frames] for d in digests], params["views"],
+                                    {"threshold": params["threshold"], "views": params["views"],
+                                     **params})
+    offsets = np.zeros(len(digests) + 1, dtype=np.int64)
+    np.cumsum([len(d.body) for d in digests], out=offsets[1:])
+    frame_body = (np.concatenate([d.body for d in digests]) if digests
+                  else np.zeros((0, 12, 3), np.float32))
+    keys: dict[tuple, int] = {}
+    groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
+    fps = np.array([d.info.fps for d in digests], dtype=np.float64)
+    graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
+                               frame_steps(fps, params["graph_hz"]))
+    features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
+                                    params["views"])
+    return index, frame_body, offsets, graph, features
+
+
+def scan_workers(cfg: dict) -> int:
+    """``[library] workers``, 0 meaning one per core."""
+    n = int(cfg["library"]["workers"])
+    return n if n > 0 else (os.cpu_count() or 1)
 
 
 def prepare_search(index: PostureIndex, cfg: dict) -> None:
@@ -231,22 +263,56 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
-    lib = load_library(root, profiles, params["amc_default_fps"], progress=progress)
-    index, frame_body, frame_offsets, graph, features = build_stages(lib, params)
+    tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
+    try:
+        scan = scan_library(root, profiles, params["amc_default_fps"], progress,
+                            Digester(params["threshold"], tmp_dir and str(tmp_dir)),
+                            scan_workers(cfg), int(cfg["library"]["parallel_min_files"]))
+        for d, mid in zip(scan.items, scan.ids):
+            d.info.id = mid
+        index, frame_body, frame_offsets, graph, features = build_stages(scan.items, params)
+    except BaseException:
+        if tmp_dir is not None:
+            shutil.rmtree(tmp_dir, ignore_errors=True)
+        raise
     built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
-                          features,
-                          [{"file": s.file, "error": s.error} for s in lib.skipped],
-                          list(lib.warnings), lib.n_frames)
+                          features, [{"file": s.file, "error": s.error} for s in scan.skipped],
+                          list(scan.warnings), int(frame_offsets[-1]))
     prepare_search(index, cfg)
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
-        key, path = keyed
-        arrays, meta = _to_arrays(built)
-        meta.update({"version": CACHE_VERSION, "key": key})
-        try:
-            built.motion_dir = save_motions(motions_folder(path), lib)
-            save_arrays(path, arrays, meta)
-            prune_superseded(path.parent, root, path)
-        except OSError as exc:
-            notify(f"could not write the index cache {path} ({exc.strerror})")
+        _write_cache(built, keyed, tmp_dir, [d.file_number for d in scan.items], root, notify)
     return built
+
+
+def _new_motion_dir(index_path: Path) -> Path | None:
+    try:
+        index_path.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(dir=index_path.parent, prefix="motions-", suffix=".tmp"))
+    except OSError:
+        return None
+
+
+def _write_cache(built: LoadedLibrary, keyed: tuple[str, Path], tmp_dir: Path | None,
+                 file_numbers: list[int], root: Path, notify: Notify) -> None:
+    """The index file, and the motions' arrays renamed from file to motion numbers and
+    moved into place (a crash leaves no half folder: it is renamed whole)."""
+    key, path = keyed
+    arrays, meta = _to_arrays(built)
+    meta.update({"version": CACHE_VERSION, "key": key})
+    folder = motions_folder(path)
+    try:
+        if tmp_dir is not None:
+            for i, n in enumerate(file_numbers):
+                os.replace(tmp_dir / f"file-{n:05d}.npz", tmp_dir / f"{i:05d}.npz")
+            if folder.is_dir():
+                shutil.rmtree(tmp_dir, ignore_errors=True)
+            else:
+                os.replace(tmp_dir, folder)
+            built.motion_dir = folder
+        save_arrays(path, arrays, meta)
+        prune_superseded(path.parent, root, path)
+    except OSError as exc:
+        if tmp_dir is not None:
+            shutil.rmtree(tmp_dir, ignore_errors=True)
+        notify(f"could not write the index cache {path} ({exc.strerror})")

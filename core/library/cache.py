@@ -24,8 +24,6 @@ import numpy as np
 
 from sketchmo.core.config import cache_dir
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.library.scan import Library
-from sketchmo.core.model.motion import motion_to_arrays
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
 #: and the scan's warnings are always stored; 6: the in-motion search's frame features
@@ -218,19 +216,3 @@ def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dic
     if meta.get("version") != CACHE_VERSION or meta.get("key") != expect_key:
         raise CacheError(f"index cache {path.name} is stale; rebuilding")
     return arrays, meta
-
-
-def save_motions(folder: Path, lib: Library) -> Path:
-    """Every motion's arrays, one .npz each, written to a temp folder renamed into place
-    (a crash leaves no half folder)."""
-    if folder.is_dir():
-        return folder
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=folder.name + ".", suffix=".tmp"))
-    try:
-        for i, m in enumerate(lib.motions):
-            np.savez(tmp / f"{i:05d}.npz", **motion_to_arrays(m))
-        os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return folder

@@ -8,7 +8,7 @@ import csv
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -185,8 +185,107 @@ def _attach(motion: Motion, profiles: dict) -> None:
         raise RigError(f"{motion.source}: {exc}") from None
 
 
+def _load_one(f: Path, profiles: dict, default_fps: float, cmu_index: CmuIndex | None,
+              asf_cache: dict[Path, AsfSkeleton]) -> tuple[Motion | SkippedFile, list[str]]:
+    """One file: its motion (or why it was skipped) and the warnings it raised."""
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            m = load_motion(f, profiles, default_fps, cmu_index or CmuIndex.find(f, levels=1),
+                            asf_cache)
+        return m, [str(w.message) for w in caught]
+    except MotionFileError as exc:
+        return SkippedFile(str(f), str(exc), exc.line), []
+    except SketchmoError as exc:
+        return SkippedFile(str(f), str(exc)), []
+    except (ValueError, IndexError, MemoryError, OverflowError) as exc:
+        return SkippedFile(str(f), f"{f}: cannot read ({type(exc).__name__}: {exc})"), []
+
+
+def _scan_group(job: tuple) -> list[tuple[int, Any, list[str]]]:
+    """Load one folder's files (they share the .asf) and digest each motion at once, so
+    only the digest travels back from a worker process."""
+    numbered, profiles, default_fps, cmu_index, digest = job
+    asf_cache: dict[Path, AsfSkeleton] = {}
+    out = []
+    for n, f in numbered:
+        m, notes = _load_one(f, profiles, default_fps, cmu_index, asf_cache)
+        if isinstance(m, Motion) and digest is not None:
+            m = digest(m, n)
+        out.append((n, m, notes))
+    return out
+
+
+@dataclass
+class Scan:
+    """What a scan gives: per usable file its motion (or digest), in file order, with
+    the motion ids (unique across the library); skipped files and warnings."""
+
+    items: list[Any]
+    ids: list[str]
+    sources: list[str]
+    skipped: list[SkippedFile]
+    warnings: list[str]
+
+
+def scan_library(root: str | Path, profiles: dict | None = None, default_fps: float = 120.0,
+                 progress: Progress | None = None, digest: Callable[[Motion, int], Any] | None = None,
+                 workers: int = 1, parallel_min_files: int = 1) -> Scan:
+    """Load every motion below a folder, in ``workers`` processes (one folder of files per
+    task; in this process below ``parallel_min_files`` files), each file parsed once; ``digest(motion, file_number)``, a picklable callable,
+    turns each motion into what the caller keeps (in the worker: the full motion never
+    crosses processes or stays in memory).
+
+    Raises
+    ------
+    MotionFileError
+        ``root`` does not exist.
+    """
+    root = Path(root)
+    if not root.exists():
+        raise MotionFileError(str(root), "no such file or folder")
+    profiles = profiles if profiles is not None else load_profiles()
+    files = motion_files(root)
+    cmu_index = CmuIndex.find(root)
+    groups: dict[Path, list[tuple[int, Path]]] = {}
+    for n, f in enumerate(files):
+        groups.setdefault(f.parent, []).append((n, f))
+    jobs = [(g, profiles, default_fps, cmu_index, digest) for g in groups.values()]
+    results: dict[int, tuple[Any, list[str]]] = {}
+    if workers > 1 and len(jobs) > 1 and len(files) >= parallel_min_files:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        # spawn, not fork: the GUI scans from a thread, and forking a threaded process
+        # can deadlock.
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
+            for done in pool.map(_scan_group, jobs):
+                _collect(done, results, progress, len(files))
+    else:
+        for job in jobs:
+            _collect(_scan_group(job), results, progress, len(files))
+    items, sources, skipped, notes = [], [], [], []
+    for n, f in enumerate(files):
+        item, file_notes = results[n]
+        notes.extend(file_notes)
+        if isinstance(item, SkippedFile):
+            skipped.append(item)
+        else:
+            items.append(item)
+            sources.append(str(f))
+    return Scan(items, unique_ids(sources, root), sources, skipped, notes)
+
+
+def _collect(done: list, results: dict, progress: Progress | None, total: int) -> None:
+    for n, item, notes in done:
+        results[n] = (item, notes)
+        if progress:
+            progress(len(results), total, Path(getattr(item, "source", "") or "").name)
+
+
 def load_library(root: str | Path, profiles: dict | None = None, default_fps: float = 120.0,
-                 progress: Progress | None = None) -> Library:
+                 progress: Progress | None = None, workers: int = 1) -> Library:
     """Load every motion below a folder; broken files are skipped with a reason.
 
     Motion ids are file stems, prefixed with the sub-folder when two stems clash.
@@ -196,47 +295,30 @@ def load_library(root: str | Path, profiles: dict | None = None, default_fps: fl
     MotionFileError
         ``root`` does not exist (a library with only broken files is returned, empty).
     """
+    scan = scan_library(root, profiles, default_fps, progress, workers=workers)
+    for m, mid in zip(scan.items, scan.ids):
+        m.id = mid
+    return Library(str(root), scan.items, scan.skipped, scan.warnings)
+
+
+def unique_ids(sources: list[str], root: Path) -> list[str]:
+    """Motion ids of files: their stems, or their path below ``root`` (without suffix)
+    where two stems clash."""
     root = Path(root)
-    if not root.exists():
-        raise MotionFileError(str(root), "no such file or folder")
-    profiles = profiles if profiles is not None else load_profiles()
-    files = motion_files(root)
-    cmu_index = CmuIndex.find(root)
-    asf_cache: dict[Path, AsfSkeleton] = {}
-    motions: list[Motion] = []
-    skipped: list[SkippedFile] = []
-    notes: list[str] = []
-    for n, f in enumerate(files, 1):
-        try:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                m = load_motion(f, profiles, default_fps,
-                                cmu_index or CmuIndex.find(f, levels=1), asf_cache)
-            notes.extend(str(w.message) for w in caught)
-            motions.append(m)
-        except MotionFileError as exc:
-            skipped.append(SkippedFile(str(f), str(exc), exc.line))
-        except SketchmoError as exc:
-            skipped.append(SkippedFile(str(f), str(exc)))
-        except (ValueError, IndexError, MemoryError, OverflowError) as exc:
-            skipped.append(SkippedFile(str(f), f"{f}: cannot read ({type(exc).__name__}: {exc})"))
-        if progress:
-            progress(n, len(files), f.name)
-    _unique_ids(motions, root)
-    return Library(str(root), motions, skipped, notes)
-
-
-def _unique_ids(motions: list[Motion], root: Path) -> None:
+    stems = [Path(s).stem for s in sources]
     seen: dict[str, int] = {}
-    for m in motions:
-        seen[m.id] = seen.get(m.id, 0) + 1
-    for m in motions:
-        if seen[m.id] > 1:
+    for stem in stems:
+        seen[stem] = seen.get(stem, 0) + 1
+    ids = []
+    for stem, src in zip(stems, sources):
+        if seen[stem] > 1:
             try:
-                rel = Path(m.source).resolve().relative_to(root.resolve())
-                m.id = "/".join(rel.with_suffix("").parts)
+                rel = Path(src).resolve().relative_to(root.resolve())
+                stem = "/".join(rel.with_suffix("").parts)
             except ValueError:
-                m.id = f"{Path(m.source).parent.name}/{m.id}"
+                stem = f"{Path(src).parent.name}/{stem}"
+        ids.append(stem)
+    return ids
 
 
 def resolve_library_path(cfg: dict, explicit: str | Path | None = None) -> tuple[Path, bool]:

@@ -207,6 +207,29 @@ class PostureIndex:
         return np.flatnonzero(self.kp_motion == mi)
 
 
+def index_from_key_postures(infos: list[MotionInfo], key_frames: list[np.ndarray],
+                            key_bodies: list[np.ndarray], n_views: int,
+                            params: dict) -> PostureIndex:
+    """The index of given key postures, projected onto ``n_views`` views.
+
+    Parameters
+    ----------
+    infos : one per motion
+    key_frames : per motion, its key-posture frames, shape (K_m,)
+    key_bodies : per motion, those frames' 12-joint bodies, shape (K_m, 12, 3)
+    """
+    if key_bodies:
+        body = np.concatenate(key_bodies).astype(np.float32)
+        kp_motion = np.concatenate([np.full(len(f), i, dtype=np.int32)
+                                    for i, f in enumerate(key_frames)])
+        kp_frame = np.concatenate(key_frames).astype(np.int32)
+    else:
+        body = np.zeros((0, 12, 3), np.float32)
+        kp_motion = kp_frame = np.zeros(0, np.int32)
+    directions, visibility = posture_features(body, n_views)
+    return PostureIndex(infos, kp_motion, kp_frame, body, directions, visibility, n_views, params)
+
+
 def build_index(library: Library, threshold: float, n_views: int,
                 progress: Progress | None = None, params: dict | None = None) -> PostureIndex:
     """Key postures of every motion (eq. 1 clustering), projected onto ``n_views`` views.
@@ -219,23 +242,13 @@ def build_index(library: Library, threshold: float, n_views: int,
     n_views : int
     progress : callable(done, total, what), optional
     """
-    infos, kp_m, kp_f, bodies = [], [], [], []
-    total = len(library.motions)
+    infos, frames, bodies = [], [], []
     for i, m in enumerate(library.motions):
-        frames = key_postures(m, threshold)
+        f = key_postures(m, threshold)
         infos.append(MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description))
-        kp_m.append(np.full(len(frames), i, dtype=np.int32))
-        kp_f.append(frames.astype(np.int32))
-        bodies.append(m.body[frames])
+        frames.append(f)
+        bodies.append(m.body[f])
         if progress:
-            progress(i + 1, total, m.id)
-    if bodies:
-        body = np.concatenate(bodies).astype(np.float32)
-        kp_motion = np.concatenate(kp_m)
-        kp_frame = np.concatenate(kp_f)
-    else:
-        body = np.zeros((0, 12, 3), np.float32)
-        kp_motion = kp_frame = np.zeros(0, np.int32)
-    directions, visibility = posture_features(body, n_views)
+            progress(i + 1, len(library.motions), m.id)
     p = {"threshold": threshold, "views": n_views, **(params or {})}
-    return PostureIndex(infos, kp_motion, kp_frame, body, directions, visibility, n_views, p)
+    return index_from_key_postures(infos, frames, bodies, n_views, p)
