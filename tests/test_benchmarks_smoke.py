@@ -48,3 +48,11 @@ def test_bench_retrieval_quick(tmp_path, name):
 def test_bench_sketch_quick(tmp_path):
     out = run_bench("bench_sketch.py", tmp_path)
     assert "noise" in out and "ms" in out
+
+
+def test_bench_scale_quick(tmp_path):
+    out = run_bench("bench_scale.py", tmp_path)
+    rows = {line.split()[0] for line in out.splitlines() if line.strip()}
+    assert {"cold", "warm", "GUI", "query", "one-posture", "three-posture"} <= rows
+    # the generated library is the perturbed copies: 2 x subject 02's 10 motions
+    assert re.search(r"^motions\s+20\b", out, re.M)
