@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from retrieval_eval import (eval_mixed, eval_sequence, eval_single, mixed_trials,  # noqa: E402
-                            sequence_trials, single_trials)
+from retrieval_eval import (TUNING_SUBJECTS, eval_mixed, eval_sequence,  # noqa: E402
+                            eval_single, mixed_trials, sequence_trials, single_trials)
 
 from sketchmo.core.library.build import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
@@ -151,6 +151,42 @@ def main() -> None:
     for method in ("greedy", "dp"):
         mx = eval_mixed(opened, retr, mixed, method, True)
         say(f"  two motions, spliced — {method:<6}: {pct(mx['success'])}")
+    # The fair rule (every sketch matched, in order, on a frame of the sketched 3D pose;
+    # repeated moves count), on sketches of subjects held out of all ranking tuning.
+    tuning = set(TUNING_SUBJECTS)
+    if quick:  # the smoke library is one subject: no split
+        held = tuned = sequence_trials(opened, base, n_seq, 1.0, seed=4)
+    else:
+        held = sequence_trials(opened, base, n_seq, 1.0, seed=4, exclude=tuning)
+        tuned = sequence_trials(opened, base, n_seq, 1.0, seed=5, subjects=tuning)
+    say(f"  fair rule, dp (tuning subjects {', '.join(sorted(tuning))}; the rest held out):")
+    for user in (False, True):
+        who = "simulated user" if user else "auto"
+        h, t = (eval_sequence(opened, retr, tr, "dp", user) for tr in (held, tuned))
+        say(f"    {who:<15} held out: top-1 {pct(h['fair_top1'])}  top-5 {pct(h['fair_top5'])}"
+            f"  (strict {pct(h['first'])})   tuning: top-1 {pct(t['fair_top1'])}  "
+            f"top-5 {pct(t['fair_top5'])}")
+    # One-posture answers come from the candidates; the full sequence search they replaced
+    # is still reachable through the global ordering search with one sketch.
+    from sketchmo.core.retrieval.ordering import global_ordering  # noqa: E402
+    from sketchmo.core.testing.evaluate import same_posture  # noqa: E402
+
+    ok_c = ok_s = 0
+    for t in singles:
+        info = opened.index.motions[t.motion]
+        truth = opened.motion_body(info.id)[t.frame]
+        pool = retr.candidates(t.sketch, max(retr.settings.auto_pool, retr.settings.selected))
+        by_cands = retr.sequence([t.sketch])
+        by_search = global_ordering(retr.in_motion, [[t.sketch]], [pool], [pool[0].score], 5)
+        for res, acc in ((by_cands, "c"), (by_search, "s")):
+            seg = res[0].segments[0] if res else None
+            hit = bool(seg) and same_posture(np.asarray(opened.motion_body(seg.motion)[seg.frames[0]]),
+                                             truth, seg.motion, seg.frames[0], info.id, t.frame,
+                                             info.fps)
+            ok_c += hit and acc == "c"
+            ok_s += hit and acc == "s"
+    say(f"  one-posture first answer is the sketched posture: from candidates "
+        f"{pct(ok_c / len(singles))}, full sequence search {pct(ok_s / len(singles))}")
 
     # --- speed at paper scale ------------------------------------------------------------
     cfg = copy.deepcopy(base)
@@ -160,7 +196,8 @@ def main() -> None:
     prep = rs.prepare()
     say(f"\nspeed at paper scale: {o.index.n_projected:,} projected postures (threshold "
         f"{cfg['keyposture']['threshold']}, {o.index.n_views} views; in-motion search "
-        f"features prepared once in {prep:.2f} s)")
+        f"features built with the index, search structure ready at load: prepare() "
+        f"{prep * 1e3:.1f} ms)")
     st = single_trials(o, cfg, n_single // 2, 1.0, seed=20)
     eval_single(o, rs, st[:10])  # warm up
     single_ms = eval_single(o, rs, st)["ms"]

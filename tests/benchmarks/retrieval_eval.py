@@ -64,15 +64,32 @@ def single_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: 
     return out
 
 
+def subject_of(motion_id: str) -> str:
+    """CMU subject of a motion id ("02_01", or "copy03/02/02_01" in a scale library)."""
+    return motion_id.split("/")[-1].split("_")[0]
+
+
+#: Subjects whose sketches tuned the sequence ranking; the others are held out of all
+#: tuning, and the ranking is reported on them.
+TUNING_SUBJECTS = ("02", "03", "05", "09", "16")
+
+
 def sequence_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: int,
-                    view_jitter: float = 0.2) -> list[SequenceTrial]:
+                    view_jitter: float = 0.2, subjects: set[str] | None = None,
+                    exclude: set[str] | None = None) -> list[SequenceTrial]:
     """3-sketch queries from one motion: frames ≥ 0.4 s apart, poses distinct (pairwise
-    yaw-aligned error ≥ 0.1 m), drawn from one azimuth ± ``view_jitter`` rad."""
+    yaw-aligned error ≥ 0.1 m), drawn from one azimuth ± ``view_jitter`` rad; from the
+    motions of ``subjects`` only, or of all but ``exclude``."""
     rng = np.random.default_rng(seed)
     idx = opened.index
+    pool = [i for i, m in enumerate(idx.motions)
+            if (subjects is None or subject_of(m.id) in subjects)
+            and (exclude is None or subject_of(m.id) not in exclude)]
+    if not pool:
+        raise ValueError("no motion of the wanted subjects in the library")
     out = []
     while len(out) < n:
-        mi = int(rng.integers(len(idx.motions)))
+        mi = int(pool[int(rng.integers(len(pool)))])
         info = idx.motions[mi]
         body = opened.motion_body(info.id)
         gap = int(0.4 * info.fps)
@@ -116,12 +133,23 @@ def eval_single(opened: LoadedLibrary, retriever: Retriever, trials: list[Single
     return {"success": {k: hits[k] / n for k in top_ks}, "ms": np.array(times) * 1e3}
 
 
+def matches_every_sketch(opened: LoadedLibrary, result, body: np.ndarray, frames, info) -> bool:
+    """The fair rule: the result matched every sketch, in order, on a frame whose 3D pose
+    is the sketched one (benchmark posture rule; any motion, any cycle of a repeated move)."""
+    matched = [(s.motion, f) for s in result.segments for f in s.frames]
+    return len(matched) == len(frames) and all(
+        same_posture(np.asarray(opened.motion_body(m)[f]), body[tf], m, f, info.id, int(tf), info.fps)
+        for (m, f), tf in zip(matched, frames))
+
+
 def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[SequenceTrial],
                   method: str, user: bool, synthesize: bool = False) -> dict:
-    """Success: the first result has a segment of the target motion covering the sketched
-    frames (``any`` also counts later results in the list)."""
+    """Strict success: the first result has a segment of the target motion covering the
+    sketched frames (``any`` also counts later results in the list). Lenient: the first
+    result matched every sketch in the target motion. Fair top-1 / top-5: the first / one
+    of the first five results matches every sketch (:func:`matches_every_sketch`)."""
     idx = opened.index
-    first = anyr = lenient = 0
+    first = anyr = lenient = fair1 = fair5 = 0
     times, synth_times = [], []
     for tr in trials:
         info = idx.motions[tr.motion]
@@ -144,6 +172,9 @@ def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[Sequ
         # Lenient: the first result matched every sketch, in order, to the same posture
         # (benchmark rule) of the target motion — the sketched cycle of a repeated move
         # need not be the one picked.
+        fair = [matches_every_sketch(opened, r, body, tr.frames, info) for r in res[:5]]
+        fair1 += bool(fair and fair[0])
+        fair5 += any(fair)
         if res:
             matched = [(s.motion, f) for s in res[0].segments for f in s.frames]
             lenient += len(matched) == len(tr.frames) and all(
@@ -151,6 +182,7 @@ def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[Sequ
                 for (m, f), tf in zip(matched, tr.frames))
     n = max(1, len(trials))
     return {"first": first / n, "any": anyr / n, "lenient": lenient / n,
+            "fair_top1": fair1 / n, "fair_top5": fair5 / n,
             "ms": np.array(times) * 1e3,
             "synth_ms": np.array(synth_times) * 1e3}
 
