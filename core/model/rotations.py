@@ -160,17 +160,6 @@ def quat_conjugate(q: np.ndarray) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_log_norm_sq(q: np.ndarray) -> np.ndarray:
-    """``‖log q‖²`` of unit quaternions (the half rotation angle, squared), shape (...,4) → (...).
-
-    ``q`` and ``-q`` are the same rotation, so the shorter of the two is used.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    w = np.clip(np.abs(q[..., 0]), 0.0, 1.0)
-    half = np.arccos(w)
-    return half * half
-
-
 def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Spherical interpolation from ``a`` (t=0) to ``b`` (t=1), along the short arc.
 

@@ -49,16 +49,6 @@ def azimuth_basis(azimuth: np.ndarray | float) -> np.ndarray:
     return np.stack([right, np.broadcast_to(up, right.shape)], axis=-1)
 
 
-def view_directions(n_views: int) -> np.ndarray:
-    """Camera directions D_k of the index's views, at azimuths 2*pi*k/n_views.
-
-    Returns
-    -------
-    array, shape (n_views, 3)
-    """
-    return azimuth_direction(2.0 * np.pi * np.arange(n_views) / n_views)
-
-
 def view_bases(n_views: int) -> np.ndarray:
     """Projection matrices of the index's views.
 
