@@ -23,7 +23,7 @@ from sketchmo.core.retrieval.motiongraph import MotionGraph
 from sketchmo.core.retrieval.ordering import global_ordering
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,  # noqa: F401
                                              SketchFeature)
-from sketchmo.core.retrieval.sequence import (InMotionSearch, greedy, single_posture,
+from sketchmo.core.retrieval.sequence import (InMotionSearch, greedy, rank, single_posture,
                                               sketch_readings)
 from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.retrieval.synthesis import MotionStore, connect, synthesize
@@ -101,7 +101,7 @@ class Retriever:
             # The global search looks through the wider pool where the user chose nothing.
             lists = [sel if sel else pool for sel, pool in zip(picked, pools)]
             results = global_ordering(self.in_motion, readings, lists, best_global, max_results)
-        results = results[:max_results]
+        results = rank(results, st)[:max_results]
         # The best result is spliced now (its transitions are part of the answer); the
         # alternatives when they are played (synthesize), which keeps the search fast.
         if results and len(results[0].segments) > 1:

@@ -125,6 +125,13 @@ class InMotionSearch:
                        list(sketch_ids), list(frames), list(scores))
 
 
+def rank(results: list[SequenceResult], st: RetrievalSettings) -> list[SequenceResult]:
+    """Answers best first: mean score less ``rank_splice_penalty`` per splice (a wrong
+    first answer tends to be spliced where the right one is a single motion); ties keep
+    the search's order."""
+    return sorted(results, key=lambda r: -(r.score - st.rank_splice_penalty * (len(r.segments) - 1)))
+
+
 def single_posture(search: InMotionSearch, candidates: list[Candidate], max_results: int
                    ) -> list[SequenceResult]:
     """A one-posture query's answers straight from its candidates (no sequence search):
