@@ -154,18 +154,27 @@ def main() -> None:
     # The fair rule (every sketch matched, in order, on a frame of the sketched 3D pose;
     # repeated moves count), on sketches of subjects held out of all ranking tuning.
     tuning = set(TUNING_SUBJECTS)
-    if quick:  # the smoke library is one subject: no split
-        held = tuned = sequence_trials(opened, base, n_seq, 1.0, seed=4)
-    else:
-        held = sequence_trials(opened, base, n_seq, 1.0, seed=4, exclude=tuning)
-        tuned = sequence_trials(opened, base, n_seq, 1.0, seed=5, subjects=tuning)
-    say(f"  fair rule, dp (tuning subjects {', '.join(sorted(tuning))}; the rest held out):")
-    for user in (False, True):
-        who = "simulated user" if user else "auto"
-        h, t = (eval_sequence(opened, retr, tr, "dp", user) for tr in (held, tuned))
-        say(f"    {who:<15} held out: top-1 {pct(h['fair_top1'])}  top-5 {pct(h['fair_top5'])}"
-            f"  (strict {pct(h['first'])})   tuning: top-1 {pct(t['fair_top1'])}  "
-            f"top-5 {pct(t['fair_top5'])}")
+    unranked_cfg = copy.deepcopy(base)
+    unranked_cfg["retrieval"]["rank_splice_penalty"] = 0.0
+    unranked = Retriever(opened, unranked_cfg)
+    say(f"  fair rule, dp (ranking tuned on subjects {', '.join(sorted(tuning))}; "
+        f"reported on the rest):")
+    for noise, jitter in ((1.0, 0.2), (2.5, 0.4)):
+        if quick:  # the smoke library is one subject: no split
+            held = tuned = sequence_trials(opened, base, n_seq, noise, seed=4, view_jitter=jitter)
+        else:
+            held = sequence_trials(opened, base, n_seq, noise, seed=4, view_jitter=jitter,
+                                   exclude=tuning)
+            tuned = sequence_trials(opened, base, n_seq, noise, seed=5, view_jitter=jitter,
+                                    subjects=tuning)
+        for user in (False, True):
+            who = "simulated user" if user else "auto"
+            h, t = (eval_sequence(opened, retr, tr, "dp", user) for tr in (held, tuned))
+            h0 = eval_sequence(opened, unranked, held, "dp", user)
+            say(f"    noise {noise:g}, view jitter {jitter:g} rad, {who:<15} held out: top-1 "
+                f"{pct(h['fair_top1'])} (unranked {pct(h0['fair_top1'])})  top-5 "
+                f"{pct(h['fair_top5'])}  strict {pct(h['first'])}   tuning: top-1 "
+                f"{pct(t['fair_top1'])}  top-5 {pct(t['fair_top5'])}")
     # One-posture answers come from the candidates; the full sequence search they replaced
     # is still reachable through the global ordering search with one sketch.
     from sketchmo.core.retrieval.ordering import global_ordering  # noqa: E402
