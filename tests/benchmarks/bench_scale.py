@@ -48,8 +48,9 @@ import json, resource, subprocess, sys, time
 t = time.perf_counter()
 p = subprocess.run(sys.argv[1:], capture_output=True, text=True)
 wall = time.perf_counter() - t
-rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-print(json.dumps({"wall": wall, "rss_mb": rss, "rc": p.returncode, "out": p.stdout,
+use = resource.getrusage(resource.RUSAGE_CHILDREN)
+rss, cpu = use.ru_maxrss / 1024.0, use.ru_utime + use.ru_stime
+print(json.dumps({"wall": wall, "rss_mb": rss, "cpu": cpu, "rc": p.returncode, "out": p.stdout,
                   "err": p.stderr[-3000:]}))
 """
 
@@ -68,7 +69,8 @@ print(json.dumps({"s": time.perf_counter() - t, "cached": opened.cached}))
 
 
 def measure(cmd: list[str], env: dict) -> dict:
-    """Run ``cmd`` in a fresh process: wall seconds, peak RSS (MB) of it and its children."""
+    """Run ``cmd`` in a fresh process: wall seconds, peak RSS (MB) and CPU seconds of it
+    and its children (CPU time says what wall time would be on an idle machine)."""
     proc = subprocess.run([sys.executable, "-c", _RUNNER, *cmd], env=env, capture_output=True,
                           text=True)
     out = json.loads(proc.stdout)
@@ -135,15 +137,18 @@ def run(python: str, library: Path, cache: Path, logs: list[Path], make_logs) ->
     built = json.loads(cold["out"])
     res.update({"motions": built["motions"], "frames": built["frames"],
                 "projected postures": built["projected_postures"],
-                "cold build s": cold["wall"], "build peak RSS MB": cold["rss_mb"],
+                "cold build s": cold["wall"], "cold build CPU s": cold["cpu"],
+                "build peak RSS MB": cold["rss_mb"],
                 "cache MB": du_mb(cache)})
     for label, mode in (("warm load", "load"), ("GUI open (warm)", "gui")):
-        walls, rss = [], 0.0
+        walls, cpus, rss = [], [], 0.0
         for _ in range(3):
             m = measure([python, "-c", _OPEN, str(library), mode], env)
             walls.append(m["wall"])
+            cpus.append(m["cpu"])
             rss = max(rss, m["rss_mb"])
         res[f"{label} s"] = float(np.median(walls))
+        res[f"{label} CPU s"] = float(np.median(cpus))
         res[f"{label} RSS MB"] = rss
     if not logs:  # drawn from this build (the first run is this checkout's)
         logs.extend(make_logs(env))
@@ -151,11 +156,13 @@ def run(python: str, library: Path, cache: Path, logs: list[Path], make_logs) ->
                  *map(str, logs), "--json"], env)
     res["query RSS MB"] = q["rss_mb"]
     res["stages"] = stage_stats(q["out"].splitlines())
-    helps = [measure([python, "-m", "sketchmo.app.cli", "--help"], env)["wall"] for _ in range(5)]
-    res["sketchmo --help s"] = float(np.median(helps))
+    helps = [measure([python, "-m", "sketchmo.app.cli", "--help"], env) for _ in range(5)]
+    res["sketchmo --help s"] = float(np.median([h["wall"] for h in helps]))
+    res["sketchmo --help CPU s"] = float(np.median([h["cpu"] for h in helps]))
     one = [measure([python, "-m", "sketchmo.app.cli", "query", "--library", str(library),
-                    "--log", str(logs[0]), "--json"], env)["wall"] for _ in range(3)]
-    res["one-log query s"] = float(np.median(one))
+                    "--log", str(logs[0]), "--json"], env) for _ in range(3)]
+    res["one-log query s"] = float(np.median([o["wall"] for o in one]))
+    res["one-log query CPU s"] = float(np.median([o["cpu"] for o in one]))
     st = res["stages"]
     res["one-posture total p95 ms"] = st["one-posture total"]["p95"]
     res["three-posture total p95 ms"] = st["three-posture total"]["p95"]
