@@ -217,12 +217,11 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedL
     motions = [MotionInfo(**m) for m in meta["motions"]]
     index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
                          arrays["directions"], arrays["visibility"], meta["n_views"],
-                         meta.get("params"), arrays["weighted"])
+                         meta["params"], arrays["weighted"])
     graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
     return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
                          arrays["frame_offsets"], graph, FrameFeatures.from_arrays(arrays),
-                         meta.get("skipped", []),
-                         meta.get("warnings", []), int(meta.get("n_frames", 0)))
+                         meta["skipped"], meta["warnings"], int(meta["n_frames"]))
 
 
 def open_library(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,

@@ -331,7 +331,7 @@ def resolve_library_path(cfg: dict, explicit: str | Path | None = None) -> tuple
     from sketchmo.core.config import cache_dir
     from sketchmo.core.library.demo import demo_library_path
 
-    chosen = explicit or cfg.get("library", {}).get("path") or ""
+    chosen = explicit or cfg["library"]["path"]
     if chosen:
         return Path(chosen).expanduser(), False
     return demo_library_path(cache_dir(cfg)), True
