@@ -81,7 +81,8 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
         chunk = vectors[lo:hi]
         lab = np.full(hi - lo, -1, dtype=np.int64)
         if tree is not None:
-            d, i = tree.query(chunk, k=1, distance_upper_bound=threshold)
+            # Queries of a batch are independent: every core takes a share (same answer).
+            d, i = tree.query(chunk, k=1, distance_upper_bound=threshold, workers=-1)
             ok = np.isfinite(d)
             lab[ok] = i[ok]
         first_new = len(centres)
