@@ -234,3 +234,20 @@ def test_library_of_only_broken_files_is_empty_not_a_crash(tmp_path):
     assert lib.motions == [] and len(lib.skipped) == 1
     with pytest.raises(MotionFileError):
         load_library(tmp_path / "missing")
+
+
+def test_parallel_scan_from_an_unguarded_script_still_loads(shared, tmp_path):
+    """spawn re-runs a calling script without the `__main__` guard in every worker, which
+    then dies; the scan finishes in the calling process instead of failing."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from sketchmo.core.library.scan import scan_library\n"
+        f"scan = scan_library({str(shared / 'mocap' / 'cmu' / '02')!r}, workers=2)\n"
+        "print(len(scan.items), len(scan.skipped))\n", encoding="utf-8")
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split()[-2:] == ["10", "0"]

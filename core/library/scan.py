@@ -255,15 +255,21 @@ def scan_library(root: str | Path, profiles: dict | None = None, default_fps: fl
     if workers > 1 and len(jobs) > 1 and len(files) >= parallel_min_files:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
 
         # spawn, not fork: the GUI scans from a thread, and forking a threaded process
         # can deadlock.
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
-            for done in pool.map(_scan_group, jobs):
-                _collect(done, results, progress, len(files))
-    else:
-        for job in jobs:
+        try:
+            with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
+                for done in pool.map(_scan_group, jobs):
+                    _collect(done, results, progress, len(files))
+        except BrokenProcessPool:
+            # A worker died (out of memory, or a calling script without the
+            # `if __name__ == "__main__":` guard spawn needs): finish in this process.
+            pass
+    for job in jobs:
+        if any(n not in results for n, _f in job[0]):
             _collect(_scan_group(job), results, progress, len(files))
     items, sources, skipped, notes = [], [], [], []
     for n, f in enumerate(files):
