@@ -54,3 +54,11 @@ def test_bench_drawing_quick(tmp_path):
     out = run_bench("bench_drawing.py", tmp_path)
     rows = [line for line in out.splitlines() if "|" in line and not line.startswith("way")]
     assert len(rows) >= 12 and rows[0].startswith("rule")
+
+
+def test_bench_scale_quick(tmp_path):
+    out = run_bench("bench_scale.py", tmp_path)
+    rows = {line.split()[0] for line in out.splitlines() if line.strip()}
+    assert {"cold", "warm", "GUI", "query", "one-posture", "three-posture"} <= rows
+    # the generated library is the perturbed copies: 2 x subject 02's 10 motions
+    assert re.search(r"^motions\s+20\b", out, re.M)

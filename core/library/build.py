@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,20 +24,19 @@ import numpy as np
 from sketchmo.core.config import cache_dir
 from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fingerprint,
                                          load_arrays, motions_folder, prune_superseded,
-                                         save_arrays, save_motions)
-from sketchmo.core.library.scan import Library, load_library, resolve_library_path
-from sketchmo.core.model.motion import Motion, motion_from_arrays
+                                         save_arrays)
+from sketchmo.core.library.scan import resolve_library_path, scan_library
+from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
 from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
-from sketchmo.core.search.index import MotionInfo, PostureIndex, build_index
+from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
+                                                 frame_steps)
+from sketchmo.core.search.index import MotionInfo, PostureIndex, index_from_key_postures
+from sketchmo.core.search.keypostures import key_postures
 
 Notify = Callable[[str], None]
 #: progress(done, total, what), called after each file of the scan.
 Progress = Callable[[int, int, str], None]
-
-#: The motion graph samples this many postures a second of every motion.
-GRAPH_HZ = 30.0
-
 
 @dataclass
 class LoadedLibrary:
@@ -49,6 +51,8 @@ class LoadedLibrary:
     frame_offsets : array of int, shape (M + 1,)
         Where each motion starts in ``frame_body``.
     graph : MotionGraph
+    frame_features : FrameFeatures
+        The in-motion search's features of every sampled frame.
     skipped : list of {"file", "error"}
         Files the scan could not use.
     warnings : list of str
@@ -65,6 +69,7 @@ class LoadedLibrary:
     frame_body: np.ndarray
     frame_offsets: np.ndarray
     graph: MotionGraph
+    frame_features: FrameFeatures
     skipped: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     n_frames: int = 0
@@ -77,9 +82,11 @@ class LoadedLibrary:
         i = self.index.motion_index[motion]
         try:
             with np.load(self.motion_dir / f"{i:05d}.npz", allow_pickle=False) as z:
-                return motion_from_arrays({k: z[k] for k in z.files})
+                m = motion_from_arrays({k: z[k] for k in z.files})
         except (OSError, ValueError, KeyError, EOFError):
             return None
+        m.id = motion  # the arrays were written before clashing ids were made unique
+        return m
 
     def motion_body(self, motion: str) -> np.ndarray:
         """Every frame of one motion's 12-joint body, shape (F, 12, 3)."""
@@ -95,52 +102,88 @@ def build_params(cfg: dict) -> dict:
         "views": int(cfg["features"]["views"]),
         "amc_default_fps": float(cfg["library"]["amc_default_fps"]),
         "graph_threshold": float(cfg["motion_graph"]["threshold"]),
+        "graph_hz": float(cfg["motion_graph"]["sample_hz"]),
         "paper_tree_leaf_size": int(cfg["index"]["paper_tree_leaf_size"]),
+        "search_hz": float(cfg["retrieval"]["search_hz"]),
     }
 
 
-def skeleton_groups(lib: Library) -> np.ndarray:
-    """Motions that can be spliced together share a group: same rig and joint names.
+@dataclass
+class MotionDigest:
+    """What the build keeps of one motion; the full motion stays in the scan's worker
+    (which also writes its arrays to the cache's motion folder).
+
+    Attributes
+    ----------
+    info : MotionInfo
+    skeleton_key : (rig, joint names) — motions with the same key can be spliced
+    key_frames : array of int, shape (K,)
+    body : array, shape (F, 12, 3), float32
+    file_number : int
+        The file's place in the scan (names its cached arrays until it has an index).
+    """
+
+    info: MotionInfo
+    skeleton_key: tuple
+    key_frames: np.ndarray
+    body: np.ndarray
+    file_number: int
+
+
+@dataclass(frozen=True)
+class Digester:
+    """Turns a loaded motion into its :class:`MotionDigest` (picklable: it runs in the
+    scan's worker processes)."""
+
+    threshold: float
+    motion_dir: str | None = None
+
+    def __call__(self, m: Motion, file_number: int) -> MotionDigest:
+        if self.motion_dir is not None:
+            np.savez(Path(self.motion_dir) / f"file-{file_number:05d}.npz", **motion_to_arrays(m))
+        info = MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description)
+        return MotionDigest(info, (m.rig, tuple(m.skeleton.names)),
+                            key_postures(m, self.threshold).astype(np.int32),
+                            np.asarray(m.body, dtype=np.float32), file_number)
+
+
+def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
+        PostureIndex, np.ndarray, np.ndarray, MotionGraph, FrameFeatures]:
+    """Every stage after the scan: views and LD features of the key postures (the index),
+    every frame's body, the motion graph, the in-motion search's frame features.
 
     Returns
     -------
-    array of int, shape (M,)
+    index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
+    index = index_from_key_postures([d.info for d in digests], [d.key_frames for d in digests],
+                                    [d.body[d.key_frames] for d in digests], params["views"],
+                                    {"threshold": params["threshold"], "views": params["views"],
+                                     **params})
+    offsets = np.zeros(len(digests) + 1, dtype=np.int64)
+    np.cumsum([len(d.body) for d in digests], out=offsets[1:])
+    frame_body = (np.concatenate([d.body for d in digests]) if digests
+                  else np.zeros((0, 12, 3), np.float32))
     keys: dict[tuple, int] = {}
-    return np.array([keys.setdefault((m.rig, tuple(m.skeleton.names)), len(keys))
-                     for m in lib.motions], dtype=np.int64)
+    groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
+    fps = np.array([d.info.fps for d in digests], dtype=np.float64)
+    graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
+                               frame_steps(fps, params["graph_hz"]))
+    features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
+                                    params["views"])
+    return index, frame_body, offsets, graph, features
 
 
-def frame_bodies(lib: Library) -> tuple[np.ndarray, np.ndarray]:
-    """Every frame's 12-joint body, motions concatenated.
-
-    Returns
-    -------
-    frame_body : array, shape (total frames, 12, 3), float32
-    frame_offsets : array of int, shape (M + 1,)
-    """
-    offsets = np.zeros(len(lib.motions) + 1, dtype=np.int64)
-    np.cumsum([m.n_frames for m in lib.motions], out=offsets[1:])
-    if not lib.motions:
-        return np.zeros((0, 12, 3), np.float32), offsets
-    return np.concatenate([m.body for m in lib.motions]).astype(np.float32), offsets
+def scan_workers(cfg: dict) -> int:
+    """``[library] workers``, 0 meaning one per core."""
+    n = int(cfg["library"]["workers"])
+    return n if n > 0 else (os.cpu_count() or 1)
 
 
-def build_stages(lib: Library, params: dict) -> tuple[PostureIndex, np.ndarray, np.ndarray,
-                                                       MotionGraph]:
-    """Every stage after the scan: key postures, views and LD features (the index), every
-    frame's body, the motion graph.
-
-    Returns
-    -------
-    index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph
-    """
-    index = build_index(lib, params["threshold"], params["views"], params=params)
-    frame_body, frame_offsets = frame_bodies(lib)
-    steps = np.array([max(1, int(round(m.fps / GRAPH_HZ))) for m in lib.motions], dtype=np.int64)
-    graph = build_motion_graph(frame_body, frame_offsets, skeleton_groups(lib),
-                               params["graph_threshold"], steps)
-    return index, frame_body, frame_offsets, graph
+def prepare_search(index: PostureIndex, cfg: dict) -> None:
+    """Build the search structure ``[index] kind`` uses (the k-d tree) when the library
+    loads, not on the first query."""
+    index.prepare(index.resolve(str(cfg["index"]["kind"]), int(cfg["index"]["matrix_max_rows"])))
 
 
 def _cache_key(cfg: dict, root: Path, params: dict, profiles: dict, notify: Notify
@@ -161,8 +204,9 @@ def _to_arrays(built: LoadedLibrary) -> tuple[dict, dict]:
     idx = built.index
     arrays = {"kp_motion": idx.kp_motion, "kp_frame": idx.kp_frame, "kp_body": idx.kp_body,
               "directions": idx.directions, "visibility": idx.visibility,
+              "weighted": idx.weighted,
               "frame_body": built.frame_body, "frame_offsets": built.frame_offsets,
-              **built.graph.to_arrays()}
+              **built.graph.to_arrays(), **built.frame_features.to_arrays()}
     meta = {"motions": [m.__dict__ for m in idx.motions], "n_views": idx.n_views,
             "params": idx.params, "skipped": built.skipped, "warnings": built.warnings,
             "n_frames": built.n_frames}
@@ -173,11 +217,11 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedL
     motions = [MotionInfo(**m) for m in meta["motions"]]
     index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
                          arrays["directions"], arrays["visibility"], meta["n_views"],
-                         meta.get("params"))
+                         meta["params"], arrays["weighted"])
     graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
     return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
-                         arrays["frame_offsets"], graph, meta.get("skipped", []),
-                         meta.get("warnings", []), int(meta.get("n_frames", 0)))
+                         arrays["frame_offsets"], graph, FrameFeatures.from_arrays(arrays),
+                         meta["skipped"], meta["warnings"], int(meta["n_frames"]))
 
 
 def open_library(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,
@@ -200,7 +244,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     notify = notify or (lambda msg: None)
     root, is_demo = resolve_library_path(cfg, library)
     params = build_params(cfg)
-    profiles = load_profiles(cfg["library"].get("rig_profiles") or None)
+    profiles = load_profiles(cfg["library"]["rig_profiles"] or None)
     keyed = _cache_key(cfg, root, params, profiles, notify) if use_cache and root.exists() else None
     if keyed is not None and keyed[1].exists():
         key, path = keyed
@@ -214,23 +258,60 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         else:
             mdir = motions_folder(path)
             loaded.motion_dir = mdir if mdir.is_dir() else None
+            prepare_search(loaded.index, cfg)
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
-    lib = load_library(root, profiles, params["amc_default_fps"], progress=progress)
-    index, frame_body, frame_offsets, graph = build_stages(lib, params)
+    tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
+    try:
+        scan = scan_library(root, profiles, params["amc_default_fps"], progress,
+                            Digester(params["threshold"], tmp_dir and str(tmp_dir)),
+                            scan_workers(cfg), int(cfg["library"]["parallel_min_files"]))
+        for d, mid in zip(scan.items, scan.ids):
+            d.info.id = mid
+        index, frame_body, frame_offsets, graph, features = build_stages(scan.items, params)
+    except BaseException:
+        if tmp_dir is not None:
+            shutil.rmtree(tmp_dir, ignore_errors=True)
+        raise
     built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
-                          [{"file": s.file, "error": s.error} for s in lib.skipped],
-                          list(lib.warnings), lib.n_frames)
+                          features, [{"file": s.file, "error": s.error} for s in scan.skipped],
+                          list(scan.warnings), int(frame_offsets[-1]))
+    prepare_search(index, cfg)
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
-        key, path = keyed
-        arrays, meta = _to_arrays(built)
-        meta.update({"version": CACHE_VERSION, "key": key})
-        try:
-            built.motion_dir = save_motions(motions_folder(path), lib)
-            save_arrays(path, arrays, meta)
-            prune_superseded(path.parent, root, path)
-        except OSError as exc:
-            notify(f"could not write the index cache {path} ({exc.strerror})")
+        _write_cache(built, keyed, tmp_dir, [d.file_number for d in scan.items], root, notify)
     return built
+
+
+def _new_motion_dir(index_path: Path) -> Path | None:
+    try:
+        index_path.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(dir=index_path.parent, prefix="motions-", suffix=".tmp"))
+    except OSError:
+        return None
+
+
+def _write_cache(built: LoadedLibrary, keyed: tuple[str, Path], tmp_dir: Path | None,
+                 file_numbers: list[int], root: Path, notify: Notify) -> None:
+    """The index file, and the motions' arrays renamed from file to motion numbers and
+    moved into place (a crash leaves no half folder: it is renamed whole)."""
+    key, path = keyed
+    arrays, meta = _to_arrays(built)
+    meta.update({"version": CACHE_VERSION, "key": key})
+    folder = motions_folder(path)
+    try:
+        if tmp_dir is not None:
+            for i, n in enumerate(file_numbers):
+                os.replace(tmp_dir / f"file-{n:05d}.npz", tmp_dir / f"{i:05d}.npz")
+            if folder.is_dir():
+                shutil.rmtree(tmp_dir, ignore_errors=True)
+            else:
+                os.replace(tmp_dir, folder)
+            built.motion_dir = folder
+        save_arrays(path, arrays, meta)
+        prune_superseded(path.parent, root, path)
+    except OSError as exc:
+        if tmp_dir is not None:
+            shutil.rmtree(tmp_dir, ignore_errors=True)
+        notify(f"could not write the index cache {path} ({exc.strerror})")

@@ -24,13 +24,12 @@ import numpy as np
 
 from sketchmo.core.config import cache_dir
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.library.scan import Library
-from sketchmo.core.model.motion import motion_to_arrays
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
-#: and the scan's warnings are always stored; 6: the body's spine is halfway along the
-#: pelvis -> neck chain).
-CACHE_VERSION = 6
+#: and the scan's warnings are always stored; 6: the in-motion search's frame features
+#: and the index's directions × visibility are stored, large members memory-mapped; 7: the
+#: body's spine is halfway along the pelvis -> neck chain).
+CACHE_VERSION = 7
 
 
 def _content_files(root: Path) -> list[Path]:
@@ -121,21 +120,92 @@ def _atomic_write_bytes(path: Path, data: bytes) -> None:
     _atomic_write(path, lambda fh: fh.write(data))
 
 
+#: Array data in the cache starts at multiples of this many bytes: a memory map of a
+#: misaligned float32 array is not handed to BLAS (numpy's fallback loop is several
+#: times slower).
+ALIGN = 64
+_PAD_FIELD = 0x5350  # a private zip extra-field id ("PS"), ignored by readers
+
+
+def _write_aligned_npz(fh, arrays: dict[str, np.ndarray]) -> None:
+    """An .npz (stored, not compressed) whose members' array data are ALIGN-aligned:
+    padding goes into each member's local-header extra field."""
+    with zipfile.ZipFile(fh, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name, arr in arrays.items():
+            arr = np.ascontiguousarray(arr)
+            info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_STORED
+            zip64 = arr.nbytes > (1 << 30)  # zipfile appends its 20-byte zip64 field
+            start = zf.fp.tell() + 30 + len(info.filename.encode()) + 4 + (20 if zip64 else 0)
+            pad = -start % ALIGN
+            info.extra = _PAD_FIELD.to_bytes(2, "little") + pad.to_bytes(2, "little") + bytes(pad)
+            with zf.open(info, "w", force_zip64=zip64) as out:
+                np.lib.format.write_array(out, arr, allow_pickle=False)
+
+
 def save_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
-    """Write arrays and a JSON meta record as one .npz, atomically."""
+    """Write arrays and a JSON meta record as one .npz, atomically, array data aligned
+    for memory mapping."""
     header = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
-    _atomic_write(path, lambda fh: np.savez(fh, __meta__=header, **arrays))
+    _atomic_write(path, lambda fh: _write_aligned_npz(fh, {"__meta__": header, **arrays}))
 
 
 class CacheError(SketchmoError):
     """A cache file is unreadable, truncated, corrupted or stale (one-line message)."""
 
 
+#: Members at least this large are memory-mapped, not read into memory.
+MMAP_MIN_BYTES = 1 << 20
+
+
+def _verify_member(zf: zipfile.ZipFile, info: zipfile.ZipInfo) -> None:
+    """Stream one member through its CRC check without keeping it (zipfile raises
+    BadZipFile at the end on a mismatch)."""
+    with zf.open(info) as fh:
+        while fh.read(1 << 22):
+            pass
+
+
+def _mapped_member(path: Path, raw, info: zipfile.ZipInfo) -> np.ndarray:
+    """A stored (uncompressed) .npy member as a read-only memory map of the file."""
+    if info.compress_type != zipfile.ZIP_STORED:
+        raise ValueError("compressed member")
+    raw.seek(info.header_offset)
+    local = raw.read(30)
+    if local[:4] != b"PK\x03\x04":
+        raise ValueError("bad local header")
+    name_len, extra_len = int.from_bytes(local[26:28], "little"), int.from_bytes(local[28:30], "little")
+    raw.seek(info.header_offset + 30 + name_len + extra_len)
+    version = np.lib.format.read_magic(raw)
+    read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                   else np.lib.format.read_array_header_2_0)
+    shape, fortran, dtype = read_header(raw)
+    if dtype.hasobject:
+        raise ValueError("object array")
+    offset = raw.tell()
+    if offset + int(np.prod(shape)) * dtype.itemsize > path.stat().st_size:
+        raise ValueError("member runs past the end of the file")
+    return np.memmap(path, dtype=dtype, mode="r", offset=offset, shape=shape,
+                     order="F" if fortran else "C")
+
+
 def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dict]:
-    """Read a cache file fully (every member's CRC is checked) and check its key."""
+    """Read a cache file and check its key and every member's CRC.
+
+    Members of :data:`MMAP_MIN_BYTES` or more come back memory-mapped (read-only): they
+    are CRC-checked by streaming, but only the pages a search touches stay in memory.
+    """
+    arrays: dict[str, np.ndarray] = {}
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
+        with zipfile.ZipFile(path) as zf, open(path, "rb") as raw:
+            for info in zf.infolist():
+                name = info.filename.removesuffix(".npy")
+                _verify_member(zf, info)
+                if info.file_size >= MMAP_MIN_BYTES:
+                    arrays[name] = _mapped_member(path, raw, info)
+                else:
+                    with zf.open(info) as fh:
+                        arrays[name] = np.lib.format.read_array(fh, allow_pickle=False)
     except FileNotFoundError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
@@ -147,19 +217,3 @@ def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dic
     if meta.get("version") != CACHE_VERSION or meta.get("key") != expect_key:
         raise CacheError(f"index cache {path.name} is stale; rebuilding")
     return arrays, meta
-
-
-def save_motions(folder: Path, lib: Library) -> Path:
-    """Every motion's arrays, one .npz each, written to a temp folder renamed into place
-    (a crash leaves no half folder)."""
-    if folder.is_dir():
-        return folder
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=folder.name + ".", suffix=".tmp"))
-    try:
-        for i, m in enumerate(lib.motions):
-            np.savez(tmp / f"{i:05d}.npz", **motion_to_arrays(m))
-        os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return folder
