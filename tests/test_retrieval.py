@@ -217,7 +217,9 @@ def test_stored_frame_features_score_as_eq5_from_scratch(opened, retriever):
             ref = (cos * vis * weights).sum(-1) / np.maximum((vis * weights).sum(-1), 1e-6)
             got, views = retriever.frame_scores(mi, sk)
             np.testing.assert_allclose(got, ref.max(axis=1), atol=2e-6)
-            np.testing.assert_array_equal(ref[np.arange(len(ref)), views], ref.max(axis=1))
+            # the view found is a best one (float32 scores may pick either of a near-tie)
+            np.testing.assert_allclose(ref[np.arange(len(ref)), views], ref.max(axis=1),
+                                       atol=2e-6)
 
 
 def test_cache_is_memory_mapped_and_aligned(cfg, shared):
