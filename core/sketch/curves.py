@@ -6,7 +6,22 @@ way. All points are 2D, shape (n, 2); lengths are in the points' units.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+
+def norms(v: np.ndarray) -> np.ndarray:
+    """Lengths of 2D vectors, shape (..., 2) -> (...): ``np.linalg.norm(v, axis=-1)``
+    without its per-call overhead (the labeller calls it thousands of times a posture)."""
+    x, y = v[..., 0], v[..., 1]
+    return np.sqrt(x * x + y * y)
+
+
+def norm(v: np.ndarray) -> float:
+    """Length of one 2D vector, shape (2,), as a float."""
+    x, y = float(v[0]), float(v[1])
+    return math.sqrt(x * x + y * y)
 
 
 def arc_length(points: np.ndarray) -> np.ndarray:
@@ -22,9 +37,10 @@ def arc_length(points: np.ndarray) -> np.ndarray:
         0 at the first point, the total length at the last (empty for n = 0).
     """
     points = np.asarray(points, dtype=np.float64)
-    if len(points) == 0:
-        return np.zeros(0)
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    out = np.zeros(len(points))
+    if len(points) > 1:
+        np.cumsum(norms(points[1:] - points[:-1]), out=out[1:])
+    return out
 
 
 def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) -> np.ndarray:
@@ -42,7 +58,9 @@ def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) ->
     array, shape (2,) for a scalar target, (m, 2) otherwise
     """
     t = np.asarray(targets, dtype=np.float64)
-    out = np.stack([np.interp(t, s, points[:, 0]), np.interp(t, s, points[:, 1])], axis=-1)
+    out = np.empty(t.shape + (2,))
+    out[..., 0] = np.interp(t, s, points[:, 0])
+    out[..., 1] = np.interp(t, s, points[:, 1])
     return out
 
 
@@ -129,13 +147,15 @@ def nearest_on_polyline_many(qs: np.ndarray, points: np.ndarray) -> tuple[np.nda
     qs = np.asarray(qs, dtype=np.float64).reshape(-1, 2)
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
-        return np.linalg.norm(qs - points[:1], axis=1), np.zeros(len(qs))
-    a, d = points[:-1], np.diff(points, axis=0)
-    dd = np.maximum((d * d).sum(axis=1), 1e-12)
-    rel = qs[:, None, :] - a[None, :, :]
-    u = np.clip((rel * d[None]).sum(axis=-1) / dd[None], 0.0, 1.0)
-    diff = rel - u[..., None] * d[None]
-    dist = np.sqrt((diff * diff).sum(axis=-1))
+        return norms(qs - points[:1]), np.zeros(len(qs))
+    # x and y apart: numpy reductions over a last axis of 2 cost more than the arithmetic.
+    ax, ay = points[:-1, 0], points[:-1, 1]
+    dx, dy = points[1:, 0] - ax, points[1:, 1] - ay
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    rx, ry = qs[:, 0, None] - ax[None], qs[:, 1, None] - ay[None]
+    u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
+    ex, ey = rx - u * dx, ry - u * dy
+    dist = np.sqrt(ex * ex + ey * ey)
     j = np.argmin(dist, axis=1)
     s = arc_length(points)
     rows = np.arange(len(qs))

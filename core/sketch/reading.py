@@ -33,8 +33,8 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, resample,
-                                         resample_count, sub_polyline)
+from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
+                                         points_at, resample, resample_count, sub_polyline)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -149,12 +149,12 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         if st.is_dot:
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
-        gap = float(np.linalg.norm(st.pts[-1] - st.pts[0]))
+        gap = norm(st.pts[-1] - st.pts[0])
         ext = np.ptp(st.pts, axis=0)
         round_enough = ext.min() > 0.4 * ext.max()
         if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
             centre = st.pts.mean(axis=0)
-            r = np.linalg.norm(st.pts - centre, axis=1)
+            r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean())))
@@ -162,19 +162,26 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
     return blobs, lines
 
 
-def _crossings(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Arc lengths along ``a`` where it crosses ``b`` (both polylines)."""
-    p, r = a[:-1], np.diff(a, axis=0)
-    q, s = b[:-1], np.diff(b, axis=0)
-    rxs = r[:, None, 0] * s[None, :, 1] - r[:, None, 1] * s[None, :, 0]
-    qp = q[None, :, :] - p[:, None, :]
+def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Where polylines ``a`` and ``b`` cross: the arc lengths along ``a`` and along ``b``
+    (``s_a``, ``s_b``: their cumulative arc lengths)."""
+    px, py = a[:-1, 0, None], a[:-1, 1, None]
+    rx, ry = a[1:, 0, None] - px, a[1:, 1, None] - py              # (A, 1)
+    qx, qy = b[None, :-1, 0], b[None, :-1, 1]
+    sx, sy = b[None, 1:, 0] - qx, b[None, 1:, 1] - qy              # (1, B)
+    rxs = rx * sy - ry * sx
+    qpx, qpy = qx - px, qy - py
     ok = np.abs(rxs) > 1e-12
     den = np.where(ok, rxs, 1.0)
-    t = (qp[..., 0] * s[None, :, 1] - qp[..., 1] * s[None, :, 0]) / den
-    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / den
+    t = (qpx * sy - qpy * sx) / den
+    u = (qpx * ry - qpy * rx) / den
     hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    i, _ = np.nonzero(hit)
-    return arc_length(a)[i] + t[hit] * np.linalg.norm(r[i], axis=1)
+    if not hit.any():
+        return np.zeros(0), np.zeros(0)
+    i, j = np.nonzero(hit)
+    return (s_a[i] + t[hit] * np.sqrt(rx[i, 0] ** 2 + ry[i, 0] ** 2),
+            s_b[j] + u[hit] * np.sqrt(sx[0, j] ** 2 + sy[0, j] ** 2))
 
 
 def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
@@ -184,7 +191,8 @@ def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]
     if n < 2 * window + 1:
         return []
     a, b = pts[window:n - window] - pts[:n - 2 * window], pts[2 * window:] - pts[window:n - window]
-    cos = (a * b).sum(1) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-12)
+    cos = ((a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+           / np.maximum(norms(a) * norms(b), 1e-12))
     turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
     s = arc_length(pts)[window:n - window]
     peak = (turn >= min_turn_deg) & (turn >= np.roll(turn, 1)) & (turn >= np.roll(turn, -1))
@@ -201,24 +209,29 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     near = _NEAR_FACTOR * tol
     lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
     hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
+    s_coarse = [arc_length(c) for c in coarse]
+    # Strokes whose boxes (grown by the near distance) do not overlap never meet.
+    meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
+    cuts_of: list[list[float]] = [[] for _ in lines]
+    for k, m in zip(*np.nonzero(np.triu(meet, 1))):
+        ck, cm = coarse[k], coarse[m]
+        on_k, on_m = _crossings(ck, cm, s_coarse[k], s_coarse[m])
+        cuts_of[k].extend(on_k)
+        cuts_of[m].extend(on_m)
+        # Where they come closest (an arms stroke passing beside the trunk).
+        ex, ey = ck[:, 0, None] - cm[None, :, 0], ck[:, 1, None] - cm[None, :, 1]
+        d2 = ex * ex + ey * ey
+        i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
+        if d2[i, j] < near * near:
+            cuts_of[k].append(float(s_coarse[k][i]))
+            cuts_of[m].append(float(s_coarse[m][j]))
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
-        cuts = []
+        cuts = cuts_of[k]
         others = owner != k
         if others.any():
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
-        s_coarse = arc_length(coarse[k])
-        for m, other in enumerate(coarse):
-            # Strokes whose boxes (grown by the near distance) do not overlap never meet.
-            if m == k or (lo[k] > hi[m]).any() or (lo[m] > hi[k]).any():
-                continue
-            cuts.extend(_crossings(coarse[k], other))
-            # Where they come closest (an arms stroke passing beside the trunk).
-            d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
-            i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
-            if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
-                cuts.append(float(s_coarse[i]))
         cuts.extend(_cusps(coarse[k], cusp_deg))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
@@ -277,15 +290,18 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
     -------
     distances, arc lengths : arrays, shape (T, Q)
     """
-    a, d = polys[:, :-1], np.diff(polys, axis=1)                      # (T, M-1, 2)
-    dd = np.maximum((d * d).sum(-1), 1e-12)                           # (T, M-1)
-    rel = qs[None, :, None, :] - a[:, None, :, :]                     # (T, Q, M-1, 2)
-    u = np.clip((rel * d[:, None]).sum(-1) / dd[:, None], 0.0, 1.0)   # (T, Q, M-1)
-    diff = rel - u[..., None] * d[:, None]
-    dist = (diff * diff).sum(-1)
+    # x and y apart: numpy reductions over a last axis of 2 cost more than the arithmetic.
+    ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
+    dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    rx, ry = qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay       # (T, Q, M-1)
+    u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
+    ex, ey = rx - u * dx, ry - u * dy
+    dist = ex * ex + ey * ey
     j = np.argmin(dist, axis=2)                                       # (T, Q)
-    seg_len = np.sqrt(dd)
-    s0 = np.concatenate([np.zeros((len(polys), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
+    s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
+    np.cumsum(seg_len, axis=1, out=s0[:, 1:])
     tt = np.arange(len(polys))[:, None]
     return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
             s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
@@ -313,16 +329,17 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk.
     """
     n_t, n_r = len(trunks), len(ends)
-    L = np.maximum(np.linalg.norm(np.diff(trunks, axis=1), axis=-1).sum(1), 1e-6)[:, None, None]
+    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
-    up = up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)   # (T, 2)
+    up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
     d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
     d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
-    d_pelvis = np.linalg.norm(ends[None] - trunks[:, None, None, -1], axis=-1)  # (T, R, 2)
+    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
-    vn = np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
-    cos_up = np.einsum("rkc,tc->trk", v, up) / vn[None]
+    vn = np.maximum(norms(v), 1e-9)
+    cos_up = (v[None, ..., 0] * up[:, None, None, 0]
+              + v[None, ..., 1] * up[:, None, None, 1]) / vn[None]
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
     arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
