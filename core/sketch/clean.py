@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-from scipy import interpolate
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
@@ -81,22 +80,26 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray
     dense_u = np.linspace(0.0, 1.0, max(4 * n, 120))
     dense = None
     if n >= 4:
+        # Imported here, not at the top: scipy.interpolate costs ~0.3 s of every process
+        # that imports the labeller, most of which never label a stroke.
+        from scipy import interpolate
         try:
             with _pywarnings.catch_warnings():
                 _pywarnings.simplefilter("ignore")  # FITPACK's "s too small" chatter
                 tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=3,
                                              s=float(smoothing) * n)
-            dense = np.stack(interpolate.splev(dense_u, tck), axis=1)
+            # Both coordinates in one evaluation (splev takes one per call; same values).
+            dense = interpolate.BSpline(tck[0], np.stack(tck[1], axis=-1), tck[2])(dense_u)
             lo, hi = xy.min(axis=0) - _SPLINE_MARGIN_PX, xy.max(axis=0) + _SPLINE_MARGIN_PX
-            spline_len = float(arc_length(dense)[-1])
+            s = arc_length(dense)
             if (not np.isfinite(dense).all() or (dense < lo).any() or (dense > hi).any()
-                    or spline_len > _SPLINE_MAX_STRETCH * u_len + 5.0):
+                    or float(s[-1]) > _SPLINE_MAX_STRETCH * u_len + 5.0):
                 dense = None
         except (ValueError, TypeError, SystemError):
             dense = None  # degenerate input: fall back to the raw polyline
     if dense is None:
         dense = points_at(xy, u, dense_u)
-    s = arc_length(dense)
+        s = arc_length(dense)
     m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), MAX_POINTS)
     return points_at(dense, s, np.linspace(0.0, s[-1], m))
 
@@ -109,12 +112,20 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     keep = np.zeros(n, dtype=bool)
     if n == 0:
         return keep
+    step = np.abs(np.diff(xy, axis=0)).sum(axis=1)
+    if (step >= gap).all():
+        keep[:] = True      # the usual pen in motion: nothing to thin
+        return keep
     keep[0] = True
-    last = xy[0]
+    # Sequential (each sample against the last kept one), on Python floats: a numpy
+    # scalar per sample costs more than the test.
+    pts = xy.tolist()
+    lx, ly = pts[0]
     for i in range(1, n):
-        if abs(xy[i, 0] - last[0]) + abs(xy[i, 1] - last[1]) >= gap:
+        x, y = pts[i]
+        if abs(x - lx) + abs(y - ly) >= gap:
             keep[i] = True
-            last = xy[i]
+            lx, ly = x, y
     if n > 1 and not keep[-1]:
         # The stroke's end matters more than the sample before it: it replaces it
         # (keeping both, a hair apart, makes the spline swing wildly).

@@ -18,18 +18,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchmo.core.sketch.curves import resample as resample_polyline
+from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline
 
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:
-    return float(np.linalg.norm(np.diff(points[a:b + 1], axis=0), axis=1).sum())
+    return float(norms(np.diff(points[a:b + 1], axis=0)).sum())
 
 
 def _is_line(points: np.ndarray, a: int, b: int, threshold: float) -> bool:
     path = _path_length(points, a, b)
     if path <= 0:
         return True
-    return float(np.linalg.norm(points[b] - points[a])) / path > threshold
+    return norm(points[b] - points[a]) / path > threshold
 
 
 def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
@@ -64,7 +64,7 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
     if n < 2 * window + 1:
         return pts, np.array([0, n - 1] if n >= 2 else [0], dtype=np.intp)
     straws = np.full(n, np.inf)
-    straws[window:n - window] = np.linalg.norm(pts[2 * window:] - pts[:n - 2 * window], axis=1)
+    straws[window:n - window] = norms(pts[2 * window:] - pts[:n - 2 * window])
     t = float(np.median(straws[window:n - window])) * ratio
     corners = [0]
     i = window
@@ -126,22 +126,24 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
     k = k[(k > 0) & (k < n - 1)]
     if not len(k):
         return res
-    idx = np.arange(n)
+    px, py = p[None, :, 0], p[None, :, 1]                       # (1, n)
+    cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
 
-    def seg_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        # (K, 2) segment ends against all points -> (K, n) squared distances to the
-        # segments (not the infinite lines: a hairpin's return leg lies on the line of
-        # its outward leg, but far from the segment).
-        d = b - a
-        dd = np.maximum((d * d).sum(axis=1), 1e-12)
-        rel = p[None, :, :] - a[:, None, :]
-        u = np.clip((rel * d[:, None, :]).sum(axis=-1) / dd[:, None], 0.0, 1.0)
-        diff = rel - u[..., None] * d[:, None, :]
-        return (diff * diff).sum(axis=-1)
+    def seg_d2(ax, ay, bx, by) -> np.ndarray:
+        # Segment ends (K, 1) or scalars against all points -> (K, n) squared distances
+        # to the segments (not the infinite lines: a hairpin's return leg lies on the
+        # line of its outward leg, but far from the segment). x and y apart: reductions
+        # over a last axis of 2 cost more than the arithmetic.
+        dx, dy = bx - ax, by - ay
+        dd = np.maximum(dx * dx + dy * dy, 1e-12)
+        rx, ry = px - ax, py - ay
+        u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
+        ex, ey = rx - u * dx, ry - u * dy
+        return ex * ex + ey * ey
 
-    first = seg_d2(np.broadcast_to(p[0], (len(k), 2)), p[k])
-    second = seg_d2(p[k], np.broadcast_to(p[-1], (len(k), 2)))
-    mask_first = idx[None, :] <= k[:, None]
+    first = seg_d2(p[0, 0], p[0, 1], cx, cy)
+    second = seg_d2(cx, cy, p[-1, 0], p[-1, 1])
+    mask_first = np.arange(n)[None, :] <= k[:, None]
     res[k] = np.where(mask_first, first, second).sum(axis=1)
     return res
 

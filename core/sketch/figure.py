@@ -24,7 +24,7 @@ import numpy as np
 
 from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS
 from sketchmo.core.sketch.corners import find_limb_corner
-from sketchmo.core.sketch.curves import arc_length, nearest_on_polyline, point_at
+from sketchmo.core.sketch.curves import arc_length, nearest_on_polyline, norm, norms, point_at
 
 #: Cost (in trunk lengths) of reading a limb against its drawing direction, and of reading
 #: the trunk as drawn pelvis -> head. Small: only ties are decided by drawing direction.
@@ -63,15 +63,16 @@ class Figure:
 
 def orient_limb_cost(pts: np.ndarray, anchor: np.ndarray, scale: float) -> tuple[float, bool]:
     """Best (cost, reversed) for a limb whose start must lie near the points ``anchor``."""
-    d0 = np.min(np.linalg.norm(anchor - pts[0], axis=1))
-    d1 = np.min(np.linalg.norm(anchor - pts[-1], axis=1))
+    d0 = float(norms(anchor - pts[0]).min())
+    d1 = float(norms(anchor - pts[-1]).min())
     fwd, rev = d0 / scale, d1 / scale + _REVERSE_LIMB_COST
     return (fwd, False) if fwd <= rev else (rev, True)
 
 
 def head_is_last(torso: np.ndarray, limbs: dict[str, np.ndarray], scale: float) -> bool:
     """True if the trunk's *last* point is the head (it was drawn pelvis -> head)."""
-    f = arc_length(torso) / max(arc_length(torso)[-1], 1e-12)
+    s = arc_length(torso)
+    f = s / max(s[-1], 1e-12)
     costs = []
     for last in (False, True):
         upper = torso[f >= 1.0 - UPPER_TORSO] if last else torso[f <= UPPER_TORSO]
@@ -98,21 +99,21 @@ def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray,
     w = a - p0
     v, u = cross(w, e) / den, cross(w, r) / den
     hit = ok & (u >= 0.0) & (u <= 1.0) & (v >= lo) & (v <= hi)
-    return (arc_length(pts)[:-1] + u * np.linalg.norm(e, axis=1))[hit]
+    return (arc_length(pts)[:-1] + u * norms(e))[hit]
 
 
 def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarray) -> float:
     """Arc length of the neck along the trunk from the arm starts."""
     L = s_t[-1]
-    if len(starts) == 2 and np.linalg.norm(starts[1] - starts[0]) > _SAME_POINT * L:
+    if len(starts) == 2 and norm(starts[1] - starts[0]) > _SAME_POINT * L:
         p0, p1 = starts
         cross = _line_crossings(p0, p1, torso, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
         if len(cross):
             pts_c = np.stack([point_at(torso, s_t, c) for c in cross])
-            return float(cross[np.argmin(np.linalg.norm(pts_c - 0.5 * (p0 + p1), axis=1))])
+            return float(cross[np.argmin(norms(pts_c - 0.5 * (p0 + p1)))])
         d = p1 - p0
         u = np.clip(((torso - p0) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
-        return float(s_t[int(np.argmin(np.linalg.norm(torso - (p0 + u[:, None] * d), axis=1)))])
+        return float(s_t[int(np.argmin(norms(torso - (p0 + u[:, None] * d))))])
     return nearest_on_polyline(np.mean(starts, axis=0), torso)[1]
 
 
@@ -139,7 +140,7 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
         neck = point_at(torso, s_t, s_neck)
         flipped = False
         for r in arms:
-            if np.linalg.norm(limbs[r][0] - neck) > np.linalg.norm(limbs[r][-1] - neck):
+            if norm(limbs[r][0] - neck) > norm(limbs[r][-1] - neck):
                 limbs[r] = limbs[r][::-1].copy()
                 flipped = True
         if not flipped:
@@ -183,7 +184,7 @@ def corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: n
     vertex of a start-corner-end polyline; the spline rounds it by a few px)."""
     near = raw[np.sum((raw - corner) ** 2, axis=1) <= radius * radius]
     chord = end - start
-    cn = float(np.linalg.norm(chord))
+    cn = norm(chord)
     if len(near) == 0 or cn < 1e-9:
         return corner.copy()
     rel = near - start
@@ -200,7 +201,7 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
         pts = limbs[role]
         root = fig.joints[_J[root_name]]
         if (np.isfinite(root).all()
-                and np.linalg.norm(pts[0] - root) > np.linalg.norm(pts[-1] - root)):
+                and norm(pts[0] - root) > norm(pts[-1] - root)):
             pts = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
         k = find_limb_corner(pts, method=str(cfg["corner_method"]),
                              min_bend_deg=float(cfg["min_corner_deg"]),

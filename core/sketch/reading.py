@@ -307,6 +307,29 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
             s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
 
 
+def _resample_counts(polys: Sequence[np.ndarray], arcs: Sequence[np.ndarray], n: int
+                     ) -> np.ndarray:
+    """:func:`~sketchmo.core.sketch.curves.resample_count` of several polylines whose arc
+    lengths are known (the same points, without recomputing them).
+
+    Returns
+    -------
+    array, shape (len(polys), n, 2)
+    """
+    total = np.array([float(s[-1]) for s in arcs])
+    # As np.linspace(0, total, n) computes them, for all polylines at once.
+    targets = np.arange(n)[None, :] * (total[:, None] / (n - 1))
+    targets[:, -1] = total
+    out = np.empty((len(polys), n, 2))
+    for i, (p, s) in enumerate(zip(polys, arcs)):
+        if len(p) < 2 or total[i] <= 0:
+            out[i] = p[:1]
+        else:
+            out[i, :, 0] = np.interp(targets[i], s, p[:, 0])
+            out[i, :, 1] = np.interp(targets[i], s, p[:, 1])
+    return out
+
+
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
                 cfg: Mapping[str, Any], samples: np.ndarray | None = None,
                 tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -400,18 +423,19 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
         return _with_blobs(base, blobs, tol, cfg)
     tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
     gaps = np.linalg.norm(tips[:, None, :, None] - tips[None, :, None, :], axis=-1)
-    close = (gaps < tol).any(axis=(2, 3))
+    touch = gaps < tol                                                       # (E, E, 2, 2)
+    close = touch.any(axis=(2, 3))
     for x, y in zip(*np.nonzero(close)):
         a, b = ends_at[x], ends_at[y]
         if a.strokes[0] == b.strokes[0]:
             continue
         (a_first, a_last), (b_first, b_last) = pen_ends(a), pen_ends(b)
         # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any
-        # two pen ends): never at a cut.
-        for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
-            for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
-                if (ok_a and ok_b and float(np.linalg.norm(pa[-1] - pb[0])) < tol
-                        and _continues(pa, pb)):
+        # two pen ends): never at a cut. ``touch[x, y, i, j]``: a's tip i meets b's tip j
+        # (a ends at its tip 1 forwards, b starts at its tip 0 forwards).
+        for pa, ok_a, ia in ((a.pts, a_last, 1), (a.pts[::-1], a_first, 0)):
+            for pb, ok_b, jb in ((b.pts, b_first, 0), (b.pts[::-1], b_last, 1)):
+                if ok_a and ok_b and touch[x, y, ia, jb] and _continues(pa, pb):
                     base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
                                        a.strokes + b.strokes, join_cost, split=len(pa)))
     return _with_blobs(base, blobs, tol, cfg)
@@ -421,19 +445,26 @@ def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
                 cfg: Mapping[str, Any]) -> list[_Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close."""
     out = list(base)
+    if not blobs or not base:
+        return out
     sd = float(cfg["attach_sd"])
-    for t in base:
-        L = max(float(arc_length(t.pts)[-1]), 1e-6)
-        for bl in blobs:
+    # Every trunk top against every blob at once; only the close pairs in Python.
+    tops = np.array([t.pts[0] for t in base])                                # (B, 2)
+    centres = np.array([bl.centre for bl in blobs])                          # (K, 2)
+    radii = np.array([bl.radius for bl in blobs])
+    dists = norms(centres[None] - tops[:, None])                             # (B, K)
+    near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
+    for ti, k in zip(*np.nonzero(near)):
+        t, bl = base[ti], blobs[k]
+        if not t.mask & bl.mask:
             off = bl.centre - t.pts[0]
-            dist = float(np.linalg.norm(off))
+            dist = float(dists[ti, k])
             gap = abs(dist - bl.radius)
-            if gap < 2 * tol and dist > 1e-6:
-                top = bl.centre + off / dist * bl.radius
-                if not t.mask & bl.mask:
-                    out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
-                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl,
-                                      t.split + 1 if t.split else 0))
+            top = bl.centre + off / dist * bl.radius
+            L = max(float(arc_length(t.pts)[-1]), 1e-6)
+            out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
+                              t.strokes, t.cost + (gap / L / sd) ** 2, bl,
+                              t.split + 1 if t.split else 0))
     return out
 
 
@@ -513,11 +544,15 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     dots = [bl for bl in su.blobs if not bl.mask]
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
     min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
-    trunks = [t for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
-              if float(arc_length(t.pts)[-1]) >= min_trunk]
+    trunks, s_trunks = [], []
+    for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg):
+        s_t = arc_length(t.pts)
+        if float(s_t[-1]) >= min_trunk:
+            trunks.append(t)
+            s_trunks.append(s_t)
     if not trunks:
         return None
-    coarse = np.stack([resample_count(t.pts, _TRUNK_POINTS) for t in trunks])
+    coarse = _resample_counts([t.pts for t in trunks], s_trunks, _TRUNK_POINTS)
     arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
     valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
     arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
@@ -571,16 +606,17 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     trunk_run = used[0]
     options = ([su.runs[trunk_run].pts, su.runs[trunk_run].pts[::-1]]
                if trunk_run is not None else [None])
-    for pts in options:
+    if trunk_run is not None:
+        # Both ways of the trunk at once. No overlap cost: the person said which stroke
+        # is which (an arm may hang along the trunk).
+        arms, legs = _limb_costs(np.stack([resample_count(p, _TRUNK_POINTS) for p in options]),
+                                 su.ends, su.lengths, cfg)
+    for o, pts in enumerate(options):
         capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
         roots = []
         if pts is not None:
-            # No overlap cost: the person said which stroke is which (an arm may hang
-            # along the trunk).
-            arm, leg = _limb_costs(resample_count(pts, _TRUNK_POINTS)[None], su.ends,
-                                   su.lengths, cfg)
-            arm, leg = arm[0], leg[0]
+            arm, leg = arms[o], legs[o]
         for slot, r in enumerate(used[1:]):
             if r is None or pts is None:
                 c += missing if r is None else 0.0
