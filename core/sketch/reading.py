@@ -26,6 +26,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -278,6 +279,40 @@ class _Trunk:
     split: int = 0             # joined trunk: points of its first (head-side) stroke
 
 
+def _segment_d2(qs: np.ndarray, polys: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Squared distance from each point to each segment of each polyline.
+
+    Parameters
+    ----------
+    qs : array, shape (Q, 2)
+    polys : array, shape (T, M, 2), M >= 2
+
+    Returns
+    -------
+    d2, u : arrays, shape (T, Q, M-1)
+        Squared distances, and where along each segment (0..1) the nearest point is.
+    dd : array, shape (T, 1, M-1)
+        Squared segment lengths (at least 1e-12).
+    """
+    # x and y apart, in place: numpy reductions over a last axis of 2 and temporaries
+    # cost more than the arithmetic.
+    ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
+    dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    rx, ry = qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay       # (T, Q, M-1)
+    u = rx * dx
+    u += ry * dy
+    u /= dd
+    np.clip(u, 0.0, 1.0, out=u)
+    rx -= u * dx
+    ry -= u * dy
+    rx *= rx
+    ry *= ry
+    rx += ry
+    return rx, u, dd
+
+
 def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distance from each point to each polyline and the arc length of the nearest point.
 
@@ -290,14 +325,7 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
     -------
     distances, arc lengths : arrays, shape (T, Q)
     """
-    # x and y apart: numpy reductions over a last axis of 2 cost more than the arithmetic.
-    ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
-    dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
-    dd = np.maximum(dx * dx + dy * dy, 1e-12)
-    rx, ry = qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay       # (T, Q, M-1)
-    u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
-    ex, ey = rx - u * dx, ry - u * dy
-    dist = ex * ex + ey * ey
+    dist, u, dd = _segment_d2(qs, polys)
     j = np.argmin(dist, axis=2)                                       # (T, Q)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
     s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
@@ -370,8 +398,9 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
            + prior_cost("log_leg", log_len, cap) + reverse)
     if samples is not None and samples.size:
-        d_on = _nearest_batch(samples.reshape(-1, 2), trunks)[0].reshape(n_t, n_r, -1)
-        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=2)[..., None]
+        # Only whether each sample is within tol of the trunk: squared distances will do.
+        d2_on = _segment_d2(samples.reshape(-1, 2), trunks)[0].min(axis=2).reshape(n_t, n_r, -1)
+        over = float(cfg["overlap_cost"]) * (np.sqrt(d2_on) < tol).mean(axis=2)[..., None]
         arm, leg = arm + over, leg + over
     return arm, leg
 
@@ -396,9 +425,10 @@ def _continues(pa: np.ndarray, pb: np.ndarray) -> bool:
     than turn back (two legs from the pelvis)? Compares the chords of the third of each
     next to the joint."""
     ka, kb = max(len(pa) // 3, 1), max(len(pb) // 3, 1)
-    u, v = pa[-1] - pa[-1 - ka], pb[kb] - pb[0]
-    nu, nv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
-    return nu > 0 and nv > 0 and float(u @ v) / (nu * nv) > _JOIN_MIN_COS
+    ux, uy = (pa[-1] - pa[-1 - ka]).tolist()
+    vx, vy = (pb[kb] - pb[0]).tolist()
+    nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
+    return nu > 0 and nv > 0 and (ux * vx + uy * vy) / (nu * nv) > _JOIN_MIN_COS
 
 
 def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
@@ -417,27 +447,29 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
         return (pieces[r.pieces[0]].order == 0,
                 pieces[r.pieces[-1]].order == stroke_len[r.strokes[0]] - 1)
 
-    ends_at = [r for r in runs if any(pen_ends(r))]
+    pen = [pen_ends(r) for r in runs]
+    ends_at = [r for r, pe in zip(runs, pen) if any(pe)]
     join_cost = float(cfg["join_cost"])
     if not ends_at:
         return _with_blobs(base, blobs, tol, cfg)
     tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
-    gaps = np.linalg.norm(tips[:, None, :, None] - tips[None, :, None, :], axis=-1)
-    touch = gaps < tol                                                       # (E, E, 2, 2)
-    close = touch.any(axis=(2, 3))
-    for x, y in zip(*np.nonzero(close)):
+    at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
+    stroke = np.array([r.strokes[0] for r in ends_at])
+    # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any two
+    # pen ends): never at a cut. ``joins[x, y, i, j]``: run x's tip i (as it ends the
+    # first part: 0 = its last point forwards, 1 = its first) meets run y's tip j (0 = its
+    # first point forwards, 1 = its last), both pen ends, of two different strokes.
+    tips_x = tips[:, ::-1]
+    joins = ((norms(tips_x[:, None, :, None] - tips[None, :, None, :]) < tol)
+             & at_pen[:, None, ::-1, None] & at_pen[None, :, None, :]
+             & (stroke[:, None] != stroke[None, :])[:, :, None, None])
+    for x, y, ia, jb in zip(*np.nonzero(joins)):
         a, b = ends_at[x], ends_at[y]
-        if a.strokes[0] == b.strokes[0]:
-            continue
-        (a_first, a_last), (b_first, b_last) = pen_ends(a), pen_ends(b)
-        # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any
-        # two pen ends): never at a cut. ``touch[x, y, i, j]``: a's tip i meets b's tip j
-        # (a ends at its tip 1 forwards, b starts at its tip 0 forwards).
-        for pa, ok_a, ia in ((a.pts, a_last, 1), (a.pts[::-1], a_first, 0)):
-            for pb, ok_b, jb in ((b.pts, b_first, 0), (b.pts[::-1], b_last, 1)):
-                if ok_a and ok_b and touch[x, y, ia, jb] and _continues(pa, pb):
-                    base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
-                                       a.strokes + b.strokes, join_cost, split=len(pa)))
+        pa = a.pts if ia == 0 else a.pts[::-1]
+        pb = b.pts if jb == 0 else b.pts[::-1]
+        if _continues(pa, pb):
+            base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                               a.strokes + b.strokes, join_cost, split=len(pa)))
     return _with_blobs(base, blobs, tol, cfg)
 
 
