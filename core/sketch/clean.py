@@ -15,7 +15,8 @@ import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import arc_length, points_at, resample_count, turning_angle_deg
+from sketchmo.core.sketch.curves import (arc_length, linspace_to, points_at, resample_count,
+                                         turning_angle_deg)
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -77,7 +78,7 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray
     u = arc_length(xy)
     u_len = float(u[-1])
     u = u / u_len
-    dense_u = np.linspace(0.0, 1.0, max(4 * n, 120))
+    dense_u = linspace_to(1.0, max(4 * n, 120))
     dense = None
     if n >= 4:
         # Imported here, not at the top: scipy.interpolate costs ~0.3 s of every process
@@ -88,11 +89,12 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray
                 _pywarnings.simplefilter("ignore")  # FITPACK's "s too small" chatter
                 tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=3,
                                              s=float(smoothing) * n)
-            # Both coordinates in one evaluation (splev takes one per call; same values).
-            dense = interpolate.BSpline(tck[0], np.stack(tck[1], axis=-1), tck[2])(dense_u)
+            dense = np.empty((len(dense_u), 2))
+            dense[:, 0], dense[:, 1] = interpolate.splev(dense_u, tck)
             lo, hi = xy.min(axis=0) - _SPLINE_MARGIN_PX, xy.max(axis=0) + _SPLINE_MARGIN_PX
             s = arc_length(dense)
-            if (not np.isfinite(dense).all() or (dense < lo).any() or (dense > hi).any()
+            # Inside the box (NaN and inf are not) and not much longer than the samples.
+            if (not ((dense >= lo).all() and (dense <= hi).all())
                     or float(s[-1]) > _SPLINE_MAX_STRETCH * u_len + 5.0):
                 dense = None
         except (ValueError, TypeError, SystemError):
@@ -101,7 +103,7 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray
         dense = points_at(xy, u, dense_u)
         s = arc_length(dense)
     m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), MAX_POINTS)
-    return points_at(dense, s, np.linspace(0.0, s[-1], m))
+    return points_at(dense, s, linspace_to(float(s[-1]), m))
 
 
 def thin(xy: np.ndarray, gap: float) -> np.ndarray:

@@ -24,6 +24,14 @@ def norm(v: np.ndarray) -> float:
     return math.sqrt(x * x + y * y)
 
 
+def linspace_to(stop: float, num: int) -> np.ndarray:
+    """``np.linspace(0.0, stop, num)`` (the same numbers) for ``num >= 2``, without its
+    per-call overhead."""
+    out = np.arange(num) * (stop / (num - 1))
+    out[-1] = stop
+    return out
+
+
 def arc_length(points: np.ndarray) -> np.ndarray:
     """Cumulative arc length along a polyline.
 
@@ -94,7 +102,7 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
-    return points_at(points, s, np.linspace(0.0, total, m))
+    return points_at(points, s, linspace_to(total, m))
 
 
 def resample_count(points: np.ndarray, n: int) -> np.ndarray:
@@ -113,7 +121,7 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if len(points) < 2 or s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
-    return points_at(points, s, np.linspace(0.0, s[-1], n))
+    return points_at(points, s, linspace_to(float(s[-1]), n))
 
 
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
