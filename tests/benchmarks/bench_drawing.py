@@ -19,7 +19,9 @@ gives per way:
   bench_retrieval.py). For the "left/right swapped" way and for postures flagged
   ``lr_ambiguous`` it counts when either the labelled or the mirrored reading finds it
   (retrieval searches both for a flagged posture);
-- label ms: median labelling time (contended machine: indicative only).
+- label ms: labelling time per posture, wall-clock median / 95th percentile, and the
+  median CPU time (the process's own; on a shared machine the wall clock also counts
+  waiting for a core). Timed on the stroke log as read, retrieval not included.
 
 Run by hand::
 
@@ -58,14 +60,15 @@ CANVAS = (600, 600)
 
 
 def draw_and_label(body: np.ndarray, azimuth: float, way, rng, cfg: dict):
-    """Simulate, write / read as a stroke log, label: (LabelledPosture, sim, seconds)."""
+    """Simulate, write / read as a stroke log, label: (LabelledPosture, sim, wall seconds,
+    CPU seconds)."""
     sim = simulate_posture(body, azimuth, rng, noise=1.0, canvas=CANVAS, way=way)
     text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
                      + [json.dumps(e) for e in sim.events])
     log = parse_stroke_log(text)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     lp = label_posture(log.postures[0], cfg["sketch"], canvas=log.canvas)
-    return lp, sim, time.perf_counter() - t
+    return lp, sim, time.perf_counter() - t, time.process_time() - c
 
 
 def joint_errors(lp, sim) -> np.ndarray:
@@ -94,12 +97,13 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
                 seed: int) -> dict:
     rng = np.random.default_rng(seed)
     counts = {"labelled": 0, "warned": 0, "rejected": 0, "rule": 0, "top1": 0, "top4": 0}
-    jerr, times = [], []
+    jerr, times, cpu = [], [], []
     for motion, frame, az in trials:
         info = opened.index.motions[motion]
         truth = opened.motion_body(info.id)[frame]
-        lp, sim, dt = draw_and_label(truth, az, way, rng, cfg)
+        lp, sim, dt, dc = draw_and_label(truth, az, way, rng, cfg)
         times.append(dt)
+        cpu.append(dc)
         kind = ("rejected" if not lp.usable else
                 "labelled" if lp.complete and not lp.warnings else "warned")
         counts[kind] += 1
@@ -116,18 +120,19 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
     jerr = np.asarray(jerr) if jerr else np.array([np.nan])
     return {"way": name, **{k: 100.0 * v / n for k, v in counts.items()},
             "joint_med": float(np.median(jerr)), "joint_p90": float(np.percentile(jerr, 90)),
-            "ms": 1000.0 * float(np.median(times)), "ms_max": 1000.0 * float(np.max(times))}
+            "ms": 1000.0 * float(np.median(times)), "ms_p95": 1000.0 * float(np.percentile(times, 95)),
+            "cpu_ms": 1000.0 * float(np.median(cpu))}
 
 
 def table(rows: list[dict]) -> str:
     head = (f"{'way':<20} | labelled / warned / rejected % | rule % | joint err %H med / p90 "
-            f"| top-1 % | top-4 % | label ms med / max")
+            f"| top-1 % | top-4 % | label ms med / p95 (cpu med)")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['way']:<20} | {r['labelled']:8.0f} / {r['warned']:6.0f} / "
                      f"{r['rejected']:8.0f} | {r['rule']:6.0f} | {r['joint_med']:11.2f} / "
                      f"{r['joint_p90']:5.2f} | {r['top1']:7.1f} | {r['top4']:7.1f} | "
-                     f"{r['ms']:8.1f} / {r['ms_max']:5.0f}")
+                     f"{r['ms']:8.1f} / {r['ms_p95']:5.1f} ({r['cpu_ms']:5.1f})")
     return "\n".join(lines)
 
 
