@@ -16,6 +16,8 @@ All points are 2D canvas pixels, shape (n, 2).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline
@@ -137,9 +139,16 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
         dx, dy = bx - ax, by - ay
         dd = np.maximum(dx * dx + dy * dy, 1e-12)
         rx, ry = px - ax, py - ay
-        u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
-        ex, ey = rx - u * dx, ry - u * dy
-        return ex * ex + ey * ey
+        u = rx * dx
+        u += ry * dy
+        u /= dd
+        np.clip(u, 0.0, 1.0, out=u)
+        ex = rx - u * dx
+        ey = ry - u * dy
+        ex *= ex
+        ey *= ey
+        ex += ey
+        return ex
 
     first = seg_d2(p[0, 0], p[0, 1], cx, cy)
     second = seg_d2(cx, cy, p[-1, 0], p[-1, 1])
@@ -168,12 +177,14 @@ def best_single_corner(points: np.ndarray) -> int | None:
 
 def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
-    u, v = np.asarray(b) - np.asarray(a), np.asarray(c) - np.asarray(b)
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    # Python floats: three points are not worth numpy's per-call overhead.
+    (ax, ay), (bx, by), (cx, cy) = (np.asarray(q, dtype=np.float64).tolist() for q in (a, b, c))
+    ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
+    nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
     if nu < 1e-12 or nv < 1e-12:
         return 0.0
-    cos = float(np.clip(np.dot(u, v) / (nu * nv), -1.0, 1.0))
-    return float(np.degrees(np.arccos(cos)))
+    cos = min(max((ux * vx + uy * vy) / (nu * nv), -1.0), 1.0)
+    return math.degrees(math.acos(cos))
 
 
 def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend_deg: float = 20.0,

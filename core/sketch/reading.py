@@ -522,15 +522,17 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     tol = float(cfg["touch_fraction"]) * size
     blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
     if split:
-            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
+        pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
                               float(cfg["cusp_deg"]))
     else:  # whole strokes: all the rule's reading needs
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
     runs = runs_of(pieces)
     ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
     lengths = np.array([r.length for r in runs])
-    samples = np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
-                        [:_OVERLAP_SAMPLES] for r in runs]) if runs else np.zeros((0, 0, 2))
+    # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
+    samples = (np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
+                         [:_OVERLAP_SAMPLES] for r in runs]) if runs and split
+               else np.zeros((len(runs), 0, 2)))
     # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
     # long stroke left out is less likely than a short tick.
     piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
