@@ -335,27 +335,35 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
             s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
 
 
-def _resample_counts(polys: Sequence[np.ndarray], arcs: Sequence[np.ndarray], n: int
-                     ) -> np.ndarray:
-    """:func:`~sketchmo.core.sketch.curves.resample_count` of several polylines whose arc
-    lengths are known (the same points, without recomputing them).
+def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length of each polyline and ``n`` points evenly spaced along it (as
+    :func:`~sketchmo.core.sketch.curves.resample_count`), for many polylines in one pass.
+
+    The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
+    cumulative sum and one interpolation per coordinate serve all of them (equal to the
+    per-polyline computation to ~1e-11 px).
 
     Returns
     -------
-    array, shape (len(polys), n, 2)
+    lengths : array, shape (T,)
+    resampled : array, shape (T, n, 2)
     """
-    total = np.array([float(s[-1]) for s in arcs])
-    # As np.linspace(0, total, n) computes them, for all polylines at once.
-    targets = np.arange(n)[None, :] * (total[:, None] / (n - 1))
-    targets[:, -1] = total
+    counts = np.array([len(p) for p in polys])
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    last = first + counts - 1
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 1.0                      # the gap before each polyline
+    along = np.cumsum(step)
+    lengths = along[last] - along[first]
+    targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
+    targets[:, -1] = along[last]
     out = np.empty((len(polys), n, 2))
-    for i, (p, s) in enumerate(zip(polys, arcs)):
-        if len(p) < 2 or total[i] <= 0:
-            out[i] = p[:1]
-        else:
-            out[i, :, 0] = np.interp(targets[i], s, p[:, 0])
-            out[i, :, 1] = np.interp(targets[i], s, p[:, 1])
-    return out
+    out[..., 0] = np.interp(targets, along, pts[:, 0])
+    out[..., 1] = np.interp(targets, along, pts[:, 1])
+    return lengths, out
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
@@ -578,15 +586,13 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     dots = [bl for bl in su.blobs if not bl.mask]
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
     min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
-    trunks, s_trunks = [], []
-    for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg):
-        s_t = arc_length(t.pts)
-        if float(s_t[-1]) >= min_trunk:
-            trunks.append(t)
-            s_trunks.append(s_t)
-    if not trunks:
+    trunks = _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
+    trunk_len, coarse = _lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
+    long_enough = trunk_len >= min_trunk
+    if not long_enough.any():
         return None
-    coarse = _resample_counts([t.pts for t in trunks], s_trunks, _TRUNK_POINTS)
+    trunks = [t for t, ok in zip(trunks, long_enough) if ok]
+    coarse = coarse[long_enough]
     arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
     valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
     arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
