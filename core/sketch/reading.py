@@ -164,13 +164,25 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
 
 
 def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Where polylines ``a`` and ``b`` cross: the arc lengths along ``a`` and along ``b``
-    (``s_a``, ``s_b``: their cumulative arc lengths)."""
-    px, py = a[:-1, 0, None], a[:-1, 1, None]
-    rx, ry = a[1:, 0, None] - px, a[1:, 1, None] - py              # (A, 1)
-    qx, qy = b[None, :-1, 0], b[None, :-1, 1]
-    sx, sy = b[None, 1:, 0] - qx, b[None, 1:, 1] - qy              # (1, B)
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where polylines ``a[p]`` and ``b[p]`` cross, for P pairs at once.
+
+    Parameters
+    ----------
+    a, b : arrays, shape (P, A, 2) and (P, B, 2)
+        A repeated point (padding) makes a segment of length 0, which crosses nothing.
+    s_a, s_b : arrays, shape (P, A) and (P, B)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    pair, along_a, along_b : arrays, shape (H,)
+        For each crossing: which pair, and its arc length along ``a[pair]`` and ``b[pair]``.
+    """
+    px, py = a[:, :-1, 0, None], a[:, :-1, 1, None]
+    rx, ry = a[:, 1:, 0, None] - px, a[:, 1:, 1, None] - py        # (P, A-1, 1)
+    qx, qy = b[:, None, :-1, 0], b[:, None, :-1, 1]
+    sx, sy = b[:, None, 1:, 0] - qx, b[:, None, 1:, 1] - qy        # (P, 1, B-1)
     rxs = rx * sy - ry * sx
     qpx, qpy = qx - px, qy - py
     ok = np.abs(rxs) > 1e-12
@@ -178,11 +190,9 @@ def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
     t = (qpx * sy - qpy * sx) / den
     u = (qpx * ry - qpy * rx) / den
     hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    if not hit.any():
-        return np.zeros(0), np.zeros(0)
-    i, j = np.nonzero(hit)
-    return (s_a[i] + t[hit] * np.sqrt(rx[i, 0] ** 2 + ry[i, 0] ** 2),
-            s_b[j] + u[hit] * np.sqrt(sx[0, j] ** 2 + sy[0, j] ** 2))
+    p, i, j = np.nonzero(hit)
+    return (p, s_a[p, i] + t[hit] * np.sqrt(rx[p, i, 0] ** 2 + ry[p, i, 0] ** 2),
+            s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
 
 
 def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
@@ -214,18 +224,29 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
-    for k, m in zip(*np.nonzero(np.triu(meet, 1))):
-        ck, cm = coarse[k], coarse[m]
-        on_k, on_m = _crossings(ck, cm, s_coarse[k], s_coarse[m])
-        cuts_of[k].extend(on_k)
-        cuts_of[m].extend(on_m)
-        # Where they come closest (an arms stroke passing beside the trunk).
-        ex, ey = ck[:, 0, None] - cm[None, :, 0], ck[:, 1, None] - cm[None, :, 1]
-        d2 = ex * ex + ey * ey
-        i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
-        if d2[i, j] < near * near:
-            cuts_of[k].append(float(s_coarse[k][i]))
-            cuts_of[m].append(float(s_coarse[m][j]))
+    ks, ms = np.nonzero(np.triu(meet, 1))
+    if len(ks):
+        # All pairs at once, the strokes padded with their last point to one length.
+        n_max = max(len(c) for c in coarse)
+        pad = np.array([np.concatenate([c, np.repeat(c[-1:], n_max - len(c), axis=0)])
+                        for c in coarse])                                  # (S, N, 2)
+        s_pad = np.array([np.concatenate([s_c, np.repeat(s_c[-1:], n_max - len(s_c))])
+                          for s_c in s_coarse])                            # (S, N)
+        pair, on_k, on_m = _crossings(pad[ks], pad[ms], s_pad[ks], s_pad[ms])
+        for p, x, y in zip(pair.tolist(), on_k.tolist(), on_m.tolist()):
+            cuts_of[ks[p]].append(x)
+            cuts_of[ms[p]].append(y)
+        # Where they come closest (an arms stroke passing beside the trunk); a padding
+        # point comes after the real one it repeats, so argmin never picks it.
+        ex = pad[ks, :, None, 0] - pad[ms, None, :, 0]
+        ey = pad[ks, :, None, 1] - pad[ms, None, :, 1]
+        d2 = (ex * ex + ey * ey).reshape(len(ks), -1)                     # (P, N * N)
+        flat = np.argmin(d2, axis=1)
+        closest = d2[np.arange(len(ks)), flat]
+        for p in np.flatnonzero(closest < near * near).tolist():
+            i, j = divmod(int(flat[p]), n_max)
+            cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
+            cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
