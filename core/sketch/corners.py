@@ -130,30 +130,25 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
         return res
     px, py = p[None, :, 0], p[None, :, 1]                       # (1, n)
     cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
-
-    def seg_d2(ax, ay, bx, by) -> np.ndarray:
-        # Segment ends (K, 1) or scalars against all points -> (K, n) squared distances
-        # to the segments (not the infinite lines: a hairpin's return leg lies on the
-        # line of its outward leg, but far from the segment). x and y apart: reductions
-        # over a last axis of 2 cost more than the arithmetic.
-        dx, dy = bx - ax, by - ay
-        dd = np.maximum(dx * dx + dy * dy, 1e-12)
-        rx, ry = px - ax, py - ay
-        u = rx * dx
-        u += ry * dy
-        u /= dd
-        np.clip(u, 0.0, 1.0, out=u)
-        ex = rx - u * dx
-        ey = ry - u * dy
-        ex *= ex
-        ey *= ey
-        ex += ey
-        return ex
-
-    first = seg_d2(p[0, 0], p[0, 1], cx, cy)
-    second = seg_d2(cx, cy, p[-1, 0], p[-1, 1])
-    mask_first = np.arange(n)[None, :] <= k[:, None]
-    res[k] = np.where(mask_first, first, second).sum(axis=1)
+    # Each point against the one segment it belongs to: points 0..k to p0-pk, the rest to
+    # pk-p_{n-1}. To the segment, not the infinite line: a hairpin's return leg lies on
+    # the line of its outward leg, but far from the segment. x and y apart and in place:
+    # numpy reductions over a last axis of 2 and temporaries cost more than the arithmetic.
+    on_first = np.arange(n)[None, :] <= k[:, None]              # (K, n)
+    ax, ay = np.where(on_first, p[0, 0], cx), np.where(on_first, p[0, 1], cy)
+    dx, dy = np.where(on_first, cx, p[-1, 0]) - ax, np.where(on_first, cy, p[-1, 1]) - ay
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    rx, ry = px - ax, py - ay
+    u = rx * dx
+    u += ry * dy
+    u /= dd
+    np.clip(u, 0.0, 1.0, out=u)
+    rx -= u * dx
+    ry -= u * dy
+    rx *= rx
+    ry *= ry
+    rx += ry
+    res[k] = rx.sum(axis=1)
     return res
 
 
