@@ -559,9 +559,9 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
-    samples = (np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
-                         [:_OVERLAP_SAMPLES] for r in runs]) if runs and split
-               else np.zeros((len(runs), 0, 2)))
+    # Evenly spaced interior points of each run.
+    samples = (_lengths_and_resampled([r.pts for r in runs], _OVERLAP_SAMPLES + 2)[1][:, 1:-1]
+               if runs and split else np.zeros((len(runs), 0, 2)))
     # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
     # long stroke left out is less likely than a short tick.
     piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
