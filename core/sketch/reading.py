@@ -195,19 +195,34 @@ def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
             s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
 
 
-def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
+def _cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3
+           ) -> list[list[float]]:
     """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
-    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex)."""
-    n = len(pts)
+    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex).
+
+    Parameters
+    ----------
+    pts : array, shape (S, n, 2)
+        S polylines of n points each.
+    s : array, shape (S, n)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    list of S lists of float
+    """
+    n = pts.shape[1]
     if n < 2 * window + 1:
-        return []
-    a, b = pts[window:n - window] - pts[:n - 2 * window], pts[2 * window:] - pts[window:n - window]
-    cos = ((a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+        return [[] for _ in range(len(pts))]
+    a = pts[:, window:n - window] - pts[:, :n - 2 * window]
+    b = pts[:, 2 * window:] - pts[:, window:n - window]
+    cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
     turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    s = arc_length(pts)[window:n - window]
-    peak = (turn >= min_turn_deg) & (turn >= np.roll(turn, 1)) & (turn >= np.roll(turn, -1))
-    return [float(x) for x in s[peak]]
+    peak = ((turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
+            & (turn >= np.roll(turn, -1, axis=1)))
+    s_mid = s[:, window:n - window]
+    return [s_mid[i][peak[i]].tolist() for i in range(len(pts))]
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
@@ -247,6 +262,15 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
             i, j = divmod(int(flat[p]), n_max)
             cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
             cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
+    # Sharp corners, strokes of the same point count at once (usually all of them).
+    by_count: dict[int, list[int]] = {}
+    for k, c in enumerate(coarse):
+        by_count.setdefault(len(c), []).append(k)
+    for ids in by_count.values():
+        found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
+                       cusp_deg)
+        for k, at in zip(ids, found):
+            cuts_of[k].extend(at)
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
@@ -254,7 +278,6 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         if others.any():
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
-        cuts.extend(_cusps(coarse[k], cusp_deg))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
         bounds = [0.0]
@@ -449,15 +472,24 @@ def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missi
     return out[:keep]
 
 
-def _continues(pa: np.ndarray, pb: np.ndarray) -> bool:
-    """Does ``pb`` carry on from where ``pa`` ends (a torso drawn in two strokes), rather
-    than turn back (two legs from the pelvis)? Compares the chords of the third of each
-    next to the joint."""
-    ka, kb = max(len(pa) // 3, 1), max(len(pb) // 3, 1)
-    ux, uy = (pa[-1] - pa[-1 - ka]).tolist()
-    vx, vy = (pb[kb] - pb[0]).tolist()
-    nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
-    return nu > 0 and nv > 0 and (ux * vx + uy * vy) / (nu * nv) > _JOIN_MIN_COS
+def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
+    """Does a second stroke carry on from where the first ends (a torso drawn in two
+    strokes), rather than turn back (two legs from the pelvis)? Compares the chords of
+    the third of each next to the joint.
+
+    Parameters
+    ----------
+    out_chord, in_chord : arrays, shape (J, 2)
+        The first's chord into the joint, the second's chord out of it.
+
+    Returns
+    -------
+    array of bool, shape (J,)
+    """
+    nu, nv = norms(out_chord), norms(in_chord)
+    dot = out_chord[:, 0] * in_chord[:, 0] + out_chord[:, 1] * in_chord[:, 1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (nu > 0) & (nv > 0) & (dot / (nu * nv) > _JOIN_MIN_COS)
 
 
 def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
@@ -492,13 +524,21 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     joins = ((norms(tips_x[:, None, :, None] - tips[None, :, None, :]) < tol)
              & at_pen[:, None, ::-1, None] & at_pen[None, :, None, :]
              & (stroke[:, None] != stroke[None, :])[:, :, None, None])
-    for x, y, ia, jb in zip(*np.nonzero(joins)):
+    # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
+    # reversed; "out" into its last point, "in" out of its first.
+    third = [max(len(r.pts) // 3, 1) for r in ends_at]
+    out_chord = np.array([[r.pts[-1] - r.pts[-1 - k], r.pts[0] - r.pts[k]]
+                          for r, k in zip(ends_at, third)])                  # (E, 2, 2)
+    in_chord = np.array([[r.pts[k] - r.pts[0], r.pts[-1 - k] - r.pts[-1]]
+                         for r, k in zip(ends_at, third)])
+    xs, ys, ias, jbs = np.nonzero(joins)
+    ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
+    for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
         a, b = ends_at[x], ends_at[y]
         pa = a.pts if ia == 0 else a.pts[::-1]
         pb = b.pts if jb == 0 else b.pts[::-1]
-        if _continues(pa, pb):
-            base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
-                               a.strokes + b.strokes, join_cost, split=len(pa)))
+        base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                           a.strokes + b.strokes, join_cost, split=len(pa)))
     return _with_blobs(base, blobs, tol, cfg)
 
 
