@@ -130,12 +130,17 @@ class Reading:
         return out
 
 
+#: The priors' histograms as arrays (made once, not on every call).
+_PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
+
+
 def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped."""
     h = PRIORS[name]
-    cost = np.asarray(h["cost"])
+    cost = _PRIOR_COSTS[name]
     n = len(cost)
-    idx = np.clip(((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int), 0, n - 1)
+    idx = ((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int)
+    np.clip(idx, 0, n - 1, out=idx)
     return np.minimum(cost[idx], cap)
 
 
