@@ -118,16 +118,17 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     if (step >= gap).all():
         keep[:] = True      # the usual pen in motion: nothing to thin
         return keep
-    keep[0] = True
     # Sequential (each sample against the last kept one), on Python floats: a numpy
     # scalar per sample costs more than the test.
     pts = xy.tolist()
+    kept = [0]
     lx, ly = pts[0]
     for i in range(1, n):
         x, y = pts[i]
         if abs(x - lx) + abs(y - ly) >= gap:
-            keep[i] = True
+            kept.append(i)
             lx, ly = x, y
+    keep[kept] = True
     if n > 1 and not keep[-1]:
         # The stroke's end matters more than the sample before it: it replaces it
         # (keeping both, a hair apart, makes the spline swing wildly).

@@ -26,7 +26,6 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -35,7 +34,7 @@ import numpy as np
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
-                                         points_at, resample, resample_count, sub_polyline)
+                                         resample, resample_count, sub_polyline)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
