@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline
+from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline, segment_d2
 
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:
@@ -132,23 +132,12 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
     cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
     # Each point against the one segment it belongs to: points 0..k to p0-pk, the rest to
     # pk-p_{n-1}. To the segment, not the infinite line: a hairpin's return leg lies on
-    # the line of its outward leg, but far from the segment. x and y apart and in place:
-    # numpy reductions over a last axis of 2 and temporaries cost more than the arithmetic.
+    # the line of its outward leg, but far from the segment.
     on_first = np.arange(n)[None, :] <= k[:, None]              # (K, n)
     ax, ay = np.where(on_first, p[0, 0], cx), np.where(on_first, p[0, 1], cy)
     dx, dy = np.where(on_first, cx, p[-1, 0]) - ax, np.where(on_first, cy, p[-1, 1]) - ay
-    dd = np.maximum(dx * dx + dy * dy, 1e-12)
-    rx, ry = px - ax, py - ay
-    u = rx * dx
-    u += ry * dy
-    u /= dd
-    np.clip(u, 0.0, 1.0, out=u)
-    rx -= u * dx
-    ry -= u * dy
-    rx *= rx
-    ry *= ry
-    rx += ry
-    res[k] = rx.sum(axis=1)
+    d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
+    res[k] = d2.sum(axis=1)
     return res
 
 

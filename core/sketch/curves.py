@@ -18,6 +18,39 @@ def norms(v: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y)
 
 
+def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Squared distance from points to segments (not their infinite lines), x and y apart.
+
+    Parameters
+    ----------
+    rx, ry : arrays, shape (...)
+        The points relative to the segments' starts, at the full broadcast shape
+        (overwritten: the work is done in place, as numpy temporaries and reductions over
+        a last axis of 2 cost more than the arithmetic).
+    dx, dy : arrays broadcastable to (...)
+        The segments (end - start).
+
+    Returns
+    -------
+    d2, u : arrays, shape (...)
+        Squared distances, and where along each segment (0..1) the nearest point is.
+    dd : array
+        Squared segment lengths (at least 1e-12), the shape of ``dx``.
+    """
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    u = rx * dx
+    u += ry * dy
+    u /= dd
+    np.clip(u, 0.0, 1.0, out=u)
+    rx -= u * dx
+    ry -= u * dy
+    rx *= rx
+    ry *= ry
+    rx += ry
+    return rx, u, dd
+
+
 def norm(v: np.ndarray) -> float:
     """Length of one 2D vector, shape (2,), as a float."""
     x, y = float(v[0]), float(v[1])

@@ -34,7 +34,7 @@ import numpy as np
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
-                                         resample, resample_count, sub_polyline)
+                                         resample, resample_count, segment_d2, sub_polyline)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -343,36 +343,14 @@ def _segment_d2(qs: np.ndarray, polys: np.ndarray
     dd : array, shape (T, 1, M-1)
         Squared segment lengths (at least 1e-12).
     """
-    # x and y apart, in place: numpy reductions over a last axis of 2 and temporaries
-    # cost more than the arithmetic.
     ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
     dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
-    dd = np.maximum(dx * dx + dy * dy, 1e-12)
-    rx, ry = qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay       # (T, Q, M-1)
-    u = rx * dx
-    u += ry * dy
-    u /= dd
-    np.clip(u, 0.0, 1.0, out=u)
-    rx -= u * dx
-    ry -= u * dy
-    rx *= rx
-    ry *= ry
-    rx += ry
-    return rx, u, dd
+    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy)
 
 
 def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from each point to each polyline and the arc length of the nearest point.
-
-    Parameters
-    ----------
-    qs : array, shape (Q, 2)
-    polys : array, shape (T, M, 2), M >= 2
-
-    Returns
-    -------
-    distances, arc lengths : arrays, shape (T, Q)
-    """
+    """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
+    the arc length of the nearest point on it: two arrays, shape (T, Q)."""
     dist, u, dd = _segment_d2(qs, polys)
     j = np.argmin(dist, axis=2)                                       # (T, Q)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
