@@ -12,11 +12,11 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
-from scipy import interpolate
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import arc_length, points_at, resample_count, turning_angle_deg
+from sketchmo.core.sketch.curves import (arc_length, linspace_to, points_at, resample_count,
+                                         turning_angle_deg)
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -78,27 +78,32 @@ def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray
     u = arc_length(xy)
     u_len = float(u[-1])
     u = u / u_len
-    dense_u = np.linspace(0.0, 1.0, max(4 * n, 120))
+    dense_u = linspace_to(1.0, max(4 * n, 120))
     dense = None
     if n >= 4:
+        # Imported here, not at the top: scipy.interpolate costs ~0.3 s of every process
+        # that imports the labeller, most of which never label a stroke.
+        from scipy import interpolate
         try:
             with _pywarnings.catch_warnings():
                 _pywarnings.simplefilter("ignore")  # FITPACK's "s too small" chatter
                 tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=3,
                                              s=float(smoothing) * n)
-            dense = np.stack(interpolate.splev(dense_u, tck), axis=1)
+            dense = np.empty((len(dense_u), 2))
+            dense[:, 0], dense[:, 1] = interpolate.splev(dense_u, tck)
             lo, hi = xy.min(axis=0) - _SPLINE_MARGIN_PX, xy.max(axis=0) + _SPLINE_MARGIN_PX
-            spline_len = float(arc_length(dense)[-1])
-            if (not np.isfinite(dense).all() or (dense < lo).any() or (dense > hi).any()
-                    or spline_len > _SPLINE_MAX_STRETCH * u_len + 5.0):
+            s = arc_length(dense)
+            # Inside the box (NaN and inf are not) and not much longer than the samples.
+            if (not ((dense >= lo).all() and (dense <= hi).all())
+                    or float(s[-1]) > _SPLINE_MAX_STRETCH * u_len + 5.0):
                 dense = None
         except (ValueError, TypeError, SystemError):
             dense = None  # degenerate input: fall back to the raw polyline
     if dense is None:
         dense = points_at(xy, u, dense_u)
-    s = arc_length(dense)
+        s = arc_length(dense)
     m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), MAX_POINTS)
-    return points_at(dense, s, np.linspace(0.0, s[-1], m))
+    return points_at(dense, s, linspace_to(float(s[-1]), m))
 
 
 def thin(xy: np.ndarray, gap: float) -> np.ndarray:
@@ -109,12 +114,21 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     keep = np.zeros(n, dtype=bool)
     if n == 0:
         return keep
-    keep[0] = True
-    last = xy[0]
+    step = np.abs(np.diff(xy, axis=0)).sum(axis=1)
+    if (step >= gap).all():
+        keep[:] = True      # the usual pen in motion: nothing to thin
+        return keep
+    # Sequential (each sample against the last kept one), on Python floats: a numpy
+    # scalar per sample costs more than the test.
+    pts = xy.tolist()
+    kept = [0]
+    lx, ly = pts[0]
     for i in range(1, n):
-        if abs(xy[i, 0] - last[0]) + abs(xy[i, 1] - last[1]) >= gap:
-            keep[i] = True
-            last = xy[i]
+        x, y = pts[i]
+        if abs(x - lx) + abs(y - ly) >= gap:
+            kept.append(i)
+            lx, ly = x, y
+    keep[kept] = True
     if n > 1 and not keep[-1]:
         # The stroke's end matters more than the sample before it: it replaces it
         # (keeping both, a hair apart, makes the spline swing wildly).

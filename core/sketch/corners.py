@@ -16,20 +16,22 @@ All points are 2D canvas pixels, shape (n, 2).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from sketchmo.core.sketch.curves import resample as resample_polyline
+from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline, segment_d2
 
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:
-    return float(np.linalg.norm(np.diff(points[a:b + 1], axis=0), axis=1).sum())
+    return float(norms(np.diff(points[a:b + 1], axis=0)).sum())
 
 
 def _is_line(points: np.ndarray, a: int, b: int, threshold: float) -> bool:
     path = _path_length(points, a, b)
     if path <= 0:
         return True
-    return float(np.linalg.norm(points[b] - points[a])) / path > threshold
+    return norm(points[b] - points[a]) / path > threshold
 
 
 def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
@@ -64,7 +66,7 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
     if n < 2 * window + 1:
         return pts, np.array([0, n - 1] if n >= 2 else [0], dtype=np.intp)
     straws = np.full(n, np.inf)
-    straws[window:n - window] = np.linalg.norm(pts[2 * window:] - pts[:n - 2 * window], axis=1)
+    straws[window:n - window] = norms(pts[2 * window:] - pts[:n - 2 * window])
     t = float(np.median(straws[window:n - window])) * ratio
     corners = [0]
     i = window
@@ -126,23 +128,16 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
     k = k[(k > 0) & (k < n - 1)]
     if not len(k):
         return res
-    idx = np.arange(n)
-
-    def seg_d2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        # (K, 2) segment ends against all points -> (K, n) squared distances to the
-        # segments (not the infinite lines: a hairpin's return leg lies on the line of
-        # its outward leg, but far from the segment).
-        d = b - a
-        dd = np.maximum((d * d).sum(axis=1), 1e-12)
-        rel = p[None, :, :] - a[:, None, :]
-        u = np.clip((rel * d[:, None, :]).sum(axis=-1) / dd[:, None], 0.0, 1.0)
-        diff = rel - u[..., None] * d[:, None, :]
-        return (diff * diff).sum(axis=-1)
-
-    first = seg_d2(np.broadcast_to(p[0], (len(k), 2)), p[k])
-    second = seg_d2(p[k], np.broadcast_to(p[-1], (len(k), 2)))
-    mask_first = idx[None, :] <= k[:, None]
-    res[k] = np.where(mask_first, first, second).sum(axis=1)
+    px, py = p[None, :, 0], p[None, :, 1]                       # (1, n)
+    cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
+    # Each point against the one segment it belongs to: points 0..k to p0-pk, the rest to
+    # pk-p_{n-1}. To the segment, not the infinite line: a hairpin's return leg lies on
+    # the line of its outward leg, but far from the segment.
+    on_first = np.arange(n)[None, :] <= k[:, None]              # (K, n)
+    ax, ay = np.where(on_first, p[0, 0], cx), np.where(on_first, p[0, 1], cy)
+    dx, dy = np.where(on_first, cx, p[-1, 0]) - ax, np.where(on_first, cy, p[-1, 1]) - ay
+    d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
+    res[k] = d2.sum(axis=1)
     return res
 
 
@@ -166,12 +161,14 @@ def best_single_corner(points: np.ndarray) -> int | None:
 
 def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
-    u, v = np.asarray(b) - np.asarray(a), np.asarray(c) - np.asarray(b)
-    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    # Python floats: three points are not worth numpy's per-call overhead.
+    (ax, ay), (bx, by), (cx, cy) = (np.asarray(q, dtype=np.float64).tolist() for q in (a, b, c))
+    ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
+    nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
     if nu < 1e-12 or nv < 1e-12:
         return 0.0
-    cos = float(np.clip(np.dot(u, v) / (nu * nv), -1.0, 1.0))
-    return float(np.degrees(np.arccos(cos)))
+    cos = min(max((ux * vx + uy * vy) / (nu * nv), -1.0), 1.0)
+    return math.degrees(math.acos(cos))
 
 
 def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend_deg: float = 20.0,

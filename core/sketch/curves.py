@@ -6,7 +6,63 @@ way. All points are 2D, shape (n, 2); lengths are in the points' units.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+
+def norms(v: np.ndarray) -> np.ndarray:
+    """Lengths of 2D vectors, shape (..., 2) -> (...): ``np.linalg.norm(v, axis=-1)``
+    without its per-call overhead (the labeller calls it thousands of times a posture)."""
+    x, y = v[..., 0], v[..., 1]
+    return np.sqrt(x * x + y * y)
+
+
+def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Squared distance from points to segments (not their infinite lines), x and y apart.
+
+    Parameters
+    ----------
+    rx, ry : arrays, shape (...)
+        The points relative to the segments' starts, at the full broadcast shape
+        (overwritten: the work is done in place, as numpy temporaries and reductions over
+        a last axis of 2 cost more than the arithmetic).
+    dx, dy : arrays broadcastable to (...)
+        The segments (end - start).
+
+    Returns
+    -------
+    d2, u : arrays, shape (...)
+        Squared distances, and where along each segment (0..1) the nearest point is.
+    dd : array
+        Squared segment lengths (at least 1e-12), the shape of ``dx``.
+    """
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    u = rx * dx
+    u += ry * dy
+    u /= dd
+    np.clip(u, 0.0, 1.0, out=u)
+    rx -= u * dx
+    ry -= u * dy
+    rx *= rx
+    ry *= ry
+    rx += ry
+    return rx, u, dd
+
+
+def norm(v: np.ndarray) -> float:
+    """Length of one 2D vector, shape (2,), as a float."""
+    x, y = float(v[0]), float(v[1])
+    return math.sqrt(x * x + y * y)
+
+
+def linspace_to(stop: float, num: int) -> np.ndarray:
+    """``np.linspace(0.0, stop, num)`` (the same numbers) for ``num >= 2``, without its
+    per-call overhead."""
+    out = np.arange(num) * (stop / (num - 1))
+    out[-1] = stop
+    return out
 
 
 def arc_length(points: np.ndarray) -> np.ndarray:
@@ -22,9 +78,10 @@ def arc_length(points: np.ndarray) -> np.ndarray:
         0 at the first point, the total length at the last (empty for n = 0).
     """
     points = np.asarray(points, dtype=np.float64)
-    if len(points) == 0:
-        return np.zeros(0)
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    out = np.zeros(len(points))
+    if len(points) > 1:
+        np.cumsum(norms(points[1:] - points[:-1]), out=out[1:])
+    return out
 
 
 def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) -> np.ndarray:
@@ -42,7 +99,9 @@ def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) ->
     array, shape (2,) for a scalar target, (m, 2) otherwise
     """
     t = np.asarray(targets, dtype=np.float64)
-    out = np.stack([np.interp(t, s, points[:, 0]), np.interp(t, s, points[:, 1])], axis=-1)
+    out = np.empty(t.shape + (2,))
+    out[..., 0] = np.interp(t, s, points[:, 0])
+    out[..., 1] = np.interp(t, s, points[:, 1])
     return out
 
 
@@ -76,7 +135,7 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
-    return points_at(points, s, np.linspace(0.0, total, m))
+    return points_at(points, s, linspace_to(total, m))
 
 
 def resample_count(points: np.ndarray, n: int) -> np.ndarray:
@@ -95,7 +154,7 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if len(points) < 2 or s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
-    return points_at(points, s, np.linspace(0.0, s[-1], n))
+    return points_at(points, s, linspace_to(float(s[-1]), n))
 
 
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
@@ -129,13 +188,15 @@ def nearest_on_polyline_many(qs: np.ndarray, points: np.ndarray) -> tuple[np.nda
     qs = np.asarray(qs, dtype=np.float64).reshape(-1, 2)
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
-        return np.linalg.norm(qs - points[:1], axis=1), np.zeros(len(qs))
-    a, d = points[:-1], np.diff(points, axis=0)
-    dd = np.maximum((d * d).sum(axis=1), 1e-12)
-    rel = qs[:, None, :] - a[None, :, :]
-    u = np.clip((rel * d[None]).sum(axis=-1) / dd[None], 0.0, 1.0)
-    diff = rel - u[..., None] * d[None]
-    dist = np.sqrt((diff * diff).sum(axis=-1))
+        return norms(qs - points[:1]), np.zeros(len(qs))
+    # x and y apart: numpy reductions over a last axis of 2 cost more than the arithmetic.
+    ax, ay = points[:-1, 0], points[:-1, 1]
+    dx, dy = points[1:, 0] - ax, points[1:, 1] - ay
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    rx, ry = qs[:, 0, None] - ax[None], qs[:, 1, None] - ay[None]
+    u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
+    ex, ey = rx - u * dx, ry - u * dy
+    dist = np.sqrt(ex * ex + ey * ey)
     j = np.argmin(dist, axis=1)
     s = arc_length(points)
     rows = np.arange(len(qs))

@@ -33,8 +33,8 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, resample,
-                                         resample_count, sub_polyline)
+from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
+                                         resample, resample_count, segment_d2, sub_polyline)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -129,12 +129,17 @@ class Reading:
         return out
 
 
+#: The priors' histograms as arrays (made once, not on every call).
+_PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
+
+
 def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped."""
     h = PRIORS[name]
-    cost = np.asarray(h["cost"])
+    cost = _PRIOR_COSTS[name]
     n = len(cost)
-    idx = np.clip(((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int), 0, n - 1)
+    idx = ((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int)
+    np.clip(idx, 0, n - 1, out=idx)
     return np.minimum(cost[idx], cap)
 
 
@@ -149,12 +154,12 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         if st.is_dot:
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
-        gap = float(np.linalg.norm(st.pts[-1] - st.pts[0]))
+        gap = norm(st.pts[-1] - st.pts[0])
         ext = np.ptp(st.pts, axis=0)
         round_enough = ext.min() > 0.4 * ext.max()
         if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
             centre = st.pts.mean(axis=0)
-            r = np.linalg.norm(st.pts - centre, axis=1)
+            r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean())))
@@ -162,33 +167,66 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
     return blobs, lines
 
 
-def _crossings(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Arc lengths along ``a`` where it crosses ``b`` (both polylines)."""
-    p, r = a[:-1], np.diff(a, axis=0)
-    q, s = b[:-1], np.diff(b, axis=0)
-    rxs = r[:, None, 0] * s[None, :, 1] - r[:, None, 1] * s[None, :, 0]
-    qp = q[None, :, :] - p[:, None, :]
+def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where polylines ``a[p]`` and ``b[p]`` cross, for P pairs at once.
+
+    Parameters
+    ----------
+    a, b : arrays, shape (P, A, 2) and (P, B, 2)
+        A repeated point (padding) makes a segment of length 0, which crosses nothing.
+    s_a, s_b : arrays, shape (P, A) and (P, B)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    pair, along_a, along_b : arrays, shape (H,)
+        For each crossing: which pair, and its arc length along ``a[pair]`` and ``b[pair]``.
+    """
+    px, py = a[:, :-1, 0, None], a[:, :-1, 1, None]
+    rx, ry = a[:, 1:, 0, None] - px, a[:, 1:, 1, None] - py        # (P, A-1, 1)
+    qx, qy = b[:, None, :-1, 0], b[:, None, :-1, 1]
+    sx, sy = b[:, None, 1:, 0] - qx, b[:, None, 1:, 1] - qy        # (P, 1, B-1)
+    rxs = rx * sy - ry * sx
+    qpx, qpy = qx - px, qy - py
     ok = np.abs(rxs) > 1e-12
     den = np.where(ok, rxs, 1.0)
-    t = (qp[..., 0] * s[None, :, 1] - qp[..., 1] * s[None, :, 0]) / den
-    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / den
+    t = (qpx * sy - qpy * sx) / den
+    u = (qpx * ry - qpy * rx) / den
     hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
-    i, _ = np.nonzero(hit)
-    return arc_length(a)[i] + t[hit] * np.linalg.norm(r[i], axis=1)
+    p, i, j = np.nonzero(hit)
+    return (p, s_a[p, i] + t[hit] * np.sqrt(rx[p, i, 0] ** 2 + ry[p, i, 0] ** 2),
+            s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
 
 
-def _cusps(pts: np.ndarray, min_turn_deg: float, window: int = 3) -> list[float]:
+def _cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3
+           ) -> list[list[float]]:
     """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
-    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex)."""
-    n = len(pts)
+    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex).
+
+    Parameters
+    ----------
+    pts : array, shape (S, n, 2)
+        S polylines of n points each.
+    s : array, shape (S, n)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    list of S lists of float
+    """
+    n = pts.shape[1]
     if n < 2 * window + 1:
-        return []
-    a, b = pts[window:n - window] - pts[:n - 2 * window], pts[2 * window:] - pts[window:n - window]
-    cos = (a * b).sum(1) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-12)
+        return [[] for _ in range(len(pts))]
+    a = pts[:, window:n - window] - pts[:, :n - 2 * window]
+    b = pts[:, 2 * window:] - pts[:, window:n - window]
+    cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
+           / np.maximum(norms(a) * norms(b), 1e-12))
     turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    s = arc_length(pts)[window:n - window]
-    peak = (turn >= min_turn_deg) & (turn >= np.roll(turn, 1)) & (turn >= np.roll(turn, -1))
-    return [float(x) for x in s[peak]]
+    peak = ((turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
+            & (turn >= np.roll(turn, -1, axis=1)))
+    s_mid = s[:, window:n - window]
+    return [s_mid[i][peak[i]].tolist() for i in range(len(pts))]
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
@@ -201,25 +239,49 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     near = _NEAR_FACTOR * tol
     lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
     hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
+    s_coarse = [arc_length(c) for c in coarse]
+    # Strokes whose boxes (grown by the near distance) do not overlap never meet.
+    meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
+    cuts_of: list[list[float]] = [[] for _ in lines]
+    ks, ms = np.nonzero(np.triu(meet, 1))
+    if len(ks):
+        # All pairs at once, the strokes padded with their last point to one length.
+        n_max = max(len(c) for c in coarse)
+        pad = np.array([np.concatenate([c, np.repeat(c[-1:], n_max - len(c), axis=0)])
+                        for c in coarse])                                  # (S, N, 2)
+        s_pad = np.array([np.concatenate([s_c, np.repeat(s_c[-1:], n_max - len(s_c))])
+                          for s_c in s_coarse])                            # (S, N)
+        pair, on_k, on_m = _crossings(pad[ks], pad[ms], s_pad[ks], s_pad[ms])
+        for p, x, y in zip(pair.tolist(), on_k.tolist(), on_m.tolist()):
+            cuts_of[ks[p]].append(x)
+            cuts_of[ms[p]].append(y)
+        # Where they come closest (an arms stroke passing beside the trunk); a padding
+        # point comes after the real one it repeats, so argmin never picks it.
+        ex = pad[ks, :, None, 0] - pad[ms, None, :, 0]
+        ey = pad[ks, :, None, 1] - pad[ms, None, :, 1]
+        d2 = (ex * ex + ey * ey).reshape(len(ks), -1)                     # (P, N * N)
+        flat = np.argmin(d2, axis=1)
+        closest = d2[np.arange(len(ks)), flat]
+        for p in np.flatnonzero(closest < near * near).tolist():
+            i, j = divmod(int(flat[p]), n_max)
+            cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
+            cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
+    # Sharp corners, strokes of the same point count at once (usually all of them).
+    by_count: dict[int, list[int]] = {}
+    for k, c in enumerate(coarse):
+        by_count.setdefault(len(c), []).append(k)
+    for ids in by_count.values():
+        found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
+                       cusp_deg)
+        for k, at in zip(ids, found):
+            cuts_of[k].extend(at)
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
-        cuts = []
+        cuts = cuts_of[k]
         others = owner != k
         if others.any():
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
-        s_coarse = arc_length(coarse[k])
-        for m, other in enumerate(coarse):
-            # Strokes whose boxes (grown by the near distance) do not overlap never meet.
-            if m == k or (lo[k] > hi[m]).any() or (lo[m] > hi[k]).any():
-                continue
-            cuts.extend(_crossings(coarse[k], other))
-            # Where they come closest (an arms stroke passing beside the trunk).
-            d2 = ((coarse[k][:, None, :] - other[None, :, :]) ** 2).sum(-1)
-            i, j = np.unravel_index(int(np.argmin(d2)), d2.shape)
-            if d2[i, j] < (_NEAR_FACTOR * tol) ** 2:
-                cuts.append(float(s_coarse[i]))
-        cuts.extend(_cusps(coarse[k], cusp_deg))
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
         bounds = [0.0]
@@ -265,8 +327,9 @@ class _Trunk:
     split: int = 0             # joined trunk: points of its first (head-side) stroke
 
 
-def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from each point to each polyline and the arc length of the nearest point.
+def _segment_d2(qs: np.ndarray, polys: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Squared distance from each point to each segment of each polyline.
 
     Parameters
     ----------
@@ -275,20 +338,58 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
 
     Returns
     -------
-    distances, arc lengths : arrays, shape (T, Q)
+    d2, u : arrays, shape (T, Q, M-1)
+        Squared distances, and where along each segment (0..1) the nearest point is.
+    dd : array, shape (T, 1, M-1)
+        Squared segment lengths (at least 1e-12).
     """
-    a, d = polys[:, :-1], np.diff(polys, axis=1)                      # (T, M-1, 2)
-    dd = np.maximum((d * d).sum(-1), 1e-12)                           # (T, M-1)
-    rel = qs[None, :, None, :] - a[:, None, :, :]                     # (T, Q, M-1, 2)
-    u = np.clip((rel * d[:, None]).sum(-1) / dd[:, None], 0.0, 1.0)   # (T, Q, M-1)
-    diff = rel - u[..., None] * d[:, None]
-    dist = (diff * diff).sum(-1)
+    ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
+    dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
+    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy)
+
+
+def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
+    the arc length of the nearest point on it: two arrays, shape (T, Q)."""
+    dist, u, dd = _segment_d2(qs, polys)
     j = np.argmin(dist, axis=2)                                       # (T, Q)
-    seg_len = np.sqrt(dd)
-    s0 = np.concatenate([np.zeros((len(polys), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
+    s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
+    np.cumsum(seg_len, axis=1, out=s0[:, 1:])
     tt = np.arange(len(polys))[:, None]
     return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
             s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
+
+
+def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length of each polyline and ``n`` points evenly spaced along it (as
+    :func:`~sketchmo.core.sketch.curves.resample_count`), for many polylines in one pass.
+
+    The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
+    cumulative sum and one interpolation per coordinate serve all of them (equal to the
+    per-polyline computation to ~1e-11 px).
+
+    Returns
+    -------
+    lengths : array, shape (T,)
+    resampled : array, shape (T, n, 2)
+    """
+    counts = np.array([len(p) for p in polys])
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    last = first + counts - 1
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 1.0                      # the gap before each polyline
+    along = np.cumsum(step)
+    lengths = along[last] - along[first]
+    targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
+    targets[:, -1] = along[last]
+    out = np.empty((len(polys), n, 2))
+    out[..., 0] = np.interp(targets, along, pts[:, 0])
+    out[..., 1] = np.interp(targets, along, pts[:, 1])
+    return lengths, out
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
@@ -313,16 +414,17 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk.
     """
     n_t, n_r = len(trunks), len(ends)
-    L = np.maximum(np.linalg.norm(np.diff(trunks, axis=1), axis=-1).sum(1), 1e-6)[:, None, None]
+    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
-    up = up / np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)   # (T, 2)
+    up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
     d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
     d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
-    d_pelvis = np.linalg.norm(ends[None] - trunks[:, None, None, -1], axis=-1)  # (T, R, 2)
+    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
-    vn = np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
-    cos_up = np.einsum("rkc,tc->trk", v, up) / vn[None]
+    vn = np.maximum(norms(v), 1e-9)
+    cos_up = (v[None, ..., 0] * up[:, None, None, 0]
+              + v[None, ..., 1] * up[:, None, None, 1]) / vn[None]
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
     arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
@@ -330,8 +432,9 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
            + prior_cost("log_leg", log_len, cap) + reverse)
     if samples is not None and samples.size:
-        d_on = _nearest_batch(samples.reshape(-1, 2), trunks)[0].reshape(n_t, n_r, -1)
-        over = float(cfg["overlap_cost"]) * (d_on < tol).mean(axis=2)[..., None]
+        # Only whether each sample is within tol of the trunk: squared distances will do.
+        d2_on = _segment_d2(samples.reshape(-1, 2), trunks)[0].min(axis=2).reshape(n_t, n_r, -1)
+        over = float(cfg["overlap_cost"]) * (np.sqrt(d2_on) < tol).mean(axis=2)[..., None]
         arm, leg = arm + over, leg + over
     return arm, leg
 
@@ -351,14 +454,24 @@ def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missi
     return out[:keep]
 
 
-def _continues(pa: np.ndarray, pb: np.ndarray) -> bool:
-    """Does ``pb`` carry on from where ``pa`` ends (a torso drawn in two strokes), rather
-    than turn back (two legs from the pelvis)? Compares the chords of the third of each
-    next to the joint."""
-    ka, kb = max(len(pa) // 3, 1), max(len(pb) // 3, 1)
-    u, v = pa[-1] - pa[-1 - ka], pb[kb] - pb[0]
-    nu, nv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
-    return nu > 0 and nv > 0 and float(u @ v) / (nu * nv) > _JOIN_MIN_COS
+def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
+    """Does a second stroke carry on from where the first ends (a torso drawn in two
+    strokes), rather than turn back (two legs from the pelvis)? Compares the chords of
+    the third of each next to the joint.
+
+    Parameters
+    ----------
+    out_chord, in_chord : arrays, shape (J, 2)
+        The first's chord into the joint, the second's chord out of it.
+
+    Returns
+    -------
+    array of bool, shape (J,)
+    """
+    nu, nv = norms(out_chord), norms(in_chord)
+    dot = out_chord[:, 0] * in_chord[:, 0] + out_chord[:, 1] * in_chord[:, 1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (nu > 0) & (nv > 0) & (dot / (nu * nv) > _JOIN_MIN_COS)
 
 
 def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
@@ -377,26 +490,37 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
         return (pieces[r.pieces[0]].order == 0,
                 pieces[r.pieces[-1]].order == stroke_len[r.strokes[0]] - 1)
 
-    ends_at = [r for r in runs if any(pen_ends(r))]
+    pen = [pen_ends(r) for r in runs]
+    ends_at = [r for r, pe in zip(runs, pen) if any(pe)]
     join_cost = float(cfg["join_cost"])
     if not ends_at:
         return _with_blobs(base, blobs, tol, cfg)
     tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
-    gaps = np.linalg.norm(tips[:, None, :, None] - tips[None, :, None, :], axis=-1)
-    close = (gaps < tol).any(axis=(2, 3))
-    for x, y in zip(*np.nonzero(close)):
+    at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
+    stroke = np.array([r.strokes[0] for r in ends_at])
+    # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any two
+    # pen ends): never at a cut. ``joins[x, y, i, j]``: run x's tip i (as it ends the
+    # first part: 0 = its last point forwards, 1 = its first) meets run y's tip j (0 = its
+    # first point forwards, 1 = its last), both pen ends, of two different strokes.
+    tips_x = tips[:, ::-1]
+    joins = ((norms(tips_x[:, None, :, None] - tips[None, :, None, :]) < tol)
+             & at_pen[:, None, ::-1, None] & at_pen[None, :, None, :]
+             & (stroke[:, None] != stroke[None, :])[:, :, None, None])
+    # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
+    # reversed; "out" into its last point, "in" out of its first.
+    third = [max(len(r.pts) // 3, 1) for r in ends_at]
+    out_chord = np.array([[r.pts[-1] - r.pts[-1 - k], r.pts[0] - r.pts[k]]
+                          for r, k in zip(ends_at, third)])                  # (E, 2, 2)
+    in_chord = np.array([[r.pts[k] - r.pts[0], r.pts[-1 - k] - r.pts[-1]]
+                         for r, k in zip(ends_at, third)])
+    xs, ys, ias, jbs = np.nonzero(joins)
+    ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
+    for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
         a, b = ends_at[x], ends_at[y]
-        if a.strokes[0] == b.strokes[0]:
-            continue
-        (a_first, a_last), (b_first, b_last) = pen_ends(a), pen_ends(b)
-        # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any
-        # two pen ends): never at a cut.
-        for pa, ok_a in ((a.pts, a_last), (a.pts[::-1], a_first)):
-            for pb, ok_b in ((b.pts, b_first), (b.pts[::-1], b_last)):
-                if (ok_a and ok_b and float(np.linalg.norm(pa[-1] - pb[0])) < tol
-                        and _continues(pa, pb)):
-                    base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
-                                       a.strokes + b.strokes, join_cost, split=len(pa)))
+        pa = a.pts if ia == 0 else a.pts[::-1]
+        pb = b.pts if jb == 0 else b.pts[::-1]
+        base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
+                           a.strokes + b.strokes, join_cost, split=len(pa)))
     return _with_blobs(base, blobs, tol, cfg)
 
 
@@ -404,19 +528,26 @@ def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
                 cfg: Mapping[str, Any]) -> list[_Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close."""
     out = list(base)
+    if not blobs or not base:
+        return out
     sd = float(cfg["attach_sd"])
-    for t in base:
-        L = max(float(arc_length(t.pts)[-1]), 1e-6)
-        for bl in blobs:
+    # Every trunk top against every blob at once; only the close pairs in Python.
+    tops = np.array([t.pts[0] for t in base])                                # (B, 2)
+    centres = np.array([bl.centre for bl in blobs])                          # (K, 2)
+    radii = np.array([bl.radius for bl in blobs])
+    dists = norms(centres[None] - tops[:, None])                             # (B, K)
+    near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
+    for ti, k in zip(*np.nonzero(near)):
+        t, bl = base[ti], blobs[k]
+        if not t.mask & bl.mask:
             off = bl.centre - t.pts[0]
-            dist = float(np.linalg.norm(off))
+            dist = float(dists[ti, k])
             gap = abs(dist - bl.radius)
-            if gap < 2 * tol and dist > 1e-6:
-                top = bl.centre + off / dist * bl.radius
-                if not t.mask & bl.mask:
-                    out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
-                                      t.strokes, t.cost + (gap / L / sd) ** 2, bl,
-                                      t.split + 1 if t.split else 0))
+            top = bl.centre + off / dist * bl.radius
+            L = max(float(arc_length(t.pts)[-1]), 1e-6)
+            out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
+                              t.strokes, t.cost + (gap / L / sd) ** 2, bl,
+                              t.split + 1 if t.split else 0))
     return out
 
 
@@ -442,15 +573,17 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     tol = float(cfg["touch_fraction"]) * size
     blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
     if split:
-            pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
+        pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
                               float(cfg["cusp_deg"]))
     else:  # whole strokes: all the rule's reading needs
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
     runs = runs_of(pieces)
     ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
     lengths = np.array([r.length for r in runs])
-    samples = np.array([resample(r.pts, max(r.length / (_OVERLAP_SAMPLES + 1), 1e-6))[1:-1]
-                        [:_OVERLAP_SAMPLES] for r in runs]) if runs else np.zeros((0, 0, 2))
+    # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
+    # Evenly spaced interior points of each run.
+    samples = (_lengths_and_resampled([r.pts for r in runs], _OVERLAP_SAMPLES + 2)[1][:, 1:-1]
+               if runs and split else np.zeros((len(runs), 0, 2)))
     # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
     # long stroke left out is less likely than a short tick.
     piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
@@ -496,11 +629,13 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     dots = [bl for bl in su.blobs if not bl.mask]
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
     min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
-    trunks = [t for t in _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
-              if float(arc_length(t.pts)[-1]) >= min_trunk]
-    if not trunks:
+    trunks = _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
+    trunk_len, coarse = _lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
+    long_enough = trunk_len >= min_trunk
+    if not long_enough.any():
         return None
-    coarse = np.stack([resample_count(t.pts, _TRUNK_POINTS) for t in trunks])
+    trunks = [t for t, ok in zip(trunks, long_enough) if ok]
+    coarse = coarse[long_enough]
     arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
     valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
     arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
@@ -554,16 +689,17 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     trunk_run = used[0]
     options = ([su.runs[trunk_run].pts, su.runs[trunk_run].pts[::-1]]
                if trunk_run is not None else [None])
-    for pts in options:
+    if trunk_run is not None:
+        # Both ways of the trunk at once. No overlap cost: the person said which stroke
+        # is which (an arm may hang along the trunk).
+        arms, legs = _limb_costs(np.stack([resample_count(p, _TRUNK_POINTS) for p in options]),
+                                 su.ends, su.lengths, cfg)
+    for o, pts in enumerate(options):
         capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
         roots = []
         if pts is not None:
-            # No overlap cost: the person said which stroke is which (an arm may hang
-            # along the trunk).
-            arm, leg = _limb_costs(resample_count(pts, _TRUNK_POINTS)[None], su.ends,
-                                   su.lengths, cfg)
-            arm, leg = arm[0], leg[0]
+            arm, leg = arms[o], legs[o]
         for slot, r in enumerate(used[1:]):
             if r is None or pts is None:
                 c += missing if r is None else 0.0
