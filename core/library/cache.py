@@ -27,9 +27,9 @@ from sketchmo.core.errors import SketchmoError
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
 #: and the scan's warnings are always stored; 6: the in-motion search's frame features
-#: and the index's directions × visibility are stored, large members memory-mapped; 7: the
-#: body's spine is halfway along the pelvis -> neck chain).
-CACHE_VERSION = 7
+#: and the index's directions × visibility are stored, large members memory-mapped; 7: a
+#: trial of a halfway spine, reverted, so caches it wrote are stale).
+CACHE_VERSION = 8
 
 
 def _content_files(root: Path) -> list[Path]:

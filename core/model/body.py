@@ -91,31 +91,3 @@ def figure_height(joints: np.ndarray) -> np.ndarray:
     trunk = lengths[..., 0] + lengths[..., 1] + lengths[..., 2]
     legs = 0.5 * (lengths[..., 7] + lengths[..., 8] + lengths[..., 9] + lengths[..., 10])
     return trunk + legs
-
-
-def halfway_along(chains: np.ndarray) -> np.ndarray:
-    """The point halfway along polylines by arc length: the spine of the 12-joint body,
-    defined as the labeller defines a sketch's (halfway along the drawn trunk), whatever
-    spine joints a rig has.
-
-    Parameters
-    ----------
-    chains : array, shape (..., P, D)
-        Polyline vertices in order (e.g. pelvis, the rig's spine joints, neck), P >= 2.
-
-    Returns
-    -------
-    array, shape (..., D)
-    """
-    chains = np.asarray(chains)
-    seg = np.linalg.norm(np.diff(chains, axis=-2), axis=-1)  # (..., P - 1)
-    cum = np.cumsum(seg, axis=-1)
-    half = 0.5 * cum[..., -1:]
-    # The segment holding the halfway point, and how far along it the point is.
-    k = np.minimum((cum < half).sum(axis=-1, keepdims=True), seg.shape[-1] - 1)
-    before = np.take_along_axis(cum - seg, k, axis=-1)
-    length = np.take_along_axis(seg, k, axis=-1)
-    t = np.where(length > 0, (half - before) / np.where(length > 0, length, 1.0), 0.0)
-    a = np.take_along_axis(chains, k[..., None], axis=-2)[..., 0, :]
-    b = np.take_along_axis(chains, k[..., None] + 1, axis=-2)[..., 0, :]
-    return a + t * (b - a)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS, halfway_along
+from sketchmo.core.model.body import N_JOINTS
 from sketchmo.core.model.rotations import quat_to_matrix
 
 
@@ -75,9 +75,6 @@ class Skeleton:
         return lower.index(key) if key in lower else None
 
 
-_SPINE = JOINT_INDEX["spine"]
-
-
 @dataclass
 class Motion:
     """One motion clip.
@@ -104,10 +101,6 @@ class Motion:
         Index into the FK points (joints, then End Sites) of each body joint.
     driving : array of bool, shape (J,)
         Joints whose rotation moves some body joint (weight 1 in eq. 1).
-    spine_chain : array of int, shape (P,), optional
-        FK points from the pelvis up to the neck (the rig's spine joints between): the
-        body's spine is the point halfway along them, as a sketch's is halfway along the
-        drawn trunk. None: the rig profile's spine point.
     description : str
     """
 
@@ -122,7 +115,6 @@ class Motion:
     rig: str = ""
     body_points: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS, np.intp))
     driving: np.ndarray | None = None
-    spine_chain: np.ndarray | None = None
     description: str = ""
     _points: np.ndarray | None = field(default=None, repr=False)
 
@@ -147,10 +139,7 @@ class Motion:
     @property
     def body(self) -> np.ndarray:
         """The 12-joint body on every frame, shape (F, 12, 3), metres, Y up."""
-        body = self.points[:, self.body_points, :]
-        if self.spine_chain is not None and len(self.spine_chain) >= 2:
-            body[:, _SPINE] = halfway_along(self.points[:, self.spine_chain, :])
-        return body
+        return self.points[:, self.body_points, :]
 
     def slice(self, start: int, stop: int) -> "Motion":
         """Frames ``start .. stop-1`` as a new Motion (arrays copied)."""
@@ -161,7 +150,7 @@ class Motion:
             rotations=self.rotations[sl].copy(),
             translations=None if self.translations is None else self.translations[sl].copy(),
             rig=self.rig, body_points=self.body_points, driving=self.driving,
-            spine_chain=self.spine_chain, description=self.description,
+            description=self.description,
         )
 
 
@@ -219,8 +208,6 @@ def motion_to_arrays(m: Motion) -> dict[str, np.ndarray]:
     }
     if m.translations is not None:
         out["translations"] = m.translations
-    if m.spine_chain is not None:
-        out["spine_chain"] = m.spine_chain
     return out
 
 
@@ -236,5 +223,4 @@ def motion_from_arrays(a: dict) -> Motion:
                   root_positions=a["root_positions"], rotations=rot,
                   translations=a.get("translations"), rig=rig,
                   body_points=a["body_points"].astype(np.intp), driving=a["driving"].astype(bool),
-                  spine_chain=(a["spine_chain"].astype(np.intp) if "spine_chain" in a else None),
                   description=desc)

@@ -80,13 +80,6 @@ def match_profile(skel: Skeleton, profiles: dict[str, dict]) -> tuple[str, np.nd
                    + (" …" if len(best[2]) > 6 else ""))
 
 
-def point_parent(skel: Skeleton, p: int) -> int:
-    """The FK point a point hangs from: a joint's parent joint, an End Site's joint (-1
-    for the root)."""
-    n = skel.n_joints
-    return int(skel.end_parents[p - n]) if p >= n else int(skel.parents[p])
-
-
 def driving_joints(skel: Skeleton, body_points: np.ndarray) -> np.ndarray:
     """Joints whose rotation moves at least one body joint (the w_k = 1 of eq. 1).
 
@@ -97,36 +90,18 @@ def driving_joints(skel: Skeleton, body_points: np.ndarray) -> np.ndarray:
     -------
     array of bool, shape (J,)
     """
-    out = np.zeros(skel.n_joints, dtype=bool)
+    n = skel.n_joints
+    out = np.zeros(n, dtype=bool)
     for p in body_points:
-        j = point_parent(skel, int(p))
+        j = int(skel.end_parents[p - n]) if p >= n else int(skel.parents[p])
         while j >= 0:
             out[j] = True
             j = int(skel.parents[j])
     return out
 
 
-def spine_chain(skel: Skeleton, body_points: np.ndarray) -> np.ndarray | None:
-    """FK points from the pelvis up to the neck, through whatever spine joints the rig
-    has (None when the neck does not hang below the pelvis).
-
-    Returns
-    -------
-    array of int, shape (P,), P >= 2, pelvis first
-    """
-    pelvis, neck = int(body_points[JOINTS.index("pelvis")]), int(body_points[JOINTS.index("neck")])
-    chain = [neck]
-    while chain[-1] != pelvis:
-        up = point_parent(skel, chain[-1])
-        if up < 0:
-            return None
-        chain.append(up)
-    return np.array(chain[::-1], dtype=np.intp) if len(chain) >= 2 else None
-
-
 def attach_body(motion: Motion, profiles: dict[str, dict]) -> None:
-    """Fill ``rig``, ``body_points``, ``spine_chain`` and ``driving`` of a motion in place
-    (see :func:`match_profile` for errors)."""
+    """Fill ``rig``, ``body_points`` and ``driving`` of a motion in place (see
+    :func:`match_profile` for errors)."""
     motion.rig, motion.body_points = match_profile(motion.skeleton, profiles)
-    motion.spine_chain = spine_chain(motion.skeleton, motion.body_points)
     motion.driving = driving_joints(motion.skeleton, motion.body_points)

@@ -119,6 +119,5 @@ def splice(pieces: list[Piece], blend_s: float = 0.2, motion_id: str = "spliced"
                  skeleton=first.skeleton, root_positions=np.concatenate(poss),
                  rotations=rotations, translations=None, rig=first.rig,
                  body_points=first.body_points, driving=first.driving,
-                 spine_chain=first.spine_chain,
                  description="spliced: " + " + ".join(dict.fromkeys(p.motion.id for p in pieces)))
     return out, seams
