@@ -47,7 +47,12 @@ def test_bench_retrieval_quick(tmp_path, name):
 
 def test_bench_sketch_quick(tmp_path):
     out = run_bench("bench_sketch.py", tmp_path)
-    assert "noise" in out and "ms" in out
+    rows = {float(line.split("|")[0]): [float(x) for x in re.findall(r"[\d.]+", line.split("|", 1)[1])]
+            for line in out.splitlines() if re.match(r"\s*\d+\.\d+ \|", line)}
+    assert set(rows) == {0.0, 1.0}
+    # clean drawings are read almost exactly; a quick sketch's limbs within a few degrees
+    assert rows[0.0][2] < 1.0 and rows[1.0][2] < 5.0  # median direction error, degrees
+    assert rows[0.0][6] == 0.0 and rows[1.0][5] < 1.0  # no limb missing, hardly one reversed
 
 
 def test_bench_drawing_quick(tmp_path):

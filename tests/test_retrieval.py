@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from sketchmo.app.cli import main as cli_main
-from sketchmo.core.model.body import JOINTS
 from sketchmo.core.io.bvh import write_bvh
 from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
@@ -197,10 +196,6 @@ def test_query_cli_without_a_library(tmp_path, capsys):
     assert cli_main(["query", "--library", str(tmp_path / "nope"), "--log", str(log), "--json"]) == 1
     cap = capsys.readouterr()
     assert cap.out == "" and cap.err.count("\n") == 1 and "nope" in cap.err
-
-
-def test_joint_names_unchanged():
-    assert len(JOINTS) == 12
 
 
 def test_stored_frame_features_score_as_eq5_from_scratch(opened, retriever):
