@@ -17,7 +17,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
@@ -83,6 +82,8 @@ def matrix_to_euler(m: np.ndarray, order: str) -> np.ndarray:
     -------
     array, shape (..., 3), radians; the middle angle in [-π/2, π/2].
     """
+    from scipy.spatial.transform import Rotation  # 0.35 s of imports: only where used
+
     with warnings.catch_warnings():
         # At gimbal lock scipy warns and puts the whole rotation into the first angle (the
         # third is 0), which is what we want; the warning would reach the user as a
@@ -169,6 +170,8 @@ def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
     a, b : array, shape (..., 4)
     t : array, broadcastable to a.shape[:-1]
     """
+    from scipy.spatial.transform import Rotation  # 0.35 s of imports: only where used
+
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     t = np.asarray(t, dtype=np.float64)
