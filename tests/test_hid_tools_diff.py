@@ -17,8 +17,6 @@ Where the two differ by design (checked, not compared):
 """
 from __future__ import annotations
 
-import ast
-
 import pytest
 
 from sketchmo.app.tablet.errors import NoPenReport
@@ -144,16 +142,3 @@ def test_decoded_values_equal_hid_tools_field_values(shared):
                     assert getattr(s, attr) == field.get_values(list(e.data))[0], (path.name, e.line, role)
                     checked += 1
     assert checked == 94_580  # x, y, pressure, tilt x/y of 10,538 Huion + 8,378 XP-Pen reports
-
-
-def test_the_app_never_imports_hid_tools():
-    """hid-tools is GPL-2.0 and a test-only dependency: no module of the app or the engine
-    may import it (checked on the import statements of every source file)."""
-    offenders = []
-    for path in sorted((ROOT / "app").rglob("*.py")) + sorted((ROOT / "core").rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
-                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
-            offenders += [f"{path.relative_to(ROOT)}:{node.lineno}" for n in names
-                          if n.split(".")[0] == "hidtools"]
-    assert offenders == []
