@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from sketchmo.app.cli.common import config_from, error
+from sketchmo.app.cli.common import config_from, error, limit_blas_threads
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +31,7 @@ def run_gui(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    limit_blas_threads(cfg)  # the kiosk rasterises in software too: BLAS threads would compete
     try:
         from sketchmo.app.gui.main import Options, run
     except ImportError as exc:  # imgui-bundle / PyOpenGL missing or broken
