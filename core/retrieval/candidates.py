@@ -51,7 +51,11 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
         rows = np.concatenate([rows, m_rows])
         scores = np.concatenate([scores, m_scores])
         mirrored = np.concatenate([mirrored, np.ones(len(m_rows), dtype=bool)])
-        order = np.argsort(-scores, kind="stable")
+        # Alternate the readings (each one's best, then each one's second, ...): a 2D
+        # drawing cannot say which is right, and sorting by score alone let near-copies
+        # of one reading push the other out of the first few.
+        rank = np.concatenate([np.arange(len(rows) - len(m_rows)), np.arange(len(m_rows))])
+        order = np.lexsort((-scores, rank))
         rows, scores, mirrored = rows[order], scores[order], mirrored[order]
     kp, view = np.divmod(rows, index.n_views)
     mi = index.kp_motion[kp]
