@@ -99,6 +99,34 @@ def test_logs_equal_rebases_time_and_names_the_difference():
     assert not logs_equal(a, [dict(head, canvas=[800, 600])] + a[1:])[0]
 
 
+def test_joint_labels_avoid_each_other_and_the_other_joints():
+    """A knee and a hand side by side (a crouch seen from the front): written at their
+    first choice, the hand's name covers the knee's dot and runs into the knee's name."""
+    from sketchmo.app.gui.canvas import place_labels
+
+    rad = 5.0
+    pts = np.array([[128.0, 295.0], [187.0, 297.0], [290.0, 158.0], [300.0, 300.0]])
+    sizes = np.array([[48.0, 15.0], [50.0, 15.0], [34.0, 15.0], [40.0, 15.0]])
+    left = np.array([True, True, False, False])
+    corners = place_labels(pts, sizes, rad, left)
+    boxes = np.hstack([corners, corners + sizes])
+
+    def hits(a, b):
+        return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+    for i in range(len(pts)):
+        for j in range(len(pts)):
+            if i != j:
+                assert not hits(boxes[i], boxes[j]), (i, j)
+                dot = [*(pts[j] - rad), *(pts[j] + rad)]
+                assert not hits(boxes[i], dot), (i, j)
+    # Alone, a label takes its first choice: beside the joint, on its preferred side.
+    assert corners[2][0] > pts[2][0] and corners[0][0] + sizes[0][0] < pts[0][0]
+    # The hand's first choice (left of it) would cover the knee's dot.
+    first = [pts[1][0] - rad - 3 - sizes[1][0], pts[1][1] - rad - 4]
+    assert hits([*first, *(np.array(first) + sizes[1])], [*(pts[0] - rad), *(pts[0] + rad)])
+
+
 def test_png_round_trip(tmp_path):
     from sketchmo.app.gui.screenshot import read_png, write_png
 
@@ -481,9 +509,10 @@ def test_swap_sides_is_an_edit_event_that_old_logs_never_see():
     assert not old.warnings and len(old.postures) == 1
 
 
-def test_reading_falls_back_to_the_rule_order_and_mirrors_left_and_right(cmu_bodies):
-    """Before the order-free labeller lands, stroke i is read as STROKES[i]; a swapped
-    reading exchanges the figure's sides in the feature retrieval is given."""
+def test_reading_of_a_partial_figure_and_its_left_right_swap(cmu_bodies):
+    """Two strokes of a rule drawing are a trunk and the right arm, searchable but not
+    complete, and say what is missing only when final; a swapped reading exchanges the
+    figure's sides in the feature retrieval is given."""
     from sketchmo.app.gui.reading import read_posture
     from sketchmo.core.config import load_config
     from sketchmo.core.io.strokelog import parse_stroke_log as parse
@@ -541,6 +570,29 @@ def test_candidates_are_live_after_the_second_stroke_with_the_hint(tmp_path, dis
                                      for p in (["head", "torso"], ["right arm"])]
     assert canvas_ink_pixels(img, layout["canvas"], palette.PART_INK["right arm"]) > 150
     assert_recorded_equals_replayed(work)
+
+
+@pytest.mark.gui
+def test_candidates_of_the_swapped_reading_are_tagged_on_their_tiles(tmp_path, display_env,
+                                                                     cmu_library, cmu_bodies):
+    """Both arms in one stroke, both legs in one: left and right are undecided, both
+    readings are searched, and the tiles of the swapped one say so (a pen rarely hovers)."""
+    from sketchmo.app.gui import palette
+    from sketchmo.core.testing.drawing_ways import WAYS
+    from sketchmo.core.testing.simulate import simulate_posture
+
+    sim = simulate_posture(cmu_bodies[1][1200], 0.3, np.random.default_rng(4), canvas=CANVAS,
+                           noise=1.0, way=WAYS["merged arms+legs"])
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library),
+                               log=sim.events)
+    layout = side["layout"]
+    tagged = layout["cells_mirrored"]
+    assert len(tagged) == len(layout["cells"]) >= 8 and 0 < sum(tagged) < len(tagged)
+    img = screenshot(work)
+    for cell, mirrored in zip(layout["cells"], tagged):
+        top = [cell[0], cell[1], cell[2], cell[1] + 22]
+        n = canvas_ink_pixels(img, top, palette.MIRRORED_TAG_BG)
+        assert (n > 150) if mirrored else (n < 10), (cell, mirrored, n)
 
 
 @pytest.mark.gui

@@ -17,6 +17,9 @@ from sketchmo.app.gui import palette
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import u32, vec2, vec4
 
+#: On a candidate found with the sketch's left and right swapped.
+MIRRORED_TAG = "L/R swapped"
+
 
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:
     """Columns and cell edge that fit ``n`` square images (plus labels) in w × h."""
@@ -109,6 +112,14 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                                u32(palette.ACCENT), 3.0)
             dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
         dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
+        if c.mirrored:
+            # Found with left and right swapped: say so on the tile, not only on hover
+            # (a pen on a kiosk rarely hovers).
+            tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
+            tw = imgui.calc_text_size(MIRRORED_TAG).x
+            dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
+                               u32(palette.MIRRORED_TAG_BG), 3.0)
+            dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), MIRRORED_TAG)
         name = _fit(c.motion, edge - 8)
         dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
         desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
@@ -122,6 +133,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     imgui.set_cursor_screen_pos(vec2(x0, y0 + rows * (edge + label_h + gap) - gap))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
     layout["cells"] = cells
+    layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
     if results.stroke_ended_at is not None and thumbs is not None and all(
             thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
         # Latency: the last pen-up to every thumbnail on screen.

@@ -123,8 +123,12 @@ def guide(state: AppState) -> None:
                            "read; Undo or Clear to redraw")
     elif reading is not None and reading.complete:
         imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
-    else:
+    elif cur.strokes:
+        # An empty canvas writes the hint on the paper itself; once drawing starts the
+        # hint moves up here.
         imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
+    else:
+        imgui.new_line()
     found = set(reading.found) if reading is not None else set()
     pad = imgui.get_style().frame_padding
     dl = imgui.get_window_draw_list()
@@ -219,21 +223,78 @@ def _reading_overlay(dl: Any, view: CanvasView, reading: Reading, joint_names: b
             dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
     rad = max(3.0, 5.0 * view.scale)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
+    shown = [i for i, (x, y) in enumerate(pts) if np.isfinite(x) and np.isfinite(y)]
+    for i in shown:
+        dl.add_circle_filled(vec2(*pts[i]), rad + 1.5, ring)
+        dl.add_circle_filled(vec2(*pts[i]), rad, col)
+    if not joint_names or not shown:
+        return
+    labels = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i]) for i in shown]
+    sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in labels])
+    corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
+    for (x, y), label in zip(corners, labels):
+        dl.add_text(vec2(float(x), float(y)), txt, label)
+
+
+def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:
+    """Per shown joint, whether its label belongs left of it: limb joints left of the
+    trunk keep their labels outside the figure."""
     trunk_x = pts[:4, 0][np.isfinite(pts[:4, 0])]
     mid_x = float(trunk_x.mean()) if len(trunk_x) else float(np.nanmean(pts[:, 0]))
-    for name, (x, y) in zip(JOINTS, pts):
-        if not (np.isfinite(x) and np.isfinite(y)):
-            continue
-        dl.add_circle_filled(vec2(x, y), rad + 1.5, ring)
-        dl.add_circle_filled(vec2(x, y), rad, col)
-        if not joint_names:
-            continue
-        label = _JOINT_SHORT.get(name, name)
-        # Labels go outside the figure: a limb joint left of the trunk has its label on
-        # the left, the rest on the right.
-        outside_left = name.startswith(("r_", "l_")) and x < mid_x
-        dx = -(rad + 3 + imgui.calc_text_size(label).x) if outside_left else rad + 3
-        dl.add_text(vec2(x + dx, y - rad - 4), txt, label)
+    return np.array([JOINTS[i].startswith(("r_", "l_")) and pts[i, 0] < mid_x for i in shown])
+
+
+def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
+                 prefer_left: np.ndarray) -> np.ndarray:
+    """Top-left corners of joint labels that do not cover each other or the joints.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+        Joint positions, screen pixels.
+    sizes : array, shape (n, 2)
+        Each label's width and height, pixels.
+    rad : float
+        Joint dot radius, pixels.
+    prefer_left : array of bool, shape (n,)
+        Whether a label's first choice is left of its joint (else right).
+
+    Returns
+    -------
+    array, shape (n, 2)
+        Each label's top-left corner. Labels are placed in order; each takes the first of
+        its candidate spots (beside, then above or below, then further out) that overlaps
+        no earlier label and no other joint's dot, else its first choice: knees and hands
+        often meet, and their names written over each other read as neither.
+    """
+    points = np.asarray(points, float)
+    placed: list[tuple[float, float, float, float]] = []
+    out = np.empty_like(points)
+    gap = rad + 3.0
+    for i, ((x, y), (w, h)) in enumerate(zip(points, sizes)):
+        left, right = x - gap - w, x + gap
+        sides = (left, right) if prefer_left[i] else (right, left)
+        spots = [(sx, y - rad - 4) for sx in sides]
+        spots += [(x - w / 2, y - gap - h), (x - w / 2, y + gap)]
+        spots += [(sx, y + rad) for sx in sides] + [(sx, y - rad - 4 - h) for sx in sides]
+        others = np.delete(points, i, axis=0)
+        for sx, sy in spots:
+            box = (sx - 1, sy, sx + w + 1, sy + h)
+            if any(_overlap(box, b) for b in placed):
+                continue
+            if len(others) and np.any((others[:, 0] + rad > box[0]) & (others[:, 0] - rad < box[2])
+                                      & (others[:, 1] + rad > box[1]) & (others[:, 1] - rad < box[3])):
+                continue
+            break
+        else:
+            sx, sy = spots[0]
+        out[i] = sx, sy
+        placed.append((sx - 1, sy, sx + w + 1, sy + h))
+    return out
+
+
+def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
 def _role_labels(dl: Any, view: CanvasView, reading: Reading, strokes: list) -> None:

@@ -44,6 +44,7 @@ JOINT_TEXT = (0.05, 0.35, 0.12, 1.0)
 ACCENT = (1.0, 0.78, 0.2, 1.0)  # selection / highlight
 OK_TEXT = (0.45, 0.85, 0.5, 1.0)
 WARN_TEXT = (1.0, 0.75, 0.35, 1.0)
+MIRRORED_TAG_BG = (0.45, 0.32, 0.62, 0.95)  # candidate found with left / right swapped
 TEXT_DIM = (0.68, 0.70, 0.74, 1.0)
 ERROR_BG = (0.62, 0.12, 0.12, 1.0)
 WARNING_BG = (0.55, 0.38, 0.05, 1.0)
