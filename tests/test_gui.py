@@ -537,6 +537,16 @@ def test_reading_of_a_partial_figure_and_its_left_right_swap(cmu_bodies):
                                np.asarray(full.labelled.directions)[MIRROR_LIMBS])
 
 
+def _swap_on_ink() -> tuple:
+    from sketchmo.app.gui import palette
+
+    # The Swap button of a swapped posture: the accent at 55 % over the window's background.
+    return tuple(c * 0.55 + b * 0.45 for c, b in zip(palette.ACCENT[:3], (0.08, 0.08, 0.09)))
+
+
+SWAP_ON_INK = _swap_on_ink()
+
+
 def canvas_ink_pixels(img: np.ndarray, rect: list[float], ink: tuple, tol: float = 45) -> int:
     """Pixels within ``tol`` (summed over RGB, 0..255) of the colour ``ink`` in ``rect``."""
     px = region(img, rect)
@@ -569,6 +579,7 @@ def test_candidates_are_live_after_the_second_stroke_with_the_hint(tmp_path, dis
     assert layout["stroke_inks"] == [[round(c, 3) for c in palette.stroke_ink(p)[:3]]
                                      for p in (["head", "torso"], ["right arm"])]
     assert canvas_ink_pixels(img, layout["canvas"], palette.PART_INK["right arm"]) > 150
+    assert canvas_ink_pixels(img, layout["swap_button"], SWAP_ON_INK) < 10  # not swapped
     assert_recorded_equals_replayed(work)
 
 
@@ -609,10 +620,10 @@ def test_swap_control_flips_the_reading_and_replays(tmp_path, display_env, cmu_l
     assert swapped["parts"][3] == ["left leg"] and swapped["candidates"] >= 8
     layout = side["layout"]
     img = screenshot(work)
-    # The swapped posture's Swap button is highlighted, the other one is not.
-    on, off = layout["swap_buttons"][1], layout["swap_buttons"][0]
-    accent = (*[c * 0.55 + b * 0.45 for c, b in zip(palette.ACCENT[:3], (0.08, 0.08, 0.09))],)
-    assert canvas_ink_pixels(img, on, accent) > canvas_ink_pixels(img, off, accent) + 100
+    # The swapped posture is the one being edited: its Swap button is highlighted (the
+    # unswapped posture's is not: test_candidates_are_live_after_the_second_stroke...).
+    assert side["state"]["current"] == 1
+    assert canvas_ink_pixels(img, layout["swap_button"], SWAP_ON_INK) > 300
     # On the canvas the second stroke is now in the left arm's ink.
     assert layout["stroke_inks"][1] == [round(c, 3) for c in palette.PART_INK["left arm"][:3]]
     assert_recorded_equals_replayed(work)

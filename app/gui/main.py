@@ -225,7 +225,7 @@ class App:
         imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         canvas.guide(st)
         line = imgui.get_text_line_height()
-        strip_h = max(line * 12.5, main_h * 0.27)  # two button rows under the thumbnails
+        strip_h = max(line * 12.5, main_h * 0.27)  # thumbnails and one row of buttons
         controls_h = (imgui.get_frame_height() * 1.25 + spacing.y * 2
                       + imgui.get_text_line_height_with_spacing() * canvas.MESSAGE_ROWS)
         if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):

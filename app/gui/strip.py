@@ -1,6 +1,7 @@
-"""The key-posture strip: every posture as a thumbnail of its strokes (coloured as read);
-click to edit it, Redraw to draw it again, Swap L/R to exchange the reading's left and
-right, ◀ ▶ to reorder, Delete to remove, + for a new one."""
+"""The key-posture strip: every posture as a thumbnail of its strokes (coloured as read),
+click one to edit it, + for a new one; under the thumbnails one row of buttons acts on the
+posture being edited: ◀ ▶ to reorder, Delete, Redraw, Swap L/R to exchange the reading's
+left and right."""
 from __future__ import annotations
 
 from typing import Any
@@ -18,6 +19,8 @@ _LINES: dict[tuple, list] = {}
 _MAX_LINES = 300
 #: Strokes longer than this are thinned for the small thumbnail.
 _THUMB_POINTS = 80
+#: Thumbnail width / height: a standing figure is taller than wide.
+_THUMB_ASPECT = 0.85
 
 
 def gui(state: AppState, height: float) -> None:
@@ -27,74 +30,83 @@ def gui(state: AppState, height: float) -> None:
     imgui.text_colored(vec4(palette.TEXT_DIM),
                        "click one to edit it; the motion passes through them in this order")
     bh = button_height()
-    child_h = height - imgui.get_text_line_height_with_spacing() - 4
     sp = imgui.get_style()
-    # Two rows of small buttons under each thumbnail (a narrow posture: more fit the strip).
-    thumb = max(48.0, child_h - 2 * (bh * 0.9 + sp.item_spacing.y) - 2 * sp.window_padding.y
-                - sp.scrollbar_size - 4)
+    # One row of buttons for the posture being edited, under the thumbnails: buttons under
+    # every thumbnail left them a third of the height (a 55 px figure on the kiosk).
+    child_h = (height - imgui.get_text_line_height_with_spacing() - 4
+               - (bh + sp.item_spacing.y))
+    thumb = max(48.0, child_h - 2 * sp.window_padding.y - sp.scrollbar_size - 4)
     imgui.begin_child("##strip", vec2(0, child_h), imgui.ChildFlags_.borders,
                       imgui.WindowFlags_.horizontal_scrollbar)
-    n = len(s.postures)
-    swaps = []
     # The strip's own memory (imgui's per-window storage): which slot it last scrolled to.
     storage, scrolled_key = imgui.get_state_storage(), imgui.get_id("scrolled_to")
     for i, p in enumerate(list(s.postures)):
         imgui.push_id(i)
-        imgui.begin_group()
         _thumbnail(state, i, p, thumb)
         if p is s.current and storage.get_int(scrolled_key, -1) != i:
             imgui.set_scroll_here_x(0.5)  # keep the posture being drawn in view
             storage.set_int(scrolled_key, i)
-        small = vec2(0, bh * 0.9)
-        imgui.begin_disabled(i == 0)
-        if imgui.arrow_button("##left", imgui.Dir.left):
-            state.request("move_posture", **{"from": i, "to": i - 1})
-        imgui.end_disabled()
-        imgui.same_line()
-        imgui.begin_disabled(i >= n - 1)
-        if imgui.arrow_button("##right", imgui.Dir.right):
-            state.request("move_posture", **{"from": i, "to": i + 1})
-        imgui.end_disabled()
-        imgui.same_line()
-        imgui.begin_disabled(not p.strokes and n == 1)
-        if imgui.button("Delete", small):
-            state.request("delete_posture", index=i)
-        imgui.end_disabled()
-        imgui.begin_disabled(not p.strokes)
-        if imgui.button("Redraw", small):
-            state.request("select_posture", index=i)
-            state.request("clear")
-        imgui.end_disabled()
-        imgui.same_line()
-        imgui.begin_disabled(not p.strokes)
-        if p.swapped:
-            imgui.push_style_color(imgui.Col_.button, vec4((*palette.ACCENT[:3], 0.55)))
-        if imgui.button("Swap L/R", small):
-            state.request("swap_sides", posture=i)
-        if p.swapped:
-            imgui.pop_style_color()
-        if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
-            imgui.set_tooltip("exchange the figure's left and right in this posture's reading "
-                              "(if it was read the wrong way round)")
-        rmin, rmax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
-        swaps.append([round(rmin.x, 1), round(rmin.y, 1), round(rmax.x, 1), round(rmax.y, 1)])
-        imgui.end_disabled()
-        imgui.end_group()
         imgui.pop_id()
         imgui.same_line(0, 8)
-    state.screen.layout["swap_buttons"] = swaps
     if s.postures[-1].strokes:
         if imgui.button("+ New\nposture", vec2(imgui.calc_text_size("posture").x + 24, thumb)):
             state.request("next_posture")
     imgui.end_child()
+    _posture_buttons(state, bh)
+
+
+def _posture_buttons(state: AppState, bh: float) -> None:
+    """◀ ▶ Delete Redraw Swap L/R, acting on the posture being edited."""
+    s = state.session
+    i, p, n = s.current_index, s.current, len(s.postures)
+    size = vec2(0, bh)
+    imgui.begin_disabled(i == 0)
+    if imgui.arrow_button("##left", imgui.Dir.left):
+        state.request("move_posture", **{"from": i, "to": i - 1})
+    imgui.end_disabled()
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip("move this posture earlier in the motion")
+    imgui.same_line()
+    imgui.begin_disabled(i >= n - 1)
+    if imgui.arrow_button("##right", imgui.Dir.right):
+        state.request("move_posture", **{"from": i, "to": i + 1})
+    imgui.end_disabled()
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip("move this posture later in the motion")
+    imgui.same_line()
+    imgui.begin_disabled(not p.strokes and n == 1)
+    if imgui.button("Delete", size):
+        state.request("delete_posture", index=i)
+    imgui.end_disabled()
+    imgui.same_line()
+    imgui.begin_disabled(not p.strokes)
+    if imgui.button("Redraw", size):
+        state.request("clear")
+    imgui.end_disabled()
+    imgui.same_line()
+    imgui.begin_disabled(not p.strokes)
+    if p.swapped:
+        imgui.push_style_color(imgui.Col_.button, vec4((*palette.ACCENT[:3], 0.55)))
+    if imgui.button("Swap L/R", size):
+        state.request("swap_sides", posture=i)
+    if p.swapped:
+        imgui.pop_style_color()
+    if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
+        imgui.set_tooltip("exchange the figure's left and right in this posture's reading "
+                          "(if it was read the wrong way round)")
+    rmin, rmax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+    state.screen.layout["swap_button"] = [round(rmin.x, 1), round(rmin.y, 1), round(rmax.x, 1),
+                                          round(rmax.y, 1)]
+    imgui.end_disabled()
+    imgui.same_line()
+    imgui.text_colored(vec4(palette.TEXT_DIM), f"posture {i + 1}")
 
 
 def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
     s = state.session
     current = p is s.current
     x, y = imgui.get_cursor_screen_pos()
-    pad = imgui.get_style().frame_padding.x * 2 + imgui.get_style().item_spacing.x
-    w = max(size, imgui.calc_text_size("RedrawSwap L/R").x + 2 * pad)
+    w = max(size * _THUMB_ASPECT, imgui.calc_text_size("not understood").x + 10)
     if imgui.invisible_button("##thumb", vec2(w, size)) and not current:
         state.request("select_posture", index=i)
     dl = imgui.get_window_draw_list()
@@ -141,6 +153,9 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
         status += ", L/R swapped"
     if p.selected:
         status += f", {len(p.selected)} picked"
-    tw = imgui.calc_text_size(status).x
-    dl.add_text(vec2(x + w - tw - 5, y + size - imgui.get_text_line_height() - 3),
-                u32((0.3, 0.3, 0.3, 1)), status)
+    # Bottom right, one line per item when they do not fit on one.
+    lines = [status] if imgui.calc_text_size(status).x <= w - 10 else status.split(", ")
+    ty = y + size - 3
+    for text in reversed(lines):
+        ty -= imgui.get_text_line_height()
+        dl.add_text(vec2(x + w - imgui.calc_text_size(text).x - 5, ty), u32((0.3, 0.3, 0.3, 1)), text)
