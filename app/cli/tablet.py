@@ -11,7 +11,7 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Callable, TypeVar
 
 from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting
 from sketchmo.app.tablet.errors import (
@@ -87,8 +87,23 @@ def _ids(text: str | None) -> tuple[int, int] | None:
     return int(m.group(1), 16), int(m.group(2), 16)
 
 
-def _quirks_table(cfg: dict[str, Any]):
-    return load_quirks(cfg["tablet"]["quirks"] or None)
+_Prepared = TypeVar("_Prepared")
+
+
+def _setup(args: argparse.Namespace, prepare: Callable[[dict[str, Any]], _Prepared]
+           ) -> tuple[dict[str, Any], Any, _Prepared] | int:
+    """Every tablet command's start: the config (exit 2 if bad), the quirks table, then
+    ``prepare(cfg)`` (the command's own arguments and files); a bad quirks file or
+    argument is one line on stderr and exit 1. Returns (config, quirks, prepared) or the
+    exit status."""
+    cfg = config_from(args)
+    if cfg is None:
+        return 2
+    try:
+        return cfg, load_quirks(cfg["tablet"]["quirks"] or None), prepare(cfg)
+    except (PenError, RecordingError, ValueError) as exc:
+        error(str(exc))
+        return 1
 
 
 # --- list ---------------------------------------------------------------------------------------
@@ -96,14 +111,10 @@ def _quirks_table(cfg: dict[str, Any]):
 def run_list(args: argparse.Namespace) -> int:
     from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
-    cfg = config_from(args)
-    if cfg is None:
-        return 2
-    try:
-        quirks = _quirks_table(cfg)
-    except PenError as exc:
-        error(str(exc))
-        return 1
+    got = _setup(args, lambda cfg: None)
+    if isinstance(got, int):
+        return got
+    cfg, quirks, _ = got
     backend, reason = load_backend(str(cfg["tablet"]["backend"]))
     if backend is None:
         error(reason)
@@ -156,16 +167,10 @@ def _descriptors_of(path: Path) -> list[RecordedDevice]:
 
 
 def run_describe(args: argparse.Namespace) -> int:
-    cfg = config_from(args)
-    if cfg is None:
-        return 2
-    try:
-        quirks = _quirks_table(cfg)
-        forced = _ids(args.device)
-        devices = _descriptors_of(Path(args.descriptor))
-    except (PenError, RecordingError, ValueError) as exc:
-        error(str(exc))
-        return 1
+    got = _setup(args, lambda cfg: (_ids(args.device), _descriptors_of(Path(args.descriptor))))
+    if isinstance(got, int):
+        return got
+    cfg, quirks, (forced, devices) = got
     out = []
     for index, dev in enumerate(devices):
         vid, pid = forced or (dev.vendor_id, dev.product_id)
@@ -250,17 +255,12 @@ def _sample_line(t_text: str, record: dict[str, Any]) -> str:
 
 
 def run_decode(args: argparse.Namespace) -> int:
-    cfg = config_from(args)
-    if cfg is None:
-        return 2
-    try:
-        quirks = _quirks_table(cfg)
-        forced = _ids(args.device)
-        canvas = _canvas(args.strokes) if args.strokes else None
-        rec = read_recording(args.recording)
-    except (PenError, RecordingError, ValueError) as exc:
-        error(str(exc))
-        return 1
+    got = _setup(args, lambda cfg: (_ids(args.device),
+                                    _canvas(args.strokes) if args.strokes else None,
+                                    read_recording(args.recording)))
+    if isinstance(got, int):
+        return got
+    cfg, quirks, (forced, canvas, rec) = got
     dev = rec.device_with_events()
     if dev is None or dev.descriptor is None:
         error(f"{args.recording}: no R: descriptor line")
@@ -314,18 +314,12 @@ def _canvas(text: str) -> tuple[float, float]:
 def run_record(args: argparse.Namespace) -> int:
     from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
-    cfg = config_from(args)
-    if cfg is None:
-        return 2
+    got = _setup(args, lambda cfg: _ids(args.device)
+                 or parse_device_setting(str(cfg["tablet"]["device"]))[1])
+    if isinstance(got, int):
+        return got
+    cfg, quirks, forced = got
     tab = cfg["tablet"]
-    try:
-        quirks = _quirks_table(cfg)
-        forced = _ids(args.device)
-        if forced is None:
-            mode, forced = parse_device_setting(str(tab["device"]))
-    except (PenError, ValueError) as exc:
-        error(str(exc))
-        return 1
     backend, reason = load_backend(str(tab["backend"]))
     if backend is None:
         error(f"cannot record: {reason}")
