@@ -295,3 +295,23 @@ def test_parallel_scan_equals_serial(shared, tmp_path):
     assert par.ids == [m.id for m in serial.motions]
     for a, b in zip(par.items, serial.motions):
         np.testing.assert_array_equal(a.body, b.body)
+
+
+def test_inferred_sketch_is_also_searched_with_its_legs_paired_the_other_way(opened, retriever):
+    # An inferred reading pairs the earlier-drawn arm with the earlier-drawn leg; drawn in
+    # another order, its legs go with the wrong arms. Retrieval searches that pairing too.
+    from sketchmo.core.retrieval.candidates import LEGS_SWAPPED
+    key_frame = int(opened.index.kp_frame[opened.index.postures_of("02_05")[6]])
+    truth = exact_sketch(opened, "02_05", key_frame, 0)
+    repaired = SketchFeature(truth.directions[LEGS_SWAPPED], truth.weights)
+    assert not np.allclose(repaired.directions, truth.directions)
+    rule = retriever.candidates(repaired)
+    inferred = retriever.candidates(SketchFeature(repaired.directions, repaired.weights, True))
+    assert not any(c.legs_swapped for c in rule)
+    assert inferred[0].legs_swapped and inferred[0].score == pytest.approx(1.0, abs=1e-4)
+    assert rule[0].score < inferred[0].score
+    assert json.loads(json.dumps(inferred[0].as_dict()))["legs_swapped"] is True
+    # The pick settles the pairing for the sequence search too.
+    best = retriever.sequence([SketchFeature(repaired.directions, repaired.weights, True)],
+                              [[inferred[0]]])[0]
+    assert all(score > 0.99 for seg in best.segments for score in seg.scores), best

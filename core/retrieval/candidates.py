@@ -1,9 +1,10 @@
-"""Candidate key postures for one sketch (paper §6): the index's top matches, both
-left/right readings where the sketch does not decide them, near-duplicates collapsed."""
+"""Candidate key postures for one sketch (paper §6): the index's top matches, every
+left/right reading the sketch does not decide, near-duplicates collapsed."""
 from __future__ import annotations
 
 import numpy as np
 
+from sketchmo.core.model.body import LIMBS, MIRROR_LIMBS
 from sketchmo.core.retrieval.results import Candidate, SketchFeature
 from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.search.index import PostureIndex
@@ -25,9 +26,43 @@ def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: Retrieva
     return np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)
 
 
+#: Limb permutation exchanging the figure's two legs only (its arms stay).
+LEGS_SWAPPED = np.array([MIRROR_LIMBS[i] if any("knee" in j for j in LIMBS[i]) else i
+                         for i in range(len(LIMBS))], dtype=np.intp)
+#: Score (eq. 5, 0..1) by which a reading pairing the arms with the legs as drawn (the
+#: earlier-drawn arm with the earlier-drawn leg) is preferred, within a rank, to one
+#: pairing them the other way. Measured on the tuning subjects (bench_drawing.py
+#: --subjects 02,05,14,49): 0.002 (about a third of the median score gap between the two
+#: pairings' best matches) raised top-1 of "torso in two" 87 -> 91 %, "any order" 92 -> 93.
+AS_DRAWN_PAIRING_BONUS = 0.002
+
+
 def both_readings(sketch: SketchFeature, st: RetrievalSettings) -> bool:
     """Search the left/right-swapped sketch too?"""
     return st.mirror_tolerant or sketch.lr_ambiguous
+
+
+def reading(sketch: SketchFeature, mirrored: bool, legs_swapped: bool) -> SketchFeature:
+    """The sketch read with the figure's sides exchanged (``mirrored``) and / or its legs
+    paired the other way with its arms (``legs_swapped``, after the mirror)."""
+    out = sketch.mirrored() if mirrored else sketch
+    if legs_swapped:
+        out = SketchFeature(out.directions[LEGS_SWAPPED], out.weights[LEGS_SWAPPED],
+                            out.lr_ambiguous)
+    return out
+
+
+def readings(sketch: SketchFeature, st: RetrievalSettings) -> list[tuple[bool, bool]]:
+    """The (mirrored, legs_swapped) readings searched for a sketch.
+
+    A rule drawing says which stroke is which: one reading (and its mirror with
+    ``mirror_tolerant``). An inferred reading (``lr_ambiguous``) decides neither the
+    figure's right from its left nor which arm goes with which leg (a stick figure's arms
+    and legs meet the trunk at one point each): all four.
+    """
+    if sketch.lr_ambiguous:
+        return [(False, False), (True, False), (False, True), (True, True)]
+    return [(False, False), (True, False)] if both_readings(sketch, st) else [(False, False)]
 
 
 def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature, m_c: int,
@@ -35,8 +70,8 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
     """The top ``m_c`` key postures for a sketch, near-duplicates collapsed.
 
     Near-duplicates: same motion and view, frames within ``duplicate_window_s``; the best
-    of them stays. Where both readings are searched, candidates of the swapped one are
-    marked ``mirrored``.
+    of them stays. Where several readings are searched (:func:`readings`), each candidate
+    is marked with the one it matched (``mirrored``, ``legs_swapped``).
 
     Parameters
     ----------
@@ -44,19 +79,20 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
         Frame rate of every motion of the index.
     """
     pool = max(st.candidate_pool_min, st.candidate_pool_factor * m_c)
-    rows, scores = search_rows(index, sketch, pool, st)
-    mirrored = np.zeros(len(rows), dtype=bool)
-    if both_readings(sketch, st):
-        m_rows, m_scores = search_rows(index, sketch.mirrored(), pool, st)
-        rows = np.concatenate([rows, m_rows])
-        scores = np.concatenate([scores, m_scores])
-        mirrored = np.concatenate([mirrored, np.ones(len(m_rows), dtype=bool)])
-        # Alternate the readings (each one's best, then each one's second, ...): a 2D
-        # drawing cannot say which is right, and sorting by score alone let near-copies
-        # of one reading push the other out of the first few.
-        rank = np.concatenate([np.arange(len(rows) - len(m_rows)), np.arange(len(m_rows))])
-        order = np.lexsort((-scores, rank))
-        rows, scores, mirrored = rows[order], scores[order], mirrored[order]
+    kinds = readings(sketch, st)
+    found = [search_rows(index, reading(sketch, m, lg), pool, st) for m, lg in kinds]
+    rows = np.concatenate([r for r, _ in found])
+    scores = np.concatenate([sc for _, sc in found])
+    which = np.repeat(np.arange(len(kinds)), [len(r) for r, _ in found])
+    if len(kinds) > 1:
+        # Alternate the readings (each one's best, then each one's second, ...), the better
+        # scoring first within a round: a 2D drawing cannot say which is right, and sorting
+        # by score alone let near-copies of one reading push the others out of the first
+        # few. The arms and legs paired as drawn are a little more likely.
+        rank = np.concatenate([np.arange(len(r)) for r, _ in found])
+        bonus = np.array([0.0 if lg else AS_DRAWN_PAIRING_BONUS for _, lg in kinds])[which]
+        order = np.lexsort((-(scores + bonus), rank))
+        rows, scores, which = rows[order], scores[order], which[order]
     kp, view = np.divmod(rows, index.n_views)
     mi = index.kp_motion[kp]
     frame = index.kp_frame[kp]
@@ -70,5 +106,5 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
         info = index.motions[mi[i]]
         out.append(Candidate(info.id, int(frame[i]), int(view[i]), float(scores[i]),
                              int(kp[i]), np.asarray(index.kp_body[kp[i]]), info.description,
-                             bool(mirrored[i])))
+                             *kinds[which[i]]))
     return out

@@ -56,12 +56,16 @@ class Candidate:
     body: np.ndarray  # (12, 3) metres
     description: str = ""
     mirrored: bool = False
+    #: It matched the sketch with the figure's legs paired the other way with its arms.
+    legs_swapped: bool = False
 
     def as_dict(self) -> dict:
         d = {"motion": self.motion, "frame": self.frame, "view": self.view,
              "score": round(float(self.score), 5)}
         if self.mirrored:
             d["mirrored"] = True
+        if self.legs_swapped:
+            d["legs_swapped"] = True
         return d
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchmo.core.retrieval.candidates import both_readings
+from sketchmo.core.retrieval.candidates import reading, readings
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,
                                              SketchFeature, overlapping)
 from sketchmo.core.retrieval.settings import RetrievalSettings
@@ -26,19 +26,16 @@ def sketch_readings(sketches: list[SketchFeature], selections: list[list[Candida
                     st: RetrievalSettings) -> list[list[SketchFeature]]:
     """Per sketch, the readings the in-motion search scores (the best counts).
 
-    The user's picks decide: picked candidates all of the mirrored reading mean the
-    mirrored sketch, all of the plain one the plain sketch. With no pick (or mixed picks)
-    a sketch whose left/right is undecided is scored both ways.
+    The user's picks decide: picked candidates all of one reading (mirrored or not, legs
+    paired as drawn or not) mean that reading. With no pick (or mixed picks) a sketch
+    whose left/right is undecided is scored every way (:func:`readings`).
     """
     out = []
     for sk, sel in zip(sketches, selections):
-        kinds = {c.mirrored for c in sel} if sel else set()
-        if kinds == {True}:
-            out.append([sk.mirrored()])
-        elif kinds == {False} or not both_readings(sk, st):
-            out.append([sk])
-        else:
-            out.append([sk, sk.mirrored()])
+        kinds = {(c.mirrored, c.legs_swapped) for c in sel} if sel else set()
+        if len(kinds) != 1:
+            kinds = set(readings(sk, st))
+        out.append([reading(sk, m, lg) for m, lg in sorted(kinds)])
     return out
 
 

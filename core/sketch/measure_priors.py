@@ -32,6 +32,7 @@ BINS = {
     "neck_frac": (0.0, 1.0, 20),    # head-neck / head-neck-spine-pelvis, along the torso
     "cos_arm": (-1.0, 1.0, 20),     # cos(neck->hand, pelvis->neck)
     "cos_leg": (-1.0, 1.0, 20),     # cos(pelvis->foot, neck->pelvis)
+    "torso_chord": (0.0, 1.0, 20),  # head-pelvis distance / head-neck-spine-pelvis length
 }
 #: Floor of a bin's probability relative to the most likely bin: a posture never seen in
 #: the data still costs a bounded amount (-log 1e-3 ~ 6.9), a person may draw it.
@@ -56,6 +57,7 @@ def figure_features(j2: np.ndarray) -> dict[str, np.ndarray]:
     Returns
     -------
     dict of arrays, shape (2n,) for arm / leg features (both sides), (n,) otherwise
+    (``neck_frac``, ``torso_chord``)
     """
     def seg(a: str, b: str) -> np.ndarray:
         return np.linalg.norm(j2[:, _J[b]] - j2[:, _J[a]], axis=-1)
@@ -68,7 +70,8 @@ def figure_features(j2: np.ndarray) -> dict[str, np.ndarray]:
     def cos_to(v: np.ndarray, ref: np.ndarray) -> np.ndarray:
         return (v * ref).sum(-1) / np.maximum(np.linalg.norm(v, axis=-1), 1e-9)
 
-    out = {"neck_frac": seg("head", "neck") / torso}
+    out = {"neck_frac": seg("head", "neck") / torso,
+           "torso_chord": seg("head", "pelvis") / torso}
     arms, legs, ca, cl = [], [], [], []
     for s in ("r", "l"):
         arms.append((seg("neck", f"{s}_elbow") + seg(f"{s}_elbow", f"{s}_hand")) / torso)

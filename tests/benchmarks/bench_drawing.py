@@ -16,9 +16,9 @@ gives per way:
   % of the figure height (median / p90; for an inferred reading, whose left and right are
   undecided, the better of the reading and its left/right swap);
 - top-1 / top-4: the sketched posture among the first 1 / 4 candidates (benchmark rule of
-  bench_retrieval.py). For the "left/right swapped" way and for postures flagged
-  ``lr_ambiguous`` it counts when either the labelled or the mirrored reading finds it
-  (retrieval searches both for a flagged posture);
+  bench_retrieval.py), in the candidate list retrieval gives (for a posture flagged
+  ``lr_ambiguous`` it holds every left/right reading, alternating). For the "left/right
+  swapped" way it counts when either the labelled or the mirrored reading finds it;
 - label ms: labelling time per posture, wall-clock median / 95th percentile, and the
   median CPU time (the process's own; on a shared machine the wall clock also counts
   waiting for a core). Timed on the stroke log as read, retrieval not included.
@@ -111,8 +111,9 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
         e = joint_errors(lp, sim)
         jerr.extend(e[np.isfinite(e)])
         feat = SketchFeature.from_labelled(lp)
-        feats = [feat, feat.mirrored()] if (lp.lr_ambiguous or name == "left/right swapped") \
-            else [feat]
+        # An lr_ambiguous sketch's candidates already come from all its readings; a figure
+        # drawn with its sides swapped counts when the swap (the user's button) finds it.
+        feats = [feat, feat.mirrored()] if name == "left/right swapped" else [feat]
         t1, t4 = found(retr, feats, truth, info.id, frame, info.fps) if lp.usable else (False, False)
         counts["top1"] += t1
         counts["top4"] += t4
