@@ -141,3 +141,35 @@ def test_torso_in_two_strokes_names_head_and_torso(bodies):
         lp, sim, _ = drawn(b, "torso in two", rng)
         named.append(lp.parts[0] == ["head"] and lp.parts[1] == ["torso"])
     assert np.mean(named) >= 0.8, named
+
+
+def _arms_down(shared, n: int) -> np.ndarray:
+    """Postures of the held-out motions with both hands hanging below the spine joint."""
+    from sketchmo.core.library.scan import load_motion
+    J = JOINT_INDEX
+    out = []
+    for m in MOTIONS:
+        path = shared / "mocap" / "cmu" / m
+        if path.is_file():
+            b = load_motion(path).body
+            down = (b[:, J["r_hand"], 1] < b[:, J["spine"], 1]) & (
+                b[:, J["l_hand"], 1] < b[:, J["spine"], 1])
+            out.append(b[np.flatnonzero(down)[:: max(int(down.sum()) // n, 1)][:n]])
+    return np.concatenate(out)
+
+
+def test_merged_arms_hanging_by_the_sides_are_not_read_as_the_trunk(shared):
+    # Seen from the side, both arms drawn in one stroke hang along the torso: a stroke
+    # going down and back up, whose ends (the hands) are near the hips. It is no trunk.
+    rng = np.random.default_rng(14)
+    trunk_right = []
+    for b in _arms_down(shared, 20):
+        sim = simulate_posture(b, float(rng.choice([0.5, -0.5]) * np.pi + rng.normal(0, 0.2)),
+                               rng, canvas=CANVAS, way=WAYS["merged arms+legs"])
+        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                         + [json.dumps(e) for e in sim.events])
+        lp = label_posture(parse_stroke_log(text).postures[0], canvas=CANVAS)
+        trunk_right.append("torso" in lp.parts[0] and sorted(lp.parts[1]) == ["left arm",
+                                                                               "right arm"])
+    # Measured: 79 of 80 (75 of 80 without the trunk fold prior).
+    assert np.mean(trunk_right) >= 0.97, trunk_right

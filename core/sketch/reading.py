@@ -439,6 +439,24 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     return arm, leg
 
 
+def _fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (prior ``torso_chord``) of how far each trunk folds back on itself:
+    a body's head-to-pelvis distance is nearly its torso's length; a stroke that goes
+    down and back up (both arms in one stroke hanging by the sides) is no trunk.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Evenly resampled (coarsely: a wobble or tremor does not make a trunk shorter).
+
+    Returns
+    -------
+    array, shape (T,)
+    """
+    length = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-9)
+    return prior_cost("torso_chord", norms(trunks[:, 0] - trunks[:, -1]) / length, cap)
+
+
 def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
                 keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
     """The ``keep`` cheapest ways to pick two disjoint runs (or fewer, each absent one
@@ -644,7 +662,8 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     piece_bits = np.array([[t.mask >> i & 1 for i in range(len(su.pieces))] for t in trunks])
     base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
             - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
-                        for t in trunks]))
+                        for t in trunks])
+            + _fold_cost(coarse, float(cfg["prior_cost_cap"])))
 
     def two_best(eff: np.ndarray) -> np.ndarray:
         e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
