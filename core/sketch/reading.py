@@ -243,6 +243,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
+    cusps_of: list[list[float]] = [[] for _ in lines]
     ks, ms = np.nonzero(np.triu(meet, 1))
     if len(ks):
         # All pairs at once, the strokes padded with their last point to one length.
@@ -274,7 +275,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
                        cusp_deg)
         for k, at in zip(ids, found):
-            cuts_of[k].extend(at)
+            cusps_of[k].extend(at)
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
@@ -283,7 +284,13 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
         L = st.length
-        cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
+        # A sharp corner is where a merged stroke turns from one limb into the other (an
+        # inverted V's apex): a touch or crossing cut beside it would leave the apex, and
+        # a stub of the other limb, on one of them.
+        apex = np.array(cusps_of[k])
+        cuts = sorted([c for c in cuts if not (np.abs(apex - c) < min_piece).any()]
+                      + cusps_of[k])
+        cuts = [c for c in cuts if min_piece < c < L - min_piece]
         bounds = [0.0]
         for c in cuts:
             if c - bounds[-1] >= min_piece:
