@@ -780,7 +780,7 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str
     # Scribbles are never a part: left out before reading (the messages say why).
     su = _setup([st for st in strokes if not st.is_scribble], cfg, size)
     inferred = infer_reading(su, cfg)
-    margin = float(cfg["rule_margin"]) if rule is not None and not rule.capped else 0.0
+    margin = float(cfg["rule_margin" if rule is None or not rule.capped else "capped_rule_margin"])
     if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):
         return rule, rule
     return inferred, rule
