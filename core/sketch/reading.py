@@ -20,7 +20,9 @@ The rule's reading (strokes in the order torso, right arm, left arm, right leg, 
 is scored the same way and wins unless an inferred reading beats it by ``rule_margin``:
 drawings that follow the rule read exactly as before. Left and right come from the rule's
 order; an inferred reading calls the earlier-drawn arm (leg) the right one and marks the
-posture left/right-ambiguous.
+posture left/right-ambiguous: neither which side is the figure's right nor which arm goes
+with which leg (both meet the trunk at one point) is in a stick figure, so retrieval
+searches every such reading (:func:`sketchmo.core.retrieval.candidates.readings`).
 
 Coordinates: canvas pixels, y down.
 """
