@@ -14,7 +14,8 @@ gives per way:
 - rule %: postures read in the rule's order;
 - joint error: distance of each labelled joint from the one the simulated person meant,
   % of the figure height (median / p90; for an inferred reading, whose left and right are
-  undecided, the better of the reading and its left/right swap);
+  undecided, the best of the readings retrieval searches: either side, either pairing of
+  the arms with the legs);
 - top-1 / top-4: the sketched posture among the first 1 / 4 candidates (benchmark rule of
   bench_retrieval.py), in the candidate list retrieval gives (for a posture flagged
   ``lr_ambiguous`` it holds every left/right reading, alternating). For the "left/right
@@ -45,7 +46,7 @@ import numpy as np
 from sketchmo.core.config import load_config
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.library.build import open_library
-from sketchmo.core.model.body import figure_height
+from sketchmo.core.model.body import JOINT_INDEX, JOINTS, figure_height
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.sketch.label import label_posture
 from sketchmo.core.testing.drawing_ways import WAYS
@@ -71,12 +72,22 @@ def draw_and_label(body: np.ndarray, azimuth: float, way, rng, cfg: dict):
     return lp, sim, time.perf_counter() - t, time.process_time() - c
 
 
+#: Joint permutation exchanging the figure's legs only (another arm-leg pairing).
+LEGS_SWAPPED_JOINTS = np.arange(len(JOINTS))
+for _a, _b in (("r_knee", "l_knee"), ("r_foot", "l_foot")):
+    LEGS_SWAPPED_JOINTS[JOINT_INDEX[_a]], LEGS_SWAPPED_JOINTS[JOINT_INDEX[_b]] = \
+        JOINT_INDEX[_b], JOINT_INDEX[_a]
+
+
 def joint_errors(lp, sim) -> np.ndarray:
-    """Per-joint error in % of figure height (the better left/right reading if undecided)."""
+    """Per-joint error in % of figure height (if left/right is undecided, the best of the
+    readings retrieval searches: either side, either arm-leg pairing)."""
     h = float(figure_height(sim.joints_px))
-    errs = [np.linalg.norm(lp.joints_px - sim.joints_px, axis=1) / h * 100.0]
+    readings = [lp.joints_px]
     if lp.lr_ambiguous:
-        errs.append(np.linalg.norm(lp.swapped().joints_px - sim.joints_px, axis=1) / h * 100.0)
+        readings += [lp.swapped().joints_px]
+        readings += [j[LEGS_SWAPPED_JOINTS] for j in readings]
+    errs = [np.linalg.norm(j - sim.joints_px, axis=1) / h * 100.0 for j in readings]
     best = min(errs, key=lambda e: np.nanmedian(e) if np.isfinite(e).any() else np.inf)
     return best
 
