@@ -20,7 +20,9 @@ The rule's reading (strokes in the order torso, right arm, left arm, right leg, 
 is scored the same way and wins unless an inferred reading beats it by ``rule_margin``:
 drawings that follow the rule read exactly as before. Left and right come from the rule's
 order; an inferred reading calls the earlier-drawn arm (leg) the right one and marks the
-posture left/right-ambiguous.
+posture left/right-ambiguous: neither which side is the figure's right nor which arm goes
+with which leg (both meet the trunk at one point) is in a stick figure, so retrieval
+searches every such reading (:func:`sketchmo.core.retrieval.candidates.readings`).
 
 Coordinates: canvas pixels, y down.
 """
@@ -243,6 +245,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
+    cusps_of: list[list[float]] = [[] for _ in lines]
     ks, ms = np.nonzero(np.triu(meet, 1))
     if len(ks):
         # All pairs at once, the strokes padded with their last point to one length.
@@ -274,7 +277,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
                        cusp_deg)
         for k, at in zip(ids, found):
-            cuts_of[k].extend(at)
+            cusps_of[k].extend(at)
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
@@ -283,7 +286,13 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
             d, s = nearest_on_polyline_many(ends[others], st.pts)
             cuts.extend(s[d < tol])
         L = st.length
-        cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
+        # A sharp corner is where a merged stroke turns from one limb into the other (an
+        # inverted V's apex): a touch or crossing cut beside it would leave the apex, and
+        # a stub of the other limb, on one of them.
+        apex = np.array(cusps_of[k])
+        cuts = sorted([c for c in cuts if not (np.abs(apex - c) < min_piece).any()]
+                      + cusps_of[k])
+        cuts = [c for c in cuts if min_piece < c < L - min_piece]
         bounds = [0.0]
         for c in cuts:
             if c - bounds[-1] >= min_piece:
@@ -437,6 +446,24 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         over = float(cfg["overlap_cost"]) * (np.sqrt(d2_on) < tol).mean(axis=2)[..., None]
         arm, leg = arm + over, leg + over
     return arm, leg
+
+
+def _fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (prior ``torso_chord``) of how far each trunk folds back on itself:
+    a body's head-to-pelvis distance is nearly its torso's length; a stroke that goes
+    down and back up (both arms in one stroke hanging by the sides) is no trunk.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Evenly resampled (coarsely: a wobble or tremor does not make a trunk shorter).
+
+    Returns
+    -------
+    array, shape (T,)
+    """
+    length = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-9)
+    return prior_cost("torso_chord", norms(trunks[:, 0] - trunks[:, -1]) / length, cap)
 
 
 def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
@@ -644,7 +671,8 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     piece_bits = np.array([[t.mask >> i & 1 for i in range(len(su.pieces))] for t in trunks])
     base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
             - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
-                        for t in trunks]))
+                        for t in trunks])
+            + _fold_cost(coarse, float(cfg["prior_cost_cap"])))
 
     def two_best(eff: np.ndarray) -> np.ndarray:
         e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
@@ -754,7 +782,7 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str
     # Scribbles are never a part: left out before reading (the messages say why).
     su = _setup([st for st in strokes if not st.is_scribble], cfg, size)
     inferred = infer_reading(su, cfg)
-    margin = float(cfg["rule_margin"]) if rule is not None and not rule.capped else 0.0
+    margin = float(cfg["rule_margin" if rule is None or not rule.capped else "capped_rule_margin"])
     if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):
         return rule, rule
     return inferred, rule
