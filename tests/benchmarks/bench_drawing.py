@@ -20,6 +20,10 @@ gives per way:
   bench_retrieval.py), in the candidate list retrieval gives (for a posture flagged
   ``lr_ambiguous`` it holds every left/right reading, alternating). For the "left/right
   swapped" way it counts when either the labelled or the mirrored reading finds it;
+- any reading top-4: the issue's rule for left and right ("both readings offered, so it
+  counts when either is found") applied to every undecided posture: each reading
+  retrieval offers searched on its own, a hit if any one's first four holds the posture
+  (= top-4 for a posture the drawing decides);
 - label ms: labelling time per posture, wall-clock median / 95th percentile, and the
   median CPU time (the process's own; on a shared machine the wall clock also counts
   waiting for a core). Timed on the stroke log as read, retrieval not included.
@@ -35,6 +39,7 @@ Writes tests/benchmarks/results/drawing.txt and drawing.png (held-out subjects, 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import tempfile
@@ -47,6 +52,7 @@ from sketchmo.core.config import load_config
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.library.build import open_library
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, figure_height
+from sketchmo.core.retrieval.candidates import reading, readings
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.sketch.label import label_posture
 from sketchmo.core.testing.drawing_ways import WAYS
@@ -107,7 +113,8 @@ def found(retr: Retriever, feats: list[SketchFeature], truth, motion: str, frame
 def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict,
                 seed: int) -> dict:
     rng = np.random.default_rng(seed)
-    counts = {"labelled": 0, "warned": 0, "rejected": 0, "rule": 0, "top1": 0, "top4": 0}
+    counts = {"labelled": 0, "warned": 0, "rejected": 0, "rule": 0, "top1": 0, "top4": 0,
+              "top4_any": 0}
     jerr, times, cpu = [], [], []
     for motion, frame, az in trials:
         info = opened.index.motions[motion]
@@ -128,6 +135,13 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
         t1, t4 = found(retr, feats, truth, info.id, frame, info.fps) if lp.usable else (False, False)
         counts["top1"] += t1
         counts["top4"] += t4
+        if lp.usable and feat.lr_ambiguous:
+            # The issue's rule for left/right: it counts when a reading offered finds it,
+            # here each reading searched on its own (its own first four).
+            alone = [dataclasses.replace(reading(feat, m, lg), lr_ambiguous=False)
+                     for m, lg in readings(feat, retr.settings)]
+            t4 = found(retr, alone, truth, info.id, frame, info.fps)[1]
+        counts["top4_any"] += t4
     n = max(len(trials), 1)
     jerr = np.asarray(jerr) if jerr else np.array([np.nan])
     return {"way": name, **{k: 100.0 * v / n for k, v in counts.items()},
@@ -138,12 +152,12 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
 
 def table(rows: list[dict]) -> str:
     head = (f"{'way':<20} | labelled / warned / rejected % | rule % | joint err %H med / p90 "
-            f"| top-1 % | top-4 % | label ms med / p95 (cpu med)")
+            f"| top-1 % | top-4 % | any reading top-4 % | label ms med / p95 (cpu med)")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['way']:<20} | {r['labelled']:8.0f} / {r['warned']:6.0f} / "
                      f"{r['rejected']:8.0f} | {r['rule']:6.0f} | {r['joint_med']:11.2f} / "
-                     f"{r['joint_p90']:5.2f} | {r['top1']:7.1f} | {r['top4']:7.1f} | "
+                     f"{r['joint_p90']:5.2f} | {r['top1']:7.1f} | {r['top4']:7.1f} | {r['top4_any']:19.1f} | "
                      f"{r['ms']:8.1f} / {r['ms_p95']:5.1f} ({r['cpu_ms']:5.1f})")
     return "\n".join(lines)
 
