@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sketchmo.core.retrieval.results import Candidate, SequenceResult, SketchFeature, overlapping
-from sketchmo.core.retrieval.sequence import InMotionSearch, peaks
+from sketchmo.core.retrieval.sequence import InMotionSearch, segment_peaks
 
 
 @dataclass
@@ -33,21 +33,39 @@ def _collect_states(search: InMotionSearch, readings: list[list[SketchFeature]],
     accept = [st.accept(g) - st.dp_accept_slack for g in best_global]
     found: list[dict] = [{(idx.motion_index[c.motion], c.frame): (c.score, c.view) for c in sel}
                          for sel in selections]
-    for mi in motions:
-        scores, views = search.scores(mi, readings)
-        step = search.frame_step(mi)
-        sep = max(1, int(st.peak_separation_s * search.fps[mi] / step))
-        for j, (table, at) in enumerate(zip(found, peaks(scores, accept, sep,
-                                                         st.peaks_per_motion))):
-            sc = scores[j]
-            for f in at:
-                key = (mi, int(f) * step)
-                if float(sc[f]) > table.get(key, (-1.0, 0))[0]:
-                    table[key] = (float(sc[f]), int(views[j, f]))
-    if any(not table for table in found):
+    if not motions:
         return None
-    rows = [[(mi, f, s, v) for (mi, f), (s, v) in table.items()] for table in found]
-    return _States(*([np.array([r[k] for r in rs]) for rs in rows] for k in (0, 1, 3, 2)))
+    # Every motion scored in one product, the peaks of all motions found at once.
+    scores, views, starts = search.scores_of(motions, readings)
+    mi = np.asarray(motions, dtype=np.int64)
+    step = search.features.steps[mi].astype(np.int64)
+    sep = np.maximum(1, (st.peak_separation_s * search.fps[mi] / step).astype(np.int64))
+    rows, cols = segment_peaks(scores, np.asarray(accept), starts, sep, st.peaks_per_motion)
+    seg = np.searchsorted(starts, cols, side="right") - 1
+    p_motion, p_frame = mi[seg], (cols - starts[seg]) * step[seg]
+    p_score, p_view = scores[rows, cols].astype(np.float64), views[rows, cols].astype(np.int64)
+    out: list[list[np.ndarray]] = [[], [], [], []]
+    for j, table in enumerate(found):
+        at = np.flatnonzero(rows == j)
+        pm, pf, ps, pv = p_motion[at], p_frame[at], p_score[at], p_view[at]
+        # A peak on a candidate's frame replaces the candidate's score where it is higher;
+        # the other peaks follow the candidates, motion by motion, frame by frame.
+        known = np.zeros(len(at), dtype=bool)
+        for i in np.flatnonzero(np.isin(pm * (1 << 32) + pf,
+                                        [m * (1 << 32) + f for m, f in table])):
+            key = (int(pm[i]), int(pf[i]))
+            known[i] = True
+            if ps[i] > table[key][0]:
+                table[key] = (float(ps[i]), int(pv[i]))
+        if not table and not len(at):
+            return None
+        keys = list(table)
+        new = ~known
+        out[0].append(np.r_[np.array([k[0] for k in keys], dtype=np.int64), pm[new]])
+        out[1].append(np.r_[np.array([k[1] for k in keys], dtype=np.int64), pf[new]])
+        out[2].append(np.r_[np.array([table[k][1] for k in keys], dtype=np.int64), pv[new]])
+        out[3].append(np.r_[np.array([table[k][0] for k in keys], dtype=np.float64), ps[new]])
+    return _States(*out)
 
 
 def _transition_costs(search: InMotionSearch, s: _States) -> list[np.ndarray]:

@@ -52,18 +52,62 @@ def peaks(sc: np.ndarray, accept: np.ndarray, min_sep: int, most: int) -> list[n
     accept : array, shape (rows,)
     """
     sc = np.atleast_2d(sc)
+    rows, cols = segment_peaks(sc, accept, np.array([0, sc.shape[1]]), np.array([min_sep]), most)
+    return [cols[rows == r] for r in range(sc.shape[0])]
+
+
+def _windowed_max(sc: np.ndarray, min_sep: int) -> np.ndarray:
+    """Max of a ±min_sep window along the last axis, the window clipped at the ends."""
     local = sc.copy()
     for k in range(1, min(min_sep, sc.shape[1] - 1) + 1):  # sliding max, shift by shift
         np.maximum(local[:, k:], sc[:, :-k], out=local[:, k:])
         np.maximum(local[:, :-k], sc[:, k:], out=local[:, :-k])
+    return local
+
+
+def segment_peaks(sc: np.ndarray, accept: np.ndarray, starts: np.ndarray,
+                  min_seps: np.ndarray, most: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`peaks` of every segment of the columns at once (segments are motions laid
+    one after another: a window never reaches into the next one).
+
+    Parameters
+    ----------
+    sc : array, shape (rows, N)
+    accept : array, shape (rows,)
+    starts : array of int, shape (segments + 1,)
+        Segment s is columns ``starts[s] .. starts[s + 1] - 1``.
+    min_seps : array of int, shape (segments,)
+        Each segment's half window.
+
+    Returns
+    -------
+    rows, cols : arrays of int, shape (P,)
+        The peaks, row by row, columns increasing (so segment by segment); at most
+        ``most`` per row and segment, the best ones.
+    """
+    sc = np.atleast_2d(sc)
+    starts = np.asarray(starts, dtype=np.int64)
+    counts = np.diff(starts)
+    seg = np.repeat(np.arange(len(counts)), counts)
+    local = np.empty_like(sc)
+    for sep in np.unique(min_seps):
+        # Segments of one window size, each followed by `sep` columns of -inf: the shifts
+        # then never carry a value across segments (the same as clipping each window).
+        chosen = np.flatnonzero(np.asarray(min_seps) == sep)
+        cols = np.concatenate([np.arange(starts[s], starts[s + 1]) for s in chosen])
+        at = cols + np.repeat(np.arange(len(chosen)) * int(sep), counts[chosen])
+        padded = np.full((sc.shape[0], len(cols) + len(chosen) * int(sep)), -np.inf, sc.dtype)
+        padded[:, at] = sc[:, cols]
+        local[:, cols] = _windowed_max(padded, int(sep))[:, at]
     ok = (sc >= np.asarray(accept, dtype=sc.dtype)[:, None]) & (sc >= local)
-    out = []
-    for row, mask in zip(sc, ok):
-        idx = np.flatnonzero(mask)
-        if len(idx) > most:
-            idx = np.sort(idx[np.argsort(-row[idx], kind="stable")[:most]])
-        out.append(idx)
-    return out
+    rows, cols = np.nonzero(ok)
+    group = rows * max(1, len(counts)) + seg[cols]
+    # Best first inside each (row, segment), ties by column: the first `most` stay.
+    order = np.lexsort((cols, -sc[rows, cols], group))
+    first = np.flatnonzero(np.r_[True, group[order][1:] != group[order][:-1]])
+    rank = np.arange(len(order)) - np.repeat(first, np.diff(np.r_[first, len(order)]))
+    keep = np.sort(order[rank < most])
+    return rows[keep], cols[keep]
 
 
 class InMotionSearch:
@@ -86,20 +130,45 @@ class InMotionSearch:
         -------
         scores, views : arrays, shape (n_sketches, sampled frames)
         """
-        units, den, _ = self.features.of_motion(mi)
+        scores, views, _ = self.scores_of([mi], readings)
+        return scores, views
+
+    def scores_of(self, motions: list[int], readings: list[list[SketchFeature]]
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`scores` of several motions in one matrix product, motions one after
+        another (per-motion calls cost more in numpy overhead than in arithmetic).
+
+        Returns
+        -------
+        scores, views : arrays, shape (n_sketches, T)
+            T = the motions' sampled frames, motion by motion.
+        starts : array of int, shape (len(motions) + 1,)
+            Where each motion's samples start in the T columns.
+        """
+        ff = self.features
+        mi = np.asarray(motions, dtype=np.int64)
+        lo, hi = ff.offsets[mi], ff.offsets[mi + 1]
+        starts = np.zeros(len(mi) + 1, dtype=np.int64)
+        np.cumsum(hi - lo, out=starts[1:])
+        if len(mi) == 1:  # a view of the stored arrays, no copy
+            units, den = ff.units[lo[0]:hi[0]], ff.denominator[lo[0]:hi[0]]
+        else:
+            rows = np.repeat(lo - starts[:-1], hi - lo) + np.arange(starts[-1])
+            units, den = ff.units[rows], ff.denominator[rows]
         flat = [r for rs in readings for r in rs]
         sc = score_limb_units(units, self.bases, np.stack([r.directions for r in flat]),
                               np.stack([r.weights for r in flat]),
-                              self.st.weigh_foreshortening, den)  # (R, S, V)
+                              self.st.weigh_foreshortening, den)  # (R, T, V)
         views = np.argmax(sc, axis=2)
         best = np.take_along_axis(sc, views[..., None], axis=2)[..., 0]
         ends = np.cumsum([len(rs) for rs in readings])
         out_s, out_v = [], []
-        for lo, hi in zip(np.r_[0, ends[:-1]], ends):
-            pick = np.argmax(best[lo:hi], axis=0)
-            out_s.append(best[lo:hi][pick, np.arange(best.shape[1])])
-            out_v.append(views[lo:hi][pick, np.arange(best.shape[1])])
-        return np.array(out_s).reshape(len(readings), -1), np.array(out_v).reshape(len(readings), -1)
+        for a, b in zip(np.r_[0, ends[:-1]], ends):
+            pick = np.argmax(best[a:b], axis=0)
+            out_s.append(best[a:b][pick, np.arange(best.shape[1])])
+            out_v.append(views[a:b][pick, np.arange(best.shape[1])])
+        n = len(readings)
+        return (np.array(out_s).reshape(n, -1), np.array(out_v).reshape(n, -1), starts)
 
     def find_after(self, mi: int, readings: list[SketchFeature], after: int, accept: float
                    ) -> tuple[int, float] | None:
