@@ -69,29 +69,32 @@ def _collect_states(search: InMotionSearch, readings: list[list[SketchFeature]],
 
 
 def _transition_costs(search: InMotionSearch, s: _States) -> list[np.ndarray]:
-    """Cost from each state of sketch j-1 to each of sketch j, for j = 1 .. n-1."""
+    """Cost to each state of sketch j from each of sketch j-1, for j = 1 .. n-1: arrays
+    of shape (states of j, states of j-1), so the DP reduces along contiguous rows."""
     st, n_views = search.st, search.index.n_views
     costs = []
     for j in range(1, len(s.motion)):
         pm, pf, pv = s.motion[j - 1], s.frame[j - 1], s.view[j - 1]
         cm, cf, cv = s.motion[j], s.frame[j], s.view[j]
-        same = (pm[:, None] == cm[None, :]) & (cf[None, :] > pf[:, None])
-        gap = (cf[None, :] - pf[:, None]) / search.fps[cm][None, :]
-        # One camera draws the whole sequence: a change of view inside a motion costs.
-        dv = np.abs(pv[:, None] - cv[None, :]) % n_views
-        dv = np.minimum(dv, n_views - dv) * (2 * np.pi / n_views)
-        costs.append(np.where(same, st.gap_cost_per_s * gap + st.view_cost_per_rad * dv,
-                              st.splice_cost))
+        same = (cm[:, None] == pm[None, :]) & (cf[:, None] > pf[None, :])
+        inside = np.zeros(same.shape)
+        if st.gap_cost_per_s:  # (a zero cost adds exact zeros: skipped)
+            inside += st.gap_cost_per_s * ((cf[:, None] - pf[None, :]) / search.fps[cm][:, None])
+        if st.view_cost_per_rad:
+            # One camera draws the whole sequence: a change of view inside a motion costs.
+            dv = np.abs(cv[:, None] - pv[None, :]) % n_views
+            inside += st.view_cost_per_rad * (np.minimum(dv, n_views - dv) * (2 * np.pi / n_views))
+        costs.append(np.where(same, inside, st.splice_cost))
     return costs
 
 
 def _best_path(scores: list[np.ndarray], costs: list[np.ndarray]) -> tuple[list[int], float]:
     value, back = scores[0], []
     for j in range(1, len(scores)):
-        total = value[:, None] - costs[j - 1]
-        b = np.argmax(total, axis=0)
+        total = value[None, :] - costs[j - 1]  # (states of j, states of j-1)
+        b = np.argmax(total, axis=1)
         back.append(b)
-        value = total[b, np.arange(total.shape[1])] + scores[j]
+        value = total[np.arange(total.shape[0]), b] + scores[j]
     path = [int(np.argmax(value))]
     for j in range(len(scores) - 1, 0, -1):
         path.append(int(back[j - 1][path[-1]]))

@@ -19,7 +19,7 @@ from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.search.features import view_bases
 from sketchmo.core.search.frame_features import FrameFeatures
 from sketchmo.core.search.index import PostureIndex
-from sketchmo.core.search.scoring import score_limb_units
+from sketchmo.core.search.scoring import score_limb_units_by_view
 
 
 def sketch_readings(sketches: list[SketchFeature], selections: list[list[Candidate] | None],
@@ -156,15 +156,23 @@ class InMotionSearch:
             rows = np.repeat(lo - starts[:-1], hi - lo) + np.arange(starts[-1])
             units, den = ff.units[rows], ff.denominator[rows]
         flat = [r for rs in readings for r in rs]
-        sc = score_limb_units(units, self.bases, np.stack([r.directions for r in flat]),
-                              np.stack([r.weights for r in flat]),
-                              self.st.weigh_foreshortening, den)  # (R, T, V)
-        views = np.argmax(sc, axis=2)
-        best = np.take_along_axis(sc, views[..., None], axis=2)[..., 0]
+        sc = score_limb_units_by_view(units, self.bases, np.stack([r.directions for r in flat]),
+                                      np.stack([r.weights for r in flat]),
+                                      self.st.weigh_foreshortening, den)  # (V, R, T)
+        # Best view of every reading and frame; ties go to the first view (as argmax).
+        best, views = sc[0].copy(), np.zeros(sc.shape[1:], dtype=np.int64)
+        for v in range(1, len(sc)):
+            better = sc[v] > best
+            views[better] = v
+            np.maximum(best, sc[v], out=best)
         ends = np.cumsum([len(rs) for rs in readings])
         out_s, out_v = [], []
         for a, b in zip(np.r_[0, ends[:-1]], ends):
-            pick = np.argmax(best[a:b], axis=0)
+            if b - a == 1:
+                out_s.append(best[a])
+                out_v.append(views[a])
+                continue
+            pick = np.argmax(best[a:b], axis=0)  # the better reading (first on a tie)
             out_s.append(best[a:b][pick, np.arange(best.shape[1])])
             out_v.append(views[a:b][pick, np.arange(best.shape[1])])
         n = len(readings)

@@ -139,6 +139,17 @@ def score_limb_units(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarr
     -------
     array, shape (S, N, V), float32
     """
+    return score_limb_units_by_view(units, bases, sketch_dirs, sketch_weights, use_visibility,
+                                    full_denominator).transpose(1, 2, 0)
+
+
+def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarray,
+                             sketch_weights: np.ndarray | None = None,
+                             use_visibility: bool = True,
+                             full_denominator: np.ndarray | None = None) -> np.ndarray:
+    """:func:`score_limb_units` laid out view by view: shape (V, S, N), each view's
+    (S, N) block contiguous, so a best-over-views is V elementwise maxima rather than a
+    reduction along a short axis."""
     qw, w = sketch_arrays(sketch_dirs, sketch_weights)
     n_sk, n_views, n = qw.shape[1], len(bases), len(units)
     b = bases.astype(np.float32)
@@ -147,17 +158,18 @@ def score_limb_units(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarr
         length = np.sqrt((proj * proj).sum(axis=-1, keepdims=True))
         dirs = np.where(length > 1e-9, proj / np.maximum(length, 1e-9), 0.0)
         sc = dirs.reshape(n * n_views, -1) @ qw / np.maximum(w.sum(axis=0), _EPS)
-        return sc.reshape(n, n_views, n_sk).transpose(2, 0, 1)
-    # M[l, c, v, s] = Σ_d B_v[c, d] · (w q)_s[l, d]: numerator = u (N, 33) @ M (33, V·S).
-    m = np.einsum("vcd,lds->lcvs", b, qw.reshape(N_LIMBS, 2, n_sk))
-    num = units.reshape(n, -1) @ m.reshape(3 * N_LIMBS, n_views * n_sk)
-    num = num.reshape(n, n_views, n_sk)
+        return sc.reshape(n, n_views, n_sk).transpose(1, 2, 0)
+    # M[v, s, l, c] = Σ_d B_v[c, d] · (w q)_s[l, d]: numerator = M (V·S, 33) @ uᵀ (33, N).
+    m = np.einsum("vcd,lds->vslc", b, qw.reshape(N_LIMBS, 2, n_sk))
+    num = (m.reshape(n_views * n_sk, 3 * N_LIMBS) @ units.reshape(n, -1).T)
+    num = num.reshape(n_views, n_sk, n)
     full = np.all(w == 1.0, axis=0)
     den = np.empty_like(num)
     if full.any():
         if full_denominator is None:
             full_denominator = unit_visibility(units, bases).sum(axis=-1)
-        den[..., full] = np.asarray(full_denominator, dtype=np.float32)[..., None]
+        den[:, full] = np.asarray(full_denominator, dtype=np.float32).T[:, None, :]
     if not full.all():
-        den[..., ~full] = unit_visibility(units, bases) @ w[:, ~full]
-    return (num / np.maximum(den, _EPS)).transpose(2, 0, 1)
+        den[:, ~full] = (unit_visibility(units, bases) @ w[:, ~full]).transpose(1, 2, 0)
+    np.maximum(den, _EPS, out=den)
+    return np.divide(num, den, out=num)
