@@ -12,7 +12,7 @@ from sketchmo.core.model.body import JOINT_INDEX, LIMB_NAMES
 from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import limb_directions, posture_features, project_views
-from sketchmo.core.search.index import build_index
+from sketchmo.core.search.index import PostureIndex, build_index
 from sketchmo.core.search.keypostures import key_postures
 from sketchmo.core.library.scan import load_library, load_motion
 
@@ -123,6 +123,31 @@ def test_exact_index_equals_brute_force(index16):
     # a feature taken from the index finds itself first, with score 1
     r, s = idx.search_rows(real[0], 1, "exact")
     assert s[0] == pytest.approx(1.0, abs=1e-5)
+
+
+def test_remembered_tree_answers_equal_fresh_searches(index16):
+    """A search served from a remembered deeper answer (candidates, then the sequence
+    search's pool) gives what a fresh search of that depth gives — also where distances
+    tie, which the tree orders differently for different depths: in the index twice over
+    every posture has a twin."""
+    idx = index16
+    twice = PostureIndex(idx.motions, np.r_[idx.kp_motion, idx.kp_motion],
+                         np.r_[idx.kp_frame, idx.kp_frame], np.r_[idx.kp_body, idx.kp_body],
+                         np.r_[idx.directions, idx.directions],
+                         np.r_[idx.visibility, idx.visibility], idx.n_views)
+    rng = np.random.default_rng(11)
+    qs = idx.features[rng.integers(0, idx.n_projected, 25)].reshape(-1, 11, 2)
+    qs = qs + rng.normal(0, 0.1, qs.shape)
+    qs /= np.linalg.norm(qs, axis=-1, keepdims=True)
+    for index in (idx, twice):
+        for q in qs:
+            index.search_rows(q, 8, prefetch=96)
+            assert q.reshape(-1).astype(np.float32).tobytes() in index._tree_memo
+            for k in (8, 32, 45, 96):
+                rows, scores = index.search_rows(q, k, prefetch=96)
+                dist, fresh = index.kdtree.query(q.reshape(-1).astype(np.float32), k=k)
+                np.testing.assert_array_equal(rows, fresh)
+                np.testing.assert_array_equal(scores, 1.0 - dist ** 2 / 22.0)
 
 
 def test_paper_tree_recall_is_measured(index16):

@@ -18,8 +18,12 @@ def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: Retrieva
         # The matrix product scores the weighted eq. 5 exactly over every posture.
         rows, scores = index.search_rows(q, k, weights=w, use_visibility=st.weigh_foreshortening)
     else:
+        # The deepest pool a query asks for (the sequence search's), fetched at once.
+        deepest = max(st.candidate_pool_min,
+                      st.candidate_pool_factor * max(st.auto_pool, st.selected, st.candidates))
         rows, scores = index.search_rows(q, k, method=kind,
-                                         paper_threshold=st.paper_tree_threshold)
+                                         paper_threshold=st.paper_tree_threshold,
+                                         prefetch=deepest)
         if st.weigh_foreshortening:
             rows, scores = index.rerank(rows, q, None, use_visibility=True)
     return np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)

@@ -26,6 +26,9 @@ from sketchmo.core.library.scan import Library
 
 Progress = Callable[[int, int, str], None]
 
+#: k-d tree answers remembered (a query's postures are searched a few times in a row).
+_TREE_MEMO_SIZE = 16
+
 
 @dataclass
 class MotionInfo:
@@ -78,6 +81,8 @@ class PostureIndex:
         self.weighted = np.asarray(weighted, dtype=np.float32)
         self._flat_vis = self.weighted.reshape(-1, 2 * N_LIMBS)
         self._paper = None
+        #: Recent k-d tree answers by query (see :meth:`search_rows`'s ``prefetch``).
+        self._tree_memo: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- sizes ---------------------------------------------------------------------------
     @property
@@ -132,7 +137,8 @@ class PostureIndex:
 
     def search_rows(self, query: np.ndarray, k: int, method: str = "exact",
                     weights: np.ndarray | None = None, use_visibility: bool = False,
-                    paper_threshold: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+                    paper_threshold: float = 0.3, prefetch: int = 0
+                    ) -> tuple[np.ndarray, np.ndarray]:
         """Top-k projected postures for one sketch feature.
 
         Parameters
@@ -147,6 +153,12 @@ class PostureIndex:
             always run on the matrix back end (exact).
         use_visibility : bool
             Weigh each database limb by its foreshortening too (matrix back end).
+        prefetch : int
+            ``"exact"``: ask the tree for at least this many neighbours and remember the
+            answer, so that the next searches of the same query (a posture's candidates,
+            then the sequence search's deeper pool) take a prefix instead of searching
+            again. A prefix is used only where no two of its distances tie (the tree
+            orders ties arbitrarily), so answers are those of a fresh search.
 
         Returns
         -------
@@ -161,9 +173,8 @@ class PostureIndex:
         if not plain or use_visibility:
             return self._search_weighted(q, k, weights, use_visibility)
         if method == "exact":
-            dist, rows = self.kdtree.query(q.reshape(-1).astype(np.float32), k=k)
-            rows = np.atleast_1d(rows)
-            scores = 1.0 - np.atleast_1d(dist) ** 2 / (2.0 * N_LIMBS)
+            rows, dist = self._tree_search(q.reshape(-1).astype(np.float32), k, prefetch)
+            scores = 1.0 - dist ** 2 / (2.0 * N_LIMBS)
             return rows.astype(np.intp), scores
         if method == "matrix":
             return self._search_weighted(q, k, None, False)
@@ -175,6 +186,25 @@ class PostureIndex:
             rows = self.paper_tree.search(q, k, threshold=paper_threshold)
             return rows, score_projected(self._flat[rows], q)[:, 0].astype(np.float64)
         raise ValueError(f"unknown index method {method!r} (exact, matrix, brute or paper)")
+
+    def _tree_search(self, q: np.ndarray, k: int, prefetch: int) -> tuple[np.ndarray, np.ndarray]:
+        """k nearest rows and their distances, through the memo of recent queries."""
+        key = q.tobytes()
+        hit = self._tree_memo.get(key)
+        if hit is None or len(hit[0]) < min(k + 1, self.n_projected):
+            # One more than asked: whether the next one ties with the last is seen.
+            depth = int(min(max(k, prefetch) + 1, self.n_projected))
+            dist, rows = self.kdtree.query(q, k=depth)
+            hit = np.atleast_1d(rows), np.atleast_1d(dist)
+            if len(self._tree_memo) >= _TREE_MEMO_SIZE:
+                self._tree_memo.pop(next(iter(self._tree_memo)))
+            self._tree_memo[key] = hit
+        rows, dist = hit
+        if np.all(np.diff(dist[:k + 1]) > 0):  # no tie inside or at the cut
+            return rows[:k], dist[:k]
+        # Tied distances: the tree's order among them depends on k, so ask for k itself.
+        dist, rows = self.kdtree.query(q, k=k)
+        return np.atleast_1d(rows), np.atleast_1d(dist)
 
     def _search_weighted(self, q, k, weights, use_visibility):
         if use_visibility:
