@@ -88,17 +88,48 @@ def _transition_costs(search: InMotionSearch, s: _States) -> list[np.ndarray]:
     return costs
 
 
-def _best_path(scores: list[np.ndarray], costs: list[np.ndarray]) -> tuple[list[int], float]:
-    value, back = scores[0], []
-    for j in range(1, len(scores)):
-        total = value[None, :] - costs[j - 1]  # (states of j, states of j-1)
+class _ForwardPass:
+    """The DP's forward pass over the states, kept from one answer to the next.
+
+    After an answer its matches (and states near them) are masked (score -inf). Values
+    then never rise, so a state whose best predecessor was not changed keeps that
+    predecessor and its value: only the states downstream of a change are recomputed,
+    with the same arithmetic as a full pass (the same numbers, not an approximation).
+    """
+
+    def __init__(self, scores: list[np.ndarray], costs: list[np.ndarray]):
+        self.scores, self.costs = scores, costs
+        self.value, self.back = [scores[0]], []
+        for j in range(1, len(scores)):
+            b, v = self._rows(j, np.arange(len(scores[j])))
+            self.back.append(b)
+            self.value.append(v)
+
+    def _rows(self, j: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Best predecessor and value of the given states of sketch j."""
+        total = self.value[j - 1][None, :] - self.costs[j - 1][rows]  # (rows, states of j-1)
         b = np.argmax(total, axis=1)
-        back.append(b)
-        value = total[np.arange(total.shape[0]), b] + scores[j]
-    path = [int(np.argmax(value))]
-    for j in range(len(scores) - 1, 0, -1):
-        path.append(int(back[j - 1][path[-1]]))
-    return path[::-1], float(value.max())
+        return b, total[np.arange(len(rows)), b] + self.scores[j][rows]
+
+    def best(self) -> tuple[list[int], float]:
+        path = [int(np.argmax(self.value[-1]))]
+        for j in range(len(self.scores) - 1, 0, -1):
+            path.append(int(self.back[j - 1][path[-1]]))
+        return path[::-1], float(self.value[-1].max())
+
+    def mask(self, masked: list[np.ndarray]) -> None:
+        """Give the states ``masked[j]`` of each sketch j the score -inf."""
+        for sc, m in zip(self.scores, masked):
+            sc[m] = -np.inf  # value[0] is scores[0]: masked with it
+        changed = np.zeros(len(self.scores[0]), dtype=bool)
+        changed[masked[0]] = True
+        for j in range(1, len(self.scores)):
+            redo = changed[self.back[j - 1]]  # best predecessor changed
+            redo[masked[j]] = True
+            rows = np.flatnonzero(redo)
+            if len(rows):
+                self.back[j - 1][rows], self.value[j][rows] = self._rows(j, rows)
+            changed = redo
 
 
 def _result_from_path(search: InMotionSearch, s: _States, path: list[int]) -> SequenceResult:
@@ -129,16 +160,16 @@ def global_ordering(search: InMotionSearch, readings: list[list[SketchFeature]],
     costs = _transition_costs(search, s)
     window = search.st.alternative_exclusion_s
     results: list[SequenceResult] = []
-    sc = [x.astype(np.float64) for x in s.score]
+    forward = _ForwardPass([x.astype(np.float64) for x in s.score], costs)
     for _ in range(3 * max_results):
-        path, total = _best_path(sc, costs)
+        path, total = forward.best()
         if not np.isfinite(total) or total < -n:
             break
         res = _result_from_path(search, s, path)
-        for j, p in enumerate(path):
-            near = ((s.motion[j] == s.motion[j][p])
-                    & (np.abs(s.frame[j] - s.frame[j][p]) <= window * search.fps[s.motion[j][p]]))
-            sc[j] = np.where(near, -np.inf, sc[j])
+        forward.mask([np.flatnonzero(
+            (s.motion[j] == s.motion[j][p])
+            & (np.abs(s.frame[j] - s.frame[j][p]) <= window * search.fps[s.motion[j][p]]))
+            for j, p in enumerate(path)])
         if any(overlapping(res, other) for other in results):
             continue
         res.score = total / n

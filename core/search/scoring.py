@@ -164,6 +164,9 @@ def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: 
     num = (m.reshape(n_views * n_sk, 3 * N_LIMBS) @ units.reshape(n, -1).T)
     num = num.reshape(n_views, n_sk, n)
     full = np.all(w == 1.0, axis=0)
+    if full.all() and full_denominator is not None:  # one (V, N) denominator for all
+        den_v = np.maximum(np.asarray(full_denominator, dtype=np.float32).T, _EPS)
+        return np.divide(num, den_v[:, None, :], out=num)
     den = np.empty_like(num)
     if full.any():
         if full_denominator is None:
