@@ -141,13 +141,19 @@ def test_remembered_tree_answers_equal_fresh_searches(index16):
     qs /= np.linalg.norm(qs, axis=-1, keepdims=True)
     for index in (idx, twice):
         for q in qs:
+            qf = q.reshape(-1).astype(np.float32)
             index.search_rows(q, 8, prefetch=96)
-            assert q.reshape(-1).astype(np.float32).tobytes() in index._tree_memo
+            index.search_rows(q, 8, use_visibility=True, prefetch=96)
+            assert ("exact", qf.tobytes()) in index._memo
             for k in (8, 32, 45, 96):
                 rows, scores = index.search_rows(q, k, prefetch=96)
-                dist, fresh = index.kdtree.query(q.reshape(-1).astype(np.float32), k=k)
+                dist, fresh = index.kdtree.query(qf, k=k)
                 np.testing.assert_array_equal(rows, fresh)
                 np.testing.assert_array_equal(scores, 1.0 - dist ** 2 / 22.0)
+                rows, scores = index.search_rows(q, k, use_visibility=True, prefetch=96)
+                fresh, fresh_scores = index._search_weighted(q, k, None, True)
+                np.testing.assert_array_equal(rows, fresh)
+                np.testing.assert_array_equal(scores, fresh_scores)
 
 
 def test_paper_tree_recall_is_measured(index16):

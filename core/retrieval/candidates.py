@@ -14,13 +14,14 @@ def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: Retrieva
     """Top-k projected-posture rows and their eq. 5 scores, best first."""
     q, w = sketch.directions, sketch.weights
     kind = index.resolve(st.index_kind, st.matrix_max_rows)
+    # The deepest pool a query asks for (the sequence search's), found at once.
+    deepest = max(st.candidate_pool_min,
+                  st.candidate_pool_factor * max(st.auto_pool, st.selected, st.candidates))
     if sketch.partial or (kind == "matrix" and st.weigh_foreshortening):
         # The matrix product scores the weighted eq. 5 exactly over every posture.
-        rows, scores = index.search_rows(q, k, weights=w, use_visibility=st.weigh_foreshortening)
+        rows, scores = index.search_rows(q, k, weights=w, use_visibility=st.weigh_foreshortening,
+                                         prefetch=deepest)
     else:
-        # The deepest pool a query asks for (the sequence search's), fetched at once.
-        deepest = max(st.candidate_pool_min,
-                      st.candidate_pool_factor * max(st.auto_pool, st.selected, st.candidates))
         rows, scores = index.search_rows(q, k, method=kind,
                                          paper_threshold=st.paper_tree_threshold,
                                          prefetch=deepest)

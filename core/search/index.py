@@ -26,8 +26,8 @@ from sketchmo.core.library.scan import Library
 
 Progress = Callable[[int, int, str], None]
 
-#: k-d tree answers remembered (a query's postures are searched a few times in a row).
-_TREE_MEMO_SIZE = 16
+#: Search answers remembered (a query's postures are searched a few times in a row).
+_MEMO_SIZE = 16
 
 
 @dataclass
@@ -81,8 +81,8 @@ class PostureIndex:
         self.weighted = np.asarray(weighted, dtype=np.float32)
         self._flat_vis = self.weighted.reshape(-1, 2 * N_LIMBS)
         self._paper = None
-        #: Recent k-d tree answers by query (see :meth:`search_rows`'s ``prefetch``).
-        self._tree_memo: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        #: Recent deep answers by query (see :meth:`search_rows`'s ``prefetch``).
+        self._memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- sizes ---------------------------------------------------------------------------
     @property
@@ -154,11 +154,11 @@ class PostureIndex:
         use_visibility : bool
             Weigh each database limb by its foreshortening too (matrix back end).
         prefetch : int
-            ``"exact"``: ask the tree for at least this many neighbours and remember the
+            ``"exact"`` and the matrix product: find at least this many and remember the
             answer, so that the next searches of the same query (a posture's candidates,
             then the sequence search's deeper pool) take a prefix instead of searching
-            again. A prefix is used only where no two of its distances tie (the tree
-            orders ties arbitrarily), so answers are those of a fresh search.
+            again. A prefix is used only where no two of its scores tie (both back ends
+            order ties in a way that depends on k), so answers are a fresh search's.
 
         Returns
         -------
@@ -170,14 +170,18 @@ class PostureIndex:
         q = np.asarray(query, dtype=np.float64).reshape(N_LIMBS, 2)
         k = int(min(max(k, 1), self.n_projected))
         plain = weights is None or np.all(np.asarray(weights) == 1.0)
-        if not plain or use_visibility:
-            return self._search_weighted(q, k, weights, use_visibility)
+        if not plain or use_visibility or method == "matrix":
+            w = None if plain else np.asarray(weights, dtype=np.float64)
+            key = ("matrix", q.tobytes(), None if w is None else w.tobytes(), use_visibility)
+            return self._remembered(key, k, prefetch, -1.0,
+                                    lambda depth: self._search_weighted(q, depth, w,
+                                                                        use_visibility))
         if method == "exact":
-            rows, dist = self._tree_search(q.reshape(-1).astype(np.float32), k, prefetch)
+            qf = q.reshape(-1).astype(np.float32)
+            rows, dist = self._remembered(("exact", qf.tobytes()), k, prefetch, 1.0,
+                                          lambda depth: self._tree_query(qf, depth))
             scores = 1.0 - dist ** 2 / (2.0 * N_LIMBS)
             return rows.astype(np.intp), scores
-        if method == "matrix":
-            return self._search_weighted(q, k, None, False)
         if method == "brute":
             sim = score_projected(self._flat.astype(np.float64), q)[:, 0]
             rows = np.argsort(-sim, kind="stable")[:k]
@@ -187,22 +191,26 @@ class PostureIndex:
             return rows, score_projected(self._flat[rows], q)[:, 0].astype(np.float64)
         raise ValueError(f"unknown index method {method!r} (exact, matrix, brute or paper)")
 
-    def _tree_search(self, q: np.ndarray, k: int, prefetch: int) -> tuple[np.ndarray, np.ndarray]:
-        """k nearest rows and their distances, through the memo of recent queries."""
-        key = q.tobytes()
-        hit = self._tree_memo.get(key)
+    def _remembered(self, key: tuple, k: int, prefetch: int, direction: float,
+                    search: Callable[[int], tuple[np.ndarray, np.ndarray]]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """``search(k)`` (rows and values, best first; values rise for ``direction`` 1,
+        fall for -1), answered from a remembered deeper search of the same key where
+        that gives the same answer: no two of the first k + 1 values tie."""
+        hit = self._memo.get(key)
         if hit is None or len(hit[0]) < min(k + 1, self.n_projected):
             # One more than asked: whether the next one ties with the last is seen.
-            depth = int(min(max(k, prefetch) + 1, self.n_projected))
-            dist, rows = self.kdtree.query(q, k=depth)
-            hit = np.atleast_1d(rows), np.atleast_1d(dist)
-            if len(self._tree_memo) >= _TREE_MEMO_SIZE:
-                self._tree_memo.pop(next(iter(self._tree_memo)))
-            self._tree_memo[key] = hit
-        rows, dist = hit
-        if np.all(np.diff(dist[:k + 1]) > 0):  # no tie inside or at the cut
-            return rows[:k], dist[:k]
-        # Tied distances: the tree's order among them depends on k, so ask for k itself.
+            hit = search(int(min(max(k, prefetch) + 1, self.n_projected)))
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.pop(next(iter(self._memo)))
+            self._memo[key] = hit
+        rows, values = hit
+        if np.all(direction * np.diff(values[:k + 1]) > 0):  # no tie inside or at the cut
+            return rows[:k], values[:k]
+        return search(k)  # ties: their order depends on k, so search for k itself
+
+    def _tree_query(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The k nearest rows of the k-d tree and their distances, nearest first."""
         dist, rows = self.kdtree.query(q, k=k)
         return np.atleast_1d(rows), np.atleast_1d(dist)
 
