@@ -295,3 +295,29 @@ def test_parallel_scan_equals_serial(shared, tmp_path):
     assert par.ids == [m.id for m in serial.motions]
     for a, b in zip(par.items, serial.motions):
         np.testing.assert_array_equal(a.body, b.body)
+
+
+def test_blas_threads_are_capped_before_and_after_numpy_loads():
+    """``[retrieval] blas_threads`` holds whether numpy is loaded yet (environment) or
+    already (threadpoolctl)."""
+    import subprocess
+    import sys
+
+    script = """
+import json, sys
+from sketchmo.app.cli.common import limit_blas_threads
+from sketchmo.core.config import load_config
+cfg = load_config()
+cfg["retrieval"]["blas_threads"] = 1
+if sys.argv[1] == "after":
+    import numpy
+limit_blas_threads(cfg)
+import numpy
+from threadpoolctl import threadpool_info
+print(json.dumps([i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]))
+"""
+    for when in ("before", "after"):
+        out = subprocess.run([sys.executable, "-c", script, when], capture_output=True,
+                             text=True, check=True).stdout
+        threads = json.loads(out)
+        assert threads and all(t == 1 for t in threads), (when, threads)
