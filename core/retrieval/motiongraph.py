@@ -165,6 +165,8 @@ class MotionGraph:
     edge_step: np.ndarray
 
     def __post_init__(self) -> None:
+        # The node count, once (a max over every frame: 1.4 ms at 2.3 M frames a call).
+        self._n_nodes = int(self.frame_cluster.max()) + 1 if len(self.frame_cluster) else 0
         # CSR adjacency: edges sorted by source (stable, so equal sources keep their order).
         order = np.argsort(self.edge_src, kind="stable")
         self._edge_of = order
@@ -175,7 +177,7 @@ class MotionGraph:
 
     @property
     def n_nodes(self) -> int:
-        return int(self.frame_cluster.max()) + 1 if len(self.frame_cluster) else 0
+        return self._n_nodes
 
     def _witnesses(self, csr_edges: list[int]) -> list[tuple[int, int, int]]:
         """(motion, t, t + step) of each edge (CSR positions) along a path."""
