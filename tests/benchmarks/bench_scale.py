@@ -128,16 +128,19 @@ def du_mb(folder: Path) -> float:
     return sum(f.stat().st_size for f in folder.rglob("*") if f.is_file()) / 2**20
 
 
-def run(python: str, library: Path, cache: Path, logs: list[Path], make_logs) -> dict:
+def run(python: str, library: Path, cache: Path, logs: list[Path], make_logs,
+        keep_cache: bool = False) -> dict:
     env = {**os.environ, "XDG_CACHE_HOME": str(cache)}
-    shutil.rmtree(cache, ignore_errors=True)
+    if not keep_cache:
+        shutil.rmtree(cache, ignore_errors=True)
     res: dict = {}
     cold = measure([python, "-m", "sketchmo.app.cli", "index", "--library", str(library),
                     "--json"], env)
     built = json.loads(cold["out"])
+    build = "index from the kept cache" if built["cached"] else "cold build"
     res.update({"motions": built["motions"], "frames": built["frames"],
                 "projected postures": built["projected_postures"],
-                "cold build s": cold["wall"], "cold build CPU s": cold["cpu"],
+                f"{build} s": cold["wall"], f"{build} CPU s": cold["cpu"],
                 "build peak RSS MB": cold["rss_mb"],
                 "cache MB": du_mb(cache)})
     for label, mode in (("warm load", "load"), ("GUI open (warm)", "gui")):
@@ -171,11 +174,13 @@ def run(python: str, library: Path, cache: Path, logs: list[Path], make_logs) ->
 
 def report(results: dict[str, dict]) -> None:
     names = list(results)
-    keys = [k for k in next(iter(results.values())) if k != "stages"]
+    # Every measure any run has (a kept cache's run has no cold build, another run may).
+    keys = list(dict.fromkeys(k for r in results.values() for k in r if k != "stages"))
     print(f"{'measure':<34}" + "".join(f"{n:>14}" for n in names) + f"{'target':>10}")
     for k in keys:
-        vals = "".join(f"{results[n][k]:>14,.3f}" if isinstance(results[n][k], float)
-                       else f"{results[n][k]:>14,}" for n in names)
+        cells = [results[n].get(k, "-") for n in names]
+        vals = "".join(f"{v:>14,.3f}" if isinstance(v, float) else
+                       f"{v:>14,}" if isinstance(v, int) else f"{v:>14}" for v in cells)
         target = TARGETS.get(k)
         print(f"{k:<34}{vals}{'' if target is None else f'{target:>10g}'}")
     print("\nper stage, ms (p50 / p95 / max):")
@@ -194,6 +199,10 @@ def main() -> None:
                     help="where the generated library goes (default: a temp folder)")
     ap.add_argument("--python", action="append", default=[], metavar="NAME=PYTHON",
                     help="also measure with another interpreter (e.g. before=/venv/bin/python)")
+    ap.add_argument("--cache", type=Path, default=None, metavar="DIR",
+                    help="keep each interpreter's cache under DIR/NAME and reuse it (the cold "
+                         "build is then measured only when that cache is empty): iterate on "
+                         "queries without a 5-minute build each time")
     args = ap.parse_args()
     copies, subjects, n_logs = (2, ["02"], 6) if args.quick else (args.copies, None, args.logs)
     tmp = Path(tempfile.mkdtemp(prefix="sketchmo-bench-scale-"))
@@ -211,7 +220,9 @@ def main() -> None:
         def make_logs(env: dict) -> list[Path]:
             return write_logs(sys.executable, library, tmp / "logs", n_logs, env)
 
-        results = {name: run(py, library, tmp / f"cache-{name}", logs, make_logs)
+        caches = args.cache or tmp
+        results = {name: run(py, library, caches / f"cache-{name}", logs, make_logs,
+                             keep_cache=args.cache is not None)
                    for name, py in interpreters.items()}
         report(results)
     finally:
