@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sketchmo.core.retrieval.results import Candidate, SequenceResult, SketchFeature, overlapping
-from sketchmo.core.retrieval.sequence import InMotionSearch, peaks
+from sketchmo.core.retrieval.sequence import InMotionSearch, segment_peaks
 
 
 @dataclass
@@ -33,51 +33,103 @@ def _collect_states(search: InMotionSearch, readings: list[list[SketchFeature]],
     accept = [st.accept(g) - st.dp_accept_slack for g in best_global]
     found: list[dict] = [{(idx.motion_index[c.motion], c.frame): (c.score, c.view) for c in sel}
                          for sel in selections]
-    for mi in motions:
-        scores, views = search.scores(mi, readings)
-        step = search.frame_step(mi)
-        sep = max(1, int(st.peak_separation_s * search.fps[mi] / step))
-        for j, (table, at) in enumerate(zip(found, peaks(scores, accept, sep,
-                                                         st.peaks_per_motion))):
-            sc = scores[j]
-            for f in at:
-                key = (mi, int(f) * step)
-                if float(sc[f]) > table.get(key, (-1.0, 0))[0]:
-                    table[key] = (float(sc[f]), int(views[j, f]))
-    if any(not table for table in found):
+    if not motions:
         return None
-    rows = [[(mi, f, s, v) for (mi, f), (s, v) in table.items()] for table in found]
-    return _States(*([np.array([r[k] for r in rs]) for rs in rows] for k in (0, 1, 3, 2)))
+    # Every motion scored in one product, the peaks of all motions found at once.
+    scores, views, starts = search.scores_of(motions, readings)
+    mi = np.asarray(motions, dtype=np.int64)
+    step = search.features.steps[mi].astype(np.int64)
+    sep = np.maximum(1, (st.peak_separation_s * search.fps[mi] / step).astype(np.int64))
+    rows, cols = segment_peaks(scores, np.asarray(accept), starts, sep, st.peaks_per_motion)
+    seg = np.searchsorted(starts, cols, side="right") - 1
+    p_motion, p_frame = mi[seg], (cols - starts[seg]) * step[seg]
+    p_score, p_view = scores[rows, cols].astype(np.float64), views[rows, cols].astype(np.int64)
+    out: list[list[np.ndarray]] = [[], [], [], []]
+    for j, table in enumerate(found):
+        at = np.flatnonzero(rows == j)
+        pm, pf, ps, pv = p_motion[at], p_frame[at], p_score[at], p_view[at]
+        # A peak on a candidate's frame replaces the candidate's score where it is higher;
+        # the other peaks follow the candidates, motion by motion, frame by frame.
+        known = np.zeros(len(at), dtype=bool)
+        for i in np.flatnonzero(np.isin(pm * (1 << 32) + pf,
+                                        [m * (1 << 32) + f for m, f in table])):
+            key = (int(pm[i]), int(pf[i]))
+            known[i] = True
+            if ps[i] > table[key][0]:
+                table[key] = (float(ps[i]), int(pv[i]))
+        if not table and not len(at):
+            return None
+        keys = list(table)
+        new = ~known
+        out[0].append(np.r_[np.array([k[0] for k in keys], dtype=np.int64), pm[new]])
+        out[1].append(np.r_[np.array([k[1] for k in keys], dtype=np.int64), pf[new]])
+        out[2].append(np.r_[np.array([table[k][1] for k in keys], dtype=np.int64), pv[new]])
+        out[3].append(np.r_[np.array([table[k][0] for k in keys], dtype=np.float64), ps[new]])
+    return _States(*out)
 
 
 def _transition_costs(search: InMotionSearch, s: _States) -> list[np.ndarray]:
-    """Cost from each state of sketch j-1 to each of sketch j, for j = 1 .. n-1."""
+    """Cost to each state of sketch j from each of sketch j-1, for j = 1 .. n-1: arrays
+    of shape (states of j, states of j-1), so the DP reduces along contiguous rows."""
     st, n_views = search.st, search.index.n_views
     costs = []
     for j in range(1, len(s.motion)):
         pm, pf, pv = s.motion[j - 1], s.frame[j - 1], s.view[j - 1]
         cm, cf, cv = s.motion[j], s.frame[j], s.view[j]
-        same = (pm[:, None] == cm[None, :]) & (cf[None, :] > pf[:, None])
-        gap = (cf[None, :] - pf[:, None]) / search.fps[cm][None, :]
-        # One camera draws the whole sequence: a change of view inside a motion costs.
-        dv = np.abs(pv[:, None] - cv[None, :]) % n_views
-        dv = np.minimum(dv, n_views - dv) * (2 * np.pi / n_views)
-        costs.append(np.where(same, st.gap_cost_per_s * gap + st.view_cost_per_rad * dv,
-                              st.splice_cost))
+        same = (cm[:, None] == pm[None, :]) & (cf[:, None] > pf[None, :])
+        inside = np.zeros(same.shape)
+        if st.gap_cost_per_s:  # (a zero cost adds exact zeros: skipped)
+            inside += st.gap_cost_per_s * ((cf[:, None] - pf[None, :]) / search.fps[cm][:, None])
+        if st.view_cost_per_rad:
+            # One camera draws the whole sequence: a change of view inside a motion costs.
+            dv = np.abs(cv[:, None] - pv[None, :]) % n_views
+            inside += st.view_cost_per_rad * (np.minimum(dv, n_views - dv) * (2 * np.pi / n_views))
+        costs.append(np.where(same, inside, st.splice_cost))
     return costs
 
 
-def _best_path(scores: list[np.ndarray], costs: list[np.ndarray]) -> tuple[list[int], float]:
-    value, back = scores[0], []
-    for j in range(1, len(scores)):
-        total = value[:, None] - costs[j - 1]
-        b = np.argmax(total, axis=0)
-        back.append(b)
-        value = total[b, np.arange(total.shape[1])] + scores[j]
-    path = [int(np.argmax(value))]
-    for j in range(len(scores) - 1, 0, -1):
-        path.append(int(back[j - 1][path[-1]]))
-    return path[::-1], float(value.max())
+class _ForwardPass:
+    """The DP's forward pass over the states, kept from one answer to the next.
+
+    After an answer its matches (and states near them) are masked (score -inf). Values
+    then never rise, so a state whose best predecessor was not changed keeps that
+    predecessor and its value: only the states downstream of a change are recomputed,
+    with the same arithmetic as a full pass (the same numbers, not an approximation).
+    """
+
+    def __init__(self, scores: list[np.ndarray], costs: list[np.ndarray]):
+        self.scores, self.costs = scores, costs
+        self.value, self.back = [scores[0]], []
+        for j in range(1, len(scores)):
+            b, v = self._rows(j, np.arange(len(scores[j])))
+            self.back.append(b)
+            self.value.append(v)
+
+    def _rows(self, j: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Best predecessor and value of the given states of sketch j."""
+        total = self.value[j - 1][None, :] - self.costs[j - 1][rows]  # (rows, states of j-1)
+        b = np.argmax(total, axis=1)
+        return b, total[np.arange(len(rows)), b] + self.scores[j][rows]
+
+    def best(self) -> tuple[list[int], float]:
+        path = [int(np.argmax(self.value[-1]))]
+        for j in range(len(self.scores) - 1, 0, -1):
+            path.append(int(self.back[j - 1][path[-1]]))
+        return path[::-1], float(self.value[-1].max())
+
+    def mask(self, masked: list[np.ndarray]) -> None:
+        """Give the states ``masked[j]`` of each sketch j the score -inf."""
+        for sc, m in zip(self.scores, masked):
+            sc[m] = -np.inf  # value[0] is scores[0]: masked with it
+        changed = np.zeros(len(self.scores[0]), dtype=bool)
+        changed[masked[0]] = True
+        for j in range(1, len(self.scores)):
+            redo = changed[self.back[j - 1]]  # best predecessor changed
+            redo[masked[j]] = True
+            rows = np.flatnonzero(redo)
+            if len(rows):
+                self.back[j - 1][rows], self.value[j][rows] = self._rows(j, rows)
+            changed = redo
 
 
 def _result_from_path(search: InMotionSearch, s: _States, path: list[int]) -> SequenceResult:
@@ -108,16 +160,16 @@ def global_ordering(search: InMotionSearch, readings: list[list[SketchFeature]],
     costs = _transition_costs(search, s)
     window = search.st.alternative_exclusion_s
     results: list[SequenceResult] = []
-    sc = [x.astype(np.float64) for x in s.score]
+    forward = _ForwardPass([x.astype(np.float64) for x in s.score], costs)
     for _ in range(3 * max_results):
-        path, total = _best_path(sc, costs)
+        path, total = forward.best()
         if not np.isfinite(total) or total < -n:
             break
         res = _result_from_path(search, s, path)
-        for j, p in enumerate(path):
-            near = ((s.motion[j] == s.motion[j][p])
-                    & (np.abs(s.frame[j] - s.frame[j][p]) <= window * search.fps[s.motion[j][p]]))
-            sc[j] = np.where(near, -np.inf, sc[j])
+        forward.mask([np.flatnonzero(
+            (s.motion[j] == s.motion[j][p])
+            & (np.abs(s.frame[j] - s.frame[j][p]) <= window * search.fps[s.motion[j][p]]))
+            for j, p in enumerate(path)])
         if any(overlapping(res, other) for other in results):
             continue
         res.score = total / n

@@ -26,6 +26,9 @@ from sketchmo.core.library.scan import Library
 
 Progress = Callable[[int, int, str], None]
 
+#: Search answers remembered (a query's postures are searched a few times in a row).
+_MEMO_SIZE = 16
+
 
 @dataclass
 class MotionInfo:
@@ -78,6 +81,8 @@ class PostureIndex:
         self.weighted = np.asarray(weighted, dtype=np.float32)
         self._flat_vis = self.weighted.reshape(-1, 2 * N_LIMBS)
         self._paper = None
+        #: Recent deep answers by query (see :meth:`search_rows`'s ``prefetch``).
+        self._memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- sizes ---------------------------------------------------------------------------
     @property
@@ -132,7 +137,8 @@ class PostureIndex:
 
     def search_rows(self, query: np.ndarray, k: int, method: str = "exact",
                     weights: np.ndarray | None = None, use_visibility: bool = False,
-                    paper_threshold: float = 0.3) -> tuple[np.ndarray, np.ndarray]:
+                    paper_threshold: float = 0.3, prefetch: int = 0
+                    ) -> tuple[np.ndarray, np.ndarray]:
         """Top-k projected postures for one sketch feature.
 
         Parameters
@@ -147,6 +153,12 @@ class PostureIndex:
             always run on the matrix back end (exact).
         use_visibility : bool
             Weigh each database limb by its foreshortening too (matrix back end).
+        prefetch : int
+            ``"exact"`` and the matrix product: find at least this many and remember the
+            answer, so that the next searches of the same query (a posture's candidates,
+            then the sequence search's deeper pool) take a prefix instead of searching
+            again. A prefix is used only where no two of its scores tie (both back ends
+            order ties in a way that depends on k), so answers are a fresh search's.
 
         Returns
         -------
@@ -158,15 +170,18 @@ class PostureIndex:
         q = np.asarray(query, dtype=np.float64).reshape(N_LIMBS, 2)
         k = int(min(max(k, 1), self.n_projected))
         plain = weights is None or np.all(np.asarray(weights) == 1.0)
-        if not plain or use_visibility:
-            return self._search_weighted(q, k, weights, use_visibility)
+        if not plain or use_visibility or method == "matrix":
+            w = None if plain else np.asarray(weights, dtype=np.float64)
+            key = ("matrix", q.tobytes(), None if w is None else w.tobytes(), use_visibility)
+            return self._remembered(key, k, prefetch, -1.0,
+                                    lambda depth: self._search_weighted(q, depth, w,
+                                                                        use_visibility))
         if method == "exact":
-            dist, rows = self.kdtree.query(q.reshape(-1).astype(np.float32), k=k)
-            rows = np.atleast_1d(rows)
-            scores = 1.0 - np.atleast_1d(dist) ** 2 / (2.0 * N_LIMBS)
+            qf = q.reshape(-1).astype(np.float32)
+            rows, dist = self._remembered(("exact", qf.tobytes()), k, prefetch, 1.0,
+                                          lambda depth: self._tree_query(qf, depth))
+            scores = 1.0 - dist ** 2 / (2.0 * N_LIMBS)
             return rows.astype(np.intp), scores
-        if method == "matrix":
-            return self._search_weighted(q, k, None, False)
         if method == "brute":
             sim = score_projected(self._flat.astype(np.float64), q)[:, 0]
             rows = np.argsort(-sim, kind="stable")[:k]
@@ -175,6 +190,29 @@ class PostureIndex:
             rows = self.paper_tree.search(q, k, threshold=paper_threshold)
             return rows, score_projected(self._flat[rows], q)[:, 0].astype(np.float64)
         raise ValueError(f"unknown index method {method!r} (exact, matrix, brute or paper)")
+
+    def _remembered(self, key: tuple, k: int, prefetch: int, direction: float,
+                    search: Callable[[int], tuple[np.ndarray, np.ndarray]]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """``search(k)`` (rows and values, best first; values rise for ``direction`` 1,
+        fall for -1), answered from a remembered deeper search of the same key where
+        that gives the same answer: no two of the first k + 1 values tie."""
+        hit = self._memo.get(key)
+        if hit is None or len(hit[0]) < min(k + 1, self.n_projected):
+            # One more than asked: whether the next one ties with the last is seen.
+            hit = search(int(min(max(k, prefetch) + 1, self.n_projected)))
+            if len(self._memo) >= _MEMO_SIZE:
+                self._memo.pop(next(iter(self._memo)))
+            self._memo[key] = hit
+        rows, values = hit
+        if np.all(direction * np.diff(values[:k + 1]) > 0):  # no tie inside or at the cut
+            return rows[:k], values[:k]
+        return search(k)  # ties: their order depends on k, so search for k itself
+
+    def _tree_query(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The k nearest rows of the k-d tree and their distances, nearest first."""
+        dist, rows = self.kdtree.query(q, k=k)
+        return np.atleast_1d(rows), np.atleast_1d(dist)
 
     def _search_weighted(self, q, k, weights, use_visibility):
         if use_visibility:
