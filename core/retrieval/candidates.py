@@ -34,12 +34,6 @@ def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: Retrieva
 #: Limb permutation exchanging the figure's two legs only (its arms stay).
 LEGS_SWAPPED = np.array([MIRROR_LIMBS[i] if any("knee" in j for j in LIMBS[i]) else i
                          for i in range(len(LIMBS))], dtype=np.intp)
-#: Score (eq. 5, 0..1) by which a reading pairing the arms with the legs as drawn (the
-#: earlier-drawn arm with the earlier-drawn leg) is preferred, within a rank, to one
-#: pairing them the other way. Measured on the tuning subjects (bench_drawing.py
-#: --subjects 02,05,14,49): 0.002 (about a third of the median score gap between the two
-#: pairings' best matches) raised top-1 of "torso in two" 87 -> 91 %, "any order" 92 -> 93.
-AS_DRAWN_PAIRING_BONUS = 0.002
 
 
 def both_readings(sketch: SketchFeature, st: RetrievalSettings) -> bool:
@@ -95,7 +89,7 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
         # by score alone let near-copies of one reading push the others out of the first
         # few. The arms and legs paired as drawn are a little more likely.
         rank = np.concatenate([np.arange(len(r)) for r, _ in found])
-        bonus = np.array([0.0 if lg else AS_DRAWN_PAIRING_BONUS for _, lg in kinds])[which]
+        bonus = np.array([0.0 if lg else st.as_drawn_pairing_bonus for _, lg in kinds])[which]
         order = np.lexsort((-(scores + bonus), rank))
         rows, scores, which = rows[order], scores[order], which[order]
     kp, view = np.divmod(rows, index.n_views)

@@ -29,6 +29,7 @@ class RetrievalSettings:
     gap_cost_per_s: float
     view_cost_per_rad: float
     rank_splice_penalty: float
+    as_drawn_pairing_bonus: float
     motion_store_size: int
     index_kind: str
     matrix_max_rows: int
@@ -57,6 +58,7 @@ class RetrievalSettings:
             splice_cost=float(r["splice_cost"]), gap_cost_per_s=float(r["gap_cost_per_s"]),
             view_cost_per_rad=float(r["view_cost_per_rad"]),
             rank_splice_penalty=float(r["rank_splice_penalty"]),
+            as_drawn_pairing_bonus=float(r["as_drawn_pairing_bonus"]),
             motion_store_size=int(r["motion_store_size"]),
             index_kind=str(i["kind"]), matrix_max_rows=int(i["matrix_max_rows"]),
             paper_tree_threshold=float(i["paper_tree_threshold"]),
