@@ -1,33 +1,31 @@
 """Phase 1 of sketch understanding: clean one pen stroke.
 
 Non-finite and absurd samples are dropped, a pen at rest is thinned, and the stroke is
-smoothed with a parametric smoothing spline and resampled evenly by arc length. The pen's
-first and last samples are put back as the ends (joints sit where the pen went down and
-up). Only positions are used: time and pressure are not carried along.
+smoothed lightly (a [1, 2, 1] / 4 filter over the pen's samples, its ends kept: joints sit
+where the pen went down and up) and resampled evenly by arc length. Only positions are
+used: time and pressure are not carried along.
+
+All strokes of a posture are cleaned together (:func:`clean_strokes`): laid end to end in
+one array, so that each step is one numpy operation for the posture, not one per stroke.
 """
 from __future__ import annotations
 
-import warnings as _pywarnings
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import (arc_length, linspace_to, points_at, resample_count,
-                                         turning_angle_deg)
+from sketchmo.core.sketch.curves import norms, resample_count, turning_angle_deg
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
 #: Most points a resampled stroke gets: a scribble across the canvas must not cost seconds
 #: (the corner fit is quadratic in it).
 MAX_POINTS = 400
-#: A spline through jittery, unevenly spaced samples can swing far out: it is refused when
-#: it leaves the samples' box by more than this many px or is longer than the polyline by
-#: this factor (plus the margin).
-_SPLINE_MARGIN_PX = 3.0
-_SPLINE_MAX_STRETCH = 1.25
+#: Strokes of fewer samples are not smoothed (their samples are their corners).
+_MIN_SMOOTH_SAMPLES = 4
 
 
 #: A scribble: its path is this many times its extent, or it turns this many degrees in all
@@ -57,78 +55,138 @@ def as_points(stroke: Any) -> np.ndarray:
     return xy[:, :2]
 
 
-def smooth_resample(xy: np.ndarray, step: float, smoothing: float) -> np.ndarray:
-    """Smooth a stroke with a parametric smoothing spline and resample it by arc length.
+def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
+                          step: float, passes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Smooth and resample many strokes laid end to end in one array (see
+    :func:`smooth_resample`).
 
     Parameters
     ----------
-    xy : array, shape (n, 2)
+    xy : array, shape (N, 2)
+        The strokes' samples, one stroke after the other.
+    first, counts : arrays of int, shape (S,)
+        Where each stroke starts in ``xy`` and how many samples it has (at least 2).
+    step : float
+        Resampling step in px.
+    passes : int
+        Passes of the [1, 2, 1] / 4 filter (strokes of 4 samples or more).
+
+    Returns
+    -------
+    pts : array, shape (M, 2)
+        The resampled strokes, one after the other.
+    out_first : array of int, shape (S,)
+        Where each starts in ``pts``.
+    lengths : array, shape (S,)
+        Arc length of each resampled stroke.
+    """
+    last = first + counts - 1
+    inner = np.ones(len(xy), dtype=bool)          # smoothed: not an end, stroke long enough
+    inner[first] = inner[last] = False
+    inner[np.repeat(counts < _MIN_SMOOTH_SAMPLES, counts)] = False
+    sm = xy
+    for _ in range(passes):
+        # Why a binomial filter and not the smoothing spline it replaces: as good on every
+        # measured way of drawing (bench_drawing.py, bench_sketch.py) at a fraction of the
+        # cost, and numpy only (scipy.interpolate cost 0.15 s of a CLI start).
+        nxt = sm.copy()
+        nxt[1:-1] = 0.25 * (sm[:-2] + sm[2:]) + 0.5 * sm[1:-1]
+        sm = np.where(inner[:, None], nxt, xy)
+    # One arc-length axis for all: each stroke starts one unit after the previous ends.
+    seg = np.empty(len(sm))
+    seg[0] = 0.0
+    seg[1:] = norms(sm[1:] - sm[:-1])
+    seg[first] = 1.0
+    along = np.cumsum(seg)
+    total = along[last] - along[first]
+    m = np.minimum(np.maximum(np.ceil(total / max(step, 1e-6) - 1e-9).astype(np.intp) + 1, 2),
+                   MAX_POINTS)
+    out_first = np.zeros(len(m), dtype=np.intp)
+    np.cumsum(m[:-1], out=out_first[1:])
+    k = np.arange(int(m.sum())) - np.repeat(out_first, m)          # index within its stroke
+    targets = np.repeat(along[first], m) + k * np.repeat(total / (m - 1), m)
+    out_last = out_first + m - 1
+    targets[out_last] = along[last]
+    pts = np.empty((len(targets), 2))
+    pts[:, 0] = np.interp(targets, along, sm[:, 0])
+    pts[:, 1] = np.interp(targets, along, sm[:, 1])
+    pts[out_first], pts[out_last] = xy[first], xy[last]     # exactly the pen's ends
+    d = np.empty(len(pts))
+    d[0] = 0.0
+    d[1:] = norms(pts[1:] - pts[:-1])
+    d[out_first] = 0.0
+    lengths = np.add.reduceat(d, out_first)
+    return pts, out_first, lengths
+
+
+def smooth_resample(xy: np.ndarray, step: float, passes: int = 1) -> np.ndarray:
+    """Smooth a stroke lightly and resample it evenly by arc length.
+
+    Parameters
+    ----------
+    xy : array, shape (n, 2), n >= 2
         Finite samples, consecutive duplicates removed.
     step : float
         Resampling step in pixels.
-    smoothing : float
-        Spline smoothing per point in px² (scipy ``splprep`` ``s = smoothing * n``).
+    passes : int
+        Passes of a [1, 2, 1] / 4 filter over the samples, the ends kept (none with 3
+        samples or fewer: they are the stroke's corners).
 
     Returns
     -------
     array, shape (m, 2), m >= 2
-        With 3 samples or fewer the polyline itself (its samples are its corners).
+        From ``xy[0]`` to ``xy[-1]``, ``step`` apart or a little less (at most
+        :data:`MAX_POINTS` points).
     """
-    n = len(xy)
-    u = arc_length(xy)
-    u_len = float(u[-1])
-    u = u / u_len
-    dense_u = linspace_to(1.0, max(4 * n, 120))
-    dense = None
-    if n >= 4:
-        # Imported here, not at the top: scipy.interpolate costs ~0.3 s of every process
-        # that imports the labeller, most of which never label a stroke.
-        from scipy import interpolate
-        try:
-            with _pywarnings.catch_warnings():
-                _pywarnings.simplefilter("ignore")  # FITPACK's "s too small" chatter
-                tck, _ = interpolate.splprep([xy[:, 0], xy[:, 1]], u=u, k=3,
-                                             s=float(smoothing) * n)
-            dense = np.empty((len(dense_u), 2))
-            dense[:, 0], dense[:, 1] = interpolate.splev(dense_u, tck)
-            lo, hi = xy.min(axis=0) - _SPLINE_MARGIN_PX, xy.max(axis=0) + _SPLINE_MARGIN_PX
-            s = arc_length(dense)
-            # Inside the box (NaN and inf are not) and not much longer than the samples.
-            if (not ((dense >= lo).all() and (dense <= hi).all())
-                    or float(s[-1]) > _SPLINE_MAX_STRETCH * u_len + 5.0):
-                dense = None
-        except (ValueError, TypeError, SystemError):
-            dense = None  # degenerate input: fall back to the raw polyline
-    if dense is None:
-        dense = points_at(xy, u, dense_u)
-        s = arc_length(dense)
-    m = min(max(int(np.ceil(s[-1] / max(step, 1e-6) - 1e-9)) + 1, 2), MAX_POINTS)
-    return points_at(dense, s, linspace_to(float(s[-1]), m))
+    xy = np.asarray(xy, dtype=np.float64)
+    return _smooth_resample_many(xy, np.array([0]), np.array([len(xy)]), step, passes)[0]
 
 
 def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     """Mask keeping a sample only if it is at least ``gap`` px (city block) from the last
     kept one, and always the last: a pen at rest jitters in place, which an interpolating
-    spline would turn into loops."""
+    spline would turn into loops.
+
+    Parameters
+    ----------
+    xy : array, shape (n, 2)
+
+    Returns
+    -------
+    array of bool, shape (n,)
+    """
     n = len(xy)
-    keep = np.zeros(n, dtype=bool)
+    keep = np.ones(n, dtype=bool)
     if n == 0:
         return keep
-    step = np.abs(np.diff(xy, axis=0)).sum(axis=1)
-    if (step >= gap).all():
-        keep[:] = True      # the usual pen in motion: nothing to thin
-        return keep
-    # Sequential (each sample against the last kept one), on Python floats: a numpy
-    # scalar per sample costs more than the test.
+    step = np.abs(xy[1:] - xy[:-1]).sum(axis=1)
+    short = (np.flatnonzero(step < gap) + 1).tolist()
+    if not short:
+        return keep         # the usual pen in motion: nothing to thin
+    # Sequential (each sample against the last kept one), but only where it can matter:
+    # after a kept sample, every sample a full gap from its predecessor is kept, so the
+    # loop jumps from one short step to the next (Python floats: a numpy scalar per
+    # sample costs more than the test).
     pts = xy.tolist()
-    kept = [0]
-    lx, ly = pts[0]
-    for i in range(1, n):
+    dropped: list[int] = []
+    at, i, prev_kept = 0, 1, True
+    lx = ly = 0.0
+    while i < n:
+        if prev_kept:
+            while at < len(short) and short[at] < i:
+                at += 1
+            if at == len(short):
+                break
+            i = short[at]
+            lx, ly = pts[i - 1]     # kept: a full gap on from a kept sample
         x, y = pts[i]
         if abs(x - lx) + abs(y - ly) >= gap:
-            kept.append(i)
-            lx, ly = x, y
-    keep[kept] = True
+            lx, ly, prev_kept = x, y, True
+        else:
+            dropped.append(i)
+            prev_kept = False
+        i += 1
+    keep[dropped] = False
     if n > 1 and not keep[-1]:
         # The stroke's end matters more than the sample before it: it replaces it
         # (keeping both, a hair apart, makes the spline swing wildly).
@@ -175,28 +233,79 @@ class CleanStroke:
                 > SCRIBBLE_TURN_DEG)
 
 
-def clean_stroke(stroke: Any, i: int, cfg: Mapping[str, Any], min_len: float,
-                 warns: list[str]) -> CleanStroke | None:
-    """Clean stroke ``i``; None (with a warning) if it has no usable samples.
+def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float,
+                  warns: list[str]) -> list[CleanStroke | None]:
+    """Clean the strokes of one posture; None (with a warning) for one without usable
+    samples.
 
     A stroke shorter than ``min_len`` px comes back as a dot (one point: its mean), which
     the figure reader may take as a head; it does not warn here.
+
+    Parameters
+    ----------
+    strokes : sequence of Stroke or array (n, 2)
+    cfg : the ``[sketch]`` settings
+    min_len : float
+    warns : list of str
+        Warnings are appended to it.
+
+    Returns
+    -------
+    list of CleanStroke or None, one per stroke
     """
-    xy = as_points(stroke)
-    with np.errstate(invalid="ignore"):
-        finite = (np.abs(xy) < MAX_COORD).all(axis=1)
-    if not finite.all():
-        bad = int((~finite).sum())
-        warns.append(f"stroke {i + 1}: {bad} sample{'s' if bad > 1 else ''} with invalid "
-                     f"coordinates left out")
-        xy = xy[finite]
-    if len(xy) == 0:
-        warns.append(f"stroke {i + 1} has no usable samples: draw it again")
-        return None
-    xy = xy[thin(xy, float(cfg["min_sample_gap_px"]))]
-    raw_len = float(arc_length(xy)[-1])
-    if raw_len < min_len:
-        return CleanStroke(i, xy.mean(axis=0, keepdims=True), 0.0, xy)
-    pts = smooth_resample(xy, float(cfg["resample_px"]), float(cfg["smoothing"]))
-    pts[0], pts[-1] = xy[0], xy[-1]
-    return CleanStroke(i, pts, float(arc_length(pts)[-1]), xy)
+    gap = float(cfg["min_sample_gap_px"])
+    xys = []
+    for i, stroke in enumerate(strokes):
+        xy = as_points(stroke)
+        with np.errstate(invalid="ignore"):
+            finite = (np.abs(xy) < MAX_COORD).all(axis=1)
+        if not finite.all():
+            bad = int((~finite).sum())
+            warns.append(f"stroke {i + 1}: {bad} sample{'s' if bad > 1 else ''} with invalid "
+                         f"coordinates left out")
+            xy = xy[finite]
+        if len(xy) == 0:
+            warns.append(f"stroke {i + 1} has no usable samples: draw it again")
+        xys.append(xy)
+    out: list[CleanStroke | None] = [None] * len(xys)
+    todo = [i for i, xy in enumerate(xys) if len(xy)]
+    if not todo:
+        return out
+    raws = [xys[i] for i in todo]
+    counts = np.array([len(xy) for xy in raws])
+    allxy = np.concatenate(raws)
+    first = np.zeros(len(raws), dtype=np.intp)
+    np.cumsum(counts[:-1], out=first[1:])
+    # Thinning is sequential, but only strokes with a step shorter than the gap need it.
+    step = np.empty(len(allxy))
+    step[0] = np.inf
+    step[1:] = np.abs(allxy[1:] - allxy[:-1]).sum(axis=1)
+    step[first] = np.inf
+    short = np.add.reduceat((step < gap).astype(np.intp), first) > 0
+    if short.any():
+        raws = [xy[thin(xy, gap)] if s else xy for xy, s in zip(raws, short.tolist())]
+        counts = np.array([len(xy) for xy in raws])
+        allxy = np.concatenate(raws)
+        first[1:] = np.cumsum(counts[:-1])
+    seg = np.zeros(len(allxy))
+    seg[1:] = norms(allxy[1:] - allxy[:-1])
+    seg[first] = 0.0
+    raw_len = np.add.reduceat(seg, first)
+    lines = (raw_len >= min_len) & (counts >= 2)
+    line_ids = np.flatnonzero(lines)
+    if len(line_ids):
+        if len(line_ids) < len(raws):       # leave the dots out
+            allxy = np.concatenate([raws[j] for j in line_ids.tolist()])
+            first = np.zeros(len(line_ids), dtype=np.intp)
+            np.cumsum(counts[line_ids][:-1], out=first[1:])
+        pts, out_first, lengths = _smooth_resample_many(
+            allxy, first, counts[line_ids], float(cfg["resample_px"]),
+            int(cfg["smoothing_passes"]))
+        bounds = np.append(out_first, len(pts)).tolist()
+        for k, j in enumerate(line_ids.tolist()):
+            i = todo[j]
+            out[i] = CleanStroke(i, pts[bounds[k]:bounds[k + 1]], float(lengths[k]), raws[j])
+    for j in np.flatnonzero(~lines).tolist():
+        i = todo[j]
+        out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
+    return out

@@ -35,7 +35,7 @@ import numpy as np
 from sketchmo.core.model.body import JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
-from sketchmo.core.sketch.clean import (CleanStroke, SketchError, as_points, clean_stroke,
+from sketchmo.core.sketch.clean import (CleanStroke, SketchError, as_points, clean_strokes,
                                         smooth_resample)
 from sketchmo.core.sketch.figure import Figure, place_joints
 from sketchmo.core.sketch.curves import arc_length
@@ -232,7 +232,7 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     # Never below 2 px: a stroke must have a direction, whatever the canvas.
     min_len = max(float(cfg["min_stroke_fraction"]) * diag, 2.0)
     warns: list[str] = []
-    cleaned = [clean_stroke(s, i, cfg, min_len, warns) for i, s in enumerate(raw)]
+    cleaned = clean_strokes(raw, cfg, min_len, warns)
     usable = [c for c in cleaned if c is not None]
     size = max(_diagonal([c.pts for c in usable]), 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None

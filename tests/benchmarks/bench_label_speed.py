@@ -193,7 +193,7 @@ def main() -> None:
             for d in sel:
                 label_posture(d["strokes"], cfg, canvas=CANVAS)
         prof.disable()
-        pstats.Stats(prof).sort_stats("cumulative").print_stats(45)
+        pstats.Stats(prof).sort_stats(os.environ.get("SORT", "cumulative")).print_stats(int(os.environ.get("NSTAT", "45")))
         return
     runs: dict[str, list[dict]] = {}
     if args.baseline is None:
