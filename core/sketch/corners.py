@@ -223,6 +223,82 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     return k
 
 
+def _residuals_many(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[np.ndarray]:
+    """:func:`polyline_residuals` of several polylines at once, each at its own candidate
+    corners (interior indices): one padded computation instead of one per polyline.
+
+    Returns
+    -------
+    list of arrays, shape (K_i,)
+        The residual of each candidate of polyline i.
+    """
+    n_of = [len(p) for p in polys]
+    n_max, k_max = max(n_of), max(len(c) for c in cands)
+    pad = np.empty((len(polys), n_max, 2))
+    k = np.zeros((len(polys), k_max), dtype=np.intp)
+    for i, (p, c) in enumerate(zip(polys, cands)):
+        pad[i, :len(p)] = p
+        pad[i, len(p):] = p[-1]
+        k[i, :len(c)] = c
+        k[i, len(c):] = c[-1]
+    rows = np.arange(len(polys))[:, None]
+    last = np.array(n_of) - 1
+    px, py = pad[:, None, :, 0], pad[:, None, :, 1]                 # (L, 1, N)
+    cx, cy = pad[rows, k, 0][..., None], pad[rows, k, 1][..., None]  # (L, K, 1)
+    j = np.arange(n_max)[None, None, :]
+    on_first = j <= k[..., None]                                     # (L, K, N)
+    sx, sy = pad[:, 0, 0, None, None], pad[:, 0, 1, None, None]
+    ex, ey = pad[rows, last[:, None], 0][..., None], pad[rows, last[:, None], 1][..., None]
+    ax, ay = np.where(on_first, sx, cx), np.where(on_first, sy, cy)
+    dx, dy = np.where(on_first, cx, ex) - ax, np.where(on_first, cy, ey) - ay
+    d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
+    d2 *= j < last[:, None, None] + 1               # the padding adds nothing
+    res = d2.sum(axis=2)
+    return [res[i, :len(c)] for i, c in enumerate(cands)]
+
+
+def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
+                      coarse: int = 32) -> list[int | None]:
+    """:func:`find_limb_corner` (method "polyline") of several limbs at once.
+
+    Parameters
+    ----------
+    limbs : list of arrays, shape (n_i, 2)
+        Each from the trunk end to the hand / foot.
+    min_bend_deg : float
+        The chosen corner must turn start -> corner -> end by at least this much.
+    coarse : int
+        Candidates of the first, coarse search on a long limb (see
+        :func:`_coarse_to_fine_corner`: the same answers).
+
+    Returns
+    -------
+    list of int or None
+        Index into each limb; None if it is straight or has fewer than 3 points.
+    """
+    out: list[int | None] = [None] * len(limbs)
+    todo = [i for i, p in enumerate(limbs) if len(p) >= 3]
+    if not todo:
+        return out
+    polys = [np.asarray(limbs[i], dtype=np.float64) for i in todo]
+    # First pass: every interior point of a short limb, a strided few of a long one.
+    strides = [int(np.ceil(len(p) / coarse)) if len(p) > coarse + 8 else 0 for p in polys]
+    cands = [np.arange(st, len(p) - 1, st) if st else np.arange(1, len(p) - 1)
+             for p, st in zip(polys, strides)]
+    best = [int(c[np.argmin(r)]) for c, r in zip(cands, _residuals_many(polys, cands))]
+    # Second pass, long limbs only: every point within a stride of the coarse best.
+    fine = [i for i, st in enumerate(strides) if st]
+    if fine:
+        near = [np.arange(max(1, best[i] - strides[i]),
+                          min(len(polys[i]) - 1, best[i] + strides[i] + 1)) for i in fine]
+        for i, c, r in zip(fine, near, _residuals_many([polys[i] for i in fine], near)):
+            best[i] = int(c[np.argmin(r)])
+    for i, p, k in zip(todo, polys, best):
+        if bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg:
+            out[i] = k
+    return out
+
+
 def _coarse_to_fine_corner(p: np.ndarray, coarse: int = 32) -> int:
     """argmin of :func:`polyline_residuals`, searched on about ``coarse`` evenly spaced
     candidates first and then refined around the best on every point: the same answer for

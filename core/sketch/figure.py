@@ -23,7 +23,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS
-from sketchmo.core.sketch.corners import find_limb_corner
+from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import arc_length, nearest_on_polyline, norm, norms, point_at
 
 #: Cost (in trunk lengths) of reading a limb against its drawing direction, and of reading
@@ -61,29 +61,6 @@ class Figure:
     s_neck: float | None = None
 
 
-def orient_limb_cost(pts: np.ndarray, anchor: np.ndarray, scale: float) -> tuple[float, bool]:
-    """Best (cost, reversed) for a limb whose start must lie near the points ``anchor``."""
-    d0 = float(norms(anchor - pts[0]).min())
-    d1 = float(norms(anchor - pts[-1]).min())
-    fwd, rev = d0 / scale, d1 / scale + _REVERSE_LIMB_COST
-    return (fwd, False) if fwd <= rev else (rev, True)
-
-
-def head_is_last(torso: np.ndarray, limbs: dict[str, np.ndarray], scale: float) -> bool:
-    """True if the trunk's *last* point is the head (it was drawn pelvis -> head)."""
-    s = arc_length(torso)
-    f = s / max(s[-1], 1e-12)
-    costs = []
-    for last in (False, True):
-        upper = torso[f >= 1.0 - UPPER_TORSO] if last else torso[f <= UPPER_TORSO]
-        pelvis = torso[:1] if last else torso[-1:]
-        c = _REVERSE_TORSO_COST if last else 0.0
-        for role, pts in limbs.items():
-            c += orient_limb_cost(pts, upper if "arm" in role else pelvis, scale)[0]
-        costs.append(c)
-    return costs[1] < costs[0]
-
-
 def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray,
                     lo: float, hi: float) -> np.ndarray:
     """Arc lengths where the polyline crosses the line p0 + v (p1 - p0), v in [lo, hi]."""
@@ -117,18 +94,78 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
     return nearest_on_polyline(np.mean(starts, axis=0), torso)[1]
 
 
+def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
+                  ) -> tuple[bool, np.ndarray, list[bool]]:
+    """Which trunk end is the head, and which limbs to read from their last point.
+
+    All limbs decide the trunk together: each limb costs the distance (in trunk lengths)
+    from its start to where it belongs -- an arm to the nearest point of the upper trunk
+    (:data:`UPPER_TORSO`), a leg to the pelvis end -- its start being whichever end is
+    cheaper, reading it backwards costing :data:`_REVERSE_LIMB_COST` more; the trunk read
+    pelvis -> head costs :data:`_REVERSE_TORSO_COST` more. One table of distances from
+    every limb end to every trunk point serves both orientations.
+
+    Parameters
+    ----------
+    torso : array, shape (m, 2)
+    limbs : dict role -> array (k, 2)
+
+    Returns
+    -------
+    head_last : bool
+        The trunk's *last* point is the head (it was drawn pelvis -> head).
+    s_t : array, shape (m,)
+        Arc length along the trunk as oriented (head first).
+    reverse : list of bool, one per limb in ``limbs`` order
+        Read the limb from its last point (so that it starts at the trunk so oriented).
+    """
+    s = arc_length(torso)
+    scale = max(float(s[-1]), 1e-6)
+    if not limbs:
+        return False, s, []
+    f = s / max(s[-1], 1e-12)
+    pts = list(limbs.values())
+    is_arm = ["arm" in r for r in limbs]
+    ends = np.array([[p[0], p[-1]] for p in pts])                    # (L, 2, 2)
+    dist = norms(ends[:, :, None, :] - torso[None, None])             # (L, 2, m)
+    inf = np.inf
+
+    def costs(upper: np.ndarray, pelvis: int) -> list[tuple[float, float]]:
+        """(forwards, reversed) cost of each limb."""
+        near_upper = np.where(upper, dist, inf).min(axis=2).tolist()
+        at_pelvis = dist[:, :, pelvis].tolist()
+        out = []
+        for arm, up, pel in zip(is_arm, near_upper, at_pelvis):
+            d0, d1 = up if arm else pel
+            out.append((d0 / scale, d1 / scale + _REVERSE_LIMB_COST))
+        return out
+
+    total = []
+    for last in (False, True):
+        c = _REVERSE_TORSO_COST if last else 0.0
+        for fwd, rev in costs(f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO,
+                              0 if last else -1):
+            c += fwd if fwd <= rev else rev
+        total.append(c)
+    head_last = total[1] < total[0]
+    if head_last:
+        torso = torso[::-1]
+        dist = dist[:, :, ::-1]
+        s = arc_length(torso)
+    reverse = [not fwd <= rev for fwd, rev in costs(s <= UPPER_TORSO * s[-1], -1)]
+    return head_last, s, reverse
+
+
 def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
                 cfg: Mapping[str, Any], warns: list[str]) -> None:
     """Head, neck, spine and pelvis on the trunk; orients ``torso`` and ``limbs`` in place
     (trunk head -> pelvis, limbs trunk -> far end)."""
-    scale = max(float(arc_length(torso)[-1]), 1e-6)
-    if head_is_last(torso, limbs, scale):
+    head_last, s_t, reverse = orient_figure(torso, limbs)
+    if head_last:
         torso = torso[::-1].copy()
-    s_t = arc_length(torso)
     L = s_t[-1]
-    upper = torso[s_t <= UPPER_TORSO * L]
-    for role in list(limbs):
-        if orient_limb_cost(limbs[role], upper if "arm" in role else torso[-1:], scale)[1]:
+    for role, rev in zip(list(limbs), reverse):
+        if rev:
             limbs[role] = limbs[role][::-1].copy()
     arms = [r for r in ("right arm", "left arm") if r in limbs]
     if not arms:
@@ -195,17 +232,23 @@ def corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: n
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
                 cfg: Mapping[str, Any]) -> None:
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
-    for role, (mid_name, end_name, root_name) in LIMB_JOINTS.items():
-        if role not in limbs:
-            continue
+    roles = [r for r in LIMB_JOINTS if r in limbs]
+    for role in roles:
         pts = limbs[role]
-        root = fig.joints[_J[root_name]]
+        root = fig.joints[_J[LIMB_JOINTS[role][2]]]
         if (np.isfinite(root).all()
                 and norm(pts[0] - root) > norm(pts[-1] - root)):
-            pts = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
-        k = find_limb_corner(pts, method=str(cfg["corner_method"]),
-                             min_bend_deg=float(cfg["min_corner_deg"]),
-                             window=int(cfg["straw_window"]), ratio=float(cfg["straw_ratio"]))
+            limbs[role] = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
+    method, min_bend = str(cfg["corner_method"]), float(cfg["min_corner_deg"])
+    if method == "polyline":    # all limbs in one go
+        corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend)
+    else:
+        corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
+                                    window=int(cfg["straw_window"]),
+                                    ratio=float(cfg["straw_ratio"])) for r in roles]
+    for role, k in zip(roles, corners):
+        mid_name, end_name, _ = LIMB_JOINTS[role]
+        pts = limbs[role]
         if k is None:
             s = arc_length(pts)
             fig.joints[_J[mid_name]] = point_at(pts, s, 0.5 * s[-1])
