@@ -10,6 +10,7 @@ one array, so that each step is one numpy operation for the posture, not one per
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -142,10 +143,56 @@ def smooth_resample(xy: np.ndarray, step: float, passes: int = 1) -> np.ndarray:
     return _smooth_resample_many(xy, np.array([0]), np.array([len(xy)]), step, passes)[0]
 
 
+def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
+                  gap: float) -> list[int]:
+    """The samples :func:`thin` drops from the stroke ``pts[first:first + n]``.
+
+    ``short`` lists (increasing) the indices i of that stroke's samples less than ``gap``
+    from sample i - 1 (the only ones that can be dropped, or that follow a dropped one).
+    Python floats: a numpy scalar per sample costs more than the test.
+    """
+    end = first + n
+    dropped: list[int] = []
+    at, i, prev_kept = 0, first + 1, True
+    lx = ly = 0.0
+    while i < end:
+        if prev_kept:
+            # After a kept sample every sample a full gap from its predecessor is kept:
+            # jump to the next short step.
+            while at < len(short) and short[at] < i:
+                at += 1
+            if at == len(short):
+                break
+            i = short[at]
+            lx, ly = pts[i - 1]
+        x, y = pts[i]
+        if abs(x - lx) + abs(y - ly) >= gap:
+            lx, ly, prev_kept = x, y, True
+        else:
+            dropped.append(i)
+            prev_kept = False
+        i += 1
+    if n > 1 and dropped and dropped[-1] == end - 1:
+        # The stroke's end matters more than the sample before it: it replaces it
+        # (keeping both, a hair apart, makes a wild last step).
+        gone = set(dropped)
+        j = end - 2
+        while j in gone:
+            j -= 1
+        dropped.pop()
+        if j > first:
+            dropped.append(j)
+        else:
+            (x0, y0), (x1, y1) = pts[first], pts[end - 1]
+            if math.hypot(x1 - x0, y1 - y0) <= 1e-6:
+                dropped.append(end - 1)
+        dropped.sort()
+    return dropped
+
+
 def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     """Mask keeping a sample only if it is at least ``gap`` px (city block) from the last
-    kept one, and always the last: a pen at rest jitters in place, which an interpolating
-    spline would turn into loops.
+    kept one, and always the last: a pen at rest jitters in place.
 
     Parameters
     ----------
@@ -155,45 +202,12 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     -------
     array of bool, shape (n,)
     """
-    n = len(xy)
-    keep = np.ones(n, dtype=bool)
-    if n == 0:
+    keep = np.ones(len(xy), dtype=bool)
+    if len(xy) < 2:
         return keep
-    step = np.abs(xy[1:] - xy[:-1]).sum(axis=1)
-    short = (np.flatnonzero(step < gap) + 1).tolist()
-    if not short:
-        return keep         # the usual pen in motion: nothing to thin
-    # Sequential (each sample against the last kept one), but only where it can matter:
-    # after a kept sample, every sample a full gap from its predecessor is kept, so the
-    # loop jumps from one short step to the next (Python floats: a numpy scalar per
-    # sample costs more than the test).
-    pts = xy.tolist()
-    dropped: list[int] = []
-    at, i, prev_kept = 0, 1, True
-    lx = ly = 0.0
-    while i < n:
-        if prev_kept:
-            while at < len(short) and short[at] < i:
-                at += 1
-            if at == len(short):
-                break
-            i = short[at]
-            lx, ly = pts[i - 1]     # kept: a full gap on from a kept sample
-        x, y = pts[i]
-        if abs(x - lx) + abs(y - ly) >= gap:
-            lx, ly, prev_kept = x, y, True
-        else:
-            dropped.append(i)
-            prev_kept = False
-        i += 1
-    keep[dropped] = False
-    if n > 1 and not keep[-1]:
-        # The stroke's end matters more than the sample before it: it replaces it
-        # (keeping both, a hair apart, makes the spline swing wildly).
-        j = np.flatnonzero(keep)[-1]
-        if j > 0:
-            keep[j] = False
-        keep[-1] = np.linalg.norm(xy[-1] - xy[0]) > 1e-6 or j > 0
+    short = (np.flatnonzero(np.abs(xy[1:] - xy[:-1]).sum(axis=1) < gap) + 1).tolist()
+    if short:
+        keep[_thin_dropped(xy.tolist(), 0, len(xy), short, gap)] = False
     return keep
 
 
@@ -281,11 +295,19 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     step[0] = np.inf
     step[1:] = np.abs(allxy[1:] - allxy[:-1]).sum(axis=1)
     step[first] = np.inf
-    short = np.add.reduceat((step < gap).astype(np.intp), first) > 0
-    if short.any():
-        raws = [xy[thin(xy, gap)] if s else xy for xy, s in zip(raws, short.tolist())]
+    short = np.flatnonzero(step < gap)
+    if len(short):
+        pts = allxy.tolist()
+        keep = np.ones(len(allxy), dtype=bool)
+        which = np.searchsorted(first, short, side="right") - 1
+        bounds = np.flatnonzero(np.diff(which)) + 1
+        short_list = short.tolist()
+        for lo, hi in zip([0] + bounds.tolist(), bounds.tolist() + [len(short)]):
+            k = int(which[lo])
+            keep[_thin_dropped(pts, int(first[k]), int(counts[k]), short_list[lo:hi], gap)] = False
+        raws = [allxy[f:f + c][keep[f:f + c]] for f, c in zip(first.tolist(), counts.tolist())]
         counts = np.array([len(xy) for xy in raws])
-        allxy = np.concatenate(raws)
+        allxy = allxy[keep]
         first[1:] = np.cumsum(counts[:-1])
     seg = np.zeros(len(allxy))
     seg[1:] = norms(allxy[1:] - allxy[:-1])
