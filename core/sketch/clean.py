@@ -10,6 +10,7 @@ one array, so that each step is one numpy operation for the posture, not one per
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
@@ -236,7 +237,7 @@ class CleanStroke:
     def is_dot(self) -> bool:
         return self.length <= 0.0
 
-    @property
+    @functools.cached_property
     def is_scribble(self) -> bool:
         """Far more path than extent, or turning round and round: not a body part."""
         if self.is_dot:

@@ -33,8 +33,8 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
-                                         resample, resample_count, segment_d2, sub_polyline)
+from sketchmo.core.sketch.curves import (arc_length, norm, norms, points_at, resample_count,
+                                         segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -233,30 +233,30 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                  cusp_deg: float = 180.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by, and at sharp corners (turning ``cusp_deg`` or more)."""
-    coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
+    if not lines:
+        return []
+    # _CROSS_POINTS segments each (what resampling at a length / _CROSS_POINTS step gives),
+    # all strokes in one pass.
+    coarse_all = _lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
     ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
     owner = np.repeat(np.arange(len(lines)), 2)
     near = _NEAR_FACTOR * tol
-    lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
-    hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
-    s_coarse = [arc_length(c) for c in coarse]
+    lo = coarse_all.min(axis=1) - near
+    hi = coarse_all.max(axis=1) + near
+    s_all = np.zeros(coarse_all.shape[:2])
+    np.cumsum(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
     ks, ms = np.nonzero(np.triu(meet, 1))
     if len(ks):
-        # All pairs at once, the strokes padded with their last point to one length.
-        n_max = max(len(c) for c in coarse)
-        pad = np.array([np.concatenate([c, np.repeat(c[-1:], n_max - len(c), axis=0)])
-                        for c in coarse])                                  # (S, N, 2)
-        s_pad = np.array([np.concatenate([s_c, np.repeat(s_c[-1:], n_max - len(s_c))])
-                          for s_c in s_coarse])                            # (S, N)
+        # All pairs at once (every coarse stroke has the same point count).
+        pad, s_pad, n_max = coarse_all, s_all, coarse_all.shape[1]        # (S, N, 2), (S, N)
         pair, on_k, on_m = _crossings(pad[ks], pad[ms], s_pad[ks], s_pad[ms])
         for p, x, y in zip(pair.tolist(), on_k.tolist(), on_m.tolist()):
             cuts_of[ks[p]].append(x)
             cuts_of[ms[p]].append(y)
-        # Where they come closest (an arms stroke passing beside the trunk); a padding
-        # point comes after the real one it repeats, so argmin never picks it.
+        # Where they come closest (an arms stroke passing beside the trunk).
         ex = pad[ks, :, None, 0] - pad[ms, None, :, 0]
         ey = pad[ks, :, None, 1] - pad[ms, None, :, 1]
         d2 = (ex * ex + ey * ey).reshape(len(ks), -1)                     # (P, N * N)
@@ -266,22 +266,20 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
             i, j = divmod(int(flat[p]), n_max)
             cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
             cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
-    # Sharp corners, strokes of the same point count at once (usually all of them).
-    by_count: dict[int, list[int]] = {}
-    for k, c in enumerate(coarse):
-        by_count.setdefault(len(c), []).append(k)
-    for ids in by_count.values():
-        found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
-                       cusp_deg)
-        for k, at in zip(ids, found):
-            cuts_of[k].extend(at)
+    # Sharp corners, all strokes at once.
+    for k, at in enumerate(_cusps(coarse_all, s_all, cusp_deg)):
+        cuts_of[k].extend(at)
+    # Where another stroke's end touches each stroke: all strokes at once, padded with
+    # their last point (a zero-length segment, which argmin never prefers to the real one).
+    n_max = max(len(st.pts) for st in lines)
+    polys = np.array([np.concatenate([st.pts, np.repeat(st.pts[-1:], n_max - len(st.pts), axis=0)])
+                      for st in lines])
+    d_end, s_end = _nearest_batch(ends, polys)                       # (S, 2S)
+    touch = (d_end < tol) & (owner[None, :] != np.arange(len(lines))[:, None])
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
-        others = owner != k
-        if others.any():
-            d, s = nearest_on_polyline_many(ends[others], st.pts)
-            cuts.extend(s[d < tol])
+        cuts.extend(s_end[k][touch[k]].tolist())
         L = st.length
         cuts = sorted(c for c in cuts if min_piece < c < L - min_piece)
         bounds = [0.0]
@@ -290,8 +288,12 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                 bounds.append(float(c))
         bounds.append(L)
         s_st = arc_length(st.pts)
+        # sub_polyline of each piece, the cut points found in one interpolation.
+        at = points_at(st.pts, s_st, np.array(bounds))
+        lo_i = np.searchsorted(s_st, bounds, side="right").tolist()
+        hi_i = np.searchsorted(s_st, bounds, side="left").tolist()
         for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:])):
-            pts = sub_polyline(st.pts, s_st, s0, s1)
+            pts = np.concatenate([at[j:j + 1], st.pts[lo_i[j]:hi_i[j + 1]], at[j + 1:j + 2]])
             pieces.append(Piece(st.index, j, pts, float(s1 - s0)))
     return pieces
 
