@@ -17,6 +17,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -24,7 +25,8 @@ import numpy as np
 
 from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS
 from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
-from sketchmo.core.sketch.curves import arc_length, nearest_on_polyline, norm, norms, point_at
+from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
+                                         points_at)
 
 #: Cost (in trunk lengths) of reading a limb against its drawing direction, and of reading
 #: the trunk as drawn pelvis -> head. Small: only ties are decided by drawing direction.
@@ -86,7 +88,7 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
         p0, p1 = starts
         cross = _line_crossings(p0, p1, torso, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
         if len(cross):
-            pts_c = np.stack([point_at(torso, s_t, c) for c in cross])
+            pts_c = points_at(torso, s_t, cross)
             return float(cross[np.argmin(norms(pts_c - 0.5 * (p0 + p1)))])
         d = p1 - p0
         u = np.clip(((torso - p0) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
@@ -219,13 +221,14 @@ def corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: n
     """Put a corner found on the smoothed stroke onto the pen's own samples: among the raw
     samples within ``radius`` of it, the one farthest from the chord start-end (the corner
     vertex of a start-corner-end polyline; the spline rounds it by a few px)."""
-    near = raw[np.sum((raw - corner) ** 2, axis=1) <= radius * radius]
-    chord = end - start
-    cn = norm(chord)
+    cx, cy = float(corner[0]), float(corner[1])
+    ex, ey = raw[:, 0] - cx, raw[:, 1] - cy
+    near = raw[ex * ex + ey * ey <= radius * radius]
+    (sx, sy), (chx, chy) = start.tolist(), (end - start).tolist()
+    cn = math.sqrt(chx * chx + chy * chy)
     if len(near) == 0 or cn < 1e-9:
         return corner.copy()
-    rel = near - start
-    dist = np.abs(rel[:, 0] * chord[1] - rel[:, 1] * chord[0]) / cn
+    dist = np.abs((near[:, 0] - sx) * chy - (near[:, 1] - sy) * chx) / cn
     return near[int(np.argmax(dist))].copy()
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -234,7 +235,10 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     warns: list[str] = []
     cleaned = clean_strokes(raw, cfg, min_len, warns)
     usable = [c for c in cleaned if c is not None]
-    size = max(_diagonal([c.pts for c in usable]), 1e-6)
+    # Cleaned points are finite: the box of all of them at once.
+    every = np.concatenate([c.pts for c in usable]) if usable else np.zeros((0, 2))
+    size = (max(math.hypot(*(every.max(axis=0) - every.min(axis=0)).tolist()), 1e-6)
+            if len(every) else 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None
     if rd is None:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
@@ -243,10 +247,12 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     fig = place_joints(rd.torso, rd.limbs, rd.raws, cfg, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
-    fig_pts = np.concatenate([p for p in fig.strokes.values()]) if fig.strokes else np.zeros((0, 2))
+    left_out = [i for i in range(n) if not parts[i] and cleaned[i] is not None]
+    fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
+               else np.zeros((0, 2)))
     ignored = {i: ignored_reason(cleaned[i], fig_pts, float(cfg["touch_fraction"]) * size,
                                  min_len, bool(present.all()))
-               for i in range(n) if not parts[i] and cleaned[i] is not None}
+               for i in left_out}
     missing = missing_parts(present, rd.torso is not None)
     msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}

@@ -13,6 +13,7 @@ import numpy as np
 
 from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, STROKE_LIMBS
 from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import norm, norms
 from sketchmo.core.sketch.figure import Figure
 
 #: Part names, in the order messages list them.
@@ -80,7 +81,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
     torso = fig.strokes.get("torso")
     if torso is None:
         return out
-    L = float(np.linalg.norm(np.diff(torso, axis=0), axis=1).sum())
+    L = float(norms(torso[1:] - torso[:-1]).sum())
     tol = float(cfg["attach_tolerance"]) * L
     n_upper = max(int(len(torso) * 0.5), 1)
     for role, pts in fig.strokes.items():
@@ -88,10 +89,10 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
             continue
         which = ", ".join(f"stroke {i + 1}" for i in roles_of.get(role, ()))
         if "arm" in role:
-            d = float(np.min(np.linalg.norm(torso[:n_upper] - pts[0], axis=1)))
+            d = float(norms(torso[:n_upper] - pts[0]).min())
             where, rule = "torso", "arms start at the torso"
         else:
-            d = float(np.linalg.norm(pts[0] - torso[-1]))
+            d = norm(pts[0] - torso[-1])
             where, rule = "pelvis", "legs start at the pelvis"
         if d > tol:
             out.append(f"{which} ({role}) starts far from the {where} ({d:.0f} px): {rule}")

@@ -88,7 +88,7 @@ def label_all(drawings: list[dict], repeat: int) -> list[dict]:
             walls.append(time.perf_counter() - t)
             cpus.append(time.process_time() - c)
         out.append({"joints": lp.joints_px, "reading": lp.reading, "parts": lp.parts,
-                    "present": lp.present, "wall": min(walls), "cpu": min(cpus)})
+                    "present": lp.present, "warnings": lp.warnings, "wall": min(walls), "cpu": min(cpus)})
     return out
 
 
@@ -144,7 +144,7 @@ def _table(drawings: list[dict], runs: dict[str, list[dict]]) -> str:
 
 def compare(drawings: list[dict], old: list[dict], new: list[dict]) -> str:
     """Joint differences (px) and changed readings between two runs on the same drawings."""
-    diffs, changed = [], []
+    diffs, changed, messages = [], [], []
     for i, (a, b) in enumerate(zip(old, new)):
         same_nan = np.array_equal(np.isnan(a["joints"]), np.isnan(b["joints"]))
         d = np.linalg.norm(a["joints"] - b["joints"], axis=1)
@@ -152,11 +152,14 @@ def compare(drawings: list[dict], old: list[dict], new: list[dict]) -> str:
         if (a["reading"] != b["reading"] or a["parts"] != b["parts"] or not same_nan
                 or not np.array_equal(a["present"], b["present"])):
             changed.append(i)
+        elif a.get("warnings") != b.get("warnings"):
+            messages.append(i)
     diffs = np.asarray(diffs) if diffs else np.zeros(1)
     lines = [f"{len(drawings)} drawings: joint difference px max {diffs.max():.3g}, "
              f"median {np.median(diffs):.3g}, p99 {np.percentile(diffs, 99):.3g}; "
              f"joints moved > 1 px: {int((diffs > 1.0).sum())} of {len(diffs)}; "
-             f"reading changed in {len(changed)} drawings"]
+             f"reading changed in {len(changed)} drawings, only the messages in "
+             f"{len(messages)}"]
     for i in changed[:20]:
         lines.append(f"  #{i} ({drawings[i]['way']}): {old[i]['reading']} {old[i]['parts']} -> "
                      f"{new[i]['reading']} {new[i]['parts']}")
