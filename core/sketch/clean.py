@@ -10,16 +10,15 @@ one array, so that each step is one numpy operation for the posture, not one per
 """
 from __future__ import annotations
 
-import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import norms, resample_count, turning_angle_deg
+from sketchmo.core.sketch.curves import lengths_and_resampled, norms, turning_angle_deg
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -226,26 +225,51 @@ class CleanStroke:
         Arc length of ``pts``, px (0 for a dot).
     raw : array, shape (n, 2)
         The finite, thinned pen samples.
+    peers : list of CleanStroke, optional
+        The posture's strokes (this one included): the first asked whether it is a
+        scribble answers for all of them in one pass.
     """
 
     index: int
     pts: np.ndarray
     length: float
     raw: np.ndarray
+    peers: list["CleanStroke"] | None = field(default=None, repr=False, compare=False)
+    _scribble: bool | None = field(default=None, repr=False, compare=False)
 
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
 
-    @functools.cached_property
+    @property
     def is_scribble(self) -> bool:
         """Far more path than extent, or turning round and round: not a body part."""
-        if self.is_dot:
-            return False
-        extent = float(np.linalg.norm(np.ptp(self.pts, axis=0)))
-        return (self.length > SCRIBBLE_PATH * max(extent, 1e-6)
-                or float(turning_angle_deg(resample_count(self.pts, _TURN_POINTS)).sum())
-                > SCRIBBLE_TURN_DEG)
+        if self._scribble is None:
+            mark_scribbles(self.peers or [self])
+        return bool(self._scribble)
+
+
+def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
+    """Decide :attr:`CleanStroke.is_scribble` of many strokes in one pass: its path
+    (:data:`SCRIBBLE_PATH`) and turning (:data:`SCRIBBLE_TURN_DEG`, measured on
+    :data:`_TURN_POINTS` evenly spaced points) against its extent."""
+    lines = [st for st in strokes if st._scribble is None and not st.is_dot]
+    for st in strokes:
+        if st.is_dot:
+            st._scribble = False
+    if not lines:
+        return
+    counts = [len(st.pts) for st in lines]
+    every = np.concatenate([st.pts for st in lines])
+    first = np.zeros(len(lines), dtype=np.intp)
+    np.cumsum(counts[:-1], out=first[1:])
+    extent = norms(np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first))
+    turn = turning_angle_deg(lengths_and_resampled([st.pts for st in lines], _TURN_POINTS)[1])
+    length = np.array([st.length for st in lines])
+    flags = ((length > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
+             | (turn.sum(axis=-1) > SCRIBBLE_TURN_DEG)).tolist()
+    for st, flag in zip(lines, flags):
+        st._scribble = flag
 
 
 def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float,
@@ -331,4 +355,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     for j in np.flatnonzero(~lines).tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
+    peers = [st for st in out if st is not None]
+    for st in peers:
+        st.peers = peers
     return out

@@ -203,6 +203,55 @@ def nearest_on_polyline_many(qs: np.ndarray, points: np.ndarray) -> tuple[np.nda
     return dist[rows, j], s[j] + u[rows, j] * np.sqrt(dd[j])
 
 
+def polyline_lengths(polys: list[np.ndarray]) -> np.ndarray:
+    """Arc length of each of many polylines (each (n_i, 2), n_i >= 1), shape (T,), in one
+    pass over them laid end to end."""
+    counts = np.array([len(p) for p in polys])
+    first = np.zeros(len(polys), dtype=np.intp)
+    np.cumsum(counts[:-1], out=first[1:])
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[0] = 0.0
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 0.0                      # the jump from one polyline to the next
+    return np.add.reduceat(step, first)
+
+
+def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length of each polyline and ``n`` points evenly spaced along it (as
+    :func:`resample_count`), for many polylines in one pass.
+
+    The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
+    cumulative sum and one interpolation per coordinate serve all of them (equal to the
+    per-polyline computation to ~1e-11 px).
+
+    Parameters
+    ----------
+    polys : list of arrays, shape (n_i, 2), n_i >= 1
+    n : int, >= 2
+
+    Returns
+    -------
+    lengths : array, shape (T,)
+    resampled : array, shape (T, n, 2)
+    """
+    counts = np.array([len(p) for p in polys])
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    last = first + counts - 1
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 1.0                      # the gap before each polyline
+    along = np.cumsum(step)
+    lengths = along[last] - along[first]
+    targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
+    targets[:, -1] = along[last]
+    out = np.empty((len(polys), n, 2))
+    out[..., 0] = np.interp(targets, along, pts[:, 0])
+    out[..., 1] = np.interp(targets, along, pts[:, 1])
+    return lengths, out
+
+
 def sub_polyline(points: np.ndarray, s: np.ndarray, s0: float, s1: float) -> np.ndarray:
     """The part of a polyline between arc lengths ``s0`` < ``s1``, ends interpolated.
 
@@ -215,8 +264,18 @@ def sub_polyline(points: np.ndarray, s: np.ndarray, s0: float, s1: float) -> np.
 
 
 def turning_angle_deg(points: np.ndarray) -> np.ndarray:
-    """Turn of the path at each interior vertex, degrees (0 = straight on), shape (n - 2,)."""
-    d = np.diff(np.asarray(points, dtype=np.float64), axis=0)
-    ang = np.arctan2(d[:, 1], d[:, 0])
-    turn = np.diff(ang)
+    """Turn of the path at each interior vertex, degrees (0 = straight on).
+
+    Parameters
+    ----------
+    points : array, shape (..., n, 2)
+        One polyline, or several of the same point count.
+
+    Returns
+    -------
+    array, shape (..., n - 2)
+    """
+    d = np.diff(np.asarray(points, dtype=np.float64), axis=-2)
+    ang = np.arctan2(d[..., 1], d[..., 0])
+    turn = np.diff(ang, axis=-1)
     return np.degrees(np.abs((turn + np.pi) % (2 * np.pi) - np.pi))

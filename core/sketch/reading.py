@@ -33,8 +33,8 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, norm, norms, points_at, resample_count,
-                                         segment_d2)
+from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
+                                         points_at, polyline_lengths, resample_count, segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -149,21 +149,33 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
                ) -> tuple[list[Blob], list[CleanStroke]]:
     """Dots and closed loops (head candidates), and the strokes that are not dots (loops
     included: a folded arm can look like one)."""
-    blobs, lines = [], []
+    lines = [st for st in strokes if not st.is_dot]
+    loop = [False] * len(lines)
+    if lines:
+        # Closed and round enough, all strokes at once; the radius test only for those.
+        counts = [len(st.pts) for st in lines]
+        every = np.concatenate([st.pts for st in lines])
+        first = np.zeros(len(lines), dtype=np.intp)
+        np.cumsum(counts[:-1], out=first[1:])
+        last = first + np.array(counts) - 1
+        gap = norms(every[last] - every[first])
+        ext = np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)
+        length = np.array([st.length for st in lines])
+        loop = ((gap < np.maximum(closure * length, 0.5 * tol))
+                & (ext.min(axis=1) > 0.4 * ext.max(axis=1)) & (length > 2 * tol)).tolist()
+    blobs = []
+    line_at = iter(zip(lines, loop))
     for st in strokes:
         if st.is_dot:
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
-        gap = norm(st.pts[-1] - st.pts[0])
-        ext = np.ptp(st.pts, axis=0)
-        round_enough = ext.min() > 0.4 * ext.max()
-        if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
+        _, closed = next(line_at)
+        if closed:
             centre = st.pts.mean(axis=0)
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean())))
-        lines.append(st)
     return blobs, lines
 
 
@@ -365,33 +377,9 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
 
 def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
                            ) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length of each polyline and ``n`` points evenly spaced along it (as
-    :func:`~sketchmo.core.sketch.curves.resample_count`), for many polylines in one pass.
-
-    The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
-    cumulative sum and one interpolation per coordinate serve all of them (equal to the
-    per-polyline computation to ~1e-11 px).
-
-    Returns
-    -------
-    lengths : array, shape (T,)
-    resampled : array, shape (T, n, 2)
-    """
-    counts = np.array([len(p) for p in polys])
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    last = first + counts - 1
-    pts = np.concatenate(polys)
-    step = np.empty(len(pts))
-    step[1:] = norms(pts[1:] - pts[:-1])
-    step[first] = 1.0                      # the gap before each polyline
-    along = np.cumsum(step)
-    lengths = along[last] - along[first]
-    targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
-    targets[:, -1] = along[last]
-    out = np.empty((len(polys), n, 2))
-    out[..., 0] = np.interp(targets, along, pts[:, 0])
-    out[..., 1] = np.interp(targets, along, pts[:, 1])
-    return lengths, out
+    """:func:`~sketchmo.core.sketch.curves.lengths_and_resampled`: arc lengths, shape (T,),
+    and ``n`` evenly spaced points, shape (T, n, 2), of many polylines in one pass."""
+    return lengths_and_resampled(polys, n)
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
@@ -539,14 +527,19 @@ def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
     radii = np.array([bl.radius for bl in blobs])
     dists = norms(centres[None] - tops[:, None])                             # (B, K)
     near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
-    for ti, k in zip(*np.nonzero(near)):
+    pairs = np.nonzero(near)
+    # Trunk lengths of the close pairs, in one pass.
+    length_of = dict(zip(pairs[0].tolist(),
+                         polyline_lengths([base[ti].pts for ti in pairs[0].tolist()]).tolist()
+                         if len(pairs[0]) else []))
+    for ti, k in zip(*pairs):
         t, bl = base[ti], blobs[k]
         if not t.mask & bl.mask:
             off = bl.centre - t.pts[0]
             dist = float(dists[ti, k])
             gap = abs(dist - bl.radius)
             top = bl.centre + off / dist * bl.radius
-            L = max(float(arc_length(t.pts)[-1]), 1e-6)
+            L = max(length_of[int(ti)], 1e-6)
             out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
                               t.strokes, t.cost + (gap / L / sd) ** 2, bl,
                               t.split + 1 if t.split else 0))
