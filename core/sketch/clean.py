@@ -82,10 +82,11 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         Arc length of each resampled stroke.
     """
     last = first + counts - 1
-    inner = np.ones(len(xy), dtype=bool)          # smoothed: not an end, stroke long enough
-    inner[first] = inner[last] = False
-    inner[np.repeat(counts < _MIN_SMOOTH_SAMPLES, counts)] = False
     sm = xy
+    if passes > 0:
+        inner = np.ones(len(xy), dtype=bool)      # smoothed: not an end, stroke long enough
+        inner[first] = inner[last] = False
+        inner[np.repeat(counts < _MIN_SMOOTH_SAMPLES, counts)] = False
     for _ in range(passes):
         # Why a binomial filter and not the smoothing spline it replaces: as good on every
         # measured way of drawing (bench_drawing.py, bench_sketch.py) at a fraction of the
@@ -293,19 +294,22 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     list of CleanStroke or None, one per stroke
     """
     gap = float(cfg["min_sample_gap_px"])
-    xys = []
-    for i, stroke in enumerate(strokes):
-        xy = as_points(stroke)
-        with np.errstate(invalid="ignore"):
-            finite = (np.abs(xy) < MAX_COORD).all(axis=1)
-        if not finite.all():
-            bad = int((~finite).sum())
-            warns.append(f"stroke {i + 1}: {bad} sample{'s' if bad > 1 else ''} with invalid "
-                         f"coordinates left out")
-            xy = xy[finite]
-        if len(xy) == 0:
-            warns.append(f"stroke {i + 1} has no usable samples: draw it again")
-        xys.append(xy)
+    xys = [as_points(stroke) for stroke in strokes]
+    with np.errstate(invalid="ignore"):
+        # One test for the posture; stroke by stroke only when something is wrong.
+        all_finite = (bool(xys) and all(len(xy) for xy in xys)
+                      and bool((np.abs(np.concatenate(xys)) < MAX_COORD).all()))
+    if not all_finite:
+        for i, xy in enumerate(xys):
+            with np.errstate(invalid="ignore"):
+                finite = (np.abs(xy) < MAX_COORD).all(axis=1)
+            if not finite.all():
+                bad = int((~finite).sum())
+                warns.append(f"stroke {i + 1}: {bad} sample{'s' if bad > 1 else ''} with "
+                             f"invalid coordinates left out")
+                xys[i] = xy = xy[finite]
+            if len(xy) == 0:
+                warns.append(f"stroke {i + 1} has no usable samples: draw it again")
     out: list[CleanStroke | None] = [None] * len(xys)
     todo = [i for i, xy in enumerate(xys) if len(xy)]
     if not todo:
@@ -330,10 +334,10 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         for lo, hi in zip([0] + bounds.tolist(), bounds.tolist() + [len(short)]):
             k = int(which[lo])
             keep[_thin_dropped(pts, int(first[k]), int(counts[k]), short_list[lo:hi], gap)] = False
-        raws = [allxy[f:f + c][keep[f:f + c]] for f, c in zip(first.tolist(), counts.tolist())]
-        counts = np.array([len(xy) for xy in raws])
         allxy = allxy[keep]
+        counts = np.add.reduceat(keep.astype(np.intp), first)
         first[1:] = np.cumsum(counts[:-1])
+        raws = np.split(allxy, first[1:].tolist())
     seg = np.zeros(len(allxy))
     seg[1:] = norms(allxy[1:] - allxy[:-1])
     seg[first] = 0.0
@@ -348,10 +352,9 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
             int(cfg["smoothing_passes"]))
-        bounds = np.append(out_first, len(pts)).tolist()
-        for k, j in enumerate(line_ids.tolist()):
-            i = todo[j]
-            out[i] = CleanStroke(i, pts[bounds[k]:bounds[k + 1]], float(lengths[k]), raws[j])
+        for j, part, length in zip(line_ids.tolist(), np.split(pts, out_first[1:].tolist()),
+                                   lengths.tolist()):
+            out[todo[j]] = CleanStroke(todo[j], part, length, raws[j])
     for j in np.flatnonzero(~lines).tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
