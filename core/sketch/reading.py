@@ -40,6 +40,9 @@ from sketchmo.core.sketch.priors_table import PRIORS
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
+#: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
+#: points are looked for only between chunks whose boxes meet.
+_CHUNK = 8
 #: Top-scoring limb candidates per role kept when pairing them, and cheapest arm pairs and
 #: leg pairs combined per trunk. Measured on the tuning subjects (30 drawings a way): 6 / 8
 #: missed the best reading of 1 in 6 "any order" drawings, 14 / 40 about none, no slower
@@ -262,22 +265,44 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     cuts_of: list[list[float]] = [[] for _ in lines]
     ks, ms = np.nonzero(np.triu(meet, 1))
     if len(ks):
-        # All pairs at once (every coarse stroke has the same point count).
-        pad, s_pad, n_max = coarse_all, s_all, coarse_all.shape[1]        # (S, N, 2), (S, N)
-        pair, on_k, on_m = _crossings(pad[ks], pad[ms], s_pad[ks], s_pad[ms])
-        for p, x, y in zip(pair.tolist(), on_k.tolist(), on_m.tolist()):
-            cuts_of[ks[p]].append(x)
-            cuts_of[ms[p]].append(y)
+        # Every coarse stroke has the same point count. Cut into chunks of _CHUNK
+        # segments, only chunks whose boxes overlap can cross, and only chunks whose
+        # boxes come within the near distance hold the closest points of two strokes
+        # that come that close: most of the segment pairs are never looked at.
+        n_pts = coarse_all.shape[1]
+        n_chunks = (n_pts - 1) // _CHUNK
+        at = np.arange(n_chunks)[:, None] * _CHUNK + np.arange(_CHUNK + 1)[None]  # (C, c+1)
+        cp, cs = coarse_all[:, at], s_all[:, at]              # (S, C, c+1, 2), (S, C, c+1)
+        clo, chi = cp.min(axis=2) - 1e-9, cp.max(axis=2) + 1e-9                # (S, C, 2)
+        lo_k, hi_k = clo[ks][:, :, None], chi[ks][:, :, None]                  # (P, C, 1, 2)
+        lo_m, hi_m = clo[ms][:, None], chi[ms][:, None]                        # (P, 1, C, 2)
+        p_i, ca, cb = np.nonzero(((lo_k <= hi_m) & (lo_m <= hi_k)).all(axis=-1))
+        if len(p_i):
+            hit, on_k, on_m = _crossings(cp[ks[p_i], ca], cp[ms[p_i], cb],
+                                         cs[ks[p_i], ca], cs[ms[p_i], cb])
+            for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
+                cuts_of[ks[p]].append(x)
+                cuts_of[ms[p]].append(y)
         # Where they come closest (an arms stroke passing beside the trunk).
-        ex = pad[ks, :, None, 0] - pad[ms, None, :, 0]
-        ey = pad[ks, :, None, 1] - pad[ms, None, :, 1]
-        d2 = (ex * ex + ey * ey).reshape(len(ks), -1)                     # (P, N * N)
-        flat = np.argmin(d2, axis=1)
-        closest = d2[np.arange(len(ks)), flat]
-        for p in np.flatnonzero(closest < near * near).tolist():
-            i, j = divmod(int(flat[p]), n_max)
-            cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
-            cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
+        gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
+        p_i, ca, cb = np.nonzero((gap * gap).sum(axis=-1) < near * near)
+        if len(p_i):
+            a, b = cp[ks[p_i], ca], cp[ms[p_i], cb]                            # (H, c+1, 2)
+            ex = a[:, :, None, 0] - b[:, None, :, 0]
+            ey = a[:, :, None, 1] - b[:, None, :, 1]
+            d2 = (ex * ex + ey * ey).reshape(len(p_i), -1)
+            # The flat index (i * n_pts + j) the whole-stroke argmin would give: of equal
+            # distances, the first.
+            flat = (at[ca][:, :, None] * n_pts + at[cb][:, None, :]).reshape(len(p_i), -1)
+            low = d2.min(axis=1)
+            flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
+            order = np.lexsort((flat, low, p_i))
+            first = order[np.r_[True, p_i[order][1:] != p_i[order][:-1]]]
+            for h in first[low[first] < near * near].tolist():
+                p = int(p_i[h])
+                i, j = divmod(int(flat[h]), n_pts)
+                cuts_of[ks[p]].append(float(s_all[ks[p], i]))
+                cuts_of[ms[p]].append(float(s_all[ms[p], j]))
     # Sharp corners, all strokes at once.
     for k, at in enumerate(_cusps(coarse_all, s_all, cusp_deg)):
         cuts_of[k].extend(at)
