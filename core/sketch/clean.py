@@ -337,7 +337,8 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         allxy = allxy[keep]
         counts = np.add.reduceat(keep.astype(np.intp), first)
         first[1:] = np.cumsum(counts[:-1])
-        raws = np.split(allxy, first[1:].tolist())
+        ends = np.append(first, len(allxy)).tolist()
+        raws = [allxy[a:b] for a, b in zip(ends[:-1], ends[1:])]
     seg = np.zeros(len(allxy))
     seg[1:] = norms(allxy[1:] - allxy[:-1])
     seg[first] = 0.0
@@ -352,9 +353,9 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
             int(cfg["smoothing_passes"]))
-        for j, part, length in zip(line_ids.tolist(), np.split(pts, out_first[1:].tolist()),
-                                   lengths.tolist()):
-            out[todo[j]] = CleanStroke(todo[j], part, length, raws[j])
+        ends = np.append(out_first, len(pts)).tolist()
+        for j, a, b, length in zip(line_ids.tolist(), ends[:-1], ends[1:], lengths.tolist()):
+            out[todo[j]] = CleanStroke(todo[j], pts[a:b], length, raws[j])
     for j in np.flatnonzero(~lines).tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])

@@ -42,7 +42,8 @@ def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
     u = rx * dx
     u += ry * dy
     u /= dd
-    np.clip(u, 0.0, 1.0, out=u)
+    np.maximum(u, 0.0, out=u)       # clip to the segment (np.clip's own overhead is more)
+    np.minimum(u, 1.0, out=u)
     rx -= u * dx
     ry -= u * dy
     rx *= rx

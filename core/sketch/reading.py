@@ -391,13 +391,12 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
     """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
     the arc length of the nearest point on it: two arrays, shape (T, Q)."""
     dist, u, dd = _segment_d2(qs, polys)
-    j = np.argmin(dist, axis=2)                                       # (T, Q)
+    j = dist.argmin(axis=2)                                           # (T, Q)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
     s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
     np.cumsum(seg_len, axis=1, out=s0[:, 1:])
-    tt = np.arange(len(polys))[:, None]
-    return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
-            s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
+    tt, qq = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]
+    return np.sqrt(dist[tt, qq, j]), s0[tt, j] + u[tt, qq, j] * seg_len[tt, j]
 
 
 def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
