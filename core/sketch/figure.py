@@ -63,22 +63,19 @@ class Figure:
     s_neck: float | None = None
 
 
-def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray,
+def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray, s: np.ndarray,
                     lo: float, hi: float) -> np.ndarray:
-    """Arc lengths where the polyline crosses the line p0 + v (p1 - p0), v in [lo, hi]."""
-    a, e = pts[:-1], np.diff(pts, axis=0)
-    r = p1 - p0
-
-    def cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
-
-    den = cross(r, e)
+    """Arc lengths where the polyline ``pts`` (cumulative arc length ``s``) crosses the
+    line p0 + v (p1 - p0), v in [lo, hi]."""
+    (ox, oy), (r1, r2) = p0.tolist(), (p1 - p0).tolist()
+    ex, ey = pts[1:, 0] - pts[:-1, 0], pts[1:, 1] - pts[:-1, 1]
+    wx, wy = pts[:-1, 0] - ox, pts[:-1, 1] - oy
+    den = r1 * ey - r2 * ex
     ok = np.abs(den) > 1e-12
     den = np.where(ok, den, 1.0)
-    w = a - p0
-    v, u = cross(w, e) / den, cross(w, r) / den
+    v, u = (wx * ey - wy * ex) / den, (wx * r2 - wy * r1) / den
     hit = ok & (u >= 0.0) & (u <= 1.0) & (v >= lo) & (v <= hi)
-    return (arc_length(pts)[:-1] + u * norms(e))[hit]
+    return (s[:-1] + u * np.sqrt(ex * ex + ey * ey))[hit]
 
 
 def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarray) -> float:
@@ -86,7 +83,7 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
     L = s_t[-1]
     if len(starts) == 2 and norm(starts[1] - starts[0]) > _SAME_POINT * L:
         p0, p1 = starts
-        cross = _line_crossings(p0, p1, torso, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
+        cross = _line_crossings(p0, p1, torso, s_t, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
         if len(cross):
             pts_c = points_at(torso, s_t, cross)
             return float(cross[np.argmin(norms(pts_c - 0.5 * (p0 + p1)))])
@@ -216,20 +213,41 @@ def place_trunk_without_torso(fig: Figure, limbs: dict[str, np.ndarray]) -> None
             fig.joints[_J[root]] = np.mean(starts, axis=0)
 
 
-def corner_on_raw(raw: np.ndarray, corner: np.ndarray, start: np.ndarray, end: np.ndarray,
-                  radius: float) -> np.ndarray:
-    """Put a corner found on the smoothed stroke onto the pen's own samples: among the raw
-    samples within ``radius`` of it, the one farthest from the chord start-end (the corner
-    vertex of a start-corner-end polyline; the spline rounds it by a few px)."""
-    cx, cy = float(corner[0]), float(corner[1])
-    ex, ey = raw[:, 0] - cx, raw[:, 1] - cy
-    near = raw[ex * ex + ey * ey <= radius * radius]
-    (sx, sy), (chx, chy) = start.tolist(), (end - start).tolist()
-    cn = math.sqrt(chx * chx + chy * chy)
-    if len(near) == 0 or cn < 1e-9:
-        return corner.copy()
-    dist = np.abs((near[:, 0] - sx) * chy - (near[:, 1] - sy) * chx) / cn
-    return near[int(np.argmax(dist))].copy()
+def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarray,
+                   ends: np.ndarray, radius: float) -> np.ndarray:
+    """Put corners found on the resampled strokes onto the pen's own samples: among the
+    raw samples within ``radius`` of a corner, the one farthest from the chord start-end
+    (the corner vertex of a start-corner-end polyline; resampling cuts it by a few px).
+    All limbs in one pass over their samples laid end to end.
+
+    Parameters
+    ----------
+    raws : list of L arrays, shape (n_i, 2)
+    corners, starts, ends : arrays, shape (L, 2)
+    radius : float
+
+    Returns
+    -------
+    array, shape (L, 2)
+        The corner itself where no sample is that close or the chord has no length.
+    """
+    counts = [len(r) for r in raws]
+    every = np.concatenate(raws)
+    owner = np.repeat(np.arange(len(raws)), counts)
+    ex, ey = every[:, 0] - corners[owner, 0], every[:, 1] - corners[owner, 1]
+    chord = ends - starts
+    cn = np.sqrt(chord[:, 0] * chord[:, 0] + chord[:, 1] * chord[:, 1])
+    dist = (np.abs((every[:, 0] - starts[owner, 0]) * chord[owner, 1]
+                   - (every[:, 1] - starts[owner, 1]) * chord[owner, 0])
+            / np.maximum(cn, 1e-9)[owner])
+    dist[ex * ex + ey * ey > radius * radius] = -1.0        # not near: never chosen
+    out = corners.copy()
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+    best = np.maximum.reduceat(dist, first) if len(every) else np.zeros(0)
+    for i, (f, c, top) in enumerate(zip(first.tolist(), counts, best.tolist())):
+        if c and top >= 0.0 and cn[i] >= 1e-9:
+            out[i] = every[f + int(np.argmax(dist[f:f + c]))]
+    return out
 
 
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
@@ -249,15 +267,21 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
                                     window=int(cfg["straw_window"]),
                                     ratio=float(cfg["straw_ratio"])) for r in roles]
+    bent = [(r, k) for r, k in zip(roles, corners) if k is not None]
+    if bent:
+        on_raw = corners_on_raw([raws[r] for r, _ in bent],
+                                np.array([limbs[r][k] for r, k in bent]),
+                                np.array([limbs[r][0] for r, _ in bent]),
+                                np.array([limbs[r][-1] for r, _ in bent]),
+                                2.0 * float(cfg["resample_px"]))
+        for (role, _), at in zip(bent, on_raw):
+            fig.joints[_J[LIMB_JOINTS[role][0]]] = at
     for role, k in zip(roles, corners):
         mid_name, end_name, _ = LIMB_JOINTS[role]
         pts = limbs[role]
         if k is None:
             s = arc_length(pts)
             fig.joints[_J[mid_name]] = point_at(pts, s, 0.5 * s[-1])
-        else:
-            fig.joints[_J[mid_name]] = corner_on_raw(raws[role], pts[k], pts[0], pts[-1],
-                                                     2.0 * float(cfg["resample_px"]))
         fig.corner_found[role] = k is not None
         fig.joints[_J[end_name]] = pts[-1]
         fig.strokes[role] = pts

@@ -193,7 +193,7 @@ def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray
     h = canvas[1] if canvas is not None else 0.0
     yup = np.stack([fig.joints[:, 0], h - fig.joints[:, 1]], axis=1)
     present = presence(fig, "torso" in fig.strokes, yup)
-    directions, lengths = limb_directions(np.nan_to_num(yup))
+    directions, lengths = limb_directions(np.where(np.isnan(yup), 0.0, yup))
     present &= lengths > 1e-9
     return (np.where(present[:, None], directions, 0.0), np.where(present, lengths, 0.0),
             present)

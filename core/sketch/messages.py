@@ -29,12 +29,12 @@ _GROUND_LOW = 0.15
 def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
     """Which of the 11 limbs are labelled, shape (11,) bool."""
     present = np.zeros(N_LIMBS, dtype=bool)
-    for role, limb_ids in STROKE_LIMBS.items():
-        if role in fig.strokes or (role == "torso" and has_torso):
-            present[list(limb_ids)] = True
+    present[[i for role, limb_ids in STROKE_LIMBS.items()
+             if role in fig.strokes or (role == "torso" and has_torso) for i in limb_ids]] = True
     if not fig.neck_ok:
         present[0] = False
-    present &= np.isfinite(yup[LIMB_FROM]).all(axis=1) & np.isfinite(yup[LIMB_TO]).all(axis=1)
+    finite = np.isfinite(yup).all(axis=1)
+    present &= finite[LIMB_FROM] & finite[LIMB_TO]
     return present
 
 
