@@ -509,7 +509,9 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     join_cost = float(cfg["join_cost"])
     if not ends_at:
         return _with_blobs(base, blobs, tol, cfg)
-    tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
+    firsts = np.array([r.pts[0] for r in ends_at])
+    lasts = np.array([r.pts[-1] for r in ends_at])
+    tips = np.stack([firsts, lasts], axis=1)                                 # (E, 2, 2)
     at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
     stroke = np.array([r.strokes[0] for r in ends_at])
     # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any two
@@ -523,10 +525,10 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
     # reversed; "out" into its last point, "in" out of its first.
     third = [max(len(r.pts) // 3, 1) for r in ends_at]
-    out_chord = np.array([[r.pts[-1] - r.pts[-1 - k], r.pts[0] - r.pts[k]]
-                          for r, k in zip(ends_at, third)])                  # (E, 2, 2)
-    in_chord = np.array([[r.pts[k] - r.pts[0], r.pts[-1 - k] - r.pts[-1]]
-                         for r, k in zip(ends_at, third)])
+    at_third = np.array([r.pts[k] for r, k in zip(ends_at, third)])
+    before_third = np.array([r.pts[-1 - k] for r, k in zip(ends_at, third)])
+    out_chord = np.stack([lasts - before_third, firsts - at_third], axis=1)  # (E, 2, 2)
+    in_chord = np.stack([at_third - firsts, before_third - lasts], axis=1)
     xs, ys, ias, jbs = np.nonzero(joins)
     ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
     for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
@@ -597,7 +599,8 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     else:  # whole strokes: all the rule's reading needs
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
     runs = runs_of(pieces)
-    ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
+    ends = (np.stack([np.array([r.pts[0] for r in runs]), np.array([r.pts[-1] for r in runs])],
+                     axis=1) if runs else np.zeros((0, 2, 2)))
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
     # Evenly spaced interior points of each run.
@@ -607,7 +610,8 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     # long stroke left out is less likely than a short tick.
     piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
                              * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
-    ignore = np.array([piece_ignore[list(r.pieces)].sum() for r in runs])
+    each = piece_ignore.tolist()        # a run has 1 to _MAX_RUN pieces: Python floats
+    ignore = np.array([sum(each[i] for i in r.pieces) for r in runs])
     for bl in blobs:
         bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
     return _Setup({s.index: s for s in strokes}, blobs, pieces, runs, ends, samples, lengths, ignore,
