@@ -354,3 +354,91 @@ def test_any_scribble_labels_without_raising(strokes):
     np.testing.assert_allclose(np.linalg.norm(lp.directions[lp.present], axis=1), 1.0)
     assert (lp.directions[~lp.present] == 0).all()
     assert all(isinstance(m, str) and "\n" not in m for m in lp.warnings)
+
+
+# -- the batched cleaning and corner finding agree with the one-stroke definitions ------
+
+def _thin_one_by_one(xy: np.ndarray, gap: float) -> np.ndarray:
+    """thin() as specified: each sample against the last kept one; the end replaces the
+    sample before it (or is dropped if it sits on the only other kept one, the start)."""
+    keep = np.zeros(len(xy), dtype=bool)
+    if len(xy) == 0:
+        return keep
+    last = 0
+    keep[0] = True
+    for i in range(1, len(xy)):
+        if np.abs(xy[i] - xy[last]).sum() >= gap:
+            keep[i], last = True, i
+    if len(xy) > 1 and not keep[-1]:
+        j = np.flatnonzero(keep)[-1]
+        if j > 0:
+            keep[j] = False
+        keep[-1] = np.linalg.norm(xy[-1] - xy[0]) > 1e-6 or j > 0
+    return keep
+
+
+#: Pen paths: tablet steps, and mouse steps of whole and half pixels (exactly a gap apart).
+step_st = st.one_of(st.floats(-3, 3), st.sampled_from([-1.0, -0.5, 0.0, 0.5, 1.0, 2.0]))
+walk_st = st.lists(st.tuples(step_st, step_st), min_size=0, max_size=60).map(
+    lambda steps: np.cumsum(np.asarray(steps, dtype=float).reshape(-1, 2), axis=0))
+
+
+@settings(max_examples=300, deadline=None)
+@given(walk_st, st.sampled_from([0.5, 1.0, 2.5]))
+def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):
+    from sketchmo.core.sketch.clean import thin
+    np.testing.assert_array_equal(thin(xy, gap), _thin_one_by_one(xy, gap))
+
+
+def test_cleaning_all_strokes_at_once_equals_one_at_a_time():
+    from sketchmo.core.sketch.clean import clean_strokes, smooth_resample, thin
+    cfg = sketch_settings()
+    strokes = figure_strokes(wobble=0.7) + [np.array([[10.0, 10.0], [10.2, 10.1]])]
+    cleaned = clean_strokes(strokes, cfg, 5.0, [])
+    assert cleaned[-1].is_dot and not any(c.is_dot for c in cleaned[:-1])
+    for xy, c in zip(strokes[:-1], cleaned):
+        raw = xy[thin(xy, float(cfg["min_sample_gap_px"]))]
+        np.testing.assert_array_equal(c.raw, raw)
+        np.testing.assert_allclose(c.pts, smooth_resample(raw, float(cfg["resample_px"]),
+                                                          int(cfg["smoothing_passes"])),
+                                   atol=1e-9)
+        assert c.length == pytest.approx(np.linalg.norm(np.diff(c.pts, axis=0), axis=1).sum())
+        # The pen's own ends, evenly resampled in between.
+        np.testing.assert_array_equal(c.pts[[0, -1]], raw[[0, -1]])
+        gaps = np.linalg.norm(np.diff(c.pts, axis=0), axis=1)
+        assert gaps.max() <= float(cfg["resample_px"]) + 1e-9
+
+
+def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
+    from sketchmo.core.sketch.corners import find_limb_corners
+    rng = np.random.default_rng(5)
+    limbs = []
+    for n_limb in range(40):
+        bend = rng.uniform(-2.5, 2.5)
+        a, b = rng.uniform(30, 160, 2)
+        corner = np.array([a, 0.0])
+        end = corner + b * np.array([np.cos(bend), np.sin(bend)])
+        limbs.append(line((0, 0), corner, end, step=4.0, wobble=rng.uniform(0, 1.5),
+                          seed=n_limb))
+    limbs += [limbs[0][:2], limbs[1][:3]]              # too short / one interior point
+    one_by_one = [find_limb_corner(p, method="polyline", min_bend_deg=15.0) for p in limbs]
+    for start in range(0, len(limbs), 4):               # in postures of four limbs
+        assert (find_limb_corners(limbs[start:start + 4], min_bend_deg=15.0)
+                == one_by_one[start:start + 4])
+    assert sum(k is not None for k in one_by_one) > 20
+
+
+def test_labelling_needs_no_scipy():
+    """scipy.interpolate cost 0.15 s of a one-log CLI start; labelling is numpy only."""
+    import subprocess
+    import sys
+    code = ("import sys, numpy as np\n"
+            "from sketchmo.core.sketch.label import label_posture\n"
+            "s = [np.array([[0, 0], [0, 100.]]), np.array([[0, 20], [-40, 60.]]),\n"
+            "     np.array([[0, 20], [40, 60.]]), np.array([[0, 100], [-30, 180.]]),\n"
+            "     np.array([[0, 100], [30, 180.]])]\n"
+            "assert label_posture(s, canvas=(600, 600)).ok\n"
+            "print(sorted(m for m in sys.modules if m.startswith('scipy')))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"
