@@ -67,3 +67,13 @@ def test_bench_scale_quick(tmp_path):
     assert {"cold", "warm", "GUI", "query", "one-posture", "three-posture"} <= rows
     # the generated library is the perturbed copies: 2 x subject 02's 10 motions
     assert re.search(r"^motions\s+20\b", out, re.M)
+
+
+def test_bench_label_speed_quick(tmp_path):
+    out = run_bench("bench_label_speed.py", tmp_path)
+    rows = [line for line in out.splitlines() if "| this" in line]
+    assert len(rows) == 14                    # 13 ways of drawing and "all"
+    # wall / CPU medians and p95 in ms, then the joint error (% of figure height)
+    for row in rows:
+        numbers = [float(x) for x in re.findall(r"\d+\.\d+", row.split("| this", 1)[1])]
+        assert len(numbers) == 5 and all(x > 0 for x in numbers[:4])
