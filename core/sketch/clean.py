@@ -154,15 +154,15 @@ def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
     """
     end = first + n
     dropped: list[int] = []
-    at, i, prev_kept = 0, first + 1, True
+    at, i, prev_kept, n_short = 0, first + 1, True, len(short)
     lx = ly = 0.0
     while i < end:
         if prev_kept:
             # After a kept sample every sample a full gap from its predecessor is kept:
             # jump to the next short step.
-            while at < len(short) and short[at] < i:
+            while at < n_short and short[at] < i:
                 at += 1
-            if at == len(short):
+            if at == n_short:
                 break
             i = short[at]
             lx, ly = pts[i - 1]
