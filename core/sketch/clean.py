@@ -1,9 +1,10 @@
 """Phase 1 of sketch understanding: clean one pen stroke.
 
 Non-finite and absurd samples are dropped, a pen at rest is thinned, and the stroke is
-smoothed lightly (a [1, 2, 1] / 4 filter over the pen's samples, its ends kept: joints sit
-where the pen went down and up) and resampled evenly by arc length. Only positions are
-used: time and pressure are not carried along.
+resampled evenly by arc length along the pen's samples (linearly between them; optionally
+smoothed first by ``smoothing_passes`` of a [1, 2, 1] / 4 filter), from the pen's first
+to its last sample: joints sit where the pen went down and up. Only positions are used:
+time and pressure are not carried along.
 
 All strokes of a posture are cleaned together (:func:`clean_strokes`): laid end to end in
 one array, so that each step is one numpy operation for the posture, not one per stroke.
@@ -88,9 +89,9 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         inner[first] = inner[last] = False
         inner[np.repeat(counts < _MIN_SMOOTH_SAMPLES, counts)] = False
     for _ in range(passes):
-        # Why a binomial filter and not the smoothing spline it replaces: as good on every
-        # measured way of drawing (bench_drawing.py, bench_sketch.py) at a fraction of the
-        # cost, and numpy only (scipy.interpolate cost 0.15 s of a CLI start).
+        # Not the smoothing spline this replaced: no better on any measured way of
+        # drawing (bench_drawing.py, bench_sketch.py), and numpy only (splprep cost
+        # 0.2 ms a stroke and scipy.interpolate 0.15 s of a CLI start).
         nxt = sm.copy()
         nxt[1:-1] = 0.25 * (sm[:-2] + sm[2:]) + 0.5 * sm[1:-1]
         sm = np.where(inner[:, None], nxt, xy)
@@ -121,8 +122,8 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
     return pts, out_first, lengths
 
 
-def smooth_resample(xy: np.ndarray, step: float, passes: int = 1) -> np.ndarray:
-    """Smooth a stroke lightly and resample it evenly by arc length.
+def smooth_resample(xy: np.ndarray, step: float, passes: int = 0) -> np.ndarray:
+    """Resample a stroke evenly by arc length, optionally smoothed first.
 
     Parameters
     ----------
