@@ -283,9 +283,16 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
             for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
                 cuts_of[ks[p]].append(x)
                 cuts_of[ms[p]].append(y)
-        # Where they come closest (an arms stroke passing beside the trunk).
+        # Where they come closest (an arms stroke passing beside the trunk): only chunks
+        # whose boxes are no farther apart than the closest of the chunks' end points
+        # (an upper bound of the closest distance) can hold the closest points.
         gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
-        p_i, ca, cb = np.nonzero((gap * gap).sum(axis=-1) < near * near)
+        gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
+        rep = coarse_all[:, ::_CHUNK]                                          # (S, C+1, 2)
+        rx = rep[ks][:, :, None, 0] - rep[ms][:, None, :, 0]
+        ry = rep[ks][:, :, None, 1] - rep[ms][:, None, :, 1]
+        bound = (rx * rx + ry * ry).reshape(len(ks), -1).min(axis=1)           # (P,)
+        p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
         if len(p_i):
             a, b = cp[ks[p_i], ca], cp[ms[p_i], cb]                            # (H, c+1, 2)
             ex = a[:, :, None, 0] - b[:, None, :, 0]
