@@ -35,13 +35,16 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline_many, norm, norms,
-                                         resample, resample_count, segment_d2, sub_polyline)
+from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
+                                         points_at, polyline_lengths, resample_count, segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
+#: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
+#: points are looked for only between chunks whose boxes meet.
+_CHUNK = 8
 #: Top-scoring limb candidates per role kept when pairing them, and cheapest arm pairs and
 #: leg pairs combined per trunk. Measured on the tuning subjects (30 drawings a way): 6 / 8
 #: missed the best reading of 1 in 6 "any order" drawings, 14 / 40 about none, no slower
@@ -151,21 +154,33 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
                ) -> tuple[list[Blob], list[CleanStroke]]:
     """Dots and closed loops (head candidates), and the strokes that are not dots (loops
     included: a folded arm can look like one)."""
-    blobs, lines = [], []
+    lines = [st for st in strokes if not st.is_dot]
+    loop = [False] * len(lines)
+    if lines:
+        # Closed and round enough, all strokes at once; the radius test only for those.
+        counts = [len(st.pts) for st in lines]
+        every = np.concatenate([st.pts for st in lines])
+        first = np.zeros(len(lines), dtype=np.intp)
+        np.cumsum(counts[:-1], out=first[1:])
+        last = first + np.array(counts) - 1
+        gap = norms(every[last] - every[first])
+        ext = np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)
+        length = np.array([st.length for st in lines])
+        loop = ((gap < np.maximum(closure * length, 0.5 * tol))
+                & (ext.min(axis=1) > 0.4 * ext.max(axis=1)) & (length > 2 * tol)).tolist()
+    blobs = []
+    line_at = iter(zip(lines, loop))
     for st in strokes:
         if st.is_dot:
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
-        gap = norm(st.pts[-1] - st.pts[0])
-        ext = np.ptp(st.pts, axis=0)
-        round_enough = ext.min() > 0.4 * ext.max()
-        if gap < max(closure * st.length, 0.5 * tol) and round_enough and st.length > 2 * tol:
+        _, closed = next(line_at)
+        if closed:
             centre = st.pts.mean(axis=0)
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean())))
-        lines.append(st)
     return blobs, lines
 
 
@@ -235,56 +250,83 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                  cusp_deg: float = 180.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by, and at sharp corners (turning ``cusp_deg`` or more)."""
-    coarse = [resample(st.pts, max(st.length / _CROSS_POINTS, 1e-6)) for st in lines]
+    if not lines:
+        return []
+    # _CROSS_POINTS segments each (what resampling at a length / _CROSS_POINTS step gives),
+    # all strokes in one pass.
+    coarse_all = _lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
     ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
     owner = np.repeat(np.arange(len(lines)), 2)
     near = _NEAR_FACTOR * tol
-    lo = np.array([c.min(axis=0) - near for c in coarse]).reshape(-1, 2)
-    hi = np.array([c.max(axis=0) + near for c in coarse]).reshape(-1, 2)
-    s_coarse = [arc_length(c) for c in coarse]
+    lo = coarse_all.min(axis=1) - near
+    hi = coarse_all.max(axis=1) + near
+    s_all = np.zeros(coarse_all.shape[:2])
+    np.cumsum(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
     cusps_of: list[list[float]] = [[] for _ in lines]
     ks, ms = np.nonzero(np.triu(meet, 1))
     if len(ks):
-        # All pairs at once, the strokes padded with their last point to one length.
-        n_max = max(len(c) for c in coarse)
-        pad = np.array([np.concatenate([c, np.repeat(c[-1:], n_max - len(c), axis=0)])
-                        for c in coarse])                                  # (S, N, 2)
-        s_pad = np.array([np.concatenate([s_c, np.repeat(s_c[-1:], n_max - len(s_c))])
-                          for s_c in s_coarse])                            # (S, N)
-        pair, on_k, on_m = _crossings(pad[ks], pad[ms], s_pad[ks], s_pad[ms])
-        for p, x, y in zip(pair.tolist(), on_k.tolist(), on_m.tolist()):
-            cuts_of[ks[p]].append(x)
-            cuts_of[ms[p]].append(y)
-        # Where they come closest (an arms stroke passing beside the trunk); a padding
-        # point comes after the real one it repeats, so argmin never picks it.
-        ex = pad[ks, :, None, 0] - pad[ms, None, :, 0]
-        ey = pad[ks, :, None, 1] - pad[ms, None, :, 1]
-        d2 = (ex * ex + ey * ey).reshape(len(ks), -1)                     # (P, N * N)
-        flat = np.argmin(d2, axis=1)
-        closest = d2[np.arange(len(ks)), flat]
-        for p in np.flatnonzero(closest < near * near).tolist():
-            i, j = divmod(int(flat[p]), n_max)
-            cuts_of[ks[p]].append(float(s_pad[ks[p], i]))
-            cuts_of[ms[p]].append(float(s_pad[ms[p], j]))
-    # Sharp corners, strokes of the same point count at once (usually all of them).
-    by_count: dict[int, list[int]] = {}
-    for k, c in enumerate(coarse):
-        by_count.setdefault(len(c), []).append(k)
-    for ids in by_count.values():
-        found = _cusps(np.array([coarse[k] for k in ids]), np.array([s_coarse[k] for k in ids]),
-                       cusp_deg)
-        for k, at in zip(ids, found):
-            cusps_of[k].extend(at)
+        # Every coarse stroke has the same point count. Cut into chunks of _CHUNK
+        # segments, only chunks whose boxes overlap can cross, and only chunks whose
+        # boxes come within the near distance hold the closest points of two strokes
+        # that come that close: most of the segment pairs are never looked at.
+        n_pts = coarse_all.shape[1]
+        n_chunks = (n_pts - 1) // _CHUNK
+        at = np.arange(n_chunks)[:, None] * _CHUNK + np.arange(_CHUNK + 1)[None]  # (C, c+1)
+        cp, cs = coarse_all[:, at], s_all[:, at]              # (S, C, c+1, 2), (S, C, c+1)
+        clo, chi = cp.min(axis=2) - 1e-9, cp.max(axis=2) + 1e-9                # (S, C, 2)
+        lo_k, hi_k = clo[ks][:, :, None], chi[ks][:, :, None]                  # (P, C, 1, 2)
+        lo_m, hi_m = clo[ms][:, None], chi[ms][:, None]                        # (P, 1, C, 2)
+        p_i, ca, cb = np.nonzero(((lo_k <= hi_m) & (lo_m <= hi_k)).all(axis=-1))
+        if len(p_i):
+            hit, on_k, on_m = _crossings(cp[ks[p_i], ca], cp[ms[p_i], cb],
+                                         cs[ks[p_i], ca], cs[ms[p_i], cb])
+            for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
+                cuts_of[ks[p]].append(x)
+                cuts_of[ms[p]].append(y)
+        # Where they come closest (an arms stroke passing beside the trunk): only chunks
+        # whose boxes are no farther apart than the closest of the chunks' end points
+        # (an upper bound of the closest distance) can hold the closest points.
+        gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
+        gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
+        rep = coarse_all[:, ::_CHUNK]                                          # (S, C+1, 2)
+        rx = rep[ks][:, :, None, 0] - rep[ms][:, None, :, 0]
+        ry = rep[ks][:, :, None, 1] - rep[ms][:, None, :, 1]
+        bound = (rx * rx + ry * ry).reshape(len(ks), -1).min(axis=1)           # (P,)
+        p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
+        if len(p_i):
+            a, b = cp[ks[p_i], ca], cp[ms[p_i], cb]                            # (H, c+1, 2)
+            ex = a[:, :, None, 0] - b[:, None, :, 0]
+            ey = a[:, :, None, 1] - b[:, None, :, 1]
+            d2 = (ex * ex + ey * ey).reshape(len(p_i), -1)
+            # The flat index (i * n_pts + j) the whole-stroke argmin would give: of equal
+            # distances, the first.
+            flat = (at[ca][:, :, None] * n_pts + at[cb][:, None, :]).reshape(len(p_i), -1)
+            low = d2.min(axis=1)
+            flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
+            order = np.lexsort((flat, low, p_i))
+            first = order[np.r_[True, p_i[order][1:] != p_i[order][:-1]]]
+            for h in first[low[first] < near * near].tolist():
+                p = int(p_i[h])
+                i, j = divmod(int(flat[h]), n_pts)
+                cuts_of[ks[p]].append(float(s_all[ks[p], i]))
+                cuts_of[ms[p]].append(float(s_all[ms[p], j]))
+    # Sharp corners, all strokes at once.
+    for k, at in enumerate(_cusps(coarse_all, s_all, cusp_deg)):
+        cusps_of[k].extend(at)
+    # Where another stroke's end touches each stroke: all strokes at once, padded with
+    # their last point (a zero-length segment, which argmin never prefers to the real one).
+    n_max = max(len(st.pts) for st in lines)
+    polys = np.array([np.concatenate([st.pts, np.repeat(st.pts[-1:], n_max - len(st.pts), axis=0)])
+                      for st in lines])
+    d_end, s_end = _nearest_batch(ends, polys)                       # (S, 2S)
+    touch = (d_end < tol) & (owner[None, :] != np.arange(len(lines))[:, None])
     pieces: list[Piece] = []
     for k, st in enumerate(lines):
         cuts = cuts_of[k]
-        others = owner != k
-        if others.any():
-            d, s = nearest_on_polyline_many(ends[others], st.pts)
-            cuts.extend(s[d < tol])
+        cuts.extend(s_end[k][touch[k]].tolist())
         L = st.length
         # A sharp corner is where a merged stroke turns from one limb into the other (an
         # inverted V's apex): a touch or crossing cut beside it would leave the apex, and
@@ -299,8 +341,12 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                 bounds.append(float(c))
         bounds.append(L)
         s_st = arc_length(st.pts)
+        # sub_polyline of each piece, the cut points found in one interpolation.
+        at = points_at(st.pts, s_st, np.array(bounds))
+        lo_i = np.searchsorted(s_st, bounds, side="right").tolist()
+        hi_i = np.searchsorted(s_st, bounds, side="left").tolist()
         for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:])):
-            pts = sub_polyline(st.pts, s_st, s0, s1)
+            pts = np.concatenate([at[j:j + 1], st.pts[lo_i[j]:hi_i[j + 1]], at[j + 1:j + 2]])
             pieces.append(Piece(st.index, j, pts, float(s1 - s0)))
     return pieces
 
@@ -361,44 +407,19 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.nd
     """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
     the arc length of the nearest point on it: two arrays, shape (T, Q)."""
     dist, u, dd = _segment_d2(qs, polys)
-    j = np.argmin(dist, axis=2)                                       # (T, Q)
+    j = dist.argmin(axis=2)                                           # (T, Q)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
     s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
     np.cumsum(seg_len, axis=1, out=s0[:, 1:])
-    tt = np.arange(len(polys))[:, None]
-    return (np.sqrt(np.take_along_axis(dist, j[..., None], 2)[..., 0]),
-            s0[tt, j] + np.take_along_axis(u, j[..., None], 2)[..., 0] * seg_len[tt, j])
+    tt, qq = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]
+    return np.sqrt(dist[tt, qq, j]), s0[tt, j] + u[tt, qq, j] * seg_len[tt, j]
 
 
 def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
                            ) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length of each polyline and ``n`` points evenly spaced along it (as
-    :func:`~sketchmo.core.sketch.curves.resample_count`), for many polylines in one pass.
-
-    The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
-    cumulative sum and one interpolation per coordinate serve all of them (equal to the
-    per-polyline computation to ~1e-11 px).
-
-    Returns
-    -------
-    lengths : array, shape (T,)
-    resampled : array, shape (T, n, 2)
-    """
-    counts = np.array([len(p) for p in polys])
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    last = first + counts - 1
-    pts = np.concatenate(polys)
-    step = np.empty(len(pts))
-    step[1:] = norms(pts[1:] - pts[:-1])
-    step[first] = 1.0                      # the gap before each polyline
-    along = np.cumsum(step)
-    lengths = along[last] - along[first]
-    targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
-    targets[:, -1] = along[last]
-    out = np.empty((len(polys), n, 2))
-    out[..., 0] = np.interp(targets, along, pts[:, 0])
-    out[..., 1] = np.interp(targets, along, pts[:, 1])
-    return lengths, out
+    """:func:`~sketchmo.core.sketch.curves.lengths_and_resampled`: arc lengths, shape (T,),
+    and ``n`` evenly spaced points, shape (T, n, 2), of many polylines in one pass."""
+    return lengths_and_resampled(polys, n)
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
@@ -522,7 +543,9 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     join_cost = float(cfg["join_cost"])
     if not ends_at:
         return _with_blobs(base, blobs, tol, cfg)
-    tips = np.array([[r.pts[0], r.pts[-1]] for r in ends_at])                # (E, 2, 2)
+    firsts = np.array([r.pts[0] for r in ends_at])
+    lasts = np.array([r.pts[-1] for r in ends_at])
+    tips = np.stack([firsts, lasts], axis=1)                                 # (E, 2, 2)
     at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
     stroke = np.array([r.strokes[0] for r in ends_at])
     # Two strokes make one trunk where one's pen-up meets the other's pen-down (or any two
@@ -536,10 +559,10 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
     # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
     # reversed; "out" into its last point, "in" out of its first.
     third = [max(len(r.pts) // 3, 1) for r in ends_at]
-    out_chord = np.array([[r.pts[-1] - r.pts[-1 - k], r.pts[0] - r.pts[k]]
-                          for r, k in zip(ends_at, third)])                  # (E, 2, 2)
-    in_chord = np.array([[r.pts[k] - r.pts[0], r.pts[-1 - k] - r.pts[-1]]
-                         for r, k in zip(ends_at, third)])
+    at_third = np.array([r.pts[k] for r, k in zip(ends_at, third)])
+    before_third = np.array([r.pts[-1 - k] for r, k in zip(ends_at, third)])
+    out_chord = np.stack([lasts - before_third, firsts - at_third], axis=1)  # (E, 2, 2)
+    in_chord = np.stack([at_third - firsts, before_third - lasts], axis=1)
     xs, ys, ias, jbs = np.nonzero(joins)
     ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
     for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
@@ -564,14 +587,19 @@ def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
     radii = np.array([bl.radius for bl in blobs])
     dists = norms(centres[None] - tops[:, None])                             # (B, K)
     near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
-    for ti, k in zip(*np.nonzero(near)):
+    pairs = np.nonzero(near)
+    # Trunk lengths of the close pairs, in one pass.
+    length_of = dict(zip(pairs[0].tolist(),
+                         polyline_lengths([base[ti].pts for ti in pairs[0].tolist()]).tolist()
+                         if len(pairs[0]) else []))
+    for ti, k in zip(*pairs):
         t, bl = base[ti], blobs[k]
         if not t.mask & bl.mask:
             off = bl.centre - t.pts[0]
             dist = float(dists[ti, k])
             gap = abs(dist - bl.radius)
             top = bl.centre + off / dist * bl.radius
-            L = max(float(arc_length(t.pts)[-1]), 1e-6)
+            L = max(length_of[int(ti)], 1e-6)
             out.append(_Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
                               t.strokes, t.cost + (gap / L / sd) ** 2, bl,
                               t.split + 1 if t.split else 0))
@@ -605,7 +633,8 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     else:  # whole strokes: all the rule's reading needs
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
     runs = runs_of(pieces)
-    ends = np.array([[r.pts[0], r.pts[-1]] for r in runs]).reshape(-1, 2, 2)
+    ends = (np.stack([np.array([r.pts[0] for r in runs]), np.array([r.pts[-1] for r in runs])],
+                     axis=1) if runs else np.zeros((0, 2, 2)))
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
     # Evenly spaced interior points of each run.
@@ -615,7 +644,8 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     # long stroke left out is less likely than a short tick.
     piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
                              * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
-    ignore = np.array([piece_ignore[list(r.pieces)].sum() for r in runs])
+    each = piece_ignore.tolist()        # a run has 1 to _MAX_RUN pieces: Python floats
+    ignore = np.array([sum(each[i] for i in r.pieces) for r in runs])
     for bl in blobs:
         bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
     return _Setup({s.index: s for s in strokes}, blobs, pieces, runs, ends, samples, lengths, ignore,
