@@ -253,17 +253,6 @@ def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, 
     return lengths, out
 
 
-def sub_polyline(points: np.ndarray, s: np.ndarray, s0: float, s1: float) -> np.ndarray:
-    """The part of a polyline between arc lengths ``s0`` < ``s1``, ends interpolated.
-
-    Returns
-    -------
-    array, shape (m, 2), m >= 2
-    """
-    inside = points[(s > s0) & (s < s1)]
-    return np.concatenate([point_at(points, s, s0)[None], inside, point_at(points, s, s1)[None]])
-
-
 def turning_angle_deg(points: np.ndarray) -> np.ndarray:
     """Turn of the path at each interior vertex, degrees (0 = straight on).
 

@@ -17,7 +17,6 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 

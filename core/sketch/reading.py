@@ -35,7 +35,7 @@ import numpy as np
 
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
+from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norms,
                                          points_at, polyline_lengths, resample_count, segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
@@ -341,7 +341,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                 bounds.append(float(c))
         bounds.append(L)
         s_st = arc_length(st.pts)
-        # sub_polyline of each piece, the cut points found in one interpolation.
+        # Each piece's part of the stroke, its end points found in one interpolation.
         at = points_at(st.pts, s_st, np.array(bounds))
         lo_i = np.searchsorted(s_st, bounds, side="right").tolist()
         hi_i = np.searchsorted(s_st, bounds, side="left").tolist()
