@@ -196,6 +196,10 @@ def main() -> None:
     args = ap.parse_args()
     subjects = tuple(args.subjects.split(","))
     cfg = load_config()
+    # As the app runs ([retrieval] blas_threads): OpenBLAS's idle threads spinning would
+    # count in the labelling CPU time.
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(limits=int(cfg["retrieval"]["blas_threads"]) or None, user_api="blas")
     tmp = tempfile.TemporaryDirectory() if args.quick else None
     if tmp is not None:
         cfg["index"]["cache_dir"] = tmp.name
