@@ -163,25 +163,34 @@ def table(rows: list[dict]) -> str:
 
 
 def plot(rows: list[dict], path: Path) -> None:
-    """Bars of top-4 per way, with the rule baseline - 3 points as a line (Pillow)."""
+    """Bars of top-4 per way (the grid's first four), a tick at the any-reading top-4, and
+    the rule baseline - 3 points as a line; the axis spans 80-100 % (Pillow)."""
     from PIL import Image, ImageDraw
 
-    w, h, left, bar = 900, 60 + 28 * len(rows), 170, 26
+    w, h, left, bar, lo = 900, 74 + 28 * len(rows), 170, 26, 80.0
     img = Image.new("RGB", (w, h), "white")
     d = ImageDraw.Draw(img)
-    d.text((10, 8), "top-4 retrieval per way of drawing (held-out CMU subjects); "
-                    "line: rule baseline - 3 points", fill="black")
-    scale = (w - left - 60) / 100.0
+    d.text((10, 8), "top-4 retrieval per way of drawing (held-out CMU subjects), bars: the grid's "
+                    "first four; tick: any reading's; blue line: rule baseline - 3 points",
+           fill="black")
+    scale = (w - left - 130) / (100.0 - lo)
+
+    def at(v: float) -> float:
+        return left + (max(v, lo) - lo) * scale
+
     base = rows[0]["top4"]
     for i, r in enumerate(rows):
         y = 34 + 28 * i
         d.text((10, y + 6), r["way"], fill="black")
         ok = r["top4"] >= base - 3.0
-        d.rectangle([left, y, left + r["top4"] * scale, y + bar - 6],
-                    fill=(80, 150, 80) if ok else (200, 90, 70))
-        d.text((left + r["top4"] * scale + 5, y + 6), f"{r['top4']:.0f} %", fill="black")
-    x = left + (base - 3.0) * scale
-    d.line([x, 30, x, h - 10], fill=(40, 40, 200), width=2)
+        d.rectangle([left, y, at(r["top4"]), y + bar - 6], fill=(80, 150, 80) if ok else (200, 90, 70))
+        d.line([at(r["top4_any"]), y - 2, at(r["top4_any"]), y + bar - 4], fill="black", width=3)
+        d.text((max(at(r["top4"]), at(r["top4_any"])) + 6, y + 6),
+               f"{r['top4']:.1f} / {r['top4_any']:.1f} %", fill="black")
+    for v in range(int(lo), 101, 5):
+        d.text((at(v) - 8, h - 22), f"{v}", fill=(90, 90, 90))
+    x = at(base - 3.0)
+    d.line([x, 30, x, h - 26], fill=(40, 40, 200), width=2)
     img.save(path)
 
 
