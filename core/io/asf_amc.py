@@ -11,7 +11,7 @@ u the ASF's ``:units length`` (0.45 for the CMU set).
 """
 from __future__ import annotations
 
-import re
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -214,6 +214,10 @@ def _frame_blocks(lines: list[str], start: int, path: str):
 def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray, int]:
     """Parse an AMC motion for a skeleton.
 
+    A file in the regular layout (every frame lists the same bones in the same order, one
+    line each) is read in one pass over its bytes (:func:`_read_amc_regular`); any other
+    file, or a broken one, is read line by line so that errors carry their line number.
+
     Returns
     -------
     root : array, shape (F, len(asf.root_order))
@@ -230,27 +234,49 @@ def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray
     """
     path = str(path)
     text = read_motion_text(path, "AMC")
-    lines = text.splitlines()
-    start = 0
-    for i, line in enumerate(lines):
-        s = line.strip()
-        if s.startswith(":") or s.startswith("#") or not s:
-            start = i + 1
-            continue
-        break
-    dof_counts = [len([d for d in b.dof if d != "l"]) for b in asf.bones]
-    bone_names = [b.name for b in asf.bones]
-    slot_of = {n: i for i, n in enumerate(bone_names)}
-    col0 = np.concatenate([[0], np.cumsum(dof_counts)])
-    n_root = len(asf.root_order)
-
-    fast = _read_amc_regular(lines[start:], n_root, bone_names, dof_counts)
+    layout = _AmcLayout(asf)
+    fast = _read_amc_regular(text, layout)
     if fast is not None:
         return fast
-    # Irregular file (bones missing on some frames, odd order) or a broken one: read it
-    # line by line so errors carry their line number.
+    return _read_amc_general(text, path, layout)
+
+
+class _AmcLayout:
+    """Where each bone's dof values go in the ``bones`` array :func:`read_amc` returns."""
+
+    def __init__(self, asf: AsfSkeleton) -> None:
+        self.asf_name = Path(asf.path).name
+        self.n_root = len(asf.root_order)
+        self.dof_counts = [len([d for d in b.dof if d != "l"]) for b in asf.bones]
+        self.slot_of = {b.name: i for i, b in enumerate(asf.bones)}
+        self.col0 = np.concatenate([[0], np.cumsum(self.dof_counts)]).astype(int)
+
+    def n_values(self, bone: str) -> int | None:
+        """How many values a ``bone`` line carries (None: the skeleton has no such bone)."""
+        if bone == "root":
+            return self.n_root
+        k = self.slot_of.get(bone)
+        return None if k is None else self.dof_counts[k]
+
+
+def _header_lines(lines: list[str]) -> int:
+    """How many leading lines are the AMC header (``:`` keywords, ``#`` comments, blanks)."""
+    for i, line in enumerate(lines):
+        s = line.strip()
+        if not (s.startswith(":") or s.startswith("#") or not s):
+            return i
+    return len(lines)
+
+
+def _read_amc_general(text: str, path: str, layout: _AmcLayout
+                      ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Slow, exact AMC reading, line by line: any bone order, bones missing on some frames;
+    every error names its line."""
+    lines = text.splitlines()
+    n_root, dof_counts, slot_of, col0 = (layout.n_root, layout.dof_counts, layout.slot_of,
+                                         layout.col0)
     roots, rows = [], []
-    for frame, values in _frame_blocks(lines, start, path):
+    for frame, values in _frame_blocks(lines, _header_lines(lines), path):
         root = np.zeros(n_root)
         row = np.zeros(col0[-1])
         for bone, (vals, no) in values.items():
@@ -261,7 +287,7 @@ def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray
                 root = v
                 continue
             if bone not in slot_of:
-                raise MotionFileError(path, f"bone {bone!r} is not in the skeleton {Path(asf.path).name}", no)
+                raise MotionFileError(path, f"bone {bone!r} is not in the skeleton {layout.asf_name}", no)
             v = _floats(vals, path, no, f"values for {bone}")
             k = slot_of[bone]
             if len(v) != dof_counts[k]:
@@ -278,58 +304,139 @@ def read_amc(path: str | Path, asf: AsfSkeleton) -> tuple[np.ndarray, np.ndarray
     return np.array(roots), np.array(rows), len(roots)
 
 
-def _read_amc_regular(lines: list[str], n_root: int, bone_names: list[str],
-                      dof_counts: list[int]):
-    """Fast path for the common case: every frame lists the same bones in the same order.
-    Returns None when the file is not regular (the slow path then reads or rejects it)."""
-    lines = [ln for ln in lines if ln.strip()]
-    if not lines or not lines[0].strip().isdigit():
+_DIGIT = np.zeros(256, bool)
+_DIGIT[48:58] = True
+
+
+def _plain_header(header: str) -> bool:
+    """No control characters but tab, newline and carriage return-newline in the header
+    (where line breaks must fall where ``str.splitlines`` puts them)."""
+    return all(ch in "\t\n" or ch >= " " for ch in header.replace("\r\n", "\n"))
+
+
+def _first_frame(text: str, start: int) -> list[str] | None:
+    """The bone names of the first frame's lines (in order), read from ``text[start:]``,
+    which must begin with the first frame number; None if it does not."""
+    names: list[str] = []
+    pos = start
+    while True:
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end
+        tok = text[pos:end].split()
+        if not names and pos == start:
+            if len(tok) != 1 or not tok[0].isdigit():
+                return None
+        elif not tok or (len(tok) == 1 and tok[0].isdigit()):
+            return names  # a blank line (irregular) or the second frame number
+        else:
+            names.append(tok[0])
+        if end == len(text):
+            return names
+        pos = end + 1
+
+
+def _read_amc_regular(text: str, layout: _AmcLayout
+                      ) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """Fast path for the common layout: a frame number line, then one line per bone in
+    the same order on every frame, no blank or comment lines among them.
+
+    The whole file is checked and parsed with a few array passes over its bytes: every
+    line's token count and every bone line's name (in place, byte by byte) against the
+    first frame's; the frame-number lines hold digits only; then the names are blanked
+    and all numbers read by numpy's C text reader, one row per frame. It returns None
+    for anything else (the general reader then reads the file or names its error), so a
+    file it accepts gives exactly what the general reader would.
+    """
+    if not text.isascii():
         return None
-    # Frame block = frame number + the bone lines up to the next number.
-    block = 1
-    while block < len(lines) and not lines[block].strip().isdigit():
-        block += 1
-    if len(lines) % block:
+    # Header: ':' keywords, '#' comments and blank lines before the first frame.
+    start = 0
+    while start < len(text):
+        end = text.find("\n", start)
+        end = len(text) if end < 0 else end
+        s = text[start:end].strip()
+        if s and not s.startswith(":") and not s.startswith("#"):
+            break
+        start = end + 1
+    names = _first_frame(text, start)
+    if not names or "root" not in names or len(set(names)) != len(names):
         return None
-    names = [ln.split(None, 1)[0] for ln in lines[1:block]]
-    if "root" not in names or len(set(names)) != len(names):
+    counts = [layout.n_values(n) for n in names]
+    if any(c is None for c in counts):
         return None
-    slot_of = {n: i for i, n in enumerate(bone_names)}
-    if any(n != "root" and n not in slot_of for n in names):
+    data = text[start:].rstrip().encode("ascii")
+    u8 = np.frombuffer(data, np.uint8)
+    newlines = np.flatnonzero(u8 == 10)
+    # Control characters other than tab, newline and a carriage return before a newline
+    # are left to the general reader (str.splitlines and str.split take some of them as
+    # line breaks or spaces), and so is a '#' among the frames.
+    n_controls = np.count_nonzero(u8 < 32) - len(newlines)
+    if n_controls:
+        n_crlf = data.count(b"\r\n")
+        if n_controls != data.count(b"\t") + n_crlf or data.count(b"\r") != n_crlf:
+            return None
+    if b"#" in data or b"\x7f" in data or not _plain_header(text[:start]):
         return None
-    counts = [n_root if n == "root" else dof_counts[slot_of[n]] for n in names]
-    body = "\n".join(lines)
-    # Every frame must list the same bones in the same order: compare the first token of
-    # every line against the first frame's, as one array (no Python loop over frames).
-    firsts = np.array(re.findall(r"^\s*(\S+)", body, flags=re.M))
-    if firsts.size != len(lines):
+    newlines = np.flatnonzero(u8 == 10)
+    line_start = np.concatenate([[0], newlines + 1])
+    line_end = np.concatenate([newlines, [len(u8)]])
+    per_frame = 1 + len(names)
+    if len(line_start) % per_frame:
         return None
-    table_names = firsts.reshape(-1, block)[:, 1:]
-    if not np.array_equal(table_names, np.broadcast_to(np.array(names), table_names.shape)):
+    n_frames = len(line_start) // per_frame
+    # Tokens per line, from where tokens start: a non-space after a space or at the start
+    # (what is left at or below ' ' is a tab, newline or carriage return).
+    printable = u8 > 32
+    token_start = printable.copy()
+    token_start[1:] &= ~printable[:-1]
+    tokens_before = np.searchsorted(np.flatnonzero(token_start), line_start)
+    per_line = np.diff(np.append(tokens_before, np.count_nonzero(token_start)))
+    per_line = per_line.reshape(n_frames, per_frame)
+    expected = np.array([1] + [1 + c for c in counts])
+    if not np.array_equal(per_line, np.broadcast_to(expected, per_line.shape)):
         return None
-    numeric = re.sub(r"^\s*[A-Za-z_]\S*", "", body, flags=re.M)
+    starts = line_start.reshape(n_frames, per_frame)
+    # Frame-number lines: digits, with spaces (or a '\r') around them.
+    frame_len = line_end[::per_frame] - starts[:, 0]
+    width = int(frame_len.max())
+    if width > 32:
+        return None
+    at = starts[:, 0, None] + np.arange(width)
+    inside = np.arange(width) < frame_len[:, None]
+    chars = u8[np.minimum(at, len(u8) - 1)]
+    if not np.all(~inside | _DIGIT[chars] | (chars <= 32)):
+        return None
+    # Bone lines: the name in place, followed by a space or the line's end; then blanked.
+    padded = np.concatenate([u8, np.array([10], np.uint8)])
+    numeric = padded.copy()
+    for row, name in enumerate(names, 1):
+        want = np.frombuffer(name.encode("ascii"), np.uint8)
+        at = starts[:, row, None] + np.arange(len(want))
+        if not (np.array_equal(padded[at], np.broadcast_to(want, at.shape))
+                and np.all(padded[at[:, -1] + 1] <= 32)):
+            return None
+        numeric[at] = 32
+    # One text row per frame: the newlines inside a frame become spaces.
+    numeric[newlines] = 32
+    if n_controls:  # carriage returns (before newlines) and tabs
+        numeric[:-1][u8 < 32] = 32
+    numeric[starts[1:, 0] - 1] = 10
     try:
-        flat = np.fromstring(numeric, sep=" ")  # noqa: NPY201 - fast C text parser
+        table = np.loadtxt(io.StringIO(numeric[:-1].tobytes().decode("ascii")), dtype=np.float64,
+                           comments=None, ndmin=2)
     except ValueError:
         return None
-    per_frame = 1 + sum(counts)
-    n_frames = len(lines) // block
-    if flat.size != per_frame * n_frames or not np.all(np.isfinite(flat)):
+    if table.shape != (n_frames, 1 + sum(counts)) or not np.all(np.isfinite(table)):
         return None
-    table = flat.reshape(n_frames, per_frame)
-    frame_numbers = table[:, 0]
-    if not np.all(np.diff(frame_numbers) > 0):
-        return None
-    root = np.zeros((n_frames, n_root))
-    col0 = np.concatenate([[0], np.cumsum(dof_counts)]).astype(int)
-    bones = np.zeros((n_frames, int(col0[-1])))
+    root = np.zeros((n_frames, layout.n_root))
+    bones = np.zeros((n_frames, int(layout.col0[-1])))
     c = 1
-    for n, k in zip(names, counts):
-        if n == "root":
+    for name, k in zip(names, counts):
+        if name == "root":
             root = table[:, c:c + k]
         else:
-            s = slot_of[n]
-            bones[:, col0[s]:col0[s + 1]] = table[:, c:c + k]
+            s = layout.slot_of[name]
+            bones[:, layout.col0[s]:layout.col0[s + 1]] = table[:, c:c + k]
         c += k
     return root, bones, n_frames
 
