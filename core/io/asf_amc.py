@@ -20,7 +20,7 @@ import numpy as np
 from sketchmo.core.errors import MotionFileError
 from sketchmo.core.io.text import read_motion_text
 from sketchmo.core.model.motion import Motion, Skeleton
-from sketchmo.core.model.rotations import euler_to_matrix, matrix_to_quat
+from sketchmo.core.model.rotations import euler_to_matrix
 
 _AXIS = {"rx": "X", "ry": "Y", "rz": "Z", "tx": "X", "ty": "Y", "tz": "Z"}
 
@@ -491,14 +491,43 @@ def _axis_frame(angles: np.ndarray, order: str, degrees: bool) -> np.ndarray:
     return euler_to_matrix(a[::-1][None, :], order[::-1])[0]
 
 
-def _dof_rotation(values_deg: np.ndarray, axes: list[str], degrees: bool) -> np.ndarray:
-    """(F, n) dof values → (F, 3, 3); the first dof listed is applied first."""
-    n_frames = values_deg.shape[0]
-    if not axes:
-        return np.broadcast_to(np.eye(3), (n_frames, 3, 3))
-    a = np.deg2rad(values_deg) if degrees else values_deg
-    order = "".join(_AXIS[d] for d in axes)
-    return euler_to_matrix(a[:, ::-1], order[::-1])
+def _dof_quats(values: np.ndarray, axes: list[str], degrees: bool, frame: np.ndarray
+               ) -> np.ndarray:
+    """A joint's local rotations ``C · M · C⁻¹`` as unit quaternions ``(w, x, y, z)``,
+    ``w >= 0``, from its dof values: ``M`` applies the first dof listed first, ``C`` is the
+    joint's axis frame.
+
+    Composed from half-angle axis quaternions (no matrices: a few operations on (F,)
+    arrays per dof), and ``C · M · C⁻¹`` is the same angle about ``C`` times ``M``'s axis.
+
+    Parameters
+    ----------
+    values : array, shape (F, n) — dof values, degrees if ``degrees``
+    axes : list of n dof names; "rx"/"tx" turn about X and so on (as Acclaim readers
+        commonly take a bone's dof list)
+    frame : array, shape (3, 3) — ``C``
+
+    Returns
+    -------
+    array, shape (F, 4)
+    """
+    n_frames = values.shape[0]
+    q = np.zeros((n_frames, 4))
+    q[:, 0] = 1.0
+    half = (np.deg2rad(values) if degrees else np.asarray(values, float)) * 0.5
+    for col, dof in enumerate(axes):
+        c, s = np.cos(half[:, col]), np.sin(half[:, col])
+        w, x, y, z = q.T.copy()
+        # p ⊗ q with p = (c, s·e): w' = c·w - s·(e·v), v' = c·v + s·w·e + s·(e × v).
+        axis = _AXIS[dof]
+        if axis == "X":
+            q[:, 0], q[:, 1], q[:, 2], q[:, 3] = c * w - s * x, c * x + s * w, c * y - s * z, c * z + s * y
+        elif axis == "Y":
+            q[:, 0], q[:, 1], q[:, 2], q[:, 3] = c * w - s * y, c * x + s * z, c * y + s * w, c * z - s * x
+        else:
+            q[:, 0], q[:, 1], q[:, 2], q[:, 3] = c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w
+    q[:, 1:] = q[:, 1:] @ frame.T
+    return np.where(q[:, :1] < 0, -q, q)
 
 
 def load_asf_amc(asf_path: str | Path, amc_path: str | Path, fps: float,
@@ -527,16 +556,12 @@ def load_asf_amc(asf_path: str | Path, amc_path: str | Path, fps: float,
         if d.startswith("t"):
             root_pos[:, "xyz".index(d[1])] = root_vals[:, i]
     root_pos *= scale
-    C = frames[0]
-    M = _dof_rotation(root_vals[:, r_idx], [asf.root_order[i] for i in r_idx], asf.angle_deg)
-    rot[:, 0] = matrix_to_quat(C @ M @ C.T)
+    rot[:, 0] = _dof_quats(root_vals[:, r_idx], [asf.root_order[i] for i in r_idx],
+                           asf.angle_deg, frames[0])
     for j, n in enumerate(skel.names[1:], 1):
-        b = by_name[n]
         lo, hi = bone_col[n]
-        axes = [d for d in b.dof if d != "l"]
-        M = _dof_rotation(bone_vals[:, lo:hi], axes, asf.angle_deg)
-        C = frames[j]
-        rot[:, j] = matrix_to_quat(C @ M @ C.T)
+        axes = [d for d in by_name[n].dof if d != "l"]
+        rot[:, j] = _dof_quats(bone_vals[:, lo:hi], axes, asf.angle_deg, frames[j])
     if not np.all(np.isfinite(rot)) or not np.all(np.isfinite(root_pos)):
         raise MotionFileError(str(amc_path), "values are not finite numbers")
     return Motion(id=Path(amc_path).stem, source=str(amc_path), format="amc", fps=float(fps),

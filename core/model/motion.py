@@ -2,7 +2,7 @@
 
 A :class:`Motion` holds a few numpy arrays (frames × joints × …), never a Python object per
 frame. Forward kinematics (:func:`forward_kinematics`) is vectorised over frames; the only
-Python loop is over the joints of the hierarchy (a few dozen).
+Python loop is over the levels of the hierarchy (about ten).
 
 Conventions: metres, Y up; quaternions ``(w, x, y, z)``; a joint's rotation is relative to
 its parent's frame; a joint's position is where its bone starts, so it depends on the
@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sketchmo.core.model.body import N_JOINTS
-from sketchmo.core.model.rotations import quat_to_matrix
 
 
 @dataclass
@@ -162,6 +161,10 @@ def forward_kinematics(
 ) -> np.ndarray:
     """World positions of all joints and End Sites.
 
+    Global rotations are composed as quaternions and offsets rotated by them, a level of
+    the hierarchy at a time, on one (F,) array per component: no per-frame 3×3 matrix
+    products (numpy's stacked ``matmul`` on 3×3 matrices was 7× slower here).
+
     Parameters
     ----------
     skeleton : Skeleton
@@ -175,23 +178,46 @@ def forward_kinematics(
     array, shape (F, J + E, 3)
     """
     n_frames = rotations.shape[0]
-    local = quat_to_matrix(rotations)  # (F, J, 3, 3)
     n = skeleton.n_joints
-    glob = np.empty_like(local)
-    pos = np.empty((n_frames, n + len(skeleton.end_parents), 3))
-    for j in range(n):
-        p = skeleton.parents[j]
-        if p < 0:
-            glob[:, j] = local[:, j]
-            pos[:, j] = root_positions
-            continue
-        off = skeleton.offsets[j] if translations is None else translations[:, j]
-        glob[:, j] = glob[:, p] @ local[:, j]
-        off = np.broadcast_to(off, (n_frames, 3))
-        pos[:, j] = pos[:, p] + np.einsum("fab,fb->fa", glob[:, p], off)
-    for e, (j, off) in enumerate(zip(skeleton.end_parents, skeleton.end_offsets)):
-        pos[:, n + e] = pos[:, j] + np.einsum("fab,b->fa", glob[:, j], off)
-    return pos
+    local = np.ascontiguousarray(np.asarray(rotations, dtype=np.float64).transpose(2, 1, 0))
+    glob = np.empty_like(local)  # (4, J, F)
+    pos = np.empty((3, n + len(skeleton.end_parents), n_frames))
+    glob[:, 0] = local[:, 0]
+    pos[:, 0] = np.asarray(root_positions, dtype=np.float64).T
+    for joints in _levels(skeleton.parents):
+        parents = skeleton.parents[joints]
+        pw, px, py, pz = parent = glob[:, parents]
+        lw, lx, ly, lz = local[:, joints]
+        glob[0, joints] = pw * lw - px * lx - py * ly - pz * lz
+        glob[1, joints] = pw * lx + px * lw + py * lz - pz * ly
+        glob[2, joints] = pw * ly - px * lz + py * lw + pz * lx
+        glob[3, joints] = pw * lz + px * ly - py * lx + pz * lw
+        off = (skeleton.offsets[joints].T[:, :, None] if translations is None
+               else np.asarray(translations[:, joints], dtype=np.float64).transpose(2, 1, 0))
+        pos[:, joints] = pos[:, parents] + _rotate(parent, off)
+    ends = skeleton.end_parents
+    if len(ends):
+        pos[:, n:] = pos[:, ends] + _rotate(glob[:, ends], skeleton.end_offsets.T[:, :, None])
+    return np.ascontiguousarray(pos.transpose(2, 1, 0))
+
+
+def _levels(parents: np.ndarray) -> list[np.ndarray]:
+    """Joints (not the root) grouped by depth in the hierarchy, shallowest first."""
+    depth = np.zeros(len(parents), dtype=np.intp)
+    for j in range(1, len(parents)):
+        depth[j] = depth[parents[j]] + 1
+    return [np.flatnonzero(depth == d) for d in range(1, int(depth.max(initial=0)) + 1)]
+
+
+def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v`` (3, K, F or 1) rotated by unit quaternions ``q`` (4, K, F):
+    ``v + w·t + u × t`` with ``t = 2 u × v``."""
+    w, x, y, z = q
+    vx, vy, vz = v
+    tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
+    return np.stack([vx + w * tx + (y * tz - z * ty),
+                     vy + w * ty + (z * tx - x * tz),
+                     vz + w * tz + (x * ty - y * tx)])
 
 
 def motion_to_arrays(m: Motion) -> dict[str, np.ndarray]:
