@@ -5,6 +5,7 @@ A broken or unreadable file is reported (file, line, reason) and skipped; the re
 from __future__ import annotations
 
 import csv
+import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -258,7 +259,8 @@ def scan_library(root: str | Path, profiles: dict | None = None, default_fps: fl
         # can deadlock.
         ctx = multiprocessing.get_context("spawn")
         try:
-            with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
+            with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
+                                     initializer=_exit_with_parent) as pool:
                 for done in pool.map(_scan_group, jobs):
                     _collect(done, results, progress, len(files))
         except BrokenProcessPool:
@@ -278,6 +280,24 @@ def scan_library(root: str | Path, profiles: dict | None = None, default_fps: fl
             items.append(item)
             sources.append(str(f))
     return Scan(items, unique_ids(sources, root), sources, skipped, notes)
+
+
+def _exit_with_parent() -> None:
+    """In a scan worker: exit as soon as the process that started it is gone (killed, say),
+    instead of finishing its share of files for nobody and waiting for more."""
+    import multiprocessing
+    import threading
+    from multiprocessing.connection import wait
+
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+
+    def watch() -> None:
+        wait([parent.sentinel])  # ready when the parent's end of the pipe closes
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _collect(done: list, results: dict, progress: Progress | None, total: int) -> None:
