@@ -5,8 +5,11 @@ index. Content: every motion file, skeleton and CMU ``index.csv`` below the libr
 each by relative path, size, modification time and a SHA-1 of its bytes (the SHA-1s are
 remembered in a manifest and recomputed only for files whose size or time changed).
 Writing is atomic (temp file + rename), so a crash mid-write never leaves a cache that
-loads wrong; a truncated or corrupted file fails its zip CRC check, is reported in one
-line and rebuilt.
+loads wrong. Every member's zip CRC is checked once: the writer knows its data, and a
+file read in full once is remembered (its size and mtime, in a small ``.verified`` file
+beside it); a file whose size or time differs from that record (truncated, rewritten,
+copied in) is streamed through the CRC check again, and a corrupted one is reported in
+one line and rebuilt. Small members are read whole, and reading checks their CRC.
 """
 from __future__ import annotations
 
@@ -48,6 +51,30 @@ def _sha1(path: Path) -> str:
     return h.hexdigest()
 
 
+def verified_record(index_path: Path) -> Path:
+    """The file that remembers the size and mtime of an index file whose CRCs passed."""
+    return index_path.with_name(index_path.name + ".verified")
+
+
+def _stat_record(path: Path) -> bytes:
+    st = path.stat()
+    return json.dumps({"size": st.st_size, "mtime_ns": st.st_mtime_ns}).encode()
+
+
+def _is_verified(path: Path) -> bool:
+    try:
+        return verified_record(path).read_bytes() == _stat_record(path)
+    except OSError:
+        return False
+
+
+def _remember_verified(path: Path) -> None:
+    try:
+        _atomic_write_bytes(verified_record(path), _stat_record(path))
+    except OSError:
+        pass  # next load checks the CRCs again
+
+
 def motions_folder(index_path: Path) -> Path:
     """The folder of per-motion arrays that belongs to an index file."""
     return index_path.with_name(index_path.stem.replace("index-", "motions-"))
@@ -68,6 +95,7 @@ def prune_superseded(cache: Path, root: Path, index_path: Path) -> None:
     if previous and previous != index_path.name:
         old = cache / previous
         old.unlink(missing_ok=True)
+        verified_record(old).unlink(missing_ok=True)
         shutil.rmtree(motions_folder(old), ignore_errors=True)
     if previous != index_path.name:
         _atomic_write_bytes(marker, index_path.name.encode())
@@ -147,7 +175,9 @@ def save_arrays(path: Path, arrays: dict[str, np.ndarray], meta: dict) -> None:
     """Write arrays and a JSON meta record as one .npz, atomically, array data aligned
     for memory mapping."""
     header = np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)
+    verified_record(path).unlink(missing_ok=True)
     _atomic_write(path, lambda fh: _write_aligned_npz(fh, {"__meta__": header, **arrays}))
+    _remember_verified(path)  # written from memory: nothing to check
 
 
 class CacheError(SketchmoError):
@@ -190,22 +220,26 @@ def _mapped_member(path: Path, raw, info: zipfile.ZipInfo) -> np.ndarray:
 
 
 def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dict]:
-    """Read a cache file and check its key and every member's CRC.
+    """Read a cache file and check its key and (see the module note) its members' CRCs.
 
-    Members of :data:`MMAP_MIN_BYTES` or more come back memory-mapped (read-only): they
-    are CRC-checked by streaming, but only the pages a search touches stay in memory.
+    Members of :data:`MMAP_MIN_BYTES` or more come back memory-mapped (read-only): only
+    the pages a search touches stay in memory. They are streamed through their CRC check
+    unless the file is the one last checked or written (same size and mtime).
     """
     arrays: dict[str, np.ndarray] = {}
     try:
+        verified = _is_verified(path)
         with zipfile.ZipFile(path) as zf, open(path, "rb") as raw:
             for info in zf.infolist():
                 name = info.filename.removesuffix(".npy")
-                _verify_member(zf, info)
                 if info.file_size >= MMAP_MIN_BYTES:
+                    if not verified:
+                        _verify_member(zf, info)
                     arrays[name] = _mapped_member(path, raw, info)
                 else:
-                    with zf.open(info) as fh:
+                    with zf.open(info) as fh:  # read to its end: zipfile checks the CRC
                         arrays[name] = np.lib.format.read_array(fh, allow_pickle=False)
+                        fh.read()
     except FileNotFoundError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
@@ -216,4 +250,6 @@ def load_arrays(path: Path, expect_key: str) -> tuple[dict[str, np.ndarray], dic
         raise CacheError(f"index cache {path.name} has no valid header; rebuilding") from None
     if meta.get("version") != CACHE_VERSION or meta.get("key") != expect_key:
         raise CacheError(f"index cache {path.name} is stale; rebuilding")
+    if not verified:
+        _remember_verified(path)
     return arrays, meta
