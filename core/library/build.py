@@ -121,6 +121,9 @@ class MotionDigest:
     body : array, shape (F, 12, 3), float32
     file_number : int
         The file's place in the scan (names its cached arrays until it has an index).
+    frame_features : FrameFeatures, optional
+        The in-motion search's features of this motion alone (computed in the worker;
+        :func:`build_stages` computes them when absent).
     """
 
     info: MotionInfo
@@ -128,6 +131,7 @@ class MotionDigest:
     key_frames: np.ndarray
     body: np.ndarray
     file_number: int
+    frame_features: FrameFeatures | None = None
 
 
 @dataclass(frozen=True)
@@ -137,14 +141,24 @@ class Digester:
 
     threshold: float
     motion_dir: str | None = None
+    #: ``[features] views`` and ``[retrieval] search_hz``: with both, the worker also
+    #: computes the motion's frame features (per frame, so the same as on the whole).
+    views: int | None = None
+    search_hz: float | None = None
 
     def __call__(self, m: Motion, file_number: int) -> MotionDigest:
         if self.motion_dir is not None:
             np.savez(Path(self.motion_dir) / f"file-{file_number:05d}.npz", **motion_to_arrays(m))
         info = MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description)
+        body = np.asarray(m.body, dtype=np.float32)
+        features = None
+        if self.views is not None and self.search_hz is not None:
+            features = build_frame_features(body, np.array([0, len(body)]),
+                                            frame_steps(np.array([m.fps]), self.search_hz),
+                                            self.views)
         return MotionDigest(info, (m.rig, tuple(m.skeleton.names)),
-                            key_postures(m, self.threshold).astype(np.int32),
-                            np.asarray(m.body, dtype=np.float32), file_number)
+                            key_postures(m, self.threshold).astype(np.int32), body, file_number,
+                            features)
 
 
 def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
@@ -169,9 +183,22 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
     fps = np.array([d.info.fps for d in digests], dtype=np.float64)
     graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
                                frame_steps(fps, params["graph_hz"]))
-    features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
-                                    params["views"])
+    if digests and all(d.frame_features is not None for d in digests):
+        features = _joined_frame_features([d.frame_features for d in digests])
+    else:
+        features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
+                                        params["views"])
     return index, frame_body, offsets, graph, features
+
+
+def _joined_frame_features(parts: list[FrameFeatures]) -> FrameFeatures:
+    """One motion's frame features after another, as :func:`build_frame_features` gives
+    them for the whole library."""
+    offsets = np.zeros(len(parts) + 1, dtype=np.int64)
+    np.cumsum([len(p.units) for p in parts], out=offsets[1:])
+    return FrameFeatures(np.concatenate([p.units for p in parts]),
+                         np.concatenate([p.denominator for p in parts]), offsets,
+                         np.concatenate([p.steps for p in parts]).astype(np.int64))
 
 
 def scan_workers(cfg: dict) -> int:
@@ -265,7 +292,8 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
     try:
         scan = scan_library(root, profiles, params["amc_default_fps"], progress,
-                            Digester(params["threshold"], tmp_dir and str(tmp_dir)),
+                            Digester(params["threshold"], tmp_dir and str(tmp_dir),
+                                     params["views"], params["search_hz"]),
                             scan_workers(cfg), int(cfg["library"]["parallel_min_files"]))
         for d, mid in zip(scan.items, scan.ids):
             d.info.id = mid
