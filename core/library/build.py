@@ -176,8 +176,12 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
                                      **params})
     offsets = np.zeros(len(digests) + 1, dtype=np.int64)
     np.cumsum([len(d.body) for d in digests], out=offsets[1:])
-    frame_body = (np.concatenate([d.body for d in digests]) if digests
-                  else np.zeros((0, 12, 3), np.float32))
+    # Each motion's body is copied in and its own array let go at once (the digest keeps
+    # a view): the library's frames are held once, not twice, while they are joined.
+    frame_body = np.empty((int(offsets[-1]), 12, 3), np.float32)
+    for d, a, b in zip(digests, offsets[:-1], offsets[1:]):
+        frame_body[a:b] = d.body
+        d.body = frame_body[a:b]
     keys: dict[tuple, int] = {}
     groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
     fps = np.array([d.info.fps for d in digests], dtype=np.float64)
