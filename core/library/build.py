@@ -185,13 +185,15 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
     keys: dict[tuple, int] = {}
     groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
     fps = np.array([d.info.fps for d in digests], dtype=np.float64)
-    graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
-                               frame_steps(fps, params["graph_hz"]))
     if digests and all(d.frame_features is not None for d in digests):
         features = _joined_frame_features([d.frame_features for d in digests])
+        for d in digests:
+            d.frame_features = None  # joined: the parts need not wait for the graph
     else:
         features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
                                         params["views"])
+    graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
+                               frame_steps(fps, params["graph_hz"]))
     return index, frame_body, offsets, graph, features
 
 
