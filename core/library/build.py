@@ -174,6 +174,7 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
                                     [d.body[d.key_frames] for d in digests], params["views"],
                                     {"threshold": params["threshold"], "views": params["views"],
                                      **params})
+    _release_freed_memory()
     offsets = np.zeros(len(digests) + 1, dtype=np.int64)
     np.cumsum([len(d.body) for d in digests], out=offsets[1:])
     # Each motion's body is copied in and its own array let go at once (the digest keeps
@@ -192,9 +193,22 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
     else:
         features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
                                         params["views"])
+    _release_freed_memory()
     graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
                                frame_steps(fps, params["graph_hz"]))
     return index, frame_body, offsets, graph, features
+
+
+def _release_freed_memory() -> None:
+    """Give the pages of freed temporaries back to the system (glibc keeps them in the
+    heap): at 10x the index stage's left ~400 MB that the motion graph's then came on
+    top of in the build's peak RSS. A no-op where there is no glibc."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def _joined_frame_features(parts: list[FrameFeatures]) -> FrameFeatures:

@@ -77,13 +77,12 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     # distances up to rounding): the k-d trees then split along the directions postures
     # vary most, which halved the cost of the queries at 2.3 M frames.
     sample = original[:: max(1, n // 20000)]
+    axes = np.eye(original.shape[1])
     if len(sample) > 1:
         _, _, axes = np.linalg.svd(sample - sample.mean(axis=0), full_matrices=False)
-        vectors = original @ axes.T
-    else:
-        vectors = original
     labels = np.full(n, -1, dtype=np.int64)
     centres: list[int] = []  # rows of the vectors that opened a cluster
+    turned: list[np.ndarray] = []  # the centres, turned (a batch is turned when it comes)
     tree = None
     # Within a batch, a vector can only be within the threshold of a new centre if its
     # first (widest) coordinate is: that cheap test picks the few whose exact distance is
@@ -91,7 +90,7 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     reach = threshold * (1.0 + 1e-9)
     for lo in range(0, n, batch):
         hi = min(n, lo + batch)
-        chunk = vectors[lo:hi]
+        chunk = original[lo:hi] @ axes.T
         lab = np.full(hi - lo, -1, dtype=np.int64)
         if tree is not None:
             # Queries of a batch are independent: every core takes a share (same answer).
@@ -112,8 +111,9 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
             keep[near] = False
             rest, first_coord = rest[keep], first_coord[keep]
         if len(centres) > first_new:
+            turned.append(chunk[np.array(centres[first_new:]) - lo])
             # sliding-midpoint splits: built 2x and queried 1.2x faster here, same answers
-            tree = cKDTree(vectors[centres], balanced_tree=False)
+            tree = cKDTree(np.concatenate(turned), balanced_tree=False)
         labels[lo:hi] = lab
     return labels, original[centres].reshape(-1, original.shape[1])
 
