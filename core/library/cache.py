@@ -18,14 +18,11 @@ import json
 import os
 import shutil
 import tempfile
-import time
 import zipfile
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.config import cache_dir
 from sketchmo.core.errors import SketchmoError
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
