@@ -197,6 +197,10 @@ class EditedPosture:
         return len(self.strokes) >= N_STROKES
 
 
+#: The types json gives a number (bool is an int subclass, so an exact-type test).
+_NUMBER = frozenset((int, float))
+
+
 def _finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
@@ -262,7 +266,15 @@ class PostureEditor:
 
     # -- pen --------------------------------------------------------------------------
     def _sample(self, ev: dict, lineno: int) -> tuple[float, float, float, float] | None:
-        x, y = ev.get("x"), ev.get("y")
+        x, y, t, p = ev.get("x"), ev.get("y"), ev.get("t"), ev.get("p", 1.0)
+        # A well-formed sample (nearly all of them) takes one test: JSON numbers are int
+        # or float (not bool), finite, time not running back, pressure in 0..1. Anything
+        # else goes the long way, which says what was wrong.
+        if (type(x) in _NUMBER and type(y) in _NUMBER and type(t) in _NUMBER
+                and type(p) in _NUMBER and math.isfinite(x) and math.isfinite(y)
+                and math.isfinite(t) and t >= self.last_t and 0.0 <= p <= 1.0):
+            self.last_t = t = float(t)
+            return float(x), float(y), t, float(p)
         if not (_finite(x) and _finite(y)):
             self.warn.add("bad coordinates",
                           f"line {lineno}: {ev['type']} has no finite x/y; sample skipped")
@@ -449,6 +461,18 @@ def _check_event(obj: Any, lineno: int, warn: _Warnings) -> dict | None:
     return obj
 
 
+_RAW_DECODE = json.JSONDecoder().raw_decode
+
+
+def _json_line(text: str) -> Any:
+    """``json.loads`` of a stripped line, without its whitespace scans (a log has
+    thousands of lines and is read on every query)."""
+    obj, end = _RAW_DECODE(text)
+    if end != len(text):
+        raise json.JSONDecodeError("Extra data", text, end)
+    return obj
+
+
 def parse_stroke_log(data: bytes | str, source: str = "stroke log") -> StrokeLog:
     """Read a stroke log from its contents (see :func:`read_stroke_log`).
 
@@ -484,7 +508,7 @@ def parse_stroke_log(data: bytes | str, source: str = "stroke log") -> StrokeLog
         if not text:
             continue
         try:
-            obj = json.loads(text)
+            obj = _json_line(text)
         except (json.JSONDecodeError, RecursionError) as exc:
             why = getattr(exc, "msg", "nested too deeply")
             if log is None:
