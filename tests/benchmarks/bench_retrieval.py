@@ -223,7 +223,10 @@ def main() -> None:
         return
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "retrieval.txt").write_text("\n".join(report) + "\n", encoding="utf-8")
-    plot(topk, by_angle, by_noise, single_ms, seq_ms)
+    try:
+        plot(topk, by_angle, by_noise, single_ms, seq_ms)
+    except ImportError:
+        print("retrieval.png not drawn: needs matplotlib (pip install -e '.[bench]')")
 
 
 def plot(topk, by_angle, by_noise, single_ms, seq_ms) -> None:
