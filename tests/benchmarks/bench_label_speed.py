@@ -10,7 +10,7 @@ shared machine the others measure the neighbours), and the joint error against t
 posture the simulated person meant (% of figure height, median).
 
 With ``--baseline CHECKOUT`` the same drawings are also labelled, in a child process, by
-the code of another checkout of the project (e.g. ``git worktree add /tmp/base main``),
+the code of another checkout of the project (e.g. ``git worktree add ../base main``),
 timed in turns with this one, and the two outputs compared: joint differences in px (max
 and median over all drawings and joints), drawings whose reading (rule / inferred, the
 parts of each stroke, which limbs are present) changed.
