@@ -599,11 +599,17 @@ def test_candidates_of_the_swapped_reading_are_tagged_on_their_tiles(tmp_path, d
     layout = side["layout"]
     tagged = layout["cells_mirrored"]
     assert len(tagged) == len(layout["cells"]) >= 8 and 0 < sum(tagged) < len(tagged)
+    tags = layout["cells_tag"]
+    # Mirrored alone is "L/R swapped"; mirrored with the legs paired back, only the arms
+    # are exchanged.
+    assert all((t in ("L/R swapped", "arms swapped")) == m for t, m in zip(tags, tagged))
+    assert {"", "L/R swapped"} <= set(tags) and set(tags) <= {"", "L/R swapped", "legs swapped",
+                                                               "arms swapped"}
     img = screenshot(work)
-    for cell, mirrored in zip(layout["cells"], tagged):
+    for cell, tag in zip(layout["cells"], tags):
         top = [cell[0], cell[1], cell[2], cell[1] + 22]
         n = canvas_ink_pixels(img, top, palette.MIRRORED_TAG_BG)
-        assert (n > 150) if mirrored else (n < 10), (cell, mirrored, n)
+        assert (n > 150) if tag else (n < 10), (cell, tag, n)
 
 
 @pytest.mark.gui

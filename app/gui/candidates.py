@@ -19,6 +19,16 @@ from sketchmo.app.gui.style import u32, vec2, vec4
 
 #: On a candidate found with the sketch's left and right swapped.
 MIRRORED_TAG = "L/R swapped"
+#: On one found with the sketch's legs paired the other way with its arms.
+LEGS_TAG = "legs swapped"
+#: Both: the mirror with the legs exchanged back, i.e. only the arms exchanged.
+ARMS_TAG = "arms swapped"
+
+
+def reading_tag(mirrored: bool, legs_swapped: bool) -> str:
+    """The tile's tag for the reading a candidate was found with ("" = as drawn)."""
+    return {(True, False): MIRRORED_TAG, (False, True): LEGS_TAG,
+            (True, True): ARMS_TAG}.get((bool(mirrored), bool(legs_swapped)), "")
 
 
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:
@@ -112,14 +122,15 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                                u32(palette.ACCENT), 3.0)
             dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
         dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
-        if c.mirrored:
-            # Found with left and right swapped: say so on the tile, not only on hover
-            # (a pen on a kiosk rarely hovers).
+        tag = reading_tag(c.mirrored, c.legs_swapped)
+        if tag:
+            # Found with another reading of the sketch: say so on the tile, not only on
+            # hover (a pen on a kiosk rarely hovers).
             tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
-            tw = imgui.calc_text_size(MIRRORED_TAG).x
+            tw = imgui.calc_text_size(tag).x
             dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
                                u32(palette.MIRRORED_TAG_BG), 3.0)
-            dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), MIRRORED_TAG)
+            dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag)
         name = _fit(c.motion, edge - 8)
         dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
         desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
@@ -127,13 +138,14 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
         if hovered:
             imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
-                              f"score {c.score:.4f}" + ("  (mirrored)" if c.mirrored else ""))
+                              f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
         cells.append([round(x, 1), round(y, 1), round(x + edge, 1), round(y + edge, 1)])
     rows = math.ceil(len(cands) / cols)
     imgui.set_cursor_screen_pos(vec2(x0, y0 + rows * (edge + label_h + gap) - gap))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
     layout["cells"] = cells
     layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
+    layout["cells_tag"] = [reading_tag(c.mirrored, c.legs_swapped) for c in cands]
     if results.stroke_ended_at is not None and thumbs is not None and all(
             thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
         # Latency: the last pen-up to every thumbnail on screen.

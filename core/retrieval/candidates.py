@@ -90,7 +90,11 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
         # few. The arms and legs paired as drawn are a little more likely.
         rank = np.concatenate([np.arange(len(r)) for r, _ in found])
         bonus = np.array([0.0 if lg else st.as_drawn_pairing_bonus for _, lg in kinds])[which]
-        order = np.lexsort((-(scores + bonus), rank))
+        # A reading whose best match is far below the best reading's is not a contender:
+        # it comes after the others instead of taking every k-th place.
+        best = np.array([sc.max() if len(sc) else -np.inf for _, sc in found])
+        behind = (best.max() - best > st.reading_score_margin)[which]
+        order = np.lexsort((-(scores + bonus), rank, behind))
         rows, scores, which = rows[order], scores[order], which[order]
     kp, view = np.divmod(rows, index.n_views)
     mi = index.kp_motion[kp]

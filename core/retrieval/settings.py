@@ -30,6 +30,7 @@ class RetrievalSettings:
     view_cost_per_rad: float
     rank_splice_penalty: float
     as_drawn_pairing_bonus: float
+    reading_score_margin: float
     motion_store_size: int
     index_kind: str
     matrix_max_rows: int
@@ -59,6 +60,7 @@ class RetrievalSettings:
             view_cost_per_rad=float(r["view_cost_per_rad"]),
             rank_splice_penalty=float(r["rank_splice_penalty"]),
             as_drawn_pairing_bonus=float(r["as_drawn_pairing_bonus"]),
+            reading_score_margin=float(r["reading_score_margin"]),
             motion_store_size=int(r["motion_store_size"]),
             index_kind=str(i["kind"]), matrix_max_rows=int(i["matrix_max_rows"]),
             paper_tree_threshold=float(i["paper_tree_threshold"]),
