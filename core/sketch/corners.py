@@ -197,8 +197,8 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     if n < 3:
         return None
     if method == "polyline":
-        k = _coarse_to_fine_corner(p)
-    elif method == "shortstraw":
+        return find_limb_corners([p], min_bend_deg=min_bend_deg)[0]
+    if method == "shortstraw":
         res = polyline_residuals(p)
         rs, corners = shortstraw(p, window=window, ratio=ratio)
         interior = corners[1:-1]
@@ -268,8 +268,9 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     min_bend_deg : float
         The chosen corner must turn start -> corner -> end by at least this much.
     coarse : int
-        Candidates of the first, coarse search on a long limb (see
-        :func:`_coarse_to_fine_corner`: the same answers).
+        A limb of more than ``coarse + 8`` points is searched on about ``coarse`` evenly
+        spaced candidates first, then on every point within a stride of the best: the
+        same answer for a single-bend stroke at a fraction of the cost.
 
     Returns
     -------
@@ -297,17 +298,3 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         if bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg:
             out[i] = k
     return out
-
-
-def _coarse_to_fine_corner(p: np.ndarray, coarse: int = 32) -> int:
-    """argmin of :func:`polyline_residuals`, searched on about ``coarse`` evenly spaced
-    candidates first and then refined around the best on every point: the same answer for
-    a single-bend stroke at a fraction of the cost of trying every point."""
-    n = len(p)
-    if n <= coarse + 8:
-        return int(np.argmin(polyline_residuals(p)))
-    stride = int(np.ceil(n / coarse))
-    cand = np.arange(stride, n - 1, stride)
-    k0 = int(cand[np.argmin(polyline_residuals(p, cand)[cand])])
-    near = np.arange(max(1, k0 - stride), min(n - 1, k0 + stride + 1))
-    return int(near[np.argmin(polyline_residuals(p, near)[near])])
