@@ -121,9 +121,9 @@ class MotionDigest:
     body : array, shape (F, 12, 3), float32
     file_number : int
         The file's place in the scan (names its cached arrays until it has an index).
-    frame_features : FrameFeatures, optional
-        The in-motion search's features of this motion alone (computed in the worker;
-        :func:`build_stages` computes them when absent).
+    frame_features : FrameFeatures or None
+        The in-motion search's features of this motion alone, computed in the worker
+        (None once :func:`build_stages` has joined them).
     """
 
     info: MotionInfo
@@ -131,7 +131,7 @@ class MotionDigest:
     key_frames: np.ndarray
     body: np.ndarray
     file_number: int
-    frame_features: FrameFeatures | None = None
+    frame_features: FrameFeatures | None
 
 
 @dataclass(frozen=True)
@@ -140,22 +140,20 @@ class Digester:
     scan's worker processes)."""
 
     threshold: float
+    #: ``[features] views`` and ``[retrieval] search_hz``, for the motion's frame features
+    #: (per frame, so the same as computed on the whole library).
+    views: int
+    search_hz: float
     motion_dir: str | None = None
-    #: ``[features] views`` and ``[retrieval] search_hz``: with both, the worker also
-    #: computes the motion's frame features (per frame, so the same as on the whole).
-    views: int | None = None
-    search_hz: float | None = None
 
     def __call__(self, m: Motion, file_number: int) -> MotionDigest:
         if self.motion_dir is not None:
             np.savez(Path(self.motion_dir) / f"file-{file_number:05d}.npz", **motion_to_arrays(m))
         info = MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description)
         body = np.asarray(m.body, dtype=np.float32)
-        features = None
-        if self.views is not None and self.search_hz is not None:
-            features = build_frame_features(body, np.array([0, len(body)]),
-                                            frame_steps(np.array([m.fps]), self.search_hz),
-                                            self.views)
+        features = build_frame_features(body, np.array([0, len(body)]),
+                                        frame_steps(np.array([m.fps]), self.search_hz),
+                                        self.views)
         return MotionDigest(info, (m.rig, tuple(m.skeleton.names)),
                             key_postures(m, self.threshold).astype(np.int32), body, file_number,
                             features)
@@ -186,11 +184,11 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
     keys: dict[tuple, int] = {}
     groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
     fps = np.array([d.info.fps for d in digests], dtype=np.float64)
-    if digests and all(d.frame_features is not None for d in digests):
+    if digests:
         features = _joined_frame_features([d.frame_features for d in digests])
         for d in digests:
             d.frame_features = None  # joined: the parts need not wait for the graph
-    else:
+    else:  # an empty library: empty arrays of the right shapes
         features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
                                         params["views"])
     _release_freed_memory()
@@ -312,8 +310,8 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
     try:
         scan = scan_library(root, profiles, params["amc_default_fps"], progress,
-                            Digester(params["threshold"], tmp_dir and str(tmp_dir),
-                                     params["views"], params["search_hz"]),
+                            Digester(params["threshold"], params["views"], params["search_hz"],
+                                     tmp_dir and str(tmp_dir)),
                             scan_workers(cfg), int(cfg["library"]["parallel_min_files"]))
         for d, mid in zip(scan.items, scan.ids):
             d.info.id = mid
