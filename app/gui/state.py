@@ -422,7 +422,7 @@ class AppState:
             best = results.candidates[0].score
             out.append(Note(f"Not understood: the best match scores only {best:.2f} (a figure "
                             f"read right scores about 0.99). The labels show how each stroke "
-                            f"was read."))
+                            f"was read; if they are right, the library has no closer posture."))
         out += [Note(m) for m in reading.messages(final=self.is_final(posture, results))]
         if reading.lr_ambiguous:
             out.append(Note("left and right were guessed: Swap L/R below flips them", False))
