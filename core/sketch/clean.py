@@ -12,7 +12,7 @@ one array, so that each step is one numpy operation for the posture, not one per
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -227,27 +227,40 @@ class CleanStroke:
         Arc length of ``pts``, px (0 for a dot).
     raw : array, shape (n, 2)
         The finite, thinned pen samples.
-    is_scribble : bool
-        Far more path than extent, or turning round and round: not a body part (set for
-        all of a posture's strokes at once by :func:`mark_scribbles`).
+    peers : list of CleanStroke, optional
+        The posture's strokes (this one included): the first asked whether it is a
+        scribble answers for all of them in one pass. Lazily: a rule drawing the reader
+        is sure of never asks (deciding it for every posture cost 12 % of a rule
+        drawing's labelling).
     """
 
     index: int
     pts: np.ndarray
     length: float
     raw: np.ndarray
-    is_scribble: bool = False
+    peers: list["CleanStroke"] | None = field(default=None, repr=False, compare=False)
+    _scribble: bool | None = field(default=None, repr=False, compare=False)
 
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
 
+    @property
+    def is_scribble(self) -> bool:
+        """Far more path than extent, or turning round and round: not a body part."""
+        if self._scribble is None:
+            mark_scribbles(self.peers or [self])
+        return bool(self._scribble)
+
 
 def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
-    """Set :attr:`CleanStroke.is_scribble` of many strokes in one pass: its path
+    """Decide :attr:`CleanStroke.is_scribble` of many strokes in one pass: its path
     (:data:`SCRIBBLE_PATH`) and turning (:data:`SCRIBBLE_TURN_DEG`, measured on
-    :data:`_TURN_POINTS` evenly spaced points) against its extent; a dot is none."""
-    lines = [st for st in strokes if not st.is_dot]
+    :data:`_TURN_POINTS` evenly spaced points) against its extent."""
+    lines = [st for st in strokes if st._scribble is None and not st.is_dot]
+    for st in strokes:
+        if st.is_dot:
+            st._scribble = False
     if not lines:
         return
     counts = [len(st.pts) for st in lines]
@@ -260,7 +273,7 @@ def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
     flags = ((length > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
              | (turn.sum(axis=-1) > SCRIBBLE_TURN_DEG)).tolist()
     for st, flag in zip(lines, flags):
-        st.is_scribble = flag
+        st._scribble = flag
 
 
 def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float,
@@ -349,5 +362,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     for j in np.flatnonzero(~lines).tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
-    mark_scribbles([st for st in out if st is not None])
+    peers = [st for st in out if st is not None]
+    for st in peers:
+        st.peers = peers
     return out
