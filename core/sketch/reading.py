@@ -28,6 +28,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -134,18 +135,55 @@ class Reading:
         return out
 
 
-#: The priors' histograms as arrays (made once, not on every call).
-_PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
+#: The priors' histograms laid end to end in one array (made once, not on every call).
+_PRIOR_NAMES = tuple(PRIORS)
+_PRIOR_FLAT = np.concatenate([np.asarray(PRIORS[k]["cost"], dtype=np.float64)
+                              for k in _PRIOR_NAMES])
+
+
+@functools.lru_cache(maxsize=None)
+def _prior_tables(names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+    """Per feature of ``names``: lo, hi - lo, bin count (float), last bin, offset of its
+    histogram in :data:`_PRIOR_FLAT`; each shape (F, 1)."""
+    sizes = [len(PRIORS[k]["cost"]) for k in _PRIOR_NAMES]
+    start = dict(zip(_PRIOR_NAMES, np.concatenate([[0], np.cumsum(sizes)[:-1]]).tolist()))
+    col = lambda vals, dtype: np.array(vals, dtype=dtype)[:, None]     # noqa: E731
+    return (col([PRIORS[k]["lo"] for k in names], np.float64),
+            col([PRIORS[k]["hi"] - PRIORS[k]["lo"] for k in names], np.float64),
+            col([len(PRIORS[k]["cost"]) for k in names], np.float64),
+            col([len(PRIORS[k]["cost"]) - 1 for k in names], np.intp),
+            col([start[k] for k in names], np.intp))
+
+
+def prior_costs(names: tuple[str, ...], x: np.ndarray, cap: float) -> np.ndarray:
+    """Measured costs (-log p / p_max) of several features at once, capped.
+
+    Parameters
+    ----------
+    names : tuple of F feature names of :data:`PRIORS`
+    x : array, shape (F, ...)
+        ``x[f]``: values of feature ``names[f]``.
+    cap : float
+
+    Returns
+    -------
+    array, shape of ``x``
+        Each value as :func:`prior_cost` gives it (one numpy pass for all features: the
+        labeller's arrays are small, so the number of numpy calls is what costs).
+    """
+    lo, span, bins, top, offset = _prior_tables(tuple(names))
+    flat = np.asarray(x, float).reshape(len(names), -1)
+    idx = ((flat - lo) / span * bins).astype(np.intp)
+    np.maximum(idx, 0, out=idx)
+    np.minimum(idx, top, out=idx)
+    idx += offset
+    return np.minimum(_PRIOR_FLAT[idx], cap).reshape(np.shape(x))
 
 
 def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped."""
-    h = PRIORS[name]
-    cost = _PRIOR_COSTS[name]
-    n = len(cost)
-    idx = ((np.asarray(x, float) - h["lo"]) / (h["hi"] - h["lo"]) * n).astype(int)
-    np.clip(idx, 0, n - 1, out=idx)
-    return np.minimum(cost[idx], cap)
+    x = np.asarray(x, float)
+    return prior_costs((name,), x[None], cap)[0]
 
 
 # -- pieces ----------------------------------------------------------------------------
@@ -331,9 +369,10 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         # A sharp corner is where a merged stroke turns from one limb into the other (an
         # inverted V's apex): a touch or crossing cut beside it would leave the apex, and
         # a stub of the other limb, on one of them.
-        apex = np.array(cusps_of[k])
-        cuts = sorted([c for c in cuts if not (np.abs(apex - c) < min_piece).any()]
-                      + cusps_of[k])
+        apex = cusps_of[k]          # Python floats: a few, each numpy test costs more
+        if apex:
+            cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
+        cuts = sorted(cuts + apex)
         cuts = [c for c in cuts if min_piece < c < L - min_piece]
         bounds = [0.0]
         for c in cuts:
@@ -422,6 +461,10 @@ def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
     return lengths_and_resampled(polys, n)
 
 
+#: The features :func:`_limb_costs` scores, in the order it stacks them.
+_LIMB_PRIORS = ("neck_frac", "cos_arm", "cos_leg", "log_arm", "log_leg")
+
+
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
                 cfg: Mapping[str, Any], samples: np.ndarray | None = None,
                 tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -457,16 +500,50 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
               + v[None, ..., 1] * up[:, None, None, 1]) / vn[None]
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
-    arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", frac, cap)
-           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
-    leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
-           + prior_cost("log_leg", log_len, cap) + reverse)
+    feats = np.empty((5, n_t, n_r, 2))
+    feats[0], feats[1], feats[2], feats[3], feats[4] = frac, cos_up, -cos_up, log_len, log_len
+    neck_p, cos_arm_p, cos_leg_p, log_arm_p, log_leg_p = prior_costs(_LIMB_PRIORS, feats, cap)
+    arm = (d_trunk / L / sd) ** 2 + neck_p + cos_arm_p + log_arm_p + reverse
+    leg = (d_pelvis / L / sd) ** 2 + cos_leg_p + log_leg_p + reverse
     if samples is not None and samples.size:
-        # Only whether each sample is within tol of the trunk: squared distances will do.
-        d2_on = _segment_d2(samples.reshape(-1, 2), trunks)[0].min(axis=2).reshape(n_t, n_r, -1)
-        over = float(cfg["overlap_cost"]) * (np.sqrt(d2_on) < tol).mean(axis=2)[..., None]
+        on = _on_trunk(samples.reshape(-1, 2), trunks, tol).reshape(n_t, n_r, -1)
+        over = float(cfg["overlap_cost"]) * on.mean(axis=2)[..., None]
         arm, leg = arm + over, leg + over
     return arm, leg
+
+
+def _on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
+    """Which points lie within ``tol`` of which trunk polyline.
+
+    Only the (trunk, point) pairs whose point is inside the trunk's box grown by ``tol``
+    are measured (about half of them in a cluttered drawing): a point outside is
+    farther than ``tol`` from every segment. The margin on the box is far above the
+    rounding of the distances, so the answer is the full test's.
+
+    Parameters
+    ----------
+    qs : array, shape (Q, 2)
+    trunks : array, shape (T, M, 2), M >= 2
+    tol : float
+
+    Returns
+    -------
+    array of bool, shape (T, Q)
+    """
+    margin = tol * (1.0 + 1e-9) + 1e-9
+    lo, hi = trunks.min(axis=1) - margin, trunks.max(axis=1) + margin         # (T, 2)
+    qx, qy = qs[None, :, 0], qs[None, :, 1]
+    ti, qi = np.nonzero((qx >= lo[:, None, 0]) & (qx <= hi[:, None, 0])
+                        & (qy >= lo[:, None, 1]) & (qy <= hi[:, None, 1]))
+    out = np.zeros((len(trunks), len(qs)), dtype=bool)
+    if len(ti):
+        near = trunks[ti]                                                    # (P, M, 2)
+        ax, ay = near[:, :-1, 0], near[:, :-1, 1]
+        d2 = segment_d2(qs[qi, 0, None] - ax, qs[qi, 1, None] - ay,
+                        near[:, 1:, 0] - ax, near[:, 1:, 1] - ay)[0].min(axis=1)
+        # Only whether each point is within tol: squared distances will do.
+        out[ti, qi] = np.sqrt(d2) < tol
+    return out
 
 
 def _fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
@@ -752,6 +829,8 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
         # is which (an arm may hang along the trunk).
         arms, legs = _limb_costs(np.stack([resample_count(p, _TRUNK_POINTS) for p in options]),
                                  su.ends, su.lengths, cfg)
+        # Python floats from here: a handful of numbers, each numpy call would cost more.
+        arms, legs = arms.tolist(), legs.tolist()
     for o, pts in enumerate(options):
         capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
@@ -763,12 +842,13 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
                 c += missing if r is None else 0.0
                 roots.append(0)
                 continue
-            costs = arm[r] if slot < 2 else leg[r]
-            roots.append(int(np.argmin(costs)))
+            fwd, rev = arm[r] if slot < 2 else leg[r]
+            roots.append(0 if fwd <= rev else 1)
+            low = fwd if fwd <= rev else rev
             # A stroke the person drew as this part costs no more than the part missing
             # (but then the rule's reading is not sure).
-            c += min(float(costs.min()), missing)
-            capped[id(pts)] = capped.get(id(pts), False) or float(costs.min()) > missing
+            c += min(low, missing)
+            capped[id(pts)] = capped.get(id(pts), False) or low > missing
         if best is None or c < best[0]:
             best = (c, pts, roots)
     c, pts, roots = best
