@@ -466,8 +466,7 @@ _LIMB_PRIORS = ("neck_frac", "cos_arm", "cos_leg", "log_arm", "log_leg")
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
-                cfg: Mapping[str, Any], samples: np.ndarray | None = None,
-                tol: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
 
     Parameters
@@ -477,14 +476,12 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     ends : array, shape (R, 2, 2)
         Each run's first and last point.
     lengths : array, shape (R,)
-    samples : array, shape (R, k, 2), optional
-        Points along each run: the fraction of them within ``tol`` of the trunk costs
-        ``overlap_cost`` (a limb drawn on top of the trunk is more likely a trunk piece).
 
     Returns
     -------
     arm, leg : arrays, shape (T, R, 2)
-        ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk.
+        ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk. Without
+        the overlap cost (:func:`infer_reading` adds it for the trunks it tries).
     """
     n_t, n_r = len(trunks), len(ends)
     L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(1), 1e-6)[:, None, None]
@@ -505,10 +502,6 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     neck_p, cos_arm_p, cos_leg_p, log_arm_p, log_leg_p = prior_costs(_LIMB_PRIORS, feats, cap)
     arm = (d_trunk / L / sd) ** 2 + neck_p + cos_arm_p + log_arm_p + reverse
     leg = (d_pelvis / L / sd) ** 2 + cos_leg_p + log_leg_p + reverse
-    if samples is not None and samples.size:
-        on = _on_trunk(samples.reshape(-1, 2), trunks, tol).reshape(n_t, n_r, -1)
-        over = float(cfg["overlap_cost"]) * on.mean(axis=2)[..., None]
-        arm, leg = arm + over, leg + over
     return arm, leg
 
 
@@ -752,9 +745,11 @@ def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
 def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     """The most plausible reading of the strokes as a figure (None: nothing to read).
 
-    All trunks are scored at once; they are then tried cheapest lower bound first (its
-    two best arms and two best legs, overlaps allowed), stopping once the bound passes
-    the best full reading found.
+    All trunks are scored at once, without the overlap cost; they are then tried cheapest
+    lower bound first (its two best arms and two best legs, overlaps allowed, no overlap
+    cost), stopping once the bound passes the best full reading found. The overlap cost
+    (never negative) is measured only for the trunks tried: the same reading as scoring
+    every trunk with it.
     """
     if not su.runs:
         return None
@@ -770,12 +765,13 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
         return None
     trunks = [t for t, ok in zip(trunks, long_enough) if ok]
     coarse = coarse[long_enough]
-    arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg, su.samples, su.tol)
-    valid = np.array([[not (m & t.mask) for m in masks] for t in trunks])
-    arm_k, leg_k = np.argmin(arm, axis=2), np.argmin(leg, axis=2)
+    # Without the overlap cost first (it only adds): a lower bound of every trunk's
+    # costs; the overlap is measured only for the few trunks the search tries.
+    arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg)
+    piece_bits = _bits([t.mask for t in trunks], len(su.pieces))                # (T, P)
+    valid = piece_bits @ _bits(masks, len(su.pieces)).T == 0                    # (T, R)
     arm_eff = np.where(valid, arm.min(axis=2) - su.ignore, np.inf)
     leg_eff = np.where(valid, leg.min(axis=2) - su.ignore, np.inf)
-    piece_bits = np.array([[t.mask >> i & 1 for i in range(len(su.pieces))] for t in trunks])
     base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
             - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
                         for t in trunks])
@@ -785,13 +781,26 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
         e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
         return e.sum(axis=1) if e.shape[1] == 2 else e.sum(axis=1) + missing
 
-    lower = base + two_best(arm_eff) + two_best(leg_eff)
+    overlap = float(cfg["overlap_cost"])
+    # (A negative overlap cost would lower each of the four limbs by at most itself.)
+    lower = base + two_best(arm_eff) + two_best(leg_eff) + 4.0 * min(overlap, 0.0)
     best: tuple[float, Any] | None = None
-    for ti in np.argsort(lower):
+    roots: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    for ti in np.argsort(lower).tolist():
         if best is not None and lower[ti] >= best[0]:
             break
-        arm_pairs = _best_pairs(arm_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
-        leg_pairs = _best_pairs(leg_eff[ti], masks, valid[ti], missing, _TOP_PAIRS)
+        arm_t, leg_t = arm[ti], leg[ti]
+        if su.samples.size:
+            # The fraction of each run's samples on this trunk (a limb drawn on top of
+            # the trunk is more likely a trunk piece).
+            over = overlap * _on_trunk(su.samples.reshape(-1, 2), coarse[ti:ti + 1],
+                                       su.tol).reshape(len(masks), -1).mean(axis=1)[:, None]
+            arm_t, leg_t = arm_t + over, leg_t + over
+        roots[ti] = np.argmin(arm_t, axis=1), np.argmin(leg_t, axis=1)
+        arm_pairs = _best_pairs(np.where(valid[ti], arm_t.min(axis=1) - su.ignore, np.inf),
+                                masks, valid[ti], missing, _TOP_PAIRS)
+        leg_pairs = _best_pairs(np.where(valid[ti], leg_t.min(axis=1) - su.ignore, np.inf),
+                                masks, valid[ti], missing, _TOP_PAIRS)
         # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
         for ca, ma, ia in arm_pairs:
             if best is not None and base[ti] + ca + leg_pairs[0][0] >= best[0]:
@@ -803,8 +812,18 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
                 if not ma & ml:
                     best = (c, (ti, ia, il))
     c, (ti, ia, il) = best
-    return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[ti, i]) for i in ia], il,
-                     [int(leg_k[ti, i]) for i in il], su)
+    arm_k, leg_k = roots[ti]
+    return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[i]) for i in ia], il,
+                     [int(leg_k[i]) for i in il], su)
+
+
+def _bits(masks: Sequence[int], n: int) -> np.ndarray:
+    """The bit masks (Python ints of any size) as rows of 0 / 1, shape (len(masks), n),
+    float (exact: they are summed in matrix products)."""
+    width = max((n + 7) // 8, 1)
+    raw = np.frombuffer(b"".join(m.to_bytes(width, "little") for m in masks), dtype=np.uint8)
+    return np.unpackbits(raw.reshape(len(masks), width), axis=1,
+                         bitorder="little")[:, :n].astype(np.float64)
 
 
 def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading | None:
