@@ -29,6 +29,7 @@ Coordinates: canvas pixels, y down.
 from __future__ import annotations
 
 import functools
+import heapq
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -52,6 +53,8 @@ _CHUNK = 8
 #: (the best reading is found sooner, so fewer trunks are tried).
 _TOP_LIMBS = 14
 _TOP_PAIRS = 40
+#: Trunks whose overlap cost is measured at a time (the search tries about one a drawing).
+_MEASURE_BATCH = 8
 #: Points along a run tested for lying on the trunk.
 _OVERLAP_SAMPLES = 4
 #: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
@@ -783,24 +786,45 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
 
     overlap = float(cfg["overlap_cost"])
     # (A negative overlap cost would lower each of the four limbs by at most itself.)
-    lower = base + two_best(arm_eff) + two_best(leg_eff) + 4.0 * min(overlap, 0.0)
-    best: tuple[float, Any] | None = None
-    roots: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for ti in np.argsort(lower).tolist():
-        if best is not None and lower[ti] >= best[0]:
-            break
-        arm_t, leg_t = arm[ti], leg[ti]
+    bound = base + two_best(arm_eff) + two_best(leg_eff) + 4.0 * min(overlap, 0.0)
+    by_bound = np.argsort(bound).tolist()
+    exact: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+    queue: list[tuple[float, int]] = []         # (lower bound with the overlap, trunk)
+
+    def measure(batch: list[int]) -> None:
+        """The overlap cost of a few trunks (one pass), and their lower bounds with it."""
+        arm_b, leg_b = arm[batch], leg[batch]
         if su.samples.size:
-            # The fraction of each run's samples on this trunk (a limb drawn on top of
-            # the trunk is more likely a trunk piece).
-            over = overlap * _on_trunk(su.samples.reshape(-1, 2), coarse[ti:ti + 1],
-                                       su.tol).reshape(len(masks), -1).mean(axis=1)[:, None]
-            arm_t, leg_t = arm_t + over, leg_t + over
-        roots[ti] = np.argmin(arm_t, axis=1), np.argmin(leg_t, axis=1)
-        arm_pairs = _best_pairs(np.where(valid[ti], arm_t.min(axis=1) - su.ignore, np.inf),
-                                masks, valid[ti], missing, _TOP_PAIRS)
-        leg_pairs = _best_pairs(np.where(valid[ti], leg_t.min(axis=1) - su.ignore, np.inf),
-                                masks, valid[ti], missing, _TOP_PAIRS)
+            # The fraction of each run's samples on the trunk (a limb drawn on top of the
+            # trunk is more likely a trunk piece).
+            on = _on_trunk(su.samples.reshape(-1, 2), coarse[batch], su.tol)
+            over = overlap * on.reshape(len(batch), len(masks), -1).mean(axis=2)[..., None]
+            arm_b, leg_b = arm_b + over, leg_b + over
+        a_eff = np.where(valid[batch], arm_b.min(axis=2) - su.ignore, np.inf)
+        l_eff = np.where(valid[batch], leg_b.min(axis=2) - su.ignore, np.inf)
+        low = (base[batch] + two_best(a_eff) + two_best(l_eff)).tolist()
+        for k, ti in enumerate(batch):
+            exact[ti] = (a_eff[k], l_eff[k], np.argmin(arm_b[k], axis=1),
+                         np.argmin(leg_b[k], axis=1))
+            heapq.heappush(queue, (low[k], ti))
+
+    best: tuple[float, Any] | None = None
+    done = 0                                    # trunks of ``by_bound`` measured
+    while True:
+        # Tried cheapest lower bound first, as if every trunk had been measured: measure
+        # more until the cheapest measured one is no dearer than any other's bound.
+        nxt = float(bound[by_bound[done]]) if done < len(by_bound) else np.inf
+        if (done < len(by_bound) and (not queue or queue[0][0] > nxt)
+                and (best is None or nxt < best[0])):
+            measure(by_bound[done:done + _MEASURE_BATCH])
+            done += _MEASURE_BATCH
+            continue
+        if not queue or (best is not None and queue[0][0] >= best[0]):
+            break
+        _, ti = heapq.heappop(queue)
+        a_eff, l_eff = exact[ti][:2]
+        arm_pairs = _best_pairs(a_eff, masks, valid[ti], missing, _TOP_PAIRS)
+        leg_pairs = _best_pairs(l_eff, masks, valid[ti], missing, _TOP_PAIRS)
         # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
         for ca, ma, ia in arm_pairs:
             if best is not None and base[ti] + ca + leg_pairs[0][0] >= best[0]:
@@ -812,7 +836,7 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
                 if not ma & ml:
                     best = (c, (ti, ia, il))
     c, (ti, ia, il) = best
-    arm_k, leg_k = roots[ti]
+    arm_k, leg_k = exact[ti][2:]
     return _assemble("inferred", c, trunks[ti], ia, [int(arm_k[i]) for i in ia], il,
                      [int(leg_k[i]) for i in il], su)
 
