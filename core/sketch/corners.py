@@ -283,7 +283,7 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         return out
     polys = [np.asarray(limbs[i], dtype=np.float64) for i in todo]
     # First pass: every interior point of a short limb, a strided few of a long one.
-    strides = [int(np.ceil(len(p) / coarse)) if len(p) > coarse + 8 else 0 for p in polys]
+    strides = [math.ceil(len(p) / coarse) if len(p) > coarse + 8 else 0 for p in polys]
     cands = [np.arange(st, len(p) - 1, st) if st else np.arange(1, len(p) - 1)
              for p, st in zip(polys, strides)]
     best = [int(c[np.argmin(r)]) for c, r in zip(cands, _residuals_many(polys, cands))]

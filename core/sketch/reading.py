@@ -699,13 +699,20 @@ class _Setup:
 def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
            split: bool = True) -> _Setup:
     tol = float(cfg["touch_fraction"]) * size
-    blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
     if split:
+        blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
         pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
                               float(cfg["cusp_deg"]))
-    else:  # whole strokes: all the rule's reading needs
+        runs = runs_of(pieces)
+    else:
+        # Whole strokes, one run each: all the rule's reading needs. Of the head
+        # candidates only the dots matter to it (a loop is one of its pieces, never a
+        # blob left out), so loops are not looked for.
+        blobs = [Blob(st.index, st.pts[0].copy(), 0.0) for st in strokes if st.is_dot]
+        lines = [st for st in strokes if not st.is_dot]
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
-    runs = runs_of(pieces)
+        runs = [Run((i,), 1 << i, p.pts, p.length, (p.stroke, 0), (p.stroke,))
+                for i, p in enumerate(pieces)]
     ends = (np.stack([np.array([r.pts[0] for r in runs]), np.array([r.pts[-1] for r in runs])],
                      axis=1) if runs else np.zeros((0, 2, 2)))
     lengths = np.array([r.length for r in runs])
