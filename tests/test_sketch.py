@@ -442,3 +442,45 @@ def test_labelling_needs_no_scipy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_all_priors_in_one_pass_equal_each_histogram_looked_up():
+    """prior_costs (the reader's one-pass lookup) against each histogram read directly:
+    the bin of x is floor((x - lo) / (hi - lo) * bins), clamped, its cost capped."""
+    from sketchmo.core.sketch.priors_table import PRIORS
+    from sketchmo.core.sketch.reading import prior_cost, prior_costs
+
+    names = tuple(PRIORS)
+    rng = np.random.default_rng(3)
+    x = np.stack([rng.uniform(PRIORS[n]["lo"] - 1.0, PRIORS[n]["hi"] + 1.0, (7, 5))
+                  for n in names])
+    cap = 4.0
+    got = prior_costs(names, x, cap)
+    assert got.shape == x.shape
+    for f, n in enumerate(names):
+        h = PRIORS[n]
+        bins = len(h["cost"])
+        for v, c in zip(x[f].ravel(), got[f].ravel()):
+            k = min(max(int((v - h["lo"]) / (h["hi"] - h["lo"]) * bins), 0), bins - 1)
+            assert c == min(h["cost"][k], cap)
+        assert np.array_equal(prior_cost(n, x[f], cap), got[f])
+
+
+def test_points_on_the_trunk_equal_the_distance_to_every_segment():
+    """The reader's box-pruned "within tol of the trunk" test against the distance from
+    each point to every segment of each trunk (points near the boundary left out)."""
+    from sketchmo.core.sketch.reading import _on_trunk
+
+    rng = np.random.default_rng(5)
+    trunks = np.cumsum(rng.normal(0.0, 20.0, (9, 12, 2)), axis=1) + 300.0     # (T, M, 2)
+    qs = rng.uniform(200.0, 400.0, (60, 2))
+    tol = 15.0
+    a, b = trunks[:, None, :-1], trunks[:, None, 1:]                          # (T, 1, M-1, 2)
+    d = b - a
+    u = np.clip(((qs[None, :, None] - a) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
+    dist = np.linalg.norm(qs[None, :, None] - (a + u[..., None] * d), axis=-1).min(axis=2)
+    got = _on_trunk(qs, trunks, tol)
+    clear = np.abs(dist - tol) > 1e-6
+    assert got.shape == (9, 60) and clear.mean() > 0.99
+    assert 0 < (dist < tol).sum() < dist.size           # both answers occur
+    assert np.array_equal(got[clear], (dist < tol)[clear])
