@@ -40,10 +40,11 @@ def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
 
 def missing_parts(present: np.ndarray, has_head: bool) -> list[str]:
     """Parts not found, in :data:`PARTS` order."""
-    out = [] if has_head and present[0] else ["head"]
+    here = present.tolist()         # eleven flags: Python, not a numpy call per part
+    out = [] if has_head and here[0] else ["head"]
     out += [role for role, ids in STROKE_LIMBS.items()
-            if role != "torso" and not present[list(ids)].all()]
-    if not present[[1, 2]].all():
+            if role != "torso" and not all(here[i] for i in ids)]
+    if not (here[1] and here[2]):
         out.insert(1 if out and out[0] == "head" else 0, "torso")
     return out
 
