@@ -484,3 +484,16 @@ def test_points_on_the_trunk_equal_the_distance_to_every_segment():
     assert got.shape == (9, 60) and clear.mean() > 0.99
     assert 0 < (dist < tol).sum() < dist.size           # both answers occur
     assert np.array_equal(got[clear], (dist < tol)[clear])
+
+
+def test_resampling_both_ways_at_once_equals_each_way():
+    """The rule reading resamples its trunk both ways in one pass: the same numbers as
+    resampling the stroke and the reversed stroke one at a time (a drawn, wobbly trunk;
+    a single point; a stroke standing still)."""
+    from sketchmo.core.sketch.curves import resample_count, resample_count_both_ways
+
+    trunk = figure_strokes(wobble=0.7, seed=4)[0]
+    for pts in (trunk, trunk[:1], np.repeat(trunk[:1], 3, axis=0)):
+        both = resample_count_both_ways(pts, 12)
+        assert np.array_equal(both[0], resample_count(pts, 12))
+        assert np.array_equal(both[1], resample_count(pts[::-1], 12))

@@ -158,6 +158,41 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     return points_at(points, s, linspace_to(float(s[-1]), n))
 
 
+def resample_count_both_ways(points: np.ndarray, n: int) -> np.ndarray:
+    """:func:`resample_count` of a polyline and of it reversed, the same numbers, sharing
+    the segment lengths (those of the reversed polyline are the same, reversed).
+
+    Parameters
+    ----------
+    points : array, shape (m, 2), m >= 1
+    n : int, >= 2
+
+    Returns
+    -------
+    array, shape (2, n, 2)
+        ``[0]`` along ``points``, ``[1]`` along ``points[::-1]``.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    out = np.empty((2, n, 2))
+    if len(points) < 2:
+        out[:] = points[:1]
+        return out
+    step = norms(points[1:] - points[:-1])
+    s = np.zeros((2, len(points)))
+    np.cumsum(step, out=s[0, 1:])
+    np.cumsum(step[::-1], out=s[1, 1:])
+    if s[0, -1] <= 0:
+        out[0], out[1] = points[0], points[-1]
+        return out
+    # linspace_to of both totals at once (the same numbers).
+    targets = np.arange(n)[None, :] * (s[:, -1:] / (n - 1))
+    targets[:, -1] = s[:, -1]
+    for o, pts in ((0, points), (1, points[::-1])):
+        out[o, :, 0] = np.interp(targets[o], s[o], pts[:, 0])
+        out[o, :, 1] = np.interp(targets[o], s[o], pts[:, 1])
+    return out
+
+
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
     """Distance from a point to a polyline and the arc length of the nearest point on it.
 

@@ -166,6 +166,14 @@ def _diagonal(points: Sequence[np.ndarray]) -> float:
     return float(np.linalg.norm(np.ptp(np.concatenate(pts), axis=0))) if pts else 0.0
 
 
+def _head_end(rd: Reading, flipped: bool) -> float:
+    """Arc length, along the trunk as the figure reads it, where the first of its two
+    strokes ends (the whole trunk's length if it has no split)."""
+    s = arc_length(rd.torso[::-1] if flipped else rd.torso)
+    split = len(rd.torso) - rd.torso_split if flipped else rd.torso_split
+    return float(s[split - 1] if split else s[-1])
+
+
 def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     """Per stroke, the parts it was read as. A trunk stroke is "head" and "torso" when the
     neck is inside it; of a trunk drawn in two strokes, the one that ends at the neck is
@@ -176,15 +184,12 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     if rd.torso is not None and fig.s_neck is not None:
         flipped = fig.strokes["torso"][0].tolist() != rd.torso[0].tolist()
         order = list(rd.torso_strokes)[::-1] if flipped else list(rd.torso_strokes)
-        s = arc_length(rd.torso[::-1] if flipped else rd.torso)
-        split = len(rd.torso) - rd.torso_split if flipped else rd.torso_split
-        head_end = s[split - 1] if len(order) > 1 and split else s[-1]
         for k, i in enumerate(order):
             here = ["torso"]
             if k == 0 and rd.head_stroke is None and fig.neck_ok:
                 # Its part above the neck is the head; all of it if it ends at the neck.
-                here = ["head"] if len(order) > 1 and head_end <= 1.1 * fig.s_neck \
-                    else ["head", "torso"]
+                here = (["head"] if len(order) > 1 and _head_end(rd, flipped) <= 1.1 * fig.s_neck
+                        else ["head", "torso"])
             parts[i] = here + parts[i]
     return [sorted(set(p), key=PARTS.index) for p in parts]
 

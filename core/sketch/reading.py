@@ -38,7 +38,8 @@ import numpy as np
 from sketchmo.core.model.body import STROKES
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norms,
-                                         points_at, polyline_lengths, resample_count, segment_d2)
+                                         points_at, polyline_lengths,
+                                         resample_count_both_ways, segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
 LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
@@ -877,7 +878,7 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     if trunk_run is not None:
         # Both ways of the trunk at once. No overlap cost: the person said which stroke
         # is which (an arm may hang along the trunk).
-        arms, legs = _limb_costs(np.stack([resample_count(p, _TRUNK_POINTS) for p in options]),
+        arms, legs = _limb_costs(resample_count_both_ways(options[0], _TRUNK_POINTS),
                                  su.ends, su.lengths, cfg)
         # Python floats from here: a handful of numbers, each numpy call would cost more.
         arms, legs = arms.tolist(), legs.tolist()
