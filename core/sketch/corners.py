@@ -244,15 +244,26 @@ def _residuals_many(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[np
     rows = np.arange(len(polys))[:, None]
     last = np.array(n_of) - 1
     px, py = pad[:, None, :, 0], pad[:, None, :, 1]                 # (L, 1, N)
-    cx, cy = pad[rows, k, 0][..., None], pad[rows, k, 1][..., None]  # (L, K, 1)
-    j = np.arange(n_max)[None, None, :]
-    on_first = j <= k[..., None]                                     # (L, K, N)
-    sx, sy = pad[:, 0, 0, None, None], pad[:, 0, 1, None, None]
-    ex, ey = pad[rows, last[:, None], 0][..., None], pad[rows, last[:, None], 1][..., None]
-    ax, ay = np.where(on_first, sx, cx), np.where(on_first, sy, cy)
-    dx, dy = np.where(on_first, cx, ex) - ax, np.where(on_first, cy, ey) - ay
+    cx, cy = pad[rows, k, 0], pad[rows, k, 1]                        # (L, K)
+    sx, sy = pad[:, :1, 0], pad[:, :1, 1]                            # (L, 1)
+    ex, ey = pad[rows, last[:, None], 0], pad[rows, last[:, None], 1]
+    # Points 0..k of a candidate's row take the segment p0-pk, the others pk-p_{n-1}: a
+    # row is two runs of one value each, laid down by np.repeat (np.where with a mask
+    # costs three times as much on these shapes; the numbers are the same).
+    runs = np.empty(k.shape + (2,), dtype=np.intp)
+    runs[..., 0] = k + 1
+    runs[..., 1] = n_max - 1 - k
+    runs = runs.ravel()
+
+    def two_runs(on_first: np.ndarray, on_second: np.ndarray) -> np.ndarray:
+        both = np.empty(k.shape + (2,))
+        both[..., 0], both[..., 1] = on_first, on_second
+        return np.repeat(both.ravel(), runs).reshape(k.shape + (n_max,))
+
+    ax, ay = two_runs(sx, cx), two_runs(sy, cy)                      # (L, K, N)
+    dx, dy = two_runs(cx - sx, ex - cx), two_runs(cy - sy, ey - cy)
     d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
-    d2 *= j < last[:, None, None] + 1               # the padding adds nothing
+    d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]     # the padding adds nothing
     res = d2.sum(axis=2)
     return [res[i, :len(c)] for i, c in enumerate(cands)]
 
