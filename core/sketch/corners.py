@@ -223,14 +223,14 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     return k
 
 
-def _residuals_many(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[np.ndarray]:
-    """:func:`polyline_residuals` of several polylines at once, each at its own candidate
-    corners (interior indices): one padded computation instead of one per polyline.
+def _best_corners(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[int]:
+    """Of each polyline's candidate corners (increasing interior indices), the one of least
+    :func:`polyline_residuals` (the first of equal ones): several polylines in one padded
+    computation instead of one per polyline.
 
     Returns
     -------
-    list of arrays, shape (K_i,)
-        The residual of each candidate of polyline i.
+    list of int, one per polyline
     """
     n_of = [len(p) for p in polys]
     n_max, k_max = max(n_of), max(len(c) for c in cands)
@@ -264,8 +264,9 @@ def _residuals_many(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[np
     dx, dy = two_runs(cx - sx, ex - cx), two_runs(cy - sy, ey - cy)
     d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
     d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]     # the padding adds nothing
-    res = d2.sum(axis=2)
-    return [res[i, :len(c)] for i, c in enumerate(cands)]
+    # A row's padding repeats its last candidate (the same residual): never the first
+    # of the least.
+    return k[rows[:, 0], np.argmin(d2.sum(axis=2), axis=1)].tolist()
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
@@ -297,14 +298,14 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     strides = [math.ceil(len(p) / coarse) if len(p) > coarse + 8 else 0 for p in polys]
     cands = [np.arange(st, len(p) - 1, st) if st else np.arange(1, len(p) - 1)
              for p, st in zip(polys, strides)]
-    best = [int(c[np.argmin(r)]) for c, r in zip(cands, _residuals_many(polys, cands))]
+    best = _best_corners(polys, cands)
     # Second pass, long limbs only: every point within a stride of the coarse best.
     fine = [i for i, st in enumerate(strides) if st]
     if fine:
         near = [np.arange(max(1, best[i] - strides[i]),
                           min(len(polys[i]) - 1, best[i] + strides[i] + 1)) for i in fine]
-        for i, c, r in zip(fine, near, _residuals_many([polys[i] for i in fine], near)):
-            best[i] = int(c[np.argmin(r)])
+        for i, k in zip(fine, _best_corners([polys[i] for i in fine], near)):
+            best[i] = k
     for i, p, k in zip(todo, polys, best):
         if bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg:
             out[i] = k

@@ -188,8 +188,8 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
         warns.append("the arms start near the pelvis: arms start at the shoulders")
     frac = float(cfg["spine_fraction"])
     fig.joints[_J["head"]], fig.joints[_J["pelvis"]] = torso[0], torso[-1]
-    fig.joints[_J["neck"]] = point_at(torso, s_t, s_neck)
-    fig.joints[_J["spine"]] = point_at(torso, s_t, s_neck + frac * (L - s_neck))
+    fig.joints[[_J["neck"], _J["spine"]]] = points_at(
+        torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
     fig.strokes["torso"], fig.s_neck = torso, s_neck
 
 

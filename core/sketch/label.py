@@ -196,7 +196,8 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
     h = canvas[1] if canvas is not None else 0.0
-    yup = np.stack([fig.joints[:, 0], h - fig.joints[:, 1]], axis=1)
+    yup = fig.joints.copy()
+    yup[:, 1] = h - fig.joints[:, 1]
     present = presence(fig, "torso" in fig.strokes, yup)
     directions, lengths = limb_directions(np.where(np.isnan(yup), 0.0, yup))
     present &= lengths > 1e-9
