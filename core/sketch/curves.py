@@ -159,19 +159,10 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
 
 
 def resample_count_both_ways(points: np.ndarray, n: int) -> np.ndarray:
-    """:func:`resample_count` of a polyline and of it reversed, the same numbers, sharing
-    the segment lengths (those of the reversed polyline are the same, reversed).
-
-    Parameters
-    ----------
-    points : array, shape (m, 2), m >= 1
-    n : int, >= 2
-
-    Returns
-    -------
-    array, shape (2, n, 2)
-        ``[0]`` along ``points``, ``[1]`` along ``points[::-1]``.
-    """
+    """:func:`resample_count` (``points`` of shape (m, 2), m >= 1; ``n`` >= 2) of a
+    polyline and of it reversed, as one array of shape (2, n, 2): ``[0]`` along
+    ``points``, ``[1]`` along ``points[::-1]``. The same numbers, from one set of segment
+    lengths (the reversed polyline's are the same, reversed)."""
     points = np.asarray(points, dtype=np.float64)
     out = np.empty((2, n, 2))
     if len(points) < 2:
