@@ -243,7 +243,10 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     usable = [c for c in cleaned if c is not None]
     # Cleaned points are finite: the box of all of them at once.
     every = np.concatenate([c.pts for c in usable]) if usable else np.zeros((0, 2))
-    size = (max(math.hypot(*(every.max(axis=0) - every.min(axis=0)).tolist()), 1e-6)
+    # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
+    # time, several times slower than one column after the other (the same extremes).
+    xs, ys = every[:, 0], every[:, 1]
+    size = (max(math.hypot(float(xs.max() - xs.min()), float(ys.max() - ys.min())), 1e-6)
             if len(every) else 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None
     if rd is None:
