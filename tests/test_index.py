@@ -144,7 +144,7 @@ def test_remembered_tree_answers_equal_fresh_searches(index16):
             qf = q.reshape(-1).astype(np.float32)
             index.search_rows(q, 8, prefetch=96)
             index.search_rows(q, 8, use_visibility=True, prefetch=96)
-            assert ("exact", qf.tobytes()) in index._memo
+            assert ("exact", 0.0, qf.tobytes()) in index._memo
             for k in (8, 32, 45, 96):
                 rows, scores = index.search_rows(q, k, prefetch=96)
                 dist, fresh = index.kdtree.query(qf, k=k)

@@ -47,8 +47,9 @@ def run_query(args: argparse.Namespace) -> int:
         return 2
     t0 = time.perf_counter()
     try:
+        # One log searches a few sketches: answered without waiting for the k-d tree.
         opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),
-                            notify=warn)
+                              notify=warn, defer_tree=len(args.log) == 1)
     except SketchmoError as exc:
         error(str(exc))
         return 1
@@ -73,12 +74,14 @@ def run_query(args: argparse.Namespace) -> int:
         postures = label_log(log, cfg["sketch"])
         t2 = time.perf_counter()
         out_postures, features = [], []
+        n_usable = sum(1 for lp in postures if lp.usable)
         for lp in postures:
             entry = {"candidates": [], "warnings": list(lp.warnings)}
             if lp.usable:
                 feat = SketchFeature.from_labelled(lp)
                 features.append(feat)
-                entry["candidates"] = [c.as_dict() for c in retriever.candidates(feat, args.top)]
+                entry["candidates"] = [c.as_dict() for c in retriever.candidates(feat, args.top,
+                                                                              n_usable)]
             else:
                 entry["warnings"].append("not searched: nothing could be labelled")
             out_postures.append(entry)

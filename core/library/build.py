@@ -225,9 +225,14 @@ def scan_workers(cfg: dict) -> int:
     return n if n > 0 else (os.cpu_count() or 1)
 
 
-def prepare_search(index: PostureIndex, cfg: dict) -> None:
+def prepare_search(index: PostureIndex, cfg: dict, defer_tree: bool = False) -> None:
     """Build the search structure ``[index] kind`` uses (the k-d tree) when the library
-    loads, not on the first query."""
+    loads, not on the first query; with ``defer_tree`` (a process that searches a few
+    sketches, e.g. one stroke log) answer the first ``[index] searches_before_tree``
+    searches without it (the same answers) and build it only if more follow."""
+    if defer_tree:
+        index.defer_tree(int(cfg["index"]["searches_before_tree"]))
+        return
     index.prepare(index.resolve(str(cfg["index"]["kind"]), int(cfg["index"]["matrix_max_rows"])))
 
 
@@ -270,7 +275,8 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedL
 
 
 def open_library(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,
-                 notify: Notify | None = None, use_cache: bool = True) -> LoadedLibrary:
+                 notify: Notify | None = None, use_cache: bool = True,
+                 defer_tree: bool = False) -> LoadedLibrary:
     """Load a library's build from the cache, or run the whole pipeline (and cache it).
 
     Parameters
@@ -280,6 +286,8 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     progress : callable(done, total, what), optional — scan progress (terminal bar, GUI)
     notify : callable(str), optional — one-line messages about the cache (stale,
         corrupted, unwritable); the scan's own warnings are in the result's ``warnings``
+    defer_tree : bool
+        Do not build the k-d tree now (see :func:`prepare_search`).
 
     Raises
     ------
@@ -303,7 +311,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         else:
             mdir = motions_folder(path)
             loaded.motion_dir = mdir if mdir.is_dir() else None
-            prepare_search(loaded.index, cfg)
+            prepare_search(loaded.index, cfg, defer_tree)
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
@@ -323,7 +331,7 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
                           features, [{"file": s.file, "error": s.error} for s in scan.skipped],
                           list(scan.warnings), int(frame_offsets[-1]))
-    prepare_search(index, cfg)
+    prepare_search(index, cfg, defer_tree)
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
         _write_cache(built, keyed, tmp_dir, [d.file_number for d in scan.items], root, notify)

@@ -10,25 +10,53 @@ from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.search.index import PostureIndex
 
 
-def search_rows(index: PostureIndex, sketch: SketchFeature, k: int, st: RetrievalSettings
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """Top-k projected-posture rows and their eq. 5 scores, best first."""
-    q, w = sketch.directions, sketch.weights
+def pool_depth(st: RetrievalSettings, n_sketches: int | None = None, max_results: int = 5
+               ) -> int:
+    """The deepest candidate pool a query of ``n_sketches`` postures asks of the index:
+    a one-posture answer takes ``3 · max_results`` candidates (:meth:`Retriever.sequence`),
+    several postures take the sequence search's pool; None = not known (the deepest)."""
+    deepest = max(st.auto_pool, st.selected, st.candidates)
+    if n_sketches == 1:
+        deepest = max(st.candidates, 3 * max_results)
+    return max(st.candidate_pool_min, st.candidate_pool_factor * deepest)
+
+
+def search_rows(index: PostureIndex, sketches: list[SketchFeature], k: int,
+                st: RetrievalSettings, prefetch: int | None = None
+                ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Top-k projected-posture rows and their eq. 5 scores, best first, of each sketch
+    (a sketch's readings: the k-d tree searches them in one call).
+
+    Parameters
+    ----------
+    prefetch : int, optional
+        Find this many at once and remember them (default :func:`pool_depth`): the same
+        query's later, deeper searches take a prefix.
+    """
     kind = index.resolve(st.index_kind, st.matrix_max_rows)
-    # The deepest pool a query asks for (the sequence search's), found at once.
-    deepest = max(st.candidate_pool_min,
-                  st.candidate_pool_factor * max(st.auto_pool, st.selected, st.candidates))
-    if sketch.partial or (kind == "matrix" and st.weigh_foreshortening):
-        # The matrix product scores the weighted eq. 5 exactly over every posture.
-        rows, scores = index.search_rows(q, k, weights=w, use_visibility=st.weigh_foreshortening,
-                                         prefetch=deepest)
+    prefetch = pool_depth(st) if prefetch is None else int(prefetch)
+    matrix = kind == "matrix" and st.weigh_foreshortening
+    found = []
+    if kind == "exact" and not any(s.partial for s in sketches) and not matrix:
+        found = index.search_exact(np.stack([s.directions for s in sketches]), k, prefetch,
+                                   eps=st.tree_eps)
     else:
-        rows, scores = index.search_rows(q, k, method=kind,
-                                         paper_threshold=st.paper_tree_threshold,
-                                         prefetch=deepest)
-        if st.weigh_foreshortening:
-            rows, scores = index.rerank(rows, q, None, use_visibility=True)
-    return np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)
+        for s in sketches:
+            if s.partial or matrix:
+                # The matrix product scores the weighted eq. 5 exactly over every posture.
+                found.append(index.search_rows(s.directions, k, weights=s.weights,
+                                               use_visibility=st.weigh_foreshortening,
+                                               prefetch=prefetch))
+            else:
+                found.append(index.search_rows(s.directions, k, method=kind,
+                                               paper_threshold=st.paper_tree_threshold,
+                                               prefetch=prefetch))
+    out = []
+    for s, (rows, scores) in zip(sketches, found):
+        if st.weigh_foreshortening and not (s.partial or matrix):
+            rows, scores = index.rerank(rows, s.directions, None, use_visibility=True)
+        out.append((np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)))
+    return out
 
 
 #: Limb permutation exchanging the figure's two legs only (its arms stay).
@@ -65,7 +93,7 @@ def readings(sketch: SketchFeature, st: RetrievalSettings) -> list[tuple[bool, b
 
 
 def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature, m_c: int,
-                    st: RetrievalSettings) -> list[Candidate]:
+                    st: RetrievalSettings, prefetch: int | None = None) -> list[Candidate]:
     """The top ``m_c`` key postures for a sketch, near-duplicates collapsed.
 
     Near-duplicates: same motion and view, frames within ``duplicate_window_s``; the best
@@ -76,10 +104,12 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
     ----------
     fps : array, shape (M,)
         Frame rate of every motion of the index.
+    prefetch : int, optional
+        See :func:`search_rows`.
     """
     pool = max(st.candidate_pool_min, st.candidate_pool_factor * m_c)
     kinds = readings(sketch, st)
-    found = [search_rows(index, reading(sketch, m, lg), pool, st) for m, lg in kinds]
+    found = search_rows(index, [reading(sketch, m, lg) for m, lg in kinds], pool, st, prefetch)
     rows = np.concatenate([r for r, _ in found])
     scores = np.concatenate([sc for _, sc in found])
     which = np.repeat(np.arange(len(kinds)), [len(r) for r, _ in found])

@@ -18,7 +18,7 @@ import numpy as np
 
 from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.core.model.motion import Motion
-from sketchmo.core.retrieval.candidates import find_candidates
+from sketchmo.core.retrieval.candidates import find_candidates, pool_depth
 from sketchmo.core.retrieval.motiongraph import MotionGraph
 from sketchmo.core.retrieval.ordering import global_ordering
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,  # noqa: F401
@@ -53,10 +53,18 @@ class Retriever:
                                               self.settings.matrix_max_rows))
         return time.perf_counter() - t0
 
-    def candidates(self, sketch: SketchFeature, m_c: int | None = None) -> list[Candidate]:
-        """The top ``m_c`` (default ``[retrieval] candidates``) key postures for a sketch."""
+    def candidates(self, sketch: SketchFeature, m_c: int | None = None,
+                   n_sketches: int | None = None) -> list[Candidate]:
+        """The top ``m_c`` (default ``[retrieval] candidates``) key postures for a sketch.
+
+        ``n_sketches``: how many postures the query has, when known (the command line
+        knows, the GUI does not): the index search then finds at once just as many as the
+        sequence search of that many postures will ask for (a one-posture query needs
+        half the depth, and the k-d tree's time grows with it).
+        """
         return find_candidates(self.index, self.in_motion.fps, sketch,
-                               int(m_c or self.settings.candidates), self.settings)
+                               int(m_c or self.settings.candidates), self.settings,
+                               pool_depth(self.settings, n_sketches))
 
     def frame_step(self, mi: int) -> int:
         return self.in_motion.frame_step(mi)
@@ -88,7 +96,9 @@ class Retriever:
             raise ValueError(f"unknown sequence method {method!r} (greedy or dp)")
         picked = list(selections) if selections is not None else [None] * len(sketches)
         if len(sketches) == 1:  # one posture: its candidates are the answer
-            pool = picked[0] or self.candidates(sketches[0], 3 * max_results)
+            pool = picked[0] or find_candidates(self.index, self.in_motion.fps, sketches[0],
+                                                3 * max_results, st,
+                                                pool_depth(st, 1, max_results))
             return single_posture(self.in_motion, pool, max_results)
         pools = [self.candidates(s, max(st.auto_pool, st.selected)) for s in sketches]
         readings = sketch_readings(sketches, picked, st)

@@ -35,6 +35,7 @@ class RetrievalSettings:
     index_kind: str
     matrix_max_rows: int
     paper_tree_threshold: float
+    tree_eps: float
     graph_search_s: float
     blend_s: float
     blend_speed: float
@@ -64,6 +65,7 @@ class RetrievalSettings:
             motion_store_size=int(r["motion_store_size"]),
             index_kind=str(i["kind"]), matrix_max_rows=int(i["matrix_max_rows"]),
             paper_tree_threshold=float(i["paper_tree_threshold"]),
+            tree_eps=float(i["tree_eps"]),
             graph_search_s=float(g["search_s"]), blend_s=float(g["blend_s"]),
             blend_speed=float(g["blend_speed"]),
             transition_merge_frames=int(g["transition_merge_frames"]))

@@ -76,6 +76,10 @@ class PostureIndex:
         self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
         self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
         self._kdtree = None
+        #: Exact searches answered by a matrix product before the k-d tree is built (see
+        #: :meth:`defer_tree`); 0 = build the tree on the first exact search.
+        self._searches_before_tree = 0
+        self._sq_norms: np.ndarray | None = None
         if weighted is None:
             weighted = self.directions * self.visibility[..., None]
         self.weighted = np.asarray(weighted, dtype=np.float32)
@@ -117,6 +121,21 @@ class PostureIndex:
             self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
                                    compact_nodes=False)
         return self._kdtree
+
+    @property
+    def has_tree(self) -> bool:
+        """Whether the k-d tree is built."""
+        return self._kdtree is not None
+
+    def defer_tree(self, searches: int) -> None:
+        """Answer the next ``searches`` exact searches without the k-d tree, then build it.
+
+        A short-lived process (one stroke log on the command line) searches a few times:
+        importing scipy.spatial and building the tree over 10⁶ vectors costs it more than
+        a matrix product over all of them for each search. The answers are the tree's
+        (:meth:`_matrix_query`).
+        """
+        self._searches_before_tree = int(searches)
 
     def prepare(self, method: str) -> None:
         """Build the search structure of ``method`` now (the library load does this, so
@@ -177,11 +196,7 @@ class PostureIndex:
                                     lambda depth: self._search_weighted(q, depth, w,
                                                                         use_visibility))
         if method == "exact":
-            qf = q.reshape(-1).astype(np.float32)
-            rows, dist = self._remembered(("exact", qf.tobytes()), k, prefetch, 1.0,
-                                          lambda depth: self._tree_query(qf, depth))
-            scores = 1.0 - dist ** 2 / (2.0 * N_LIMBS)
-            return rows.astype(np.intp), scores
+            return self.search_exact(q[None], k, prefetch)[0]
         if method == "brute":
             sim = score_projected(self._flat.astype(np.float64), q)[:, 0]
             rows = np.argsort(-sim, kind="stable")[:k]
@@ -209,10 +224,84 @@ class PostureIndex:
             return rows[:k], values[:k]
         return search(k)  # ties: their order depends on k, so search for k itself
 
-    def _tree_query(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """The k nearest rows of the k-d tree and their distances, nearest first."""
-        dist, rows = self.kdtree.query(q, k=k)
-        return np.atleast_1d(rows), np.atleast_1d(dist)
+    def search_exact(self, queries: np.ndarray, k: int, prefetch: int = 0, eps: float = 0.0
+                     ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`search_rows` ``"exact"`` (unweighted eq. 5) of several queries at once: the
+        ones not remembered are searched in one k-d tree call (a sketch's readings).
+
+        Parameters
+        ----------
+        queries : array, shape (R, 11, 2)
+            Unit limb directions, y up.
+        k, prefetch : int
+            As in :meth:`search_rows`.
+        eps : float
+            The tree's approximation (cKDTree ``eps``): the i-th row found is at most
+            ``1 + eps`` times as far as the true i-th nearest; 0 = exact. The search
+            without a tree (:meth:`defer_tree`) is always exact.
+
+        Returns
+        -------
+        list of R (rows, scores), each shape (k,), best first
+        """
+        qf = np.asarray(queries, dtype=np.float32).reshape(-1, 2 * N_LIMBS)
+        k = int(min(max(k, 1), self.n_projected))
+        keys = [("exact", float(eps), q.tobytes()) for q in qf]
+        depth = int(min(max(k, prefetch) + 1, self.n_projected))
+        missing = [i for i, key in enumerate(keys)
+                   if len(self._memo.get(key, ((),))[0]) < min(k + 1, self.n_projected)]
+        if missing:
+            found = self._nearest(qf[missing], depth, eps)
+            for i, hit in zip(missing, found):
+                self._memo.pop(keys[i], None)
+                if len(self._memo) >= _MEMO_SIZE:
+                    self._memo.pop(next(iter(self._memo)))
+                self._memo[keys[i]] = hit
+        out = []
+        for q, key in zip(qf, keys):
+            rows, dist = self._remembered(key, k, prefetch, 1.0,
+                                          lambda d, q=q: self._nearest(q[None], d, eps)[0])
+            out.append((rows.astype(np.intp), 1.0 - dist ** 2 / (2.0 * N_LIMBS)))
+        return out
+
+    def _nearest(self, queries: np.ndarray, k: int, eps: float = 0.0
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The k nearest rows of each query (shape (R, 22), float32) and their Euclidean
+        distances, nearest first: from the k-d tree, or from :meth:`_matrix_query` while
+        the tree is deferred."""
+        if self._kdtree is None and self._searches_before_tree > 0:
+            self._searches_before_tree -= 1
+            return self._matrix_query(queries, k)
+        dist, rows = self.kdtree.query(queries, k=k, eps=eps)
+        dist, rows = dist.reshape(len(queries), k), rows.reshape(len(queries), k)
+        return [(r, d) for r, d in zip(rows, dist)]
+
+    #: Squared distances computed in float32 are within this of the exact ones (rows and
+    #: queries of 11 unit vectors: |x|², |q|² ≤ 11, x·q accumulates 22 products; float32
+    #: rounding stays below 1e-4 of that): rows this close to the k-th are re-checked.
+    _F32_SLACK = 1e-3
+
+    def _matrix_query(self, queries: np.ndarray, k: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The k-d tree's answer without a tree: squared distances of every row by one
+        float32 matrix product (|x|² + |q|² − 2 x·q), then every row that may be among the
+        k nearest (within :data:`_F32_SLACK`) measured exactly in float64 as the tree
+        measures, and sorted."""
+        if self._sq_norms is None:
+            self._sq_norms = np.einsum("ij,ij->i", self._flat, self._flat)
+        q = np.asarray(queries, dtype=np.float32)
+        d2 = self._flat @ (-2.0 * q.T)  # (N, R)
+        d2 += self._sq_norms[:, None]
+        d2 += np.einsum("ij,ij->i", q, q)[None, :]
+        out = []
+        for j in range(len(q)):
+            col = d2[:, j]
+            kth = np.partition(col, k - 1)[k - 1]
+            near = np.flatnonzero(col <= kth + self._F32_SLACK)
+            diff = self._flat[near].astype(np.float64) - q[j].astype(np.float64)
+            dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            order = np.argsort(dist, kind="stable")[:k]
+            out.append((near[order], dist[order]))
+        return out
 
     def _search_weighted(self, q, k, weights, use_visibility):
         if use_visibility:
