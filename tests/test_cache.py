@@ -83,3 +83,36 @@ def test_small_members_are_always_crc_checked(bodies, tmp_path):
     _damage(path, at, keep_time=True)
     with pytest.raises(CacheError, match="corrupted"):
         load_arrays(path, "k")
+
+
+def _pathlib_fingerprint(root):
+    """The fingerprint as it was computed with pathlib (rglob, sorted Paths): cache keys
+    written before the scandir walk must stay valid."""
+    import hashlib
+    from sketchmo.core.library.cache import _sha1
+
+    h = hashlib.sha256()
+    files = sorted(p for p in root.rglob("*") if p.is_file()
+                   and (p.suffix.lower() in {".amc", ".asf", ".bvh"} or p.name == "index.csv"))
+    for f in files:
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + _sha1(f).encode() + b"\n")
+    return h.hexdigest()
+
+
+def test_fingerprint_walk_keeps_the_keys(shared, tmp_path):
+    """The scandir walk lists the same files in the same order as sorted pathlib paths
+    (component by component: "a/b" before "a-c", which string order would swap), so a
+    library keeps its cache key; a first and a remembered (manifest) pass agree."""
+    from sketchmo.core.library.cache import _content_files, library_fingerprint
+
+    root = shared / "mocap"
+    listed = [rel for rel, _ in _content_files(root)]
+    assert len(listed) > 100 and any("/" in rel for rel in listed)
+    assert listed == [p.relative_to(root).as_posix() for p in sorted(
+        p for p in root.rglob("*") if p.is_file()
+        and (p.suffix.lower() in {".amc", ".asf", ".bvh"} or p.name == "index.csv"))]
+    expected = _pathlib_fingerprint(root)
+    assert library_fingerprint(root, tmp_path) == expected  # SHA-1s computed
+    assert library_fingerprint(root, tmp_path) == expected  # SHA-1s from the manifest
+    one = next(p for p in (root / "cmu").rglob("*.amc"))
+    assert _content_files(one) == [(one.name, one.stat())]

@@ -32,12 +32,33 @@ from sketchmo.core.errors import SketchmoError
 CACHE_VERSION = 8
 
 
-def _content_files(root: Path) -> list[Path]:
+_CONTENT_SUFFIXES = (".amc", ".asf", ".bvh")
+
+
+def _content_files(root: Path) -> list[tuple[str, os.stat_result]]:
+    """Every content file below ``root`` (or ``root`` itself, a file): its path relative
+    to the library's folder, POSIX style, and its stat, in the order of sorted paths
+    (component by component, as :class:`pathlib.Path` sorts).
+
+    One ``os.scandir`` walk with one stat per file: at 2,400 files pathlib's ``rglob``,
+    ``is_file``, ``stat`` and ``relative_to`` took 0.1 s of every library load.
+    """
     if root.is_file():
-        return [root]
-    wanted = {".amc", ".asf", ".bvh"}
-    return sorted(p for p in root.rglob("*")
-                  if p.is_file() and (p.suffix.lower() in wanted or p.name == "index.csv"))
+        return [(root.name, root.stat())]
+    found: list[tuple[tuple[str, ...], os.stat_result]] = []
+
+    def walk(folder: str, parts: tuple[str, ...]) -> None:
+        with os.scandir(folder) as entries:
+            for entry in entries:
+                if entry.is_dir() and not entry.is_symlink():  # as rglob: no symlinked folders
+                    walk(entry.path, parts + (entry.name,))
+                elif ((os.path.splitext(entry.name)[1].lower() in _CONTENT_SUFFIXES
+                       or entry.name == "index.csv") and entry.is_file()):
+                    found.append((parts + (entry.name,), entry.stat()))
+
+    walk(str(root), ())
+    found.sort(key=lambda item: item[0])
+    return [("/".join(parts), st) for parts, st in found]
 
 
 def _sha1(path: Path) -> str:
@@ -110,14 +131,12 @@ def library_fingerprint(root: Path, cache: Path) -> str:
     new_manifest = {}
     h = hashlib.sha256()
     base = root if root.is_dir() else root.parent
-    for f in _content_files(root):
-        st = f.stat()
-        rel = f.relative_to(base).as_posix()
+    for rel, st in _content_files(root):
         old = manifest.get(rel)
         if old and old[0] == st.st_size and old[1] == st.st_mtime_ns:
             digest = old[2]
         else:
-            digest = _sha1(f)
+            digest = _sha1(base / rel)
         new_manifest[rel] = [st.st_size, st.st_mtime_ns, digest]
         h.update(rel.encode() + b"\0" + digest.encode() + b"\n")
     if new_manifest != manifest:
