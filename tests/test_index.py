@@ -156,6 +156,61 @@ def test_remembered_tree_answers_equal_fresh_searches(index16):
                 np.testing.assert_array_equal(scores, fresh_scores)
 
 
+def _copy_of(idx: PostureIndex) -> PostureIndex:
+    return PostureIndex(idx.motions, idx.kp_motion, idx.kp_frame, idx.kp_body, idx.directions,
+                        idx.visibility, idx.n_views)
+
+
+def _queries(idx: PostureIndex, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    qs = idx.features[rng.integers(0, idx.n_projected, n)].reshape(-1, 11, 2)
+    qs = qs + rng.normal(0, 0.1, qs.shape)
+    return qs / np.linalg.norm(qs, axis=-1, keepdims=True)
+
+
+def test_stored_tree_answers_as_a_built_one(index16):
+    """The cache's copy of the k-d tree (node buffer, point order, bounds) restored over
+    the same features answers exactly as the tree it was taken from; a record that does
+    not fit (other scipy, other index size) or a buffer that does not fit the points is
+    not used: the tree is built instead."""
+    built = _copy_of(index16)
+    arrays, record = built.kdtree and built.tree_state()
+    assert set(arrays) == {"kdtree_buffer", "kdtree_maxes", "kdtree_mins", "kdtree_indices"}
+    restored = _copy_of(index16)
+    restored.restore_tree(arrays, record)
+    tree = restored.kdtree
+    assert tree is not built.kdtree and restored._stored_tree is None
+    np.testing.assert_array_equal(tree.indices, built.kdtree.indices)
+    for q in _queries(index16, 20, 5):
+        for k in (1, 8, 46):
+            (rows_a, sc_a), = built.search_exact(q[None], k)
+            (rows_b, sc_b), = restored.search_exact(q[None], k)
+            np.testing.assert_array_equal(rows_a, rows_b)
+            np.testing.assert_array_equal(sc_a, sc_b)
+    other = _copy_of(index16)
+    other.restore_tree(arrays, {**record, "scipy": "0.0"})
+    assert other._tree_from_store(type(built.kdtree)) is None
+    shuffled = dict(arrays, kdtree_indices=np.roll(arrays["kdtree_indices"], 1))
+    other.restore_tree(shuffled, record)
+    assert other._tree_from_store(type(built.kdtree)) is None
+
+
+def test_deferred_tree_answers_as_the_tree(index16):
+    """Without a tree (a one-log command line: :meth:`PostureIndex.defer_tree`) exact
+    searches give the tree's rows and scores, several readings at once, and the tree is
+    built once the deferred searches are used up."""
+    deferred = _copy_of(index16)
+    deferred.defer_tree(3)
+    qs = _queries(index16, 12, 9).reshape(4, 3, 11, 2)  # 4 sketches of 3 readings
+    for i, group in enumerate(qs):
+        got = deferred.search_exact(group, 46)
+        assert deferred.has_tree == (i >= 3)
+        for q, (rows, scores) in zip(group, got):
+            dist, fresh = index16.kdtree.query(q.reshape(-1).astype(np.float32), k=46)
+            np.testing.assert_array_equal(rows, fresh)
+            np.testing.assert_allclose(scores, 1.0 - dist ** 2 / 22.0, rtol=0, atol=1e-12)
+
+
 def test_paper_tree_recall_is_measured(index16):
     rng = np.random.default_rng(3)
     idx = index16

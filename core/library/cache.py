@@ -28,8 +28,9 @@ from sketchmo.core.errors import SketchmoError
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
 #: and the scan's warnings are always stored; 6: the in-motion search's frame features
 #: and the index's directions × visibility are stored, large members memory-mapped; 7: a
-#: trial of a halfway spine, reverted, so caches it wrote are stale).
-CACHE_VERSION = 8
+#: trial of a halfway spine, reverted, so caches it wrote are stale; 9: the k-d tree's
+#: node buffer and point order are stored).
+CACHE_VERSION = 9
 
 
 _CONTENT_SUFFIXES = (".amc", ".asf", ".bvh")
