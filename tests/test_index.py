@@ -361,3 +361,26 @@ def _cfg_file(tmp_path) -> str:
     f = tmp_path / "c.toml"
     f.write_text(f'[index]\ncache_dir = "{tmp_path / "cache2"}"\n')
     return str(f)
+
+
+def test_cache_keeps_the_k_d_tree(shared, tmp_path):
+    """With the k-d tree in use ([index] kind "exact") the cache stores it, a cached load
+    restores it instead of building one, and searches answer as with the built tree; a
+    deferred tree (one-log command line) is not built at load at all."""
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    cfg["index"]["kind"] = "exact"
+    first = open_library(cfg, lib)
+    assert not first.cached and first.index.has_tree
+    again = open_library(cfg, lib, defer_tree=True)
+    assert again.cached and not again.index.has_tree
+    restored = again.index._tree_from_store(type(first.index.kdtree))
+    assert restored is not None  # the stored tree fits: restored, not built
+    again.index._kdtree = restored
+    for q in _queries(first.index, 10, 3):
+        (rows_a, sc_a), = first.index.search_exact(q[None], 32)
+        (rows_b, sc_b), = again.index.search_exact(q[None], 32)
+        np.testing.assert_array_equal(rows_a, rows_b)
+        np.testing.assert_array_equal(sc_a, sc_b)
+    np.testing.assert_array_equal(again.index.kdtree.indices, first.index.kdtree.indices)
