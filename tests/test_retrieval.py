@@ -341,3 +341,36 @@ print(json.dumps([i["num_threads"] for i in threadpool_info() if i["user_api"] =
                              text=True, check=True).stdout
         threads = json.loads(out)
         assert threads and all(t == 1 for t in threads), (when, threads)
+
+
+def test_one_posture_query_fetches_only_its_depth(cfg, shared):
+    """Told that the query has one posture, the k-d tree search finds as many as the
+    one-posture answer asks for (46 rows, not the sequence search's 97) and the
+    candidates and answers are the same as without being told (rule and inferred
+    sketches, the latter searched in four readings at once)."""
+    from sketchmo.core.retrieval.candidates import pool_depth
+
+    tree_cfg = {**cfg, "index": {**cfg["index"], "kind": "exact", "tree_eps": 0.0}}
+    opened = open_library(tree_cfg, shared / "mocap" / "cmu" / "02")
+    told, untold = Retriever(opened, tree_cfg), Retriever(opened, tree_cfg)
+    st = told.settings
+    assert pool_depth(st, 1) == 45 and pool_depth(st) == 96
+    rng = np.random.default_rng(4)
+    for i in range(6):
+        kp = int(rng.integers(opened.index.n_key_postures))
+        motion = opened.index.motions[opened.index.kp_motion[kp]].id
+        sk = exact_sketch(opened, motion, int(opened.index.kp_frame[kp]), i)
+        sk.directions = sk.directions + rng.normal(0, 0.05, sk.directions.shape)
+        sk.directions /= np.linalg.norm(sk.directions, axis=-1, keepdims=True)
+        sk.lr_ambiguous = i % 2 == 1
+        opened.index._memo.clear()
+        a = told.candidates(sk, None, 1)
+        depths = {len(rows) for rows, _ in opened.index._memo.values()}
+        assert depths == {46} and len(opened.index._memo) == (4 if sk.lr_ambiguous else 1)
+        ra = told.sequence([sk])
+        opened.index._memo.clear()
+        b = untold.candidates(sk)
+        assert {len(rows) for rows, _ in opened.index._memo.values()} == {97}
+        rb = untold.sequence([sk])
+        assert [c.as_dict() for c in a] == [c.as_dict() for c in b]
+        assert [r.as_dict() for r in ra] == [r.as_dict() for r in rb]
