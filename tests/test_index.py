@@ -151,7 +151,7 @@ def test_remembered_tree_answers_equal_fresh_searches(index16):
                 np.testing.assert_array_equal(rows, fresh)
                 np.testing.assert_array_equal(scores, 1.0 - dist ** 2 / 22.0)
                 rows, scores = index.search_rows(q, k, use_visibility=True, prefetch=96)
-                fresh, fresh_scores = index._search_weighted(q, k, None, True)
+                (fresh, fresh_scores), = index._search_weighted(q[None], k, np.ones((1, 11)), True)
                 np.testing.assert_array_equal(rows, fresh)
                 np.testing.assert_array_equal(scores, fresh_scores)
 

@@ -36,24 +36,21 @@ def search_rows(index: PostureIndex, sketches: list[SketchFeature], k: int,
     kind = index.resolve(st.index_kind, st.matrix_max_rows)
     prefetch = pool_depth(st) if prefetch is None else int(prefetch)
     matrix = kind == "matrix" and st.weigh_foreshortening
-    found = []
-    if kind == "exact" and not any(s.partial for s in sketches) and not matrix:
-        found = index.search_exact(np.stack([s.directions for s in sketches]), k, prefetch,
-                                   eps=st.tree_eps)
+    partial = any(s.partial for s in sketches)  # readings of one sketch: all or none
+    directions = np.stack([s.directions for s in sketches])
+    if partial or matrix:
+        # The matrix product scores the weighted eq. 5 exactly over every posture.
+        found = index.search_weighted(directions, np.stack([s.weights for s in sketches]), k,
+                                      prefetch, st.weigh_foreshortening)
+    elif kind == "exact":
+        found = index.search_exact(directions, k, prefetch, eps=st.tree_eps)
     else:
-        for s in sketches:
-            if s.partial or matrix:
-                # The matrix product scores the weighted eq. 5 exactly over every posture.
-                found.append(index.search_rows(s.directions, k, weights=s.weights,
-                                               use_visibility=st.weigh_foreshortening,
-                                               prefetch=prefetch))
-            else:
-                found.append(index.search_rows(s.directions, k, method=kind,
-                                               paper_threshold=st.paper_tree_threshold,
-                                               prefetch=prefetch))
+        found = [index.search_rows(s.directions, k, method=kind,
+                                   paper_threshold=st.paper_tree_threshold, prefetch=prefetch)
+                 for s in sketches]
     out = []
     for s, (rows, scores) in zip(sketches, found):
-        if st.weigh_foreshortening and not (s.partial or matrix):
+        if st.weigh_foreshortening and not (partial or matrix):
             rows, scores = index.rerank(rows, s.directions, None, use_visibility=True)
         out.append((np.asarray(rows, dtype=np.intp), np.asarray(scores, dtype=np.float64)))
     return out

@@ -252,11 +252,8 @@ class PostureIndex:
         k = int(min(max(k, 1), self.n_projected))
         plain = weights is None or np.all(np.asarray(weights) == 1.0)
         if not plain or use_visibility or method == "matrix":
-            w = None if plain else np.asarray(weights, dtype=np.float64)
-            key = ("matrix", q.tobytes(), None if w is None else w.tobytes(), use_visibility)
-            return self._remembered(key, k, prefetch, -1.0,
-                                    lambda depth: self._search_weighted(q, depth, w,
-                                                                        use_visibility))
+            w = np.ones(N_LIMBS) if plain else np.asarray(weights, dtype=np.float64)
+            return self.search_weighted(q[None], w[None], k, prefetch, use_visibility)[0]
         if method == "exact":
             return self.search_exact(q[None], k, prefetch)[0]
         if method == "brute":
@@ -315,12 +312,8 @@ class PostureIndex:
         missing = [i for i, key in enumerate(keys)
                    if len(self._memo.get(key, ((),))[0]) < min(k + 1, self.n_projected)]
         if missing:
-            found = self._nearest(qf[missing], depth, eps)
-            for i, hit in zip(missing, found):
-                self._memo.pop(keys[i], None)
-                if len(self._memo) >= _MEMO_SIZE:
-                    self._memo.pop(next(iter(self._memo)))
-                self._memo[keys[i]] = hit
+            for i, hit in zip(missing, self._nearest(qf[missing], depth, eps)):
+                self._remember(keys[i], hit)
         out = []
         for q, key in zip(qf, keys):
             rows, dist = self._remembered(key, k, prefetch, 1.0,
@@ -367,14 +360,62 @@ class PostureIndex:
             out.append((near[order], dist[order]))
         return out
 
-    def _search_weighted(self, q, k, weights, use_visibility):
+    def search_weighted(self, queries: np.ndarray, weights: np.ndarray, k: int,
+                        prefetch: int = 0, use_visibility: bool = False
+                        ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`search_rows`' matrix back end (the weighted eq. 5, exact) of several
+        queries: the ones not remembered are scored in one matrix product (a sketch's
+        readings: at 10x one product of four costs about what two of one did).
+
+        Parameters
+        ----------
+        queries : array, shape (R, 11, 2)
+        weights : array, shape (R, 11)
+        k, prefetch : int
+            As in :meth:`search_rows`.
+        use_visibility : bool
+
+        Returns
+        -------
+        list of R (rows, scores), each shape (k,), best first
+        """
+        qs = np.asarray(queries, dtype=np.float64).reshape(-1, N_LIMBS, 2)
+        ws = np.asarray(weights, dtype=np.float64).reshape(-1, N_LIMBS)
+        k = int(min(max(k, 1), self.n_projected))
+        keys = [("matrix", q.tobytes(), None if np.all(w == 1.0) else w.tobytes(), use_visibility)
+                for q, w in zip(qs, ws)]
+        depth = int(min(max(k, prefetch) + 1, self.n_projected))
+        missing = [i for i, key in enumerate(keys)
+                   if len(self._memo.get(key, ((),))[0]) < min(k + 1, self.n_projected)]
+        if missing:
+            for i, hit in zip(missing, self._search_weighted(qs[missing], depth, ws[missing],
+                                                             use_visibility)):
+                self._remember(keys[i], hit)
+        return [self._remembered(key, k, prefetch, -1.0,
+                                 lambda d, q=q, w=w: self._search_weighted(q[None], d, w[None],
+                                                                           use_visibility)[0])
+                for key, q, w in zip(keys, qs, ws)]
+
+    def _remember(self, key: tuple, hit: tuple[np.ndarray, np.ndarray]) -> None:
+        self._memo.pop(key, None)
+        if len(self._memo) >= _MEMO_SIZE:
+            self._memo.pop(next(iter(self._memo)))
+        self._memo[key] = hit
+
+    def _search_weighted(self, qs: np.ndarray, k: int, weights: np.ndarray,
+                         use_visibility: bool) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Top k of each query (shape (R, 11, 2), weights (R, 11)) by the weighted eq. 5
+        over every row, one matrix product for all."""
         if use_visibility:
-            sc = score_projected(self._flat, q, weights, self._vis_flat, self._flat_vis)[:, 0]
+            scores = score_projected(self._flat, qs, weights, self._vis_flat, self._flat_vis)
         else:
-            sc = score_projected(self._flat, q, weights)[:, 0]
-        part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
-        order = part[np.argsort(-sc[part], kind="stable")]
-        return order.astype(np.intp), sc[order].astype(np.float64)
+            scores = score_projected(self._flat, qs, weights)
+        out = []
+        for sc in scores.T:
+            part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
+            order = part[np.argsort(-sc[part], kind="stable")]
+            out.append((order.astype(np.intp), sc[order].astype(np.float64)))
+        return out
 
     def rerank(self, rows: np.ndarray, query: np.ndarray, weights: np.ndarray | None = None,
                use_visibility: bool = False) -> tuple[np.ndarray, np.ndarray]:
