@@ -144,16 +144,71 @@ def test_remembered_tree_answers_equal_fresh_searches(index16):
             qf = q.reshape(-1).astype(np.float32)
             index.search_rows(q, 8, prefetch=96)
             index.search_rows(q, 8, use_visibility=True, prefetch=96)
-            assert ("exact", qf.tobytes()) in index._memo
+            assert ("exact", 0.0, qf.tobytes()) in index._memo
             for k in (8, 32, 45, 96):
                 rows, scores = index.search_rows(q, k, prefetch=96)
                 dist, fresh = index.kdtree.query(qf, k=k)
                 np.testing.assert_array_equal(rows, fresh)
                 np.testing.assert_array_equal(scores, 1.0 - dist ** 2 / 22.0)
                 rows, scores = index.search_rows(q, k, use_visibility=True, prefetch=96)
-                fresh, fresh_scores = index._search_weighted(q, k, None, True)
+                (fresh, fresh_scores), = index._search_weighted(q[None], k, np.ones((1, 11)), True)
                 np.testing.assert_array_equal(rows, fresh)
                 np.testing.assert_array_equal(scores, fresh_scores)
+
+
+def _copy_of(idx: PostureIndex) -> PostureIndex:
+    return PostureIndex(idx.motions, idx.kp_motion, idx.kp_frame, idx.kp_body, idx.directions,
+                        idx.visibility, idx.n_views)
+
+
+def _queries(idx: PostureIndex, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    qs = idx.features[rng.integers(0, idx.n_projected, n)].reshape(-1, 11, 2)
+    qs = qs + rng.normal(0, 0.1, qs.shape)
+    return qs / np.linalg.norm(qs, axis=-1, keepdims=True)
+
+
+def test_stored_tree_answers_as_a_built_one(index16):
+    """The cache's copy of the k-d tree (node buffer, point order, bounds) restored over
+    the same features answers exactly as the tree it was taken from; a record that does
+    not fit (other scipy, other index size) or a buffer that does not fit the points is
+    not used: the tree is built instead."""
+    built = _copy_of(index16)
+    arrays, record = built.kdtree and built.tree_state()
+    assert set(arrays) == {"kdtree_buffer", "kdtree_maxes", "kdtree_mins", "kdtree_indices"}
+    restored = _copy_of(index16)
+    restored.restore_tree(arrays, record)
+    tree = restored.kdtree
+    assert tree is not built.kdtree and restored._stored_tree is None
+    np.testing.assert_array_equal(tree.indices, built.kdtree.indices)
+    for q in _queries(index16, 20, 5):
+        for k in (1, 8, 46):
+            (rows_a, sc_a), = built.search_exact(q[None], k)
+            (rows_b, sc_b), = restored.search_exact(q[None], k)
+            np.testing.assert_array_equal(rows_a, rows_b)
+            np.testing.assert_array_equal(sc_a, sc_b)
+    other = _copy_of(index16)
+    other.restore_tree(arrays, {**record, "scipy": "0.0"})
+    assert other._tree_from_store(type(built.kdtree)) is None
+    shuffled = dict(arrays, kdtree_indices=np.roll(arrays["kdtree_indices"], 1))
+    other.restore_tree(shuffled, record)
+    assert other._tree_from_store(type(built.kdtree)) is None
+
+
+def test_deferred_tree_answers_as_the_tree(index16):
+    """Without a tree (a one-log command line: :meth:`PostureIndex.defer_tree`) exact
+    searches give the tree's rows and scores, several readings at once, and the tree is
+    built once the deferred searches are used up."""
+    deferred = _copy_of(index16)
+    deferred.defer_tree(3)
+    qs = _queries(index16, 12, 9).reshape(4, 3, 11, 2)  # 4 sketches of 3 readings
+    for i, group in enumerate(qs):
+        got = deferred.search_exact(group, 46)
+        assert deferred.has_tree == (i >= 3)
+        for q, (rows, scores) in zip(group, got):
+            dist, fresh = index16.kdtree.query(q.reshape(-1).astype(np.float32), k=46)
+            np.testing.assert_array_equal(rows, fresh)
+            np.testing.assert_allclose(scores, 1.0 - dist ** 2 / 22.0, rtol=0, atol=1e-12)
 
 
 def test_paper_tree_recall_is_measured(index16):
@@ -306,3 +361,26 @@ def _cfg_file(tmp_path) -> str:
     f = tmp_path / "c.toml"
     f.write_text(f'[index]\ncache_dir = "{tmp_path / "cache2"}"\n')
     return str(f)
+
+
+def test_cache_keeps_the_k_d_tree(shared, tmp_path):
+    """With the k-d tree in use ([index] kind "exact") the cache stores it, a cached load
+    restores it instead of building one, and searches answer as with the built tree; a
+    deferred tree (one-log command line) is not built at load at all."""
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    cfg["index"]["kind"] = "exact"
+    first = open_library(cfg, lib)
+    assert not first.cached and first.index.has_tree
+    again = open_library(cfg, lib, defer_tree=True)
+    assert again.cached and not again.index.has_tree
+    restored = again.index._tree_from_store(type(first.index.kdtree))
+    assert restored is not None  # the stored tree fits: restored, not built
+    again.index._kdtree = restored
+    for q in _queries(first.index, 10, 3):
+        (rows_a, sc_a), = first.index.search_exact(q[None], 32)
+        (rows_b, sc_b), = again.index.search_exact(q[None], 32)
+        np.testing.assert_array_equal(rows_a, rows_b)
+        np.testing.assert_array_equal(sc_a, sc_b)
+    np.testing.assert_array_equal(again.index.kdtree.indices, first.index.kdtree.indices)

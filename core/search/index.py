@@ -28,6 +28,12 @@ Progress = Callable[[int, int, str], None]
 
 #: Search answers remembered (a query's postures are searched a few times in a row).
 _MEMO_SIZE = 16
+#: The k-d tree's leaf size (measured at 10x: 16 and 64 query no faster than 32).
+_TREE_LEAF_SIZE = 32
+#: cKDTree's pickled state, in order (scipy 1.17), and the members the cache stores.
+_TREE_STATE = ("buffer", "data", "n", "m", "leafsize", "maxes", "mins", "indices", "boxsize",
+               "boxsize_data")
+_TREE_ARRAYS = ("buffer", "maxes", "mins", "indices")
 
 
 @dataclass
@@ -76,6 +82,12 @@ class PostureIndex:
         self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
         self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
         self._kdtree = None
+        #: A stored tree's arrays and record (:meth:`restore_tree`), used on first need.
+        self._stored_tree: tuple[dict, dict] | None = None
+        #: Exact searches answered by a matrix product before the k-d tree is built (see
+        #: :meth:`defer_tree`); 0 = build the tree on the first exact search.
+        self._searches_before_tree = 0
+        self._sq_norms: np.ndarray | None = None
         if weighted is None:
             weighted = self.directions * self.visibility[..., None]
         self.weighted = np.asarray(weighted, dtype=np.float32)
@@ -110,13 +122,82 @@ class PostureIndex:
 
     @property
     def kdtree(self):
-        """scipy's cKDTree over :attr:`features` (built on first use or by :meth:`prepare`)."""
+        """scipy's cKDTree over :attr:`features` (built on first use or by :meth:`prepare`,
+        from the cache's copy where it has one: :meth:`restore_tree`)."""
         if self._kdtree is None:
             from scipy.spatial import cKDTree
 
-            self._kdtree = cKDTree(self._flat, leafsize=32, balanced_tree=False,
-                                   compact_nodes=False)
+            self._kdtree = self._tree_from_store(cKDTree)
+            if self._kdtree is None:
+                self._kdtree = cKDTree(self._flat, leafsize=_TREE_LEAF_SIZE,
+                                       balanced_tree=False, compact_nodes=False)
         return self._kdtree
+
+    def tree_state(self) -> tuple[dict[str, np.ndarray], dict] | None:
+        """The built k-d tree as arrays and a JSON record, for the cache (None: not built).
+
+        cKDTree pickles its node buffer, point order and bounds; the points themselves
+        are :attr:`features` (as float64), so they are not stored twice. Restoring took
+        0.08 s at 935,216 postures, building 0.6-0.75 s.
+        """
+        if self._kdtree is None:
+            return None
+        import scipy
+
+        state = self._kdtree.__getstate__()
+        if len(state) != len(_TREE_STATE) or state[8] is not None:
+            return None  # a cKDTree layout this code does not know: build on load
+        arrays = {f"kdtree_{name}": np.asarray(state[i])
+                  for i, name in enumerate(_TREE_STATE) if name in _TREE_ARRAYS}
+        record = {"scipy": scipy.__version__, "n": int(state[2]), "m": int(state[3]),
+                  "leafsize": int(state[4])}
+        return arrays, record
+
+    def restore_tree(self, arrays: dict[str, np.ndarray], record: dict) -> None:
+        """Remember a stored tree (:meth:`tree_state`): the first exact search restores it
+        instead of building one (if the record fits this scipy and this index)."""
+        if all(f"kdtree_{name}" in arrays for name in _TREE_ARRAYS):
+            self._stored_tree = ({n: arrays[f"kdtree_{n}"] for n in _TREE_ARRAYS}, dict(record))
+
+    def _tree_from_store(self, ckdtree: type):
+        """The stored tree, or None where there is none or it does not fit (another scipy
+        version, another index, a failed self-check)."""
+        stored, self._stored_tree = self._stored_tree, None
+        if stored is None:
+            return None
+        import scipy
+
+        arrays, record = stored
+        if record != {"scipy": scipy.__version__, "n": self.n_projected, "m": 2 * N_LIMBS,
+                      "leafsize": _TREE_LEAF_SIZE}:
+            return None
+        state = {"data": self._flat.astype(np.float64), "n": record["n"], "m": record["m"],
+                 "leafsize": record["leafsize"], "boxsize": None, "boxsize_data": None,
+                 **{n: np.array(a) for n, a in arrays.items()}}
+        tree = ckdtree.__new__(ckdtree)
+        try:
+            tree.__setstate__(tuple(state[name] for name in _TREE_STATE))
+            # Self-check: a row finds itself (a buffer that does not fit the points fails).
+            row = self.n_projected // 2
+            dist, found = tree.query(self._flat[row], k=1)
+        except (TypeError, ValueError, IndexError):
+            return None
+        return tree if dist == 0.0 and int(found) == row else None
+
+    @property
+    def has_tree(self) -> bool:
+        """Whether the k-d tree is built."""
+        return self._kdtree is not None
+
+    def defer_tree(self, searches: int) -> None:
+        """Answer the next ``searches`` exact searches without the k-d tree, then build it.
+
+        A short-lived process (one stroke log on the command line) searches a few times:
+        importing scipy.spatial and building the tree over 10⁶ vectors costs it more than
+        a matrix product over all of them for each search. The answers are the tree's
+        (:meth:`_matrix_query`).
+        """
+        self._searches_before_tree = int(searches)
 
     def prepare(self, method: str) -> None:
         """Build the search structure of ``method`` now (the library load does this, so
@@ -171,17 +252,10 @@ class PostureIndex:
         k = int(min(max(k, 1), self.n_projected))
         plain = weights is None or np.all(np.asarray(weights) == 1.0)
         if not plain or use_visibility or method == "matrix":
-            w = None if plain else np.asarray(weights, dtype=np.float64)
-            key = ("matrix", q.tobytes(), None if w is None else w.tobytes(), use_visibility)
-            return self._remembered(key, k, prefetch, -1.0,
-                                    lambda depth: self._search_weighted(q, depth, w,
-                                                                        use_visibility))
+            w = np.ones(N_LIMBS) if plain else np.asarray(weights, dtype=np.float64)
+            return self.search_weighted(q[None], w[None], k, prefetch, use_visibility)[0]
         if method == "exact":
-            qf = q.reshape(-1).astype(np.float32)
-            rows, dist = self._remembered(("exact", qf.tobytes()), k, prefetch, 1.0,
-                                          lambda depth: self._tree_query(qf, depth))
-            scores = 1.0 - dist ** 2 / (2.0 * N_LIMBS)
-            return rows.astype(np.intp), scores
+            return self.search_exact(q[None], k, prefetch)[0]
         if method == "brute":
             sim = score_projected(self._flat.astype(np.float64), q)[:, 0]
             rows = np.argsort(-sim, kind="stable")[:k]
@@ -209,19 +283,139 @@ class PostureIndex:
             return rows[:k], values[:k]
         return search(k)  # ties: their order depends on k, so search for k itself
 
-    def _tree_query(self, q: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """The k nearest rows of the k-d tree and their distances, nearest first."""
-        dist, rows = self.kdtree.query(q, k=k)
-        return np.atleast_1d(rows), np.atleast_1d(dist)
+    def search_exact(self, queries: np.ndarray, k: int, prefetch: int = 0, eps: float = 0.0
+                     ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`search_rows` ``"exact"`` (unweighted eq. 5) of several queries at once: the
+        ones not remembered are searched in one k-d tree call (a sketch's readings).
 
-    def _search_weighted(self, q, k, weights, use_visibility):
+        Parameters
+        ----------
+        queries : array, shape (R, 11, 2)
+            Unit limb directions, y up.
+        k, prefetch : int
+            As in :meth:`search_rows`.
+        eps : float
+            The tree's approximation (cKDTree ``eps``): the i-th row found is at most
+            ``1 + eps`` times as far as the true i-th nearest; 0 = exact. With eps > 0
+            a remembered deeper answer's prefix may differ from a fresh search of
+            depth k (it is as near or nearer). The search without a tree
+            (:meth:`defer_tree`) is always exact.
+
+        Returns
+        -------
+        list of R (rows, scores), each shape (k,), best first
+        """
+        qf = np.asarray(queries, dtype=np.float32).reshape(-1, 2 * N_LIMBS)
+        k = int(min(max(k, 1), self.n_projected))
+        keys = [("exact", float(eps), q.tobytes()) for q in qf]
+        depth = int(min(max(k, prefetch) + 1, self.n_projected))
+        missing = [i for i, key in enumerate(keys)
+                   if len(self._memo.get(key, ((),))[0]) < min(k + 1, self.n_projected)]
+        if missing:
+            for i, hit in zip(missing, self._nearest(qf[missing], depth, eps)):
+                self._remember(keys[i], hit)
+        out = []
+        for q, key in zip(qf, keys):
+            rows, dist = self._remembered(key, k, prefetch, 1.0,
+                                          lambda d, q=q: self._nearest(q[None], d, eps)[0])
+            out.append((rows.astype(np.intp), 1.0 - dist ** 2 / (2.0 * N_LIMBS)))
+        return out
+
+    def _nearest(self, queries: np.ndarray, k: int, eps: float = 0.0
+                 ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The k nearest rows of each query (shape (R, 22), float32) and their Euclidean
+        distances, nearest first: from the k-d tree, or from :meth:`_matrix_query` while
+        the tree is deferred."""
+        if self._kdtree is None and self._searches_before_tree > 0:
+            self._searches_before_tree -= 1
+            return self._matrix_query(queries, k)
+        dist, rows = self.kdtree.query(queries, k=k, eps=eps)
+        dist, rows = dist.reshape(len(queries), k), rows.reshape(len(queries), k)
+        return [(r, d) for r, d in zip(rows, dist)]
+
+    #: Squared distances computed in float32 are within this of the exact ones (rows and
+    #: queries of 11 unit vectors: |x|², |q|² ≤ 11, x·q accumulates 22 products; float32
+    #: rounding stays below 1e-4 of that): rows this close to the k-th are re-checked.
+    _F32_SLACK = 1e-3
+
+    def _matrix_query(self, queries: np.ndarray, k: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The k-d tree's answer without a tree: squared distances of every row by one
+        float32 matrix product (|x|² + |q|² − 2 x·q), then every row that may be among the
+        k nearest (within :data:`_F32_SLACK`) measured exactly in float64 as the tree
+        measures, and sorted."""
+        if self._sq_norms is None:
+            self._sq_norms = np.einsum("ij,ij->i", self._flat, self._flat)
+        q = np.asarray(queries, dtype=np.float32)
+        d2 = self._flat @ (-2.0 * q.T)  # (N, R)
+        d2 += self._sq_norms[:, None]
+        d2 += np.einsum("ij,ij->i", q, q)[None, :]
+        out = []
+        for j in range(len(q)):
+            col = d2[:, j]
+            kth = np.partition(col, k - 1)[k - 1]
+            near = np.flatnonzero(col <= kth + self._F32_SLACK)
+            diff = self._flat[near].astype(np.float64) - q[j].astype(np.float64)
+            dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+            order = np.argsort(dist, kind="stable")[:k]
+            out.append((near[order], dist[order]))
+        return out
+
+    def search_weighted(self, queries: np.ndarray, weights: np.ndarray, k: int,
+                        prefetch: int = 0, use_visibility: bool = False
+                        ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`search_rows`' matrix back end (the weighted eq. 5, exact) of several
+        queries: the ones not remembered are scored in one matrix product (a sketch's
+        readings: at 10x one product of four costs about what two of one did).
+
+        Parameters
+        ----------
+        queries : array, shape (R, 11, 2)
+        weights : array, shape (R, 11)
+        k, prefetch : int
+            As in :meth:`search_rows`.
+        use_visibility : bool
+
+        Returns
+        -------
+        list of R (rows, scores), each shape (k,), best first
+        """
+        qs = np.asarray(queries, dtype=np.float64).reshape(-1, N_LIMBS, 2)
+        ws = np.asarray(weights, dtype=np.float64).reshape(-1, N_LIMBS)
+        k = int(min(max(k, 1), self.n_projected))
+        keys = [("matrix", q.tobytes(), None if np.all(w == 1.0) else w.tobytes(), use_visibility)
+                for q, w in zip(qs, ws)]
+        depth = int(min(max(k, prefetch) + 1, self.n_projected))
+        missing = [i for i, key in enumerate(keys)
+                   if len(self._memo.get(key, ((),))[0]) < min(k + 1, self.n_projected)]
+        if missing:
+            for i, hit in zip(missing, self._search_weighted(qs[missing], depth, ws[missing],
+                                                             use_visibility)):
+                self._remember(keys[i], hit)
+        return [self._remembered(key, k, prefetch, -1.0,
+                                 lambda d, q=q, w=w: self._search_weighted(q[None], d, w[None],
+                                                                           use_visibility)[0])
+                for key, q, w in zip(keys, qs, ws)]
+
+    def _remember(self, key: tuple, hit: tuple[np.ndarray, np.ndarray]) -> None:
+        self._memo.pop(key, None)
+        if len(self._memo) >= _MEMO_SIZE:
+            self._memo.pop(next(iter(self._memo)))
+        self._memo[key] = hit
+
+    def _search_weighted(self, qs: np.ndarray, k: int, weights: np.ndarray,
+                         use_visibility: bool) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Top k of each query (shape (R, 11, 2), weights (R, 11)) by the weighted eq. 5
+        over every row, one matrix product for all."""
         if use_visibility:
-            sc = score_projected(self._flat, q, weights, self._vis_flat, self._flat_vis)[:, 0]
+            scores = score_projected(self._flat, qs, weights, self._vis_flat, self._flat_vis)
         else:
-            sc = score_projected(self._flat, q, weights)[:, 0]
-        part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
-        order = part[np.argsort(-sc[part], kind="stable")]
-        return order.astype(np.intp), sc[order].astype(np.float64)
+            scores = score_projected(self._flat, qs, weights)
+        out = []
+        for sc in scores.T:
+            part = np.argpartition(-sc, k - 1)[:k] if k < len(sc) else np.arange(len(sc))
+            order = part[np.argsort(-sc[part], kind="stable")]
+            out.append((order.astype(np.intp), sc[order].astype(np.float64)))
+        return out
 
     def rerank(self, rows: np.ndarray, query: np.ndarray, weights: np.ndarray | None = None,
                use_visibility: bool = False) -> tuple[np.ndarray, np.ndarray]:
