@@ -100,12 +100,12 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
     seg[0] = 0.0
     seg[1:] = norms(sm[1:] - sm[:-1])
     seg[first] = 1.0
-    along = np.cumsum(seg)
+    along = np.add.accumulate(seg)
     total = along[last] - along[first]
     m = np.minimum(np.maximum(np.ceil(total / max(step, 1e-6) - 1e-9).astype(np.intp) + 1, 2),
                    MAX_POINTS)
     out_first = np.zeros(len(m), dtype=np.intp)
-    np.cumsum(m[:-1], out=out_first[1:])
+    np.add.accumulate(m[:-1], out=out_first[1:])
     k = np.arange(int(m.sum())) - np.repeat(out_first, m)          # index within its stroke
     targets = np.repeat(along[first], m) + k * np.repeat(total / (m - 1), m)
     out_last = out_first + m - 1
@@ -266,7 +266,7 @@ def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
     counts = [len(st.pts) for st in lines]
     every = np.concatenate([st.pts for st in lines])
     first = np.zeros(len(lines), dtype=np.intp)
-    np.cumsum(counts[:-1], out=first[1:])
+    np.add.accumulate(counts[:-1], out=first[1:])
     extent = norms(np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first))
     turn = turning_angle_deg(lengths_and_resampled([st.pts for st in lines], _TURN_POINTS)[1])
     length = np.array([st.length for st in lines])
@@ -321,7 +321,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     counts = np.array([len(xy) for xy in raws])
     allxy = np.concatenate(raws)
     first = np.zeros(len(raws), dtype=np.intp)
-    np.cumsum(counts[:-1], out=first[1:])
+    np.add.accumulate(counts[:-1], out=first[1:])
     # Thinning is sequential, but only strokes with a step shorter than the gap need it.
     step = np.empty(len(allxy))
     step[0] = np.inf
@@ -339,7 +339,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
             keep[_thin_dropped(pts, int(first[k]), int(counts[k]), short_list[lo:hi], gap)] = False
         allxy = allxy[keep]
         counts = np.add.reduceat(keep.astype(np.intp), first)
-        first[1:] = np.cumsum(counts[:-1])
+        first[1:] = np.add.accumulate(counts[:-1])
         ends = np.append(first, len(allxy)).tolist()
         raws = [allxy[a:b] for a, b in zip(ends[:-1], ends[1:])]
     seg = np.zeros(len(allxy))
@@ -352,7 +352,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         if len(line_ids) < len(raws):       # leave the dots out
             allxy = np.concatenate([raws[j] for j in line_ids.tolist()])
             first = np.zeros(len(line_ids), dtype=np.intp)
-            np.cumsum(counts[line_ids][:-1], out=first[1:])
+            np.add.accumulate(counts[line_ids][:-1], out=first[1:])
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
             int(cfg["smoothing_passes"]))

@@ -261,9 +261,17 @@ def _best_corners(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[int]
         return np.repeat(both.ravel(), runs).reshape(k.shape + (n_max,))
 
     ax, ay = two_runs(sx, cx), two_runs(sy, cy)                      # (L, K, N)
-    dx, dy = two_runs(cx - sx, ex - cx), two_runs(cy - sy, ey - cy)
-    d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
-    d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]     # the padding adds nothing
+    dx1, dy1, dx2, dy2 = cx - sx, cy - sy, ex - cx, ey - cy           # (L, K)
+    # Squared segment lengths on the (L, K, 2) segments, then laid down like them.
+    dd_both = np.empty(k.shape + (2,))
+    dd_both[..., 0], dd_both[..., 1] = dx1 * dx1 + dy1 * dy1, dx2 * dx2 + dy2 * dy2
+    np.maximum(dd_both, 1e-12, out=dd_both)
+    dd = np.repeat(dd_both.ravel(), runs).reshape(k.shape + (n_max,))
+    d2 = segment_d2(px - ax, py - ay, two_runs(dx1, dx2), two_runs(dy1, dy2), dd)[0]
+    # The padding (copies of the last point, on the second segment, whose end it is) is
+    # exactly 0 from it (u = dd / dd = 1) unless that segment is shorter than 1e-6 px.
+    if (dd_both[..., 1] <= 1e-12).any():
+        d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]
     # A row's padding repeats its last candidate (the same residual): never the first
     # of the least.
     return k[rows[:, 0], np.argmin(d2.sum(axis=2), axis=1)].tolist()

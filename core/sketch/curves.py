@@ -18,8 +18,8 @@ def norms(v: np.ndarray) -> np.ndarray:
     return np.sqrt(x * x + y * y)
 
 
-def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray,
+               dd: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared distance from points to segments (not their infinite lines), x and y apart.
 
     Parameters
@@ -30,6 +30,9 @@ def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
         a last axis of 2 cost more than the arithmetic).
     dx, dy : arrays broadcastable to (...)
         The segments (end - start).
+    dd : array, optional
+        ``max(dx * dx + dy * dy, 1e-12)`` if the caller has it (computed on fewer
+        segments than ``dx`` repeats them: the same numbers).
 
     Returns
     -------
@@ -38,7 +41,8 @@ def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray
     dd : array
         Squared segment lengths (at least 1e-12), the shape of ``dx``.
     """
-    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    if dd is None:
+        dd = np.maximum(dx * dx + dy * dy, 1e-12)
     u = rx * dx
     u += ry * dy
     u /= dd
@@ -81,7 +85,7 @@ def arc_length(points: np.ndarray) -> np.ndarray:
     points = np.asarray(points, dtype=np.float64)
     out = np.zeros(len(points))
     if len(points) > 1:
-        np.cumsum(norms(points[1:] - points[:-1]), out=out[1:])
+        np.add.accumulate(norms(points[1:] - points[:-1]), out=out[1:])
     return out
 
 
@@ -170,8 +174,8 @@ def resample_count_both_ways(points: np.ndarray, n: int) -> np.ndarray:
         return out
     step = norms(points[1:] - points[:-1])
     s = np.zeros((2, len(points)))
-    np.cumsum(step, out=s[0, 1:])
-    np.cumsum(step[::-1], out=s[1, 1:])
+    np.add.accumulate(step, out=s[0, 1:])
+    np.add.accumulate(step[::-1], out=s[1, 1:])
     if s[0, -1] <= 0:
         out[0], out[1] = points[0], points[-1]
         return out
@@ -235,7 +239,7 @@ def polyline_lengths(polys: list[np.ndarray]) -> np.ndarray:
     pass over them laid end to end."""
     counts = np.array([len(p) for p in polys])
     first = np.zeros(len(polys), dtype=np.intp)
-    np.cumsum(counts[:-1], out=first[1:])
+    np.add.accumulate(counts[:-1], out=first[1:])
     pts = np.concatenate(polys)
     step = np.empty(len(pts))
     step[0] = 0.0
@@ -263,13 +267,13 @@ def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, 
     resampled : array, shape (T, n, 2)
     """
     counts = np.array([len(p) for p in polys])
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    first = np.concatenate([[0], np.add.accumulate(counts)[:-1]])
     last = first + counts - 1
     pts = np.concatenate(polys)
     step = np.empty(len(pts))
     step[1:] = norms(pts[1:] - pts[:-1])
     step[first] = 1.0                      # the gap before each polyline
-    along = np.cumsum(step)
+    along = np.add.accumulate(step)
     lengths = along[last] - along[first]
     targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
     targets[:, -1] = along[last]

@@ -241,7 +241,7 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
             / np.maximum(cn, 1e-9)[owner])
     dist[ex * ex + ey * ey > radius * radius] = -1.0        # not near: never chosen
     out = corners.copy()
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+    first = np.concatenate([[0], np.add.accumulate(counts)[:-1]]).astype(np.intp)
     best = np.maximum.reduceat(dist, first) if len(every) else np.zeros(0)
     for i, (f, c, top) in enumerate(zip(first.tolist(), counts, best.tolist())):
         if c and top >= 0.0 and cn[i] >= 1e-9:

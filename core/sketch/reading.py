@@ -150,7 +150,7 @@ def _prior_tables(names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
     """Per feature of ``names``: lo, hi - lo, bin count (float), last bin, offset of its
     histogram in :data:`_PRIOR_FLAT`; each shape (F, 1)."""
     sizes = [len(PRIORS[k]["cost"]) for k in _PRIOR_NAMES]
-    start = dict(zip(_PRIOR_NAMES, np.concatenate([[0], np.cumsum(sizes)[:-1]]).tolist()))
+    start = dict(zip(_PRIOR_NAMES, np.concatenate([[0], np.add.accumulate(sizes)[:-1]]).tolist()))
     col = lambda vals, dtype: np.array(vals, dtype=dtype)[:, None]     # noqa: E731
     return (col([PRIORS[k]["lo"] for k in names], np.float64),
             col([PRIORS[k]["hi"] - PRIORS[k]["lo"] for k in names], np.float64),
@@ -203,7 +203,7 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         counts = [len(st.pts) for st in lines]
         every = np.concatenate([st.pts for st in lines])
         first = np.zeros(len(lines), dtype=np.intp)
-        np.cumsum(counts[:-1], out=first[1:])
+        np.add.accumulate(counts[:-1], out=first[1:])
         last = first + np.array(counts) - 1
         gap = norms(every[last] - every[first])
         ext = np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)
@@ -303,7 +303,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     lo = coarse_all.min(axis=1) - near
     hi = coarse_all.max(axis=1) + near
     s_all = np.zeros(coarse_all.shape[:2])
-    np.cumsum(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
+    np.add.accumulate(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
@@ -425,7 +425,7 @@ class _Trunk:
     split: int = 0             # joined trunk: points of its first (head-side) stroke
 
 
-def _segment_d2(qs: np.ndarray, polys: np.ndarray
+def _segment_d2(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared distance from each point to each segment of each polyline.
 
@@ -433,6 +433,8 @@ def _segment_d2(qs: np.ndarray, polys: np.ndarray
     ----------
     qs : array, shape (Q, 2)
     polys : array, shape (T, M, 2), M >= 2
+    sq : array, shape (T, M-1), optional
+        The segments' squared lengths ``dx * dx + dy * dy`` if the caller has them.
 
     Returns
     -------
@@ -443,19 +445,29 @@ def _segment_d2(qs: np.ndarray, polys: np.ndarray
     """
     ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
     dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
-    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy)
+    dd = None if sq is None else np.maximum(sq, 1e-12)[:, None, :]
+    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy, dd)
 
 
-def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _nearest_batch(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
-    the arc length of the nearest point on it: two arrays, shape (T, Q)."""
-    dist, u, dd = _segment_d2(qs, polys)
-    j = dist.argmin(axis=2)                                           # (T, Q)
+    the arc length of the nearest point on it: two arrays, shape (T, Q). ``sq`` (T, M-1):
+    the segments' squared lengths, if the caller has them."""
+    dist, u, dd = _segment_d2(qs, polys, sq)
+    n_t, n_q, n_seg = dist.shape
+    # The nearest segment of each (polyline, point) row, picked from the flat arrays
+    # (one index array instead of three broadcast ones: fewer numpy calls, same numbers).
+    flat = dist.reshape(n_t * n_q, n_seg)
+    j = flat.argmin(axis=1)                                           # (T*Q,)
+    pick = j + np.arange(0, n_t * n_q * n_seg, n_seg)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
-    s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
-    np.cumsum(seg_len, axis=1, out=s0[:, 1:])
-    tt, qq = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]
-    return np.sqrt(dist[tt, qq, j]), s0[tt, j] + u[tt, qq, j] * seg_len[tt, j]
+    s0 = np.zeros((n_t, n_seg + 1))
+    np.add.accumulate(seg_len, axis=1, out=s0[:, 1:])
+    row = np.repeat(np.arange(n_t), n_q)
+    at_seg = seg_len.ravel()[j + row * n_seg]
+    s = s0.ravel()[j + row * (n_seg + 1)] + u.ravel()[pick] * at_seg
+    return np.sqrt(flat.ravel()[pick]).reshape(n_t, n_q), s.reshape(n_t, n_q)
 
 
 def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
@@ -488,11 +500,13 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         the overlap cost (:func:`infer_reading` adds it for the trunks it tries).
     """
     n_t, n_r = len(trunks), len(ends)
-    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(1), 1e-6)[:, None, None]
+    seg = trunks[:, 1:] - trunks[:, :-1]
+    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]       # (T, M-1), as norms
+    L = np.maximum(np.sqrt(sq).sum(1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
-    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)
     d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
