@@ -106,8 +106,9 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
                    MAX_POINTS)
     out_first = np.zeros(len(m), dtype=np.intp)
     np.add.accumulate(m[:-1], out=out_first[1:])
-    k = np.arange(int(m.sum())) - np.repeat(out_first, m)          # index within its stroke
-    targets = np.repeat(along[first], m) + k * np.repeat(total / (m - 1), m)
+    # Methods, not np.repeat / np.sum: the same C code without a Python wrapper a call.
+    k = np.arange(int(np.add.reduce(m))) - out_first.repeat(m)     # index within its stroke
+    targets = along[first].repeat(m) + k * (total / (m - 1)).repeat(m)
     out_last = out_first + m - 1
     targets[out_last] = along[last]
     pts = np.empty((len(targets), 2))
@@ -325,14 +326,14 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     # Thinning is sequential, but only strokes with a step shorter than the gap need it.
     step = np.empty(len(allxy))
     step[0] = np.inf
-    step[1:] = np.abs(allxy[1:] - allxy[:-1]).sum(axis=1)
+    step[1:] = np.add.reduce(np.abs(allxy[1:] - allxy[:-1]), axis=1)
     step[first] = np.inf
-    short = np.flatnonzero(step < gap)
+    short = (step < gap).nonzero()[0]
     if len(short):
         pts = allxy.tolist()
         keep = np.ones(len(allxy), dtype=bool)
         which = np.searchsorted(first, short, side="right") - 1
-        bounds = np.flatnonzero(np.diff(which)) + 1
+        bounds = (which[1:] != which[:-1]).nonzero()[0] + 1
         short_list = short.tolist()
         for lo, hi in zip([0] + bounds.tolist(), bounds.tolist() + [len(short)]):
             k = int(which[lo])
@@ -340,14 +341,14 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         allxy = allxy[keep]
         counts = np.add.reduceat(keep.astype(np.intp), first)
         first[1:] = np.add.accumulate(counts[:-1])
-        ends = np.append(first, len(allxy)).tolist()
+        ends = first.tolist() + [len(allxy)]
         raws = [allxy[a:b] for a, b in zip(ends[:-1], ends[1:])]
     seg = np.zeros(len(allxy))
     seg[1:] = norms(allxy[1:] - allxy[:-1])
     seg[first] = 0.0
     raw_len = np.add.reduceat(seg, first)
     lines = (raw_len >= min_len) & (counts >= 2)
-    line_ids = np.flatnonzero(lines)
+    line_ids = lines.nonzero()[0]
     if len(line_ids):
         if len(line_ids) < len(raws):       # leave the dots out
             allxy = np.concatenate([raws[j] for j in line_ids.tolist()])
@@ -356,10 +357,10 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
             int(cfg["smoothing_passes"]))
-        ends = np.append(out_first, len(pts)).tolist()
+        ends = out_first.tolist() + [len(pts)]
         for j, a, b, length in zip(line_ids.tolist(), ends[:-1], ends[1:], lengths.tolist()):
             out[todo[j]] = CleanStroke(todo[j], pts[a:b], length, raws[j])
-    for j in np.flatnonzero(~lines).tolist():
+    for j in (~lines).nonzero()[0].tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
     peers = [st for st in out if st is not None]

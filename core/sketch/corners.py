@@ -163,6 +163,11 @@ def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
     # Python floats: three points are not worth numpy's per-call overhead.
     (ax, ay), (bx, by), (cx, cy) = (np.asarray(q, dtype=np.float64).tolist() for q in (a, b, c))
+    return _bend_deg(ax, ay, bx, by, cx, cy)
+
+
+def _bend_deg(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> float:
+    """:func:`bend_angle_deg` of three points given as coordinates."""
     ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
     nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
     if nu < 1e-12 or nv < 1e-12:
@@ -258,7 +263,7 @@ def _best_corners(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[int]
     def two_runs(on_first: np.ndarray, on_second: np.ndarray) -> np.ndarray:
         both = np.empty(k.shape + (2,))
         both[..., 0], both[..., 1] = on_first, on_second
-        return np.repeat(both.ravel(), runs).reshape(k.shape + (n_max,))
+        return both.ravel().repeat(runs).reshape(k.shape + (n_max,))
 
     ax, ay = two_runs(sx, cx), two_runs(sy, cy)                      # (L, K, N)
     dx1, dy1, dx2, dy2 = cx - sx, cy - sy, ex - cx, ey - cy           # (L, K)
@@ -266,15 +271,15 @@ def _best_corners(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[int]
     dd_both = np.empty(k.shape + (2,))
     dd_both[..., 0], dd_both[..., 1] = dx1 * dx1 + dy1 * dy1, dx2 * dx2 + dy2 * dy2
     np.maximum(dd_both, 1e-12, out=dd_both)
-    dd = np.repeat(dd_both.ravel(), runs).reshape(k.shape + (n_max,))
+    dd = dd_both.ravel().repeat(runs).reshape(k.shape + (n_max,))
     d2 = segment_d2(px - ax, py - ay, two_runs(dx1, dx2), two_runs(dy1, dy2), dd)[0]
     # The padding (copies of the last point, on the second segment, whose end it is) is
     # exactly 0 from it (u = dd / dd = 1) unless that segment is shorter than 1e-6 px.
-    if (dd_both[..., 1] <= 1e-12).any():
+    if np.logical_or.reduce(dd_both[..., 1] <= 1e-12, axis=None):
         d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]
     # A row's padding repeats its last candidate (the same residual): never the first
     # of the least.
-    return k[rows[:, 0], np.argmin(d2.sum(axis=2), axis=1)].tolist()
+    return k[rows[:, 0], np.add.reduce(d2, axis=2).argmin(axis=1)].tolist()
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
@@ -315,6 +320,7 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         for i, k in zip(fine, _best_corners([polys[i] for i in fine], near)):
             best[i] = k
     for i, p, k in zip(todo, polys, best):
-        if bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg:
+        (ax, ay), (bx, by), (cx, cy) = p[[0, k, len(p) - 1]].tolist()
+        if _bend_deg(ax, ay, bx, by, cx, cy) >= min_bend_deg:
             out[i] = k
     return out

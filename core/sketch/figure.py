@@ -17,6 +17,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -130,7 +131,7 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
 
     def costs(upper: np.ndarray, pelvis: int) -> list[tuple[float, float]]:
         """(forwards, reversed) cost of each limb."""
-        near_upper = np.where(upper, dist, inf).min(axis=2).tolist()
+        near_upper = np.minimum.reduce(np.where(upper, dist, inf), axis=2).tolist()
         at_pelvis = dist[:, :, pelvis].tolist()
         out = []
         for arm, up, pel in zip(is_arm, near_upper, at_pelvis):
@@ -245,7 +246,7 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     best = np.maximum.reduceat(dist, first) if len(every) else np.zeros(0)
     for i, (f, c, top) in enumerate(zip(first.tolist(), counts, best.tolist())):
         if c and top >= 0.0 and cn[i] >= 1e-9:
-            out[i] = every[f + int(np.argmax(dist[f:f + c]))]
+            out[i] = every[f + int(dist[f:f + c].argmax())]
     return out
 
 
@@ -255,9 +256,12 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
     roles = [r for r in LIMB_JOINTS if r in limbs]
     for role in roles:
         pts = limbs[role]
-        root = fig.joints[_J[LIMB_JOINTS[role][2]]]
-        if (np.isfinite(root).all()
-                and norm(pts[0] - root) > norm(pts[-1] - root)):
+        # Python floats: two distances from one point are not worth numpy's overhead.
+        rx, ry = fig.joints[_J[LIMB_JOINTS[role][2]]].tolist()
+        (x0, y0), (x1, y1) = pts[0].tolist(), pts[-1].tolist()
+        x0, y0, x1, y1 = x0 - rx, y0 - ry, x1 - rx, y1 - ry
+        if (math.isfinite(rx) and math.isfinite(ry)     # as norm(): sqrt(x * x + y * y)
+                and math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1)):
             limbs[role] = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
     method, min_bend = str(cfg["corner_method"]), float(cfg["min_corner_deg"])
     if method == "polyline":    # all limbs in one go

@@ -246,7 +246,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
     # time, several times slower than one column after the other (the same extremes).
     xs, ys = every[:, 0], every[:, 1]
-    size = (max(math.hypot(float(xs.max() - xs.min()), float(ys.max() - ys.min())), 1e-6)
+    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
+    size = (max(math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys))), 1e-6)
             if len(every) else 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None
     if rd is None:

@@ -82,7 +82,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
     torso = fig.strokes.get("torso")
     if torso is None:
         return out
-    L = float(norms(torso[1:] - torso[:-1]).sum())
+    L = float(np.add.reduce(norms(torso[1:] - torso[:-1])))
     tol = float(cfg["attach_tolerance"]) * L
     n_upper = max(int(len(torso) * 0.5), 1)
     for role, pts in fig.strokes.items():
@@ -90,7 +90,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
             continue
         which = ", ".join(f"stroke {i + 1}" for i in roles_of.get(role, ()))
         if "arm" in role:
-            d = float(norms(torso[:n_upper] - pts[0]).min())
+            d = float(np.minimum.reduce(norms(torso[:n_upper] - pts[0])))
             where, rule = "torso", "arms start at the torso"
         else:
             d = norm(pts[0] - torso[-1])

@@ -464,7 +464,7 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = No
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
     s0 = np.zeros((n_t, n_seg + 1))
     np.add.accumulate(seg_len, axis=1, out=s0[:, 1:])
-    row = np.repeat(np.arange(n_t), n_q)
+    row = np.arange(n_t).repeat(n_q)
     at_seg = seg_len.ravel()[j + row * n_seg]
     s = s0.ravel()[j + row * (n_seg + 1)] + u.ravel()[pick] * at_seg
     return np.sqrt(flat.ravel()[pick]).reshape(n_t, n_q), s.reshape(n_t, n_q)
@@ -502,7 +502,7 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     n_t, n_r = len(trunks), len(ends)
     seg = trunks[:, 1:] - trunks[:, :-1]
     sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]       # (T, M-1), as norms
-    L = np.maximum(np.sqrt(sq).sum(1), 1e-6)[:, None, None]
+    L = np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
