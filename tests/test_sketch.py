@@ -497,3 +497,27 @@ def test_resampling_both_ways_at_once_equals_each_way():
         both = resample_count_both_ways(pts, 12)
         assert np.array_equal(both[0], resample_count(pts, 12))
         assert np.array_equal(both[1], resample_count(pts[::-1], 12))
+
+
+def test_rule_limb_costs_in_python_floats_equal_the_array_costs():
+    """The rule reading's Python-float limb costs (each run only as its slot's part) are
+    the batched array costs, number for number: drawn trunks both ways, runs near and far
+    from them, short and long (every prior clamped at one end or the other somewhere)."""
+    from sketchmo.core.sketch.curves import resample_count_both_ways
+    from sketchmo.core.sketch.reading import _limb_costs, _limb_costs_as
+
+    cfg = sketch_settings()
+    rng = np.random.default_rng(11)
+    for trial in range(20):
+        trunk = line((300, 80), (300 + rng.normal(0, 30), 200), (300, 300), wobble=0.7,
+                     seed=trial)
+        trunks = resample_count_both_ways(trunk, 12)                        # (2, 12, 2)
+        n_runs = int(rng.integers(1, 7))
+        ends = rng.uniform(0.0, 600.0, (n_runs, 2, 2))
+        lengths = rng.uniform(1.0, 800.0, n_runs)
+        as_arm = (rng.random(n_runs) < 0.5).tolist()
+        arm, leg = _limb_costs(trunks, ends, lengths, cfg)
+        got = _limb_costs_as(trunks, ends, lengths, as_arm, cfg)
+        want = [[tuple((arm if as_arm[r] else leg)[t, r].tolist()) for r in range(n_runs)]
+                for t in range(2)]
+        assert got == want

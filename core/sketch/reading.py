@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import functools
 import heapq
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -523,6 +524,81 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     return arm, leg
 
 
+#: :data:`_PRIOR_FLAT` as Python floats, for :func:`_limb_costs_as` (made once).
+_PRIOR_FLAT_LIST = _PRIOR_FLAT.tolist()
+
+
+def _limb_costs_as(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+                   as_arm: Sequence[bool], cfg: Mapping[str, Any]
+                   ) -> list[list[tuple[float, float]]]:
+    """:func:`_limb_costs` of the rule reading: each run only as the part the rule gives
+    it (arm or leg), a few trunks, in Python floats.
+
+    The same numbers as ``_limb_costs(...)[0 if arm else 1][t, r].tolist()``: numpy does
+    the nearest-point search, the trunk lengths and the logarithms (its rounding of a sum
+    and of ``log`` is not Python's), Python the rest in numpy's order of operations
+    (some 20 numbers; a numpy call on them costs more than the arithmetic).
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+    ends : array, shape (R, 2, 2)
+    lengths : array, shape (R,)
+    as_arm : sequence of R bools
+        Run r is read as an arm (else as a leg).
+
+    Returns
+    -------
+    list (T) of lists (R) of (cost rooted at its first point, at its last point)
+    """
+    n_t, n_r = len(trunks), len(ends)
+    if n_r == 0:
+        return [[] for _ in range(n_t)]
+    seg = trunks[:, 1:] - trunks[:, :-1]
+    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]
+    L_t = np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)                    # (T,)
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)           # (T, 2R)
+    log_len = np.log(np.maximum(lengths[None, :] / L_t[:, None], 1e-6)).tolist()  # (T, R)
+    d_trunk, s_trunk, L_t = d_trunk.tolist(), s_trunk.tolist(), L_t.tolist()
+    ends_l, tips = ends.tolist(), trunks[:, [0, -1]].tolist()
+    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
+    reverse = (0.0, float(cfg["reverse_limb_cost"]))
+    lo, span, bins, top, offset = (t[:, 0].tolist() for t in _prior_tables(_LIMB_PRIORS))
+    table = _PRIOR_FLAT_LIST
+
+    def prior(f: int, x: float) -> float:
+        """:func:`prior_costs` of one value of feature ``_LIMB_PRIORS[f]``."""
+        i = int((x - lo[f]) / span[f] * bins[f])        # truncation, as astype(intp)
+        c = table[offset[f] + (0 if i < 0 else top[f] if i > top[f] else i)]
+        return c if c < cap else cap
+
+    out = []
+    for t in range(n_t):
+        (hx, hy), (px, py) = tips[t]
+        ux, uy, L = hx - px, hy - py, L_t[t]
+        un = max(math.sqrt(ux * ux + uy * uy), 1e-9)
+        ux, uy = ux / un, uy / un
+        row = []
+        for r in range(n_r):
+            pair = []
+            for k in (0, 1):
+                (ex, ey), (fx, fy) = ends_l[r][k], ends_l[r][1 - k]
+                vx, vy = fx - ex, fy - ey                          # root -> far end
+                cos_up = (vx * ux + vy * uy) / max(math.sqrt(vx * vx + vy * vy), 1e-9)
+                if as_arm[r]:
+                    a = d_trunk[t][2 * r + k] / L / sd
+                    c = (a * a + prior(0, s_trunk[t][2 * r + k] / L) + prior(1, cos_up)
+                         + prior(3, log_len[t][r]) + reverse[k])
+                else:
+                    dx, dy = ex - px, ey - py
+                    a = math.sqrt(dx * dx + dy * dy) / L / sd
+                    c = a * a + prior(2, -cos_up) + prior(4, log_len[t][r]) + reverse[k]
+                pair.append(c)
+            row.append((pair[0], pair[1]))
+        out.append(row)
+    return out
+
+
 def _on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
     """Which points lie within ``tol`` of which trunk polyline.
 
@@ -892,22 +968,24 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     if trunk_run is not None:
         # Both ways of the trunk at once. No overlap cost: the person said which stroke
         # is which (an arm may hang along the trunk).
-        arms, legs = _limb_costs(resample_count_both_ways(options[0], _TRUNK_POINTS),
-                                 su.ends, su.lengths, cfg)
-        # Python floats from here: a handful of numbers, each numpy call would cost more.
-        arms, legs = arms.tolist(), legs.tolist()
+        # Python floats: a handful of numbers, each numpy call would cost more. Only the
+        # limb runs, each as the part its slot is.
+        limb_runs = [r for r in used[1:] if r is not None]
+        costs = _limb_costs_as(resample_count_both_ways(options[0], _TRUNK_POINTS),
+                               su.ends[limb_runs], su.lengths[limb_runs],
+                               [slot < 2 for slot, r in enumerate(used[1:]) if r is not None],
+                               cfg)
+        of_run = [dict(zip(limb_runs, row)) for row in costs]
     for o, pts in enumerate(options):
         capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
         roots = []
-        if pts is not None:
-            arm, leg = arms[o], legs[o]
         for slot, r in enumerate(used[1:]):
             if r is None or pts is None:
                 c += missing if r is None else 0.0
                 roots.append(0)
                 continue
-            fwd, rev = arm[r] if slot < 2 else leg[r]
+            fwd, rev = of_run[o][r]
             roots.append(0 if fwd <= rev else 1)
             low = fwd if fwd <= rev else rev
             # A stroke the person drew as this part costs no more than the part missing
