@@ -146,9 +146,11 @@ def smooth_resample(xy: np.ndarray, step: float, passes: int = 0) -> np.ndarray:
     return _smooth_resample_many(xy, np.array([0]), np.array([len(xy)]), step, passes)[0]
 
 
-def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
+def _thin_dropped(xs: list[float], ys: list[float], first: int, n: int, short: list[int],
                   gap: float) -> list[int]:
-    """The samples :func:`thin` drops from the stroke ``pts[first:first + n]``.
+    """The samples :func:`thin` drops from the stroke ``xs, ys[first:first + n]`` (its
+    coordinates as two lists: one list a column converts several times faster than a list
+    of pairs).
 
     ``short`` lists (increasing) the indices i of that stroke's samples less than ``gap``
     from sample i - 1 (the only ones that can be dropped, or that follow a dropped one).
@@ -167,8 +169,8 @@ def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
             if at == n_short:
                 break
             i = short[at]
-            lx, ly = pts[i - 1]
-        x, y = pts[i]
+            lx, ly = xs[i - 1], ys[i - 1]
+        x, y = xs[i], ys[i]
         if abs(x - lx) + abs(y - ly) >= gap:
             lx, ly, prev_kept = x, y, True
         else:
@@ -186,7 +188,7 @@ def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
         if j > first:
             dropped.append(j)
         else:
-            (x0, y0), (x1, y1) = pts[first], pts[end - 1]
+            x0, y0, x1, y1 = xs[first], ys[first], xs[end - 1], ys[end - 1]
             if math.hypot(x1 - x0, y1 - y0) <= 1e-6:
                 dropped.append(end - 1)
         dropped.sort()
@@ -210,7 +212,8 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
         return keep
     short = (np.flatnonzero(np.abs(xy[1:] - xy[:-1]).sum(axis=1) < gap) + 1).tolist()
     if short:
-        keep[_thin_dropped(xy.tolist(), 0, len(xy), short, gap)] = False
+        xs, ys = xy[:, :2].T.tolist()
+        keep[_thin_dropped(xs, ys, 0, len(xy), short, gap)] = False
     return keep
 
 
@@ -330,14 +333,15 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     step[first] = np.inf
     short = (step < gap).nonzero()[0]
     if len(short):
-        pts = allxy.tolist()
+        xs, ys = allxy.T.tolist()
         keep = np.ones(len(allxy), dtype=bool)
         which = np.searchsorted(first, short, side="right") - 1
         bounds = (which[1:] != which[:-1]).nonzero()[0] + 1
         short_list = short.tolist()
         for lo, hi in zip([0] + bounds.tolist(), bounds.tolist() + [len(short)]):
             k = int(which[lo])
-            keep[_thin_dropped(pts, int(first[k]), int(counts[k]), short_list[lo:hi], gap)] = False
+            keep[_thin_dropped(xs, ys, int(first[k]), int(counts[k]), short_list[lo:hi],
+                               gap)] = False
         allxy = allxy[keep]
         counts = np.add.reduceat(keep.astype(np.intp), first)
         first[1:] = np.add.accumulate(counts[:-1])

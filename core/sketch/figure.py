@@ -84,6 +84,8 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
     if len(starts) == 2 and norm(starts[1] - starts[0]) > _SAME_POINT * L:
         p0, p1 = starts
         cross = _line_crossings(p0, p1, torso, s_t, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
+        if len(cross) == 1:             # the usual case: no nearest of several to find
+            return float(cross[0])
         if len(cross):
             pts_c = points_at(torso, s_t, cross)
             return float(cross[np.argmin(norms(pts_c - 0.5 * (p0 + p1)))])
@@ -170,13 +172,23 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     if not arms:
         s_neck = float(cfg["neck_fraction"]) * L
         warns.append(f"no arms: the neck is placed at {cfg['neck_fraction']:.0%} of the torso")
+    frac = float(cfg["spine_fraction"])
+
+    def neck_and_spine(s_neck: float) -> np.ndarray:
+        return points_at(torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
+
+    neck_spine = None if arms else neck_and_spine(s_neck)
     # Two passes so that hands and starts agree ("hand = the end away from the neck").
     for _ in range(2 if arms else 0):
         s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t)
-        neck = point_at(torso, s_t, s_neck)
+        neck_spine = neck_and_spine(s_neck)
+        nx, ny = neck_spine[0].tolist()
         flipped = False
         for r in arms:
-            if norm(limbs[r][0] - neck) > norm(limbs[r][-1] - neck):
+            # Python floats, as norm(): sqrt(x * x + y * y).
+            (x0, y0), (x1, y1) = limbs[r][0].tolist(), limbs[r][-1].tolist()
+            x0, y0, x1, y1 = x0 - nx, y0 - ny, x1 - nx, y1 - ny
+            if math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1):
                 limbs[r] = limbs[r][::-1].copy()
                 flipped = True
         if not flipped:
@@ -187,10 +199,8 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
                      "(a circle, or the torso stroke from the top of the head)")
     elif s_neck > _NECK_AT_PELVIS * L:
         warns.append("the arms start near the pelvis: arms start at the shoulders")
-    frac = float(cfg["spine_fraction"])
     fig.joints[_J["head"]], fig.joints[_J["pelvis"]] = torso[0], torso[-1]
-    fig.joints[[_J["neck"], _J["spine"]]] = points_at(
-        torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
+    fig.joints[[_J["neck"], _J["spine"]]] = neck_spine
     fig.strokes["torso"], fig.s_neck = torso, s_neck
 
 
@@ -233,13 +243,16 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     """
     counts = [len(r) for r in raws]
     every = np.concatenate(raws)
-    owner = np.repeat(np.arange(len(raws)), counts)
-    ex, ey = every[:, 0] - corners[owner, 0], every[:, 1] - corners[owner, 1]
     chord = ends - starts
     cn = np.sqrt(chord[:, 0] * chord[:, 0] + chord[:, 1] * chord[:, 1])
-    dist = (np.abs((every[:, 0] - starts[owner, 0]) * chord[owner, 1]
-                   - (every[:, 1] - starts[owner, 1]) * chord[owner, 0])
-            / np.maximum(cn, 1e-9)[owner])
+    # Each limb's corner, start, chord and chord length laid down for its samples by one
+    # repeat (instead of one gather per column).
+    per_limb = np.empty((len(raws), 7))
+    per_limb[:, 0:2], per_limb[:, 2:4], per_limb[:, 4:6] = corners, starts, chord
+    per_limb[:, 6] = np.maximum(cn, 1e-9)
+    cx, cy, sx, sy, chx, chy, cn_safe = per_limb.repeat(counts, axis=0).T
+    ex, ey = every[:, 0] - cx, every[:, 1] - cy
+    dist = np.abs((every[:, 0] - sx) * chy - (every[:, 1] - sy) * chx) / cn_safe
     dist[ex * ex + ey * ey > radius * radius] = -1.0        # not near: never chosen
     out = corners.copy()
     first = np.concatenate([[0], np.add.accumulate(counts)[:-1]]).astype(np.intp)
