@@ -44,6 +44,9 @@ class SketchError(SketchmoError, ValueError):
 
 def as_points(stroke: Any) -> np.ndarray:
     """A stroke's samples as an (n, 2) float array (a :class:`Stroke` or an array)."""
+    if (type(stroke) is np.ndarray and stroke.dtype == np.float64 and stroke.ndim == 2
+            and stroke.shape[1] == 2):
+        return stroke               # already one (the labeller passes its strokes twice)
     if isinstance(stroke, Stroke):
         return np.asarray(stroke.xy, dtype=np.float64)
     try:
@@ -58,7 +61,8 @@ def as_points(stroke: Any) -> np.ndarray:
 
 
 def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
-                          step: float, passes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                          step: float, passes: int, steps: np.ndarray | None = None
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Smooth and resample many strokes laid end to end in one array (see
     :func:`smooth_resample`).
 
@@ -72,6 +76,9 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         Resampling step in px.
     passes : int
         Passes of the [1, 2, 1] / 4 filter (strokes of 4 samples or more).
+    steps : array, shape (N,), optional
+        ``steps[i]``: the length of the step ``xy[i - 1]`` -> ``xy[i]`` (any value at
+        a stroke's start), if the caller has them: used when not smoothing.
 
     Returns
     -------
@@ -96,10 +103,12 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         nxt[1:-1] = 0.25 * (sm[:-2] + sm[2:]) + 0.5 * sm[1:-1]
         sm = np.where(inner[:, None], nxt, xy)
     # One arc-length axis for all: each stroke starts one unit after the previous ends.
-    seg = np.empty(len(sm))
-    seg[0] = 0.0
-    seg[1:] = norms(sm[1:] - sm[:-1])
-    seg[first] = 1.0
+    if passes == 0 and steps is not None:
+        seg = steps.copy()
+    else:
+        seg = np.empty(len(sm))
+        seg[1:] = norms(sm[1:] - sm[:-1])
+    seg[first] = 1.0                        # first[0] is 0
     along = np.add.accumulate(seg)
     total = along[last] - along[first]
     m = np.minimum(np.maximum(np.ceil(total / max(step, 1e-6) - 1e-9).astype(np.intp) + 1, 2),
@@ -360,7 +369,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
             np.add.accumulate(counts[line_ids][:-1], out=first[1:])
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
-            int(cfg["smoothing_passes"]))
+            int(cfg["smoothing_passes"]), seg if len(line_ids) == len(raws) else None)
         ends = out_first.tolist() + [len(pts)]
         for j, a, b, length in zip(line_ids.tolist(), ends[:-1], ends[1:], lengths.tolist()):
             out[todo[j]] = CleanStroke(todo[j], pts[a:b], length, raws[j])

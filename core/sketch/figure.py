@@ -128,7 +128,10 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
     pts = list(limbs.values())
     is_arm = ["arm" in r for r in limbs]
     ends = np.array([[p[0], p[-1]] for p in pts])                    # (L, 2, 2)
-    dist = norms(ends[:, :, None, :] - torso[None, None])             # (L, 2, m)
+    # x and y apart (norms of the (L, 2, m, 2) differences, the same numbers).
+    dx = ends[:, :, 0, None] - torso[:, 0]
+    dy = ends[:, :, 1, None] - torso[:, 1]
+    dist = np.sqrt(dx * dx + dy * dy)                                 # (L, 2, m)
     inf = np.inf
 
     def costs(upper: np.ndarray, pelvis: int) -> list[tuple[float, float]]:
@@ -141,19 +144,27 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
             out.append((d0 / scale, d1 / scale + _REVERSE_LIMB_COST))
         return out
 
-    total = []
+    total, head_first = [], None
     for last in (False, True):
         c = _REVERSE_TORSO_COST if last else 0.0
-        for fwd, rev in costs(f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO,
-                              0 if last else -1):
+        upper = f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO
+        limb_costs = costs(upper, 0 if last else -1)
+        for fwd, rev in limb_costs:
             c += fwd if fwd <= rev else rev
         total.append(c)
+        if not last:
+            head_first = (upper, limb_costs)
     head_last = total[1] < total[0]
     if head_last:
         torso = torso[::-1]
         dist = dist[:, :, ::-1]
         s = arc_length(torso)
-    reverse = [not fwd <= rev for fwd, rev in costs(s <= UPPER_TORSO * s[-1], -1)]
+    upper = s <= UPPER_TORSO * s[-1]
+    # Read head first, the limbs' costs are those measured already unless rounding moved
+    # a trunk point across the upper-trunk bound.
+    limb_costs = (head_first[1] if not head_last and (upper == head_first[0]).all()
+                  else costs(upper, -1))
+    reverse = [not fwd <= rev for fwd, rev in limb_costs]
     return head_last, s, reverse
 
 
