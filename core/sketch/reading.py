@@ -804,8 +804,9 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
         runs = [Run((i,), 1 << i, p.pts, p.length, (p.stroke, 0), (p.stroke,))
                 for i, p in enumerate(pieces)]
-    ends = (np.stack([np.array([r.pts[0] for r in runs]), np.array([r.pts[-1] for r in runs])],
-                     axis=1) if runs else np.zeros((0, 2, 2)))
+    # From Python floats: one array made of numbers, not of 2R small arrays.
+    ends = (np.array([r.pts[0].tolist() + r.pts[-1].tolist() for r in runs]).reshape(-1, 2, 2)
+            if runs else np.zeros((0, 2, 2)))
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
     # Evenly spaced interior points of each run.
