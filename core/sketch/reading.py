@@ -151,7 +151,7 @@ def _prior_tables(names: tuple[str, ...]) -> tuple[np.ndarray, ...]:
     """Per feature of ``names``: lo, hi - lo, bin count (float), last bin, offset of its
     histogram in :data:`_PRIOR_FLAT`; each shape (F, 1)."""
     sizes = [len(PRIORS[k]["cost"]) for k in _PRIOR_NAMES]
-    start = dict(zip(_PRIOR_NAMES, np.concatenate([[0], np.add.accumulate(sizes)[:-1]]).tolist()))
+    start = dict(zip(_PRIOR_NAMES, np.concatenate([[0], np.cumsum(sizes)[:-1]]).tolist()))
     col = lambda vals, dtype: np.array(vals, dtype=dtype)[:, None]     # noqa: E731
     return (col([PRIORS[k]["lo"] for k in names], np.float64),
             col([PRIORS[k]["hi"] - PRIORS[k]["lo"] for k in names], np.float64),
@@ -482,6 +482,14 @@ def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
 _LIMB_PRIORS = ("neck_frac", "cos_arm", "cos_leg", "log_arm", "log_leg")
 
 
+def _trunk_lengths(trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Squared segment lengths, shape (T, M-1), and lengths (at least 1e-6), shape (T,),
+    of trunk polylines ``trunks`` (T, M, 2): the limb costs' unit of length."""
+    seg = trunks[:, 1:] - trunks[:, :-1]
+    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]       # as norms
+    return sq, np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)
+
+
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
                 cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
@@ -501,9 +509,8 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         the overlap cost (:func:`infer_reading` adds it for the trunks it tries).
     """
     n_t, n_r = len(trunks), len(ends)
-    seg = trunks[:, 1:] - trunks[:, :-1]
-    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]       # (T, M-1), as norms
-    L = np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)[:, None, None]
+    sq, L = _trunk_lengths(trunks)
+    L = L[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
@@ -554,9 +561,7 @@ def _limb_costs_as(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     n_t, n_r = len(trunks), len(ends)
     if n_r == 0:
         return [[] for _ in range(n_t)]
-    seg = trunks[:, 1:] - trunks[:, :-1]
-    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]
-    L_t = np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)                    # (T,)
+    sq, L_t = _trunk_lengths(trunks)                                             # (T,)
     d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)           # (T, 2R)
     log_len = np.log(np.maximum(lengths[None, :] / L_t[:, None], 1e-6)).tolist()  # (T, R)
     d_trunk, s_trunk, L_t = d_trunk.tolist(), s_trunk.tolist(), L_t.tolist()
