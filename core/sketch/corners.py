@@ -228,54 +228,58 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     return k
 
 
-def _best_corners(polys: list[np.ndarray], cands: list[np.ndarray]) -> list[int]:
+def _candidate_rows(cands: list[range]) -> np.ndarray:
+    """Candidate indices of several polylines as one array, shape (L, K), a row padded
+    by repeating its last candidate (which then never is the first of the least)."""
+    k_max = max(len(c) for c in cands)
+    return np.array([list(c) + [c[-1]] * (k_max - len(c)) for c in cands], dtype=np.intp)
+
+
+def _best_corners(pad: np.ndarray, last: np.ndarray, k: np.ndarray) -> list[int]:
     """Of each polyline's candidate corners (increasing interior indices), the one of least
     :func:`polyline_residuals` (the first of equal ones): several polylines in one padded
     computation instead of one per polyline.
+
+    Parameters
+    ----------
+    pad : array, shape (L, N, 2)
+        The polylines, each padded to N = its longest by repeating its last point.
+    last : array of int, shape (L,)
+        Each one's last index (N - 1 for the longest).
+    k : array of int, shape (L, K)
+        Their candidates (:func:`_candidate_rows`).
 
     Returns
     -------
     list of int, one per polyline
     """
-    n_of = [len(p) for p in polys]
-    n_max, k_max = max(n_of), max(len(c) for c in cands)
-    pad = np.empty((len(polys), n_max, 2))
-    k = np.zeros((len(polys), k_max), dtype=np.intp)
-    for i, (p, c) in enumerate(zip(polys, cands)):
-        pad[i, :len(p)] = p
-        pad[i, len(p):] = p[-1]
-        k[i, :len(c)] = c
-        k[i, len(c):] = c[-1]
-    rows = np.arange(len(polys))[:, None]
-    last = np.array(n_of) - 1
-    px, py = pad[:, None, :, 0], pad[:, None, :, 1]                 # (L, 1, N)
-    cx, cy = pad[rows, k, 0], pad[rows, k, 1]                        # (L, K)
+    n_max = pad.shape[1]
+    rows = np.arange(len(pad))[:, None]
+    at_k, end = pad[rows, k], pad[rows[:, 0], last]                   # (L, K, 2), (L, 2)
+    cx, cy = at_k[..., 0], at_k[..., 1]                              # (L, K)
     sx, sy = pad[:, :1, 0], pad[:, :1, 1]                            # (L, 1)
-    ex, ey = pad[rows, last[:, None], 0], pad[rows, last[:, None], 1]
+    ex, ey = end[:, :1], end[:, 1:]
+    px, py = pad[:, None, :, 0], pad[:, None, :, 1]                 # (L, 1, N)
     # Points 0..k of a candidate's row take the segment p0-pk, the others pk-p_{n-1}: a
-    # row is two runs of one value each, laid down by np.repeat (np.where with a mask
-    # costs three times as much on these shapes; the numbers are the same).
+    # row is two runs of one value each, laid down by repeat (np.where with a mask
+    # costs three times as much on these shapes; the numbers are the same). All five
+    # values a point needs -- its segment's start x, y, its vector x, y and squared
+    # length -- in one array, so that one repeat lays them all down.
     runs = np.empty(k.shape + (2,), dtype=np.intp)
     runs[..., 0] = k + 1
     runs[..., 1] = n_max - 1 - k
-    runs = runs.ravel()
-
-    def two_runs(on_first: np.ndarray, on_second: np.ndarray) -> np.ndarray:
-        both = np.empty(k.shape + (2,))
-        both[..., 0], both[..., 1] = on_first, on_second
-        return both.ravel().repeat(runs).reshape(k.shape + (n_max,))
-
-    ax, ay = two_runs(sx, cx), two_runs(sy, cy)                      # (L, K, N)
-    dx1, dy1, dx2, dy2 = cx - sx, cy - sy, ex - cx, ey - cy           # (L, K)
-    # Squared segment lengths on the (L, K, 2) segments, then laid down like them.
-    dd_both = np.empty(k.shape + (2,))
-    dd_both[..., 0], dd_both[..., 1] = dx1 * dx1 + dy1 * dy1, dx2 * dx2 + dy2 * dy2
-    np.maximum(dd_both, 1e-12, out=dd_both)
-    dd = dd_both.ravel().repeat(runs).reshape(k.shape + (n_max,))
-    d2 = segment_d2(px - ax, py - ay, two_runs(dx1, dx2), two_runs(dy1, dy2), dd)[0]
+    seg = np.empty((5,) + k.shape + (2,))                             # (5, L, K, 2)
+    seg[0, ..., 0], seg[0, ..., 1] = sx, cx
+    seg[1, ..., 0], seg[1, ..., 1] = sy, cy
+    seg[2, ..., 0], seg[2, ..., 1] = cx - sx, ex - cx
+    seg[3, ..., 0], seg[3, ..., 1] = cy - sy, ey - cy
+    np.maximum(seg[2] * seg[2] + seg[3] * seg[3], 1e-12, out=seg[4])
+    ax, ay, dx, dy, dd = seg.reshape(5, -1).repeat(runs.ravel(), axis=1).reshape(
+        (5,) + k.shape + (n_max,))                                    # each (L, K, N)
+    d2 = segment_d2(px - ax, py - ay, dx, dy, dd)[0]
     # The padding (copies of the last point, on the second segment, whose end it is) is
     # exactly 0 from it (u = dd / dd = 1) unless that segment is shorter than 1e-6 px.
-    if np.logical_or.reduce(dd_both[..., 1] <= 1e-12, axis=None):
+    if np.logical_or.reduce(seg[4, ..., 1] <= 1e-12, axis=None):
         d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]
     # A row's padding repeats its last candidate (the same residual): never the first
     # of the least.
@@ -307,17 +311,25 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     if not todo:
         return out
     polys = [np.asarray(limbs[i], dtype=np.float64) for i in todo]
+    n_of = [len(p) for p in polys]
+    # The limbs padded once for both passes (each by repeating its last point).
+    pad = np.empty((len(polys), max(n_of), 2))
+    for i, p in enumerate(polys):
+        pad[i, :len(p)] = p
+        pad[i, len(p):] = p[-1]
+    last = np.array(n_of) - 1
     # First pass: every interior point of a short limb, a strided few of a long one.
-    strides = [math.ceil(len(p) / coarse) if len(p) > coarse + 8 else 0 for p in polys]
-    cands = [np.arange(st, len(p) - 1, st) if st else np.arange(1, len(p) - 1)
-             for p, st in zip(polys, strides)]
-    best = _best_corners(polys, cands)
+    strides = [math.ceil(n / coarse) if n > coarse + 8 else 0 for n in n_of]
+    best = _best_corners(pad, last, _candidate_rows(
+        [range(st, n - 1, st) if st else range(1, n - 1) for n, st in zip(n_of, strides)]))
     # Second pass, long limbs only: every point within a stride of the coarse best.
     fine = [i for i, st in enumerate(strides) if st]
     if fine:
-        near = [np.arange(max(1, best[i] - strides[i]),
-                          min(len(polys[i]) - 1, best[i] + strides[i] + 1)) for i in fine]
-        for i, k in zip(fine, _best_corners([polys[i] for i in fine], near)):
+        near = [range(max(1, best[i] - strides[i]), min(n_of[i] - 1, best[i] + strides[i] + 1))
+                for i in fine]
+        # The fine limbs' rows, as long as the longest of them (as if padded alone).
+        sub = pad[fine, :max(n_of[i] for i in fine)]
+        for i, k in zip(fine, _best_corners(sub, last[fine], _candidate_rows(near))):
             best[i] = k
     for i, p, k in zip(todo, polys, best):
         (ax, ay), (bx, by), (cx, cy) = p[[0, k, len(p) - 1]].tolist()
