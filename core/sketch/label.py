@@ -267,9 +267,10 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
     msgs += warns + attach_warnings(fig, roles_of, cfg)
-    if not present.all() and present.any():
-        msgs.append(f"matching on {int(present.sum())} of {N_LIMBS} limbs")
-    elif not present.any():
+    n_present = sum(present.tolist())      # eleven flags: Python, not three numpy calls
+    if 0 < n_present < N_LIMBS:
+        msgs.append(f"matching on {n_present} of {N_LIMBS} limbs")
+    elif n_present == 0:
         msgs.append("nothing to match: no limb could be labelled")
     return LabelledPosture(fig.joints, directions, lengths, present, msgs,
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),

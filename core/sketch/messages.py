@@ -33,7 +33,7 @@ def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
              if role in fig.strokes or (role == "torso" and has_torso) for i in limb_ids]] = True
     if not fig.neck_ok:
         present[0] = False
-    finite = np.isfinite(yup).all(axis=1)
+    finite = np.logical_and.reduce(np.isfinite(yup), axis=1)      # .all without its wrapper
     present &= finite[LIMB_FROM] & finite[LIMB_TO]
     return present
 
