@@ -44,6 +44,9 @@ class SketchError(SketchmoError, ValueError):
 
 def as_points(stroke: Any) -> np.ndarray:
     """A stroke's samples as an (n, 2) float array (a :class:`Stroke` or an array)."""
+    if (type(stroke) is np.ndarray and stroke.dtype == np.float64 and stroke.ndim == 2
+            and stroke.shape[1] == 2):
+        return stroke               # already one (the labeller passes its strokes twice)
     if isinstance(stroke, Stroke):
         return np.asarray(stroke.xy, dtype=np.float64)
     try:
@@ -58,7 +61,8 @@ def as_points(stroke: Any) -> np.ndarray:
 
 
 def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
-                          step: float, passes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                          step: float, passes: int, steps: np.ndarray | None = None
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Smooth and resample many strokes laid end to end in one array (see
     :func:`smooth_resample`).
 
@@ -72,6 +76,9 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         Resampling step in px.
     passes : int
         Passes of the [1, 2, 1] / 4 filter (strokes of 4 samples or more).
+    steps : array, shape (N,), optional
+        ``steps[i]``: the length of the step ``xy[i - 1]`` -> ``xy[i]`` (any value at
+        a stroke's start), if the caller has them: used when not smoothing.
 
     Returns
     -------
@@ -96,18 +103,21 @@ def _smooth_resample_many(xy: np.ndarray, first: np.ndarray, counts: np.ndarray,
         nxt[1:-1] = 0.25 * (sm[:-2] + sm[2:]) + 0.5 * sm[1:-1]
         sm = np.where(inner[:, None], nxt, xy)
     # One arc-length axis for all: each stroke starts one unit after the previous ends.
-    seg = np.empty(len(sm))
-    seg[0] = 0.0
-    seg[1:] = norms(sm[1:] - sm[:-1])
-    seg[first] = 1.0
-    along = np.cumsum(seg)
+    if passes == 0 and steps is not None:
+        seg = steps.copy()
+    else:
+        seg = np.empty(len(sm))
+        seg[1:] = norms(sm[1:] - sm[:-1])
+    seg[first] = 1.0                        # first[0] is 0
+    along = np.add.accumulate(seg)
     total = along[last] - along[first]
     m = np.minimum(np.maximum(np.ceil(total / max(step, 1e-6) - 1e-9).astype(np.intp) + 1, 2),
                    MAX_POINTS)
     out_first = np.zeros(len(m), dtype=np.intp)
-    np.cumsum(m[:-1], out=out_first[1:])
-    k = np.arange(int(m.sum())) - np.repeat(out_first, m)          # index within its stroke
-    targets = np.repeat(along[first], m) + k * np.repeat(total / (m - 1), m)
+    np.add.accumulate(m[:-1], out=out_first[1:])
+    # Methods, not np.repeat / np.sum: the same C code without a Python wrapper a call.
+    k = np.arange(int(np.add.reduce(m))) - out_first.repeat(m)     # index within its stroke
+    targets = along[first].repeat(m) + k * (total / (m - 1)).repeat(m)
     out_last = out_first + m - 1
     targets[out_last] = along[last]
     pts = np.empty((len(targets), 2))
@@ -145,9 +155,11 @@ def smooth_resample(xy: np.ndarray, step: float, passes: int = 0) -> np.ndarray:
     return _smooth_resample_many(xy, np.array([0]), np.array([len(xy)]), step, passes)[0]
 
 
-def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
+def _thin_dropped(xs: list[float], ys: list[float], first: int, n: int, short: list[int],
                   gap: float) -> list[int]:
-    """The samples :func:`thin` drops from the stroke ``pts[first:first + n]``.
+    """The samples :func:`thin` drops from the stroke ``xs, ys[first:first + n]`` (its
+    coordinates as two lists: one list a column converts several times faster than a list
+    of pairs).
 
     ``short`` lists (increasing) the indices i of that stroke's samples less than ``gap``
     from sample i - 1 (the only ones that can be dropped, or that follow a dropped one).
@@ -166,8 +178,8 @@ def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
             if at == n_short:
                 break
             i = short[at]
-            lx, ly = pts[i - 1]
-        x, y = pts[i]
+            lx, ly = xs[i - 1], ys[i - 1]
+        x, y = xs[i], ys[i]
         if abs(x - lx) + abs(y - ly) >= gap:
             lx, ly, prev_kept = x, y, True
         else:
@@ -185,7 +197,7 @@ def _thin_dropped(pts: list[list[float]], first: int, n: int, short: list[int],
         if j > first:
             dropped.append(j)
         else:
-            (x0, y0), (x1, y1) = pts[first], pts[end - 1]
+            x0, y0, x1, y1 = xs[first], ys[first], xs[end - 1], ys[end - 1]
             if math.hypot(x1 - x0, y1 - y0) <= 1e-6:
                 dropped.append(end - 1)
         dropped.sort()
@@ -209,7 +221,8 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
         return keep
     short = (np.flatnonzero(np.abs(xy[1:] - xy[:-1]).sum(axis=1) < gap) + 1).tolist()
     if short:
-        keep[_thin_dropped(xy.tolist(), 0, len(xy), short, gap)] = False
+        xs, ys = xy[:, :2].T.tolist()
+        keep[_thin_dropped(xs, ys, 0, len(xy), short, gap)] = False
     return keep
 
 
@@ -266,7 +279,7 @@ def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
     counts = [len(st.pts) for st in lines]
     every = np.concatenate([st.pts for st in lines])
     first = np.zeros(len(lines), dtype=np.intp)
-    np.cumsum(counts[:-1], out=first[1:])
+    np.add.accumulate(counts[:-1], out=first[1:])
     extent = norms(np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first))
     turn = turning_angle_deg(lengths_and_resampled([st.pts for st in lines], _TURN_POINTS)[1])
     length = np.array([st.length for st in lines])
@@ -321,45 +334,46 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     counts = np.array([len(xy) for xy in raws])
     allxy = np.concatenate(raws)
     first = np.zeros(len(raws), dtype=np.intp)
-    np.cumsum(counts[:-1], out=first[1:])
+    np.add.accumulate(counts[:-1], out=first[1:])
     # Thinning is sequential, but only strokes with a step shorter than the gap need it.
     step = np.empty(len(allxy))
     step[0] = np.inf
-    step[1:] = np.abs(allxy[1:] - allxy[:-1]).sum(axis=1)
+    step[1:] = np.add.reduce(np.abs(allxy[1:] - allxy[:-1]), axis=1)
     step[first] = np.inf
-    short = np.flatnonzero(step < gap)
+    short = (step < gap).nonzero()[0]
     if len(short):
-        pts = allxy.tolist()
+        xs, ys = allxy.T.tolist()
         keep = np.ones(len(allxy), dtype=bool)
         which = np.searchsorted(first, short, side="right") - 1
-        bounds = np.flatnonzero(np.diff(which)) + 1
+        bounds = (which[1:] != which[:-1]).nonzero()[0] + 1
         short_list = short.tolist()
         for lo, hi in zip([0] + bounds.tolist(), bounds.tolist() + [len(short)]):
             k = int(which[lo])
-            keep[_thin_dropped(pts, int(first[k]), int(counts[k]), short_list[lo:hi], gap)] = False
+            keep[_thin_dropped(xs, ys, int(first[k]), int(counts[k]), short_list[lo:hi],
+                               gap)] = False
         allxy = allxy[keep]
         counts = np.add.reduceat(keep.astype(np.intp), first)
-        first[1:] = np.cumsum(counts[:-1])
-        ends = np.append(first, len(allxy)).tolist()
+        first[1:] = np.add.accumulate(counts[:-1])
+        ends = first.tolist() + [len(allxy)]
         raws = [allxy[a:b] for a, b in zip(ends[:-1], ends[1:])]
     seg = np.zeros(len(allxy))
     seg[1:] = norms(allxy[1:] - allxy[:-1])
     seg[first] = 0.0
     raw_len = np.add.reduceat(seg, first)
     lines = (raw_len >= min_len) & (counts >= 2)
-    line_ids = np.flatnonzero(lines)
+    line_ids = lines.nonzero()[0]
     if len(line_ids):
         if len(line_ids) < len(raws):       # leave the dots out
             allxy = np.concatenate([raws[j] for j in line_ids.tolist()])
             first = np.zeros(len(line_ids), dtype=np.intp)
-            np.cumsum(counts[line_ids][:-1], out=first[1:])
+            np.add.accumulate(counts[line_ids][:-1], out=first[1:])
         pts, out_first, lengths = _smooth_resample_many(
             allxy, first, counts[line_ids], float(cfg["resample_px"]),
-            int(cfg["smoothing_passes"]))
-        ends = np.append(out_first, len(pts)).tolist()
+            int(cfg["smoothing_passes"]), seg if len(line_ids) == len(raws) else None)
+        ends = out_first.tolist() + [len(pts)]
         for j, a, b, length in zip(line_ids.tolist(), ends[:-1], ends[1:], lengths.tolist()):
             out[todo[j]] = CleanStroke(todo[j], pts[a:b], length, raws[j])
-    for j in np.flatnonzero(~lines).tolist():
+    for j in (~lines).nonzero()[0].tolist():
         i = todo[j]
         out[i] = CleanStroke(i, raws[j].mean(axis=0, keepdims=True), 0.0, raws[j])
     peers = [st for st in out if st is not None]

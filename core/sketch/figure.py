@@ -17,6 +17,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -83,6 +84,8 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
     if len(starts) == 2 and norm(starts[1] - starts[0]) > _SAME_POINT * L:
         p0, p1 = starts
         cross = _line_crossings(p0, p1, torso, s_t, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
+        if len(cross) == 1:             # the usual case: no nearest of several to find
+            return float(cross[0])
         if len(cross):
             pts_c = points_at(torso, s_t, cross)
             return float(cross[np.argmin(norms(pts_c - 0.5 * (p0 + p1)))])
@@ -125,12 +128,15 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
     pts = list(limbs.values())
     is_arm = ["arm" in r for r in limbs]
     ends = np.array([[p[0], p[-1]] for p in pts])                    # (L, 2, 2)
-    dist = norms(ends[:, :, None, :] - torso[None, None])             # (L, 2, m)
+    # x and y apart (norms of the (L, 2, m, 2) differences, the same numbers).
+    dx = ends[:, :, 0, None] - torso[:, 0]
+    dy = ends[:, :, 1, None] - torso[:, 1]
+    dist = np.sqrt(dx * dx + dy * dy)                                 # (L, 2, m)
     inf = np.inf
 
     def costs(upper: np.ndarray, pelvis: int) -> list[tuple[float, float]]:
         """(forwards, reversed) cost of each limb."""
-        near_upper = np.where(upper, dist, inf).min(axis=2).tolist()
+        near_upper = np.minimum.reduce(np.where(upper, dist, inf), axis=2).tolist()
         at_pelvis = dist[:, :, pelvis].tolist()
         out = []
         for arm, up, pel in zip(is_arm, near_upper, at_pelvis):
@@ -138,19 +144,27 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
             out.append((d0 / scale, d1 / scale + _REVERSE_LIMB_COST))
         return out
 
-    total = []
+    total, head_first = [], None
     for last in (False, True):
         c = _REVERSE_TORSO_COST if last else 0.0
-        for fwd, rev in costs(f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO,
-                              0 if last else -1):
+        upper = f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO
+        limb_costs = costs(upper, 0 if last else -1)
+        for fwd, rev in limb_costs:
             c += fwd if fwd <= rev else rev
         total.append(c)
+        if not last:
+            head_first = (upper, limb_costs)
     head_last = total[1] < total[0]
     if head_last:
         torso = torso[::-1]
         dist = dist[:, :, ::-1]
         s = arc_length(torso)
-    reverse = [not fwd <= rev for fwd, rev in costs(s <= UPPER_TORSO * s[-1], -1)]
+    upper = s <= UPPER_TORSO * s[-1]
+    # Read head first, the limbs' costs are those measured already unless rounding moved
+    # a trunk point across the upper-trunk bound.
+    limb_costs = (head_first[1] if not head_last and (upper == head_first[0]).all()
+                  else costs(upper, -1))
+    reverse = [not fwd <= rev for fwd, rev in limb_costs]
     return head_last, s, reverse
 
 
@@ -169,13 +183,23 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     if not arms:
         s_neck = float(cfg["neck_fraction"]) * L
         warns.append(f"no arms: the neck is placed at {cfg['neck_fraction']:.0%} of the torso")
+    frac = float(cfg["spine_fraction"])
+
+    def neck_and_spine(s_neck: float) -> np.ndarray:
+        return points_at(torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
+
+    neck_spine = None if arms else neck_and_spine(s_neck)
     # Two passes so that hands and starts agree ("hand = the end away from the neck").
     for _ in range(2 if arms else 0):
         s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t)
-        neck = point_at(torso, s_t, s_neck)
+        neck_spine = neck_and_spine(s_neck)
+        nx, ny = neck_spine[0].tolist()
         flipped = False
         for r in arms:
-            if norm(limbs[r][0] - neck) > norm(limbs[r][-1] - neck):
+            # Python floats, as norm(): sqrt(x * x + y * y).
+            (x0, y0), (x1, y1) = limbs[r][0].tolist(), limbs[r][-1].tolist()
+            x0, y0, x1, y1 = x0 - nx, y0 - ny, x1 - nx, y1 - ny
+            if math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1):
                 limbs[r] = limbs[r][::-1].copy()
                 flipped = True
         if not flipped:
@@ -186,10 +210,8 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
                      "(a circle, or the torso stroke from the top of the head)")
     elif s_neck > _NECK_AT_PELVIS * L:
         warns.append("the arms start near the pelvis: arms start at the shoulders")
-    frac = float(cfg["spine_fraction"])
     fig.joints[_J["head"]], fig.joints[_J["pelvis"]] = torso[0], torso[-1]
-    fig.joints[[_J["neck"], _J["spine"]]] = points_at(
-        torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
+    fig.joints[[_J["neck"], _J["spine"]]] = neck_spine
     fig.strokes["torso"], fig.s_neck = torso, s_neck
 
 
@@ -232,20 +254,23 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     """
     counts = [len(r) for r in raws]
     every = np.concatenate(raws)
-    owner = np.repeat(np.arange(len(raws)), counts)
-    ex, ey = every[:, 0] - corners[owner, 0], every[:, 1] - corners[owner, 1]
     chord = ends - starts
     cn = np.sqrt(chord[:, 0] * chord[:, 0] + chord[:, 1] * chord[:, 1])
-    dist = (np.abs((every[:, 0] - starts[owner, 0]) * chord[owner, 1]
-                   - (every[:, 1] - starts[owner, 1]) * chord[owner, 0])
-            / np.maximum(cn, 1e-9)[owner])
+    # Each limb's corner, start, chord and chord length laid down for its samples by one
+    # repeat (instead of one gather per column).
+    per_limb = np.empty((len(raws), 7))
+    per_limb[:, 0:2], per_limb[:, 2:4], per_limb[:, 4:6] = corners, starts, chord
+    per_limb[:, 6] = np.maximum(cn, 1e-9)
+    cx, cy, sx, sy, chx, chy, cn_safe = per_limb.repeat(counts, axis=0).T
+    ex, ey = every[:, 0] - cx, every[:, 1] - cy
+    dist = np.abs((every[:, 0] - sx) * chy - (every[:, 1] - sy) * chx) / cn_safe
     dist[ex * ex + ey * ey > radius * radius] = -1.0        # not near: never chosen
     out = corners.copy()
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
+    first = np.concatenate([[0], np.add.accumulate(counts)[:-1]]).astype(np.intp)
     best = np.maximum.reduceat(dist, first) if len(every) else np.zeros(0)
     for i, (f, c, top) in enumerate(zip(first.tolist(), counts, best.tolist())):
         if c and top >= 0.0 and cn[i] >= 1e-9:
-            out[i] = every[f + int(np.argmax(dist[f:f + c]))]
+            out[i] = every[f + int(dist[f:f + c].argmax())]
     return out
 
 
@@ -255,9 +280,12 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
     roles = [r for r in LIMB_JOINTS if r in limbs]
     for role in roles:
         pts = limbs[role]
-        root = fig.joints[_J[LIMB_JOINTS[role][2]]]
-        if (np.isfinite(root).all()
-                and norm(pts[0] - root) > norm(pts[-1] - root)):
+        # Python floats: two distances from one point are not worth numpy's overhead.
+        rx, ry = fig.joints[_J[LIMB_JOINTS[role][2]]].tolist()
+        (x0, y0), (x1, y1) = pts[0].tolist(), pts[-1].tolist()
+        x0, y0, x1, y1 = x0 - rx, y0 - ry, x1 - rx, y1 - ry
+        if (math.isfinite(rx) and math.isfinite(ry)     # as norm(): sqrt(x * x + y * y)
+                and math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1)):
             limbs[role] = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
     method, min_bend = str(cfg["corner_method"]), float(cfg["min_corner_deg"])
     if method == "polyline":    # all limbs in one go

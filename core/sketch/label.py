@@ -246,7 +246,8 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
     # time, several times slower than one column after the other (the same extremes).
     xs, ys = every[:, 0], every[:, 1]
-    size = (max(math.hypot(float(xs.max() - xs.min()), float(ys.max() - ys.min())), 1e-6)
+    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
+    size = (max(math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys))), 1e-6)
             if len(every) else 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None
     if rd is None:
@@ -266,9 +267,10 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
     msgs += warns + attach_warnings(fig, roles_of, cfg)
-    if not present.all() and present.any():
-        msgs.append(f"matching on {int(present.sum())} of {N_LIMBS} limbs")
-    elif not present.any():
+    n_present = sum(present.tolist())      # eleven flags: Python, not three numpy calls
+    if 0 < n_present < N_LIMBS:
+        msgs.append(f"matching on {n_present} of {N_LIMBS} limbs")
+    elif n_present == 0:
         msgs.append("nothing to match: no limb could be labelled")
     return LabelledPosture(fig.joints, directions, lengths, present, msgs,
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import functools
 import heapq
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -203,7 +204,7 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         counts = [len(st.pts) for st in lines]
         every = np.concatenate([st.pts for st in lines])
         first = np.zeros(len(lines), dtype=np.intp)
-        np.cumsum(counts[:-1], out=first[1:])
+        np.add.accumulate(counts[:-1], out=first[1:])
         last = first + np.array(counts) - 1
         gap = norms(every[last] - every[first])
         ext = np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)
@@ -303,7 +304,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     lo = coarse_all.min(axis=1) - near
     hi = coarse_all.max(axis=1) + near
     s_all = np.zeros(coarse_all.shape[:2])
-    np.cumsum(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
+    np.add.accumulate(norms(coarse_all[:, 1:] - coarse_all[:, :-1]), axis=1, out=s_all[:, 1:])
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     cuts_of: list[list[float]] = [[] for _ in lines]
@@ -425,7 +426,7 @@ class _Trunk:
     split: int = 0             # joined trunk: points of its first (head-side) stroke
 
 
-def _segment_d2(qs: np.ndarray, polys: np.ndarray
+def _segment_d2(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared distance from each point to each segment of each polyline.
 
@@ -433,6 +434,8 @@ def _segment_d2(qs: np.ndarray, polys: np.ndarray
     ----------
     qs : array, shape (Q, 2)
     polys : array, shape (T, M, 2), M >= 2
+    sq : array, shape (T, M-1), optional
+        The segments' squared lengths ``dx * dx + dy * dy`` if the caller has them.
 
     Returns
     -------
@@ -443,19 +446,29 @@ def _segment_d2(qs: np.ndarray, polys: np.ndarray
     """
     ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]            # (T, 1, M-1)
     dx, dy = polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay
-    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy)
+    dd = None if sq is None else np.maximum(sq, 1e-12)[:, None, :]
+    return segment_d2(qs[None, :, None, 0] - ax, qs[None, :, None, 1] - ay, dx, dy, dd)
 
 
-def _nearest_batch(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _nearest_batch(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Distance from each point ``qs`` (Q, 2) to each polyline ``polys`` (T, M, 2) and
-    the arc length of the nearest point on it: two arrays, shape (T, Q)."""
-    dist, u, dd = _segment_d2(qs, polys)
-    j = dist.argmin(axis=2)                                           # (T, Q)
+    the arc length of the nearest point on it: two arrays, shape (T, Q). ``sq`` (T, M-1):
+    the segments' squared lengths, if the caller has them."""
+    dist, u, dd = _segment_d2(qs, polys, sq)
+    n_t, n_q, n_seg = dist.shape
+    # The nearest segment of each (polyline, point) row, picked from the flat arrays
+    # (one index array instead of three broadcast ones: fewer numpy calls, same numbers).
+    flat = dist.reshape(n_t * n_q, n_seg)
+    j = flat.argmin(axis=1)                                           # (T*Q,)
+    pick = j + np.arange(0, n_t * n_q * n_seg, n_seg)
     seg_len = np.sqrt(dd[:, 0])                                       # (T, M-1)
-    s0 = np.zeros((len(polys), seg_len.shape[1] + 1))
-    np.cumsum(seg_len, axis=1, out=s0[:, 1:])
-    tt, qq = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]
-    return np.sqrt(dist[tt, qq, j]), s0[tt, j] + u[tt, qq, j] * seg_len[tt, j]
+    s0 = np.zeros((n_t, n_seg + 1))
+    np.add.accumulate(seg_len, axis=1, out=s0[:, 1:])
+    row = np.arange(n_t).repeat(n_q)
+    at_seg = seg_len.ravel()[j + row * n_seg]
+    s = s0.ravel()[j + row * (n_seg + 1)] + u.ravel()[pick] * at_seg
+    return np.sqrt(flat.ravel()[pick]).reshape(n_t, n_q), s.reshape(n_t, n_q)
 
 
 def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
@@ -467,6 +480,14 @@ def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
 
 #: The features :func:`_limb_costs` scores, in the order it stacks them.
 _LIMB_PRIORS = ("neck_frac", "cos_arm", "cos_leg", "log_arm", "log_leg")
+
+
+def _trunk_lengths(trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Squared segment lengths, shape (T, M-1), and lengths (at least 1e-6), shape (T,),
+    of trunk polylines ``trunks`` (T, M, 2): the limb costs' unit of length."""
+    seg = trunks[:, 1:] - trunks[:, :-1]
+    sq = seg[..., 0] * seg[..., 0] + seg[..., 1] * seg[..., 1]       # as norms
+    return sq, np.maximum(np.add.reduce(np.sqrt(sq), axis=1), 1e-6)
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
@@ -488,11 +509,12 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         the overlap cost (:func:`infer_reading` adds it for the trunks it tries).
     """
     n_t, n_r = len(trunks), len(ends)
-    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(1), 1e-6)[:, None, None]
+    sq, L = _trunk_lengths(trunks)
+    L = L[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
-    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks)
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)
     d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
@@ -507,6 +529,79 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     arm = (d_trunk / L / sd) ** 2 + neck_p + cos_arm_p + log_arm_p + reverse
     leg = (d_pelvis / L / sd) ** 2 + cos_leg_p + log_leg_p + reverse
     return arm, leg
+
+
+#: :data:`_PRIOR_FLAT` as Python floats, for :func:`_limb_costs_as` (made once).
+_PRIOR_FLAT_LIST = _PRIOR_FLAT.tolist()
+
+
+def _limb_costs_as(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+                   as_arm: Sequence[bool], cfg: Mapping[str, Any]
+                   ) -> list[list[tuple[float, float]]]:
+    """:func:`_limb_costs` of the rule reading: each run only as the part the rule gives
+    it (arm or leg), a few trunks, in Python floats.
+
+    The same numbers as ``_limb_costs(...)[0 if arm else 1][t, r].tolist()``: numpy does
+    the nearest-point search, the trunk lengths and the logarithms (its rounding of a sum
+    and of ``log`` is not Python's), Python the rest in numpy's order of operations
+    (some 20 numbers; a numpy call on them costs more than the arithmetic).
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+    ends : array, shape (R, 2, 2)
+    lengths : array, shape (R,)
+    as_arm : sequence of R bools
+        Run r is read as an arm (else as a leg).
+
+    Returns
+    -------
+    list (T) of lists (R) of (cost rooted at its first point, at its last point)
+    """
+    n_t, n_r = len(trunks), len(ends)
+    if n_r == 0:
+        return [[] for _ in range(n_t)]
+    sq, L_t = _trunk_lengths(trunks)                                             # (T,)
+    d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)           # (T, 2R)
+    log_len = np.log(np.maximum(lengths[None, :] / L_t[:, None], 1e-6)).tolist()  # (T, R)
+    d_trunk, s_trunk, L_t = d_trunk.tolist(), s_trunk.tolist(), L_t.tolist()
+    ends_l, tips = ends.tolist(), trunks[:, [0, -1]].tolist()
+    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
+    reverse = (0.0, float(cfg["reverse_limb_cost"]))
+    lo, span, bins, top, offset = (t[:, 0].tolist() for t in _prior_tables(_LIMB_PRIORS))
+    table = _PRIOR_FLAT_LIST
+
+    def prior(f: int, x: float) -> float:
+        """:func:`prior_costs` of one value of feature ``_LIMB_PRIORS[f]``."""
+        i = int((x - lo[f]) / span[f] * bins[f])        # truncation, as astype(intp)
+        c = table[offset[f] + (0 if i < 0 else top[f] if i > top[f] else i)]
+        return c if c < cap else cap
+
+    out = []
+    for t in range(n_t):
+        (hx, hy), (px, py) = tips[t]
+        ux, uy, L = hx - px, hy - py, L_t[t]
+        un = max(math.sqrt(ux * ux + uy * uy), 1e-9)
+        ux, uy = ux / un, uy / un
+        row = []
+        for r in range(n_r):
+            pair = []
+            for k in (0, 1):
+                (ex, ey), (fx, fy) = ends_l[r][k], ends_l[r][1 - k]
+                vx, vy = fx - ex, fy - ey                          # root -> far end
+                cos_up = (vx * ux + vy * uy) / max(math.sqrt(vx * vx + vy * vy), 1e-9)
+                if as_arm[r]:
+                    a = d_trunk[t][2 * r + k] / L / sd
+                    c = (a * a + prior(0, s_trunk[t][2 * r + k] / L) + prior(1, cos_up)
+                         + prior(3, log_len[t][r]) + reverse[k])
+                else:
+                    dx, dy = ex - px, ey - py
+                    a = math.sqrt(dx * dx + dy * dy) / L / sd
+                    c = a * a + prior(2, -cos_up) + prior(4, log_len[t][r]) + reverse[k]
+                pair.append(c)
+            row.append((pair[0], pair[1]))
+        out.append(row)
+    return out
 
 
 def _on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
@@ -714,8 +809,9 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in lines]
         runs = [Run((i,), 1 << i, p.pts, p.length, (p.stroke, 0), (p.stroke,))
                 for i, p in enumerate(pieces)]
-    ends = (np.stack([np.array([r.pts[0] for r in runs]), np.array([r.pts[-1] for r in runs])],
-                     axis=1) if runs else np.zeros((0, 2, 2)))
+    # From Python floats: one array made of numbers, not of 2R small arrays.
+    ends = (np.array([r.pts[0].tolist() + r.pts[-1].tolist() for r in runs]).reshape(-1, 2, 2)
+            if runs else np.zeros((0, 2, 2)))
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
     # Evenly spaced interior points of each run.
@@ -878,22 +974,24 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     if trunk_run is not None:
         # Both ways of the trunk at once. No overlap cost: the person said which stroke
         # is which (an arm may hang along the trunk).
-        arms, legs = _limb_costs(resample_count_both_ways(options[0], _TRUNK_POINTS),
-                                 su.ends, su.lengths, cfg)
-        # Python floats from here: a handful of numbers, each numpy call would cost more.
-        arms, legs = arms.tolist(), legs.tolist()
+        # Python floats: a handful of numbers, each numpy call would cost more. Only the
+        # limb runs, each as the part its slot is.
+        limb_runs = [r for r in used[1:] if r is not None]
+        costs = _limb_costs_as(resample_count_both_ways(options[0], _TRUNK_POINTS),
+                               su.ends[limb_runs], su.lengths[limb_runs],
+                               [slot < 2 for slot, r in enumerate(used[1:]) if r is not None],
+                               cfg)
+        of_run = [dict(zip(limb_runs, row)) for row in costs]
     for o, pts in enumerate(options):
         capped[id(pts)] = False
         c = ignored + (missing * 3 if pts is None else 0.0)
         roots = []
-        if pts is not None:
-            arm, leg = arms[o], legs[o]
         for slot, r in enumerate(used[1:]):
             if r is None or pts is None:
                 c += missing if r is None else 0.0
                 roots.append(0)
                 continue
-            fwd, rev = arm[r] if slot < 2 else leg[r]
+            fwd, rev = of_run[o][r]
             roots.append(0 if fwd <= rev else 1)
             low = fwd if fwd <= rev else rev
             # A stroke the person drew as this part costs no more than the part missing
