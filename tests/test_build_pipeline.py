@@ -73,3 +73,43 @@ def test_damaged_file_warnings_reach_the_user_built_and_cached(shared, tmp_path,
         (warning,) = out["warnings"]
         assert "cut_off.bvh" in warning and "truncated" in warning
         assert "cut_off.bvh" in cap.err and "truncated" in cap.err
+
+
+def test_graph_clustered_during_the_scan_is_the_graph_of_all_frames_at_once(shared, tmp_path):
+    """The build feeds the motion graph's clustering each motion as the parallel scan
+    delivers it; the graph must be the one clustered from every frame at once, in library
+    order (it fails if motions arrive out of file order or lose their frame steps, or if
+    fed pieces are dropped or repeated)."""
+    from sketchmo.core.retrieval.motiongraph import LeaderClustering, build_motion_graph
+    from sketchmo.core.search.frame_features import frame_steps
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    for subject in ("02", "05", "14"):  # three folders: three scan tasks, read in place
+        (lib / subject).mkdir()
+        for f in (shared / "mocap" / "cmu" / subject).iterdir():
+            (lib / subject / f.name).symlink_to(f)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    cfg["library"]["workers"], cfg["library"]["parallel_min_files"] = 2, 1
+    loaded = open_library(cfg, lib)
+    n_motions = len(loaded.frame_offsets) - 1
+    assert n_motions > 10 and loaded.graph.n_nodes > 100
+    fps = np.array([m.fps for m in loaded.index.motions], dtype=np.float64)
+    at_once = build_motion_graph(loaded.frame_body, loaded.frame_offsets,
+                                 np.zeros(n_motions, np.int64),  # one rig: CMU ASF
+                                 float(cfg["motion_graph"]["threshold"]),
+                                 frame_steps(fps, float(cfg["motion_graph"]["sample_hz"])))
+    streamed = loaded.graph.to_arrays()
+    for name, values in at_once.to_arrays().items():
+        assert np.array_equal(streamed[name], values), name
+
+    # Fed in uneven pieces, across batch boundaries, the clustering is the same.
+    vectors = loaded.frame_body[::4].reshape(-1, 36).astype(np.float64)
+    whole = LeaderClustering(0.06, batch=512, axes_sample=len(vectors))
+    whole.add(vectors)
+    pieces = LeaderClustering(0.06, batch=512, axes_sample=len(vectors))
+    for lo, hi in ((0, 1), (1, 700), (700, 701), (701, 5000), (5000, len(vectors))):
+        pieces.add(vectors[lo:hi])
+    (lab_w, cen_w), (lab_p, cen_p) = whole.finish(), pieces.finish()
+    assert len(cen_w) > 50 and np.array_equal(lab_w, lab_p) and np.array_equal(cen_w, cen_p)

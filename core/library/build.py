@@ -28,7 +28,7 @@ from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fing
 from sketchmo.core.library.scan import resolve_library_path, scan_library
 from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
-from sketchmo.core.retrieval.motiongraph import MotionGraph, build_motion_graph
+from sketchmo.core.retrieval.motiongraph import MotionGraph, MotionGraphBuilder
 from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
                                                  frame_steps)
 from sketchmo.core.search.index import MotionInfo, PostureIndex, index_from_key_postures
@@ -159,15 +159,38 @@ class Digester:
                             features)
 
 
-def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
-        PostureIndex, np.ndarray, np.ndarray, MotionGraph, FrameFeatures]:
+class GraphFeed:
+    """The motion graph's clustering fed each digest as the scan delivers it (in library
+    order), so it runs while the workers parse the next files: at 10x it is half of a cold
+    build and would otherwise start only after the scan."""
+
+    def __init__(self, params: dict) -> None:
+        self.builder = MotionGraphBuilder(params["graph_threshold"])
+        self.graph_hz = params["graph_hz"]
+        self.skeletons: dict[tuple, int] = {}
+
+    def __call__(self, d: MotionDigest) -> None:
+        group = self.skeletons.setdefault(d.skeleton_key, len(self.skeletons))
+        step = int(frame_steps(np.array([d.info.fps], dtype=np.float64), self.graph_hz)[0])
+        self.builder.add_motion(d.body, group, step)
+
+
+def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFeed | None = None
+                 ) -> tuple[PostureIndex, np.ndarray, np.ndarray, MotionGraph, FrameFeatures]:
     """Every stage after the scan: views and LD features of the key postures (the index),
     every frame's body, the motion graph, the in-motion search's frame features.
+
+    ``graph_feed``: the graph's clustering, already fed every digest during the scan
+    (default: fed here).
 
     Returns
     -------
     index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
+    if graph_feed is None:
+        graph_feed = GraphFeed(params)
+        for d in digests:
+            graph_feed(d)
     index = index_from_key_postures([d.info for d in digests], [d.key_frames for d in digests],
                                     [d.body[d.key_frames] for d in digests], params["views"],
                                     {"threshold": params["threshold"], "views": params["views"],
@@ -181,8 +204,6 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
     for d, a, b in zip(digests, offsets[:-1], offsets[1:]):
         frame_body[a:b] = d.body
         d.body = frame_body[a:b]
-    keys: dict[tuple, int] = {}
-    groups = np.array([keys.setdefault(d.skeleton_key, len(keys)) for d in digests], dtype=np.int64)
     fps = np.array([d.info.fps for d in digests], dtype=np.float64)
     if digests:
         features = _joined_frame_features([d.frame_features for d in digests])
@@ -192,8 +213,7 @@ def build_stages(digests: list[MotionDigest], params: dict) -> tuple[
         features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
                                         params["views"])
     _release_freed_memory()
-    graph = build_motion_graph(frame_body, offsets, groups, params["graph_threshold"],
-                               frame_steps(fps, params["graph_hz"]))
+    graph = graph_feed.builder.finish()
     return index, frame_body, offsets, graph, features
 
 
@@ -323,13 +343,16 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     t0 = time.perf_counter()
     tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
     try:
+        graph_feed = GraphFeed(params)
         scan = scan_library(root, profiles, params["amc_default_fps"], progress,
                             Digester(params["threshold"], params["views"], params["search_hz"],
                                      tmp_dir and str(tmp_dir)),
-                            scan_workers(cfg), int(cfg["library"]["parallel_min_files"]))
+                            scan_workers(cfg), int(cfg["library"]["parallel_min_files"]),
+                            on_item=graph_feed)
         for d, mid in zip(scan.items, scan.ids):
             d.info.id = mid
-        index, frame_body, frame_offsets, graph, features = build_stages(scan.items, params)
+        index, frame_body, frame_offsets, graph, features = build_stages(scan.items, params,
+                                                                         graph_feed)
     except BaseException:
         if tmp_dir is not None:
             shutil.rmtree(tmp_dir, ignore_errors=True)

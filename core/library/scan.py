@@ -228,11 +228,14 @@ class Scan:
 
 def scan_library(root: str | Path, profiles: dict | None = None, default_fps: float = 120.0,
                  progress: Progress | None = None, digest: Callable[[Motion, int], Any] | None = None,
-                 workers: int = 1, parallel_min_files: int = 1) -> Scan:
+                 workers: int = 1, parallel_min_files: int = 1,
+                 on_item: Callable[[Any], None] | None = None) -> Scan:
     """Load every motion below a folder, in ``workers`` processes (one folder of files per
     task; in this process below ``parallel_min_files`` files), each file parsed once; ``digest(motion, file_number)``, a picklable callable,
     turns each motion into what the caller keeps (in the worker: the full motion never
-    crosses processes or stays in memory).
+    crosses processes or stays in memory). ``on_item(item)`` is called with each item
+    (skipped files left out) in file order, as soon as it and every file before it are
+    in: the caller's next stage runs while the workers parse the rest.
 
     Raises
     ------
@@ -250,6 +253,15 @@ def scan_library(root: str | Path, profiles: dict | None = None, default_fps: fl
         groups.setdefault(f.parent, []).append((n, f))
     jobs = [(g, profiles, default_fps, cmu_index, digest) for g in groups.values()]
     results: dict[int, tuple[Any, list[str]]] = {}
+    emitted = [0]   # files handed to on_item so far (in file order)
+
+    def collect(done: list) -> None:
+        _collect(done, results, progress, len(files))
+        while on_item is not None and emitted[0] in results:
+            item = results[emitted[0]][0]
+            emitted[0] += 1
+            if not isinstance(item, SkippedFile):
+                on_item(item)
     if workers > 1 and len(jobs) > 1 and len(files) >= parallel_min_files:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
@@ -262,14 +274,14 @@ def scan_library(root: str | Path, profiles: dict | None = None, default_fps: fl
             with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
                                      initializer=_exit_with_parent) as pool:
                 for done in pool.map(_scan_group, jobs):
-                    _collect(done, results, progress, len(files))
+                    collect(done)
         except BrokenProcessPool:
             # A worker died (out of memory, or a calling script without the
             # `if __name__ == "__main__":` guard spawn needs): finish in this process.
             pass
     for job in jobs:
         if any(n not in results for n, _f in job[0]):
-            _collect(_scan_group(job), results, progress, len(files))
+            collect(_scan_group(job))
     items, sources, skipped, notes = [], [], [], []
     for n, f in enumerate(files):
         item, file_notes = results[n]

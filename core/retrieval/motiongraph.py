@@ -53,10 +53,12 @@ def canonical_bodies(bodies: np.ndarray) -> np.ndarray:
     return out
 
 
-def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) -> tuple[np.ndarray, np.ndarray]:
-    """Sequential leader clustering: each vector joins the nearest centre within
-    ``threshold`` (Euclidean), else becomes a new centre.
+class LeaderClustering:
+    """Sequential leader clustering fed in pieces: each vector joins the nearest centre
+    within ``threshold`` (Euclidean), else becomes a new centre.
 
+    Fed piece by piece (:meth:`add`, in order) so that a library build clusters each
+    motion while the scan still parses the next ones; :meth:`finish` gives the labels.
     Vectorised in batches: a batch is first matched against the existing centres with a
     k-d tree; the rest of the batch is clustered among itself by repeatedly taking the
     first unassigned vector as a new centre and assigning everything within the
@@ -64,58 +66,114 @@ def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096) ->
     vector may thus join a centre opened later in that batch — a small, deliberate
     departure from strict order that keeps every member within the threshold.
 
-    Returns
-    -------
-    labels : array of int, shape (N,)
-    centres : array, shape (C, D)
+    Distances are taken on the vectors turned onto the principal axes of the first
+    ``axes_sample`` vectors (the same distances up to rounding): the k-d trees then split
+    along the directions postures vary most, which halved the cost of the queries at
+    2.3 M frames.
     """
-    from scipy.spatial import cKDTree  # build time only: queries never import it
 
-    original = np.asarray(vectors, dtype=np.float64)
-    n = original.shape[0]
-    # Distances are taken on the vectors turned onto their principal axes (the same
-    # distances up to rounding): the k-d trees then split along the directions postures
-    # vary most, which halved the cost of the queries at 2.3 M frames.
-    sample = original[:: max(1, n // 20000)]
-    axes = np.eye(original.shape[1])
-    if len(sample) > 1:
-        _, _, axes = np.linalg.svd(sample - sample.mean(axis=0), full_matrices=False)
-    labels = np.full(n, -1, dtype=np.int64)
-    centres: list[int] = []  # rows of the vectors that opened a cluster
-    turned: list[np.ndarray] = []  # the centres, turned (a batch is turned when it comes)
-    tree = None
-    # Within a batch, a vector can only be within the threshold of a new centre if its
-    # first (widest) coordinate is: that cheap test picks the few whose exact distance is
-    # taken (with a hair of slack, so rounding cannot drop one the old loop kept).
-    reach = threshold * (1.0 + 1e-9)
-    for lo in range(0, n, batch):
-        hi = min(n, lo + batch)
-        chunk = original[lo:hi] @ axes.T
-        lab = np.full(hi - lo, -1, dtype=np.int64)
-        if tree is not None:
+    def __init__(self, threshold: float, batch: int = 4096, axes_sample: int = 20000) -> None:
+        self.threshold = float(threshold)
+        self.batch = int(batch)
+        self.axes_sample = int(axes_sample)
+        self._pending: list[np.ndarray] = []    # vectors not yet clustered, in order
+        self._n_pending = 0
+        self._axes: np.ndarray | None = None
+        self._labels: list[np.ndarray] = []     # per batch
+        self._centres: list[np.ndarray] = []    # the vectors that opened a cluster
+        self._turned: list[np.ndarray] = []     # the same, turned
+        self._n_centres = 0
+        self._tree = None
+
+    def add(self, vectors: np.ndarray) -> None:
+        """Cluster the next vectors (shape (n, D)) after those already added."""
+        v = np.asarray(vectors, dtype=np.float64)
+        if len(v):
+            self._pending.append(v)
+            self._n_pending += len(v)
+        if self._axes is None and self._n_pending < self.axes_sample:
+            return  # the axes wait for enough vectors to measure them on
+        self._run(final=False)
+
+    def finish(self) -> tuple[np.ndarray, np.ndarray]:
+        """Cluster what is left.
+
+        Returns
+        -------
+        labels : array of int, shape (N,) — every vector added, in order
+        centres : array, shape (C, D)
+        """
+        self._run(final=True)
+        labels = np.concatenate(self._labels) if self._labels else np.zeros(0, np.int64)
+        dim = self._centres[0].shape[1] if self._centres else 0
+        centres = np.concatenate(self._centres) if self._centres else np.zeros((0, dim))
+        return labels, centres
+
+    def _run(self, final: bool) -> None:
+        if not self._n_pending:
+            return
+        data = np.concatenate(self._pending) if len(self._pending) > 1 else self._pending[0]
+        if self._axes is None:
+            sample = data[:: max(1, len(data) // self.axes_sample)]
+            self._axes = np.eye(data.shape[1])
+            if len(sample) > 1:
+                _, _, self._axes = np.linalg.svd(sample - sample.mean(axis=0),
+                                                 full_matrices=False)
+        done = len(data) if final else len(data) - len(data) % self.batch
+        for lo in range(0, done, self.batch):
+            self._batch(data[lo:min(done, lo + self.batch)])
+        rest = data[done:]
+        self._pending, self._n_pending = ([rest] if len(rest) else []), len(rest)
+
+    def _batch(self, original: np.ndarray) -> None:
+        from scipy.spatial import cKDTree  # build time only: queries never import it
+
+        threshold = self.threshold
+        chunk = original @ self._axes.T
+        lab = np.full(len(chunk), -1, dtype=np.int64)
+        if self._tree is not None:
             # Queries of a batch are independent: every core takes a share (same answer).
-            d, i = tree.query(chunk, k=1, distance_upper_bound=threshold, workers=-1)
+            d, i = self._tree.query(chunk, k=1, distance_upper_bound=threshold, workers=-1)
             ok = np.isfinite(d)
             lab[ok] = i[ok]
-        first_new = len(centres)
+        opened: list[int] = []
         rest = np.flatnonzero(lab < 0)
+        # A vector can only be within the threshold of a new centre if its first (widest)
+        # coordinate is: that cheap test picks the few whose exact distance is taken
+        # (with a hair of slack, so rounding cannot drop one the old loop kept).
+        reach = threshold * (1.0 + 1e-9)
         first_coord = chunk[rest, 0]
         while len(rest):
             c = chunk[rest[0]]
             cand = np.flatnonzero(np.abs(first_coord - c[0]) <= reach)
             d = np.linalg.norm(chunk[rest[cand]] - c, axis=1)
             near = cand[d <= threshold]
-            lab[rest[near]] = len(centres)
-            centres.append(lo + int(rest[0]))
+            lab[rest[near]] = self._n_centres + len(opened)
+            opened.append(int(rest[0]))
             keep = np.ones(len(rest), dtype=bool)
             keep[near] = False
             rest, first_coord = rest[keep], first_coord[keep]
-        if len(centres) > first_new:
-            turned.append(chunk[np.array(centres[first_new:]) - lo])
+        if opened:
+            self._centres.append(original[opened])
+            self._turned.append(chunk[opened])
+            self._n_centres += len(opened)
             # sliding-midpoint splits: built 2x and queried 1.2x faster here, same answers
-            tree = cKDTree(np.concatenate(turned), balanced_tree=False)
-        labels[lo:hi] = lab
-    return labels, original[centres].reshape(-1, original.shape[1])
+            self._tree = cKDTree(np.concatenate(self._turned), balanced_tree=False)
+        self._labels.append(lab)
+
+
+def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """:class:`LeaderClustering` of vectors given at once.
+
+    Returns
+    -------
+    labels : array of int, shape (N,)
+    centres : array, shape (C, D)
+    """
+    clustering = LeaderClustering(threshold, batch)
+    clustering.add(vectors)
+    return clustering.finish()
 
 
 def _bfs_path(indptr: np.ndarray, indices: np.ndarray, sources: np.ndarray,
@@ -244,10 +302,80 @@ class MotionGraph:
                    arrays["mg_edge_step"])
 
 
+class MotionGraphBuilder:
+    """Builds the motion graph motion by motion, in library order (:meth:`add_motion`),
+    so that the clustering runs while the library is still being scanned; :meth:`finish`
+    links the clusters. Motions of different skeletons are clustered apart.
+
+    Parameters
+    ----------
+    threshold : float
+        RMS joint distance, metres.
+    """
+
+    def __init__(self, threshold: float) -> None:
+        self.threshold = float(threshold)
+        self._clusterings: dict[int, LeaderClustering] = {}
+        self._motions: list[tuple[int, int, int]] = []   # (skeleton group, frames, step)
+
+    def add_motion(self, body: np.ndarray, skeleton_group: int, frame_step: int = 1) -> None:
+        """The next motion: its bodies (shape (F, 12, 3)), its skeleton group (motions with
+        the same value share a skeleton topology and may be spliced) and which frames
+        are clustered (every ``frame_step``-th; the frames between take the cluster of the
+        sampled frame before them)."""
+        step = max(1, int(frame_step))
+        group = int(skeleton_group)
+        sampled = np.asarray(body)[::step]
+        if group not in self._clusterings:
+            self._clusterings[group] = LeaderClustering(self.threshold)
+        self._clusterings[group].add(
+            canonical_bodies(sampled).reshape(len(sampled), -1) / np.sqrt(12.0))
+        self._motions.append((group, len(body), step))
+
+    def finish(self) -> MotionGraph:
+        """The graph of every motion added (frame numbers in the order they were added)."""
+        n_motions = len(self._motions)
+        groups = np.array([g for g, _n, _s in self._motions], dtype=np.int64)
+        frames = np.array([n for _g, n, _s in self._motions], dtype=np.int64)
+        steps = np.array([s for _g, _n, s in self._motions], dtype=np.int64)
+        frame_offsets = np.zeros(n_motions + 1, dtype=np.int64)
+        np.cumsum(frames, out=frame_offsets[1:])
+        if not n_motions or frame_offsets[-1] == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return MotionGraph(empty, empty, empty, empty, empty, frame_offsets, empty)
+        motion_of_frame = np.repeat(np.arange(n_motions), frames)
+        local = np.arange(int(frame_offsets[-1])) - frame_offsets[motion_of_frame]
+        sampled = np.flatnonzero(local % steps[motion_of_frame] == 0)
+        group_s = groups[motion_of_frame[sampled]]
+        lab_s = np.zeros(len(sampled), dtype=np.int64)
+        base = 0
+        for g in np.unique(group_s):
+            lab, centres = self._clusterings[int(g)].finish()
+            lab_s[group_s == g] = lab + base
+            base += len(centres)
+        # Every frame takes the cluster of the sampled frame at or before it (same motion).
+        labels = lab_s[np.searchsorted(sampled, np.arange(int(frame_offsets[-1])),
+                                       side="right") - 1]
+        # Edges: consecutive sampled frames of one motion in different clusters.
+        ms = motion_of_frame[sampled]
+        same = ms[:-1] == ms[1:]
+        src, dst = lab_s[:-1], lab_s[1:]
+        keep = same & (src != dst)
+        wit = sampled[:-1][keep]
+        src, dst = src[keep], dst[keep]
+        pair = src * (base + 1) + dst
+        _, first = np.unique(pair, return_index=True)
+        wm = motion_of_frame[wit[first]]
+        wf = wit[first] - frame_offsets[wm]
+        return MotionGraph(labels, src[first], dst[first], wm.astype(np.int64),
+                           wf.astype(np.int64), frame_offsets, steps[wm].astype(np.int64))
+
+
 def build_motion_graph(frame_body: np.ndarray, frame_offsets: np.ndarray,
                        skeleton_groups: np.ndarray, threshold: float,
                        frame_steps: np.ndarray | None = None) -> MotionGraph:
-    """Cluster every frame and link clusters adjacent in a motion.
+    """Cluster every frame and link clusters adjacent in a motion (a
+    :class:`MotionGraphBuilder` given every motion at once).
 
     Parameters
     ----------
@@ -261,36 +389,9 @@ def build_motion_graph(frame_body: np.ndarray, frame_offsets: np.ndarray,
         Cluster every n-th frame of each motion (e.g. 4 at 120 fps = 30 postures a second);
         the frames between take the cluster of the sampled frame before them. Default 1.
     """
-    n_motions = len(frame_offsets) - 1
-    if len(frame_body) == 0:
-        empty = np.zeros(0, dtype=np.int64)
-        return MotionGraph(empty, empty, empty, empty, empty, np.asarray(frame_offsets), empty)
-    steps = np.ones(n_motions, int) if frame_steps is None else np.maximum(1, frame_steps)
-    motion_of_frame = np.repeat(np.arange(n_motions), np.diff(frame_offsets))
-    local = np.arange(len(frame_body)) - np.asarray(frame_offsets)[motion_of_frame]
-    sampled = np.flatnonzero(local % steps[motion_of_frame] == 0)
-    canon = canonical_bodies(frame_body[sampled]).reshape(len(sampled), -1) / np.sqrt(12.0)
-    lab_s = np.zeros(len(sampled), dtype=np.int64)
-    group_s = np.asarray(skeleton_groups)[motion_of_frame[sampled]]
-    base = 0
-    for g in np.unique(group_s):
-        sel = np.flatnonzero(group_s == g)
-        lab, centres = leader_clusters(canon[sel], threshold)
-        lab_s[sel] = lab + base
-        base += len(centres)
-    # Every frame takes the cluster of the sampled frame at or before it (same motion).
-    labels = lab_s[np.searchsorted(sampled, np.arange(len(frame_body)), side="right") - 1] \
-        if len(sampled) else np.zeros(0, np.int64)
-    # Edges: consecutive sampled frames of one motion in different clusters.
-    ms = motion_of_frame[sampled]
-    same = ms[:-1] == ms[1:]
-    src, dst = lab_s[:-1], lab_s[1:]
-    keep = same & (src != dst)
-    wit = sampled[:-1][keep]
-    src, dst = src[keep], dst[keep]
-    pair = src * (base + 1) + dst
-    _, first = np.unique(pair, return_index=True)
-    wm = motion_of_frame[wit[first]]
-    wf = wit[first] - np.asarray(frame_offsets)[wm]
-    return MotionGraph(labels, src[first], dst[first], wm.astype(np.int64), wf.astype(np.int64),
-                       np.asarray(frame_offsets), steps[wm].astype(np.int64))
+    builder = MotionGraphBuilder(threshold)
+    offsets = np.asarray(frame_offsets)
+    for m in range(len(offsets) - 1):
+        builder.add_motion(frame_body[offsets[m]:offsets[m + 1]], int(skeleton_groups[m]),
+                           1 if frame_steps is None else int(frame_steps[m]))
+    return builder.finish()
