@@ -59,3 +59,28 @@ def test_scan_workers_exit_when_the_parent_is_killed(shared, tmp_path):
         for w in workers:
             if _alive(w):
                 os.kill(w, signal.SIGKILL)
+
+
+def test_symlinked_folders_are_scanned_once_and_a_link_loop_ends(shared, tmp_path):
+    """A library assembled from links to where the data lives (a common set-up) held no
+    motions: the scan, like pathlib's rglob, did not follow symlinked folders."""
+    from sketchmo.core.library.cache import library_fingerprint
+    from sketchmo.core.library.scan import motion_files, scan_library
+
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    (lib / "02").symlink_to(shared / "mocap" / "cmu" / "02", target_is_directory=True)
+    (lib / "loop").mkdir()
+    (lib / "loop" / "back").symlink_to(lib, target_is_directory=True)  # lib/loop/back -> lib
+    files = motion_files(lib)
+    real = sorted((shared / "mocap" / "cmu" / "02").glob("*.amc"))
+    assert [f.name for f in files] == [f.name for f in real]
+    scan = scan_library(lib)
+    assert len(scan.items) == len(real) and not scan.skipped
+    # The cache fingerprint sees the linked files too (else the cache would not notice
+    # the link going away), and the loop does not change it.
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    linked = library_fingerprint(lib, cache)
+    (lib / "02").unlink()
+    assert library_fingerprint(lib, cache) != linked

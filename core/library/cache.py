@@ -47,11 +47,16 @@ def _content_files(root: Path) -> list[tuple[str, os.stat_result]]:
     if root.is_file():
         return [(root.name, root.stat())]
     found: list[tuple[tuple[str, ...], os.stat_result]] = []
+    seen: set[str] = set()
 
     def walk(folder: str, parts: tuple[str, ...]) -> None:
+        real = os.path.realpath(folder)
+        if real in seen:  # as the scan: each real folder once, through links too
+            return
+        seen.add(real)
         with os.scandir(folder) as entries:
             for entry in entries:
-                if entry.is_dir() and not entry.is_symlink():  # as rglob: no symlinked folders
+                if entry.is_dir():
                     walk(entry.path, parts + (entry.name,))
                 elif ((os.path.splitext(entry.name)[1].lower() in _CONTENT_SUFFIXES
                        or entry.name == "index.csv") and entry.is_file()):

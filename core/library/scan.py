@@ -53,11 +53,25 @@ class Library:
 
 
 def motion_files(root: str | Path) -> list[Path]:
-    """Every .amc and .bvh below ``root`` (recursive, sorted); ``root`` may be one file."""
+    """Every .amc and .bvh below ``root`` (recursive, sorted); ``root`` may be one file.
+
+    Symlinked folders are followed (a library is often assembled from links to where the
+    data lives), each real folder once, so a link loop ends.
+    """
     root = Path(root)
     if root.is_file():
         return [root]
-    return sorted(p for p in root.rglob("*") if p.suffix.lower() in MOTION_SUFFIXES and p.is_file())
+    found: list[Path] = []
+    seen: set[str] = set()
+    for folder, dirs, files in os.walk(root, followlinks=True):
+        real = os.path.realpath(folder)
+        if real in seen:
+            dirs[:] = []
+            continue
+        seen.add(real)
+        found.extend(Path(folder, f) for f in files
+                     if os.path.splitext(f)[1].lower() in MOTION_SUFFIXES)
+    return sorted(p for p in found if p.is_file())
 
 
 def _find_asf(amc: Path) -> Path:
