@@ -175,22 +175,16 @@ class GraphFeed:
         self.builder.add_motion(d.body, group, step)
 
 
-def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFeed | None = None
+def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFeed
                  ) -> tuple[PostureIndex, np.ndarray, np.ndarray, MotionGraph, FrameFeatures]:
     """Every stage after the scan: views and LD features of the key postures (the index),
-    every frame's body, the motion graph, the in-motion search's frame features.
-
-    ``graph_feed``: the graph's clustering, already fed every digest during the scan
-    (default: fed here).
+    every frame's body, the motion graph (``graph_feed``: its clustering, fed every digest
+    during the scan), the in-motion search's frame features.
 
     Returns
     -------
     index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
-    if graph_feed is None:
-        graph_feed = GraphFeed(params)
-        for d in digests:
-            graph_feed(d)
     index = index_from_key_postures([d.info for d in digests], [d.key_frames for d in digests],
                                     [d.body[d.key_frames] for d in digests], params["views"],
                                     {"threshold": params["threshold"], "views": params["views"],

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from sketchmo.core.errors import SketchmoError
+from sketchmo.core.library.scan import library_files
 
 #: Bump when the cache layout or anything computed into it changes (5: the motion graph
 #: and the scan's warnings are always stored; 6: the in-motion search's frame features
@@ -37,34 +38,10 @@ _CONTENT_SUFFIXES = (".amc", ".asf", ".bvh")
 
 
 def _content_files(root: Path) -> list[tuple[str, os.stat_result]]:
-    """Every content file below ``root`` (or ``root`` itself, a file): its path relative
-    to the library's folder, POSIX style, and its stat, in the order of sorted paths
-    (component by component, as :class:`pathlib.Path` sorts).
-
-    One ``os.scandir`` walk with one stat per file: at 2,400 files pathlib's ``rglob``,
-    ``is_file``, ``stat`` and ``relative_to`` took 0.1 s of every library load.
-    """
-    if root.is_file():
-        return [(root.name, root.stat())]
-    found: list[tuple[tuple[str, ...], os.stat_result]] = []
-    seen: set[str] = set()
-
-    def walk(folder: str, parts: tuple[str, ...]) -> None:
-        real = os.path.realpath(folder)
-        if real in seen:  # as the scan: each real folder once, through links too
-            return
-        seen.add(real)
-        with os.scandir(folder) as entries:
-            for entry in entries:
-                if entry.is_dir():
-                    walk(entry.path, parts + (entry.name,))
-                elif ((os.path.splitext(entry.name)[1].lower() in _CONTENT_SUFFIXES
-                       or entry.name == "index.csv") and entry.is_file()):
-                    found.append((parts + (entry.name,), entry.stat()))
-
-    walk(str(root), ())
-    found.sort(key=lambda item: item[0])
-    return [("/".join(parts), st) for parts, st in found]
+    """Every content file below ``root`` (or ``root`` itself, a file) as the scan walks the
+    folder (:func:`~sketchmo.core.library.scan.library_files`): its path relative to the
+    library's folder, POSIX style, and its stat, in the order of sorted paths."""
+    return library_files(root, _CONTENT_SUFFIXES, ("index.csv",))
 
 
 def _sha1(path: Path) -> str:

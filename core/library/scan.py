@@ -52,26 +52,49 @@ class Library:
         return sum(m.n_frames for m in self.motions)
 
 
-def motion_files(root: str | Path) -> list[Path]:
-    """Every .amc and .bvh below ``root`` (recursive, sorted); ``root`` may be one file.
+def library_files(root: str | Path, suffixes: tuple[str, ...], names: tuple[str, ...] = ()
+                  ) -> list[tuple[str, os.stat_result]]:
+    """Every file below ``root`` (or ``root`` itself, a file) whose suffix (lower case) is
+    one of ``suffixes`` or whose name is one of ``names``: its path relative to the
+    library's folder, POSIX style, and its stat, in the order of sorted paths (component
+    by component, as :class:`pathlib.Path` sorts).
 
     Symlinked folders are followed (a library is often assembled from links to where the
-    data lives), each real folder once, so a link loop ends.
+    data lives), each real folder once, so a link loop ends. One ``os.scandir`` walk with
+    one stat per file: at 2,400 files pathlib's ``rglob``, ``is_file``, ``stat`` and
+    ``relative_to`` took 0.1 s of every library load.
     """
     root = Path(root)
     if root.is_file():
-        return [root]
-    found: list[Path] = []
+        return [(root.name, root.stat())]
+    found: list[tuple[tuple[str, ...], os.stat_result]] = []
     seen: set[str] = set()
-    for folder, dirs, files in os.walk(root, followlinks=True):
+
+    def walk(folder: str, parts: tuple[str, ...]) -> None:
         real = os.path.realpath(folder)
         if real in seen:
-            dirs[:] = []
-            continue
+            return
         seen.add(real)
-        found.extend(Path(folder, f) for f in files
-                     if os.path.splitext(f)[1].lower() in MOTION_SUFFIXES)
-    return sorted(p for p in found if p.is_file())
+        with os.scandir(folder) as entries:
+            for entry in entries:
+                if entry.is_dir():
+                    walk(entry.path, parts + (entry.name,))
+                elif ((os.path.splitext(entry.name)[1].lower() in suffixes
+                       or entry.name in names) and entry.is_file()):
+                    found.append((parts + (entry.name,), entry.stat()))
+
+    walk(str(root), ())
+    found.sort(key=lambda item: item[0])
+    return [("/".join(parts), st) for parts, st in found]
+
+
+def motion_files(root: str | Path) -> list[Path]:
+    """Every .amc and .bvh below ``root`` (recursive through symlinked folders, sorted;
+    see :func:`library_files`); ``root`` may be one file."""
+    root = Path(root)
+    if root.is_file():
+        return [root]
+    return [root / rel for rel, _st in library_files(root, MOTION_SUFFIXES)]
 
 
 def _find_asf(amc: Path) -> Path:

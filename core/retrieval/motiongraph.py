@@ -162,20 +162,6 @@ class LeaderClustering:
         self._labels.append(lab)
 
 
-def leader_clusters(vectors: np.ndarray, threshold: float, batch: int = 4096
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """:class:`LeaderClustering` of vectors given at once.
-
-    Returns
-    -------
-    labels : array of int, shape (N,)
-    centres : array, shape (C, D)
-    """
-    clustering = LeaderClustering(threshold, batch)
-    clustering.add(vectors)
-    return clustering.finish()
-
-
 def _bfs_path(indptr: np.ndarray, indices: np.ndarray, sources: np.ndarray,
               is_target: np.ndarray) -> tuple[list[int], list[int]] | None:
     """Fewest-edges path from any source to any target, or None; stops at the first
