@@ -10,7 +10,7 @@ into the messages under the canvas. Nothing here draws.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
@@ -31,30 +31,43 @@ class Reading:
     Attributes
     ----------
     labelled : LabelledPosture
-        What retrieval is given (already left/right swapped when ``swapped``).
-    parts : list of list of str
-        Per stroke drawn, the parts it was read as ([] = left out).
-    ignored : dict int -> str
-        Stroke index -> why it was left out (the user's words).
-    missing : list of str
-        Parts not found.
-    complete : bool
-        Every part found: the candidates are final.
-    kind : str
-        ``"rule"`` or ``"inferred"``.
-    lr_ambiguous : bool
+        What retrieval is given (already left/right swapped when ``swapped``); the other
+        properties read from it.
     swapped : bool
         The user exchanged left and right (the strip's swap control).
     """
 
-    labelled: "LabelledPosture"
-    parts: list[list[str]]
-    ignored: dict[int, str] = field(default_factory=dict)
-    missing: list[str] = field(default_factory=list)
-    complete: bool = False
-    kind: str = "rule"
-    lr_ambiguous: bool = False
+    labelled: LabelledPosture
     swapped: bool = False
+
+    @property
+    def parts(self) -> list[list[str]]:
+        """Per stroke drawn, the parts it was read as ([] = left out)."""
+        return self.labelled.parts
+
+    @property
+    def ignored(self) -> dict[int, str]:
+        """Stroke index -> why it was left out (the user's words)."""
+        return self.labelled.ignored
+
+    @property
+    def missing(self) -> list[str]:
+        """Parts not found."""
+        return self.labelled.missing
+
+    @property
+    def complete(self) -> bool:
+        """Every part found: the candidates are final."""
+        return bool(self.labelled.complete)
+
+    @property
+    def kind(self) -> str:
+        """``"rule"`` or ``"inferred"``."""
+        return self.labelled.reading
+
+    @property
+    def lr_ambiguous(self) -> bool:
+        return bool(self.labelled.lr_ambiguous)
 
     @property
     def searchable(self) -> bool:
@@ -99,5 +112,4 @@ def read_posture(strokes: Sequence[Any], sketch_cfg: Mapping[str, Any],
     lp = label_posture(strokes, sketch_cfg, canvas=canvas)
     if swapped:
         lp = lp.swapped()
-    return Reading(lp, [list(p) for p in lp.parts], dict(lp.ignored), list(lp.missing),
-                   bool(lp.complete), lp.reading, bool(lp.lr_ambiguous), swapped)
+    return Reading(lp, swapped)

@@ -377,7 +377,6 @@ def _read_amc_regular(text: str, layout: _AmcLayout
             return None
     if b"#" in data or b"\x7f" in data or not _plain_header(text[:start]):
         return None
-    newlines = np.flatnonzero(u8 == 10)
     line_start = np.concatenate([[0], newlines + 1])
     line_end = np.concatenate([newlines, [len(u8)]])
     per_frame = 1 + len(names)

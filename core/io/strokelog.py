@@ -279,7 +279,6 @@ class PostureEditor:
             self.warn.add("bad coordinates",
                           f"line {lineno}: {ev['type']} has no finite x/y; sample skipped")
             return None
-        t = ev.get("t")
         if not _finite(t):
             self.warn.add("bad time", f"line {lineno}: {ev['type']} has no finite t; "
                                       f"using the previous sample's time")
@@ -290,7 +289,6 @@ class PostureEditor:
             self.warn.add("time backwards", f"line {lineno}: time goes backwards "
                                             f"({t:g} s after {self.last_t:g} s); clamped")
             t = self.last_t
-        p = ev.get("p", 1.0)
         if not _finite(p):
             self.warn.add("bad pressure", f"line {lineno}: pressure is not a number; using 1.0")
             p = 1.0

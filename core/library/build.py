@@ -198,13 +198,12 @@ def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFee
     for d, a, b in zip(digests, offsets[:-1], offsets[1:]):
         frame_body[a:b] = d.body
         d.body = frame_body[a:b]
-    fps = np.array([d.info.fps for d in digests], dtype=np.float64)
     if digests:
         features = _joined_frame_features([d.frame_features for d in digests])
         for d in digests:
             d.frame_features = None  # joined: the parts need not wait for the graph
     else:  # an empty library: empty arrays of the right shapes
-        features = build_frame_features(frame_body, offsets, frame_steps(fps, params["search_hz"]),
+        features = build_frame_features(frame_body, offsets, np.zeros(0, np.int64),
                                         params["views"])
     _release_freed_memory()
     graph = graph_feed.builder.finish()

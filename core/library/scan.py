@@ -75,13 +75,16 @@ def library_files(root: str | Path, suffixes: tuple[str, ...], names: tuple[str,
         if real in seen:
             return
         seen.add(real)
-        with os.scandir(folder) as entries:
-            for entry in entries:
-                if entry.is_dir():
-                    walk(entry.path, parts + (entry.name,))
-                elif ((os.path.splitext(entry.name)[1].lower() in suffixes
-                       or entry.name in names) and entry.is_file()):
-                    found.append((parts + (entry.name,), entry.stat()))
+        try:
+            entries = list(os.scandir(folder))
+        except OSError:
+            return  # an unreadable folder holds nothing for us (as pathlib's rglob)
+        for entry in entries:
+            if entry.is_dir():
+                walk(entry.path, parts + (entry.name,))
+            elif ((os.path.splitext(entry.name)[1].lower() in suffixes
+                   or entry.name in names) and entry.is_file()):
+                found.append((parts + (entry.name,), entry.stat()))
 
     walk(str(root), ())
     found.sort(key=lambda item: item[0])

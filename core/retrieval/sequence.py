@@ -87,11 +87,12 @@ def segment_peaks(sc: np.ndarray, accept: np.ndarray, starts: np.ndarray,
     counts = np.diff(starts)
     seg = np.repeat(np.arange(len(counts)), counts)
     local = np.empty_like(sc)
+    min_seps = np.asarray(min_seps)
     for sep in np.unique(min_seps):
         # Segments of one window size, each followed by `sep` columns of -inf: the shifts
         # then never carry a value across segments (the same as clipping each window).
-        chosen = np.flatnonzero(np.asarray(min_seps) == sep)
-        cols = np.concatenate([np.arange(starts[s], starts[s + 1]) for s in chosen])
+        chosen = np.flatnonzero(min_seps == sep)
+        cols = np.flatnonzero(min_seps[seg] == sep)  # their columns, in order
         at = cols + np.repeat(np.arange(len(chosen)) * int(sep), counts[chosen])
         padded = np.full((sc.shape[0], len(cols) + len(chosen) * int(sep)), -np.inf, sc.dtype)
         padded[:, at] = sc[:, cols]

@@ -177,12 +177,14 @@ class PostureIndex:
         tree = ckdtree.__new__(ckdtree)
         try:
             tree.__setstate__(tuple(state[name] for name in _TREE_STATE))
-            # Self-check: a row finds itself (a buffer that does not fit the points fails).
+            # Self-check: a row finds itself or its duplicate (a buffer that does not fit
+            # the points fails).
             row = self.n_projected // 2
             dist, found = tree.query(self._flat[row], k=1)
         except (TypeError, ValueError, IndexError):
             return None
-        return tree if dist == 0.0 and int(found) == row else None
+        return (tree if dist == 0.0 and np.array_equal(self._flat[int(found)], self._flat[row])
+                else None)
 
     @property
     def has_tree(self) -> bool:
@@ -194,8 +196,8 @@ class PostureIndex:
 
         A short-lived process (one stroke log on the command line) searches a few times:
         importing scipy.spatial and building the tree over 10⁶ vectors costs it more than
-        a matrix product over all of them for each search. The answers are the tree's
-        (:meth:`_matrix_query`).
+        a matrix product over all of them for each search. The answers are the exact
+        nearest (:meth:`_matrix_query`); the tree's are within ``1 + eps`` of them.
         """
         self._searches_before_tree = int(searches)
 

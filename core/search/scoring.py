@@ -14,7 +14,7 @@ Two forms of library posture are scored:
 
 - projected features (:func:`score_projected`): unit 2D directions ``d`` (N, 11, 2) and
   visibility ``a`` (N, 11), for the index's key postures in every view;
-- 3D unit limb vectors (:func:`score_limb_units`), for every sampled frame of a motion:
+- 3D unit limb vectors (:func:`score_limb_units_by_view`), for every sampled frame of a motion:
   since ``d_l a_l = u_l · B_v`` (the projection of the 3D unit vector onto view v), the
   weighted numerator is *linear* in ``u`` and one matrix product scores every view at
   once; the all-limbs denominator ``Σ_l a_l`` is stored per frame and view.
@@ -117,10 +117,13 @@ def unit_visibility(units: np.ndarray, bases: np.ndarray) -> np.ndarray:
     return np.sqrt((proj * proj).sum(axis=-1))
 
 
-def score_limb_units(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarray,
-                     sketch_weights: np.ndarray | None = None, use_visibility: bool = True,
-                     full_denominator: np.ndarray | None = None) -> np.ndarray:
-    """Eq. 5 of sketches against 3D postures seen from every view.
+def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarray,
+                             sketch_weights: np.ndarray | None = None,
+                             use_visibility: bool = True,
+                             full_denominator: np.ndarray | None = None) -> np.ndarray:
+    """Eq. 5 of sketches against 3D postures seen from every view, laid out view by view:
+    each view's (S, N) block contiguous, so a best-over-views is V elementwise maxima
+    rather than a reduction along a short axis.
 
     Parameters
     ----------
@@ -137,19 +140,8 @@ def score_limb_units(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarr
 
     Returns
     -------
-    array, shape (S, N, V), float32
+    array, shape (V, S, N), float32
     """
-    return score_limb_units_by_view(units, bases, sketch_dirs, sketch_weights, use_visibility,
-                                    full_denominator).transpose(1, 2, 0)
-
-
-def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: np.ndarray,
-                             sketch_weights: np.ndarray | None = None,
-                             use_visibility: bool = True,
-                             full_denominator: np.ndarray | None = None) -> np.ndarray:
-    """:func:`score_limb_units` laid out view by view: shape (V, S, N), each view's
-    (S, N) block contiguous, so a best-over-views is V elementwise maxima rather than a
-    reduction along a short axis."""
     qw, w = sketch_arrays(sketch_dirs, sketch_weights)
     n_sk, n_views, n = qw.shape[1], len(bases), len(units)
     b = bases.astype(np.float32)

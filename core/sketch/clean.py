@@ -235,7 +235,7 @@ class CleanStroke:
     index : int
         Position in the posture (0 = first drawn).
     pts : array, shape (m, 2)
-        Smoothed, evenly resampled, in drawing order; a single point for a dot.
+        Evenly resampled (smoothed first only with smoothing_passes > 0), in drawing order; a single point for a dot.
     length : float
         Arc length of ``pts``, px (0 for a dot).
     raw : array, shape (n, 2)

@@ -104,14 +104,12 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
     return pts, np.asarray(corners, dtype=np.intp)
 
 
-def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None) -> np.ndarray:
+def polyline_residuals(points: np.ndarray) -> np.ndarray:
     """Squared-distance residual of each two-segment fit start → points[k] → end.
 
     Parameters
     ----------
     points : array, shape (n, 2)
-    candidates : array of int, optional
-        Interior indices to evaluate (default: all); the others stay ``inf``.
 
     Returns
     -------
@@ -124,10 +122,7 @@ def polyline_residuals(points: np.ndarray, candidates: np.ndarray | None = None)
     res = np.full(n, np.inf)
     if n < 3:
         return res
-    k = np.arange(1, n - 1) if candidates is None else np.asarray(candidates, dtype=np.intp)
-    k = k[(k > 0) & (k < n - 1)]
-    if not len(k):
-        return res
+    k = np.arange(1, n - 1)
     px, py = p[None, :, 0], p[None, :, 1]                       # (1, n)
     cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
     # Each point against the one segment it belongs to: points 0..k to p0-pk, the rest to
@@ -183,7 +178,7 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     Parameters
     ----------
     points : array, shape (n, 2)
-        The (smoothed, evenly resampled) stroke from the trunk end to the hand / foot.
+        The (evenly resampled) stroke from the trunk end to the hand / foot.
     method : {"shortstraw", "polyline"}
         ``shortstraw``: ShortStraw's interior corners are the candidates and the one whose
         start → corner → end polyline fits best wins. ``polyline``: every interior point

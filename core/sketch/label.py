@@ -6,7 +6,7 @@ The paper's drawing rule (§4.1) is five strokes in the order of
 right leg, left leg. People do not always follow it, so a posture is whatever strokes
 were drawn, in four phases (one module each):
 
-1. :mod:`~sketchmo.core.sketch.clean` -- each stroke cleaned, smoothed and resampled by
+1. :mod:`~sketchmo.core.sketch.clean` -- each stroke cleaned and evenly resampled by
    arc length (positions only);
 2. :mod:`~sketchmo.core.sketch.reading` -- which strokes (or parts of strokes) are the
    head, trunk, arms and legs: the rule's reading when the drawing follows the rule, else
@@ -36,8 +36,7 @@ import numpy as np
 from sketchmo.core.model.body import JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
-from sketchmo.core.sketch.clean import (CleanStroke, SketchError, as_points, clean_strokes,
-                                        smooth_resample)
+from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import Figure, place_joints
 from sketchmo.core.sketch.curves import arc_length
 from sketchmo.core.sketch.messages import (PARTS, attach_warnings, ignored_reason, missing_parts,
@@ -68,7 +67,7 @@ class LabelledPosture:
         One line each, for the user.
     canvas : (w, h) or None
     strokes : dict str -> array (m, 2)
-        The smoothed, resampled polyline of each part that was read ("torso" from the head
+        The resampled polyline of each part that was read ("torso" from the head
         to the pelvis, limbs from the trunk outwards).
     corner_found : dict str -> bool
         Per limb ("right arm", ...): True if the elbow / knee is a found corner, False if
@@ -160,10 +159,21 @@ def sketch_settings(table: Mapping[str, Any] | None = None) -> dict[str, Any]:
 
 # -- labelling -------------------------------------------------------------------------
 
-def _diagonal(points: Sequence[np.ndarray]) -> float:
-    pts = [p[np.isfinite(p).all(axis=1)] for p in points if len(p)]
-    pts = [p for p in pts if len(p)]
-    return float(np.linalg.norm(np.ptp(np.concatenate(pts), axis=0))) if pts else 0.0
+def _diagonal(points: Sequence[np.ndarray], finite: bool = False) -> float:
+    """The diagonal of the box of all points (arrays of shape (n, 2)); ``finite``: the
+    points are known finite (cleaned strokes), else non-finite ones are left out."""
+    pts = [p for p in points if len(p)]
+    if not finite:
+        pts = [p[np.isfinite(p).all(axis=1)] for p in pts]
+        pts = [p for p in pts if len(p)]
+    if not pts:
+        return 0.0
+    every = np.concatenate(pts)
+    # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
+    # time, several times slower than one column after the other (the same extremes).
+    xs, ys = every[:, 0], every[:, 1]
+    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
+    return math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys)))
 
 
 def _head_end(rd: Reading, flipped: bool) -> float:
@@ -241,14 +251,7 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     warns: list[str] = []
     cleaned = clean_strokes(raw, cfg, min_len, warns)
     usable = [c for c in cleaned if c is not None]
-    # Cleaned points are finite: the box of all of them at once.
-    every = np.concatenate([c.pts for c in usable]) if usable else np.zeros((0, 2))
-    # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
-    # time, several times slower than one column after the other (the same extremes).
-    xs, ys = every[:, 0], every[:, 1]
-    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
-    size = (max(math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys))), 1e-6)
-            if len(every) else 1e-6)
+    size = max(_diagonal([c.pts for c in usable], finite=True), 1e-6)
     rd = read_figure(usable, n, cfg, size)[0] if usable else None
     if rd is None:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
@@ -302,5 +305,5 @@ def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = No
     return out
 
 
-__all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture", "smooth_resample",
+__all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture",
            "sketch_settings"]

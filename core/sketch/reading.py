@@ -297,7 +297,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         return []
     # _CROSS_POINTS segments each (what resampling at a length / _CROSS_POINTS step gives),
     # all strokes in one pass.
-    coarse_all = _lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
+    coarse_all = lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
     ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])]).reshape(-1, 2)
     owner = np.repeat(np.arange(len(lines)), 2)
     near = _NEAR_FACTOR * tol
@@ -469,13 +469,6 @@ def _nearest_batch(qs: np.ndarray, polys: np.ndarray, sq: np.ndarray | None = No
     at_seg = seg_len.ravel()[j + row * n_seg]
     s = s0.ravel()[j + row * (n_seg + 1)] + u.ravel()[pick] * at_seg
     return np.sqrt(flat.ravel()[pick]).reshape(n_t, n_q), s.reshape(n_t, n_q)
-
-
-def _lengths_and_resampled(polys: Sequence[np.ndarray], n: int
-                           ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`~sketchmo.core.sketch.curves.lengths_and_resampled`: arc lengths, shape (T,),
-    and ``n`` evenly spaced points, shape (T, n, 2), of many polylines in one pass."""
-    return lengths_and_resampled(polys, n)
 
 
 #: The features :func:`_limb_costs` scores, in the order it stacks them.
@@ -815,7 +808,7 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
     lengths = np.array([r.length for r in runs])
     # The overlap samples only serve the inferred reading (the rule's has no overlap cost).
     # Evenly spaced interior points of each run.
-    samples = (_lengths_and_resampled([r.pts for r in runs], _OVERLAP_SAMPLES + 2)[1][:, 1:-1]
+    samples = (lengths_and_resampled([r.pts for r in runs], _OVERLAP_SAMPLES + 2)[1][:, 1:-1]
                if runs and split else np.zeros((len(runs), 0, 2)))
     # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
     # long stroke left out is less likely than a short tick.
@@ -866,7 +859,7 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
     min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
     trunks = _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
-    trunk_len, coarse = _lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
+    trunk_len, coarse = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
     long_enough = trunk_len >= min_trunk
     if not long_enough.any():
         return None
