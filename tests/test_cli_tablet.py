@@ -146,6 +146,20 @@ def test_decode_strokes_and_all_fields(shared, capsys):
     assert (first["x_raw"], first["y_raw"], first["tilt_x"], first["tilt_y"]) == (13641, 15937, -36, -22)
 
 
+def test_a_bad_tablet_setting_is_a_warning_and_the_shipped_value(shared, capsys, tmp_path):
+    """[tablet] goes through the shared settings reader: a pressure curve that is not a
+    number is one warning line, and the strokes come out as with the shipped curve."""
+    path = str(shared / "tablets" / "recordings" / "huion_hs610_default_pen_pressure.hid")
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text('[tablet]\npressure_gamma = "soft"\n')
+    rc, shipped, _ = run(capsys, "tablet", "decode", "--recording", path, "--strokes", "600x400")
+    rc_bad, out, err = run(capsys, "tablet", "decode", "--recording", path, "--strokes", "600x400",
+                           "--config", str(cfg))
+    assert rc == rc_bad == 0 and out == shipped
+    assert err.splitlines()[0] == ("sketchmo: warning: [tablet] pressure_gamma = 'soft' is not "
+                                   "valid; using 1.0")
+
+
 def test_decode_refuses_non_pen_and_broken_files_in_one_line(shared, capsys, tmp_path):
     rc, out, err = run(capsys, "tablet", "decode", "--recording",
                        str(shared / "tablets" / "recordings" / "xppen_deco01v2_frame_buttons.hid"), "--json")

@@ -352,7 +352,7 @@ def test_config_mouse_and_bad_device_setting():
     with TabletInput(config(device="wacom"), CANVAS, backend=world.backend()) as ti:
         assert ti.messages == ['[tablet] device must be "", "mouse" or "VID:PID" in hex, not \'wacom\'; using the mouse']
     with TabletInput(config(device="mouse", pressure_gamma="soft", mouse_pressure=0.5), CANVAS) as ti:
-        assert ti.messages == ["[tablet] pressure_gamma must be a number in 0.001..1000, not 'soft'; using 1"]
+        assert ti.messages == ["[tablet] pressure_gamma = 'soft' is not valid; using 1.0"]
         assert ti.poll((1.0, 1.0, True))[0]["p"] == 0.5
     assert parse_device_setting(" 28BD:0905 ") == ("forced", (0x28BD, 0x0905))
     assert parse_device_setting("") == ("auto", None)

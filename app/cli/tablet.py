@@ -19,10 +19,12 @@ from sketchmo.app.tablet.errors import (
 )
 from sketchmo.app.tablet.opening import OpenTablet, open_tablet
 from sketchmo.app.tablet.parser import parse_descriptor
-from sketchmo.app.tablet.quirks import FULL_MODE_STRING_INDEX, load_quirks, make_decoder
+from sketchmo.app.tablet.quirks import (FULL_MODE_STRING_INDEX, QuirksTable, load_quirks,
+                                        make_decoder)
 from sketchmo.app.tablet.recording import (
     RecordedDevice, format_event_line, parse_recording, read_recording, write_recording,
 )
+from sketchmo.app.tablet.settings import TabletSettings, tablet_settings
 from sketchmo.app.tablet.strokes import CanvasMapping, StrokeBuilder
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
@@ -90,17 +92,21 @@ def _ids(text: str | None) -> tuple[int, int] | None:
 _Prepared = TypeVar("_Prepared")
 
 
-def _setup(args: argparse.Namespace, prepare: Callable[[dict[str, Any]], _Prepared]
-           ) -> tuple[dict[str, Any], Any, _Prepared] | int:
-    """Every tablet command's start: the config (exit 2 if bad), the quirks table, then
-    ``prepare(cfg)`` (the command's own arguments and files); a bad quirks file or
-    argument is one line on stderr and exit 1. Returns (config, quirks, prepared) or the
+def _setup(args: argparse.Namespace, prepare: Callable[[TabletSettings], _Prepared]
+           ) -> tuple[TabletSettings, QuirksTable, _Prepared] | int:
+    """Every tablet command's start: the ``[tablet]`` settings (exit 2 if the config
+    cannot be read; a bad value is a warning, its default used), the quirks table, then
+    ``prepare(settings)`` (the command's own arguments and files); a bad quirks file or
+    argument is one line on stderr and exit 1. Returns (settings, quirks, prepared) or the
     exit status."""
     cfg = config_from(args)
     if cfg is None:
         return 2
+    settings, notes = tablet_settings(cfg)
+    for note in notes:
+        warn(note)
     try:
-        return cfg, load_quirks(cfg["tablet"]["quirks"] or None), prepare(cfg)
+        return settings, load_quirks(settings.quirks or None), prepare(settings)
     except (PenError, RecordingError, ValueError) as exc:
         error(str(exc))
         return 1
@@ -111,11 +117,11 @@ def _setup(args: argparse.Namespace, prepare: Callable[[dict[str, Any]], _Prepar
 def run_list(args: argparse.Namespace) -> int:
     from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
-    got = _setup(args, lambda cfg: None)
+    got = _setup(args, lambda settings: None)
     if isinstance(got, int):
         return got
-    cfg, quirks, _ = got
-    backend, reason = load_backend(str(cfg["tablet"]["backend"]))
+    settings, quirks, _ = got
+    backend, reason = load_backend(settings.backend)
     if backend is None:
         error(reason)
         return 1
@@ -167,10 +173,11 @@ def _descriptors_of(path: Path) -> list[RecordedDevice]:
 
 
 def run_describe(args: argparse.Namespace) -> int:
-    got = _setup(args, lambda cfg: (_ids(args.device), _descriptors_of(Path(args.descriptor))))
+    got = _setup(args, lambda settings: (_ids(args.device),
+                                         _descriptors_of(Path(args.descriptor))))
     if isinstance(got, int):
         return got
-    cfg, quirks, (forced, devices) = got
+    _, quirks, (forced, devices) = got
     out = []
     for index, dev in enumerate(devices):
         vid, pid = forced or (dev.vendor_id, dev.product_id)
@@ -255,12 +262,12 @@ def _sample_line(t_text: str, record: dict[str, Any]) -> str:
 
 
 def run_decode(args: argparse.Namespace) -> int:
-    got = _setup(args, lambda cfg: (_ids(args.device),
-                                    _canvas(args.strokes) if args.strokes else None,
-                                    read_recording(args.recording)))
+    got = _setup(args, lambda settings: (_ids(args.device),
+                                         _canvas(args.strokes) if args.strokes else None,
+                                         read_recording(args.recording)))
     if isinstance(got, int):
         return got
-    cfg, quirks, (forced, canvas, rec) = got
+    settings, quirks, (forced, canvas, rec) = got
     dev = rec.device_with_events()
     if dev is None or dev.descriptor is None:
         error(f"{args.recording}: no R: descriptor line")
@@ -276,12 +283,8 @@ def run_decode(args: argparse.Namespace) -> int:
         return 1
     builder = None
     if canvas is not None:
-        gamma = cfg["tablet"]["pressure_gamma"]
-        try:
-            builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas), float(gamma))
-        except (PenError, TypeError, ValueError):
-            error(f"[tablet] pressure_gamma must be a positive number, not {gamma!r}")
-            return 2
+        builder = StrokeBuilder(CanvasMapping.keep_aspect(decoder.aspect, *canvas),
+                                settings.pressure_gamma)
     write = sys.stdout.write
     for e in dev.events:
         s = decoder.decode(e.data, e.t)
@@ -314,13 +317,12 @@ def _canvas(text: str) -> tuple[float, float]:
 def run_record(args: argparse.Namespace) -> int:
     from sketchmo.app.tablet.device import load_backend  # hidapi is imported only when needed
 
-    got = _setup(args, lambda cfg: _ids(args.device)
-                 or parse_device_setting(str(cfg["tablet"]["device"]))[1])
+    got = _setup(args, lambda settings: _ids(args.device)
+                 or parse_device_setting(settings.device)[1])
     if isinstance(got, int):
         return got
-    cfg, quirks, forced = got
-    tab = cfg["tablet"]
-    backend, reason = load_backend(str(tab["backend"]))
+    settings, quirks, forced = got
+    backend, reason = load_backend(settings.backend)
     if backend is None:
         error(f"cannot record: {reason}")
         return 1

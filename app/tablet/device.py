@@ -41,21 +41,11 @@ from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_devic
 from sketchmo.app.tablet.errors import PenError, TabletOpenError
 from sketchmo.app.tablet.opening import OpenTablet, open_tablet
 from sketchmo.app.tablet.quirks import load_quirks
+from sketchmo.app.tablet.settings import BACKEND_CHOICES, tablet_settings
 from sketchmo.app.tablet.strokes import CanvasMapping, StrokeBuilder
-from sketchmo.core.config import default_config
 
-__all__ = ["TabletInput", "load_backend", "BACKEND_CHOICES", "SETTING_RANGES"]
+__all__ = ["TabletInput", "load_backend", "BACKEND_CHOICES"]
 
-#: ``[tablet] backend`` values.
-BACKEND_CHOICES = ("auto", "hidraw", "hid")
-#: Accepted range of each numeric ``[tablet]`` setting; a value outside it is reported
-#: once and the shipped default (config/default.toml) is used instead.
-SETTING_RANGES: dict[str, tuple[float, float]] = {
-    "pressure_gamma": (1e-3, 1e3),       # beyond this the curve is a step
-    "mouse_pressure": (0.0, 1.0),        # a pressure
-    "rescan_interval_s": (0.0, 3600.0),  # an hour: longer is "never" in a kiosk
-    "read_timeout_ms": (1, 1000),        # 0 would spin; 1 s would make close() slow
-}
 #: How long close() waits for the device thread: a few read timeouts, at most.
 THREAD_JOIN_TIMEOUT_S = 2.0
 
@@ -102,9 +92,9 @@ class TabletInput:
     Parameters
     ----------
     config : dict
-        The app config (:func:`sketchmo.core.config.load_config`); reads ``[tablet]``
-        device, pressure_gamma, quirks, backend, rescan_interval_s, mouse_pressure and
-        read_timeout_ms, which config/default.toml always provides.
+        The app config (:func:`sketchmo.core.config.load_config`); its ``[tablet]`` table
+        is read as :class:`~sketchmo.app.tablet.settings.TabletSettings` (a bad value is a
+        message, and the shipped default is used).
     canvas : tuple
         ``(width, height)`` of the canvas in pixels, or a rect ``(x, y, width, height)``
         (only the size matters: events are in canvas pixels, origin top-left).
@@ -129,7 +119,8 @@ class TabletInput:
     def __init__(self, config: dict[str, Any], canvas: tuple[float, ...], *,
                  backend: Backend | None | str = "config",
                  clock: Callable[[], float] = time.monotonic, start: bool = True) -> None:
-        tab = config["tablet"]
+        tab, notes = tablet_settings(config)
+        self.settings = tab
         self.clock = clock
         self.device_name = "mouse"
         self.message: str | None = None
@@ -139,10 +130,12 @@ class TabletInput:
         self._thread: threading.Thread | None = None
         self._tablet_connected = False
         self._aspect = 1.0
-        self.gamma = self._number(tab, "pressure_gamma")
-        self.mouse_pressure = self._number(tab, "mouse_pressure")
-        self.rescan_interval_s = self._number(tab, "rescan_interval_s")
-        self.read_timeout_ms = int(self._number(tab, "read_timeout_ms"))
+        for note in notes:
+            self._say(note)
+        self.gamma = tab.pressure_gamma
+        self.mouse_pressure = tab.mouse_pressure
+        self.rescan_interval_s = tab.rescan_interval_s
+        self.read_timeout_ms = tab.read_timeout_ms
         self._width, self._height = self._size_of(canvas)
         self._builder = StrokeBuilder(CanvasMapping.keep_aspect(1.0, self._width, self._height), self.gamma)
         self._mouse_active = False
@@ -150,7 +143,7 @@ class TabletInput:
         self._mouse_last: tuple[float, float] | None = None
 
         try:
-            self._mode, self._forced = parse_device_setting(str(tab["device"]))
+            self._mode, self._forced = parse_device_setting(tab.device)
         except ValueError as exc:
             self._say(f"{exc}; using the mouse")
             self._mode, self._forced = "mouse", None
@@ -158,12 +151,12 @@ class TabletInput:
             self._backend = None
             return
         try:
-            self._quirks = load_quirks(tab["quirks"] or None)
+            self._quirks = load_quirks(tab.quirks or None)
         except PenError as exc:
             self._say(f"{exc}; using the built-in quirks")
             self._quirks = load_quirks(None)
         if backend == "config":
-            backend, reason = load_backend(str(tab["backend"]))
+            backend, reason = load_backend(tab.backend)
             if backend is None:
                 self._say(f"{reason}; using the mouse")
         self._backend = backend
@@ -190,17 +183,6 @@ class TabletInput:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-    def _number(self, tab: dict[str, Any], key: str) -> float:
-        """``[tablet] key`` as a number in its :data:`SETTING_RANGES`; a bad value says so
-        once and the shipped default is used."""
-        value = tab[key]
-        lo, hi = SETTING_RANGES[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
-            default = default_config()["tablet"][key]
-            self._say(f"[tablet] {key} must be a number in {lo:g}..{hi:g}, not {value!r}; using {default:g}")
-            return float(default)
-        return float(value)
 
     # -- GUI side ---------------------------------------------------------------------
     @staticmethod
