@@ -187,7 +187,10 @@ def test_query_cli(opened, cfg, shared, tmp_path, capsys, monkeypatch):
     assert "line 2" in cap.err  # the bad line is reported with its number
     exported = tmp_path / "out_punch.bvh"
     assert exported.exists() and load_motion(exported).n_frames > 0
-    assert status in (0, 1)
+    # A log with a bad line is read with a warning, and an unretrievable one exports
+    # nothing with a warning: neither is a failure (README: non-zero only when nothing
+    # usable was found).
+    assert status == 0
 
 
 def test_query_cli_without_a_library(tmp_path, capsys):

@@ -4,12 +4,18 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sketchmo.core.errors import SketchmoError
 
 from sketchmo.app.cli.common import (TerminalProgress, add_common, config_from, error,
                                      limit_blas_threads, print_json, report_library_problems,
                                      warn)
+
+if TYPE_CHECKING:  # imported when a query runs (`sketchmo --help` pays for none of it)
+    from sketchmo.core.retrieval.results import SequenceResult
+    from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
+    from sketchmo.core.sketch.label import LabelledPosture
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,89 +39,136 @@ def _export_path(out: Path, log: Path, several: bool) -> Path:
 
 
 def run_query(args: argparse.Namespace) -> int:
+    """Exit 2 on a bad config or argument, 1 when the library cannot be searched or a
+    log cannot be read or its export written, else 0."""
     cfg = config_from(args)
     if cfg is None:
         return 2
     limit_blas_threads(cfg)
-    from sketchmo.core.io.strokelog import read_stroke_log
-    from sketchmo.core.library.build import open_library
-    from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
-    from sketchmo.core.sketch.label import label_log
+    # The engine is imported after the BLAS cap and before the clocks start (the steps
+    # below import what they use again, at no cost).
+    import sketchmo.core.io.strokelog  # noqa: F401
+    import sketchmo.core.library.build  # noqa: F401
+    import sketchmo.core.retrieval.retriever  # noqa: F401
+    import sketchmo.core.sketch.label  # noqa: F401
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
         return 2
     t0 = time.perf_counter()
+    retriever = _open_retriever(cfg, args)
+    if retriever is None:
+        return 1
+    load_ms = (time.perf_counter() - t0) * 1e3
+    status = 0
+    for log_path in args.log:
+        answer = _query_log(log_path, retriever, cfg, args.top, args.method)
+        if answer is None:
+            status = 1
+            continue
+        out, results = answer
+        out["timing_ms"]["load"] = round(load_ms, 2)
+        load_ms = 0.0  # the index is loaded once for all logs
+        if args.export and not _export_best(out, results, retriever, args.export,
+                                            several=len(args.log) > 1):
+            status = 1
+        if args.json:
+            print_json(out)
+        else:
+            _print_text(out)
+    return status
+
+
+def _open_retriever(cfg: dict, args: argparse.Namespace) -> Retriever | None:
+    """The library's retriever, or None after saying why there is nothing to search."""
+    from sketchmo.core.library.build import open_library
+    from sketchmo.core.retrieval.retriever import Retriever
+
     try:
         # One log searches a few sketches: answered without waiting for the k-d tree.
         opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),
                               notify=warn, defer_tree=len(args.log) == 1)
     except SketchmoError as exc:
         error(str(exc))
-        return 1
+        return None
     report_library_problems(opened)
     if not opened.index.motions:
         error(f"no usable motions in {opened.library_path}")
-        return 1
-    retriever = Retriever(opened, cfg)
-    load_ms = (time.perf_counter() - t0) * 1e3
-    status = 0
-    several = len(args.log) > 1
-    for log_path in args.log:
-        t1 = time.perf_counter()
-        try:
-            log = read_stroke_log(log_path)
-        except SketchmoError as exc:
-            error(str(exc))
-            status = 1
-            continue
-        for w in log.warnings:
-            warn(f"{log_path}: {w}")
-        postures = label_log(log, cfg["sketch"])
-        t2 = time.perf_counter()
-        out_postures, features = [], []
-        n_usable = sum(1 for lp in postures if lp.usable)
-        for lp in postures:
-            entry = {"candidates": [], "warnings": list(lp.warnings)}
-            if lp.usable:
-                feat = SketchFeature.from_labelled(lp)
-                features.append(feat)
-                entry["candidates"] = [c.as_dict() for c in retriever.candidates(feat, args.top,
-                                                                              n_usable)]
-            else:
-                entry["warnings"].append("not searched: nothing could be labelled")
-            out_postures.append(entry)
-        t3 = time.perf_counter()
-        results = retriever.sequence(features, method=args.method) if features else []
-        t4 = time.perf_counter()
-        out = {
-            "log": str(log_path),
-            "postures": out_postures,
-            "sequence": {"results": [r.as_dict() for r in results]},
-            "timing_ms": {"load": round(load_ms, 2), "label": round((t2 - t1) * 1e3, 2),
-                          "search": round((t3 - t2) * 1e3, 2),
-                          "sequence": round((t4 - t3) * 1e3, 2)},
-        }
-        if args.export:
-            target = _export_path(Path(args.export), Path(log_path), several)
-            if not results:
-                warn(f"{log_path}: nothing retrieved, so nothing exported")
-            else:
-                from sketchmo.core.io.bvh import write_bvh
+        return None
+    return Retriever(opened, cfg)
 
-                try:
-                    motion, _marks = retriever.synthesize(results[0])
-                    write_bvh(target, motion)
-                    out["export"] = str(target)
-                except (OSError, SketchmoError, ValueError) as exc:
-                    error(f"export to {target} failed: {exc}")
-                    status = 1
-        if args.json:
-            print_json(out)
+
+def _query_log(log_path: str, retriever: Retriever, cfg: dict, top: int | None,
+               method: str | None) -> tuple[dict, list[SequenceResult]] | None:
+    """One log's answer: its JSON object (``timing_ms`` ``load`` still 0) and the
+    sequence results, or None after saying why the log cannot be read."""
+    from sketchmo.core.io.strokelog import read_stroke_log
+    from sketchmo.core.sketch.label import label_log
+
+    t1 = time.perf_counter()
+    try:
+        log = read_stroke_log(log_path)
+    except SketchmoError as exc:
+        error(str(exc))
+        return None
+    for w in log.warnings:
+        warn(f"{log_path}: {w}")
+    postures = label_log(log, cfg["sketch"])
+    t2 = time.perf_counter()
+    out_postures, features = _search_postures(postures, retriever, top)
+    t3 = time.perf_counter()
+    results = retriever.sequence(features, method=method) if features else []
+    t4 = time.perf_counter()
+    out = {
+        "log": str(log_path),
+        "postures": out_postures,
+        "sequence": {"results": [r.as_dict() for r in results]},
+        "timing_ms": {"load": 0.0, "label": round((t2 - t1) * 1e3, 2),
+                      "search": round((t3 - t2) * 1e3, 2),
+                      "sequence": round((t4 - t3) * 1e3, 2)},
+    }
+    return out, results
+
+
+def _search_postures(postures: list[LabelledPosture], retriever: Retriever, top: int | None
+                     ) -> tuple[list[dict], list[SketchFeature]]:
+    """Each posture's candidates and warnings (its JSON entry), and the features of the
+    usable ones for the sequence search."""
+    from sketchmo.core.retrieval.retriever import SketchFeature
+
+    entries, features = [], []
+    n_usable = sum(1 for lp in postures if lp.usable)
+    for lp in postures:
+        entry = {"candidates": [], "warnings": list(lp.warnings)}
+        if lp.usable:
+            feat = SketchFeature.from_labelled(lp)
+            features.append(feat)
+            entry["candidates"] = [c.as_dict() for c in retriever.candidates(feat, top, n_usable)]
         else:
-            _print_text(out)
-        load_ms = 0.0  # the index is loaded once for all logs
-    return status
+            entry["warnings"].append("not searched: nothing could be labelled")
+        entries.append(entry)
+    return entries, features
+
+
+def _export_best(out: dict, results: list[SequenceResult], retriever: Retriever, export: str,
+                 several: bool) -> bool:
+    """Write the log's best result as BVH (then ``out["export"]`` names the file); False
+    when the file could not be written."""
+    log_path = out["log"]
+    target = _export_path(Path(export), Path(log_path), several)
+    if not results:
+        warn(f"{log_path}: nothing retrieved, so nothing exported")
+        return True
+    from sketchmo.core.io.bvh import write_bvh
+
+    try:
+        motion, _marks = retriever.synthesize(results[0])
+        write_bvh(target, motion)
+    except (OSError, SketchmoError, ValueError) as exc:
+        error(f"export to {target} failed: {exc}")
+        return False
+    out["export"] = str(target)
+    return True
 
 
 def _print_text(out: dict) -> None:
