@@ -513,7 +513,7 @@ def test_reading_of_a_partial_figure_and_its_left_right_swap(cmu_bodies):
     """Two strokes of a rule drawing are a trunk and the right arm, searchable but not
     complete, and say what is missing only when final; a swapped reading exchanges the
     figure's sides in the feature retrieval is given."""
-    from sketchmo.app.gui.reading import read_posture
+    from sketchmo.app.gui.readout import read_posture
     from sketchmo.core.config import load_config
     from sketchmo.core.io.strokelog import parse_stroke_log as parse
     from sketchmo.core.model.body import MIRROR_LIMBS

@@ -19,7 +19,7 @@ from imgui_bundle import imgui
 from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
 
 from sketchmo.app.gui import palette
-from sketchmo.app.gui.reading import PARTS, Reading
+from sketchmo.app.gui.readout import PARTS, PostureReadout
 from sketchmo.app.gui.state import AppState, CanvasView
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
@@ -101,7 +101,7 @@ class StrokePainter:
 _PAINTER = StrokePainter()
 
 
-def stroke_inks(reading: Reading | None, n: int) -> list[tuple]:
+def stroke_inks(reading: PostureReadout | None, n: int) -> list[tuple]:
     """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading)."""
     parts = reading.parts if reading is not None else []
     return [palette.stroke_ink(parts[i] if i < len(parts) else None) for i in range(n)]
@@ -212,7 +212,8 @@ def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
         y += imgui.get_text_line_height_with_spacing()
 
 
-def _reading_overlay(dl: Any, view: CanvasView, reading: Reading, joint_names: bool) -> None:
+def _reading_overlay(dl: Any, view: CanvasView, reading: PostureReadout,
+                     joint_names: bool) -> None:
     """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
     lp = reading.labelled
     pts = view.to_screen(lp.joints_px)
@@ -297,7 +298,7 @@ def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
-def _role_labels(dl: Any, view: CanvasView, reading: Reading, strokes: list) -> None:
+def _role_labels(dl: Any, view: CanvasView, reading: PostureReadout, strokes: list) -> None:
     """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
     for i, st in enumerate(strokes):
         parts = reading.parts[i] if i < len(reading.parts) else []

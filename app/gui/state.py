@@ -32,7 +32,7 @@ from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.jobs import Job, user_data_dir
 from sketchmo.app.gui.playback import Playback
-from sketchmo.app.gui.reading import Reading, read_posture
+from sketchmo.app.gui.readout import PostureReadout, read_posture
 from sketchmo.app.gui.session import Posture, SketchSession
 
 
@@ -104,7 +104,7 @@ class PostureResults:
     ----------
     version : int
         The posture version these results are of (-1: none yet).
-    reading : Reading or None
+    reading : PostureReadout or None
     candidates : list of Candidate
         Best first, in the sketch's frame (views as matched).
     stroke_ended_at : float or None
@@ -113,7 +113,7 @@ class PostureResults:
     """
 
     version: int = -1
-    reading: Reading | None = None
+    reading: PostureReadout | None = None
     candidates: list = field(default_factory=list)
     stroke_ended_at: float | None = None
 

@@ -1,12 +1,12 @@
-"""How the labeller read a posture, as the panels show it.
+"""The GUI's readout of a labelled posture: how the labeller read it, as the panels show it.
 
 The labeller (``core/sketch/label.py``) reads any strokes in any order as a figure; its
 :class:`~sketchmo.core.sketch.label.LabelledPosture` tells, per stroke, which parts it
 was read as (``parts``), which strokes it left out and why (``ignored``), what is
 ``missing``, whether the figure is ``complete``, whether the rule's order or an inferred
 reading was used (``reading``), and whether left and right were undecided
-(``lr_ambiguous``). :class:`Reading` adds the user's left/right swap and turns all that
-into the messages under the canvas. Nothing here draws.
+(``lr_ambiguous``). :class:`PostureReadout` adds the user's left/right swap and turns all
+that into the messages under the canvas. Nothing here draws.
 """
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 
 if TYPE_CHECKING:  # the labeller is imported on first use (start-up time)
+    from sketchmo.core.io.strokelog import Stroke
     from sketchmo.core.sketch.label import LabelledPosture
 
 #: The parts of a figure, in the order the canvas guide lists them.
@@ -25,8 +26,8 @@ _TRUNK_LIMBS = (0, 1, 2)
 
 
 @dataclass
-class Reading:
-    """One posture as read by the labeller, with the user's left/right swap applied.
+class PostureReadout:
+    """The GUI's summary of one labelled posture, with the user's left/right swap applied.
 
     Attributes
     ----------
@@ -94,9 +95,9 @@ class Reading:
         return out
 
 
-def read_posture(strokes: Sequence[Any], sketch_cfg: Mapping[str, Any],
-                 canvas: tuple[float, float], swapped: bool = False) -> Reading:
-    """Label ``strokes`` (canvas pixels) and describe the reading.
+def read_posture(strokes: Sequence[Stroke], sketch_cfg: Mapping[str, Any],
+                 canvas: tuple[float, float], swapped: bool = False) -> PostureReadout:
+    """Label ``strokes`` (canvas pixels) and sum up the reading for the panels.
 
     Parameters
     ----------
@@ -112,4 +113,4 @@ def read_posture(strokes: Sequence[Any], sketch_cfg: Mapping[str, Any],
     lp = label_posture(strokes, sketch_cfg, canvas=canvas)
     if swapped:
         lp = lp.swapped()
-    return Reading(lp, swapped)
+    return PostureReadout(lp, swapped)
