@@ -136,7 +136,7 @@ def test_png_round_trip(tmp_path):
 
 
 def test_bad_gui_settings_fall_back_to_the_shipped_defaults_with_a_note():
-    from sketchmo.app.gui.state import gui_settings
+    from sketchmo.app.gui.settings import gui_settings
     from sketchmo.core.config import default_config
 
     shipped = default_config()["gui"]

@@ -18,13 +18,12 @@ from __future__ import annotations
 import os
 import threading
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from sketchmo.core.config import default_config
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import EDIT_TYPES, StrokeLogError, StrokeLogWriter
 from sketchmo.core.library.build import LoadedLibrary
@@ -34,63 +33,7 @@ from sketchmo.app.gui.jobs import Job, user_data_dir
 from sketchmo.app.gui.playback import Playback
 from sketchmo.app.gui.readout import PostureReadout, read_posture
 from sketchmo.app.gui.session import Posture, SketchSession
-
-
-# -- settings ---------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class GuiSettings:
-    """The ``[gui]`` table (see config/default.toml for what each one means)."""
-
-    width: int
-    height: int
-    canvas_size: tuple[float, float]
-    idle_timeout_s: float
-    sessions_dir: str
-    export_dir: str
-    export_name: str
-    thumbnail_px: int
-    candidates: int
-    msaa_samples: int
-    window_msaa_samples: int
-    font_scale: float
-    kiosk_font_scale: float
-    replay_events_per_frame: int
-    banner_info_s: float
-    banner_warning_s: float
-    banner_kiosk_error_s: float
-    banner_lines: int
-    understood_min_score: float
-
-
-def _valid(key: str, value: Any, default: Any) -> bool:
-    number = isinstance(value, (int, float)) and not isinstance(value, bool)
-    if key == "canvas_size":
-        return (isinstance(value, list) and len(value) == 2
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and 16 <= v <= 8192
-                        for v in value))
-    if isinstance(default, str):
-        return isinstance(value, str)
-    if key == "understood_min_score":
-        return number and 0.0 <= value <= 1.0
-    return number and value >= 0
-
-
-def gui_settings(cfg: dict[str, Any]) -> tuple[GuiSettings, list[str]]:
-    """The ``[gui]`` settings of ``cfg``; a bad value is replaced by the shipped default
-    (config/default.toml, which has every key) with a note saying so."""
-    shipped = default_config()["gui"]
-    table = cfg.get("gui", {})
-    notes: list[str] = []
-    values: dict[str, Any] = {}
-    for f in fields(GuiSettings):
-        default = shipped[f.name]
-        value = table.get(f.name, default)
-        if not _valid(f.name, value, default):
-            notes.append(f"[gui] {f.name} = {value!r} is not valid; using {default!r}")
-            value = default
-        values[f.name] = tuple(float(v) for v in value) if f.name == "canvas_size" else value
-    return GuiSettings(**values), notes
+from sketchmo.app.gui.settings import GuiSettings, gui_settings
 
 
 # -- per posture ----------------------------------------------------------------------
