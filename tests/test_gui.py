@@ -162,7 +162,7 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
     state = AppState.create(load_config(None), kiosk=True)
     state.start_recording(None)
-    first_log = state.record_path
+    first_log = state.recording.path
     assert first_log.parent == tmp_path / "data" / "sketchmo" / "sessions"
     state.open_library(None)
     deadline = time.monotonic() + 60
@@ -174,11 +174,56 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
     for ev in sim.events:
         state.handle(ev)
     results = state.current_results(state.session.current)
-    assert results is not None and len(results.candidates) > 0 and results.reading.complete
+    assert results is not None and len(results.candidates) > 0 and results.readout.complete
     state.reset()
-    assert state.session.empty and not state.per_posture and state.record_path != first_log
+    assert (state.session.empty and not state.posture_search.per_posture
+            and state.recording.path != first_log)
     assert len(read_stroke_log(first_log).postures) == 1
     state.stop_recording()
+
+
+def test_every_intent_has_a_handler_and_every_log_event_an_intent():
+    import typing
+
+    from sketchmo.app.gui.intents import LOGGED_INTENTS, Intent
+    from sketchmo.app.gui.state import INTENT_HANDLERS
+    from sketchmo.core.io.strokelog import EDIT_TYPES, RECORD_TYPES
+
+    assert set(INTENT_HANDLERS) == set(typing.get_args(Intent))
+    assert sorted(c.kind for c in LOGGED_INTENTS) == sorted((*EDIT_TYPES, *RECORD_TYPES))
+
+
+def test_intents_are_recorded_as_the_log_events_the_reader_applies(tmp_path, monkeypatch):
+    """Buttons become intents, intents become stroke-log events: the recorded log reads
+    back as the postures, picks and swaps the window ended with."""
+    from sketchmo.app.gui.intents import (MovePosture, NextPosture, SelectCandidates,
+                                          SelectPosture, SwapSides, Undo)
+    from sketchmo.app.gui.state import AppState
+    from sketchmo.core.config import load_config
+    from sketchmo.core.testing.simulate import example_postures, simulate_posture
+
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    state = AppState.create(load_config(None))
+    state.start_recording(tmp_path / "log.jsonl")
+    rng = np.random.default_rng(1)
+    for k, intents in enumerate(([NextPosture()], [SelectPosture(0), SwapSides(0), Undo()])):
+        for ev in simulate_posture(example_postures()[k], 0.1 * k, rng, canvas=CANVAS).events:
+            state.handle(dict(ev, t=ev["t"] + 10.0 * k))
+        for intent in intents:
+            state.request(intent)
+        state.apply_intents()
+    state.request(SelectCandidates(1, (2, 0)))
+    state.request(MovePosture(1, 0))
+    state.apply_intents()
+    state.stop_recording()
+    log = read_stroke_log(tmp_path / "log.jsonl")
+    assert not log.warnings
+    assert [e["type"] for e in log.events[-5:]] == ["select_posture", "swap_sides", "undo",
+                                                    "select_candidates", "move_posture"]
+    assert log.events[-1]["from"] == 1 and log.events[-1]["to"] == 0
+    drawn = state.session.drawn_postures()
+    assert [len(p) for p in log.postures] == [len(p.strokes) for p in drawn] == [5, 4]
+    assert log.candidates == [[2, 0], None] and log.swapped == [False, True]
 
 
 # -- a real window ----------------------------------------------------------------------

@@ -14,6 +14,7 @@ from imgui_bundle import imgui
 from sketchmo.core.search.features import azimuth_direction
 
 from sketchmo.app.gui import palette
+from sketchmo.app.gui.intents import CandidatesShown, SelectCandidates
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import u32, vec2, vec4
 
@@ -50,7 +51,7 @@ def _direction(view: int, n_views: int) -> np.ndarray:
 def gui(state: AppState, size: tuple[float, float]) -> None:
     layout = state.screen.layout
     layout["cells"] = []
-    posture = state.grid_posture()
+    posture = state.session.grid_posture()
     if posture is None:
         imgui.text("Candidates")
         _center_note("Draw a key posture on the canvas: its closest matches in the library "
@@ -58,10 +59,10 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         return
     idx = state.session.postures.index(posture)
     results = state.current_results(posture)
-    reading = results.reading if results is not None else None
+    readout = results.readout if results is not None else None
     imgui.text(f"Candidates for key posture {idx + 1}")
     imgui.same_line()
-    final = reading is not None and reading.complete
+    final = readout is not None and readout.complete
     layout["candidates_final"] = final
     if results is not None and results.candidates and not final:
         imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
@@ -77,7 +78,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         why = (("the library has no usable motions; open another folder below"
                 if lib.opened is not None else "the library is still loading")
                if lib.retriever is None else
-               "draw the body and a limb to see matches" if reading is None or not reading.searchable
+               "draw the body and a limb to see matches" if readout is None or not readout.searchable
                else "no match found")
         _center_note(f"No candidates yet: {why}.")
         return
@@ -103,7 +104,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         imgui.push_id(rank)
         if imgui.invisible_button("##cand", vec2(edge, edge + label_h)):
             picked = sorted(selected ^ {rank})
-            state.request("select_candidates", posture=idx, candidates=picked)
+            state.request(SelectCandidates(idx, tuple(picked)))
             selected = set(picked)
         hovered = imgui.is_item_hovered()
         imgui.pop_id()
@@ -149,7 +150,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     if results.stroke_ended_at is not None and thumbs is not None and all(
             thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
         # Latency: the last pen-up to every thumbnail on screen.
-        state.request("candidates_shown", posture=posture)
+        state.request(CandidatesShown(posture))
 
 
 _FIT_CACHE: dict[tuple[str, int, float], str] = {}

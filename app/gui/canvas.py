@@ -11,16 +11,17 @@ the placement :func:`gui` returns and hands it to the tablet layer with the pen'
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 from imgui_bundle import imgui
 
+from sketchmo.core.io.strokelog import Stroke
 from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
 
 from sketchmo.app.gui import palette
+from sketchmo.app.gui.intents import Clear, NextPosture, Retrieve, Undo
 from sketchmo.app.gui.readout import PARTS, PostureReadout
-from sketchmo.app.gui.state import AppState, CanvasView
+from sketchmo.app.gui.screen import CanvasView
+from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
 #: The hint above the canvas: what to draw, not in which order.
@@ -73,16 +74,18 @@ class StrokePainter:
     MAX_CACHED = 400
 
     def __init__(self) -> None:
-        self._cache: dict[tuple, list[tuple[list, float]]] = {}
+        self._cache: dict[tuple, list[tuple[list[imgui.ImVec2], float]]] = {}
 
     @staticmethod
     def _screen_runs(xy: np.ndarray, p: np.ndarray, view: CanvasView, width: float
-                     ) -> list[tuple[list, float]]:
+                     ) -> list[tuple[list[imgui.ImVec2], float]]:
         return [([imgui.ImVec2(float(x), float(y)) for x, y in view.to_screen(q)], t)
                 for q, t in stroke_runs(xy, p, width)]
 
-    def draw(self, dl: Any, xy: np.ndarray, p: np.ndarray, view: CanvasView, color: tuple,
-             width: float, cache_key: Any = None) -> None:
+    def draw(self, dl: imgui.ImDrawList, xy: np.ndarray, p: np.ndarray, view: CanvasView,
+             color: tuple, width: float, cache_key: tuple | None = None) -> None:
+        """Stroke points ``xy`` (n, 2) with pressures ``p`` (n,); a finished stroke gives
+        its ``cache_key`` (the open one changes every frame)."""
         runs = None
         if cache_key is not None:
             key = (cache_key, view.origin, view.scale, width)
@@ -101,9 +104,9 @@ class StrokePainter:
 _PAINTER = StrokePainter()
 
 
-def stroke_inks(reading: PostureReadout | None, n: int) -> list[tuple]:
+def stroke_inks(readout: PostureReadout | None, n: int) -> list[tuple]:
     """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading)."""
-    parts = reading.parts if reading is not None else []
+    parts = readout.parts if readout is not None else []
     return [palette.stroke_ink(parts[i] if i < len(parts) else None) for i in range(n)]
 
 
@@ -113,7 +116,7 @@ def guide(state: AppState) -> None:
     s = state.session
     cur = s.current
     results = state.current_results(cur)
-    reading = results.reading if results is not None else None
+    readout = results.readout if results is not None else None
     n_drawn = len(s.drawn_postures())
     posture_no = s.current_index + 1
     imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
@@ -121,7 +124,7 @@ def guide(state: AppState) -> None:
     if results is not None and not results.understood(state.settings.understood_min_score):
         imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
                            "read; Undo or Clear to redraw")
-    elif reading is not None and reading.complete:
+    elif readout is not None and readout.complete:
         imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
     elif cur.strokes:
         # An empty canvas writes the hint on the paper itself; once drawing starts the
@@ -129,7 +132,7 @@ def guide(state: AppState) -> None:
         imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
     else:
         imgui.new_line()
-    found = set(reading.found) if reading is not None else set()
+    found = set(readout.found) if readout is not None else set()
     pad = imgui.get_style().frame_padding
     dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
@@ -170,25 +173,25 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     width = max(1.5, 3.2 * scale * max(cw, ch) / 600)
     if not s.current.strokes and s.open_pts is None:
         # Onion skin: the previous posture, faint, to keep scale and placement.
-        prev = state.grid_posture()
+        prev = s.grid_posture()
         if prev is not None:
             for st in prev.strokes:
                 _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8, ("ghost", id(st)))
         _empty_hint(dl, view, s.current_index + 1)
     results = state.current_results(s.current)
-    reading = results.reading if results is not None else None
-    inks = stroke_inks(reading, len(s.current.strokes))
+    readout = results.readout if results is not None else None
+    inks = stroke_inks(readout, len(s.current.strokes))
     for st, ink in zip(s.current.strokes, inks):
         _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (id(st), ink))
     open_pts = s.open_points()
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
-    if reading is not None:
+    if readout is not None:
         misread = not results.understood(state.settings.understood_min_score)
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
-        _reading_overlay(dl, view, reading, joint_names=not misread)
+        _reading_overlay(dl, view, readout, joint_names=not misread)
         if misread:
-            _role_labels(dl, view, reading, s.current.strokes)
+            _role_labels(dl, view, readout, s.current.strokes)
     hover = state.screen.tablet_hover
     if hover is not None:
         c = view.to_screen(np.asarray(hover, float))
@@ -199,7 +202,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     return CanvasFrame(view, active)
 
 
-def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
+def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> None:
     r = view.rect
     lines = [f"Draw key posture {posture_no} here",
              f"a stick figure: {HINT}",
@@ -212,10 +215,10 @@ def _empty_hint(dl: Any, view: CanvasView, posture_no: int) -> None:
         y += imgui.get_text_line_height_with_spacing()
 
 
-def _reading_overlay(dl: Any, view: CanvasView, reading: PostureReadout,
+def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
                      joint_names: bool) -> None:
     """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
-    lp = reading.labelled
+    lp = readout.labelled
     pts = view.to_screen(lp.joints_px)
     present = np.asarray(lp.present, bool)
     for k in np.flatnonzero(present):
@@ -298,10 +301,11 @@ def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
-def _role_labels(dl: Any, view: CanvasView, reading: PostureReadout, strokes: list) -> None:
+def _role_labels(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
+                 strokes: list[Stroke]) -> None:
     """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
     for i, st in enumerate(strokes):
-        parts = reading.parts[i] if i < len(reading.parts) else []
+        parts = readout.parts[i] if i < len(readout.parts) else []
         text = f"{i + 1}: " + (" + ".join(p for p in parts if p != "head") or "left out")
         mid = view.to_screen(st.xy[len(st.xy) // 2])
         w = imgui.calc_text_size(text).x
@@ -333,14 +337,14 @@ def controls(state: AppState) -> None:
     labels = _CONTROL_LABELS
     one_row = controls_fit_one_row(imgui.get_content_region_avail().x)
     if imgui.button(labels[0], vec2(0, h)):
-        state.request("undo")
+        state.request(Undo())
     imgui.same_line()
     if imgui.button(labels[1], vec2(0, h)):
-        state.request("clear")
+        state.request(Clear())
     imgui.same_line()
     imgui.begin_disabled(not s.current.strokes)
     if imgui.button(labels[2], vec2(0, h)):
-        state.request("next_posture")
+        state.request(NextPosture())
     imgui.end_disabled()
     if one_row:
         imgui.same_line()  # else on its own row: never clipped, whatever the text size
@@ -349,7 +353,7 @@ def controls(state: AppState) -> None:
     imgui.push_style_color(imgui.Col_.button, imgui.ImVec4(0.18, 0.5, 0.25, 1.0))
     imgui.push_style_color(imgui.Col_.button_hovered, imgui.ImVec4(0.22, 0.6, 0.3, 1.0))
     if imgui.button(labels[3], vec2(-1, h)):
-        state.request("retrieve")
+        state.request(Retrieve())
     imgui.pop_style_color(2)
     imgui.end_disabled()
     notes = state.posture_notes(s.current)

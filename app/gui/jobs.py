@@ -8,7 +8,7 @@ import threading
 import time
 import traceback
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable, Generic, TypeVar
 
 from sketchmo.core.errors import SketchmoError
 
@@ -33,28 +33,30 @@ def log_exception(exc: BaseException, what: str) -> str:
         return ""
 
 
-class Job:
+#: What a job's function returns.
+R = TypeVar("R")
+
+
+class Job(Generic[R]):
     """A function run in a daemon thread; the GUI polls :attr:`done`.
 
     Attributes
     ----------
     name : str
-    result : Any
+    result : R or None
+        What the function returned (None until done, or after an error).
     error : str or None
         One line (``SketchmoError`` text, or the exception type and message).
     progress : (done, total, what)
-    context : dict
-        What the caller wants back with the result (notes, the path asked for).
     collected : bool
         The frame loop has handled the finished job.
     """
 
-    def __init__(self, name: str, fn: Callable[["Job"], Any], **context: Any) -> None:
+    def __init__(self, name: str, fn: Callable[[Job[R]], R]) -> None:
         self.name = name
-        self.result: Any = None
+        self.result: R | None = None
         self.error: str | None = None
         self.progress: tuple[int, int, str] = (0, 0, "")
-        self.context = context
         self.done = False
         self.collected = False
         self._fn = fn
@@ -79,3 +81,11 @@ class Job:
     def report(self, done: int, total: int, what: str = "") -> None:
         """Progress callback (called from the worker thread)."""
         self.progress = (int(done), int(total), str(what))
+
+    def collect(self) -> bool:
+        """True once, in the first frame after the job finished (the frame that handles
+        its result)."""
+        if self.done and not self.collected:
+            self.collected = True
+            return True
+        return False

@@ -2,15 +2,16 @@
 to open another folder, and the index build's progress (it runs in a worker thread)."""
 from __future__ import annotations
 
-from typing import Any
-
 from imgui_bundle import imgui
 
+from sketchmo.core.library.build import LoadedLibrary
+
+from sketchmo.app.gui.intents import EditLibraryPath, OpenLibrary
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, vec2, vec4
 
 
-def describe(opened: Any) -> str:
+def describe(opened: LoadedLibrary) -> str:
     """One line: name, counts and index status of an opened library."""
     idx = opened.index
     name = "synthetic demo" if opened.is_demo else opened.library_path.name or str(opened.library_path)
@@ -48,9 +49,9 @@ def gui(state: AppState) -> None:
         "##libpath", "folder of .asf/.amc/.bvh (empty = demo)", lib.path_text,
         imgui.InputTextFlags_.enter_returns_true)
     if text != lib.path_text:
-        state.request("library_path_text", text=text)
+        state.request(EditLibraryPath(text))
     imgui.same_line()
     imgui.begin_disabled(job is not None and job.running)
     if imgui.button("Open folder", vec2(0, button_height() * 0.85)) or enter:
-        state.request("open_library", path=text.strip() or None)
+        state.request(OpenLibrary(text.strip() or None))
     imgui.end_disabled()

@@ -16,7 +16,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from imgui_bundle import hello_imgui, imgui
 from imgui_bundle.imgui import internal as imgui_internal
@@ -24,10 +24,15 @@ from imgui_bundle.imgui import internal as imgui_internal
 from sketchmo.core.io.strokelog import StrokeLog, StrokeLogError, read_stroke_log
 
 from sketchmo.app.gui import candidates, canvas, library_panel, result, status, strip
+from sketchmo.app.gui.intents import (Clear, NextPosture, PlayPause, RequestExport, Reset,
+                                      Retrieve, Undo)
 from sketchmo.app.gui.jobs import log_exception
 from sketchmo.app.gui.replay import Replay, describe_state
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import vec2
+
+if TYPE_CHECKING:
+    from sketchmo.app.tablet.device import TabletInput
 
 
 #: Tests set SKETCHMO_GUI_FAULT_FRAME=N to make frame N raise in the middle of drawing.
@@ -74,7 +79,7 @@ class App:
             self.replay = Replay(replay_log, int(st.settings.replay_events_per_frame))
         st.start_recording(options.record)
         st.open_library(options.library, fallback_to_demo=True)
-        self.tablet: Any = None
+        self.tablet: TabletInput | None = None
         try:
             from sketchmo.app.tablet.device import TabletInput
             self.tablet = TabletInput(cfg, st.canvas_size)
@@ -150,7 +155,7 @@ class App:
             self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase()))
         self.frames += 1
 
-    def _guarded(self, step: Any) -> None:
+    def _guarded(self, step: Callable[[], None]) -> None:
         try:
             step()
         except Exception as exc:
@@ -291,23 +296,23 @@ class App:
         st = self.state
         key = imgui.Key
 
-        def pressed(*keys: Any) -> bool:
+        def pressed(*keys: imgui.Key) -> bool:
             return any(imgui.is_key_pressed(k, False) for k in keys)
 
         if pressed(key.z) and io.key_ctrl:
-            st.request("undo")
+            st.request(Undo())
         elif pressed(key.delete, key.backspace):
-            st.request("clear")
+            st.request(Clear())
         elif pressed(key.enter, key.keypad_enter, key.n) and st.session.current.strokes:
-            st.request("next_posture")
+            st.request(NextPosture())
         elif pressed(key.f) and st.library.retriever is not None and not st.busy:
-            st.request("retrieve")
+            st.request(Retrieve())
         elif pressed(key.e) and st.motions.playback is not None and not st.busy:
-            st.request("export")
+            st.request(RequestExport())
         elif pressed(key.space) and st.motions.playback is not None:
-            st.request("play_pause")
+            st.request(PlayPause())
         elif pressed(key.escape) and self.options.fullscreen:
-            st.request("reset")
+            st.request(Reset())
         else:
             return
         self.last_input = time.monotonic()
@@ -344,7 +349,7 @@ class App:
     def _phase(self) -> str:
         st = self.state
         if st.motions.playback is not None and st.motions.playback.playing:
-            shown = st.current_results(st.grid_posture())
+            shown = st.current_results(st.session.grid_posture())
             return "playing+%d" % (len(shown.candidates) if shown is not None else 0)
         if st.session.empty and not st.busy:
             return "idle"
@@ -384,8 +389,9 @@ class App:
                              "work_ms_median": float(np.median(wk)),
                              "work_ms_p95": float(np.percentile(wk, 95))}
         gfx = self.state.graphics
-        out = {"phases": phases, "candidate_latency_ms": self.state.candidate_latencies_ms,
-               "stroke_update_ms": self.state.stroke_update_ms,
+        search = self.state.posture_search
+        out = {"phases": phases, "candidate_latency_ms": search.candidate_latencies_ms,
+               "stroke_update_ms": search.stroke_update_ms,
                "thumbnails_rendered": gfx.thumbnails.rendered if gfx.thumbnails else 0,
                "viewport_renders": gfx.viewport.renders if gfx.viewport else 0,
                "gl_renderer": self.gl_renderer,

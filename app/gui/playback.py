@@ -1,9 +1,9 @@
 """A found motion playing in the 3D viewport: its FK points, bone table and clock."""
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+
+from sketchmo.core.model.motion import Motion
 
 from sketchmo.app.gui.palette import skeleton_bone_table
 
@@ -20,7 +20,7 @@ class Playback:
         Playback speed (a new result keeps the previous one's).
     """
 
-    def __init__(self, motion: Any, marks: list[int], speed: float = 1.0) -> None:
+    def __init__(self, motion: Motion, marks: list[int], speed: float = 1.0) -> None:
         self.motion = motion
         self.marks = list(marks)
         self.points = motion.points  # (F, P, 3) float32, computed once

@@ -8,9 +8,12 @@ busy (a library loading, a search running), so actions such as ``retrieve`` and
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sketchmo.core.io.strokelog import PEN_TYPES, StrokeLog
+
+if TYPE_CHECKING:
+    from sketchmo.app.gui.state import AppState
 
 
 class Replay:
@@ -102,23 +105,23 @@ def logs_equal(a: list[dict], b: list[dict], time_tolerance: float = 1e-6) -> tu
     return True, ""
 
 
-def describe_state(state: Any) -> dict[str, Any]:
+def describe_state(state: AppState) -> dict[str, Any]:
     """A JSON summary of what the window shows (for tests and the benchmark)."""
     s = state.session
     min_score = state.settings.understood_min_score
     postures = []
     for p in s.postures:
         r = state.current_results(p)
-        reading = r.reading if r is not None else None
+        readout = r.readout if r is not None else None
         postures.append({
             "strokes": len(p.strokes), "selected": p.selected, "swapped": p.swapped,
             "candidates": len(r.candidates) if r is not None else 0,
             "best_score": float(r.candidates[0].score) if r is not None and r.candidates else None,
-            "labelled": bool(reading is not None and reading.labelled.usable),
-            "complete": bool(reading is not None and reading.complete),
+            "labelled": bool(readout is not None and readout.labelled.usable),
+            "complete": bool(readout is not None and readout.complete),
             "understood": r.understood(min_score) if r is not None else True,
-            "parts": reading.parts if reading is not None else [],
-            "present": ([bool(v) for v in reading.labelled.present] if reading is not None else []),
+            "parts": readout.parts if readout is not None else [],
+            "present": ([bool(v) for v in readout.labelled.present] if readout is not None else []),
             "messages": [n.text for n in state.posture_notes(p)],
         })
     mo, lib = state.motions, state.library
@@ -136,8 +139,9 @@ def describe_state(state: Any) -> dict[str, Any]:
             "demo": bool(lib.opened.is_demo), "motions": len(lib.opened.index.motions),
             "path": str(lib.opened.library_path)},
         "library_error": lib.error,
-        "record_path": str(state.record_path) if state.record_path else None,
+        "record_path": str(state.recording.path) if state.recording.path else None,
         "last_export": mo.last_export,
         "timings_ms": {k: round(v, 3) for k, v in state.timings.items()},
-        "candidate_latencies_ms": [round(v, 2) for v in state.candidate_latencies_ms],
+        "candidate_latencies_ms": [round(v, 2)
+                                   for v in state.posture_search.candidate_latencies_ms],
     }

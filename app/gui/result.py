@@ -5,21 +5,28 @@ sketched key postures marked where they matched, speed, and BVH export."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from imgui_bundle import imgui
 
 from sketchmo.app.gui import palette
-from sketchmo.app.gui.render import RenderTarget, ground_grid, look_at, perspective
+from sketchmo.app.gui.intents import (EditExportName, Orbit, PlayPause, RequestExport, Seek,
+                                      SelectResult, SetSpeed, Zoom)
+from sketchmo.app.gui.playback import Playback
+from sketchmo.app.gui.render import (RenderTarget, SkeletonRenderer, ground_grid, look_at,
+                                     perspective)
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+
+if TYPE_CHECKING:
+    from sketchmo.core.retrieval.results import SequenceResult
 
 
 class Viewport3D:
     """An orbit camera and the offscreen target the playing motion is drawn into."""
 
-    def __init__(self, renderer: Any, samples: int = 4) -> None:
+    def __init__(self, renderer: SkeletonRenderer, samples: int = 4) -> None:
         self.renderer = renderer
         self.samples = samples
         self.target: RenderTarget | None = None
@@ -29,7 +36,7 @@ class Viewport3D:
         self.renders = 0
         self._drawn: tuple | None = None
 
-    def render(self, playback: Any, width: int, height: int) -> int:
+    def render(self, playback: Playback, width: int, height: int) -> int:
         """Draw the current frame; returns the texture."""
         width, height = max(16, int(width)), max(16, int(height))
         frame = int(playback.frame) % playback.n_frames
@@ -69,7 +76,7 @@ class Viewport3D:
         self.distance = min(max(self.distance * (0.9 ** wheel), 1.0), 20.0)
 
 
-def _result_label(r: Any, n: int) -> str:
+def _result_label(r: SequenceResult, n: int) -> str:
     if r.synthesized:
         motions = " + ".join(s.motion for s in r.segments)
         return f"{n}. spliced: {motions}"
@@ -94,7 +101,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         imgui.push_id(i)
         sel = i == mo.selected
         if imgui.selectable(f"{_result_label(r, i + 1)}##r", sel)[0]:
-            state.request("select_result", index=i)
+            state.request(SelectResult(i))
         kind = f"{len(r.segments)} clips spliced" if r.synthesized else "one clip"
         imgui.text_colored(vec4(palette.TEXT_DIM), f"    score {r.score:.3f}, {kind}")
         if r.warnings and sel:
@@ -121,9 +128,9 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         imgui.invisible_button("##view3d", vec2(vw, vh))
         io = imgui.get_io()
         if imgui.is_item_active() and (io.mouse_delta.x or io.mouse_delta.y):
-            state.request("orbit", dx=io.mouse_delta.x, dy=io.mouse_delta.y)
+            state.request(Orbit(io.mouse_delta.x, io.mouse_delta.y))
         if imgui.is_item_hovered() and io.mouse_wheel:
-            state.request("zoom", wheel=io.mouse_wheel)
+            state.request(Zoom(io.mouse_wheel))
         dl.add_text(vec2(x + 8, y + 6), u32(palette.TEXT_DIM), "drag: orbit   wheel: zoom")
     else:
         dl.add_rect_filled(vec2(x, y), vec2(x + vw, y + vh), u32((*palette.VIEWPORT_BG, 1.0)), 4.0)
@@ -145,7 +152,7 @@ def _playback_controls(state: AppState) -> None:
     imgui.begin_disabled(pb is None)
     label = "Pause (Space)" if pb is not None and pb.playing else "Play (Space)"
     if imgui.button(label, vec2(imgui.calc_text_size("Pause (Space)").x + 24, bh)):
-        state.request("play_pause")
+        state.request(PlayPause())
     imgui.same_line()
     n = pb.n_frames if pb is not None else 1
     frame = int(pb.frame) if pb is not None else 0
@@ -156,7 +163,7 @@ def _playback_controls(state: AppState) -> None:
                                       f"frame %d / {n}" if pb is not None else "no result")
     smin, smax = imgui.get_item_rect_min(), imgui.get_item_rect_max()
     if changed:
-        state.request("seek", frame=frame)
+        state.request(Seek(frame))
     if pb is not None and n > 1:
         dl = imgui.get_window_draw_list()
         grab = imgui.get_style().grab_min_size
@@ -171,7 +178,7 @@ def _playback_controls(state: AppState) -> None:
     changed, speed = imgui.slider_float("##speed", pb.speed if pb is not None else 1.0, 0.1, 2.0,
                                         "speed %.2fx")
     if changed:
-        state.request("speed", speed=speed)
+        state.request(SetSpeed(speed))
     imgui.end_disabled()
 
 
@@ -184,14 +191,14 @@ def _export_controls(state: AppState) -> None:
     imgui.set_next_item_width(260)
     changed, text = imgui.input_text("##export_name", mo.export_name)
     if changed:
-        state.request("export_name", text=text)
+        state.request(EditExportName(text))
     imgui.same_line()
     imgui.begin_disabled(mo.playback is None or state.busy)
     if imgui.button("Export  (E)", vec2(0, button_height())):
-        state.request("export")
+        state.request(RequestExport())
     imgui.end_disabled()
     imgui.same_line()
-    where = f"saved {mo.last_export}" if mo.last_export else f"to {state.export_dir()}"
+    where = f"saved {mo.last_export}" if mo.last_export else f"to {mo.export_dir}"
     imgui.text_colored(vec4(palette.TEXT_DIM), _fit_left(where, imgui.get_content_region_avail().x))
     if imgui.is_item_hovered():
         imgui.set_tooltip(where)

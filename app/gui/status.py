@@ -5,6 +5,7 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from sketchmo.app.gui import palette
+from sketchmo.app.gui.intents import DismissMessage
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import u32, vec2, vec4
 
@@ -23,15 +24,16 @@ def gui(state: AppState) -> None:
         imgui.text("Last search: " + ", ".join(parts))
     else:
         imgui.text_colored(dim, "Last search: -")
-    if state.candidate_latencies_ms:
+    latencies = state.posture_search.candidate_latencies_ms
+    if latencies:
         imgui.same_line(0, 30)
-        imgui.text(f"candidates shown {state.candidate_latencies_ms[-1]:.0f} ms after the "
+        imgui.text(f"candidates shown {latencies[-1]:.0f} ms after the "
                    f"figure's last stroke")
     imgui.same_line(0, 30)
     imgui.text_colored(dim, f"{imgui.get_io().framerate:.0f} fps")
-    if state.record_path is not None:
+    if state.recording.path is not None:
         imgui.same_line(0, 30)
-        imgui.text_colored(dim, f"recording {state.record_path.name}")
+        imgui.text_colored(dim, f"recording {state.recording.path.name}")
     if scr.replay_progress is not None:
         imgui.same_line(0, 30)
         imgui.text_colored(vec4(palette.ACCENT), "replaying %d/%d" % scr.replay_progress)
@@ -62,7 +64,7 @@ def banner(state: AppState) -> None:
         imgui.text(text)
         imgui.same_line(w - 60)
         if imgui.button("OK", vec2(50, 0)):
-            state.request("dismiss", index=i)
+            state.request(DismissMessage(i))
         imgui.set_cursor_screen_pos(vec2(x, y + h + 3))
         imgui.pop_id()
     x1, y1 = imgui.get_cursor_screen_pos()

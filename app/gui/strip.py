@@ -4,18 +4,20 @@ posture being edited: ◀ ▶ to reorder, Delete, Redraw, Swap L/R to exchange t
 left and right."""
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from imgui_bundle import imgui
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.canvas import stroke_inks
-from sketchmo.app.gui.state import AppState, CanvasView
+from sketchmo.app.gui.intents import (Clear, DeletePosture, MovePosture, NextPosture,
+                                      SelectPosture, SwapSides)
+from sketchmo.app.gui.screen import CanvasView
+from sketchmo.app.gui.session import Posture
+from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
 #: Screen polylines of finished strokes, while the strip does not move (a cache).
-_LINES: dict[tuple, list] = {}
+_LINES: dict[tuple, list[imgui.ImVec2]] = {}
 _MAX_LINES = 300
 #: Strokes longer than this are thinned for the small thumbnail.
 _THUMB_POINTS = 80
@@ -50,7 +52,7 @@ def gui(state: AppState, height: float) -> None:
         imgui.same_line(0, 8)
     if s.postures[-1].strokes:
         if imgui.button("+ New\nposture", vec2(imgui.calc_text_size("posture").x + 24, thumb)):
-            state.request("next_posture")
+            state.request(NextPosture())
     imgui.end_child()
     _posture_buttons(state, bh)
 
@@ -62,33 +64,33 @@ def _posture_buttons(state: AppState, bh: float) -> None:
     size = vec2(0, bh)
     imgui.begin_disabled(i == 0)
     if imgui.arrow_button("##left", imgui.Dir.left):
-        state.request("move_posture", **{"from": i, "to": i - 1})
+        state.request(MovePosture(i, i - 1))
     imgui.end_disabled()
     if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
         imgui.set_tooltip("move this posture earlier in the motion")
     imgui.same_line()
     imgui.begin_disabled(i >= n - 1)
     if imgui.arrow_button("##right", imgui.Dir.right):
-        state.request("move_posture", **{"from": i, "to": i + 1})
+        state.request(MovePosture(i, i + 1))
     imgui.end_disabled()
     if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
         imgui.set_tooltip("move this posture later in the motion")
     imgui.same_line()
     imgui.begin_disabled(not p.strokes and n == 1)
     if imgui.button("Delete", size):
-        state.request("delete_posture", index=i)
+        state.request(DeletePosture(i))
     imgui.end_disabled()
     imgui.same_line()
     imgui.begin_disabled(not p.strokes)
     if imgui.button("Redraw", size):
-        state.request("clear")
+        state.request(Clear())
     imgui.end_disabled()
     imgui.same_line()
     imgui.begin_disabled(not p.strokes)
     if p.swapped:
         imgui.push_style_color(imgui.Col_.button, vec4((*palette.ACCENT[:3], 0.55)))
     if imgui.button("Swap L/R", size):
-        state.request("swap_sides", posture=i)
+        state.request(SwapSides(i))
     if p.swapped:
         imgui.pop_style_color()
     if imgui.is_item_hovered(imgui.HoveredFlags_.allow_when_disabled):
@@ -102,19 +104,19 @@ def _posture_buttons(state: AppState, bh: float) -> None:
     imgui.text_colored(vec4(palette.TEXT_DIM), f"posture {i + 1}")
 
 
-def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
+def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     s = state.session
     current = p is s.current
     x, y = imgui.get_cursor_screen_pos()
     w = max(size * _THUMB_ASPECT, imgui.calc_text_size("not understood").x + 10)
     if imgui.invisible_button("##thumb", vec2(w, size)) and not current:
-        state.request("select_posture", index=i)
+        state.request(SelectPosture(i))
     dl = imgui.get_window_draw_list()
     dl.add_rect_filled(vec2(x, y), vec2(x + w, y + size), u32(palette.PAPER), 4.0)
     results = state.current_results(p)
-    reading = results.reading if results is not None else None
+    readout = results.readout if results is not None else None
     pts = [st.xy for st in p.strokes]
-    inks = stroke_inks(reading, len(pts))
+    inks = stroke_inks(readout, len(pts))
     if current and s.open_pts:
         pts.append(s.open_points()[:, :2])
         inks.append(palette.UNREAD_INK)
@@ -132,9 +134,7 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
             key = (id(xy), len(xy), round(x, 1), round(y, 1), round(scale, 4))
             line = _LINES.get(key)
             if line is None:
-                step = max(1, len(xy) // (_THUMB_POINTS // 2)) if len(xy) > _THUMB_POINTS else 1
-                line = _LINES[key] = [imgui.ImVec2(float(a), float(b))
-                                      for a, b in view.to_screen(xy[::step])]
+                line = _LINES[key] = _thumbnail_line(view, xy)
             dl.add_polyline(line, u32(ink), 2.0, 0)
     border = palette.ACCENT if current else palette.PAPER_EDGE
     dl.add_rect(vec2(x, y), vec2(x + w, y + size), u32(border), 4.0, 3.0 if current else 1.0)
@@ -145,7 +145,7 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
     n = len(p.strokes)
     if results is not None and not results.understood(state.settings.understood_min_score):
         status = "not understood"
-    elif reading is not None and reading.complete:
+    elif readout is not None and readout.complete:
         status = "complete"
     else:
         status = f"{n} stroke{'s' if n != 1 else ''}"
@@ -159,3 +159,9 @@ def _thumbnail(state: AppState, i: int, p: Any, size: float) -> None:
     for text in reversed(lines):
         ty -= imgui.get_text_line_height()
         dl.add_text(vec2(x + w - imgui.calc_text_size(text).x - 5, ty), u32((0.3, 0.3, 0.3, 1)), text)
+
+
+def _thumbnail_line(view: CanvasView, xy: np.ndarray) -> list[imgui.ImVec2]:
+    """Stroke points ``xy`` (n, 2) as a screen polyline, thinned for the small thumbnail."""
+    step = max(1, len(xy) // (_THUMB_POINTS // 2)) if len(xy) > _THUMB_POINTS else 1
+    return [imgui.ImVec2(float(a), float(b)) for a, b in view.to_screen(xy[::step])]
