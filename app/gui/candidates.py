@@ -94,7 +94,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     opened = state.library.opened
     n_views = opened.index.n_views if opened is not None else 8
     thumbs = state.graphics.thumbnails
-    lib_key = id(opened)
+    lib_key = state.library.generation  # a new library: new thumbnails
     cells = []
     for rank, c in enumerate(cands):
         r, k = divmod(rank, cols)

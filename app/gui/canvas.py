@@ -21,6 +21,7 @@ from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import Clear, NextPosture, Retrieve, Undo
 from sketchmo.app.gui.readout import PARTS, PostureReadout
 from sketchmo.app.gui.screen import CanvasView
+from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
@@ -67,6 +68,11 @@ def stroke_runs(xy: np.ndarray, p: np.ndarray, width: float) -> list[tuple[np.nd
     return out
 
 
+#: A finished stroke as the painter caches it: its posture, the posture's version (a
+#: stroke change bumps it) and its index there, and its ink.
+StrokeKey = tuple[Posture, int, int, tuple]
+
+
 class StrokePainter:
     """Draws strokes with a cache of their screen-space polylines (finished strokes do
     not change, so their ImVec2 lists are built once per canvas placement)."""
@@ -83,7 +89,7 @@ class StrokePainter:
                 for q, t in stroke_runs(xy, p, width)]
 
     def draw(self, dl: imgui.ImDrawList, xy: np.ndarray, p: np.ndarray, view: CanvasView,
-             color: tuple, width: float, cache_key: tuple | None = None) -> None:
+             color: tuple, width: float, cache_key: StrokeKey | None = None) -> None:
         """Stroke points ``xy`` (n, 2) with pressures ``p`` (n,); a finished stroke gives
         its ``cache_key`` (the open one changes every frame)."""
         runs = None
@@ -175,14 +181,16 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
         # Onion skin: the previous posture, faint, to keep scale and placement.
         prev = s.grid_posture()
         if prev is not None:
-            for st in prev.strokes:
-                _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8, ("ghost", id(st)))
+            for i, st in enumerate(prev.strokes):
+                _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8,
+                              (prev, prev.version, i, palette.GHOST))
         _empty_hint(dl, view, s.current_index + 1)
     results = state.current_results(s.current)
     readout = results.readout if results is not None else None
     inks = stroke_inks(readout, len(s.current.strokes))
-    for st, ink in zip(s.current.strokes, inks):
-        _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (id(st), ink))
+    cur = s.current
+    for i, (st, ink) in enumerate(zip(cur.strokes, inks)):
+        _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (cur, cur.version, i, ink))
     open_pts = s.open_points()
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)

@@ -59,6 +59,8 @@ class Library:
         The last load.
     path_text : str
         The library bar's folder field.
+    generation : int
+        How many libraries have been loaded: what the thumbnails of this one are keyed by.
     lock : threading.Lock
         Held while a thread uses the retriever.
     """
@@ -71,6 +73,7 @@ class Library:
         self.error: str | None = None
         self.job: Job[OpenedLibrary] | None = None
         self.path_text = ""
+        self.generation = 0
         self.lock = threading.Lock()
         self._load_notes: list[str] = []
 
@@ -131,6 +134,7 @@ class Library:
             self.banner.add(f"{loaded.fallback_error}; using the synthetic demo library instead",
                             "error")
         self.opened, self.error, self.retriever = opened, None, None
+        self.generation += 1
         if not opened.index.motions:
             n = len(opened.skipped)
             first = f": {opened.skipped[0]['error']}" if n else ""

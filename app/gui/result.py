@@ -34,13 +34,14 @@ class Viewport3D:
         self.pitch = math.radians(14.0)
         self.distance = 3.4
         self.renders = 0
+        #: What the target shows: the playback, its frame, the size and the camera.
         self._drawn: tuple | None = None
 
     def render(self, playback: Playback, width: int, height: int) -> int:
         """Draw the current frame; returns the texture."""
         width, height = max(16, int(width)), max(16, int(height))
         frame = int(playback.frame) % playback.n_frames
-        key = (id(playback), frame, width, height, self.yaw, self.pitch, self.distance)
+        key = (playback, frame, width, height, self.yaw, self.pitch, self.distance)
         if key == self._drawn and self.target is not None:
             return self.target.texture  # same picture as last frame: no GL work
         if self.target is None or (self.target.width, self.target.height) != (width, height):

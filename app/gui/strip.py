@@ -16,7 +16,8 @@ from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, u32, vec2, vec4
 
-#: Screen polylines of finished strokes, while the strip does not move (a cache).
+#: Screen polylines of finished strokes, while the strip does not move (a cache keyed by
+#: the posture, its version, the stroke's index and the thumbnail's placement).
 _LINES: dict[tuple, list[imgui.ImVec2]] = {}
 _MAX_LINES = 300
 #: Strokes longer than this are thinned for the small thumbnail.
@@ -130,11 +131,14 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
                           state.canvas_size)
         if len(_LINES) > _MAX_LINES:
             _LINES.clear()
-        for xy, ink in zip(pts, inks):
-            key = (id(xy), len(xy), round(x, 1), round(y, 1), round(scale, 4))
-            line = _LINES.get(key)
-            if line is None:
-                line = _LINES[key] = _thumbnail_line(view, xy)
+        for k, (xy, ink) in enumerate(zip(pts, inks)):
+            if k < len(p.strokes):  # a finished stroke: cached
+                key = (p, p.version, k, round(x, 1), round(y, 1), round(scale, 4))
+                line = _LINES.get(key)
+                if line is None:
+                    line = _LINES[key] = _thumbnail_line(view, xy)
+            else:  # the open stroke changes every frame
+                line = _thumbnail_line(view, xy)
             dl.add_polyline(line, u32(ink), 2.0, 0)
     border = palette.ACCENT if current else palette.PAPER_EDGE
     dl.add_rect(vec2(x, y), vec2(x + w, y + size), u32(border), 4.0, 3.0 if current else 1.0)
