@@ -7,6 +7,8 @@ once each."""
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from imgui_bundle import imgui
@@ -15,8 +17,17 @@ from sketchmo.core.search.features import azimuth_direction
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import CandidatesShown, SelectCandidates
+from sketchmo.app.gui.library import Library
+from sketchmo.app.gui.posture_search import PostureResults
+from sketchmo.app.gui.readout import PostureReadout
+from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import u32, vec2, vec4
+
+if TYPE_CHECKING:
+    from sketchmo.core.retrieval.results import Candidate
+
+    from sketchmo.app.gui.render import ThumbnailCache
 
 #: On a candidate found with the sketch's left and right swapped.
 MIRRORED_TAG = "L/R swapped"
@@ -48,7 +59,33 @@ def _direction(view: int, n_views: int) -> np.ndarray:
     return azimuth_direction(2 * np.pi * view / max(1, n_views))
 
 
+#: Space between tiles (screen pixels).
+_TILE_GAP = 8.0
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """Where the tiles go: the top-left corner, columns, a tile's image edge and label
+    height, and the gap between tiles (screen pixels)."""
+
+    x0: float
+    y0: float
+    cols: int
+    edge: float
+    label_h: float
+    gap: float = _TILE_GAP
+
+    def corner(self, rank: int) -> tuple[float, float]:
+        r, k = divmod(rank, self.cols)
+        return (self.x0 + k * (self.edge + self.gap),
+                self.y0 + r * (self.edge + self.label_h + self.gap))
+
+    def height(self, n: int) -> float:
+        return math.ceil(n / self.cols) * (self.edge + self.label_h + self.gap) - self.gap
+
+
 def gui(state: AppState, size: tuple[float, float]) -> None:
+    """The grid of the posture :meth:`~.session.SketchSession.grid_posture` names."""
     layout = state.screen.layout
     layout["cells"] = []
     posture = state.session.grid_posture()
@@ -57,100 +94,121 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         _center_note("Draw a key posture on the canvas: its closest matches in the library "
                      "appear here while you draw, as soon as there is a body and a limb.")
         return
-    idx = state.session.postures.index(posture)
     results = state.current_results(posture)
-    readout = results.readout if results is not None else None
-    imgui.text(f"Candidates for key posture {idx + 1}")
-    imgui.same_line()
-    final = readout is not None and readout.complete
-    layout["candidates_final"] = final
-    if results is not None and results.candidates and not final:
-        imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
-        imgui.same_line()
-    imgui.text_colored(vec4(palette.TEXT_DIM),
-                       "click the ones that fit to pick them (none picked = automatic)")
+    _heading(state, posture, results)
     if results is None:
         _center_note("searching ...")
         return
     cands = results.candidates
     if not cands:
-        lib = state.library
-        why = (("the library has no usable motions; open another folder below"
-                if lib.opened is not None else "the library is still loading")
-               if lib.retriever is None else
-               "draw the body and a limb to see matches" if readout is None or not readout.searchable
-               else "no match found")
-        _center_note(f"No candidates yet: {why}.")
+        _center_note(f"No candidates yet: {_why_none(state.library, results.readout)}.")
         return
-    gap = 8.0
+    thumbnail_keys = [(state.library.generation, c.motion, c.frame, c.view) for c in cands]
+    layout["cells"] = _tiles(state, posture, cands, thumbnail_keys)
+    layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
+    layout["cells_tag"] = [reading_tag(c.mirrored, c.legs_swapped) for c in cands]
+    thumbs = state.graphics.thumbnails
+    if results.stroke_ended_at is not None and thumbs is not None and all(
+            thumbs.has(key) for key in thumbnail_keys):
+        # Latency: the last pen-up to every thumbnail on screen.
+        state.request(CandidatesShown(posture))
+
+
+def _heading(state: AppState, posture: Posture, results: PostureResults | None) -> None:
+    """Which posture the candidates are of, whether they are final, how to pick."""
+    readout = results.readout if results is not None else None
+    imgui.text(f"Candidates for key posture {state.session.postures.index(posture) + 1}")
+    imgui.same_line()
+    final = readout is not None and readout.complete
+    state.screen.layout["candidates_final"] = final
+    if results is not None and results.candidates and not final:
+        imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
+        imgui.same_line()
+    imgui.text_colored(vec4(palette.TEXT_DIM),
+                       "click the ones that fit to pick them (none picked = automatic)")
+
+
+def _why_none(library: Library, readout: PostureReadout | None) -> str:
+    """Why a posture has no candidates, in the user's words."""
+    if library.retriever is None:
+        return ("the library has no usable motions; open another folder below"
+                if library.opened is not None else "the library is still loading")
+    if readout is None or not readout.searchable:
+        return "draw the body and a limb to see matches"
+    return "no match found"
+
+
+def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
+           thumbnail_keys: list[tuple[int, str, int, int]]) -> list[list[float]]:
+    """Every candidate as a clickable tile (a click picks or unpicks it); returns the
+    tiles' image rectangles."""
     line_h = imgui.get_text_line_height()
     label_h = line_h * 2 + 6
     avail = imgui.get_content_region_avail()
-    cols, edge = _grid_shape(len(cands), avail.x, avail.y, label_h, gap)
-    edge = max(edge, 40.0)
+    cols, edge = _grid_shape(len(cands), avail.x, avail.y, label_h, _TILE_GAP)
     x0, y0 = imgui.get_cursor_screen_pos()
-    dl = imgui.get_window_draw_list()
-    selected = set(posture.selected or [])
+    grid = _Grid(x0, y0, cols, max(edge, 40.0), label_h)
+    idx = state.session.postures.index(posture)
+    picked = set(posture.selected or [])
     opened = state.library.opened
     n_views = opened.index.n_views if opened is not None else 8
-    thumbs = state.graphics.thumbnails
-    lib_key = state.library.generation  # a new library: new thumbnails
     cells = []
-    for rank, c in enumerate(cands):
-        r, k = divmod(rank, cols)
-        x = x0 + k * (edge + gap)
-        y = y0 + r * (edge + label_h + gap)
+    for rank, (c, key) in enumerate(zip(cands, thumbnail_keys)):
+        x, y = grid.corner(rank)
         imgui.set_cursor_screen_pos(vec2(x, y))
         imgui.push_id(rank)
-        if imgui.invisible_button("##cand", vec2(edge, edge + label_h)):
-            picked = sorted(selected ^ {rank})
-            state.request(SelectCandidates(idx, tuple(picked)))
-            selected = set(picked)
+        if imgui.invisible_button("##cand", vec2(grid.edge, grid.edge + label_h)):
+            picked ^= {rank}
+            state.request(SelectCandidates(idx, tuple(sorted(picked))))
         hovered = imgui.is_item_hovered()
         imgui.pop_id()
-        if thumbs is not None:
-            segs, colors = palette.body_bones(c.body)
-            tex = thumbs.texture((lib_key, c.motion, c.frame, c.view), segs, colors, c.body,
-                                 _direction(c.view, n_views))
-            dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
-                         vec2(0, 1), vec2(1, 0))
-        on = rank in selected
-        border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
-        dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
-                    4.0 if on else 1.0)
-        if on:
-            dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
-                               u32(palette.ACCENT), 3.0)
-            dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
-        dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
-        tag = reading_tag(c.mirrored, c.legs_swapped)
-        if tag:
-            # Found with another reading of the sketch: say so on the tile, not only on
-            # hover (a pen on a kiosk rarely hovers).
-            tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
-            tw = imgui.calc_text_size(tag).x
-            dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
-                               u32(palette.MIRRORED_TAG_BG), 3.0)
-            dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag)
-        name = _fit(c.motion, edge - 8)
-        dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
-        desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
-        info = _fit(f"{c.score:.3f}  {desc}", edge - 8)
-        dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
-        if hovered:
-            imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
-                              f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
-        cells.append([round(x, 1), round(y, 1), round(x + edge, 1), round(y + edge, 1)])
-    rows = math.ceil(len(cands) / cols)
-    imgui.set_cursor_screen_pos(vec2(x0, y0 + rows * (edge + label_h + gap) - gap))
+        _draw_tile(state.graphics.thumbnails, c, key, rank, (x, y), grid, n_views,
+                   on=rank in picked, hovered=hovered)
+        cells.append([round(x, 1), round(y, 1), round(x + grid.edge, 1), round(y + grid.edge, 1)])
+    imgui.set_cursor_screen_pos(vec2(x0, y0 + grid.height(len(cands))))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
-    layout["cells"] = cells
-    layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
-    layout["cells_tag"] = [reading_tag(c.mirrored, c.legs_swapped) for c in cands]
-    if results.stroke_ended_at is not None and thumbs is not None and all(
-            thumbs.has((lib_key, c.motion, c.frame, c.view)) for c in cands):
-        # Latency: the last pen-up to every thumbnail on screen.
-        state.request(CandidatesShown(posture))
+    return cells
+
+
+def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
+               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
+               on: bool, hovered: bool) -> None:
+    """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
+    the reading it was found with, its motion, score and description."""
+    x, y = corner
+    edge, label_h = grid.edge, grid.label_h
+    line_h = imgui.get_text_line_height()
+    dl = imgui.get_window_draw_list()
+    if thumbs is not None:
+        segs, colors = palette.body_bones(c.body)
+        tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
+        dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
+                     vec2(0, 1), vec2(1, 0))
+    border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
+    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
+                4.0 if on else 1.0)
+    if on:
+        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
+                           u32(palette.ACCENT), 3.0)
+        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
+    dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
+    tag = reading_tag(c.mirrored, c.legs_swapped)
+    if tag:
+        # Found with another reading of the sketch: say so on the tile, not only on
+        # hover (a pen on a kiosk rarely hovers).
+        tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
+        tw = imgui.calc_text_size(tag).x
+        dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
+                           u32(palette.MIRRORED_TAG_BG), 3.0)
+        dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag)
+    name = _fit(c.motion, edge - 8)
+    dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
+    desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
+    info = _fit(f"{c.score:.3f}  {desc}", edge - 8)
+    dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
+    if hovered:
+        imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
+                          f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
 
 
 _FIT_CACHE: dict[tuple[str, int, float], str] = {}
