@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import JOINT_INDEX, LIMBS, N_JOINTS, figure_height
+from sketchmo.core.model.body import JOINT_INDEX, LIMBS, N_JOINTS, STROKES, figure_height
 from sketchmo.core.io.strokelog import write_stroke_log
 from sketchmo.core.model.examples import example_postures  # noqa: F401  (re-exported for tests)
 from sketchmo.core.search.features import azimuth_basis, project_azimuth  # noqa: F401
@@ -133,16 +133,18 @@ def _densify(pts: np.ndarray, step: float = 0.5) -> tuple[np.ndarray, np.ndarray
     return dense, arc_length(dense)
 
 
-def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h: float,
-                 t0: float, rate: float, speed: float, snap: bool = False,
-                 tremor: tuple[float, float] | None = None, pressure: float | None = None,
-                 sparse: bool = False) -> tuple[list[dict], float]:
-    """Pen events drawing the polyline ``path`` (canvas px) starting at time ``t0``
-    (``tremor``, ``pressure``, ``sparse``: see :class:`DrawnStroke`)."""
+def _draw_stroke(stroke: "DrawnStroke", rng: np.random.Generator, noise: float, fig_h: float,
+                 t0: float, rate: float, speed: float, snap: bool = False
+                 ) -> tuple[list[dict], float]:
+    """Pen events drawing ``stroke`` (its polyline in canvas px and how it is drawn, see
+    :class:`DrawnStroke`) starting at time ``t0``."""
+    path, tremor, pressure, sparse = stroke.path, stroke.tremor, stroke.pressure, stroke.sparse
     corners = len(path) - 2
     rho = np.clip(np.abs(rng.normal(0.15, 0.08, size=corners)) * noise, 0.0, 0.45) \
-        if noise > 0 else np.zeros(corners)
+        if noise > 0 and not stroke.pre_rounded else np.zeros(corners)
     rounded, apex = _round_corners(path, rho)
+    if stroke.pauses is not None:  # the pen slows down at these vertices only
+        apex = [apex[i - 1] for i in stroke.pauses if 0 < i < len(path) - 1]
     dense, s = _densify(rounded)
     total = s[-1]
     if noise > 0 and total > 0:
@@ -165,7 +167,7 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
         apex_s = [sr[a] for a in apex]
     knots = np.array([0.0, *apex_s, total])
     seg_len = np.diff(knots)
-    seg_T = 0.06 + seg_len / speed
+    seg_T = (0.06 + seg_len / speed) * stroke.pace
     tau = np.linspace(0.0, 1.0, 64)
     mj = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5
     times, arcs = [0.0], [0.0]
@@ -182,6 +184,12 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
         ts[1:-1] += rng.uniform(-0.1, 0.1, size=n - 1) * dt
     ts[-1] = t_acc
     ts = np.sort(ts)
+    if stroke.frame_hz is not None:
+        # A frame loop polls the moving pen at its ticks (random phase); the pen-down and
+        # the lift are input events, reported where they happened.
+        period = 1.0 / stroke.frame_hz
+        ticks = rng.uniform(0.0, period) + period * np.arange(int(t_acc / period) + 1)
+        ts = np.concatenate([[0.0], ticks[(ticks > 0.0) & (ticks < t_acc)], [t_acc]])
     if sparse:  # a flick: the pen reports only at the polyline's corners
         ts = np.linspace(0.0, t_acc, len(path))
         sa = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
@@ -195,6 +203,10 @@ def _draw_stroke(path: np.ndarray, rng: np.random.Generator, noise: float, fig_h
         amp, hz = tremor
         xy = xy + np.stack([-tang[:, 1], tang[:, 0]], axis=1) * (
             amp * np.sin(2 * np.pi * hz * ts + rng.uniform(0, 2 * np.pi)))[:, None]
+    if stroke.tremor_xy is not None:  # tremor of the hand: both axes, in time
+        amp, hz = stroke.tremor_xy
+        phase = rng.uniform(0, 2 * np.pi, size=2)
+        xy = xy + amp * np.sin(2 * np.pi * hz * ts[:, None] + phase)
     if noise > 0:  # digitiser noise, sample by sample
         xy += rng.normal(0.0, 0.3 * noise, size=xy.shape)
     if snap:  # a mouse reports whole pixels
@@ -220,12 +232,26 @@ class DrawnStroke:
     ``tremor``: (amplitude px, frequency Hz) of a wobble across the stroke; ``pressure``:
     peak pressure (None = a pen's usual 0.5-0.9); ``sparse``: only the polyline's vertices
     are sampled (a fast mouse flick gives 2-3 samples).
+
+    For the drawing styles (:mod:`.drawing_styles`): ``kind`` names what the stroke draws
+    ("torso", "right arm", ..., "head circle", "scenery"; ways and styles keep it);
+    ``pre_rounded``: the path is already the curve the pen draws (no corner rounding);
+    ``pauses``: the vertices where the pen slows down (None = every interior vertex);
+    ``pace``: stroke duration factor (2.5 = drawn 2.5x slower); ``tremor_xy``: (amplitude
+    px per axis, frequency Hz) of a hand tremor in both axes; ``frame_hz``: the pen is
+    polled at this rate (a frame loop) instead of the digitiser's 100-200 Hz.
     """
 
     path: np.ndarray
     tremor: tuple[float, float] | None = None
     pressure: float | None = None
     sparse: bool = False
+    kind: str = ""
+    pre_rounded: bool = False
+    pauses: Sequence[int] | None = None
+    pace: float = 1.0
+    tremor_xy: tuple[float, float] | None = None
+    frame_hz: float | None = None
 
 
 def rule_paths(g, rng: np.random.Generator, noise: float, fig_h: float) -> list[np.ndarray]:
@@ -267,7 +293,7 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
                      noise: float = 1.0, canvas: tuple[float, float] = (600, 600),
                      t0: float = 0.0, angle_sd_deg: float = 3.0, reverse_torso: float = 0.0,
                      reverse_limbs: float = 0.0, mouse: bool = False,
-                     way: Callable | None = None) -> SimulatedPosture:
+                     way: Callable | None = None, style: Any = None) -> SimulatedPosture:
     """Draw one 3D posture as a person would.
 
     Parameters
@@ -295,6 +321,11 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
         ``way(strokes, g, rng, fig_h) -> strokes``: re-draws the rule's five
         :class:`DrawnStroke` the way a person does (see :mod:`.drawing_ways`); ``g(name)``
         gives a joint of the intended figure.
+    style : DrawingStyle, optional
+        How the pen moves (:mod:`.drawing_styles`): it may change the intended figure
+        (``style.figure(fig, rng)``, y up, before the canvas fit), re-draw the strokes
+        after the way (``style.strokes(strokes, g, rng, fig_h)``) and pick a mouse
+        (``style.mouse(rng)``). None = the plain simulator at ``noise``.
 
     Returns
     -------
@@ -306,6 +337,9 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
     noise = max(float(noise), 0.0)
     true2 = project_azimuth(joints3d, azimuth)
     fig2 = _intended_figure(true2, rng, noise, angle_sd_deg)
+    if style is not None:
+        fig2 = style.figure(fig2, rng)
+        mouse = mouse or style.mouse(rng)
     s, off, box = _fit_canvas(fig2, canvas, rng)
     fig = _to_px(fig2, s, off, box)
     true = _to_px(true2, s, off, box)
@@ -314,18 +348,19 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
     speed = rng.uniform(500.0, 1200.0)  # px/s peak-ish drawing speed
     g = lambda name: fig[_J[name]]  # noqa: E731
     paths = rule_paths(g, rng, noise, fig_h)
-    strokes = [DrawnStroke(p) for p in paths]
+    strokes = [DrawnStroke(p, kind=kind) for p, kind in zip(paths, STROKES)]
     for i, st in enumerate(strokes):
         if rng.random() < (reverse_torso if i == 0 else reverse_limbs):
             st.path = st.path[::-1]
     if way is not None:
         strokes = way(strokes, g, rng, fig_h)
+    if style is not None:
+        strokes = style.strokes(strokes, g, rng, fig_h)
     w, h = canvas
     events: list[dict] = []
     t = float(t0)
     for st in strokes:
-        evs, t_end = _draw_stroke(st.path, rng, noise, fig_h, t, rate, speed, snap=mouse,
-                                  tremor=st.tremor, pressure=st.pressure, sparse=st.sparse)
+        evs, t_end = _draw_stroke(st, rng, noise, fig_h, t, rate, speed, snap=mouse)
         for ev in evs:  # the canvas clips the pen
             ev["x"] = min(max(ev["x"], 0.0), float(w))
             ev["y"] = min(max(ev["y"], 0.0), float(h))
