@@ -207,3 +207,238 @@ def test_real_postures_with_noise(cmu_postures, noise, dir_median, dir_p90, join
     assert np.median(joint_err) < joint_median
     # Wrong-way labels (a hand read as the shoulder, the head as the pelvis) are rare.
     assert np.mean(dir_err[np.isfinite(dir_err)] > 90) < 0.01
+
+
+# -- drawing styles and the matrix's ways ------------------------------------------------------
+
+from sketchmo.core.testing.drawing_styles import (STYLES, Cartoon, Sparse, Tremor,  # noqa: E402
+                                                  chaikin)
+from sketchmo.core.testing.drawing_ways import MATRIX_WAYS  # noqa: E402
+
+
+def drawn_strokes(events: list[dict]) -> list[dict]:
+    """Per stroke: its samples (n, 2), times (n,) and pressures (n,)."""
+    out = []
+    for e in events:
+        if e["type"] == "down":
+            cur = []
+        cur.append(e)
+        if e["type"] == "up":
+            out.append({k: np.array([[s["x"], s["y"]] for s in cur] if k == "xy" else
+                                    [s[k] for s in cur]) for k in ("xy", "t", "p")})
+    return out
+
+
+def distance_to_polyline(poly: np.ndarray, p: np.ndarray) -> float:
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-12), 0, 1)
+    return float(np.linalg.norm(a + t[:, None] * ab - p, axis=1).min())
+
+
+def test_clean_style_is_the_plain_simulator():
+    pose = example_postures()[2]
+    for way in MATRIX_WAYS.values():
+        plain = simulate_posture(pose, 0.8, np.random.default_rng(4), way=way)
+        clean = simulate_posture(pose, 0.8, np.random.default_rng(4), way=way,
+                                 style=STYLES["clean"])
+        assert plain.events == clean.events
+        np.testing.assert_array_equal(plain.joints_px, clean.joints_px)
+
+
+def test_every_style_draws_every_way_as_a_valid_log():
+    pose = example_postures()[5]
+    for style in STYLES.values():
+        for name, way in MATRIX_WAYS.items():
+            sim = simulate_posture(pose, 1.1, np.random.default_rng(7), way=way, style=style,
+                                   canvas=CANVAS)
+            (strokes,) = strokes_of(sim.events)
+            assert len(strokes) >= 3, (style.name, name)
+            assert all(len(s.xy) >= 2 for s in strokes)
+            assert np.isfinite(sim.joints_px).all()
+
+
+def test_chaikin_cuts_a_quarter_of_each_segment():
+    corner = np.array([[0.0, 0.0], [100.0, 0.0], [100.0, 60.0]])
+    curve = chaikin(corner)
+    np.testing.assert_allclose(curve[[0, -1]], corner[[0, -1]])
+    # The curve is the straight segments up to a quarter (and an eighth more after the
+    # second round) from the corner, and passes the corner at (a + c) / 8.
+    off_line = curve[(np.abs(curve[:, 1]) > 1e-9) & (np.abs(curve[:, 0] - 100) > 1e-9)]
+    assert off_line[:, 0].min() >= 100 - 100 / 4 and off_line[:, 1].max() <= 60 / 4
+    apex = corner[1] + ((corner[0] - corner[1]) + (corner[2] - corner[1])) / 8
+    assert distance_to_polyline(curve, apex) < 1e-9
+
+
+def test_quick_corners_are_rounded_by_the_expected_cut():
+    pose = example_postures()[5]                  # the kick: elbows bent seen from the side
+    for seed in range(5):
+        sim = simulate_posture(pose, np.pi / 2, np.random.default_rng(seed), noise=0.0,
+                               style=STYLES["quick"], canvas=CANVAS)
+        arm = drawn_strokes(sim.events)[1]["xy"]   # the right arm, drawn from the neck
+        j = sim.joints_px
+        elbow = j[JOINT_INDEX["r_elbow"]]
+        upper, fore = j[JOINT_INDEX["neck"]] - elbow, j[JOINT_INDEX["r_hand"]] - elbow
+        cut = np.linalg.norm(upper + fore) / 8
+        assert cut > 0.015 * figure_height(j)       # a visible rounding...
+        missed = distance_to_polyline(arm, elbow)
+        assert abs(missed - cut) < 0.05 * cut + 0.5  # ...by the described cut
+        # and the ends run on past the hand (an overshoot, never short of it)
+        hand = j[JOINT_INDEX["r_hand"]]
+        assert 0.004 * figure_height(j) < np.linalg.norm(arm[-1] - hand) < 0.031 * figure_height(j)
+
+
+def test_cartoon_heads_have_the_described_sizes():
+    rng = np.random.default_rng(0)
+    pose = project_azimuth(example_postures()[0], 0.0)
+    fractions = []
+    for _ in range(3000):
+        fig = Cartoon().figure(pose, rng)
+        d = np.linalg.norm(fig[JOINT_INDEX["head"]] - fig[JOINT_INDEX["neck"]])
+        fractions.append(d / figure_height(fig))
+    fractions = np.array(fractions)
+    assert fractions.min() >= 0.15 and fractions.max() <= 0.53
+    assert abs(np.median(fractions) - 0.30) < 0.01
+    # Drawn: a loop of that diameter on the neck, first or last, open or overlapping by
+    # up to a fifth of its diameter.
+    first = []
+    for seed in range(40):
+        sim = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(seed),
+                               noise=0.0, style=STYLES["cartoon"], canvas=CANVAS)
+        strokes = drawn_strokes(sim.events)
+        j = sim.joints_px
+        diameter = np.linalg.norm(j[JOINT_INDEX["head"]] - j[JOINT_INDEX["neck"]])
+        assert 0.15 <= diameter / figure_height(j) <= 0.53
+        centre = 0.5 * (j[JOINT_INDEX["head"]] + j[JOINT_INDEX["neck"]])
+        loops = [k for k, s in enumerate(strokes)
+                 if np.allclose(np.linalg.norm(s["xy"] - centre, axis=1), diameter / 2, atol=1.0)]
+        assert loops in ([0], [len(strokes) - 1])
+        first.append(loops == [0])
+        loop = strokes[loops[0]]["xy"]
+        assert np.linalg.norm(loop[0] - loop[-1]) <= 0.2 * diameter + 1.0
+    assert 0 < sum(first) < len(first)
+
+
+def test_tremor_frequency_amplitude_pace_and_pressure():
+    pose = example_postures()[2]
+    kw = dict(noise=0.0, canvas=CANVAS)
+    shaky = simulate_posture(pose, 0.5, np.random.default_rng(3), style=Tremor(), **kw)
+    still = simulate_posture(pose, 0.5, np.random.default_rng(3), style=Tremor(amplitude=0.0), **kw)
+    h = figure_height(shaky.joints_px)
+    a, b = drawn_strokes(shaky.events)[0], drawn_strokes(still.events)[0]
+    wobble = a["xy"] - b["xy"]                    # the tremor alone (same drawing without it)
+    assert np.abs(wobble).max() == pytest.approx(0.012 * h, rel=0.05, abs=0.02)
+    t = a["t"] - a["t"][0]
+    dt = np.median(np.diff(t))
+    grid = np.arange(0, t[-1], dt)
+    x = np.interp(grid, t, wobble[:, 0])
+    spectrum = np.abs(np.fft.rfft(x - x.mean()))
+    peak = np.fft.rfftfreq(len(grid), dt)[spectrum.argmax()]
+    assert 6.0 - 0.5 <= peak <= 12.0 + 0.5
+    # 2.5 times slower than the same drawing at the plain pace, near-zero pressure
+    plain = simulate_posture(pose, 0.5, np.random.default_rng(3), style=Tremor(pace=1.0), **kw)
+    first = drawn_strokes(plain.events)[0]
+    duration = first["t"][-1] - first["t"][0]
+    assert a["t"][-1] - a["t"][0] == pytest.approx(2.5 * duration, rel=1e-3)
+    assert max(s["p"].max() for s in drawn_strokes(shaky.events)) < 0.1
+
+
+def test_sparse_straight_limbs_get_two_or_three_samples():
+    counts = []
+    for seed in range(40):
+        # arms out: straight limbs, at the slow end of the frame loop
+        slowest = STYLES["sparse"].frame_hz[0]
+        sim = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(seed),
+                               style=Sparse(frame_hz=(slowest, slowest)), canvas=CANVAS)
+        strokes = drawn_strokes(sim.events)
+        counts.append([len(s["xy"]) for s in strokes])
+        # the pen-down and the lift are where the stroke starts and ends
+        j = sim.joints_px
+        assert np.linalg.norm(strokes[1]["xy"][-1] - j[JOINT_INDEX["r_hand"]]) < 0.1 * figure_height(j)
+        assert np.linalg.norm(strokes[3]["xy"][0] - j[JOINT_INDEX["pelvis"]]) < 0.05 * figure_height(j)
+    counts = np.array(counts)
+    arms = counts[:, 1:3]
+    assert counts.min() >= 2 and counts.max() <= 5
+    assert arms.max() <= 4 and np.isin(np.median(arms), (2, 2.5, 3))
+    # the default frame loop (5-15 Hz) never reports more than a handful
+    sim = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(1),
+                           style=STYLES["sparse"], canvas=CANVAS)
+    assert all(2 <= len(s["xy"]) <= 10 for s in drawn_strokes(sim.events))
+
+
+def _near(points: np.ndarray, p: np.ndarray, tol: float = 1.0) -> np.ndarray:
+    return np.linalg.norm(points - p, axis=1) < tol
+
+
+def test_figure_eight_legs_are_one_self_crossing_stroke_or_two_loops():
+    seen = set()
+    for seed in range(12):
+        sim = simulate_posture(example_postures()[4], 0.0, np.random.default_rng(seed),
+                               noise=0.0, way=MATRIX_WAYS["figure-eight legs"], canvas=CANVAS)
+        strokes = [s["xy"] for s in drawn_strokes(sim.events)]
+        pelvis = sim.joints_px[JOINT_INDEX["pelvis"]]
+        if len(strokes) == 4:                     # torso, arms, one figure-eight
+            eight = strokes[3]
+            at = np.flatnonzero(_near(eight, pelvis))
+            # it starts and ends at the pelvis and passes through it once between the legs
+            assert at[0] == 0 and at[-1] == len(eight) - 1
+            middle = at[(at > 0.2 * len(eight)) & (at < 0.8 * len(eight))]
+            assert len(middle) >= 1
+            for joint in ("r_knee", "r_foot", "l_knee", "l_foot"):
+                assert _near(eight, sim.joints_px[JOINT_INDEX[joint]]).any()
+            seen.add("eight")
+        else:                                     # two loops hanging from the pelvis
+            assert len(strokes) == 5
+            for leg in strokes[3:]:
+                assert _near(leg[[0, -1]], pelvis).all()
+            seen.add("loops")
+    assert seen == {"eight", "loops"}
+
+
+def test_scenery_lies_under_or_beside_the_figure():
+    kinds = set()
+    for seed in range(30):
+        sim = simulate_posture(example_postures()[0], 0.0, np.random.default_rng(seed),
+                               noise=0.0, way=MATRIX_WAYS["scenery"], canvas=(2000, 2000))
+        strokes = [s["xy"] for s in drawn_strokes(sim.events)]
+        lowest = sim.joints_px[:, 1].max()
+        h = figure_height(sim.joints_px)
+        # Scenery: the strokes at or below the figure's lowest point, drawn before or after it.
+        below = [bool(s[:, 1].min() >= lowest - 0.5) for s in strokes]
+        extra = [s for s, b in zip(strokes, below) if b]
+        assert len(strokes) == 5 + len(extra) and len(extra) in (1, 2)
+        n = len(extra)
+        assert below[:n] == [True] * n or below[-n:] == [True] * n
+        assert all(s[:, 1].max() <= lowest + 0.2 * h for s in extra)
+        mat = extra[0]
+        if np.linalg.norm(mat[0] - mat[-1]) < 1.0:   # a mat: a closed long thin rectangle
+            size = mat.max(axis=0) - mat.min(axis=0)
+            if 0 < mat[:, 0].min() and mat[:, 0].max() < 2000:    # not cut by the canvas
+                assert 0.8 * h - 1 <= size[0] <= 1.3 * h + 1 and size[0] / size[1] >= 7.5
+                kinds.add("whole mat")
+            kinds.add("box" if len(extra) == 2 else "rectangle")
+        else:
+            assert len(extra) == 1
+            kinds.add("ground line")
+    assert kinds == {"ground line", "rectangle", "box", "whole mat"}
+
+
+def test_trunk_into_leg_and_tree_pose():
+    pose = example_postures()[5]                  # the kick: the left leg stands
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        sim = simulate_posture(pose, np.pi / 2, rng, noise=0.0, way=MATRIX_WAYS["trunk into leg"])
+        strokes = [s["xy"] for s in drawn_strokes(sim.events)]
+        j = sim.joints_px
+        assert len(strokes) == 4
+        assert _near(strokes[0][:1], j[JOINT_INDEX["head"]]).all()
+        assert _near(strokes[0][-1:], j[JOINT_INDEX["l_foot"]]).all()
+        sim = simulate_posture(pose, np.pi / 2, np.random.default_rng(seed), noise=0.0,
+                               way=MATRIX_WAYS["tree pose"])
+        strokes = [s["xy"] for s in drawn_strokes(sim.events)]
+        j = sim.joints_px
+        bent = strokes[3]                         # pelvis -> knee -> foot -> back to the leg
+        assert _near(bent, j[JOINT_INDEX["r_foot"]]).any()
+        standing = j[[JOINT_INDEX["pelvis"], JOINT_INDEX["l_knee"], JOINT_INDEX["l_foot"]]]
+        assert distance_to_polyline(standing, bent[-1]) < 1.0
+        assert np.linalg.norm(bent[-1] - j[JOINT_INDEX["r_foot"]]) > 0.05 * figure_height(j)
