@@ -23,7 +23,7 @@ Projection convention as :mod:`sketchmo.core.search.features`: the camera looks 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -54,12 +54,15 @@ class SimulatedPosture:
         The exact projection of the 3D posture under the same canvas fit.
     t_end : float
         Time of the last event.
+    kinds : list of str
+        What each stroke draws, in drawing order (:attr:`DrawnStroke.kind`).
     """
 
     events: list[dict]
     joints_px: np.ndarray
     true_px: np.ndarray
     t_end: float
+    kinds: list[str] = field(default_factory=list)
 
 
 def _rot(v: np.ndarray, deg: float) -> np.ndarray:
@@ -368,7 +371,7 @@ def simulate_posture(joints3d: np.ndarray, azimuth: float, rng: np.random.Genera
                 ev["p"] = 1.0
         events.extend(evs)
         t = t_end + rng.uniform(0.15, 0.5)
-    return SimulatedPosture(events, fig, true, events[-1]["t"])
+    return SimulatedPosture(events, fig, true, events[-1]["t"], [st.kind for st in strokes])
 
 
 def simulate_posture_events(joints3d: np.ndarray, azimuth: float, rng: np.random.Generator,
