@@ -12,12 +12,13 @@ import pytest
 BENCH = Path(__file__).resolve().parent / "benchmarks"
 
 
-def run_bench(name: str, tmp_path: Path) -> str:
+def run_bench(name: str, tmp_path: Path, *extra: str) -> str:
     env_cache = {"XDG_CACHE_HOME": str(tmp_path / "cache")}
     import os
 
-    proc = subprocess.run([sys.executable, str(BENCH / name), "--quick"], capture_output=True,
-                          text=True, timeout=600, env={**os.environ, **env_cache})
+    proc = subprocess.run([sys.executable, str(BENCH / name), "--quick", *extra],
+                          capture_output=True, text=True, timeout=600,
+                          env={**os.environ, **env_cache})
     assert proc.returncode == 0, proc.stderr[-2000:]
     return proc.stdout
 
@@ -77,3 +78,31 @@ def test_bench_label_speed_quick(tmp_path):
     for row in rows:
         numbers = [float(x) for x in re.findall(r"\d+\.\d+", row.split("| this", 1)[1])]
         assert len(numbers) == 5 and all(x > 0 for x in numbers[:4])
+
+
+def test_bench_styles_quick(tmp_path):
+    from sketchmo.core.testing.drawing_styles import STYLES
+    from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
+
+    out = run_bench("bench_styles.py", tmp_path, "--out", str(tmp_path / "out"))
+    written = (tmp_path / "out" / "styles.txt").read_text()
+    assert (tmp_path / "out" / "styles.png").stat().st_size > 10_000
+    for text in (out, written):
+        rows = {}
+        for line in text.splitlines():
+            cells = [c.strip() for c in line.split("|")]
+            if len(cells) == 10 and cells[0] in STYLES:
+                numbers = re.findall(r"-?\d+\.\d+|nan", " ".join(cells[2:]))
+                rows[(cells[0], cells[1])] = [float(x) for x in numbers]
+        # every style x way cell, each with its 14 numbers
+        assert set(rows) == {(s, w) for s in STYLES for w in MATRIX_WAYS}
+        for (style, way), v in rows.items():
+            assert len(v) == 14, (style, way, v)
+            top4, no_swap, *errs = v[:11]
+            assert 0.0 <= no_swap <= top4 <= 100.0, (style, way)
+            assert all(x >= 0.0 for x in errs if x == x), (style, way)
+            assert v[-2] > 0.0 and v[-1] > 0.0       # label ms p95, CPU p95
+        # the plain simulator drawing by the rule is read and found
+        clean = rows[("clean", "rule")]
+        assert clean[0] >= 75.0 and clean[2] < 4.0 and clean[6] < 8.0
+    assert "quick/rule: elbow median" in out
