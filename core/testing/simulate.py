@@ -17,6 +17,10 @@ typical quick sketch; 2 = sloppy):
 - pen dynamics: a minimum-jerk speed profile per straight part (slow at corners and
   ends), sampled at 100-200 Hz with timing jitter, pressure ramping up and down.
 
+What strokes are drawn can change (``way=``, :mod:`.drawing_ways`), and how the pen moves
+beyond this sloppiness (``style=``, :mod:`.drawing_styles`: rounded corners, a cartoon's
+big head, heavy tremor, a slow frame loop).
+
 Projection convention as :mod:`sketchmo.core.search.features`: the camera looks from
 ``D = (sin a, 0, cos a)``; the 2D frame is ``right = up × D``, ``up = +Y``, no mirroring.
 """
