@@ -77,6 +77,9 @@ from sketchmo.core.testing.simulate import simulate_posture
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 RESULTS = Path(__file__).resolve().parent / "results"
 HELD_OUT = ("09", "16", "127", "03")
+#: The subjects the reader's settings are tuned on (``--subjects tuning``): tuning loops use
+#: these, reports use HELD_OUT.
+TUNING = ("02", "05", "14", "49")
 CANVAS = (600, 600)
 SWAPPED_WAY = "sides swapped"
 #: Joint permutation exchanging the figure's legs only (another arm-leg pairing).
@@ -440,6 +443,9 @@ def main() -> None:
     ap.add_argument("--ways", help=f"comma-separated, of: {', '.join(MATRIX_WAYS)}")
     ap.add_argument("--quick", action="store_true",
                     help="CI smoke: subject 09's library, 4 drawings a cell, no files written")
+    ap.add_argument("--subjects", default="held-out",
+                    help="whose postures are drawn: held-out (09,16,127,03: for reports), "
+                         "tuning (02,05,14,49: for tuning loops) or a comma-separated list")
     ap.add_argument("--out", type=Path, help="folder for styles.txt and styles.png")
     ap.add_argument("--failures", type=Path, help="folder for plots of failing drawings")
     args = ap.parse_args()
@@ -455,9 +461,13 @@ def main() -> None:
     opened = open_library(cfg, lib)
     retr = Retriever(opened, cfg)
     rng = np.random.default_rng(args.seed)
-    pool = [i for i, m in enumerate(opened.index.motions) if Path(m.source).parent.name in HELD_OUT]
+    subjects = {"held-out": HELD_OUT, "tuning": TUNING}.get(args.subjects,
+                                                            tuple(args.subjects.split(",")))
+    if args.quick:
+        subjects = ("09",)
+    pool = [i for i, m in enumerate(opened.index.motions) if Path(m.source).parent.name in subjects]
     if not pool:
-        sys.exit(f"no motions of subjects {', '.join(HELD_OUT)} in {lib}")
+        sys.exit(f"no motions of subjects {', '.join(subjects)} in {lib}")
     trials = []
     for _ in range(args.per_cell):
         mi = pool[int(rng.integers(len(pool)))]
@@ -477,13 +487,15 @@ def main() -> None:
                 plot_failures(cell, args.failures / f"{style}-{way.replace(' ', '_')}.png")
             print(f"  {style} / {way}: top-4 {rows[-1]['top4']:.1f} % "
                   f"({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
-    text = (f"{len(trials)} drawings per cell (style x way) of held-out CMU subjects "
-            f"{', '.join(HELD_OUT)}; library {lib.name or 'cmu'} ({len(opened.index.motions)} "
+    which = "held-out" if subjects == HELD_OUT else "NOT held-out"
+    text = (f"{len(trials)} drawings per cell (style x way) of {which} CMU subjects "
+            f"{', '.join(subjects)}; library {lib.name or 'cmu'} ({len(opened.index.motions)} "
             f"motions, {opened.index.n_projected:,} projected postures); noise 1, random "
             f"azimuths, seed {args.seed}\n" + table(rows) + "\n\n" + targets(rows) + "\n\n"
             + misread_table(rows))
     print(text)
-    out = args.out or (None if args.quick or args.styles or args.ways else RESULTS)
+    out = args.out or (None if args.quick or args.styles or args.ways or subjects != HELD_OUT
+                       else RESULTS)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / "styles.txt").write_text(text + "\n")
