@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
+from sketchmo.core.model.body import PARTS
+
 if TYPE_CHECKING:  # the labeller is imported on first use (start-up time)
     from sketchmo.core.sketch.label import LabelledPosture
 
-#: The parts of a figure, in the order the canvas guide lists them.
-PARTS: tuple[str, ...] = ("head", "torso", "right arm", "left arm", "right leg", "left leg")
 #: Limbs (indices into LIMBS) of the trunk: neck-head and the spine's two.
 _TRUNK_LIMBS = (0, 1, 2)
 

@@ -7,6 +7,8 @@ to its second (from the trunk outwards).
 """
 from __future__ import annotations
 
+import enum
+
 import numpy as np
 
 JOINTS: tuple[str, ...] = (
@@ -32,15 +34,55 @@ LIMB_TO = np.array([JOINT_INDEX[b] for _, b in LIMBS], dtype=np.intp)
 N_JOINTS = len(JOINTS)
 N_LIMBS = len(LIMBS)
 
+
+
+class LimbRole(enum.StrEnum):
+    """The four limbs of a drawn figure, as parts of it.
+
+    A string enum: a member is equal to (and prints, and is written to JSON, as) its value,
+    so logs, JSON output and the app compare it with plain strings like ``"right arm"``.
+    """
+
+    RIGHT_ARM = "right arm"
+    LEFT_ARM = "left arm"
+    RIGHT_LEG = "right leg"
+    LEFT_LEG = "left leg"
+
+    @property
+    def is_arm(self) -> bool:
+        return self in (LimbRole.RIGHT_ARM, LimbRole.LEFT_ARM)
+
+    def mirrored(self) -> "LimbRole":
+        """The same limb on the figure's other side."""
+        return _MIRRORED_ROLE[self]
+
+
+_MIRRORED_ROLE = {LimbRole.RIGHT_ARM: LimbRole.LEFT_ARM, LimbRole.LEFT_ARM: LimbRole.RIGHT_ARM,
+                  LimbRole.RIGHT_LEG: LimbRole.LEFT_LEG, LimbRole.LEFT_LEG: LimbRole.RIGHT_LEG}
+#: The arms and the legs, right one first.
+ARMS: tuple[LimbRole, LimbRole] = (LimbRole.RIGHT_ARM, LimbRole.LEFT_ARM)
+LEGS: tuple[LimbRole, LimbRole] = (LimbRole.RIGHT_LEG, LimbRole.LEFT_LEG)
+
+#: The parts of a drawn figure, in the order messages and the canvas guide list them.
+PARTS: tuple[str, ...] = ("head", "torso", *LimbRole)
+
+
+def mirrored_part(part: str) -> str:
+    """A part of :data:`PARTS` on the figure's other side ("head" and "torso" stay)."""
+    return LimbRole(part).mirrored() if part in _LIMB_ROLE_NAMES else part
+
+
+_LIMB_ROLE_NAMES = frozenset(role.value for role in LimbRole)
+
 #: The five strokes of one sketched posture (paper §4.1), in drawing order, and the
 #: limbs each one draws.
-STROKES: tuple[str, ...] = ("torso", "right arm", "left arm", "right leg", "left leg")
+STROKES: tuple[str, ...] = ("torso", *LimbRole)
 STROKE_LIMBS: dict[str, tuple[int, ...]] = {
     "torso": (0, 1, 2),
-    "right arm": (3, 4),
-    "left arm": (5, 6),
-    "right leg": (7, 8),
-    "left leg": (9, 10),
+    LimbRole.RIGHT_ARM: (3, 4),
+    LimbRole.LEFT_ARM: (5, 6),
+    LimbRole.RIGHT_LEG: (7, 8),
+    LimbRole.LEFT_LEG: (9, 10),
 }
 
 #: Joint permutation that swaps the figure's left and right (for mirror-tolerant matching).

@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from sketchmo.core.model.body import JOINT_INDEX, N_JOINTS
+from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
 from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
                                          points_at)
@@ -45,8 +45,8 @@ _NECK_AT_TOP = 0.03
 _NECK_AT_PELVIS = 0.9
 #: Joints of each limb: (corner, far end, root).
 LIMB_JOINTS = {
-    "right arm": ("r_elbow", "r_hand", "neck"), "left arm": ("l_elbow", "l_hand", "neck"),
-    "right leg": ("r_knee", "r_foot", "pelvis"), "left leg": ("l_knee", "l_foot", "pelvis"),
+    LimbRole.RIGHT_ARM: ("r_elbow", "r_hand", "neck"), LimbRole.LEFT_ARM: ("l_elbow", "l_hand", "neck"),
+    LimbRole.RIGHT_LEG: ("r_knee", "r_foot", "pelvis"), LimbRole.LEFT_LEG: ("l_knee", "l_foot", "pelvis"),
 }
 _J = JOINT_INDEX
 
@@ -126,7 +126,7 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
         return False, s, []
     f = s / max(s[-1], 1e-12)
     pts = list(limbs.values())
-    is_arm = ["arm" in r for r in limbs]
+    is_arm = [LimbRole(r).is_arm for r in limbs]
     ends = np.array([[p[0], p[-1]] for p in pts])                    # (L, 2, 2)
     # x and y apart (norms of the (L, 2, m, 2) differences, the same numbers).
     dx = ends[:, :, 0, None] - torso[:, 0]
@@ -179,7 +179,7 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     for role, rev in zip(list(limbs), reverse):
         if rev:
             limbs[role] = limbs[role][::-1].copy()
-    arms = [r for r in ("right arm", "left arm") if r in limbs]
+    arms = [r for r in ARMS if r in limbs]
     if not arms:
         s_neck = float(cfg["neck_fraction"]) * L
         warns.append(f"no arms: the neck is placed at {cfg['neck_fraction']:.0%} of the torso")
@@ -218,7 +218,7 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
 def place_trunk_without_torso(fig: Figure, limbs: dict[str, np.ndarray]) -> None:
     """No trunk drawn: neck and pelvis from where the arms / legs start (orienting each
     pair of limbs so that their starts are closest)."""
-    for a, b in (("right arm", "left arm"), ("right leg", "left leg")):
+    for a, b in (ARMS, LEGS):
         if a in limbs and b in limbs:
             best = min(((np.linalg.norm((limbs[a][-1] if ra else limbs[a][0])
                                         - (limbs[b][-1] if rb else limbs[b][0]))
@@ -228,7 +228,7 @@ def place_trunk_without_torso(fig: Figure, limbs: dict[str, np.ndarray]) -> None
                 limbs[a] = limbs[a][::-1].copy()
             if best[2]:
                 limbs[b] = limbs[b][::-1].copy()
-    for root, roles in (("neck", ("right arm", "left arm")), ("pelvis", ("right leg", "left leg"))):
+    for root, roles in (("neck", ARMS), ("pelvis", LEGS)):
         starts = [limbs[r][0] for r in roles if r in limbs]
         if starts:
             fig.joints[_J[root]] = np.mean(starts, axis=0)

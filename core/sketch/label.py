@@ -33,19 +33,15 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS
+from sketchmo.core.model.body import (JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS, PARTS,
+                                     mirrored_part)
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import Figure, place_joints
 from sketchmo.core.sketch.curves import arc_length
-from sketchmo.core.sketch.messages import (PARTS, attach_warnings, ignored_reason, missing_parts,
-                                           presence)
+from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
-
-
-def _swap_name(name: str) -> str:
-    return name.replace("right", "#").replace("left", "right").replace("#", "left")
 
 
 @dataclass
@@ -134,10 +130,10 @@ class LabelledPosture:
         out.directions = self.directions[MIRROR_LIMBS].copy()
         out.lengths = self.lengths[MIRROR_LIMBS].copy()
         out.present = self.present[MIRROR_LIMBS].copy()
-        out.parts = [[_swap_name(p) for p in ps] for ps in self.parts]
-        out.strokes = {_swap_name(k): v.copy() for k, v in self.strokes.items()}
-        out.corner_found = {_swap_name(k): v for k, v in self.corner_found.items()}
-        out.missing = [_swap_name(m) for m in self.missing]
+        out.parts = [[mirrored_part(p) for p in ps] for ps in self.parts]
+        out.strokes = {mirrored_part(k): v.copy() for k, v in self.strokes.items()}
+        out.corner_found = {mirrored_part(k): v for k, v in self.corner_found.items()}
+        out.missing = [mirrored_part(m) for m in self.missing]
         return out
 
 

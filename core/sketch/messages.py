@@ -11,13 +11,11 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, STROKE_LIMBS
+from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, PARTS, STROKE_LIMBS, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms
 from sketchmo.core.sketch.figure import Figure
 
-#: Part names, in the order messages list them.
-PARTS = ("head", "torso", "right arm", "left arm", "right leg", "left leg")
 #: A ground line: nearly straight (chord / length above this) ...
 _GROUND_STRAIGHT = 0.9
 #: ... nearly level (|dy| below this fraction of |dx|) ...
@@ -89,7 +87,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
         if role == "torso":
             continue
         which = ", ".join(f"stroke {i + 1}" for i in roles_of.get(role, ()))
-        if "arm" in role:
+        if LimbRole(role).is_arm:
             d = float(np.minimum.reduce(norms(torso[:n_upper] - pts[0])))
             where, rule = "torso", "arms start at the torso"
         else:

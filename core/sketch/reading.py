@@ -36,14 +36,13 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import STROKES
+from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norms,
                                          points_at, polyline_lengths,
                                          resample_count_both_ways, segment_d2)
 from sketchmo.core.sketch.priors_table import PRIORS
 
-LIMB_ROLES = ("right arm", "left arm", "right leg", "left leg")
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
 #: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
@@ -831,8 +830,7 @@ def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
         rd.torso, rd.torso_strokes = trunk.pts, trunk.strokes
         rd.head_stroke = trunk.blob.stroke if trunk.blob is not None else None
         rd.torso_split = trunk.split
-    for names, ids, roots in ((("right arm", "left arm"), arms, arm_roots),
-                              (("right leg", "left leg"), legs, leg_roots)):
+    for names, ids, roots in ((ARMS, arms, arm_roots), (LEGS, legs, leg_roots)):
         pairs = sorted(zip(ids, roots), key=lambda t: su.runs[t[0]].key)
         for role, (r, k) in zip(names, pairs):
             run = su.runs[r]
@@ -1003,7 +1001,7 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
         rd.torso, rd.torso_strokes = su.runs[trunk_run].pts, (0,)
-    for slot, (role, r) in enumerate(zip(LIMB_ROLES, used[1:])):
+    for slot, (role, r) in enumerate(zip(LimbRole, used[1:])):
         if r is not None:
             run = su.runs[r]
             rd.limbs[role] = run.pts if pts is None or roots[slot] == 0 else run.pts[::-1]
