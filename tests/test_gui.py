@@ -516,12 +516,13 @@ def test_reading_of_a_partial_figure_and_its_left_right_swap(cmu_bodies):
     from sketchmo.app.gui.reading import read_posture
     from sketchmo.core.config import load_config
     from sketchmo.core.io.strokelog import parse_stroke_log as parse
+    from sketchmo.core.sketch.settings import sketch_settings
     from sketchmo.core.model.body import MIRROR_LIMBS
 
     events = one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0)
     header = json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})
     strokes = parse(header + "\n" + "\n".join(json.dumps(e) for e in events) + "\n").postures[0]
-    sketch_cfg = load_config(None)["sketch"]
+    sketch_cfg = sketch_settings(load_config(None))[0]
     two = read_posture(strokes[:2], sketch_cfg, CANVAS)
     assert two.searchable and not two.complete
     assert two.parts[1] == ["right arm"] and "left leg" in two.missing

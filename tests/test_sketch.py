@@ -12,6 +12,7 @@ from sketchmo.core.sketch.corners import (best_single_corner, bend_angle_deg, fi
 from sketchmo.core.sketch.curves import resample as resample_polyline
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.label import SketchError, label_log, label_posture, sketch_settings
+from sketchmo.core.sketch.settings import default_sketch_settings
 from sketchmo.core.io.strokelog import Stroke, parse_stroke_log
 
 CANVAS = (600, 600)
@@ -175,14 +176,35 @@ def test_accepts_stroke_objects_and_labels_a_whole_log():
     assert isinstance(log.postures[0][0], Stroke)
 
 
+def _with(**changes):
+    """The shipped [sketch] settings with ``changes`` (as a user's config file gives them)."""
+    from sketchmo.core.config import default_config
+    cfg = default_config()
+    cfg["sketch"].update(changes)
+    settings, notes = sketch_settings(cfg)
+    assert notes == []
+    return settings
+
+
 def test_config_overrides_merge_over_the_defaults():
-    assert sketch_settings()["resample_px"] > 0
-    assert sketch_settings({"min_corner_deg": 90.0})["min_corner_deg"] == 90.0
+    assert default_sketch_settings().resample_px > 0
+    assert _with(min_corner_deg=90.0).min_corner_deg == 90.0
     # A threshold above the elbow's bend turns it into the midpoint.
-    lp = label_posture(figure_strokes(), {"min_corner_deg": 120.0}, canvas=CANVAS)
+    lp = label_posture(figure_strokes(), _with(min_corner_deg=120.0), canvas=CANVAS)
     assert not lp.corner_found["right arm"]
-    lp = label_posture(figure_strokes(), {"corner_method": "shortstraw"}, canvas=CANVAS)
+    lp = label_posture(figure_strokes(), _with(corner_method="shortstraw"), canvas=CANVAS)
     assert lp.corner_found["right arm"] and errors(lp)["r_elbow"] < 4
+
+
+def test_bad_settings_take_the_shipped_value_with_a_note():
+    from sketchmo.core.config import default_config
+    cfg = default_config()
+    cfg["sketch"].update(corner_method="magic", resample_px=0.0, attach_sd="wide")
+    settings, notes = sketch_settings(cfg)
+    assert settings == default_sketch_settings()
+    assert len(notes) == 3 and all(n.startswith("[sketch] ") and "\n" not in n for n in notes)
+    with pytest.raises(TypeError):
+        label_posture(figure_strokes(), {"min_corner_deg": 120.0}, canvas=CANVAS)
 
 
 # -- rule-breaking input ------------------------------------------------------------------
@@ -254,7 +276,7 @@ def test_missing_torso_still_matches_the_limbs():
 def test_no_arms_puts_the_neck_at_a_fraction_of_the_torso():
     strokes = figure_strokes()
     lp = label_posture([strokes[0], [], [], strokes[3], strokes[4]],
-                       {"neck_fraction": 0.25}, canvas=CANVAS)
+                       _with(neck_fraction=0.25), canvas=CANVAS)
     assert any("no arms" in m for m in lp.warnings)
     np.testing.assert_allclose(lp.joints_px[J["neck"]], [300, 80 + 0.25 * 220], atol=2)
 
@@ -392,21 +414,21 @@ def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):
 
 def test_cleaning_all_strokes_at_once_equals_one_at_a_time():
     from sketchmo.core.sketch.clean import clean_strokes, smooth_resample, thin
-    cfg = sketch_settings()
+    cfg = default_sketch_settings()
     strokes = figure_strokes(wobble=0.7) + [np.array([[10.0, 10.0], [10.2, 10.1]])]
     cleaned = clean_strokes(strokes, cfg, 5.0, [])
     assert cleaned[-1].is_dot and not any(c.is_dot for c in cleaned[:-1])
     for xy, c in zip(strokes[:-1], cleaned):
-        raw = xy[thin(xy, float(cfg["min_sample_gap_px"]))]
+        raw = xy[thin(xy, cfg.min_sample_gap_px)]
         np.testing.assert_array_equal(c.raw, raw)
-        np.testing.assert_allclose(c.pts, smooth_resample(raw, float(cfg["resample_px"]),
-                                                          int(cfg["smoothing_passes"])),
+        np.testing.assert_allclose(c.pts, smooth_resample(raw, cfg.resample_px,
+                                                          cfg.smoothing_passes),
                                    atol=1e-9)
         assert c.length == pytest.approx(np.linalg.norm(np.diff(c.pts, axis=0), axis=1).sum())
         # The pen's own ends, evenly resampled in between.
         np.testing.assert_array_equal(c.pts[[0, -1]], raw[[0, -1]])
         gaps = np.linalg.norm(np.diff(c.pts, axis=0), axis=1)
-        assert gaps.max() <= float(cfg["resample_px"]) + 1e-9
+        assert gaps.max() <= cfg.resample_px + 1e-9
 
 
 def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
@@ -506,7 +528,7 @@ def test_rule_limb_costs_in_python_floats_equal_the_array_costs():
     from sketchmo.core.sketch.curves import resample_count_both_ways
     from sketchmo.core.sketch.reading import _limb_costs, _limb_costs_as
 
-    cfg = sketch_settings()
+    cfg = default_sketch_settings()
     rng = np.random.default_rng(11)
     for trial in range(20):
         trunk = line((300, 80), (300 + rng.normal(0, 30), 200), (300, 300), wobble=0.7,

@@ -40,7 +40,7 @@ def run_query(args: argparse.Namespace) -> int:
     from sketchmo.core.io.strokelog import read_stroke_log
     from sketchmo.core.library.build import open_library
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
-    from sketchmo.core.sketch.label import label_log
+    from sketchmo.core.sketch.label import label_log, sketch_settings
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
@@ -58,6 +58,9 @@ def run_query(args: argparse.Namespace) -> int:
         error(f"no usable motions in {opened.library_path}")
         return 1
     retriever = Retriever(opened, cfg)
+    label_settings, notes = sketch_settings(cfg)
+    for note in notes:
+        warn(note)
     load_ms = (time.perf_counter() - t0) * 1e3
     status = 0
     several = len(args.log) > 1
@@ -71,7 +74,7 @@ def run_query(args: argparse.Namespace) -> int:
             continue
         for w in log.warnings:
             warn(f"{log_path}: {w}")
-        postures = label_log(log, cfg["sketch"])
+        postures = label_log(log, label_settings)
         t2 = time.perf_counter()
         out_postures, features = [], []
         n_usable = sum(1 for lp in postures if lp.usable)

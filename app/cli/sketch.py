@@ -13,7 +13,7 @@ import argparse
 
 from sketchmo.core.model.body import LIMB_NAMES, STROKE_LIMBS
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.sketch.label import label_log
+from sketchmo.core.sketch.label import label_log, sketch_settings
 from sketchmo.core.io.strokelog import read_stroke_log
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
@@ -51,9 +51,12 @@ def run_sketch(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    settings, notes = sketch_settings(cfg)
+    for note in notes:
+        warn(note)
     try:
         log = read_stroke_log(args.log)
-        postures = label_log(log, cfg.get("sketch"))
+        postures = label_log(log, settings)
     except SketchmoError as exc:
         error(str(exc))
         return 2

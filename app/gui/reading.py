@@ -11,7 +11,7 @@ into the messages under the canvas. Nothing here draws.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -19,6 +19,7 @@ from sketchmo.core.model.body import PARTS
 
 if TYPE_CHECKING:  # the labeller is imported on first use (start-up time)
     from sketchmo.core.sketch.label import LabelledPosture
+    from sketchmo.core.sketch.settings import SketchSettings
 
 #: Limbs (indices into LIMBS) of the trunk: neck-head and the spine's two.
 _TRUNK_LIMBS = (0, 1, 2)
@@ -94,22 +95,22 @@ class Reading:
         return out
 
 
-def read_posture(strokes: Sequence[Any], sketch_cfg: Mapping[str, Any],
+def read_posture(strokes: Sequence[Any], sketch: SketchSettings,
                  canvas: tuple[float, float], swapped: bool = False) -> Reading:
     """Label ``strokes`` (canvas pixels) and describe the reading.
 
     Parameters
     ----------
     strokes : sequence of Stroke
-    sketch_cfg : mapping
-        The ``[sketch]`` table.
+    sketch : SketchSettings
+        The labeller's settings.
     canvas : (w, h)
     swapped : bool
         Exchange the figure's left and right (the user said the reading had them wrong).
     """
     from sketchmo.core.sketch.label import label_posture
 
-    lp = label_posture(strokes, sketch_cfg, canvas=canvas)
+    lp = label_posture(strokes, sketch, canvas=canvas)
     if swapped:
         lp = lp.swapped()
     return Reading(lp, swapped)

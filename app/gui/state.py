@@ -28,6 +28,7 @@ from sketchmo.core.config import default_config
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import EDIT_TYPES, StrokeLogError, StrokeLogWriter
 from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
 
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.jobs import Job, user_data_dir
@@ -249,6 +250,8 @@ class AppState:
     #: Reading and searching after each stroke (ms): the live grid's cost (benchmark).
     stroke_update_ms: list[float] = field(default_factory=list)
     lock: threading.Lock = field(default_factory=threading.Lock)
+    #: The labeller's settings (the ``[sketch]`` table), read once.
+    sketch: SketchSettings = field(default_factory=default_sketch_settings)
 
     @classmethod
     def create(cls, cfg: dict[str, Any], kiosk: bool = False,
@@ -271,6 +274,9 @@ class AppState:
             banner.add(note, "warning")
         w, h = canvas_size or settings.canvas_size
         state = cls(cfg, settings, kiosk, (float(w), float(h)), banner)
+        state.sketch, notes = sketch_settings(cfg)
+        for note in notes:
+            banner.add(note, "warning")
         state.motions.export_name = settings.export_name
         return state
 
@@ -442,7 +448,7 @@ class AppState:
         from sketchmo.core.retrieval.retriever import SketchFeature
 
         t0 = time.perf_counter()
-        reading = read_posture(posture.strokes, self.cfg["sketch"], self.canvas_size,
+        reading = read_posture(posture.strokes, self.sketch, self.canvas_size,
                                swapped=posture.swapped)
         t1 = time.perf_counter()
         candidates: list = []

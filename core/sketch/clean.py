@@ -19,6 +19,7 @@ import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
+from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.curves import lengths_and_resampled, norms, turning_angle_deg
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
@@ -289,7 +290,7 @@ def mark_scribbles(strokes: Sequence[CleanStroke]) -> None:
         st._scribble = flag
 
 
-def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float,
+def clean_strokes(strokes: Sequence[Any], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
     samples.
@@ -300,7 +301,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     Parameters
     ----------
     strokes : sequence of Stroke or array (n, 2)
-    cfg : the ``[sketch]`` settings
+    settings : SketchSettings
     min_len : float
     warns : list of str
         Warnings are appended to it.
@@ -309,7 +310,7 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
     -------
     list of CleanStroke or None, one per stroke
     """
-    gap = float(cfg["min_sample_gap_px"])
+    gap = settings.min_sample_gap_px
     xys = [as_points(stroke) for stroke in strokes]
     with np.errstate(invalid="ignore"):
         # One test for the posture; stroke by stroke only when something is wrong.
@@ -368,8 +369,8 @@ def clean_strokes(strokes: Sequence[Any], cfg: Mapping[str, Any], min_len: float
             first = np.zeros(len(line_ids), dtype=np.intp)
             np.add.accumulate(counts[line_ids][:-1], out=first[1:])
         pts, out_first, lengths = _smooth_resample_many(
-            allxy, first, counts[line_ids], float(cfg["resample_px"]),
-            int(cfg["smoothing_passes"]), seg if len(line_ids) == len(raws) else None)
+            allxy, first, counts[line_ids], settings.resample_px,
+            settings.smoothing_passes, seg if len(line_ids) == len(raws) else None)
         ends = out_first.tolist() + [len(pts)]
         for j, a, b, length in zip(line_ids.tolist(), ends[:-1], ends[1:], lengths.tolist()):
             out[todo[j]] = CleanStroke(todo[j], pts[a:b], length, raws[j])

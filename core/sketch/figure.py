@@ -24,14 +24,11 @@ from typing import Any, Mapping
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
+from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
                                          points_at)
 
-#: Cost (in trunk lengths) of reading a limb against its drawing direction, and of reading
-#: the trunk as drawn pelvis -> head. Small: only ties are decided by drawing direction.
-_REVERSE_LIMB_COST = 0.08
-_REVERSE_TORSO_COST = 0.03
 #: Arms start on this upper fraction of the trunk (by arc length from the head).
 UPPER_TORSO = 0.5
 #: Two arm starts closer than this (trunk lengths) define no line: side views.
@@ -95,15 +92,15 @@ def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarr
     return nearest_on_polyline(np.mean(starts, axis=0), torso)[1]
 
 
-def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
+def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: SketchSettings
                   ) -> tuple[bool, np.ndarray, list[bool]]:
     """Which trunk end is the head, and which limbs to read from their last point.
 
     All limbs decide the trunk together: each limb costs the distance (in trunk lengths)
     from its start to where it belongs -- an arm to the nearest point of the upper trunk
     (:data:`UPPER_TORSO`), a leg to the pelvis end -- its start being whichever end is
-    cheaper, reading it backwards costing :data:`_REVERSE_LIMB_COST` more; the trunk read
-    pelvis -> head costs :data:`_REVERSE_TORSO_COST` more. One table of distances from
+    cheaper, reading it backwards costing ``settings.orient_reverse_limb_cost`` more; the
+    trunk read pelvis -> head costs ``settings.orient_reverse_torso_cost`` more. One table of distances from
     every limb end to every trunk point serves both orientations.
 
     Parameters
@@ -141,12 +138,12 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
         out = []
         for arm, up, pel in zip(is_arm, near_upper, at_pelvis):
             d0, d1 = up if arm else pel
-            out.append((d0 / scale, d1 / scale + _REVERSE_LIMB_COST))
+            out.append((d0 / scale, d1 / scale + settings.orient_reverse_limb_cost))
         return out
 
     total, head_first = [], None
     for last in (False, True):
-        c = _REVERSE_TORSO_COST if last else 0.0
+        c = settings.orient_reverse_torso_cost if last else 0.0
         upper = f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO
         limb_costs = costs(upper, 0 if last else -1)
         for fwd, rev in limb_costs:
@@ -169,10 +166,10 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray]
 
 
 def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
-                cfg: Mapping[str, Any], warns: list[str]) -> None:
+                settings: SketchSettings, warns: list[str]) -> None:
     """Head, neck, spine and pelvis on the trunk; orients ``torso`` and ``limbs`` in place
     (trunk head -> pelvis, limbs trunk -> far end)."""
-    head_last, s_t, reverse = orient_figure(torso, limbs)
+    head_last, s_t, reverse = orient_figure(torso, limbs, settings)
     if head_last:
         torso = torso[::-1].copy()
     L = s_t[-1]
@@ -181,9 +178,9 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
             limbs[role] = limbs[role][::-1].copy()
     arms = [r for r in ARMS if r in limbs]
     if not arms:
-        s_neck = float(cfg["neck_fraction"]) * L
-        warns.append(f"no arms: the neck is placed at {cfg['neck_fraction']:.0%} of the torso")
-    frac = float(cfg["spine_fraction"])
+        s_neck = settings.neck_fraction * L
+        warns.append(f"no arms: the neck is placed at {settings.neck_fraction:.0%} of the torso")
+    frac = settings.spine_fraction
 
     def neck_and_spine(s_neck: float) -> np.ndarray:
         return points_at(torso, s_t, np.array([s_neck, s_neck + frac * (L - s_neck)]))
@@ -275,7 +272,7 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
 
 
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
-                cfg: Mapping[str, Any]) -> None:
+                settings: SketchSettings) -> None:
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
     roles = [r for r in LIMB_JOINTS if r in limbs]
     for role in roles:
@@ -287,20 +284,20 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
         if (math.isfinite(rx) and math.isfinite(ry)     # as norm(): sqrt(x * x + y * y)
                 and math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1)):
             limbs[role] = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
-    method, min_bend = str(cfg["corner_method"]), float(cfg["min_corner_deg"])
+    method, min_bend = settings.corner_method, settings.min_corner_deg
     if method == "polyline":    # all limbs in one go
         corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend)
     else:
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
-                                    window=int(cfg["straw_window"]),
-                                    ratio=float(cfg["straw_ratio"])) for r in roles]
+                                    window=settings.straw_window,
+                                    ratio=settings.straw_ratio) for r in roles]
     bent = [(r, k) for r, k in zip(roles, corners) if k is not None]
     if bent:
         on_raw = corners_on_raw([raws[r] for r, _ in bent],
                                 np.array([limbs[r][k] for r, k in bent]),
                                 np.array([limbs[r][0] for r, _ in bent]),
                                 np.array([limbs[r][-1] for r, _ in bent]),
-                                2.0 * float(cfg["resample_px"]))
+                                2.0 * settings.resample_px)
         for (role, _), at in zip(bent, on_raw):
             fig.joints[_J[LIMB_JOINTS[role][0]]] = at
     for role, k in zip(roles, corners):
@@ -315,7 +312,7 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
 
 
 def place_joints(torso: np.ndarray | None, limbs: dict[str, np.ndarray],
-                 raws: Mapping[str, np.ndarray], cfg: Mapping[str, Any],
+                 raws: Mapping[str, np.ndarray], settings: SketchSettings,
                  warns: list[str]) -> Figure:
     """All joints of a read figure.
 
@@ -331,8 +328,8 @@ def place_joints(torso: np.ndarray | None, limbs: dict[str, np.ndarray],
     fig = Figure(np.full((N_JOINTS, 2), np.nan))
     limbs = dict(limbs)
     if torso is not None:
-        place_trunk(fig, torso, limbs, cfg, warns)
+        place_trunk(fig, torso, limbs, settings, warns)
     else:
         place_trunk_without_torso(fig, limbs)
-    place_limbs(fig, limbs, raws, cfg)
+    place_limbs(fig, limbs, raws, settings)
     return fig

@@ -26,10 +26,9 @@ Coordinates: canvas pixels, origin top-left, y down, unless a name says ``yup``.
 from __future__ import annotations
 
 import copy
-import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -42,6 +41,7 @@ from sketchmo.core.sketch.figure import Figure, place_joints
 from sketchmo.core.sketch.curves import arc_length
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
+from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
 
 
 @dataclass
@@ -137,22 +137,6 @@ class LabelledPosture:
         return out
 
 
-# -- configuration ---------------------------------------------------------------------
-
-@functools.lru_cache(maxsize=1)
-def _default_table() -> tuple[tuple[str, Any], ...]:
-    from sketchmo.core.config import default_config
-    return tuple(default_config().get("sketch", {}).items())
-
-
-def sketch_settings(table: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The ``[sketch]`` settings: the shipped defaults with ``table`` merged over them."""
-    out = dict(_default_table())
-    if table:
-        out.update(table)
-    return out
-
-
 # -- labelling -------------------------------------------------------------------------
 
 def _diagonal(points: Sequence[np.ndarray], finite: bool = False) -> float:
@@ -211,7 +195,7 @@ def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray
             present)
 
 
-def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any] | None = None,
+def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None,
                   *, canvas: tuple[float, float] | None = None) -> LabelledPosture:
     """Label the 12 joints of one sketched posture and compute its LD feature.
 
@@ -220,8 +204,9 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     strokes : sequence of Stroke or array (n, 2)
         The posture's strokes in drawing order (canvas pixels, y down): any number, any
         order, any direction.
-    config_sketch_table : mapping, optional
-        The ``[sketch]`` configuration table (missing keys take the shipped defaults).
+    settings : SketchSettings, optional
+        The ``[sketch]`` settings (:func:`~sketchmo.core.sketch.settings.sketch_settings`);
+        None: the shipped ones.
     canvas : (w, h), optional
         Canvas size in pixels: scales the "too short" threshold and defines the y flip.
         Without it the figure's bounding box is used.
@@ -236,36 +221,40 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     SketchError
         ``strokes`` is not a sequence of point arrays at all.
     """
-    cfg = sketch_settings(config_sketch_table)
+    if settings is None:
+        settings = default_sketch_settings()
+    elif not isinstance(settings, SketchSettings):
+        raise TypeError("settings must be a SketchSettings (see sketch_settings), "
+                        f"not {type(settings).__name__}")
     if isinstance(strokes, (str, bytes)) or not hasattr(strokes, "__len__"):
         raise SketchError("strokes must be a sequence of strokes")
     n = len(strokes)
     raw = [as_points(s) for s in strokes]
     diag = float(np.hypot(*canvas)) if canvas is not None else _diagonal(raw)
     # Never below 2 px: a stroke must have a direction, whatever the canvas.
-    min_len = max(float(cfg["min_stroke_fraction"]) * diag, 2.0)
+    min_len = max(settings.min_stroke_fraction * diag, 2.0)
     warns: list[str] = []
-    cleaned = clean_strokes(raw, cfg, min_len, warns)
+    cleaned = clean_strokes(raw, settings, min_len, warns)
     usable = [c for c in cleaned if c is not None]
     size = max(_diagonal([c.pts for c in usable], finite=True), 1e-6)
-    rd = read_figure(usable, n, cfg, size)[0] if usable else None
+    rd = read_figure(usable, n, settings, size)[0] if usable else None
     if rd is None:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len)
-    fig = place_joints(rd.torso, rd.limbs, rd.raws, cfg, warns)
+    fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
     left_out = [i for i in range(n) if not parts[i] and cleaned[i] is not None]
     fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
                else np.zeros((0, 2)))
-    ignored = {i: ignored_reason(cleaned[i], fig_pts, float(cfg["touch_fraction"]) * size,
+    ignored = {i: ignored_reason(cleaned[i], fig_pts, settings.touch_fraction * size,
                                  min_len, bool(present.all()))
                for i in left_out}
     missing = missing_parts(present, rd.torso is not None)
     msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
-    msgs += warns + attach_warnings(fig, roles_of, cfg)
+    msgs += warns + attach_warnings(fig, roles_of, settings)
     n_present = sum(present.tolist())      # eleven flags: Python, not three numpy calls
     if 0 < n_present < N_LIMBS:
         msgs.append(f"matching on {n_present} of {N_LIMBS} limbs")
@@ -289,17 +278,16 @@ def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
                            missing=list(PARTS))
 
 
-def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = None
-              ) -> list[LabelledPosture]:
+def label_log(log: StrokeLog, settings: SketchSettings | None = None) -> list[LabelledPosture]:
     """Label every posture of a read stroke log (see :func:`label_posture`); a posture the
     user swapped left/right (``swap_sides``) is read swapped, as the GUI showed it."""
     swapped = log.swapped or [False] * len(log.postures)
     out = []
     for strokes, swap in zip(log.postures, swapped):
-        lp = label_posture(strokes, config_sketch_table, canvas=log.canvas)
+        lp = label_posture(strokes, settings, canvas=log.canvas)
         out.append(lp.swapped() if swap else lp)
     return out
 
 
-__all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture",
+__all__ = ["LabelledPosture", "SketchError", "SketchSettings", "label_log", "label_posture",
            "sketch_settings"]

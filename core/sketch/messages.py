@@ -12,6 +12,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, PARTS, STROKE_LIMBS, LimbRole
+from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms
 from sketchmo.core.sketch.figure import Figure
@@ -74,14 +75,14 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
 
 
 def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
-                    cfg: Mapping[str, Any]) -> list[str]:
+                    settings: SketchSettings) -> list[str]:
     """Limbs that start far from the trunk (still labelled)."""
     out: list[str] = []
     torso = fig.strokes.get("torso")
     if torso is None:
         return out
     L = float(np.add.reduce(norms(torso[1:] - torso[:-1])))
-    tol = float(cfg["attach_tolerance"]) * L
+    tol = settings.attach_tolerance * L
     n_upper = max(int(len(torso) * 0.5), 1)
     for role, pts in fig.strokes.items():
         if role == "torso":

@@ -37,6 +37,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
+from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norms,
                                          points_at, polyline_lengths,
@@ -483,7 +484,7 @@ def _trunk_lengths(trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
-                cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+                settings: SketchSettings) -> tuple[np.ndarray, np.ndarray]:
     """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
 
     Parameters
@@ -505,7 +506,7 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     L = L[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
-    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
+    cap, sd = settings.prior_cost_cap, settings.attach_sd
     d_trunk, s_trunk = _nearest_batch(ends.reshape(-1, 2), trunks, sq)
     d_trunk, frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
@@ -514,7 +515,7 @@ def _limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     cos_up = (v[None, ..., 0] * up[:, None, None, 0]
               + v[None, ..., 1] * up[:, None, None, 1]) / vn[None]
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
-    reverse = np.array([0.0, float(cfg["reverse_limb_cost"])])
+    reverse = np.array([0.0, settings.reverse_limb_cost])
     feats = np.empty((5, n_t, n_r, 2))
     feats[0], feats[1], feats[2], feats[3], feats[4] = frac, cos_up, -cos_up, log_len, log_len
     neck_p, cos_arm_p, cos_leg_p, log_arm_p, log_leg_p = prior_costs(_LIMB_PRIORS, feats, cap)
@@ -528,7 +529,7 @@ _PRIOR_FLAT_LIST = _PRIOR_FLAT.tolist()
 
 
 def _limb_costs_as(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
-                   as_arm: Sequence[bool], cfg: Mapping[str, Any]
+                   as_arm: Sequence[bool], settings: SketchSettings
                    ) -> list[list[tuple[float, float]]]:
     """:func:`_limb_costs` of the rule reading: each run only as the part the rule gives
     it (arm or leg), a few trunks, in Python floats.
@@ -558,8 +559,8 @@ def _limb_costs_as(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     log_len = np.log(np.maximum(lengths[None, :] / L_t[:, None], 1e-6)).tolist()  # (T, R)
     d_trunk, s_trunk, L_t = d_trunk.tolist(), s_trunk.tolist(), L_t.tolist()
     ends_l, tips = ends.tolist(), trunks[:, [0, -1]].tolist()
-    cap, sd = float(cfg["prior_cost_cap"]), float(cfg["attach_sd"])
-    reverse = (0.0, float(cfg["reverse_limb_cost"]))
+    cap, sd = settings.prior_cost_cap, settings.attach_sd
+    reverse = (0.0, settings.reverse_limb_cost)
     lo, span, bins, top, offset = (t[:, 0].tolist() for t in _prior_tables(_LIMB_PRIORS))
     table = _PRIOR_FLAT_LIST
 
@@ -684,7 +685,7 @@ def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
 
 
 def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
-            cfg: Mapping[str, Any]) -> list[_Trunk]:
+            settings: SketchSettings) -> list[_Trunk]:
     """Every trunk the reader tries: each run either way, two whole-stroke-end runs joined
     end to end, each with or without a head blob at its top."""
     base: list[_Trunk] = []
@@ -701,9 +702,9 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
 
     pen = [pen_ends(r) for r in runs]
     ends_at = [r for r, pe in zip(runs, pen) if any(pe)]
-    join_cost = float(cfg["join_cost"])
+    join_cost = settings.join_cost
     if not ends_at:
-        return _with_blobs(base, blobs, tol, cfg)
+        return _with_blobs(base, blobs, tol, settings)
     firsts = np.array([r.pts[0] for r in ends_at])
     lasts = np.array([r.pts[-1] for r in ends_at])
     tips = np.stack([firsts, lasts], axis=1)                                 # (E, 2, 2)
@@ -732,16 +733,16 @@ def _trunks(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece],
         pb = b.pts if jb == 0 else b.pts[::-1]
         base.append(_Trunk(np.concatenate([pa, pb]), a.mask | b.mask,
                            a.strokes + b.strokes, join_cost, split=len(pa)))
-    return _with_blobs(base, blobs, tol, cfg)
+    return _with_blobs(base, blobs, tol, settings)
 
 
 def _with_blobs(base: list[_Trunk], blobs: Sequence[Blob], tol: float,
-                cfg: Mapping[str, Any]) -> list[_Trunk]:
+                settings: SketchSettings) -> list[_Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close."""
     out = list(base)
     if not blobs or not base:
         return out
-    sd = float(cfg["attach_sd"])
+    sd = settings.attach_sd
     # Every trunk top against every blob at once; only the close pairs in Python.
     tops = np.array([t.pts[0] for t in base])                                # (B, 2)
     centres = np.array([bl.centre for bl in blobs])                          # (K, 2)
@@ -784,13 +785,13 @@ class _Setup:
     tol: float
 
 
-def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
+def _setup(strokes: Sequence[CleanStroke], settings: SketchSettings, size: float,
            split: bool = True) -> _Setup:
-    tol = float(cfg["touch_fraction"]) * size
+    tol = settings.touch_fraction * size
     if split:
-        blobs, lines = find_blobs(strokes, tol, float(cfg["loop_closure"]))
-        pieces = split_pieces(lines, tol, float(cfg["min_piece_fraction"]) * size,
-                              float(cfg["cusp_deg"]))
+        blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
+        pieces = split_pieces(lines, tol, settings.min_piece_fraction * size,
+                              settings.cusp_deg)
         runs = runs_of(pieces)
     else:
         # Whole strokes, one run each: all the rule's reading needs. Of the head
@@ -811,14 +812,14 @@ def _setup(strokes: Sequence[CleanStroke], cfg: Mapping[str, Any], size: float,
                if runs and split else np.zeros((len(runs), 0, 2)))
     # Ignoring a piece costs a little plus its length (in figure sizes, at most one): a
     # long stroke left out is less likely than a short tick.
-    piece_ignore = np.array([float(cfg["ignore_piece_cost"]) + float(cfg["ignore_length_cost"])
+    piece_ignore = np.array([settings.ignore_piece_cost + settings.ignore_length_cost
                              * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
     each = piece_ignore.tolist()        # a run has 1 to _MAX_RUN pieces: Python floats
     ignore = np.array([sum(each[i] for i in r.pieces) for r in runs])
     for bl in blobs:
         bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
     return _Setup({s.index: s for s in strokes}, blobs, pieces, runs, ends, samples, lengths, ignore,
-                  piece_ignore, float(cfg["ignore_piece_cost"]), tol)
+                  piece_ignore, settings.ignore_piece_cost, tol)
 
 
 def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
@@ -840,7 +841,7 @@ def _assemble(kind: str, cost: float, trunk: _Trunk | None, arms: Sequence[int],
     return rd
 
 
-def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
+def infer_reading(su: _Setup, settings: SketchSettings) -> Reading | None:
     """The most plausible reading of the strokes as a figure (None: nothing to read).
 
     All trunks are scored at once, without the overlap cost; they are then tried cheapest
@@ -851,12 +852,12 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     """
     if not su.runs:
         return None
-    missing = float(cfg["missing_part_cost"])
+    missing = settings.missing_part_cost
     masks = [r.mask for r in su.runs]
     dots = [bl for bl in su.blobs if not bl.mask]
     total_ignore = float(su.piece_ignore.sum()) + su.blob_ignore * len(dots)
-    min_trunk = float(cfg["min_trunk_fraction"]) * float(su.lengths.max())
-    trunks = _trunks(su.runs, su.blobs, su.pieces, su.tol, cfg)
+    min_trunk = settings.min_trunk_fraction * float(su.lengths.max())
+    trunks = _trunks(su.runs, su.blobs, su.pieces, su.tol, settings)
     trunk_len, coarse = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
     long_enough = trunk_len >= min_trunk
     if not long_enough.any():
@@ -865,7 +866,7 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     coarse = coarse[long_enough]
     # Without the overlap cost first (it only adds): a lower bound of every trunk's
     # costs; the overlap is measured only for the few trunks the search tries.
-    arm, leg = _limb_costs(coarse, su.ends, su.lengths, cfg)
+    arm, leg = _limb_costs(coarse, su.ends, su.lengths, settings)
     piece_bits = _bits([t.mask for t in trunks], len(su.pieces))                # (T, P)
     valid = piece_bits @ _bits(masks, len(su.pieces)).T == 0                    # (T, R)
     arm_eff = np.where(valid, arm.min(axis=2) - su.ignore, np.inf)
@@ -873,13 +874,13 @@ def infer_reading(su: _Setup, cfg: Mapping[str, Any]) -> Reading | None:
     base = (np.array([t.cost for t in trunks]) + total_ignore - piece_bits @ su.piece_ignore
             - np.array([su.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
                         for t in trunks])
-            + _fold_cost(coarse, float(cfg["prior_cost_cap"])))
+            + _fold_cost(coarse, settings.prior_cost_cap))
 
     def two_best(eff: np.ndarray) -> np.ndarray:
         e = np.minimum(np.sort(eff, axis=1)[:, :2], missing)
         return e.sum(axis=1) if e.shape[1] == 2 else e.sum(axis=1) + missing
 
-    overlap = float(cfg["overlap_cost"])
+    overlap = settings.overlap_cost
     # (A negative overlap cost would lower each of the four limbs by at most itself.)
     bound = base + two_best(arm_eff) + two_best(leg_eff) + 4.0 * min(overlap, 0.0)
     by_bound = np.argsort(bound).tolist()
@@ -945,14 +946,14 @@ def _bits(masks: Sequence[int], n: int) -> np.ndarray:
                          bitorder="little")[:, :n].astype(np.float64)
 
 
-def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading | None:
+def rule_reading(su: _Setup, n_strokes: int, settings: SketchSettings) -> Reading | None:
     """The rule's reading: stroke i is part :data:`STROKES` [i]; scored like any other."""
     whole = {}
     for i, r in enumerate(su.runs):
         st = su.strokes[r.strokes[0]]
         if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
             whole[r.strokes[0]] = i
-    missing = float(cfg["missing_part_cost"])
+    missing = settings.missing_part_cost
     used = [whole.get(i) for i in range(min(n_strokes, len(STROKES)))]
     used += [None] * (len(STROKES) - len(used))
     ignored = sum(su.piece_ignore[i] for i, p in enumerate(su.pieces) if p.stroke >= len(STROKES))
@@ -971,7 +972,7 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
         costs = _limb_costs_as(resample_count_both_ways(options[0], _TRUNK_POINTS),
                                su.ends[limb_runs], su.lengths[limb_runs],
                                [slot < 2 for slot, r in enumerate(used[1:]) if r is not None],
-                               cfg)
+                               settings)
         of_run = [dict(zip(limb_runs, row)) for row in costs]
     for o, pts in enumerate(options):
         capped[id(pts)] = False
@@ -996,7 +997,7 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     rd.capped = capped[id(pts)]
     # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
     n_missing = sum(r is None for r in used) + (pts is None) * 2
-    rd.sure = c - missing * n_missing <= float(cfg["rule_sure_cost"]) and not rd.capped
+    rd.sure = c - missing * n_missing <= settings.rule_sure_cost and not rd.capped
     if pts is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -1010,7 +1011,7 @@ def rule_reading(su: _Setup, n_strokes: int, cfg: Mapping[str, Any]) -> Reading 
     return rd
 
 
-def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str, Any],
+def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> tuple[Reading | None, Reading | None]:
     """The reading to use and the rule's reading (for messages).
 
@@ -1025,14 +1026,14 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, cfg: Mapping[str
     -------
     chosen, rule : Reading or None
     """
-    whole = _setup(strokes, cfg, size, split=False)
-    rule = rule_reading(whole, n_strokes, cfg)
+    whole = _setup(strokes, settings, size, split=False)
+    rule = rule_reading(whole, n_strokes, settings)
     if rule is not None and (rule.sure or not whole.runs):
         return rule, rule
     # Scribbles are never a part: left out before reading (the messages say why).
-    su = _setup([st for st in strokes if not st.is_scribble], cfg, size)
-    inferred = infer_reading(su, cfg)
-    margin = float(cfg["rule_margin" if rule is None or not rule.capped else "capped_rule_margin"])
+    su = _setup([st for st in strokes if not st.is_scribble], settings, size)
+    inferred = infer_reading(su, settings)
+    margin = settings.capped_rule_margin if rule is not None and rule.capped else settings.rule_margin
     if rule is not None and (inferred is None or rule.cost <= inferred.cost + margin):
         return rule, rule
     return inferred, rule

@@ -54,7 +54,7 @@ from sketchmo.core.library.build import open_library
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, figure_height
 from sketchmo.core.retrieval.candidates import reading, readings
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
-from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.sketch.label import SketchSettings, label_posture, sketch_settings
 from sketchmo.core.testing.drawing_ways import WAYS
 from sketchmo.core.testing.evaluate import same_posture
 from sketchmo.core.testing.simulate import simulate_posture
@@ -66,7 +66,7 @@ TUNING = ("02", "05", "14", "49")
 CANVAS = (600, 600)
 
 
-def draw_and_label(body: np.ndarray, azimuth: float, way, rng, cfg: dict):
+def draw_and_label(body: np.ndarray, azimuth: float, way, rng, sketch: SketchSettings):
     """Simulate, write / read as a stroke log, label: (LabelledPosture, sim, wall seconds,
     CPU seconds)."""
     sim = simulate_posture(body, azimuth, rng, noise=1.0, canvas=CANVAS, way=way)
@@ -74,7 +74,7 @@ def draw_and_label(body: np.ndarray, azimuth: float, way, rng, cfg: dict):
                      + [json.dumps(e) for e in sim.events])
     log = parse_stroke_log(text)
     t, c = time.perf_counter(), time.process_time()
-    lp = label_posture(log.postures[0], cfg["sketch"], canvas=log.canvas)
+    lp = label_posture(log.postures[0], sketch, canvas=log.canvas)
     return lp, sim, time.perf_counter() - t, time.process_time() - c
 
 
@@ -110,7 +110,7 @@ def found(retr: Retriever, feats: list[SketchFeature], truth, motion: str, frame
     return top1, top4
 
 
-def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict,
+def measure_way(name: str, way, trials: list, opened, retr: Retriever, sketch: SketchSettings,
                 seed: int) -> dict:
     rng = np.random.default_rng(seed)
     counts = {"labelled": 0, "warned": 0, "rejected": 0, "rule": 0, "top1": 0, "top4": 0,
@@ -119,7 +119,7 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, cfg: dict
     for motion, frame, az in trials:
         info = opened.index.motions[motion]
         truth = opened.motion_body(info.id)[frame]
-        lp, sim, dt, dc = draw_and_label(truth, az, way, rng, cfg)
+        lp, sim, dt, dc = draw_and_label(truth, az, way, rng, sketch)
         times.append(dt)
         cpu.append(dc)
         kind = ("rejected" if not lp.usable else
@@ -226,7 +226,8 @@ def main() -> None:
         mi = pool[int(rng.integers(len(pool)))]
         n_frames = len(opened.motion_body(opened.index.motions[mi].id))
         trials.append((mi, int(rng.integers(n_frames)), float(rng.uniform(0, 2 * np.pi))))
-    rows = [measure_way(name, way, trials, opened, retr, cfg, args.seed + 1)
+    sketch = sketch_settings(cfg)[0]
+    rows = [measure_way(name, way, trials, opened, retr, sketch, args.seed + 1)
             for name, way in WAYS.items()]
     which = "held-out" if subjects == HELD_OUT else "tuning" if set(subjects) <= set(TUNING) else ""
     text = (f"{len(trials)} postures per way from {which} CMU subjects {', '.join(subjects)}; "

@@ -72,12 +72,23 @@ def make_drawings(per_way: int, seed: int) -> list[dict]:
     return out
 
 
+def _sketch_settings():
+    """The ``[sketch]`` settings as this checkout's labeller takes them: a SketchSettings,
+    or the raw table for a checkout older than it (``--baseline``)."""
+    from sketchmo.core.config import load_config
+    cfg = load_config()
+    try:
+        from sketchmo.core.sketch.settings import sketch_settings
+    except ImportError:
+        return cfg["sketch"]
+    return sketch_settings(cfg)[0]
+
+
 def label_all(drawings: list[dict], repeat: int) -> list[dict]:
     """Label each drawing ``repeat`` times: its output and its fastest wall / CPU time."""
-    from sketchmo.core.config import load_config
     from sketchmo.core.sketch.label import label_posture
 
-    cfg = load_config()["sketch"]
+    cfg = _sketch_settings()
     label_posture(drawings[0]["strokes"], cfg, canvas=CANVAS)     # imports, caches
     out = []
     for d in drawings:
@@ -185,9 +196,8 @@ def main() -> None:
     if args.profile:
         import cProfile
         import pstats
-        from sketchmo.core.config import load_config
         from sketchmo.core.sketch.label import label_posture
-        cfg = load_config()["sketch"]
+        cfg = _sketch_settings()
         sel = [d for d in drawings if d["way"] == args.profile] or sys.exit(f"no way {args.profile!r}")
         label_posture(sel[0]["strokes"], cfg, canvas=CANVAS)
         prof = cProfile.Profile()

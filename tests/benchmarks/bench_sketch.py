@@ -20,6 +20,7 @@ Run by hand::
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import tempfile
 import time
@@ -31,6 +32,7 @@ from sketchmo.core.model.body import figure_height
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.testing.simulate import example_postures, write_simulated_log
 from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.sketch.settings import default_sketch_settings
 from sketchmo.core.io.strokelog import read_stroke_log
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
@@ -72,9 +74,10 @@ def measure(postures: np.ndarray, noise: float, cfg: dict, seed: int, tmp: Path,
     log = read_stroke_log(log_path)
     assert len(log.postures) == len(sims), (len(log.postures), len(sims))
     jerr, derr, derr_true, missing, times = [], [], [], [], []
+    settings = dataclasses.replace(default_sketch_settings(), **cfg)
     for strokes, sim in zip(log.postures, sims):
         t = time.perf_counter()
-        lp = label_posture(strokes, cfg, canvas=log.canvas)
+        lp = label_posture(strokes, settings, canvas=log.canvas)
         times.append(time.perf_counter() - t)
         h = float(figure_height(sim.joints_px))
         jerr.extend(np.linalg.norm(lp.joints_px - sim.joints_px, axis=1) / h * 100.0)

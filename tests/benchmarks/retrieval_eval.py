@@ -14,7 +14,7 @@ from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.testing.simulate import simulate_posture
-from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.sketch.label import label_posture, sketch_settings
 from sketchmo.core.io.strokelog import parse_stroke_log
 
 CANVAS = (600, 600)
@@ -26,9 +26,10 @@ def sketch_of(body: np.ndarray, azimuth: float, rng, noise: float, cfg: dict) ->
     sim = simulate_posture(np.asarray(body, float), azimuth, rng, noise=noise, canvas=CANVAS)
     text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
                      + [json.dumps(e) for e in sim.events])
+    settings = sketch_settings(cfg)[0]
     t = time.perf_counter()
     log = parse_stroke_log(text)
-    lp = label_posture(log.postures[0], cfg["sketch"], canvas=log.canvas)
+    lp = label_posture(log.postures[0], settings, canvas=log.canvas)
     return SketchFeature.from_labelled(lp), time.perf_counter() - t
 
 

@@ -1,0 +1,82 @@
+"""The labeller's settings: the ``[sketch]`` table of config/default.toml, read once.
+
+What each value means, and why it has its value, is said in config/default.toml (the
+defaults live only there); here are their types and the ranges they may take.
+"""
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from sketchmo.core.config import default_config, limits, read_settings
+
+__all__ = ["SketchSettings", "default_sketch_settings", "sketch_settings"]
+
+#: Costs are sums of squared distances and -log p terms of a few units each.
+_COST = limits(0.0, 1000.0)
+_FRACTION = limits(0.0, 1.0)
+_DEGREES = limits(0.0, 180.0)
+
+
+@dataclass(frozen=True)
+class SketchSettings:
+    """The ``[sketch]`` settings; see config/default.toml for what each one means.
+
+    Build with :func:`sketch_settings` (from a whole configuration) or
+    :func:`default_sketch_settings` (the shipped values).
+    """
+
+    # -- cleaning a stroke (clean.py) --
+    resample_px: float = field(metadata=limits(0.1, 100.0))
+    smoothing_passes: int = field(metadata=limits(0, 100))
+    min_sample_gap_px: float = field(metadata=limits(0.0, 100.0))
+    min_stroke_fraction: float = field(metadata=_FRACTION)
+    # -- elbows and knees (corners.py) --
+    corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
+    straw_window: int = field(metadata=limits(1, 50))
+    straw_ratio: float = field(metadata=limits(0.01, 1.0))
+    min_corner_deg: float = field(metadata=_DEGREES)
+    # -- joints on the trunk (figure.py) --
+    spine_fraction: float = field(metadata=_FRACTION)
+    neck_fraction: float = field(metadata=_FRACTION)
+    attach_tolerance: float = field(metadata=limits(0.0, 10.0))
+    orient_reverse_limb_cost: float = field(metadata=limits(0.0, 10.0))
+    orient_reverse_torso_cost: float = field(metadata=limits(0.0, 10.0))
+    # -- reading the figure (pieces.py, scoring.py, reading.py) --
+    touch_fraction: float = field(metadata=_FRACTION)
+    min_piece_fraction: float = field(metadata=_FRACTION)
+    cusp_deg: float = field(metadata=_DEGREES)
+    loop_closure: float = field(metadata=_FRACTION)
+    attach_sd: float = field(metadata=limits(0.001, 10.0))
+    prior_cost_cap: float = field(metadata=_COST)
+    reverse_limb_cost: float = field(metadata=_COST)
+    missing_part_cost: float = field(metadata=_COST)
+    ignore_piece_cost: float = field(metadata=_COST)
+    ignore_length_cost: float = field(metadata=_COST)
+    join_cost: float = field(metadata=_COST)
+    min_trunk_fraction: float = field(metadata=_FRACTION)
+    # Never negative: the search's lower bounds leave the overlap cost out.
+    overlap_cost: float = field(metadata=_COST)
+    rule_margin: float = field(metadata=_COST)
+    rule_sure_cost: float = field(metadata=_COST)
+    capped_rule_margin: float = field(metadata=_COST)
+
+
+def sketch_settings(cfg: Mapping[str, Any]) -> tuple[SketchSettings, list[str]]:
+    """The ``[sketch]`` table of a whole configuration (as
+    :func:`sketchmo.core.config.load_config` returns it).
+
+    Returns
+    -------
+    settings : SketchSettings
+    notes : list of str
+        One line per value that was not valid and was replaced by the shipped default.
+    """
+    return read_settings(SketchSettings, cfg, "sketch")
+
+
+@functools.lru_cache(maxsize=1)
+def default_sketch_settings() -> SketchSettings:
+    """The shipped ``[sketch]`` settings."""
+    return sketch_settings(default_config())[0]
