@@ -412,18 +412,19 @@ def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):
     np.testing.assert_array_equal(thin(xy, gap), _thin_one_by_one(xy, gap))
 
 
-def test_cleaning_all_strokes_at_once_equals_one_at_a_time():
-    from sketchmo.core.sketch.clean import clean_strokes, smooth_resample, thin
-    cfg = default_sketch_settings()
+@pytest.mark.parametrize("passes", [0, 2])
+def test_cleaned_strokes_are_thinned_then_resampled_evenly(passes):
+    from sketchmo.core.sketch.clean import MAX_POINTS, clean_strokes, smooth, thin
+    from sketchmo.core.sketch.curves import resample
+    cfg = _with(smoothing_passes=passes)
     strokes = figure_strokes(wobble=0.7) + [np.array([[10.0, 10.0], [10.2, 10.1]])]
     cleaned = clean_strokes(strokes, cfg, 5.0, [])
     assert cleaned[-1].is_dot and not any(c.is_dot for c in cleaned[:-1])
     for xy, c in zip(strokes[:-1], cleaned):
         raw = xy[thin(xy, cfg.min_sample_gap_px)]
         np.testing.assert_array_equal(c.raw, raw)
-        np.testing.assert_allclose(c.pts, smooth_resample(raw, cfg.resample_px,
-                                                          cfg.smoothing_passes),
-                                   atol=1e-9)
+        np.testing.assert_allclose(c.pts, resample(smooth(raw, passes), cfg.resample_px,
+                                                   MAX_POINTS), atol=1e-9)
         assert c.length == pytest.approx(np.linalg.norm(np.diff(c.pts, axis=0), axis=1).sum())
         # The pen's own ends, evenly resampled in between.
         np.testing.assert_array_equal(c.pts[[0, -1]], raw[[0, -1]])

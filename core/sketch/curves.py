@@ -7,6 +7,7 @@ way. All points are 2D, shape (n, 2); lengths are in the points' units.
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
@@ -16,6 +17,13 @@ def norms(v: np.ndarray) -> np.ndarray:
     without its per-call overhead (the labeller calls it thousands of times a posture)."""
     x, y = v[..., 0], v[..., 1]
     return np.sqrt(x * x + y * y)
+
+
+def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:
+    """Where each of several arrays laid end to end starts: 0, then the running total of
+    ``counts`` (the lengths), shape (len(counts),), int."""
+    counts = np.asarray(counts, dtype=np.intp)
+    return np.concatenate([[0], np.cumsum(counts[:-1])]).astype(np.intp)
 
 
 def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray,
@@ -89,6 +97,11 @@ def arc_length(points: np.ndarray) -> np.ndarray:
     return out
 
 
+def polyline_length(points: np.ndarray) -> float:
+    """Arc length of a polyline, shape (n, 2), n >= 1."""
+    return float(norms(points[1:] - points[:-1]).sum())
+
+
 def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) -> np.ndarray:
     """Points of a polyline at given arc lengths (linear between vertices, clamped).
 
@@ -141,6 +154,52 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
     return points_at(points, s, linspace_to(total, m))
+
+
+def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
+                  ) -> tuple[list[np.ndarray], np.ndarray]:
+    """:func:`resample` of many polylines at once, each from its first point to its last
+    exactly, and the arc length of each result.
+
+    The polylines are laid end to end on one arc-length axis, each starting one unit
+    after the previous ends (as in :func:`lengths_and_resampled`), so that one cumulative
+    sum and one interpolation per coordinate serve all of them (equal to resampling each
+    alone to ~1e-11 px).
+
+    Parameters
+    ----------
+    polys : sequence of arrays, shape (n_i, 2), n_i >= 2, of positive length
+    spacing : float, > 0
+    max_points : int, >= 2
+
+    Returns
+    -------
+    resampled : list of arrays, shape (m_i, 2), 2 <= m_i <= max_points
+    lengths : array, shape (len(polys),)
+    """
+    counts = np.array([len(p) for p in polys])
+    first = offsets(counts)
+    last = first + counts - 1
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 1.0                      # the gap before each polyline
+    along = np.cumsum(step)
+    total = along[last] - along[first]
+    m = np.clip(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2, max_points)
+    out_first = offsets(m)
+    out_last = out_first + m - 1
+    owner = np.repeat(np.arange(len(polys)), m)          # the polyline of each new point
+    k = np.arange(len(owner)) - out_first[owner]         # and its index along it
+    targets = along[first][owner] + k * (total / (m - 1))[owner]
+    targets[out_last] = along[last]
+    out = np.empty((len(targets), 2))
+    out[:, 0] = np.interp(targets, along, pts[:, 0])
+    out[:, 1] = np.interp(targets, along, pts[:, 1])
+    out[out_first], out[out_last] = pts[first], pts[last]
+    gaps = norms(out[1:] - out[:-1])                     # gaps[j]: out[j] -> out[j + 1]
+    lengths = np.array([gaps[a:b].sum() for a, b in zip(out_first.tolist(), out_last.tolist())])
+    return np.split(out, out_first[1:]), lengths
 
 
 def resample_count(points: np.ndarray, n: int) -> np.ndarray:
