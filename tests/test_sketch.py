@@ -378,7 +378,7 @@ def test_any_scribble_labels_without_raising(strokes):
     assert all(isinstance(m, str) and "\n" not in m for m in lp.warnings)
 
 
-# -- the batched cleaning and corner finding agree with the one-stroke definitions ------
+# -- cleaning and corner finding agree with their definitions -------------------------
 
 def _thin_one_by_one(xy: np.ndarray, gap: float) -> np.ndarray:
     """thin() as specified: each sample against the last kept one; the end replaces the
@@ -432,7 +432,9 @@ def test_cleaned_strokes_are_thinned_then_resampled_evenly(passes):
         assert gaps.max() <= cfg.resample_px + 1e-9
 
 
-def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
+def test_limb_corners_are_the_best_fitting_corner_of_all():
+    """The limbs' corners (a long limb searched coarse to fine) are the best-fitting
+    start-corner-end polyline over every interior point, where it bends enough."""
     from sketchmo.core.sketch.corners import find_limb_corners
     rng = np.random.default_rng(5)
     limbs = []
@@ -444,11 +446,15 @@ def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
         limbs.append(line((0, 0), corner, end, step=4.0, wobble=rng.uniform(0, 1.5),
                           seed=n_limb))
     limbs += [limbs[0][:2], limbs[1][:3]]              # too short / one interior point
-    one_by_one = [find_limb_corner(p, method="polyline", min_bend_deg=15.0) for p in limbs]
-    for start in range(0, len(limbs), 4):               # in postures of four limbs
-        assert (find_limb_corners(limbs[start:start + 4], min_bend_deg=15.0)
-                == one_by_one[start:start + 4])
-    assert sum(k is not None for k in one_by_one) > 20
+    every_point = []
+    for p in limbs:
+        k = best_single_corner(p)
+        every_point.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= 15.0
+                           else None)
+    assert find_limb_corners(limbs, min_bend_deg=15.0) == every_point
+    assert [find_limb_corner(p, method="polyline", min_bend_deg=15.0) for p in limbs] == every_point
+    assert sum(k is not None for k in every_point) > 20
+    assert max(len(p) for p in limbs) > 40              # some searched coarse to fine
 
 
 def test_labelling_needs_no_scipy():

@@ -22,6 +22,9 @@ import numpy as np
 
 from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline, segment_d2
 
+__all__ = ["bend_angle_deg", "best_single_corner", "find_limb_corner", "find_limb_corners",
+           "polyline_residuals", "shortstraw"]
+
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:
     return float(norms(np.diff(points[a:b + 1], axis=0)).sum())
@@ -80,8 +83,15 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
         else:
             i += 1
     corners.append(n - 1)
+    _split_curved_runs(pts, straws, corners, window, line_threshold)
+    _merge_collinear(pts, corners, line_threshold)
+    return pts, np.asarray(corners, dtype=np.intp)
 
-    # Top-down pass: a run between corners that is not a line hides a corner.
+
+def _split_curved_runs(pts: np.ndarray, straws: np.ndarray, corners: list[int], window: int,
+                       line_threshold: float) -> None:
+    """ShortStraw's top-down pass: a run between corners that is not a line hides a
+    corner, at the shortest straw of its middle half (``corners`` grows in place)."""
     k = 1
     while k < len(corners):
         a, b = corners[k - 1], corners[k]
@@ -94,35 +104,42 @@ def shortstraw(points: np.ndarray, window: int = 3, ratio: float = 0.95,
                     corners.insert(k, c)
                     continue
         k += 1
-    # Collinearity pass: drop a corner whose neighbours are joined by a line.
+
+
+def _merge_collinear(pts: np.ndarray, corners: list[int], line_threshold: float) -> None:
+    """ShortStraw's collinearity pass: drop a corner whose neighbours are joined by a line
+    (``corners`` shrinks in place)."""
     k = 1
     while k < len(corners) - 1:
         if _is_line(pts, corners[k - 1], corners[k + 1], line_threshold):
             corners.pop(k)
         else:
             k += 1
-    return pts, np.asarray(corners, dtype=np.intp)
 
 
-def polyline_residuals(points: np.ndarray) -> np.ndarray:
+def polyline_residuals(points: np.ndarray, corners: np.ndarray | None = None) -> np.ndarray:
     """Squared-distance residual of each two-segment fit start → points[k] → end.
 
     Parameters
     ----------
     points : array, shape (n, 2)
+    corners : array of int, shape (K,), optional
+        The interior indices k to fit (default: all of them).
 
     Returns
     -------
-    array, shape (n,)
+    array, shape (n,), or (K,) for given ``corners``
         ``r[k]`` = summed squared distance of points 0..k to the segment p0-pk and of
         points k..n-1 to the segment pk-p_{n-1}; ``inf`` at both ends.
     """
     p = np.asarray(points, dtype=np.float64)
     n = len(p)
-    res = np.full(n, np.inf)
-    if n < 3:
+    if corners is None:
+        res = np.full(n, np.inf)
+        if n >= 3:
+            res[1:-1] = polyline_residuals(p, np.arange(1, n - 1))
         return res
-    k = np.arange(1, n - 1)
+    k = np.asarray(corners, dtype=np.intp)
     px, py = p[None, :, 0], p[None, :, 1]                       # (1, n)
     cx, cy = p[k, 0, None], p[k, 1, None]                       # (K, 1) the corners
     # Each point against the one segment it belongs to: points 0..k to p0-pk, the rest to
@@ -131,9 +148,7 @@ def polyline_residuals(points: np.ndarray) -> np.ndarray:
     on_first = np.arange(n)[None, :] <= k[:, None]              # (K, n)
     ax, ay = np.where(on_first, p[0, 0], cx), np.where(on_first, p[0, 1], cy)
     dx, dy = np.where(on_first, cx, p[-1, 0]) - ax, np.where(on_first, cy, p[-1, 1]) - ay
-    d2 = segment_d2(px - ax, py - ay, dx, dy)[0]
-    res[k] = d2.sum(axis=1)
-    return res
+    return segment_d2(px - ax, py - ay, dx, dy)[0].sum(axis=1)
 
 
 def best_single_corner(points: np.ndarray) -> int | None:
@@ -156,18 +171,12 @@ def best_single_corner(points: np.ndarray) -> int | None:
 
 def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
-    # Python floats: three points are not worth numpy's per-call overhead.
-    (ax, ay), (bx, by), (cx, cy) = (np.asarray(q, dtype=np.float64).tolist() for q in (a, b, c))
-    return _bend_deg(ax, ay, bx, by, cx, cy)
-
-
-def _bend_deg(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> float:
-    """:func:`bend_angle_deg` of three points given as coordinates."""
-    ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
-    nu, nv = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
+    u = np.asarray(b, dtype=np.float64) - a
+    v = np.asarray(c, dtype=np.float64) - b
+    nu, nv = norm(u), norm(v)
     if nu < 1e-12 or nv < 1e-12:
         return 0.0
-    cos = min(max((ux * vx + uy * vy) / (nu * nv), -1.0), 1.0)
+    cos = min(max(float(u[0] * v[0] + u[1] * v[1]) / (nu * nv), -1.0), 1.0)
     return math.degrees(math.acos(cos))
 
 
@@ -223,67 +232,25 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     return k
 
 
-def _candidate_rows(cands: list[range]) -> np.ndarray:
-    """Candidate indices of several polylines as one array, shape (L, K), a row padded
-    by repeating its last candidate (which then never is the first of the least)."""
-    k_max = max(len(c) for c in cands)
-    return np.array([list(c) + [c[-1]] * (k_max - len(c)) for c in cands], dtype=np.intp)
-
-
-def _best_corners(pad: np.ndarray, last: np.ndarray, k: np.ndarray) -> list[int]:
-    """Of each polyline's candidate corners (increasing interior indices), the one of least
-    :func:`polyline_residuals` (the first of equal ones): several polylines in one padded
-    computation instead of one per polyline.
-
-    Parameters
-    ----------
-    pad : array, shape (L, N, 2)
-        The polylines, each padded to N = its longest by repeating its last point.
-    last : array of int, shape (L,)
-        Each one's last index (N - 1 for the longest).
-    k : array of int, shape (L, K)
-        Their candidates (:func:`_candidate_rows`).
-
-    Returns
-    -------
-    list of int, one per polyline
-    """
-    n_max = pad.shape[1]
-    rows = np.arange(len(pad))[:, None]
-    at_k, end = pad[rows, k], pad[rows[:, 0], last]                   # (L, K, 2), (L, 2)
-    cx, cy = at_k[..., 0], at_k[..., 1]                              # (L, K)
-    sx, sy = pad[:, :1, 0], pad[:, :1, 1]                            # (L, 1)
-    ex, ey = end[:, :1], end[:, 1:]
-    px, py = pad[:, None, :, 0], pad[:, None, :, 1]                 # (L, 1, N)
-    # Points 0..k of a candidate's row take the segment p0-pk, the others pk-p_{n-1}: a
-    # row is two runs of one value each, laid down by repeat (np.where with a mask
-    # costs three times as much on these shapes; the numbers are the same). All five
-    # values a point needs -- its segment's start x, y, its vector x, y and squared
-    # length -- in one array, so that one repeat lays them all down.
-    runs = np.empty(k.shape + (2,), dtype=np.intp)
-    runs[..., 0] = k + 1
-    runs[..., 1] = n_max - 1 - k
-    seg = np.empty((5,) + k.shape + (2,))                             # (5, L, K, 2)
-    seg[0, ..., 0], seg[0, ..., 1] = sx, cx
-    seg[1, ..., 0], seg[1, ..., 1] = sy, cy
-    seg[2, ..., 0], seg[2, ..., 1] = cx - sx, ex - cx
-    seg[3, ..., 0], seg[3, ..., 1] = cy - sy, ey - cy
-    np.maximum(seg[2] * seg[2] + seg[3] * seg[3], 1e-12, out=seg[4])
-    ax, ay, dx, dy, dd = seg.reshape(5, -1).repeat(runs.ravel(), axis=1).reshape(
-        (5,) + k.shape + (n_max,))                                    # each (L, K, N)
-    d2 = segment_d2(px - ax, py - ay, dx, dy, dd)[0]
-    # The padding (copies of the last point, on the second segment, whose end it is) is
-    # exactly 0 from it (u = dd / dd = 1) unless that segment is shorter than 1e-6 px.
-    if np.logical_or.reduce(seg[4, ..., 1] <= 1e-12, axis=None):
-        d2 *= np.arange(n_max)[None, None, :] <= last[:, None, None]
-    # A row's padding repeats its last candidate (the same residual): never the first
-    # of the least.
-    return k[rows[:, 0], np.add.reduce(d2, axis=2).argmin(axis=1)].tolist()
+def _best_corner(points: np.ndarray, coarse: int) -> int:
+    """The interior index of least :func:`polyline_residuals` (the first of equal ones)
+    of a polyline of at least 3 points; one of more than ``coarse + 8`` points is searched
+    on every ``ceil(n / coarse)``-th point first, then on every point within that stride
+    of the best."""
+    n = len(points)
+    if n <= coarse + 8:
+        candidates = np.arange(1, n - 1)
+    else:
+        stride = math.ceil(n / coarse)
+        candidates = np.arange(stride, n - 1, stride)
+        best = int(candidates[polyline_residuals(points, candidates).argmin()])
+        candidates = np.arange(max(1, best - stride), min(n - 1, best + stride + 1))
+    return int(candidates[polyline_residuals(points, candidates).argmin()])
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
                       coarse: int = 32) -> list[int | None]:
-    """:func:`find_limb_corner` (method "polyline") of several limbs at once.
+    """:func:`find_limb_corner` (method "polyline") of several limbs.
 
     Parameters
     ----------
@@ -301,33 +268,10 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     list of int or None
         Index into each limb; None if it is straight or has fewer than 3 points.
     """
-    out: list[int | None] = [None] * len(limbs)
-    todo = [i for i, p in enumerate(limbs) if len(p) >= 3]
-    if not todo:
-        return out
-    polys = [np.asarray(limbs[i], dtype=np.float64) for i in todo]
-    n_of = [len(p) for p in polys]
-    # The limbs padded once for both passes (each by repeating its last point).
-    pad = np.empty((len(polys), max(n_of), 2))
-    for i, p in enumerate(polys):
-        pad[i, :len(p)] = p
-        pad[i, len(p):] = p[-1]
-    last = np.array(n_of) - 1
-    # First pass: every interior point of a short limb, a strided few of a long one.
-    strides = [math.ceil(n / coarse) if n > coarse + 8 else 0 for n in n_of]
-    best = _best_corners(pad, last, _candidate_rows(
-        [range(st, n - 1, st) if st else range(1, n - 1) for n, st in zip(n_of, strides)]))
-    # Second pass, long limbs only: every point within a stride of the coarse best.
-    fine = [i for i, st in enumerate(strides) if st]
-    if fine:
-        near = [range(max(1, best[i] - strides[i]), min(n_of[i] - 1, best[i] + strides[i] + 1))
-                for i in fine]
-        # The fine limbs' rows, as long as the longest of them (as if padded alone).
-        sub = pad[fine, :max(n_of[i] for i in fine)]
-        for i, k in zip(fine, _best_corners(sub, last[fine], _candidate_rows(near))):
-            best[i] = k
-    for i, p, k in zip(todo, polys, best):
-        (ax, ay), (bx, by), (cx, cy) = p[[0, k, len(p) - 1]].tolist()
-        if _bend_deg(ax, ay, bx, by, cx, cy) >= min_bend_deg:
-            out[i] = k
+    out: list[int | None] = []
+    for limb in limbs:
+        p = np.asarray(limb, dtype=np.float64)
+        k = _best_corner(p, coarse) if len(p) >= 3 else None
+        out.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg
+                   else None)
     return out

@@ -17,17 +17,19 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
-from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
                                          points_at)
+from sketchmo.core.sketch.settings import SketchSettings
+
+__all__ = ["LIMB_JOINTS", "UPPER_TORSO", "Figure", "corners_on_raw", "orient_figure",
+           "place_joints", "place_limbs", "place_trunk", "place_trunk_without_torso"]
 
 #: Arms start on this upper fraction of the trunk (by arc length from the head).
 UPPER_TORSO = 0.5
@@ -64,7 +66,7 @@ def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray, s: np.ndarr
                     lo: float, hi: float) -> np.ndarray:
     """Arc lengths where the polyline ``pts`` (cumulative arc length ``s``) crosses the
     line p0 + v (p1 - p0), v in [lo, hi]."""
-    (ox, oy), (r1, r2) = p0.tolist(), (p1 - p0).tolist()
+    (ox, oy), (r1, r2) = p0, p1 - p0
     ex, ey = pts[1:, 0] - pts[:-1, 0], pts[1:, 1] - pts[:-1, 1]
     wx, wy = pts[:-1, 0] - ox, pts[:-1, 1] - oy
     den = r1 * ey - r2 * ex
@@ -122,47 +124,29 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
     if not limbs:
         return False, s, []
     f = s / max(s[-1], 1e-12)
-    pts = list(limbs.values())
-    is_arm = [LimbRole(r).is_arm for r in limbs]
-    ends = np.array([[p[0], p[-1]] for p in pts])                    # (L, 2, 2)
-    # x and y apart (norms of the (L, 2, m, 2) differences, the same numbers).
-    dx = ends[:, :, 0, None] - torso[:, 0]
-    dy = ends[:, :, 1, None] - torso[:, 1]
-    dist = np.sqrt(dx * dx + dy * dy)                                 # (L, 2, m)
-    inf = np.inf
+    is_arm = np.array([LimbRole(r).is_arm for r in limbs])
+    ends = np.array([[p[0], p[-1]] for p in limbs.values()])             # (L, 2, 2)
+    dist = norms(ends[:, :, None, :] - torso[None, None])                # (L, 2, m)
 
-    def costs(upper: np.ndarray, pelvis: int) -> list[tuple[float, float]]:
-        """(forwards, reversed) cost of each limb."""
-        near_upper = np.minimum.reduce(np.where(upper, dist, inf), axis=2).tolist()
-        at_pelvis = dist[:, :, pelvis].tolist()
-        out = []
-        for arm, up, pel in zip(is_arm, near_upper, at_pelvis):
-            d0, d1 = up if arm else pel
-            out.append((d0 / scale, d1 / scale + settings.orient_reverse_limb_cost))
-        return out
+    def limb_costs(upper: np.ndarray, pelvis: int) -> np.ndarray:
+        """(forwards, reversed) cost of each limb, shape (L, 2)."""
+        near_upper = np.where(upper, dist, np.inf).min(axis=2)
+        costs = np.where(is_arm[:, None], near_upper, dist[:, :, pelvis]) / scale
+        costs[:, 1] += settings.orient_reverse_limb_cost
+        return costs
 
-    total, head_first = [], None
+    total = []
     for last in (False, True):
-        c = settings.orient_reverse_torso_cost if last else 0.0
         upper = f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO
-        limb_costs = costs(upper, 0 if last else -1)
-        for fwd, rev in limb_costs:
-            c += fwd if fwd <= rev else rev
-        total.append(c)
-        if not last:
-            head_first = (upper, limb_costs)
-    head_last = total[1] < total[0]
+        torso_cost = settings.orient_reverse_torso_cost if last else 0.0
+        total.append(torso_cost + limb_costs(upper, 0 if last else -1).min(axis=1).sum())
+    head_last = bool(total[1] < total[0])
     if head_last:
         torso = torso[::-1]
         dist = dist[:, :, ::-1]
         s = arc_length(torso)
-    upper = s <= UPPER_TORSO * s[-1]
-    # Read head first, the limbs' costs are those measured already unless rounding moved
-    # a trunk point across the upper-trunk bound.
-    limb_costs = (head_first[1] if not head_last and (upper == head_first[0]).all()
-                  else costs(upper, -1))
-    reverse = [not fwd <= rev for fwd, rev in limb_costs]
-    return head_last, s, reverse
+    costs = limb_costs(s <= UPPER_TORSO * s[-1], -1)
+    return head_last, s, (costs[:, 0] > costs[:, 1]).tolist()
 
 
 def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
@@ -190,13 +174,10 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     for _ in range(2 if arms else 0):
         s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t)
         neck_spine = neck_and_spine(s_neck)
-        nx, ny = neck_spine[0].tolist()
         flipped = False
         for r in arms:
-            # Python floats, as norm(): sqrt(x * x + y * y).
-            (x0, y0), (x1, y1) = limbs[r][0].tolist(), limbs[r][-1].tolist()
-            x0, y0, x1, y1 = x0 - nx, y0 - ny, x1 - nx, y1 - ny
-            if math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1):
+            to_start, to_end = norms(limbs[r][[0, -1]] - neck_spine[0])
+            if to_start > to_end:
                 limbs[r] = limbs[r][::-1].copy()
                 flipped = True
         if not flipped:
@@ -236,7 +217,6 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     """Put corners found on the resampled strokes onto the pen's own samples: among the
     raw samples within ``radius`` of a corner, the one farthest from the chord start-end
     (the corner vertex of a start-corner-end polyline; resampling cuts it by a few px).
-    All limbs in one pass over their samples laid end to end.
 
     Parameters
     ----------
@@ -249,25 +229,17 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     array, shape (L, 2)
         The corner itself where no sample is that close or the chord has no length.
     """
-    counts = [len(r) for r in raws]
-    every = np.concatenate(raws)
-    chord = ends - starts
-    cn = np.sqrt(chord[:, 0] * chord[:, 0] + chord[:, 1] * chord[:, 1])
-    # Each limb's corner, start, chord and chord length laid down for its samples by one
-    # repeat (instead of one gather per column).
-    per_limb = np.empty((len(raws), 7))
-    per_limb[:, 0:2], per_limb[:, 2:4], per_limb[:, 4:6] = corners, starts, chord
-    per_limb[:, 6] = np.maximum(cn, 1e-9)
-    cx, cy, sx, sy, chx, chy, cn_safe = per_limb.repeat(counts, axis=0).T
-    ex, ey = every[:, 0] - cx, every[:, 1] - cy
-    dist = np.abs((every[:, 0] - sx) * chy - (every[:, 1] - sy) * chx) / cn_safe
-    dist[ex * ex + ey * ey > radius * radius] = -1.0        # not near: never chosen
     out = corners.copy()
-    first = np.concatenate([[0], np.add.accumulate(counts)[:-1]]).astype(np.intp)
-    best = np.maximum.reduceat(dist, first) if len(every) else np.zeros(0)
-    for i, (f, c, top) in enumerate(zip(first.tolist(), counts, best.tolist())):
-        if c and top >= 0.0 and cn[i] >= 1e-9:
-            out[i] = every[f + int(dist[f:f + c].argmax())]
+    for i, raw in enumerate(raws):
+        chord = ends[i] - starts[i]
+        chord_len = norm(chord)
+        near_x, near_y = raw[:, 0] - corners[i, 0], raw[:, 1] - corners[i, 1]
+        near = near_x * near_x + near_y * near_y <= radius * radius
+        if chord_len < 1e-9 or not near.any():
+            continue
+        off_chord = np.abs((raw[:, 0] - starts[i, 0]) * chord[1]
+                           - (raw[:, 1] - starts[i, 1]) * chord[0]) / chord_len
+        out[i] = raw[np.where(near, off_chord, -1.0).argmax()]
     return out
 
 
@@ -276,16 +248,12 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
     roles = [r for r in LIMB_JOINTS if r in limbs]
     for role in roles:
-        pts = limbs[role]
-        # Python floats: two distances from one point are not worth numpy's overhead.
-        rx, ry = fig.joints[_J[LIMB_JOINTS[role][2]]].tolist()
-        (x0, y0), (x1, y1) = pts[0].tolist(), pts[-1].tolist()
-        x0, y0, x1, y1 = x0 - rx, y0 - ry, x1 - rx, y1 - ry
-        if (math.isfinite(rx) and math.isfinite(ry)     # as norm(): sqrt(x * x + y * y)
-                and math.sqrt(x0 * x0 + y0 * y0) > math.sqrt(x1 * x1 + y1 * y1)):
-            limbs[role] = pts[::-1].copy()  # the far end from neck / pelvis is the hand / foot
+        # The end far from the neck / pelvis is the hand / foot (no root: NaN, as drawn).
+        to_start, to_end = norms(limbs[role][[0, -1]] - fig.joints[_J[LIMB_JOINTS[role][2]]])
+        if to_start > to_end:
+            limbs[role] = limbs[role][::-1].copy()
     method, min_bend = settings.corner_method, settings.min_corner_deg
-    if method == "polyline":    # all limbs in one go
+    if method == "polyline":
         corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend)
     else:
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,

@@ -139,21 +139,13 @@ class LabelledPosture:
 
 # -- labelling -------------------------------------------------------------------------
 
-def _diagonal(points: Sequence[np.ndarray], finite: bool = False) -> float:
-    """The diagonal of the box of all points (arrays of shape (n, 2)); ``finite``: the
-    points are known finite (cleaned strokes), else non-finite ones are left out."""
-    pts = [p for p in points if len(p)]
-    if not finite:
-        pts = [p[np.isfinite(p).all(axis=1)] for p in pts]
-        pts = [p for p in pts if len(p)]
-    if not pts:
+def _diagonal(points: Sequence[np.ndarray]) -> float:
+    """The diagonal of the box of all finite points (arrays of shape (n, 2)); 0 for none."""
+    every = np.concatenate([np.zeros((0, 2)), *points])
+    every = every[np.isfinite(every).all(axis=1)]
+    if len(every) == 0:
         return 0.0
-    every = np.concatenate(pts)
-    # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
-    # time, several times slower than one column after the other (the same extremes).
-    xs, ys = every[:, 0], every[:, 1]
-    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
-    return math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys)))
+    return math.hypot(*(every.max(axis=0) - every.min(axis=0)).tolist())
 
 
 def _head_end(rd: Reading, flipped: bool) -> float:
@@ -172,7 +164,7 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     for i, roles in rd.roles().items():
         parts[i] = [r for r in roles if r != "torso"]
     if rd.torso is not None and fig.s_neck is not None:
-        flipped = fig.strokes["torso"][0].tolist() != rd.torso[0].tolist()
+        flipped = not np.array_equal(fig.strokes["torso"][0], rd.torso[0])
         order = list(rd.torso_strokes)[::-1] if flipped else list(rd.torso_strokes)
         for k, i in enumerate(order):
             here = ["torso"]
@@ -236,34 +228,42 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
     warns: list[str] = []
     cleaned = clean_strokes(raw, settings, min_len, warns)
     usable = [c for c in cleaned if c is not None]
-    size = max(_diagonal([c.pts for c in usable], finite=True), 1e-6)
-    rd = read_figure(usable, n, settings, size)[0] if usable else None
-    if rd is None:
+    if not usable:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len)
+    size = max(_diagonal([c.pts for c in usable]), 1e-6)
+    rd = read_figure(usable, n, settings, size)[0]
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
-    left_out = [i for i in range(n) if not parts[i] and cleaned[i] is not None]
-    fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
-               else np.zeros((0, 2)))
-    ignored = {i: ignored_reason(cleaned[i], fig_pts, settings.touch_fraction * size,
-                                 min_len, bool(present.all()))
-               for i in left_out}
+    ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len)
     missing = missing_parts(present, rd.torso is not None)
-    msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
-    msgs += warns + attach_warnings(fig, roles_of, settings)
-    n_present = sum(present.tolist())      # eleven flags: Python, not three numpy calls
-    if 0 < n_present < N_LIMBS:
-        msgs.append(f"matching on {n_present} of {N_LIMBS} limbs")
-    elif n_present == 0:
-        msgs.append("nothing to match: no limb could be labelled")
+    msgs = (list(ignored.values()) + [f"no {m} found" for m in missing] + warns
+            + attach_warnings(fig, roles_of, settings) + _matching_message(present))
     return LabelledPosture(fig.joints, directions, lengths, present, msgs,
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),
                            fig.strokes, fig.corner_found, parts, ignored, rd.kind,
                            rd.kind == "inferred", missing)
+
+
+def _left_out(fig: Figure, parts: list[list[str]], cleaned: Sequence[CleanStroke | None],
+              present: np.ndarray, tol: float, min_len: float) -> dict[int, str]:
+    """Each usable stroke not read as a part -> why, in the user's words."""
+    left_out = [i for i, p in enumerate(parts) if not p and cleaned[i] is not None]
+    fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
+               else np.zeros((0, 2)))
+    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()))
+            for i in left_out}
+
+
+def _matching_message(present: np.ndarray) -> list[str]:
+    """What retrieval can match on, when it is not every limb."""
+    n_present = int(present.sum())
+    if n_present == 0:
+        return ["nothing to match: no limb could be labelled"]
+    return [f"matching on {n_present} of {N_LIMBS} limbs"] if n_present < N_LIMBS else []
 
 
 def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,

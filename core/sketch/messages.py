@@ -7,15 +7,17 @@ that was read as part of the figure.
 """
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
 from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, PARTS, STROKE_LIMBS, LimbRole
-from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import norm, norms
+from sketchmo.core.sketch.curves import norm, norms, polyline_length
 from sketchmo.core.sketch.figure import Figure
+from sketchmo.core.sketch.settings import SketchSettings
+
+__all__ = ["attach_warnings", "ignored_reason", "missing_parts", "presence"]
 
 #: A ground line: nearly straight (chord / length above this) ...
 _GROUND_STRAIGHT = 0.9
@@ -32,18 +34,17 @@ def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
              if role in fig.strokes or (role == "torso" and has_torso) for i in limb_ids]] = True
     if not fig.neck_ok:
         present[0] = False
-    finite = np.logical_and.reduce(np.isfinite(yup), axis=1)      # .all without its wrapper
+    finite = np.isfinite(yup).all(axis=1)
     present &= finite[LIMB_FROM] & finite[LIMB_TO]
     return present
 
 
 def missing_parts(present: np.ndarray, has_head: bool) -> list[str]:
     """Parts not found, in :data:`PARTS` order."""
-    here = present.tolist()         # eleven flags: Python, not a numpy call per part
-    out = [] if has_head and here[0] else ["head"]
+    out = [] if has_head and present[0] else ["head"]
     out += [role for role, ids in STROKE_LIMBS.items()
-            if role != "torso" and not all(here[i] for i in ids)]
-    if not (here[1] and here[2]):
+            if role != "torso" and not present[list(ids)].all()]
+    if not (present[1] and present[2]):
         out.insert(1 if out and out[0] == "head" else 0, "torso")
     return out
 
@@ -81,7 +82,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
     torso = fig.strokes.get("torso")
     if torso is None:
         return out
-    L = float(np.add.reduce(norms(torso[1:] - torso[:-1])))
+    L = polyline_length(torso)
     tol = settings.attach_tolerance * L
     n_upper = max(int(len(torso) * 0.5), 1)
     for role, pts in fig.strokes.items():
@@ -89,7 +90,7 @@ def attach_warnings(fig: Figure, roles_of: Mapping[str, Sequence[int]],
             continue
         which = ", ".join(f"stroke {i + 1}" for i in roles_of.get(role, ()))
         if LimbRole(role).is_arm:
-            d = float(np.minimum.reduce(norms(torso[:n_upper] - pts[0])))
+            d = float(norms(torso[:n_upper] - pts[0]).min())
             where, rule = "torso", "arms start at the torso"
         else:
             d = norm(pts[0] - torso[-1])
