@@ -473,32 +473,35 @@ def test_labelling_needs_no_scipy():
     assert out.stdout.strip() == "[]"
 
 
-def test_all_priors_in_one_pass_equal_each_histogram_looked_up():
-    """prior_costs (the reader's one-pass lookup) against each histogram read directly:
-    the bin of x is floor((x - lo) / (hi - lo) * bins), clamped, its cost capped."""
+def _prior_by_hand(name: str, v: float, cap: float) -> float:
+    """A prior's histogram read directly: the bin of v is floor((v - lo) / (hi - lo) *
+    bins), clamped, its cost capped."""
     from sketchmo.core.sketch.priors_table import PRIORS
-    from sketchmo.core.sketch.reading import prior_cost, prior_costs
+    h = PRIORS[name]
+    bins = len(h["cost"])
+    k = min(max(int((v - h["lo"]) / (h["hi"] - h["lo"]) * bins), 0), bins - 1)
+    return min(h["cost"][k], cap)
 
-    names = tuple(PRIORS)
+
+def test_prior_costs_are_each_histogram_looked_up():
+    """prior_cost (the reader's array lookup) against each histogram read directly."""
+    from sketchmo.core.sketch.priors_table import PRIORS
+    from sketchmo.core.sketch.scoring import prior_cost
+
     rng = np.random.default_rng(3)
-    x = np.stack([rng.uniform(PRIORS[n]["lo"] - 1.0, PRIORS[n]["hi"] + 1.0, (7, 5))
-                  for n in names])
     cap = 4.0
-    got = prior_costs(names, x, cap)
-    assert got.shape == x.shape
-    for f, n in enumerate(names):
-        h = PRIORS[n]
-        bins = len(h["cost"])
-        for v, c in zip(x[f].ravel(), got[f].ravel()):
-            k = min(max(int((v - h["lo"]) / (h["hi"] - h["lo"]) * bins), 0), bins - 1)
-            assert c == min(h["cost"][k], cap)
-        assert np.array_equal(prior_cost(n, x[f], cap), got[f])
+    for n in PRIORS:
+        x = rng.uniform(PRIORS[n]["lo"] - 1.0, PRIORS[n]["hi"] + 1.0, (7, 5))
+        got = prior_cost(n, x, cap)
+        assert got.shape == x.shape
+        for v, c in zip(x.ravel(), got.ravel()):
+            assert c == _prior_by_hand(n, v, cap)
 
 
 def test_points_on_the_trunk_equal_the_distance_to_every_segment():
     """The reader's box-pruned "within tol of the trunk" test against the distance from
     each point to every segment of each trunk (points near the boundary left out)."""
-    from sketchmo.core.sketch.reading import _on_trunk
+    from sketchmo.core.sketch.scoring import on_trunk
 
     rng = np.random.default_rng(5)
     trunks = np.cumsum(rng.normal(0.0, 20.0, (9, 12, 2)), axis=1) + 300.0     # (T, M, 2)
@@ -508,45 +511,60 @@ def test_points_on_the_trunk_equal_the_distance_to_every_segment():
     d = b - a
     u = np.clip(((qs[None, :, None] - a) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
     dist = np.linalg.norm(qs[None, :, None] - (a + u[..., None] * d), axis=-1).min(axis=2)
-    got = _on_trunk(qs, trunks, tol)
+    got = on_trunk(qs, trunks, tol)
     clear = np.abs(dist - tol) > 1e-6
     assert got.shape == (9, 60) and clear.mean() > 0.99
     assert 0 < (dist < tol).sum() < dist.size           # both answers occur
     assert np.array_equal(got[clear], (dist < tol)[clear])
 
 
-def test_resampling_both_ways_at_once_equals_each_way():
-    """The rule reading resamples its trunk both ways in one pass: the same numbers as
-    resampling the stroke and the reversed stroke one at a time (a drawn, wobbly trunk;
-    a single point; a stroke standing still)."""
-    from sketchmo.core.sketch.curves import resample_count, resample_count_both_ways
+def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, length: float,
+                      as_arm: bool, reverse: float, settings) -> float:
+    """One run's cost as an arm or a leg of one trunk, from its definition: its root's
+    squared distance from where it belongs (an arm: the trunk; a leg: the pelvis) in
+    attach_sd trunk lengths, plus the priors of where it meets the trunk (arms), which way
+    it points against the trunk's pelvis -> head direction, and its length."""
+    from sketchmo.core.sketch.curves import nearest_on_polyline
 
-    trunk = figure_strokes(wobble=0.7, seed=4)[0]
-    for pts in (trunk, trunk[:1], np.repeat(trunk[:1], 3, axis=0)):
-        both = resample_count_both_ways(pts, 12)
-        assert np.array_equal(both[0], resample_count(pts, 12))
-        assert np.array_equal(both[1], resample_count(pts[::-1], 12))
+    cap, sd = settings.prior_cost_cap, settings.attach_sd
+    L = max(float(np.linalg.norm(np.diff(trunk, axis=0), axis=1).sum()), 1e-6)
+    up = trunk[0] - trunk[-1]
+    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    v = far - root
+    cos_up = float(v @ up) / max(float(np.linalg.norm(v)), 1e-9)
+    log_len = np.log(max(length / L, 1e-6))
+    if as_arm:
+        d, s = nearest_on_polyline(root, trunk)
+        return ((d / L / sd) ** 2 + _prior_by_hand("neck_frac", s / L, cap)
+                + _prior_by_hand("cos_arm", cos_up, cap) + _prior_by_hand("log_arm", log_len, cap)
+                + reverse)
+    d = float(np.linalg.norm(root - trunk[-1]))
+    return ((d / L / sd) ** 2 + _prior_by_hand("cos_leg", -cos_up, cap)
+            + _prior_by_hand("log_leg", log_len, cap) + reverse)
 
 
-def test_rule_limb_costs_in_python_floats_equal_the_array_costs():
-    """The rule reading's Python-float limb costs (each run only as its slot's part) are
-    the batched array costs, number for number: drawn trunks both ways, runs near and far
-    from them, short and long (every prior clamped at one end or the other somewhere)."""
-    from sketchmo.core.sketch.curves import resample_count_both_ways
-    from sketchmo.core.sketch.reading import _limb_costs, _limb_costs_as
+def test_limb_costs_are_their_definition():
+    """The reader's limb costs, all runs of all trunks at once, against each one worked
+    out from its definition: drawn trunks both ways, runs near and far from them, short and
+    long (every prior clamped at one end or the other somewhere), rooted at either end."""
+    from sketchmo.core.sketch.curves import resample_count
+    from sketchmo.core.sketch.scoring import limb_costs
 
     cfg = default_sketch_settings()
     rng = np.random.default_rng(11)
     for trial in range(20):
         trunk = line((300, 80), (300 + rng.normal(0, 30), 200), (300, 300), wobble=0.7,
                      seed=trial)
-        trunks = resample_count_both_ways(trunk, 12)                        # (2, 12, 2)
+        trunks = np.stack([resample_count(trunk, 12), resample_count(trunk[::-1], 12)])
         n_runs = int(rng.integers(1, 7))
         ends = rng.uniform(0.0, 600.0, (n_runs, 2, 2))
         lengths = rng.uniform(1.0, 800.0, n_runs)
-        as_arm = (rng.random(n_runs) < 0.5).tolist()
-        arm, leg = _limb_costs(trunks, ends, lengths, cfg)
-        got = _limb_costs_as(trunks, ends, lengths, as_arm, cfg)
-        want = [[tuple((arm if as_arm[r] else leg)[t, r].tolist()) for r in range(n_runs)]
-                for t in range(2)]
-        assert got == want
+        arm, leg = limb_costs(trunks, ends, lengths, cfg)
+        assert arm.shape == leg.shape == (2, n_runs, 2)
+        for t in range(2):
+            for r in range(n_runs):
+                for k, reverse in ((0, 0.0), (1, cfg.reverse_limb_cost)):
+                    for got, as_arm in ((arm, True), (leg, False)):
+                        want = _limb_cost_by_hand(trunks[t], ends[r, k], ends[r, 1 - k],
+                                                  lengths[r], as_arm, reverse, cfg)
+                        assert got[t, r, k] == pytest.approx(want, rel=1e-9, abs=1e-9)

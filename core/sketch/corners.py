@@ -148,7 +148,7 @@ def polyline_residuals(points: np.ndarray, corners: np.ndarray | None = None) ->
     on_first = np.arange(n)[None, :] <= k[:, None]              # (K, n)
     ax, ay = np.where(on_first, p[0, 0], cx), np.where(on_first, p[0, 1], cy)
     dx, dy = np.where(on_first, cx, p[-1, 0]) - ax, np.where(on_first, cy, p[-1, 1]) - ay
-    return segment_d2(px - ax, py - ay, dx, dy)[0].sum(axis=1)
+    return segment_d2(px, py, ax, ay, dx, dy)[0].sum(axis=1)
 
 
 def best_single_corner(points: np.ndarray) -> int | None:

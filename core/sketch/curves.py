@@ -6,17 +6,25 @@ way. All points are 2D, shape (n, 2); lengths are in the points' units.
 """
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
 
+__all__ = ["arc_length", "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
+           "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
+           "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
+           "turning_angle_deg"]
+
 
 def norms(v: np.ndarray) -> np.ndarray:
-    """Lengths of 2D vectors, shape (..., 2) -> (...): ``np.linalg.norm(v, axis=-1)``
-    without its per-call overhead (the labeller calls it thousands of times a posture)."""
+    """Lengths of 2D vectors, shape (..., 2) -> (...)."""
     x, y = v[..., 0], v[..., 1]
     return np.sqrt(x * x + y * y)
+
+
+def norm(v: np.ndarray) -> float:
+    """Length of one 2D vector, shape (2,), as a float."""
+    return float(norms(np.asarray(v, dtype=np.float64)))
 
 
 def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:
@@ -26,56 +34,39 @@ def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(counts[:-1])]).astype(np.intp)
 
 
-def segment_d2(rx: np.ndarray, ry: np.ndarray, dx: np.ndarray, dy: np.ndarray,
-               dd: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def segment_d2(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray,
+               dx: np.ndarray, dy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared distance from points to segments (not their infinite lines), x and y apart.
 
     Parameters
     ----------
-    rx, ry : arrays, shape (...)
-        The points relative to the segments' starts, at the full broadcast shape
-        (overwritten: the work is done in place, as numpy temporaries and reductions over
-        a last axis of 2 cost more than the arithmetic).
-    dx, dy : arrays broadcastable to (...)
-        The segments (end - start).
-    dd : array, optional
-        ``max(dx * dx + dy * dy, 1e-12)`` if the caller has it (computed on fewer
-        segments than ``dx`` repeats them: the same numbers).
+    px, py : arrays
+        The points.
+    ax, ay, dx, dy : arrays
+        The segments' starts and vectors (end - start); all six broadcast together.
 
     Returns
     -------
-    d2, u : arrays, shape (...)
+    d2, u : arrays, shape of the broadcast
         Squared distances, and where along each segment (0..1) the nearest point is.
-    dd : array
-        Squared segment lengths (at least 1e-12), the shape of ``dx``.
+    dd : array, shape of ``dx``
+        Squared segment lengths (at least 1e-12).
     """
-    if dd is None:
-        dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    dd = np.maximum(dx * dx + dy * dy, 1e-12)
+    # In place where it can be: the arrays can be large (trunks x points x segments of a
+    # cluttered drawing), and there each array alive at once costs more (fresh memory)
+    # than its arithmetic.
+    rx, ry = px - ax, py - ay
     u = rx * dx
     u += ry * dy
     u /= dd
-    np.maximum(u, 0.0, out=u)       # clip to the segment (np.clip's own overhead is more)
-    np.minimum(u, 1.0, out=u)
-    rx -= u * dx
+    np.clip(u, 0.0, 1.0, out=u)
+    rx -= u * dx                # the point relative to its nearest on the segment
     ry -= u * dy
     rx *= rx
     ry *= ry
     rx += ry
     return rx, u, dd
-
-
-def norm(v: np.ndarray) -> float:
-    """Length of one 2D vector, shape (2,), as a float."""
-    x, y = float(v[0]), float(v[1])
-    return math.sqrt(x * x + y * y)
-
-
-def linspace_to(stop: float, num: int) -> np.ndarray:
-    """``np.linspace(0.0, stop, num)`` (the same numbers) for ``num >= 2``, without its
-    per-call overhead."""
-    out = np.arange(num) * (stop / (num - 1))
-    out[-1] = stop
-    return out
 
 
 def arc_length(points: np.ndarray) -> np.ndarray:
@@ -91,10 +82,9 @@ def arc_length(points: np.ndarray) -> np.ndarray:
         0 at the first point, the total length at the last (empty for n = 0).
     """
     points = np.asarray(points, dtype=np.float64)
-    out = np.zeros(len(points))
-    if len(points) > 1:
-        np.add.accumulate(norms(points[1:] - points[:-1]), out=out[1:])
-    return out
+    if len(points) == 0:
+        return np.zeros(0)
+    return np.concatenate([[0.0], np.cumsum(norms(points[1:] - points[:-1]))])
 
 
 def polyline_length(points: np.ndarray) -> float:
@@ -153,7 +143,7 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
-    return points_at(points, s, linspace_to(total, m))
+    return points_at(points, s, np.linspace(0.0, total, m))
 
 
 def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
@@ -218,33 +208,7 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if len(points) < 2 or s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
-    return points_at(points, s, linspace_to(float(s[-1]), n))
-
-
-def resample_count_both_ways(points: np.ndarray, n: int) -> np.ndarray:
-    """:func:`resample_count` (``points`` of shape (m, 2), m >= 1; ``n`` >= 2) of a
-    polyline and of it reversed, as one array of shape (2, n, 2): ``[0]`` along
-    ``points``, ``[1]`` along ``points[::-1]``. The same numbers, from one set of segment
-    lengths (the reversed polyline's are the same, reversed)."""
-    points = np.asarray(points, dtype=np.float64)
-    out = np.empty((2, n, 2))
-    if len(points) < 2:
-        out[:] = points[:1]
-        return out
-    step = norms(points[1:] - points[:-1])
-    s = np.zeros((2, len(points)))
-    np.add.accumulate(step, out=s[0, 1:])
-    np.add.accumulate(step[::-1], out=s[1, 1:])
-    if s[0, -1] <= 0:
-        out[0], out[1] = points[0], points[-1]
-        return out
-    # linspace_to of both totals at once (the same numbers).
-    targets = np.arange(n)[None, :] * (s[:, -1:] / (n - 1))
-    targets[:, -1] = s[:, -1]
-    for o, pts in ((0, points), (1, points[::-1])):
-        out[o, :, 0] = np.interp(targets[o], s[o], pts[:, 0])
-        out[o, :, 1] = np.interp(targets[o], s[o], pts[:, 1])
-    return out
+    return points_at(points, s, np.linspace(0.0, float(s[-1]), n))
 
 
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
@@ -279,37 +243,46 @@ def nearest_on_polyline_many(qs: np.ndarray, points: np.ndarray) -> tuple[np.nda
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
         return norms(qs - points[:1]), np.zeros(len(qs))
-    # x and y apart: numpy reductions over a last axis of 2 cost more than the arithmetic.
     ax, ay = points[:-1, 0], points[:-1, 1]
-    dx, dy = points[1:, 0] - ax, points[1:, 1] - ay
-    dd = np.maximum(dx * dx + dy * dy, 1e-12)
-    rx, ry = qs[:, 0, None] - ax[None], qs[:, 1, None] - ay[None]
-    u = np.clip((rx * dx + ry * dy) / dd, 0.0, 1.0)
-    ex, ey = rx - u * dx, ry - u * dy
-    dist = np.sqrt(ex * ex + ey * ey)
+    d2, u, dd = segment_d2(qs[:, 0, None], qs[:, 1, None], ax, ay,
+                           points[1:, 0] - ax, points[1:, 1] - ay)            # (k, n-1)
+    dist = np.sqrt(d2)
     j = np.argmin(dist, axis=1)
     s = arc_length(points)
     rows = np.arange(len(qs))
     return dist[rows, j], s[j] + u[rows, j] * np.sqrt(dd[j])
 
 
-def polyline_lengths(polys: list[np.ndarray]) -> np.ndarray:
-    """Arc length of each of many polylines (each (n_i, 2), n_i >= 1), shape (T,), in one
-    pass over them laid end to end."""
-    counts = np.array([len(p) for p in polys])
-    first = np.zeros(len(polys), dtype=np.intp)
-    np.add.accumulate(counts[:-1], out=first[1:])
-    pts = np.concatenate(polys)
-    step = np.empty(len(pts))
-    step[0] = 0.0
-    step[1:] = norms(pts[1:] - pts[:-1])
-    step[first] = 0.0                      # the jump from one polyline to the next
-    return np.add.reduceat(step, first)
+def nearest_on_polylines(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`nearest_on_polyline` of several points to several polylines at once.
+
+    Parameters
+    ----------
+    qs : array, shape (Q, 2)
+    polys : array, shape (T, M, 2), M >= 2
+        Polylines of one point count (a shorter one padded by repeating its last point:
+        a segment of length 0, which is never nearer than the real one before it).
+
+    Returns
+    -------
+    distances, arc lengths : arrays, shape (T, Q)
+        Arc lengths count a segment of length 0 as 1e-6.
+    """
+    ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]              # (T, 1, M-1)
+    d2, u, dd = segment_d2(qs[None, :, None, 0], qs[None, :, None, 1], ax, ay,
+                           polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay)
+    nearest = d2.argmin(axis=2)[..., None]                               # (T, Q, 1)
+    seg_len = np.sqrt(dd)                                                # (T, 1, M-1)
+    seg_start = np.concatenate([np.zeros(seg_len.shape[:2] + (1,)),
+                                np.cumsum(seg_len, axis=2)], axis=2)     # (T, 1, M)
+    s = (np.take_along_axis(seg_start, nearest, axis=2)
+         + np.take_along_axis(u, nearest, axis=2) * np.take_along_axis(seg_len, nearest, axis=2))
+    return np.sqrt(np.take_along_axis(d2, nearest, axis=2))[..., 0], s[..., 0]
 
 
 def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
     """Arc length of each polyline and ``n`` points evenly spaced along it (as
-    :func:`resample_count`), for many polylines in one pass.
+    :func:`resample_count`), for many polylines at once.
 
     The polylines are laid end to end, one unit apart, on one arc-length axis, so that one
     cumulative sum and one interpolation per coordinate serve all of them (equal to the
@@ -325,14 +298,13 @@ def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, 
     lengths : array, shape (T,)
     resampled : array, shape (T, n, 2)
     """
-    counts = np.array([len(p) for p in polys])
-    first = np.concatenate([[0], np.add.accumulate(counts)[:-1]])
-    last = first + counts - 1
+    first = offsets([len(p) for p in polys])
+    last = first + np.array([len(p) for p in polys]) - 1
     pts = np.concatenate(polys)
     step = np.empty(len(pts))
     step[1:] = norms(pts[1:] - pts[:-1])
     step[first] = 1.0                      # the gap before each polyline
-    along = np.add.accumulate(step)
+    along = np.cumsum(step)
     lengths = along[last] - along[first]
     targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
     targets[:, -1] = along[last]

@@ -4,13 +4,15 @@ directions.
 The paper's drawing rule (§4.1) is five strokes in the order of
 :data:`sketchmo.core.model.body.STROKES` -- torso (head included), right arm, left arm,
 right leg, left leg. People do not always follow it, so a posture is whatever strokes
-were drawn, in four phases (one module each):
+were drawn, in four phases:
 
 1. :mod:`~sketchmo.core.sketch.clean` -- each stroke cleaned and evenly resampled by
    arc length (positions only);
 2. :mod:`~sketchmo.core.sketch.reading` -- which strokes (or parts of strokes) are the
    head, trunk, arms and legs: the rule's reading when the drawing follows the rule, else
-   the most plausible stick figure found among the ways of reading the strokes;
+   the most plausible stick figure found among the ways of reading the strokes (the
+   strokes cut into pieces by :mod:`~sketchmo.core.sketch.pieces`, trunks made of them by
+   :mod:`~sketchmo.core.sketch.trunks`, scored by :mod:`~sketchmo.core.sketch.scoring`);
 3. :mod:`~sketchmo.core.sketch.figure` -- the joints: neck where the arms meet the trunk,
    spine halfway down the trunk, elbows / knees at the limbs' corners;
 4. :mod:`~sketchmo.core.sketch.messages` -- which limbs are present, what is missing,
@@ -233,7 +235,7 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len)
     size = max(_diagonal([c.pts for c in usable]), 1e-6)
-    rd = read_figure(usable, n, settings, size)[0]
+    rd = read_figure(usable, n, settings, size)
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)

@@ -1,0 +1,384 @@
+"""Phase 2a of sketch understanding: the strokes cut into the pieces a part may be made of.
+
+Closed loops and dots are head candidates (:class:`Blob`). The other strokes are cut where
+they cross each other, where another stroke's end touches them or they pass close by (a
+merged-arms stroke at the trunk, an inverted-V legs stroke at the pelvis, a trunk at the
+arms' starts), and at sharp corners, giving :class:`Piece` s; a part is a :class:`Run` of
+consecutive pieces of one stroke.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
+                                         norm, norms, points_at)
+
+__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "cusps", "find_blobs", "runs_of", "split_pieces"]
+
+#: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
+_CROSS_POINTS = 48
+#: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
+#: points are looked for only between chunks whose boxes meet.
+_CHUNK = 8
+#: A closed loop is a head when its points' distance to its centre varies by less than
+#: this fraction (a drawn circle or oval; a merged-arms stroke with the hands together is
+#: not one).
+_LOOP_RADIUS_SPREAD = 0.3
+#: Strokes passing within this many touch tolerances of each other are cut there.
+_NEAR_FACTOR = 1.5
+#: Longest run of pieces of one stroke read as one part.
+MAX_RUN = 3
+
+
+@dataclass
+class Piece:
+    """A stretch of one stroke between two cuts.
+
+    Attributes
+    ----------
+    stroke : int
+        The stroke's index in the posture.
+    order : int
+        Its place along the stroke (0 = where the pen went down).
+    pts : array, shape (n, 2)
+    length : float
+    """
+
+    stroke: int
+    order: int
+    pts: np.ndarray
+    length: float
+
+
+@dataclass
+class Run:
+    """Consecutive pieces of one stroke, read as one part.
+
+    Attributes
+    ----------
+    pieces : tuple of int
+        Indices into the posture's pieces.
+    mask : int
+        The same as a bit mask (bit i: piece i).
+    pts : array, shape (n, 2)
+    length : float
+    key : (int, int)
+        (stroke, first piece's order): drawing order.
+    strokes : tuple of int
+        The stroke it is part of.
+    """
+
+    pieces: tuple[int, ...]
+    mask: int
+    pts: np.ndarray
+    length: float
+    key: tuple[int, int]
+    strokes: tuple[int, ...]
+
+
+@dataclass
+class Blob:
+    """A closed loop or a dot: a head candidate.
+
+    Attributes
+    ----------
+    stroke : int
+    centre : array, shape (2,)
+    radius : float
+        0 for a dot.
+    mask : int
+        The pieces of a loop (it may also be read as a limb), as a bit mask.
+    """
+
+    stroke: int
+    centre: np.ndarray
+    radius: float
+    mask: int = 0
+
+
+def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
+               ) -> tuple[list[Blob], list[CleanStroke]]:
+    """Dots and closed loops (head candidates), and the strokes that are not dots (loops
+    included: a folded arm can look like one).
+
+    A loop's ends are closer than ``closure`` times its length (or half ``tol``), its box
+    is not thin, it is longer than ``2 tol``, and its points are about as far from its
+    centre all the way round (:data:`_LOOP_RADIUS_SPREAD`).
+    """
+    blobs, lines = [], []
+    for st in strokes:
+        if st.is_dot:
+            blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
+            continue
+        lines.append(st)
+        extent = st.pts.max(axis=0) - st.pts.min(axis=0)
+        closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
+                  and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
+        if closed:
+            centre = st.pts.mean(axis=0)
+            r = norms(st.pts - centre)
+            # Round: about as far from its centre all the way (not hand-elbow-neck-...).
+            if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
+                blobs.append(Blob(st.index, centre, float(r.mean())))
+    return blobs, lines
+
+
+def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where polylines ``a[p]`` and ``b[p]`` cross, for P pairs at once.
+
+    Parameters
+    ----------
+    a, b : arrays, shape (P, A, 2) and (P, B, 2)
+        A repeated point (padding) makes a segment of length 0, which crosses nothing.
+    s_a, s_b : arrays, shape (P, A) and (P, B)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    pair, along_a, along_b : arrays, shape (H,)
+        For each crossing: which pair, and its arc length along ``a[pair]`` and ``b[pair]``.
+    """
+    px, py = a[:, :-1, 0, None], a[:, :-1, 1, None]
+    rx, ry = a[:, 1:, 0, None] - px, a[:, 1:, 1, None] - py        # (P, A-1, 1)
+    qx, qy = b[:, None, :-1, 0], b[:, None, :-1, 1]
+    sx, sy = b[:, None, 1:, 0] - qx, b[:, None, 1:, 1] - qy        # (P, 1, B-1)
+    rxs = rx * sy - ry * sx
+    qpx, qpy = qx - px, qy - py
+    ok = np.abs(rxs) > 1e-12
+    den = np.where(ok, rxs, 1.0)
+    t = (qpx * sy - qpy * sx) / den
+    u = (qpx * ry - qpy * rx) / den
+    hit = ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    p, i, j = np.nonzero(hit)
+    return (p, s_a[p, i] + t[hit] * np.sqrt(rx[p, i, 0] ** 2 + ry[p, i, 0] ** 2),
+            s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
+
+
+def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3
+          ) -> list[list[float]]:
+    """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
+    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex).
+
+    Parameters
+    ----------
+    pts : array, shape (S, n, 2)
+        S polylines of n points each.
+    s : array, shape (S, n)
+        Their cumulative arc lengths.
+    min_turn_deg : float
+    window : int
+
+    Returns
+    -------
+    list of S lists of float
+    """
+    n = pts.shape[1]
+    if n < 2 * window + 1:
+        return [[] for _ in range(len(pts))]
+    a = pts[:, window:n - window] - pts[:, :n - 2 * window]
+    b = pts[:, 2 * window:] - pts[:, window:n - window]
+    cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
+           / np.maximum(norms(a) * norms(b), 1e-12))
+    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    peak = ((turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
+            & (turn >= np.roll(turn, -1, axis=1)))
+    s_mid = s[:, window:n - window]
+    return [s_mid[i][peak[i]].tolist() for i in range(len(pts))]
+
+
+def _chunk_boxes(coarse: np.ndarray, s: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The coarse strokes cut into chunks of :data:`_CHUNK` segments (neighbours share an
+    end point), and each chunk's box.
+
+    Parameters
+    ----------
+    coarse : array, shape (S, n, 2)
+        Strokes of one point count n (a multiple of _CHUNK, plus 1).
+    s : array, shape (S, n)
+        Their cumulative arc lengths.
+
+    Returns
+    -------
+    at : array of int, shape (C, _CHUNK + 1)
+        Each chunk's point indices.
+    chunks, chunk_s : arrays, shape (S, C, _CHUNK + 1, 2) and (S, C, _CHUNK + 1)
+    lo, hi : arrays, shape (S, C, 2)
+        The chunks' boxes, grown by 1e-9 px.
+    """
+    n_chunks = (coarse.shape[1] - 1) // _CHUNK
+    at = np.arange(n_chunks)[:, None] * _CHUNK + np.arange(_CHUNK + 1)[None]
+    chunks, chunk_s = coarse[:, at], s[:, at]
+    return at, chunks, chunk_s, chunks.min(axis=2) - 1e-9, chunks.max(axis=2) + 1e-9
+
+
+def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.ndarray,
+                   near: float, cuts_of: list[list[float]]) -> None:
+    """Add to ``cuts_of`` where the stroke pairs ``(ks[p], ms[p])`` cross, and where the
+    two come closest if that is within ``near`` (an arms stroke passing beside the trunk).
+
+    Only chunks whose boxes overlap can cross, and only chunks whose boxes come within
+    ``near`` and no farther apart than the closest of the chunks' end points (an upper
+    bound of the closest distance) can hold the closest points: most segment pairs are
+    never looked at.
+
+    Parameters
+    ----------
+    coarse : array, shape (S, n, 2)
+        The strokes, each resampled to the same point count.
+    s : array, shape (S, n)
+        Their cumulative arc lengths.
+    ks, ms : arrays of int, shape (P,)
+        Pairs of strokes whose boxes grown by ``near`` meet.
+    near : float
+    cuts_of : list of S lists of float
+        Per stroke, the arc lengths to cut at.
+    """
+    at, chunks, chunk_s, clo, chi = _chunk_boxes(coarse, s)
+    lo_k, hi_k = clo[ks][:, :, None], chi[ks][:, :, None]                  # (P, C, 1, 2)
+    lo_m, hi_m = clo[ms][:, None], chi[ms][:, None]                        # (P, 1, C, 2)
+    p_i, ca, cb = np.nonzero(((lo_k <= hi_m) & (lo_m <= hi_k)).all(axis=-1))
+    if len(p_i):
+        hit, on_k, on_m = _crossings(chunks[ks[p_i], ca], chunks[ms[p_i], cb],
+                                     chunk_s[ks[p_i], ca], chunk_s[ms[p_i], cb])
+        for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
+            cuts_of[ks[p]].append(x)
+            cuts_of[ms[p]].append(y)
+    gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
+    gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
+    chunk_ends = coarse[:, ::_CHUNK]                                       # (S, C+1, 2)
+    rx = chunk_ends[ks][:, :, None, 0] - chunk_ends[ms][:, None, :, 0]
+    ry = chunk_ends[ks][:, :, None, 1] - chunk_ends[ms][:, None, :, 1]
+    bound = (rx * rx + ry * ry).reshape(len(ks), -1).min(axis=1)           # (P,)
+    p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
+    if len(p_i):
+        _closest_cuts(coarse, s, at, chunks, ks[p_i], ms[p_i], ca, cb, near, cuts_of)
+
+
+def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.ndarray,
+                  k: np.ndarray, m: np.ndarray, ca: np.ndarray, cb: np.ndarray, near: float,
+                  cuts_of: list[list[float]]) -> None:
+    """Add to ``cuts_of`` where strokes ``k[h]`` and ``m[h]`` (H chunk pairs: chunk
+    ``ca[h]`` of the one, ``cb[h]`` of the other, see :func:`_chunk_boxes`) come closest,
+    per stroke pair, if that is within ``near``: the closest points of the whole strokes
+    (of equal distances, the first)."""
+    n_pts = coarse.shape[1]
+    a, b = chunks[k, ca], chunks[m, cb]                                    # (H, c+1, 2)
+    ex = a[:, :, None, 0] - b[:, None, :, 0]
+    ey = a[:, :, None, 1] - b[:, None, :, 1]
+    d2 = (ex * ex + ey * ey).reshape(len(k), -1)
+    # The flat index (i * n_pts + j) the whole-stroke argmin would give.
+    flat = (at[ca][:, :, None] * n_pts + at[cb][:, None, :]).reshape(len(k), -1)
+    low = d2.min(axis=1)
+    flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
+    pair = k * len(coarse) + m
+    order = np.lexsort((flat, low, pair))
+    first = order[np.r_[True, pair[order][1:] != pair[order][:-1]]]       # per stroke pair
+    for h in first[low[first] < near * near].tolist():
+        i, j = divmod(int(flat[h]), n_pts)
+        cuts_of[k[h]].append(float(s[k[h], i]))
+        cuts_of[m[h]].append(float(s[m[h], j]))
+
+
+def _touch_cuts(lines: Sequence[CleanStroke], tol: float) -> list[list[float]]:
+    """Per stroke, the arc lengths where another stroke's end is within ``tol`` of it."""
+    n_max = max(len(st.pts) for st in lines)
+    # Padded to one length with their last point (a segment of length 0).
+    polys = np.array([np.concatenate([st.pts, np.repeat(st.pts[-1:], n_max - len(st.pts), axis=0)])
+                      for st in lines])
+    ends = np.array([p for st in lines for p in (st.pts[0], st.pts[-1])])     # (2S, 2)
+    owner = np.repeat(np.arange(len(lines)), 2)
+    d_end, s_end = nearest_on_polylines(ends, polys)                        # (S, 2S)
+    touch = (d_end < tol) & (owner[None, :] != np.arange(len(lines))[:, None])
+    return [s_end[k][touch[k]].tolist() for k in range(len(lines))]
+
+
+def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float
+                ) -> list[Piece]:
+    """The pieces of one stroke cut at arc lengths ``cuts`` and at its sharp corners
+    ``apex``; no piece shorter than ``min_piece``."""
+    # A sharp corner is where a merged stroke turns from one limb into the other (an
+    # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
+    # stub of the other limb, on one of them.
+    cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
+    cuts = sorted(cuts + apex)
+    bounds = [0.0]
+    for c in cuts:
+        if min_piece < c < st.length - min_piece and c - bounds[-1] >= min_piece:
+            bounds.append(float(c))
+    bounds.append(st.length)
+    s_st = arc_length(st.pts)
+    # Each piece's part of the stroke, its end points interpolated at the cuts.
+    at = points_at(st.pts, s_st, np.array(bounds))
+    after = np.searchsorted(s_st, bounds, side="right")        # first point past a cut
+    before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
+    return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
+                                               at[j + 1:j + 2]]), s1 - s0)
+            for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
+
+
+def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
+                 cusp_deg: float = 180.0) -> list[Piece]:
+    """Cut strokes where they cross each other, where another stroke's end touches them or
+    it passes close by, and at sharp corners (turning ``cusp_deg`` or more).
+
+    Parameters
+    ----------
+    lines : sequence of CleanStroke
+        Strokes that are not dots.
+    tol : float
+        Touch distance, px.
+    min_piece : float
+        No piece is shorter than this (px).
+    cusp_deg : float
+
+    Returns
+    -------
+    list of Piece
+        Stroke by stroke, each stroke's pieces in drawing order.
+    """
+    if not lines:
+        return []
+    # _CROSS_POINTS segments each (what resampling at a length / _CROSS_POINTS step gives).
+    coarse = lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
+    s = np.concatenate([np.zeros((len(lines), 1)),
+                        np.cumsum(norms(coarse[:, 1:] - coarse[:, :-1]), axis=1)], axis=1)
+    near = _NEAR_FACTOR * tol
+    lo, hi = coarse.min(axis=1) - near, coarse.max(axis=1) + near
+    # Strokes whose boxes (grown by the near distance) do not overlap never meet.
+    meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
+    ks, ms = np.nonzero(np.triu(meet, 1))
+    cuts_of = _touch_cuts(lines, tol)
+    crossing: list[list[float]] = [[] for _ in lines]
+    if len(ks):
+        _crossing_cuts(coarse, s, ks, ms, near, crossing)
+    apexes = cusps(coarse, s, cusp_deg)
+    return [piece for k, st in enumerate(lines)
+            for piece in _cut_stroke(st, crossing[k] + cuts_of[k], apexes[k], min_piece)]
+
+
+def runs_of(pieces: Sequence[Piece]) -> list[Run]:
+    """Runs of consecutive pieces of one stroke (up to :data:`MAX_RUN`, and every whole
+    stroke)."""
+    by_stroke: dict[int, list[int]] = {}
+    for i, p in enumerate(pieces):
+        by_stroke.setdefault(p.stroke, []).append(i)
+    out = []
+    for stroke, ids in by_stroke.items():
+        for a in range(len(ids)):
+            for b in range(a, len(ids)):
+                if b - a + 1 > MAX_RUN and not (a == 0 and b == len(ids) - 1):
+                    continue
+                sel = ids[a:b + 1]
+                pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
+                out.append(Run(tuple(sel), sum(1 << i for i in sel), pts,
+                               sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
+                               (stroke,)))
+    return out

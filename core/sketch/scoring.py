@@ -1,0 +1,138 @@
+"""Phase 2b of sketch understanding: how plausible a stick figure a reading makes.
+
+A run of pieces read as a limb costs the squared distance (in ``attach_sd`` trunk lengths)
+from its start to where it belongs on the trunk, plus the measured priors
+(:mod:`sketchmo.core.sketch.priors_table`, costs ``-log p / p_max``) of where it meets the
+trunk, which way it points and how long it is; a trunk costs how far it folds back on
+itself; a limb lying on the trunk costs ``overlap_cost`` times the fraction of it that does.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sketchmo.core.sketch.curves import nearest_on_polylines, norms, segment_d2
+from sketchmo.core.sketch.priors_table import PRIORS
+from sketchmo.core.sketch.settings import SketchSettings
+
+__all__ = ["fold_cost", "limb_costs", "on_trunk", "prior_cost"]
+
+#: Each prior's histogram of costs, as an array.
+_PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
+
+
+def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (-log p / p_max) of feature ``name`` at values ``x``, capped.
+
+    Parameters
+    ----------
+    name : str
+        A feature of :data:`~sketchmo.core.sketch.priors_table.PRIORS`.
+    x : array, any shape
+    cap : float
+        Costs above it are ``cap``: a person may draw a figure the data never showed.
+
+    Returns
+    -------
+    array, shape of ``x``
+        The cost of the histogram bin ``floor((x - lo) / (hi - lo) * bins)`` (clamped to
+        the first and last bin).
+    """
+    h, costs = PRIORS[name], _PRIOR_COSTS[name]
+    x = np.asarray(x, dtype=np.float64)
+    bins = len(costs)
+    idx = np.clip(((x - h["lo"]) / (h["hi"] - h["lo"]) * bins).astype(np.intp), 0, bins - 1)
+    return np.minimum(costs[idx], cap)
+
+
+def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
+               settings: SketchSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Trunk polylines, head -> pelvis, evenly resampled (M points each).
+    ends : array, shape (R, 2, 2)
+        Each run's first and last point.
+    lengths : array, shape (R,)
+    settings : SketchSettings
+
+    Returns
+    -------
+    arm, leg : arrays, shape (T, R, 2)
+        ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk. Without
+        the overlap cost (:func:`on_trunk`).
+    """
+    n_t, n_r = len(trunks), len(ends)
+    # The trunk's length is the unit of every distance and length.
+    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
+    up = trunks[:, 0] - trunks[:, -1]
+    up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
+    cap, sd = settings.prior_cost_cap, settings.attach_sd
+    d_trunk, s_trunk = nearest_on_polylines(ends.reshape(-1, 2), trunks)
+    d_trunk, neck_frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
+    v = ends[:, ::-1] - ends                                         # root -> far end
+    cos_up = (v[None, ..., 0] * up[:, None, None, 0]
+              + v[None, ..., 1] * up[:, None, None, 1]) / np.maximum(norms(v), 1e-9)[None]
+    log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
+    reverse = np.array([0.0, settings.reverse_limb_cost])
+    arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, cap)
+           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
+    leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
+           + prior_cost("log_leg", log_len, cap) + reverse)
+    return arm, leg
+
+
+def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
+    """Which points lie within ``tol`` of which trunk polyline.
+
+    Only the (trunk, point) pairs whose point is inside the trunk's box grown by ``tol``
+    are measured (about half of them in a cluttered drawing): a point outside is
+    farther than ``tol`` from every segment. The margin on the box is far above the
+    rounding of the distances, so the answer is the full test's.
+
+    Parameters
+    ----------
+    qs : array, shape (Q, 2)
+    trunks : array, shape (T, M, 2), M >= 2
+    tol : float
+
+    Returns
+    -------
+    array of bool, shape (T, Q)
+    """
+    margin = tol * (1.0 + 1e-9) + 1e-9
+    lo, hi = trunks.min(axis=1) - margin, trunks.max(axis=1) + margin         # (T, 2)
+    qx, qy = qs[None, :, 0], qs[None, :, 1]
+    ti, qi = np.nonzero((qx >= lo[:, None, 0]) & (qx <= hi[:, None, 0])
+                        & (qy >= lo[:, None, 1]) & (qy <= hi[:, None, 1]))
+    out = np.zeros((len(trunks), len(qs)), dtype=bool)
+    if len(ti):
+        near = trunks[ti]                                                    # (P, M, 2)
+        ax, ay = near[:, :-1, 0], near[:, :-1, 1]
+        d2 = segment_d2(qs[qi, 0, None], qs[qi, 1, None], ax, ay,
+                        near[:, 1:, 0] - ax, near[:, 1:, 1] - ay)[0].min(axis=1)
+        out[ti, qi] = np.sqrt(d2) < tol
+    return out
+
+
+def fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
+    """Measured cost (prior ``torso_chord``) of how far each trunk folds back on itself:
+    a body's head-to-pelvis distance is nearly its torso's length; a stroke that goes
+    down and back up (both arms in one stroke hanging by the sides) is no trunk.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+        Evenly resampled (coarsely: a wobble or tremor does not make a trunk shorter).
+    cap : float
+
+    Returns
+    -------
+    array, shape (T,)
+    """
+    length = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-9)
+    return prior_cost("torso_chord", norms(trunks[:, 0] - trunks[:, -1]) / length, cap)

@@ -1,0 +1,165 @@
+"""Phase 2c of sketch understanding: every trunk the reader tries.
+
+A trunk is a run of pieces read either way, or two runs of two strokes joined end to end
+where one's pen end meets the other's (a torso drawn in two strokes), each also with a
+head loop or dot at its top where one is close. Each trunk runs from its head end to the
+pelvis.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from sketchmo.core.sketch.curves import norms, polyline_length
+from sketchmo.core.sketch.pieces import Blob, Piece, Run
+from sketchmo.core.sketch.settings import SketchSettings
+
+__all__ = ["Trunk", "trunks_of"]
+
+#: Two strokes join into one trunk only if they turn by less than this at the joint
+#: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
+_JOIN_MIN_COS = 0.5
+
+
+@dataclass
+class Trunk:
+    """One way of reading pieces as the trunk.
+
+    Attributes
+    ----------
+    pts : array, shape (n, 2)
+        Head -> pelvis (a head blob's top first, if it has one).
+    mask : int
+        Its pieces (and its blob's), as a bit mask.
+    strokes : tuple of int
+        The strokes it is drawn with, head side first.
+    cost : float
+        Of joining two strokes, and of its blob's distance from its top.
+    blob : Blob or None
+        The head loop or dot at its top.
+    split : int
+        A trunk of two strokes: how many of ``pts`` the head-side one drew (0: one stroke).
+    """
+
+    pts: np.ndarray
+    mask: int
+    strokes: tuple[int, ...]
+    cost: float
+    blob: Blob | None = None
+    split: int = 0
+
+
+def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
+    """Does a second stroke carry on from where the first ends (a torso drawn in two
+    strokes), rather than turn back (two legs from the pelvis)? Compares the chords of
+    the third of each next to the joint.
+
+    Parameters
+    ----------
+    out_chord, in_chord : arrays, shape (J, 2)
+        The first's chord into the joint, the second's chord out of it.
+
+    Returns
+    -------
+    array of bool, shape (J,)
+    """
+    nu, nv = norms(out_chord), norms(in_chord)
+    dot = out_chord[:, 0] * in_chord[:, 0] + out_chord[:, 1] * in_chord[:, 1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (nu > 0) & (nv > 0) & (dot / (nu * nv) > _JOIN_MIN_COS)
+
+
+def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost: float
+            ) -> list[Trunk]:
+    """Trunks of two runs of two strokes joined end to end: where one's pen-up meets the
+    other's pen-down (or any two pen ends, never at a cut), the second carrying on from
+    the first (:func:`_continues`)."""
+    n_pieces = {}
+    for p in pieces:
+        n_pieces[p.stroke] = n_pieces.get(p.stroke, 0) + 1
+    # Are a run's first / last points where the pen went down or up?
+    pen = [(pieces[r.pieces[0]].order == 0,
+            pieces[r.pieces[-1]].order == n_pieces[r.strokes[0]] - 1) for r in runs]
+    ends_at = [r for r, pe in zip(runs, pen) if any(pe)]
+    if not ends_at:
+        return []
+    firsts = np.array([r.pts[0] for r in ends_at])
+    lasts = np.array([r.pts[-1] for r in ends_at])
+    tips = np.stack([firsts, lasts], axis=1)                                 # (E, 2, 2)
+    at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
+    stroke = np.array([r.strokes[0] for r in ends_at])
+    # ``joins[x, y, i, j]``: run x's tip i (as it ends the first part: 0 = its last point
+    # forwards, 1 = its first) meets run y's tip j (0 = its first point forwards, 1 = its
+    # last), both pen ends, of two different strokes.
+    tips_x = tips[:, ::-1]
+    joins = ((norms(tips_x[:, None, :, None] - tips[None, :, None, :]) < tol)
+             & at_pen[:, None, ::-1, None] & at_pen[None, :, None, :]
+             & (stroke[:, None] != stroke[None, :])[:, :, None, None])
+    # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
+    # reversed; "out" into its last point, "in" out of its first.
+    third = [max(len(r.pts) // 3, 1) for r in ends_at]
+    at_third = np.array([r.pts[k] for r, k in zip(ends_at, third)])
+    before_third = np.array([r.pts[-1 - k] for r, k in zip(ends_at, third)])
+    out_chord = np.stack([lasts - before_third, firsts - at_third], axis=1)  # (E, 2, 2)
+    in_chord = np.stack([at_third - firsts, before_third - lasts], axis=1)
+    xs, ys, ias, jbs = np.nonzero(joins)
+    ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
+    out = []
+    for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
+        a, b = ends_at[x], ends_at[y]
+        pa = a.pts if ia == 0 else a.pts[::-1]
+        pb = b.pts if jb == 0 else b.pts[::-1]
+        out.append(Trunk(np.concatenate([pa, pb]), a.mask | b.mask, a.strokes + b.strokes,
+                         join_cost, split=len(pa)))
+    return out
+
+
+def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float
+                ) -> list[Trunk]:
+    """The trunks, and each with a head loop / dot at its top where one is close (costing
+    its distance from the top, in ``sd`` trunk lengths, squared)."""
+    out = list(base)
+    if not blobs or not base:
+        return out
+    tops = np.array([t.pts[0] for t in base])                                # (B, 2)
+    centres = np.array([bl.centre for bl in blobs])                          # (K, 2)
+    radii = np.array([bl.radius for bl in blobs])
+    dists = norms(centres[None] - tops[:, None])                             # (B, K)
+    near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
+    for ti, k in zip(*np.nonzero(near)):
+        t, bl = base[ti], blobs[k]
+        if not t.mask & bl.mask:
+            off = bl.centre - t.pts[0]
+            dist = float(dists[ti, k])
+            gap = abs(dist - bl.radius)
+            top = bl.centre + off / dist * bl.radius
+            L = max(polyline_length(t.pts), 1e-6)
+            out.append(Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
+                             t.strokes, t.cost + (gap / L / sd) ** 2, bl,
+                             t.split + 1 if t.split else 0))
+    return out
+
+
+def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
+              settings: SketchSettings) -> list[Trunk]:
+    """Every trunk the reader tries: each run either way, two runs joined end to end
+    (costing ``join_cost``), each with or without a head blob at its top.
+
+    Parameters
+    ----------
+    runs, blobs, pieces : the posture's (:mod:`~sketchmo.core.sketch.pieces`)
+    tol : float
+        Touch distance, px.
+    settings : SketchSettings
+
+    Returns
+    -------
+    list of Trunk
+    """
+    base = [Trunk(pts, r.mask, r.strokes, 0.0) for r in runs for pts in (r.pts, r.pts[::-1])]
+    base += _joined(runs, pieces, tol, settings.join_cost)
+    return _with_blobs(base, blobs, tol, settings.attach_sd)
