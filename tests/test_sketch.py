@@ -212,7 +212,7 @@ def test_bad_settings_take_the_shipped_value_with_a_note():
 def test_fewer_strokes_say_what_to_draw_and_match_on_the_rest():
     lp = label_posture(figure_strokes()[:4], canvas=CANVAS)
     assert lp.warnings[0] == "no left leg found"
-    assert lp.missing == ["left leg"] and lp.reading == "rule" and not lp.complete
+    assert lp.missing == ["left leg"] and lp.reading_kind == "rule" and not lp.complete
     assert "matching on 9 of 11 limbs" in lp.warnings
     assert not lp.ok and lp.usable
     assert lp.present.tolist() == [True] * 9 + [False, False]
@@ -231,7 +231,7 @@ def test_no_strokes():
 def test_extra_strokes_are_left_out_with_the_reason():
     strokes = figure_strokes() + [line((0, 0), (100, 100)), line((5, 5), (9, 90))]
     lp = label_posture(strokes, canvas=CANVAS)
-    assert lp.ok and lp.reading == "rule"
+    assert lp.ok and lp.reading_kind == "rule"
     assert lp.warnings == ["stroke 6 does not touch the figure: left out",
                            "stroke 7 does not touch the figure: left out"]
     assert lp.ignored == {5: lp.warnings[0], 6: lp.warnings[1]}

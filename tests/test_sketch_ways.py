@@ -67,7 +67,7 @@ def test_rule_drawings_keep_the_rule_reading_and_lr(bodies):
     for b in bodies:
         for way in ("rule", "backwards", "extra last"):
             lp, sim, strokes = drawn(b, way, rng)
-            assert lp.reading == "rule" and not lp.lr_ambiguous, (way, lp.warnings)
+            assert lp.reading_kind == "rule" and not lp.lr_ambiguous, (way, lp.warnings)
             assert lp.parts[:5] == [["head", "torso"], ["right arm"], ["left arm"],
                                     ["right leg"], ["left leg"]]
             # The right hand is where the right arm stroke's far end is.
@@ -79,7 +79,7 @@ def test_rule_drawings_keep_the_rule_reading_and_lr(bodies):
 def test_head_circle_is_the_head_and_no_stroke_is_called_extra(bodies):
     rng = np.random.default_rng(7)
     lp, sim, _ = drawn(bodies[0], "head circle", rng)
-    assert lp.reading == "inferred" and lp.lr_ambiguous
+    assert lp.reading_kind == "inferred" and lp.lr_ambiguous
     assert lp.parts[0] == ["head"] and "torso" in lp.parts[1]
     assert lp.ignored == {} and not any("undo" in w or "ignored" in w for w in lp.warnings)
     assert joint_error(lp, sim) < 4.0

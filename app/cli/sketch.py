@@ -36,7 +36,7 @@ def _posture_json(i: int, lp, candidates) -> dict:
                        for name, d, ok in zip(LIMB_NAMES, lp.directions, lp.present)},
         "present": [name for name, ok in zip(LIMB_NAMES, lp.present) if ok],
         "ok": lp.ok,
-        "reading": lp.reading,
+        "reading": lp.reading_kind,
         "lr_ambiguous": lp.lr_ambiguous,
         "missing": list(lp.missing),
         "strokes": [({"index": k, "parts": parts} if parts else
@@ -79,7 +79,7 @@ def run_sketch(args: argparse.Namespace) -> int:
         missing = [r for r, ids in STROKE_LIMBS.items() if not lp.present[list(ids)].all()]
         state = "ok" if lp.ok else ("partial (missing " + ", ".join(missing) + ")"
                                     if lp.usable else "unusable")
-        how = "rule reading" if lp.reading == "rule" else "inferred reading" + (
+        how = "rule reading" if lp.reading_kind == "rule" else "inferred reading" + (
             ", left/right undecided" if lp.lr_ambiguous else "")
         print(f"posture {i + 1}: {state}, {how}")
         for k, parts in enumerate(lp.parts):

@@ -4,7 +4,7 @@ The labeller (``core/sketch/label.py``) reads any strokes in any order as a figu
 :class:`~sketchmo.core.sketch.label.LabelledPosture` tells, per stroke, which parts it
 was read as (``parts``), which strokes it left out and why (``ignored``), what is
 ``missing``, whether the figure is ``complete``, whether the rule's order or an inferred
-reading was used (``reading``), and whether left and right were undecided
+reading was used (``reading_kind``), and whether left and right were undecided
 (``lr_ambiguous``). :class:`Reading` adds the user's left/right swap and turns all that
 into the messages under the canvas. Nothing here draws.
 """
@@ -64,7 +64,7 @@ class Reading:
     @property
     def kind(self) -> str:
         """``"rule"`` or ``"inferred"``."""
-        return self.labelled.reading
+        return self.labelled.reading_kind
 
     @property
     def lr_ambiguous(self) -> bool:

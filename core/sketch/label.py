@@ -75,8 +75,10 @@ class LabelledPosture:
         "right arm", "left arm", "right leg", "left leg"); empty for an ignored stroke.
     ignored : dict int -> str
         Ignored stroke index -> why, in the user's words.
-    reading : str
-        "rule" (the drawing rule's stroke order was used) or "inferred".
+    reading_kind : {"rule", "inferred"}
+        How the strokes were read (:attr:`Reading.kind
+        <sketchmo.core.sketch.reading.Reading.kind>`): as the drawing rule's stroke order
+        says, or inferred from the drawing. (The CLI's JSON calls it "reading".)
     lr_ambiguous : bool
         Left and right were not decided by the drawing (an inferred reading): retrieval
         should also try the mirrored figure.
@@ -94,7 +96,7 @@ class LabelledPosture:
     corner_found: dict[str, bool] = field(default_factory=dict)
     parts: list[list[str]] = field(default_factory=list)
     ignored: dict[int, str] = field(default_factory=dict)
-    reading: str = "rule"
+    reading_kind: str = "rule"
     lr_ambiguous: bool = False
     missing: list[str] = field(default_factory=list)
 

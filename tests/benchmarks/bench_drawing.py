@@ -125,7 +125,7 @@ def measure_way(name: str, way, trials: list, opened, retr: Retriever, sketch: S
         kind = ("rejected" if not lp.usable else
                 "labelled" if lp.complete and not lp.warnings else "warned")
         counts[kind] += 1
-        counts["rule"] += lp.reading == "rule"
+        counts["rule"] += lp.reading_kind == "rule"
         e = joint_errors(lp, sim)
         jerr.extend(e[np.isfinite(e)])
         feat = SketchFeature.from_labelled(lp)

@@ -98,7 +98,9 @@ def label_all(drawings: list[dict], repeat: int) -> list[dict]:
             lp = label_posture(d["strokes"], cfg, canvas=CANVAS)
             walls.append(time.perf_counter() - t)
             cpus.append(time.process_time() - c)
-        out.append({"joints": lp.joints_px, "reading": lp.reading, "parts": lp.parts,
+        # (``reading`` in checkouts older than the rename, for --baseline)
+        kind = lp.reading_kind if hasattr(lp, "reading_kind") else lp.reading
+        out.append({"joints": lp.joints_px, "reading": kind, "parts": lp.parts,
                     "present": lp.present, "warnings": lp.warnings, "wall": min(walls), "cpu": min(cpus)})
     return out
 
