@@ -1,5 +1,5 @@
-"""Stick-figure priors measured by :mod:`sketchmo.core.sketch.measure_priors` (generated:
-do not edit; run ``python -m sketchmo.core.sketch.measure_priors`` to remake).
+"""Stick-figure priors measured by tests/tools/measure_priors.py (generated: do not
+edit; run ``python tests/tools/measure_priors.py`` to remake).
 
 Source: CMU subjects 02, 05, 14, 49, 86 motions, every 20th frame
 (7483 bodies), 16 azimuths x elevations 0 / 10 / 25 degrees, drawn with limb lengths / angles off by 24% / 6 deg sd.

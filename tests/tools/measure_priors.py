@@ -1,4 +1,4 @@
-"""Measure the stick-figure priors of :mod:`sketchmo.core.sketch.reading` on real bodies.
+"""Measure the stick-figure priors of :mod:`sketchmo.core.sketch.scoring` on real bodies.
 
 The figure reader scores each way of reading a drawing as a body by how plausible the
 resulting stick figure is: limb lengths relative to the trunk, where the arms meet the
@@ -6,13 +6,13 @@ trunk, which way the limbs point relative to the trunk. Those numbers are not gu
 this script measures them on the shared CMU bodies (12-joint bodies as the library
 computes them), projected orthographically from 16 azimuths around the vertical (the
 index's views) and from 10 and 25 degrees above, and writes them as histograms of
-costs (``-log p`` relative to the most likely bin) into ``priors_table.py`` beside it.
+costs (``-log p`` relative to the most likely bin) into ``core/sketch/priors_table.py``.
 
 Only the tuning subjects are used (02, 05, 14, 49); the benchmarks report on the others.
 
-Run::
+Run by hand (offline: the labeller only reads the table it writes)::
 
-    python -m sketchmo.core.sketch.measure_priors [--shared ../shared] [--every 20]
+    python tests/tools/measure_priors.py [--shared ../shared] [--every 20]
 """
 from __future__ import annotations
 
@@ -144,10 +144,11 @@ def main() -> None:
             n_motions += 1
     all_bodies = np.concatenate(bodies)
     table = histograms(figure_features(as_drawn(project(all_bodies), np.random.default_rng(0))))
-    out = Path(__file__).with_name("priors_table.py")
+    import sketchmo.core.sketch
+    out = Path(sketchmo.core.sketch.__file__).with_name("priors_table.py")
     out.write_text(
-        '"""Stick-figure priors measured by :mod:`sketchmo.core.sketch.measure_priors` (generated:\n'
-        'do not edit; run ``python -m sketchmo.core.sketch.measure_priors`` to remake).\n\n'
+        '"""Stick-figure priors measured by tests/tools/measure_priors.py (generated: do not\n'
+        'edit; run ``python tests/tools/measure_priors.py`` to remake).\n\n'
         f"Source: CMU subjects {', '.join(TUNING_SUBJECTS)}, {n_motions} motions, every "
         f"{args.every}th frame\n({len(all_bodies)} bodies), 16 azimuths x elevations 0 / 10 / 25 "
         'degrees, drawn with limb lengths / angles off by '
