@@ -271,13 +271,13 @@ def nearest_on_polylines(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray,
     ax, ay = polys[:, None, :-1, 0], polys[:, None, :-1, 1]              # (T, 1, M-1)
     d2, u, dd = segment_d2(qs[None, :, None, 0], qs[None, :, None, 1], ax, ay,
                            polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay)
-    nearest = d2.argmin(axis=2)[..., None]                               # (T, Q, 1)
-    seg_len = np.sqrt(dd)                                                # (T, 1, M-1)
-    seg_start = np.concatenate([np.zeros(seg_len.shape[:2] + (1,)),
-                                np.cumsum(seg_len, axis=2)], axis=2)     # (T, 1, M)
-    s = (np.take_along_axis(seg_start, nearest, axis=2)
-         + np.take_along_axis(u, nearest, axis=2) * np.take_along_axis(seg_len, nearest, axis=2))
-    return np.sqrt(np.take_along_axis(d2, nearest, axis=2))[..., 0], s[..., 0]
+    nearest = d2.argmin(axis=2)                                          # (T, Q)
+    t, q = np.indices(nearest.shape)
+    seg_len = np.sqrt(dd[:, 0])                                          # (T, M-1)
+    seg_start = np.zeros((len(polys), seg_len.shape[1] + 1))
+    seg_start[:, 1:] = np.cumsum(seg_len, axis=1)                        # (T, M)
+    s = seg_start[t, nearest] + u[t, q, nearest] * seg_len[t, nearest]
+    return np.sqrt(d2[t, q, nearest]), s
 
 
 def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
