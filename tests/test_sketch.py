@@ -12,6 +12,7 @@ from sketchmo.core.sketch.corners import (best_single_corner, bend_angle_deg, fi
 from sketchmo.core.sketch.curves import resample as resample_polyline
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.label import SketchError, label_log, label_posture, sketch_settings
+from sketchmo.core.sketch.settings import default_sketch_settings
 from sketchmo.core.io.strokelog import Stroke, parse_stroke_log
 
 CANVAS = (600, 600)
@@ -175,14 +176,35 @@ def test_accepts_stroke_objects_and_labels_a_whole_log():
     assert isinstance(log.postures[0][0], Stroke)
 
 
+def _with(**changes):
+    """The shipped [sketch] settings with ``changes`` (as a user's config file gives them)."""
+    from sketchmo.core.config import default_config
+    cfg = default_config()
+    cfg["sketch"].update(changes)
+    settings, notes = sketch_settings(cfg)
+    assert notes == []
+    return settings
+
+
 def test_config_overrides_merge_over_the_defaults():
-    assert sketch_settings()["resample_px"] > 0
-    assert sketch_settings({"min_corner_deg": 90.0})["min_corner_deg"] == 90.0
+    assert default_sketch_settings().resample_px > 0
+    assert _with(min_corner_deg=90.0).min_corner_deg == 90.0
     # A threshold above the elbow's bend turns it into the midpoint.
-    lp = label_posture(figure_strokes(), {"min_corner_deg": 120.0}, canvas=CANVAS)
+    lp = label_posture(figure_strokes(), _with(min_corner_deg=120.0), canvas=CANVAS)
     assert not lp.corner_found["right arm"]
-    lp = label_posture(figure_strokes(), {"corner_method": "shortstraw"}, canvas=CANVAS)
+    lp = label_posture(figure_strokes(), _with(corner_method="shortstraw"), canvas=CANVAS)
     assert lp.corner_found["right arm"] and errors(lp)["r_elbow"] < 4
+
+
+def test_bad_settings_take_the_shipped_value_with_a_note():
+    from sketchmo.core.config import default_config
+    cfg = default_config()
+    cfg["sketch"].update(corner_method="magic", resample_px=0.0, attach_sd="wide")
+    settings, notes = sketch_settings(cfg)
+    assert settings == default_sketch_settings()
+    assert len(notes) == 3 and all(n.startswith("[sketch] ") and "\n" not in n for n in notes)
+    with pytest.raises(TypeError):
+        label_posture(figure_strokes(), {"min_corner_deg": 120.0}, canvas=CANVAS)
 
 
 # -- rule-breaking input ------------------------------------------------------------------
@@ -190,7 +212,7 @@ def test_config_overrides_merge_over_the_defaults():
 def test_fewer_strokes_say_what_to_draw_and_match_on_the_rest():
     lp = label_posture(figure_strokes()[:4], canvas=CANVAS)
     assert lp.warnings[0] == "no left leg found"
-    assert lp.missing == ["left leg"] and lp.reading == "rule" and not lp.complete
+    assert lp.missing == ["left leg"] and lp.reading_kind == "rule" and not lp.complete
     assert "matching on 9 of 11 limbs" in lp.warnings
     assert not lp.ok and lp.usable
     assert lp.present.tolist() == [True] * 9 + [False, False]
@@ -209,7 +231,7 @@ def test_no_strokes():
 def test_extra_strokes_are_left_out_with_the_reason():
     strokes = figure_strokes() + [line((0, 0), (100, 100)), line((5, 5), (9, 90))]
     lp = label_posture(strokes, canvas=CANVAS)
-    assert lp.ok and lp.reading == "rule"
+    assert lp.ok and lp.reading_kind == "rule"
     assert lp.warnings == ["stroke 6 does not touch the figure: left out",
                            "stroke 7 does not touch the figure: left out"]
     assert lp.ignored == {5: lp.warnings[0], 6: lp.warnings[1]}
@@ -254,7 +276,7 @@ def test_missing_torso_still_matches_the_limbs():
 def test_no_arms_puts_the_neck_at_a_fraction_of_the_torso():
     strokes = figure_strokes()
     lp = label_posture([strokes[0], [], [], strokes[3], strokes[4]],
-                       {"neck_fraction": 0.25}, canvas=CANVAS)
+                       _with(neck_fraction=0.25), canvas=CANVAS)
     assert any("no arms" in m for m in lp.warnings)
     np.testing.assert_allclose(lp.joints_px[J["neck"]], [300, 80 + 0.25 * 220], atol=2)
 
@@ -356,7 +378,7 @@ def test_any_scribble_labels_without_raising(strokes):
     assert all(isinstance(m, str) and "\n" not in m for m in lp.warnings)
 
 
-# -- the batched cleaning and corner finding agree with the one-stroke definitions ------
+# -- cleaning and corner finding agree with their definitions -------------------------
 
 def _thin_one_by_one(xy: np.ndarray, gap: float) -> np.ndarray:
     """thin() as specified: each sample against the last kept one; the end replaces the
@@ -390,26 +412,29 @@ def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):
     np.testing.assert_array_equal(thin(xy, gap), _thin_one_by_one(xy, gap))
 
 
-def test_cleaning_all_strokes_at_once_equals_one_at_a_time():
-    from sketchmo.core.sketch.clean import clean_strokes, smooth_resample, thin
-    cfg = sketch_settings()
+@pytest.mark.parametrize("passes", [0, 2])
+def test_cleaned_strokes_are_thinned_then_resampled_evenly(passes):
+    from sketchmo.core.sketch.clean import MAX_POINTS, clean_strokes, smooth, thin
+    from sketchmo.core.sketch.curves import resample
+    cfg = _with(smoothing_passes=passes)
     strokes = figure_strokes(wobble=0.7) + [np.array([[10.0, 10.0], [10.2, 10.1]])]
     cleaned = clean_strokes(strokes, cfg, 5.0, [])
     assert cleaned[-1].is_dot and not any(c.is_dot for c in cleaned[:-1])
     for xy, c in zip(strokes[:-1], cleaned):
-        raw = xy[thin(xy, float(cfg["min_sample_gap_px"]))]
+        raw = xy[thin(xy, cfg.min_sample_gap_px)]
         np.testing.assert_array_equal(c.raw, raw)
-        np.testing.assert_allclose(c.pts, smooth_resample(raw, float(cfg["resample_px"]),
-                                                          int(cfg["smoothing_passes"])),
-                                   atol=1e-9)
+        np.testing.assert_allclose(c.pts, resample(smooth(raw, passes), cfg.resample_px,
+                                                   MAX_POINTS), atol=1e-9)
         assert c.length == pytest.approx(np.linalg.norm(np.diff(c.pts, axis=0), axis=1).sum())
         # The pen's own ends, evenly resampled in between.
         np.testing.assert_array_equal(c.pts[[0, -1]], raw[[0, -1]])
         gaps = np.linalg.norm(np.diff(c.pts, axis=0), axis=1)
-        assert gaps.max() <= float(cfg["resample_px"]) + 1e-9
+        assert gaps.max() <= cfg.resample_px + 1e-9
 
 
-def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
+def test_limb_corners_are_the_best_fitting_corner_of_all():
+    """The limbs' corners (a long limb searched coarse to fine) are the best-fitting
+    start-corner-end polyline over every interior point, where it bends enough."""
     from sketchmo.core.sketch.corners import find_limb_corners
     rng = np.random.default_rng(5)
     limbs = []
@@ -421,11 +446,15 @@ def test_corners_of_several_limbs_at_once_equal_one_at_a_time():
         limbs.append(line((0, 0), corner, end, step=4.0, wobble=rng.uniform(0, 1.5),
                           seed=n_limb))
     limbs += [limbs[0][:2], limbs[1][:3]]              # too short / one interior point
-    one_by_one = [find_limb_corner(p, method="polyline", min_bend_deg=15.0) for p in limbs]
-    for start in range(0, len(limbs), 4):               # in postures of four limbs
-        assert (find_limb_corners(limbs[start:start + 4], min_bend_deg=15.0)
-                == one_by_one[start:start + 4])
-    assert sum(k is not None for k in one_by_one) > 20
+    every_point = []
+    for p in limbs:
+        k = best_single_corner(p)
+        every_point.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= 15.0
+                           else None)
+    assert find_limb_corners(limbs, min_bend_deg=15.0) == every_point
+    assert [find_limb_corner(p, method="polyline", min_bend_deg=15.0) for p in limbs] == every_point
+    assert sum(k is not None for k in every_point) > 20
+    assert max(len(p) for p in limbs) > 40              # some searched coarse to fine
 
 
 def test_labelling_needs_no_scipy():
@@ -444,32 +473,35 @@ def test_labelling_needs_no_scipy():
     assert out.stdout.strip() == "[]"
 
 
-def test_all_priors_in_one_pass_equal_each_histogram_looked_up():
-    """prior_costs (the reader's one-pass lookup) against each histogram read directly:
-    the bin of x is floor((x - lo) / (hi - lo) * bins), clamped, its cost capped."""
+def _prior_by_hand(name: str, v: float, cap: float) -> float:
+    """A prior's histogram read directly: the bin of v is floor((v - lo) / (hi - lo) *
+    bins), clamped, its cost capped."""
     from sketchmo.core.sketch.priors_table import PRIORS
-    from sketchmo.core.sketch.reading import prior_cost, prior_costs
+    h = PRIORS[name]
+    bins = len(h["cost"])
+    k = min(max(int((v - h["lo"]) / (h["hi"] - h["lo"]) * bins), 0), bins - 1)
+    return min(h["cost"][k], cap)
 
-    names = tuple(PRIORS)
+
+def test_prior_costs_are_each_histogram_looked_up():
+    """prior_cost (the reader's array lookup) against each histogram read directly."""
+    from sketchmo.core.sketch.priors_table import PRIORS
+    from sketchmo.core.sketch.scoring import prior_cost
+
     rng = np.random.default_rng(3)
-    x = np.stack([rng.uniform(PRIORS[n]["lo"] - 1.0, PRIORS[n]["hi"] + 1.0, (7, 5))
-                  for n in names])
     cap = 4.0
-    got = prior_costs(names, x, cap)
-    assert got.shape == x.shape
-    for f, n in enumerate(names):
-        h = PRIORS[n]
-        bins = len(h["cost"])
-        for v, c in zip(x[f].ravel(), got[f].ravel()):
-            k = min(max(int((v - h["lo"]) / (h["hi"] - h["lo"]) * bins), 0), bins - 1)
-            assert c == min(h["cost"][k], cap)
-        assert np.array_equal(prior_cost(n, x[f], cap), got[f])
+    for n in PRIORS:
+        x = rng.uniform(PRIORS[n]["lo"] - 1.0, PRIORS[n]["hi"] + 1.0, (7, 5))
+        got = prior_cost(n, x, cap)
+        assert got.shape == x.shape
+        for v, c in zip(x.ravel(), got.ravel()):
+            assert c == _prior_by_hand(n, v, cap)
 
 
 def test_points_on_the_trunk_equal_the_distance_to_every_segment():
     """The reader's box-pruned "within tol of the trunk" test against the distance from
     each point to every segment of each trunk (points near the boundary left out)."""
-    from sketchmo.core.sketch.reading import _on_trunk
+    from sketchmo.core.sketch.scoring import on_trunk
 
     rng = np.random.default_rng(5)
     trunks = np.cumsum(rng.normal(0.0, 20.0, (9, 12, 2)), axis=1) + 300.0     # (T, M, 2)
@@ -479,45 +511,60 @@ def test_points_on_the_trunk_equal_the_distance_to_every_segment():
     d = b - a
     u = np.clip(((qs[None, :, None] - a) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
     dist = np.linalg.norm(qs[None, :, None] - (a + u[..., None] * d), axis=-1).min(axis=2)
-    got = _on_trunk(qs, trunks, tol)
+    got = on_trunk(qs, trunks, tol)
     clear = np.abs(dist - tol) > 1e-6
     assert got.shape == (9, 60) and clear.mean() > 0.99
     assert 0 < (dist < tol).sum() < dist.size           # both answers occur
     assert np.array_equal(got[clear], (dist < tol)[clear])
 
 
-def test_resampling_both_ways_at_once_equals_each_way():
-    """The rule reading resamples its trunk both ways in one pass: the same numbers as
-    resampling the stroke and the reversed stroke one at a time (a drawn, wobbly trunk;
-    a single point; a stroke standing still)."""
-    from sketchmo.core.sketch.curves import resample_count, resample_count_both_ways
+def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, length: float,
+                      as_arm: bool, reverse: float, settings) -> float:
+    """One run's cost as an arm or a leg of one trunk, from its definition: its root's
+    squared distance from where it belongs (an arm: the trunk; a leg: the pelvis) in
+    attach_sd trunk lengths, plus the priors of where it meets the trunk (arms), which way
+    it points against the trunk's pelvis -> head direction, and its length."""
+    from sketchmo.core.sketch.curves import nearest_on_polyline
 
-    trunk = figure_strokes(wobble=0.7, seed=4)[0]
-    for pts in (trunk, trunk[:1], np.repeat(trunk[:1], 3, axis=0)):
-        both = resample_count_both_ways(pts, 12)
-        assert np.array_equal(both[0], resample_count(pts, 12))
-        assert np.array_equal(both[1], resample_count(pts[::-1], 12))
+    cap, sd = settings.prior_cost_cap, settings.attach_sd
+    L = max(float(np.linalg.norm(np.diff(trunk, axis=0), axis=1).sum()), 1e-6)
+    up = trunk[0] - trunk[-1]
+    up = up / max(float(np.linalg.norm(up)), 1e-9)
+    v = far - root
+    cos_up = float(v @ up) / max(float(np.linalg.norm(v)), 1e-9)
+    log_len = np.log(max(length / L, 1e-6))
+    if as_arm:
+        d, s = nearest_on_polyline(root, trunk)
+        return ((d / L / sd) ** 2 + _prior_by_hand("neck_frac", s / L, cap)
+                + _prior_by_hand("cos_arm", cos_up, cap) + _prior_by_hand("log_arm", log_len, cap)
+                + reverse)
+    d = float(np.linalg.norm(root - trunk[-1]))
+    return ((d / L / sd) ** 2 + _prior_by_hand("cos_leg", -cos_up, cap)
+            + _prior_by_hand("log_leg", log_len, cap) + reverse)
 
 
-def test_rule_limb_costs_in_python_floats_equal_the_array_costs():
-    """The rule reading's Python-float limb costs (each run only as its slot's part) are
-    the batched array costs, number for number: drawn trunks both ways, runs near and far
-    from them, short and long (every prior clamped at one end or the other somewhere)."""
-    from sketchmo.core.sketch.curves import resample_count_both_ways
-    from sketchmo.core.sketch.reading import _limb_costs, _limb_costs_as
+def test_limb_costs_are_their_definition():
+    """The reader's limb costs, all runs of all trunks at once, against each one worked
+    out from its definition: drawn trunks both ways, runs near and far from them, short and
+    long (every prior clamped at one end or the other somewhere), rooted at either end."""
+    from sketchmo.core.sketch.curves import resample_count
+    from sketchmo.core.sketch.scoring import limb_costs
 
-    cfg = sketch_settings()
+    cfg = default_sketch_settings()
     rng = np.random.default_rng(11)
     for trial in range(20):
         trunk = line((300, 80), (300 + rng.normal(0, 30), 200), (300, 300), wobble=0.7,
                      seed=trial)
-        trunks = resample_count_both_ways(trunk, 12)                        # (2, 12, 2)
+        trunks = np.stack([resample_count(trunk, 12), resample_count(trunk[::-1], 12)])
         n_runs = int(rng.integers(1, 7))
         ends = rng.uniform(0.0, 600.0, (n_runs, 2, 2))
         lengths = rng.uniform(1.0, 800.0, n_runs)
-        as_arm = (rng.random(n_runs) < 0.5).tolist()
-        arm, leg = _limb_costs(trunks, ends, lengths, cfg)
-        got = _limb_costs_as(trunks, ends, lengths, as_arm, cfg)
-        want = [[tuple((arm if as_arm[r] else leg)[t, r].tolist()) for r in range(n_runs)]
-                for t in range(2)]
-        assert got == want
+        arm, leg = limb_costs(trunks, ends, lengths, cfg)
+        assert arm.shape == leg.shape == (2, n_runs, 2)
+        for t in range(2):
+            for r in range(n_runs):
+                for k, reverse in ((0, 0.0), (1, cfg.reverse_limb_cost)):
+                    for got, as_arm in ((arm, True), (leg, False)):
+                        want = _limb_cost_by_hand(trunks[t], ends[r, k], ends[r, 1 - k],
+                                                  lengths[r], as_arm, reverse, cfg)
+                        assert got[t, r, k] == pytest.approx(want, rel=1e-9, abs=1e-9)

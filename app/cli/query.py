@@ -16,6 +16,7 @@ if TYPE_CHECKING:  # imported when a query runs (`sketchmo --help` pays for none
     from sketchmo.core.retrieval.results import SequenceResult
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import LabelledPosture
+    from sketchmo.core.sketch.settings import SketchSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,6 +52,7 @@ def run_query(args: argparse.Namespace) -> int:
     import sketchmo.core.library.build  # noqa: F401
     import sketchmo.core.retrieval.retriever  # noqa: F401
     import sketchmo.core.sketch.label  # noqa: F401
+    from sketchmo.core.sketch.settings import sketch_settings
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
@@ -59,10 +61,13 @@ def run_query(args: argparse.Namespace) -> int:
     retriever = _open_retriever(cfg, args)
     if retriever is None:
         return 1
+    label_settings, notes = sketch_settings(cfg)
+    for note in notes:
+        warn(note)
     load_ms = (time.perf_counter() - t0) * 1e3
     status = 0
     for log_path in args.log:
-        answer = _query_log(log_path, retriever, cfg, args.top, args.method)
+        answer = _query_log(log_path, retriever, label_settings, args.top, args.method)
         if answer is None:
             status = 1
             continue
@@ -98,7 +103,8 @@ def _open_retriever(cfg: dict, args: argparse.Namespace) -> Retriever | None:
     return Retriever(opened, cfg)
 
 
-def _query_log(log_path: str, retriever: Retriever, cfg: dict, top: int | None,
+def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettings,
+               top: int | None,
                method: str | None) -> tuple[dict, list[SequenceResult]] | None:
     """One log's answer: its JSON object (``timing_ms`` ``load`` still 0) and the
     sequence results, or None after saying why the log cannot be read."""
@@ -113,7 +119,7 @@ def _query_log(log_path: str, retriever: Retriever, cfg: dict, top: int | None,
         return None
     for w in log.warnings:
         warn(f"{log_path}: {w}")
-    postures = label_log(log, cfg["sketch"])
+    postures = label_log(log, label_settings)
     t2 = time.perf_counter()
     out_postures, features = _search_postures(postures, retriever, top)
     t3 = time.perf_counter()

@@ -13,7 +13,7 @@ import argparse
 
 from sketchmo.core.model.body import LIMB_NAMES, STROKE_LIMBS
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.sketch.label import label_log
+from sketchmo.core.sketch.label import label_log, sketch_settings
 from sketchmo.core.io.strokelog import read_stroke_log
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
@@ -36,7 +36,7 @@ def _posture_json(i: int, lp, candidates) -> dict:
                        for name, d, ok in zip(LIMB_NAMES, lp.directions, lp.present)},
         "present": [name for name, ok in zip(LIMB_NAMES, lp.present) if ok],
         "ok": lp.ok,
-        "reading": lp.reading,
+        "reading": lp.reading_kind,
         "lr_ambiguous": lp.lr_ambiguous,
         "missing": list(lp.missing),
         "strokes": [({"index": k, "parts": parts} if parts else
@@ -51,9 +51,12 @@ def run_sketch(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    settings, notes = sketch_settings(cfg)
+    for note in notes:
+        warn(note)
     try:
         log = read_stroke_log(args.log)
-        postures = label_log(log, cfg.get("sketch"))
+        postures = label_log(log, settings)
     except SketchmoError as exc:
         error(str(exc))
         return 2
@@ -76,7 +79,7 @@ def run_sketch(args: argparse.Namespace) -> int:
         missing = [r for r, ids in STROKE_LIMBS.items() if not lp.present[list(ids)].all()]
         state = "ok" if lp.ok else ("partial (missing " + ", ".join(missing) + ")"
                                     if lp.usable else "unusable")
-        how = "rule reading" if lp.reading == "rule" else "inferred reading" + (
+        how = "rule reading" if lp.reading_kind == "rule" else "inferred reading" + (
             ", left/right undecided" if lp.lr_ambiguous else "")
         print(f"posture {i + 1}: {state}, {how}")
         for k, parts in enumerate(lp.parts):

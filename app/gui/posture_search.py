@@ -18,6 +18,7 @@ from sketchmo.app.gui.session import Posture
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
     from sketchmo.core.retrieval.retriever import SketchFeature
+    from sketchmo.core.sketch.settings import SketchSettings
 
 
 @dataclass
@@ -90,8 +91,8 @@ class PostureSearch:
 
     Parameters
     ----------
-    sketch_cfg : mapping
-        The ``[sketch]`` table (the labeller's settings).
+    sketch : SketchSettings
+        The labeller's settings (the ``[sketch]`` table, read once).
     canvas_size : (w, h)
     n_candidates : int
         Candidates per posture (``[gui] candidates``; 0: ``[retrieval] candidates``).
@@ -109,9 +110,9 @@ class PostureSearch:
         Reading and searching after each stroke (ms): the live grid's cost (benchmark).
     """
 
-    def __init__(self, sketch_cfg: dict[str, Any], canvas_size: tuple[float, float],
+    def __init__(self, sketch: SketchSettings, canvas_size: tuple[float, float],
                  n_candidates: int, library: Library) -> None:
-        self.sketch_cfg = sketch_cfg
+        self.sketch = sketch
         self.canvas_size = canvas_size
         self.n_candidates = n_candidates
         self.library = library
@@ -161,7 +162,7 @@ class PostureSearch:
         from sketchmo.core.retrieval.retriever import SketchFeature
 
         t0 = time.perf_counter()
-        readout = read_posture(posture.strokes, self.sketch_cfg, self.canvas_size,
+        readout = read_posture(posture.strokes, self.sketch, self.canvas_size,
                                swapped=posture.swapped)
         t1 = time.perf_counter()
         candidates: list[Candidate] = []

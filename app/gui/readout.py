@@ -4,23 +4,24 @@ The labeller (``core/sketch/label.py``) reads any strokes in any order as a figu
 :class:`~sketchmo.core.sketch.label.LabelledPosture` tells, per stroke, which parts it
 was read as (``parts``), which strokes it left out and why (``ignored``), what is
 ``missing``, whether the figure is ``complete``, whether the rule's order or an inferred
-reading was used (``reading``), and whether left and right were undecided
+reading was used (``reading_kind``), and whether left and right were undecided
 (``lr_ambiguous``). :class:`PostureReadout` adds the user's left/right swap and turns all
 that into the messages under the canvas. Nothing here draws.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
+
+from sketchmo.core.model.body import PARTS
 
 if TYPE_CHECKING:  # the labeller is imported on first use (start-up time)
     from sketchmo.core.io.strokelog import Stroke
     from sketchmo.core.sketch.label import LabelledPosture
+    from sketchmo.core.sketch.settings import SketchSettings
 
-#: The parts of a figure, in the order the canvas guide lists them.
-PARTS: tuple[str, ...] = ("head", "torso", "right arm", "left arm", "right leg", "left leg")
 #: Limbs (indices into LIMBS) of the trunk: neck-head and the spine's two.
 _TRUNK_LIMBS = (0, 1, 2)
 
@@ -64,7 +65,7 @@ class PostureReadout:
     @property
     def kind(self) -> str:
         """``"rule"`` or ``"inferred"``."""
-        return self.labelled.reading
+        return self.labelled.reading_kind
 
     @property
     def lr_ambiguous(self) -> bool:
@@ -95,22 +96,22 @@ class PostureReadout:
         return out
 
 
-def read_posture(strokes: Sequence[Stroke], sketch_cfg: Mapping[str, Any],
+def read_posture(strokes: Sequence[Stroke], sketch: SketchSettings,
                  canvas: tuple[float, float], swapped: bool = False) -> PostureReadout:
     """Label ``strokes`` (canvas pixels) and sum up the reading for the panels.
 
     Parameters
     ----------
     strokes : sequence of Stroke
-    sketch_cfg : mapping
-        The ``[sketch]`` table.
+    sketch : SketchSettings
+        The labeller's settings.
     canvas : (w, h)
     swapped : bool
         Exchange the figure's left and right (the user said the reading had them wrong).
     """
     from sketchmo.core.sketch.label import label_posture
 
-    lp = label_posture(strokes, sketch_cfg, canvas=canvas)
+    lp = label_posture(strokes, sketch, canvas=canvas)
     if swapped:
         lp = lp.swapped()
     return PostureReadout(lp, swapped)

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from sketchmo.core.sketch.settings import sketch_settings
+
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.intents import (
     LOGGED_INTENTS, CandidatesShown, DismissMessage, EditExportName, EditLibraryPath,
@@ -97,13 +99,16 @@ class AppState:
                         settings.banner_kiosk_error_s, settings.banner_lines)
         for note in notes:
             banner.add(note, "warning")
+        sketch, notes = sketch_settings(cfg)
+        for note in notes:
+            banner.add(note, "warning")
         w, h = canvas_size or settings.canvas_size
         size = (float(w), float(h))
         library = Library(cfg, banner)
         return cls(cfg, settings, kiosk, size, banner,
                    recording=Recording(size, _folder(settings.sessions_dir, "sessions"), banner),
                    library=library,
-                   posture_search=PostureSearch(cfg["sketch"], size, settings.candidates, library),
+                   posture_search=PostureSearch(sketch, size, settings.candidates, library),
                    motions=MotionResults(library, banner, _folder(settings.export_dir, "exports"),
                                          settings.export_name))
 

@@ -4,13 +4,15 @@ directions.
 The paper's drawing rule (§4.1) is five strokes in the order of
 :data:`sketchmo.core.model.body.STROKES` -- torso (head included), right arm, left arm,
 right leg, left leg. People do not always follow it, so a posture is whatever strokes
-were drawn, in four phases (one module each):
+were drawn, in four phases:
 
 1. :mod:`~sketchmo.core.sketch.clean` -- each stroke cleaned and evenly resampled by
    arc length (positions only);
 2. :mod:`~sketchmo.core.sketch.reading` -- which strokes (or parts of strokes) are the
    head, trunk, arms and legs: the rule's reading when the drawing follows the rule, else
-   the most plausible stick figure found among the ways of reading the strokes;
+   the most plausible stick figure found among the ways of reading the strokes (the
+   strokes cut into pieces by :mod:`~sketchmo.core.sketch.pieces`, trunks made of them by
+   :mod:`~sketchmo.core.sketch.trunks`, scored by :mod:`~sketchmo.core.sketch.scoring`);
 3. :mod:`~sketchmo.core.sketch.figure` -- the joints: neck where the arms meet the trunk,
    spine halfway down the trunk, elbows / knees at the limbs' corners;
 4. :mod:`~sketchmo.core.sketch.messages` -- which limbs are present, what is missing,
@@ -26,26 +28,22 @@ Coordinates: canvas pixels, origin top-left, y down, unless a name says ``yup``.
 from __future__ import annotations
 
 import copy
-import functools
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS
+from sketchmo.core.model.body import (JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS, PARTS,
+                                     mirrored_part)
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import Figure, place_joints
 from sketchmo.core.sketch.curves import arc_length
-from sketchmo.core.sketch.messages import (PARTS, attach_warnings, ignored_reason, missing_parts,
-                                           presence)
+from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
-
-
-def _swap_name(name: str) -> str:
-    return name.replace("right", "#").replace("left", "right").replace("#", "left")
+from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
 
 
 @dataclass
@@ -77,8 +75,10 @@ class LabelledPosture:
         "right arm", "left arm", "right leg", "left leg"); empty for an ignored stroke.
     ignored : dict int -> str
         Ignored stroke index -> why, in the user's words.
-    reading : str
-        "rule" (the drawing rule's stroke order was used) or "inferred".
+    reading_kind : {"rule", "inferred"}
+        How the strokes were read (:attr:`Reading.kind
+        <sketchmo.core.sketch.reading.Reading.kind>`): as the drawing rule's stroke order
+        says, or inferred from the drawing. (The CLI's JSON calls it "reading".)
     lr_ambiguous : bool
         Left and right were not decided by the drawing (an inferred reading): retrieval
         should also try the mirrored figure.
@@ -96,7 +96,7 @@ class LabelledPosture:
     corner_found: dict[str, bool] = field(default_factory=dict)
     parts: list[list[str]] = field(default_factory=list)
     ignored: dict[int, str] = field(default_factory=dict)
-    reading: str = "rule"
+    reading_kind: str = "rule"
     lr_ambiguous: bool = False
     missing: list[str] = field(default_factory=list)
 
@@ -134,46 +134,22 @@ class LabelledPosture:
         out.directions = self.directions[MIRROR_LIMBS].copy()
         out.lengths = self.lengths[MIRROR_LIMBS].copy()
         out.present = self.present[MIRROR_LIMBS].copy()
-        out.parts = [[_swap_name(p) for p in ps] for ps in self.parts]
-        out.strokes = {_swap_name(k): v.copy() for k, v in self.strokes.items()}
-        out.corner_found = {_swap_name(k): v for k, v in self.corner_found.items()}
-        out.missing = [_swap_name(m) for m in self.missing]
+        out.parts = [[mirrored_part(p) for p in ps] for ps in self.parts]
+        out.strokes = {mirrored_part(k): v.copy() for k, v in self.strokes.items()}
+        out.corner_found = {mirrored_part(k): v for k, v in self.corner_found.items()}
+        out.missing = [mirrored_part(m) for m in self.missing]
         return out
-
-
-# -- configuration ---------------------------------------------------------------------
-
-@functools.lru_cache(maxsize=1)
-def _default_table() -> tuple[tuple[str, Any], ...]:
-    from sketchmo.core.config import default_config
-    return tuple(default_config().get("sketch", {}).items())
-
-
-def sketch_settings(table: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The ``[sketch]`` settings: the shipped defaults with ``table`` merged over them."""
-    out = dict(_default_table())
-    if table:
-        out.update(table)
-    return out
 
 
 # -- labelling -------------------------------------------------------------------------
 
-def _diagonal(points: Sequence[np.ndarray], finite: bool = False) -> float:
-    """The diagonal of the box of all points (arrays of shape (n, 2)); ``finite``: the
-    points are known finite (cleaned strokes), else non-finite ones are left out."""
-    pts = [p for p in points if len(p)]
-    if not finite:
-        pts = [p[np.isfinite(p).all(axis=1)] for p in pts]
-        pts = [p for p in pts if len(p)]
-    if not pts:
+def _diagonal(points: Sequence[np.ndarray]) -> float:
+    """The diagonal of the box of all finite points (arrays of shape (n, 2)); 0 for none."""
+    every = np.concatenate([np.zeros((0, 2)), *points])
+    every = every[np.isfinite(every).all(axis=1)]
+    if len(every) == 0:
         return 0.0
-    every = np.concatenate(pts)
-    # Column by column: numpy reduces an (n, 2) array along its long axis two values at a
-    # time, several times slower than one column after the other (the same extremes).
-    xs, ys = every[:, 0], every[:, 1]
-    big, small = np.maximum.reduce, np.minimum.reduce       # .max() / .min() without a wrapper
-    return math.hypot(float(big(xs) - small(xs)), float(big(ys) - small(ys)))
+    return math.hypot(*(every.max(axis=0) - every.min(axis=0)).tolist())
 
 
 def _head_end(rd: Reading, flipped: bool) -> float:
@@ -192,7 +168,7 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     for i, roles in rd.roles().items():
         parts[i] = [r for r in roles if r != "torso"]
     if rd.torso is not None and fig.s_neck is not None:
-        flipped = fig.strokes["torso"][0].tolist() != rd.torso[0].tolist()
+        flipped = not np.array_equal(fig.strokes["torso"][0], rd.torso[0])
         order = list(rd.torso_strokes)[::-1] if flipped else list(rd.torso_strokes)
         for k, i in enumerate(order):
             here = ["torso"]
@@ -215,7 +191,7 @@ def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray
             present)
 
 
-def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any] | None = None,
+def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None,
                   *, canvas: tuple[float, float] | None = None) -> LabelledPosture:
     """Label the 12 joints of one sketched posture and compute its LD feature.
 
@@ -224,8 +200,9 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     strokes : sequence of Stroke or array (n, 2)
         The posture's strokes in drawing order (canvas pixels, y down): any number, any
         order, any direction.
-    config_sketch_table : mapping, optional
-        The ``[sketch]`` configuration table (missing keys take the shipped defaults).
+    settings : SketchSettings, optional
+        The ``[sketch]`` settings (:func:`~sketchmo.core.sketch.settings.sketch_settings`);
+        None: the shipped ones.
     canvas : (w, h), optional
         Canvas size in pixels: scales the "too short" threshold and defines the y flip.
         Without it the figure's bounding box is used.
@@ -240,45 +217,57 @@ def label_posture(strokes: Sequence[Any], config_sketch_table: Mapping[str, Any]
     SketchError
         ``strokes`` is not a sequence of point arrays at all.
     """
-    cfg = sketch_settings(config_sketch_table)
+    if settings is None:
+        settings = default_sketch_settings()
+    elif not isinstance(settings, SketchSettings):
+        raise TypeError("settings must be a SketchSettings (see sketch_settings), "
+                        f"not {type(settings).__name__}")
     if isinstance(strokes, (str, bytes)) or not hasattr(strokes, "__len__"):
         raise SketchError("strokes must be a sequence of strokes")
     n = len(strokes)
     raw = [as_points(s) for s in strokes]
     diag = float(np.hypot(*canvas)) if canvas is not None else _diagonal(raw)
     # Never below 2 px: a stroke must have a direction, whatever the canvas.
-    min_len = max(float(cfg["min_stroke_fraction"]) * diag, 2.0)
+    min_len = max(settings.min_stroke_fraction * diag, 2.0)
     warns: list[str] = []
-    cleaned = clean_strokes(raw, cfg, min_len, warns)
+    cleaned = clean_strokes(raw, settings, min_len, warns)
     usable = [c for c in cleaned if c is not None]
-    size = max(_diagonal([c.pts for c in usable], finite=True), 1e-6)
-    rd = read_figure(usable, n, cfg, size)[0] if usable else None
-    if rd is None:
+    if not usable:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len)
-    fig = place_joints(rd.torso, rd.limbs, rd.raws, cfg, warns)
+    size = max(_diagonal([c.pts for c in usable]), 1e-6)
+    rd = read_figure(usable, n, settings, size)
+    fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
-    left_out = [i for i in range(n) if not parts[i] and cleaned[i] is not None]
-    fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
-               else np.zeros((0, 2)))
-    ignored = {i: ignored_reason(cleaned[i], fig_pts, float(cfg["touch_fraction"]) * size,
-                                 min_len, bool(present.all()))
-               for i in left_out}
+    ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len)
     missing = missing_parts(present, rd.torso is not None)
-    msgs = list(ignored.values()) + [f"no {m} found" for m in missing]
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
-    msgs += warns + attach_warnings(fig, roles_of, cfg)
-    n_present = sum(present.tolist())      # eleven flags: Python, not three numpy calls
-    if 0 < n_present < N_LIMBS:
-        msgs.append(f"matching on {n_present} of {N_LIMBS} limbs")
-    elif n_present == 0:
-        msgs.append("nothing to match: no limb could be labelled")
+    msgs = (list(ignored.values()) + [f"no {m} found" for m in missing] + warns
+            + attach_warnings(fig, roles_of, settings) + _matching_message(present))
     return LabelledPosture(fig.joints, directions, lengths, present, msgs,
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),
                            fig.strokes, fig.corner_found, parts, ignored, rd.kind,
                            rd.kind == "inferred", missing)
+
+
+def _left_out(fig: Figure, parts: list[list[str]], cleaned: Sequence[CleanStroke | None],
+              present: np.ndarray, tol: float, min_len: float) -> dict[int, str]:
+    """Each usable stroke not read as a part -> why, in the user's words."""
+    left_out = [i for i, p in enumerate(parts) if not p and cleaned[i] is not None]
+    fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
+               else np.zeros((0, 2)))
+    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()))
+            for i in left_out}
+
+
+def _matching_message(present: np.ndarray) -> list[str]:
+    """What retrieval can match on, when it is not every limb."""
+    n_present = int(present.sum())
+    if n_present == 0:
+        return ["nothing to match: no limb could be labelled"]
+    return [f"matching on {n_present} of {N_LIMBS} limbs"] if n_present < N_LIMBS else []
 
 
 def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
@@ -293,17 +282,16 @@ def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
                            missing=list(PARTS))
 
 
-def label_log(log: StrokeLog, config_sketch_table: Mapping[str, Any] | None = None
-              ) -> list[LabelledPosture]:
+def label_log(log: StrokeLog, settings: SketchSettings | None = None) -> list[LabelledPosture]:
     """Label every posture of a read stroke log (see :func:`label_posture`); a posture the
     user swapped left/right (``swap_sides``) is read swapped, as the GUI showed it."""
     swapped = log.swapped or [False] * len(log.postures)
     out = []
     for strokes, swap in zip(log.postures, swapped):
-        lp = label_posture(strokes, config_sketch_table, canvas=log.canvas)
+        lp = label_posture(strokes, settings, canvas=log.canvas)
         out.append(lp.swapped() if swap else lp)
     return out
 
 
-__all__ = ["LabelledPosture", "SketchError", "label_log", "label_posture",
+__all__ = ["LabelledPosture", "SketchError", "SketchSettings", "label_log", "label_posture",
            "sketch_settings"]

@@ -72,12 +72,23 @@ def make_drawings(per_way: int, seed: int) -> list[dict]:
     return out
 
 
+def _sketch_settings():
+    """The ``[sketch]`` settings as this checkout's labeller takes them: a SketchSettings,
+    or the raw table for a checkout older than it (``--baseline``)."""
+    from sketchmo.core.config import load_config
+    cfg = load_config()
+    try:
+        from sketchmo.core.sketch.settings import sketch_settings
+    except ImportError:
+        return cfg["sketch"]
+    return sketch_settings(cfg)[0]
+
+
 def label_all(drawings: list[dict], repeat: int) -> list[dict]:
     """Label each drawing ``repeat`` times: its output and its fastest wall / CPU time."""
-    from sketchmo.core.config import load_config
     from sketchmo.core.sketch.label import label_posture
 
-    cfg = load_config()["sketch"]
+    cfg = _sketch_settings()
     label_posture(drawings[0]["strokes"], cfg, canvas=CANVAS)     # imports, caches
     out = []
     for d in drawings:
@@ -87,7 +98,9 @@ def label_all(drawings: list[dict], repeat: int) -> list[dict]:
             lp = label_posture(d["strokes"], cfg, canvas=CANVAS)
             walls.append(time.perf_counter() - t)
             cpus.append(time.process_time() - c)
-        out.append({"joints": lp.joints_px, "reading": lp.reading, "parts": lp.parts,
+        # (``reading`` in checkouts older than the rename, for --baseline)
+        kind = lp.reading_kind if hasattr(lp, "reading_kind") else lp.reading
+        out.append({"joints": lp.joints_px, "reading": kind, "parts": lp.parts,
                     "present": lp.present, "warnings": lp.warnings, "wall": min(walls), "cpu": min(cpus)})
     return out
 
@@ -185,9 +198,8 @@ def main() -> None:
     if args.profile:
         import cProfile
         import pstats
-        from sketchmo.core.config import load_config
         from sketchmo.core.sketch.label import label_posture
-        cfg = load_config()["sketch"]
+        cfg = _sketch_settings()
         sel = [d for d in drawings if d["way"] == args.profile] or sys.exit(f"no way {args.profile!r}")
         label_posture(sel[0]["strokes"], cfg, canvas=CANVAS)
         prof = cProfile.Profile()

@@ -69,6 +69,7 @@ from sketchmo.core.model.body import (JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO, L
 from sketchmo.core.retrieval.candidates import reading, readings
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.sketch.settings import SketchSettings, sketch_settings
 from sketchmo.core.testing.drawing_styles import STYLES
 from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
 from sketchmo.core.testing.evaluate import same_posture
@@ -113,7 +114,8 @@ class Drawing:
     strokes: list = dataclasses.field(default_factory=list)
 
 
-def draw_and_label(body: np.ndarray, azimuth: float, way, style, rng, cfg: dict):
+def draw_and_label(body: np.ndarray, azimuth: float, way, style, rng,
+                   label_settings: SketchSettings):
     """Simulate, write / read as a stroke log, label: (LabelledPosture, sim, strokes as
     read, wall seconds, CPU seconds)."""
     sim = simulate_posture(body, azimuth, rng, noise=1.0, canvas=CANVAS, way=way, style=style)
@@ -121,7 +123,7 @@ def draw_and_label(body: np.ndarray, azimuth: float, way, style, rng, cfg: dict)
                      + [json.dumps(e) for e in sim.events])
     log = parse_stroke_log(text)
     t, c = time.perf_counter(), time.process_time()
-    lp = label_posture(log.postures[0], cfg["sketch"], canvas=log.canvas)
+    lp = label_posture(log.postures[0], label_settings, canvas=log.canvas)
     return lp, sim, log.postures[0], time.perf_counter() - t, time.process_time() - c
 
 
@@ -209,12 +211,13 @@ def top4(retr: Retriever, feats: list, truth, motion: str, frame: int, fps: floa
 def measure_cell(style_name: str, way_name: str, trials: list, opened, retr: Retriever,
                  cfg: dict, seed: int, keep: bool) -> list[Drawing]:
     rng = np.random.default_rng(seed)
+    label_settings = sketch_settings(cfg)[0]
     out = []
     for motion, frame, az in trials:
         info = opened.index.motions[motion]
         truth = opened.motion_body(info.id)[frame]
         lp, sim, strokes, dt, dc = draw_and_label(truth, az, MATRIX_WAYS[way_name],
-                                              STYLES[style_name], rng, cfg)
+                                              STYLES[style_name], rng, label_settings)
         joint_err, dir_err = errors(best_reading(lp, sim), sim)
         hit = hit_no_swap = False
         if lp.usable:
@@ -226,7 +229,7 @@ def measure_cell(style_name: str, way_name: str, trials: list, opened, retr: Ret
             if way_name == SWAPPED_WAY and not hit:
                 hit = top4(retr, [feat.mirrored()], truth, info.id, frame, info.fps)
         out.append(Drawing(style_name, way_name, hit, hit_no_swap, joint_err, dir_err,
-                           bool(lp.complete), dt, dc, misreadings(lp, sim.kinds), lp.reading == "rule",
+                           bool(lp.complete), dt, dc, misreadings(lp, sim.kinds), lp.reading_kind == "rule",
                            *((sim, lp, strokes) if keep else ())))
     return out
 
@@ -415,7 +418,7 @@ def plot_failures(cell: list[Drawing], path: Path, k: int = 4) -> int:
         read = [f"{i + 1}: {', '.join(p) if p else 'ignored: ' + d.lp.ignored.get(i, '?')}"
                 for i, p in enumerate(d.lp.parts)]
         read = [f"{r}  [draws: {k}]" for r, k in zip(read, d.sim.kinds)]
-        ax.set_title(f"{'hit' if d.hit else 'MISS'}, {d.lp.reading} reading, joint error median "
+        ax.set_title(f"{'hit' if d.hit else 'MISS'}, {d.lp.reading_kind} reading, joint error median "
                      f"{badness(d)[1]:.1f} %H\n" + "\n".join(read), fontsize=9, loc="left")
         ax.legend(fontsize=9, loc="lower right")
     fig.suptitle(f"{cell[0].style} / {cell[0].way}", fontsize=14)
@@ -473,7 +476,7 @@ def main() -> None:
         mi = pool[int(rng.integers(len(pool)))]
         n_frames = len(opened.motion_body(opened.index.motions[mi].id))
         trials.append((mi, int(rng.integers(n_frames)), float(rng.uniform(0, 2 * np.pi))))
-    label_posture([np.array([[0.0, 0.0], [0.0, 100.0]])], cfg["sketch"], canvas=CANVAS)  # imports
+    label_posture([np.array([[0.0, 0.0], [0.0, 100.0]])], canvas=CANVAS)  # imports
     if args.failures:
         args.failures.mkdir(parents=True, exist_ok=True)
     rows = []
