@@ -31,6 +31,7 @@ def subject02(shared):
     return amc.read_text(encoding="utf-8"), _asf_for(amc)
 
 
+@pytest.mark.slow
 def test_every_shared_amc_reads_the_same_both_ways(shared):
     files = sorted((shared / "mocap" / "cmu").rglob("*.amc"))
     assert len(files) == 198

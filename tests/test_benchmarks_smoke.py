@@ -9,6 +9,9 @@ from pathlib import Path
 
 import pytest
 
+# Each runs a benchmark script end to end (pytest -m "not slow" skips them).
+pytestmark = pytest.mark.slow
+
 BENCH = Path(__file__).resolve().parent / "benchmarks"
 
 

@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.config import load_config
@@ -23,6 +24,7 @@ def _sketchmo(args: list[str], env: dict) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_index_then_query_in_fresh_processes_splices_through_the_graph(shared, tmp_path):
     lib = shared / "mocap" / "cmu" / "02"
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "xdg")}
@@ -75,6 +77,7 @@ def test_damaged_file_warnings_reach_the_user_built_and_cached(shared, tmp_path,
         assert "cut_off.bvh" in cap.err and "truncated" in cap.err
 
 
+@pytest.mark.slow
 def test_graph_clustered_during_the_scan_is_the_graph_of_all_frames_at_once(shared, tmp_path):
     """The build feeds the motion graph's clustering each motion as the parallel scan
     delivers it; the graph must be the one clustered from every frame at once, in library

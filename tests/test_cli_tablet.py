@@ -103,6 +103,7 @@ def test_describe_errors_are_one_line(capsys, tmp_path):
 
 # --- decode -----------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_decode_every_pen_recording_to_json_lines(shared, capsys):
     quirks = load_quirks()
     samples = [r for r in csv.DictReader(

@@ -27,6 +27,9 @@ from virtual_display import start_xvfb  # noqa: E402
 
 from sketchmo.core.io.strokelog import parse_stroke_log, read_stroke_log, write_stroke_log
 
+# Real windows and real benchmark runs: minutes, not seconds (pytest -m "not slow").
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 CANVAS = (600, 600)
 #: Real CMU trials the main library is made of (subject 14: jumping jacks, squats, ...).

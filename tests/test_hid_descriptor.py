@@ -315,6 +315,7 @@ def real_descriptors(shared) -> list[bytes]:
     return [raw for _, raw in _all_descriptors(shared)]
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_fuzz_mutated_real_descriptors(real_descriptors, data):

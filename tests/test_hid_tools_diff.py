@@ -116,6 +116,7 @@ def test_signed_byte_unit_exponent_is_the_one_difference(shared):
 _RAW_ROLES = {"x": "x_raw", "y": "y_raw", "pressure": "pressure_raw", "tilt_x": "tilt_x", "tilt_y": "tilt_y"}
 
 
+@pytest.mark.slow
 def test_decoded_values_equal_hid_tools_field_values(shared):
     """Every recorded report our descriptor decoder reads: x, y, pressure and tilt as
     hid-tools' ``HidField.get_values`` reads the same bits."""

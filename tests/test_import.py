@@ -22,6 +22,7 @@ def cmu_library(shared):
     return load_library(shared / "mocap" / "cmu")
 
 
+@pytest.mark.slow
 def test_every_cmu_file_loads(cmu_library, shared):
     n_amc = len(list((shared / "mocap" / "cmu").rglob("*.amc")))
     assert n_amc == 198
@@ -73,6 +74,7 @@ def test_figure_faces_camera_convention(cmu_library):
 
 @pytest.mark.parametrize("folder,rig,fps,n", [("cmu-bvh", "cmu_bvh", 120.0, 9),
                                               ("bandai", "bandai", 30.0, 53)])
+@pytest.mark.slow
 def test_bvh_rigs_map_to_12_joints(shared, folder, rig, fps, n):
     lib = load_library(shared / "mocap" / folder)
     assert len(lib.motions) == n and not lib.skipped
@@ -236,6 +238,7 @@ def test_library_of_only_broken_files_is_empty_not_a_crash(tmp_path):
         load_library(tmp_path / "missing")
 
 
+@pytest.mark.slow
 def test_parallel_scan_from_an_unguarded_script_still_loads(shared, tmp_path):
     """spawn re-runs a calling script without the `__main__` guard in every worker, which
     then dies; the scan finishes in the calling process instead of failing."""

@@ -46,6 +46,7 @@ def test_walk_cycle_has_several_key_postures_per_second(walk):
     assert len(frames) / walk.duration >= 2.0
 
 
+@pytest.mark.slow
 def test_threshold_moves_count_monotonically(subject16):
     thresholds = [0.02, 0.05, 0.1, 0.2, 0.4, 0.8]
     for m in subject16.motions[:10]:

@@ -463,6 +463,7 @@ def _check_sample(s) -> None:
 
 @settings(max_examples=300, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@pytest.mark.slow
 @given(data=st.data())
 def test_fuzz_decoders_with_random_and_mutated_reports(real_decoders_and_reports, data):
     dev, dec, reports = data.draw(st.sampled_from(real_decoders_and_reports))

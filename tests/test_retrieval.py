@@ -159,6 +159,7 @@ def test_exported_bvh_round_trips(opened, retriever, tmp_path):
     np.testing.assert_allclose(back.body, motion.body, atol=2e-3)
 
 
+@pytest.mark.slow
 def test_query_cli(opened, cfg, shared, tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     rng = np.random.default_rng(4)
@@ -291,6 +292,7 @@ def test_peaks_are_separated_local_maxima():
     assert peaks(sc, np.array([0.85]), 0, 8)[0].tolist() == [1, 3]
 
 
+@pytest.mark.slow
 def test_parallel_scan_equals_serial(shared, tmp_path):
     folder = shared / "mocap" / "cmu"
     serial = load_library(folder / "02")

@@ -27,6 +27,7 @@ def _alive(pid: int) -> bool:
     return stat.rsplit(")", 1)[1].split()[0] != "Z"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
 def test_scan_workers_exit_when_the_parent_is_killed(shared, tmp_path):
     script = tmp_path / "scan.py"

@@ -184,6 +184,7 @@ def cmu_postures(shared) -> np.ndarray:
     return np.asarray(picks)
 
 
+@pytest.mark.slow
 def test_real_postures_zero_noise(cmu_postures):
     joint_err, dir_err = score(cmu_postures, 0.0, seed=3)
     # The remaining error is the rules' own: the spine at the torso's arc midpoint (the
@@ -199,6 +200,7 @@ def test_real_postures_zero_noise(cmu_postures):
     (1.0, 3.0, 9.0, 2.5),
     (2.0, 6.0, 20.0, 4.0),
 ])
+@pytest.mark.slow
 def test_real_postures_with_noise(cmu_postures, noise, dir_median, dir_p90, joint_median):
     joint_err, dir_err = score(cmu_postures, noise, seed=4, reverse_torso=0.3,
                                reverse_limbs=0.2)

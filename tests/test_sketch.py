@@ -367,6 +367,7 @@ stroke_st = st.lists(st.tuples(coords, coords), min_size=0, max_size=40).map(
     lambda pts: np.asarray(pts, dtype=float).reshape(-1, 2))
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None)
 @given(st.lists(stroke_st, min_size=0, max_size=7))
 def test_any_scribble_labels_without_raising(strokes):
@@ -405,6 +406,7 @@ walk_st = st.lists(st.tuples(step_st, step_st), min_size=0, max_size=60).map(
     lambda steps: np.cumsum(np.asarray(steps, dtype=float).reshape(-1, 2), axis=0))
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(walk_st, st.sampled_from([0.5, 1.0, 2.5]))
 def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):

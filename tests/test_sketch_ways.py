@@ -158,6 +158,7 @@ def _arms_down(shared, n: int) -> np.ndarray:
     return np.concatenate(out)
 
 
+@pytest.mark.slow
 def test_merged_arms_hanging_by_the_sides_are_not_read_as_the_trunk(shared):
     # Seen from the side, both arms drawn in one stroke hang along the torso: a stroke
     # going down and back up, whose ends (the hands) are near the hips. It is no trunk.
