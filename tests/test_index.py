@@ -12,7 +12,7 @@ from sketchmo.core.model.body import JOINT_INDEX, LIMB_NAMES
 from sketchmo.core.library.build import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import limb_directions, posture_features, project_views
-from sketchmo.core.search.index import PostureIndex, build_index
+from sketchmo.core.search.index import PostureIndex
 from sketchmo.core.search.keypostures import key_postures
 from sketchmo.core.library.scan import load_library, load_motion
 
@@ -102,8 +102,13 @@ def test_ld_feature_and_foreshortening():
 
 
 @pytest.fixture(scope="module")
-def index16(subject16):
-    return build_index(subject16, 0.05, 8)
+def index16(shared, tmp_path_factory):
+    """Subject 16's index at a fine key-posture threshold, in the paper's 8 views, as
+    the build pipeline makes it."""
+    cfg = load_config()
+    cfg["keyposture"]["threshold"], cfg["features"]["views"] = 0.05, 8
+    cfg["index"]["cache_dir"] = str(tmp_path_factory.mktemp("cache"))
+    return open_library(cfg, shared / "mocap" / "cmu" / "16").index
 
 
 def test_exact_index_equals_brute_force(index16):

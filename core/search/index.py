@@ -20,11 +20,7 @@ import numpy as np
 
 from sketchmo.core.model.body import N_LIMBS
 from sketchmo.core.search.features import posture_features
-from sketchmo.core.search.keypostures import key_postures
 from sketchmo.core.search.scoring import score_projected
-from sketchmo.core.library.scan import Library
-
-Progress = Callable[[int, int, str], None]
 
 #: Search answers remembered (a query's postures are searched a few times in a row).
 _MEMO_SIZE = 16
@@ -462,27 +458,3 @@ def index_from_key_postures(infos: list[MotionInfo], key_frames: list[np.ndarray
         kp_motion = kp_frame = np.zeros(0, np.int32)
     directions, visibility = posture_features(body, n_views)
     return PostureIndex(infos, kp_motion, kp_frame, body, directions, visibility, n_views, params)
-
-
-def build_index(library: Library, threshold: float, n_views: int,
-                progress: Progress | None = None, params: dict | None = None) -> PostureIndex:
-    """Key postures of every motion (eq. 1 clustering), projected onto ``n_views`` views.
-
-    Parameters
-    ----------
-    library : Library
-    threshold : float
-        Key-posture threshold, rad² (see :mod:`sketchmo.core.search.keypostures`).
-    n_views : int
-    progress : callable(done, total, what), optional
-    """
-    infos, frames, bodies = [], [], []
-    for i, m in enumerate(library.motions):
-        f = key_postures(m, threshold)
-        infos.append(MotionInfo(m.id, m.source, m.format, m.fps, m.n_frames, m.rig, m.description))
-        frames.append(f)
-        bodies.append(m.body[f])
-        if progress:
-            progress(i + 1, len(library.motions), m.id)
-    p = {"threshold": threshold, "views": n_views, **(params or {})}
-    return index_from_key_postures(infos, frames, bodies, n_views, p)
