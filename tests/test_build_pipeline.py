@@ -80,7 +80,7 @@ def test_graph_clustered_during_the_scan_is_the_graph_of_all_frames_at_once(shar
     delivers it; the graph must be the one clustered from every frame at once, in library
     order (it fails if motions arrive out of file order or lose their frame steps, or if
     fed pieces are dropped or repeated)."""
-    from sketchmo.core.retrieval.motiongraph import LeaderClustering, build_motion_graph
+    from sketchmo.core.search.motiongraph import LeaderClustering, build_motion_graph
     from sketchmo.core.search.frame_features import frame_steps
 
     lib = tmp_path / "lib"

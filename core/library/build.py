@@ -28,7 +28,7 @@ from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fing
 from sketchmo.core.library.scan import resolve_library_path, scan_library
 from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
-from sketchmo.core.retrieval.motiongraph import MotionGraph, MotionGraphBuilder
+from sketchmo.core.search.motiongraph import MotionGraph, MotionGraphBuilder
 from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
                                                  frame_steps)
 from sketchmo.core.search.index import MotionInfo, PostureIndex, index_from_key_postures

@@ -19,7 +19,7 @@ import numpy as np
 from sketchmo.core.library.build import LoadedLibrary
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.retrieval.candidates import find_candidates, pool_depth
-from sketchmo.core.retrieval.motiongraph import MotionGraph
+from sketchmo.core.search.motiongraph import MotionGraph
 from sketchmo.core.retrieval.ordering import global_ordering
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,  # noqa: F401
                                              SketchFeature)
