@@ -13,7 +13,7 @@ import numpy as np
 
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.config import load_config
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.testing.simulate import write_simulated_log
 
 

@@ -8,8 +8,8 @@ import shutil
 import numpy as np
 import pytest
 
-from sketchmo.core.library.cache import (CACHE_VERSION, MMAP_MIN_BYTES, CacheError, load_arrays,
-                                         save_arrays, verified_record)
+from sketchmo.core.build.cache import (CACHE_VERSION, MMAP_MIN_BYTES, CacheError, load_arrays,
+                                       save_arrays, verified_record)
 from sketchmo.core.library.scan import load_library
 
 
@@ -89,7 +89,7 @@ def _pathlib_fingerprint(root):
     """The fingerprint as it was computed with pathlib (rglob, sorted Paths): cache keys
     written before the scandir walk must stay valid."""
     import hashlib
-    from sketchmo.core.library.cache import _sha1
+    from sketchmo.core.build.cache import _sha1
 
     h = hashlib.sha256()
     files = sorted(p for p in root.rglob("*") if p.is_file()
@@ -103,7 +103,7 @@ def test_fingerprint_walk_keeps_the_keys(shared, tmp_path):
     """The scandir walk lists the same files in the same order as sorted pathlib paths
     (component by component: "a/b" before "a-c", which string order would swap), so a
     library keeps its cache key; a first and a remembered (manifest) pass agree."""
-    from sketchmo.core.library.cache import _content_files, library_fingerprint
+    from sketchmo.core.build.cache import _content_files, library_fingerprint
 
     root = shared / "mocap"
     listed = [rel for rel, _ in _content_files(root)]

@@ -9,7 +9,7 @@ import pytest
 
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.model.body import JOINT_INDEX, LIMB_NAMES
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import limb_directions, posture_features, project_views
 from sketchmo.core.search.index import PostureIndex

@@ -11,7 +11,7 @@ import pytest
 
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.io.bvh import write_bvh
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.features import posture_features
 from sketchmo.core.library.scan import load_library, load_motion, scan_library
@@ -218,7 +218,7 @@ def test_stored_frame_features_score_as_eq5_from_scratch(opened, retriever):
 
 
 def test_cache_is_memory_mapped_and_aligned(cfg, shared):
-    from sketchmo.core.library.cache import MMAP_MIN_BYTES
+    from sketchmo.core.build.cache import MMAP_MIN_BYTES
 
     opened = open_library(cfg, shared / "mocap" / "cmu" / "02")  # built by the fixture
     assert opened.cached

@@ -64,7 +64,7 @@ def test_scan_workers_exit_when_the_parent_is_killed(shared, tmp_path):
 def test_symlinked_folders_are_scanned_once_and_a_link_loop_ends(shared, tmp_path):
     """A library assembled from links to where the data lives (a common set-up) held no
     motions: the scan, like pathlib's rglob, did not follow symlinked folders."""
-    from sketchmo.core.library.cache import library_fingerprint
+    from sketchmo.core.build.cache import library_fingerprint
     from sketchmo.core.library.scan import motion_files, scan_library
 
     lib = tmp_path / "lib"

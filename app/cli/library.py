@@ -72,7 +72,7 @@ def run_index(args: argparse.Namespace) -> int:
     if cfg is None:
         return 2
     limit_blas_threads(cfg)
-    from sketchmo.core.library.build import open_library
+    from sketchmo.core.build.pipeline import open_library
 
     try:
         opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),

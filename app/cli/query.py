@@ -38,7 +38,7 @@ def run_query(args: argparse.Namespace) -> int:
         return 2
     limit_blas_threads(cfg)
     from sketchmo.core.io.strokelog import read_stroke_log
-    from sketchmo.core.library.build import open_library
+    from sketchmo.core.build.pipeline import open_library
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import label_log
 

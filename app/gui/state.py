@@ -27,7 +27,7 @@ import numpy as np
 from sketchmo.core.config import default_config
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import EDIT_TYPES, StrokeLogError, StrokeLogWriter
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.jobs import Job, user_data_dir
@@ -494,7 +494,7 @@ class AppState:
         if self.library.job is not None and self.library.job.running:
             self.banner.add("a library is still loading", "info")
             return
-        from sketchmo.core.library.build import open_library
+        from sketchmo.core.build.pipeline import open_library
 
         cfg = self.cfg
         notes: list[str] = []

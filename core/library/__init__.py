@@ -1,4 +1,3 @@
-"""Stage 1, files to a searchable library: scan a folder into motions (scan), the synthetic
-demo library (demo), the content-keyed atomic cache (cache), and the one build pipeline
-that runs every later stage (build).
+"""Stage 1, files to motions: scan a folder of .asf/.amc/.bvh files into motions on the
+12-joint body (scan), and the synthetic demo library (demo).
 """

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.retrieval.candidates import find_candidates, pool_depth
 from sketchmo.core.search.motiongraph import MotionGraph
@@ -30,7 +30,7 @@ from sketchmo.core.retrieval.synthesis import MotionStore, connect, synthesize
 
 
 class Retriever:
-    """Searches one opened library (see :func:`sketchmo.core.library.build.open_library`)."""
+    """Searches one opened library (see :func:`sketchmo.core.build.pipeline.open_library`)."""
 
     def __init__(self, opened: LoadedLibrary, cfg: dict):
         self.opened = opened

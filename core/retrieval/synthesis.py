@@ -7,7 +7,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.model.rigs import load_profiles

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from sketchmo.core.config import load_config
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.retrieval.retriever import Retriever
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -50,7 +50,7 @@ import numpy as np
 
 from sketchmo.core.config import load_config
 from sketchmo.core.io.strokelog import parse_stroke_log
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, figure_height
 from sketchmo.core.retrieval.candidates import reading, readings
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.config import load_config
 from sketchmo.core.search.index import PostureIndex
 

@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from retrieval_eval import (TUNING_SUBJECTS, eval_mixed, eval_sequence,  # noqa: E402
                             eval_single, mixed_trials, sequence_trials, single_trials)
 
-from sketchmo.core.library.build import open_library  # noqa: E402
+from sketchmo.core.build.pipeline import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature  # noqa: E402
 

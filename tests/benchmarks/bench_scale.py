@@ -58,7 +58,7 @@ _OPEN = r"""
 import sys, time, json
 t = time.perf_counter()
 from sketchmo.core.config import load_config
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 cfg = load_config()
 opened = open_library(cfg, sys.argv[1])
 if sys.argv[2] == "gui":
@@ -85,7 +85,7 @@ def write_logs(python: str, library: Path, folder: Path, n_each: int, env: dict)
 import sys, numpy as np
 from pathlib import Path
 from sketchmo.core.config import load_config
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.testing.simulate import write_simulated_log
 opened = open_library(load_config(), sys.argv[1])
 rng = np.random.default_rng(11)

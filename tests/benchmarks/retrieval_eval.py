@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error
 from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
 from sketchmo.core.testing.simulate import simulate_posture

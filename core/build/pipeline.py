@@ -22,9 +22,9 @@ from typing import Callable
 import numpy as np
 
 from sketchmo.core.config import cache_dir
-from sketchmo.core.library.cache import (CACHE_VERSION, CacheError, library_fingerprint,
-                                         load_arrays, motions_folder, prune_superseded,
-                                         save_arrays)
+from sketchmo.core.build.cache import (CACHE_VERSION, CacheError, library_fingerprint,
+                                       load_arrays, motions_folder, prune_superseded,
+                                       save_arrays)
 from sketchmo.core.library.scan import resolve_library_path, scan_library
 from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
