@@ -76,10 +76,9 @@ def load_config(path: str | os.PathLike | None = None) -> dict[str, Any]:
     return cfg
 
 
-def cache_dir(cfg: dict[str, Any]) -> Path:
-    """The cache folder: ``[index] cache_dir``, else ``$XDG_CACHE_HOME/sketchmo``, else
-    ``~/.cache/sketchmo``."""
-    configured = cfg.get("index", {}).get("cache_dir") or ""
+def cache_dir(configured: str = "") -> Path:
+    """The cache folder: ``configured`` (``[index] cache_dir``) unless empty, else
+    ``$XDG_CACHE_HOME/sketchmo``, else ``~/.cache/sketchmo``."""
     if configured:
         return Path(configured).expanduser()
     xdg = os.environ.get("XDG_CACHE_HOME")

@@ -12,8 +12,8 @@ import sys
 import numpy as np
 
 from sketchmo.app.cli import main as cli_main
-from sketchmo.core.config import load_config
 from sketchmo.core.build.pipeline import open_library
+from sketchmo.core.config import load_config
 from sketchmo.core.testing.simulate import write_simulated_log
 
 

@@ -57,7 +57,7 @@ def run_query(args: argparse.Namespace) -> int:
     if not opened.index.motions:
         error(f"no usable motions in {opened.library_path}")
         return 1
-    retriever = Retriever(opened, cfg)
+    retriever = Retriever(opened, cfg, notify=warn)
     load_ms = (time.perf_counter() - t0) * 1e3
     status = 0
     several = len(args.log) > 1

@@ -515,7 +515,7 @@ class AppState:
             if opened.index.motions:
                 # Built here, off the UI thread, with its in-motion search features
                 # ready, so the first "Find motion" is as fast as the rest.
-                retriever = Retriever(opened, cfg)
+                retriever = Retriever(opened, cfg, notify=notes.append)
                 retriever.prepare()
             return opened, fallback, retriever
 

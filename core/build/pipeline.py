@@ -21,22 +21,52 @@ from typing import Callable
 
 import numpy as np
 
-from sketchmo.core.config import cache_dir
 from sketchmo.core.build.cache import (CACHE_VERSION, CacheError, library_fingerprint,
                                        load_arrays, motions_folder, prune_superseded,
                                        save_arrays)
+from sketchmo.core.config import cache_dir, read_settings
 from sketchmo.core.library.scan import resolve_library_path, scan_library
+from sketchmo.core.library.settings import LibrarySettings
 from sketchmo.core.model.motion import Motion, motion_from_arrays, motion_to_arrays
 from sketchmo.core.model.rigs import load_profiles
-from sketchmo.core.search.motiongraph import MotionGraph, MotionGraphBuilder
 from sketchmo.core.search.frame_features import (FrameFeatures, build_frame_features,
                                                  frame_steps)
 from sketchmo.core.search.index import MotionInfo, PostureIndex, index_from_key_postures
 from sketchmo.core.search.keypostures import key_postures
+from sketchmo.core.search.motiongraph import MotionGraph, MotionGraphBuilder
+from sketchmo.core.search.settings import (FeatureSettings, IndexSettings, KeypostureSettings,
+                                           MotionGraphSettings)
 
 Notify = Callable[[str], None]
 #: progress(done, total, what), called after each file of the scan.
 Progress = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True)
+class BuildSettings:
+    """The tables the build reads, each once into its stage's settings."""
+
+    library: LibrarySettings
+    keyposture: KeypostureSettings
+    features: FeatureSettings
+    index: IndexSettings
+    motion_graph: MotionGraphSettings
+
+    @classmethod
+    def read(cls, cfg: dict) -> tuple["BuildSettings", list[str]]:
+        """The settings of ``cfg``, and one-line notes about values replaced by the shipped
+        defaults (see :func:`~sketchmo.core.config.read_settings`)."""
+        library, notes = read_settings(LibrarySettings, cfg, "library")
+        keyposture, more = read_settings(KeypostureSettings, cfg, "keyposture")
+        notes += more
+        features, more = read_settings(FeatureSettings, cfg, "features")
+        notes += more
+        index, more = read_settings(IndexSettings, cfg, "index")
+        notes += more
+        motion_graph, more = read_settings(MotionGraphSettings, cfg, "motion_graph")
+        notes += more
+        return cls(library, keyposture, features, index, motion_graph), notes
+
 
 @dataclass
 class LoadedLibrary:
@@ -53,6 +83,8 @@ class LoadedLibrary:
     graph : MotionGraph
     frame_features : FrameFeatures
         The in-motion search's features of every sampled frame.
+    settings : BuildSettings
+        What it was opened with (retrieval searches and plays it with the same).
     skipped : list of {"file", "error"}
         Files the scan could not use.
     warnings : list of str
@@ -70,6 +102,7 @@ class LoadedLibrary:
     frame_offsets: np.ndarray
     graph: MotionGraph
     frame_features: FrameFeatures
+    settings: BuildSettings
     skipped: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     n_frames: int = 0
@@ -94,17 +127,16 @@ class LoadedLibrary:
         return self.frame_body[self.frame_offsets[i]:self.frame_offsets[i + 1]]
 
 
-def build_params(cfg: dict) -> dict:
-    """Every configuration value that changes what the pipeline builds (part of the
-    cache key)."""
+def build_params(settings: BuildSettings) -> dict:
+    """Every setting that changes what the pipeline builds (part of the cache key)."""
     return {
-        "threshold": float(cfg["keyposture"]["threshold"]),
-        "views": int(cfg["features"]["views"]),
-        "amc_default_fps": float(cfg["library"]["amc_default_fps"]),
-        "graph_threshold": float(cfg["motion_graph"]["threshold"]),
-        "graph_hz": float(cfg["motion_graph"]["sample_hz"]),
-        "paper_tree_leaf_size": int(cfg["index"]["paper_tree_leaf_size"]),
-        "search_hz": float(cfg["retrieval"]["search_hz"]),
+        "threshold": settings.keyposture.threshold,
+        "views": settings.features.views,
+        "amc_default_fps": settings.library.amc_default_fps,
+        "graph_threshold": settings.motion_graph.threshold,
+        "graph_hz": settings.motion_graph.sample_hz,
+        "paper_tree_leaf_size": settings.index.paper_tree_leaf_size,
+        "search_hz": settings.features.search_hz,
     }
 
 
@@ -140,7 +172,7 @@ class Digester:
     scan's worker processes)."""
 
     threshold: float
-    #: ``[features] views`` and ``[retrieval] search_hz``, for the motion's frame features
+    #: ``[features] views`` and ``search_hz``, for the motion's frame features
     #: (per frame, so the same as computed on the whole library).
     views: int
     search_hz: float
@@ -232,26 +264,20 @@ def _joined_frame_features(parts: list[FrameFeatures]) -> FrameFeatures:
                          np.concatenate([p.steps for p in parts]).astype(np.int64))
 
 
-def scan_workers(cfg: dict) -> int:
-    """``[library] workers``, 0 meaning one per core."""
-    n = int(cfg["library"]["workers"])
-    return n if n > 0 else (os.cpu_count() or 1)
-
-
-def prepare_search(index: PostureIndex, cfg: dict, defer_tree: bool = False) -> None:
+def prepare_search(index: PostureIndex, settings: IndexSettings, defer_tree: bool = False
+                   ) -> None:
     """Build the search structure ``[index] kind`` uses (the k-d tree) when the library
     loads, not on the first query; with ``defer_tree`` (a process that searches a few
     sketches, e.g. one stroke log) answer the first ``[index] searches_before_tree``
     searches without it (the same answers) and build it only if more follow."""
     if defer_tree:
-        index.defer_tree(int(cfg["index"]["searches_before_tree"]))
+        index.defer_tree(settings.searches_before_tree)
         return
-    index.prepare(index.resolve(str(cfg["index"]["kind"]), int(cfg["index"]["matrix_max_rows"])))
+    index.prepare(index.resolve(settings.kind, settings.matrix_max_rows))
 
 
-def _cache_key(cfg: dict, root: Path, params: dict, profiles: dict, notify: Notify
+def _cache_key(cdir: Path, root: Path, params: dict, profiles: dict, notify: Notify
                ) -> tuple[str, Path] | None:
-    cdir = cache_dir(cfg)
     try:
         content = library_fingerprint(root, cdir)
     except OSError as exc:
@@ -280,7 +306,8 @@ def _to_arrays(built: LoadedLibrary) -> tuple[dict, dict]:
     return arrays, meta
 
 
-def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedLibrary:
+def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool,
+                 settings: BuildSettings) -> LoadedLibrary:
     motions = [MotionInfo(**m) for m in meta["motions"]]
     index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
                          arrays["directions"], arrays["visibility"], meta["n_views"],
@@ -290,7 +317,7 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool) -> LoadedL
     graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
     return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
                          arrays["frame_offsets"], graph, FrameFeatures.from_arrays(arrays),
-                         meta["skipped"], meta["warnings"], int(meta["n_frames"]))
+                         settings, meta["skipped"], meta["warnings"], int(meta["n_frames"]))
 
 
 def open_library(cfg: dict, library: str | Path | None = None, progress: Progress | None = None,
@@ -303,8 +330,9 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     cfg : configuration dict
     library : folder or file; default ``[library] path`` or the demo library
     progress : callable(done, total, what), optional — scan progress (terminal bar, GUI)
-    notify : callable(str), optional — one-line messages about the cache (stale,
-        corrupted, unwritable); the scan's own warnings are in the result's ``warnings``
+    notify : callable(str), optional — one-line messages about the settings (a value
+        replaced by its default) and the cache (stale, corrupted, unwritable); the scan's
+        own warnings are in the result's ``warnings``
     defer_tree : bool
         Do not build the k-d tree now (see :func:`prepare_search`).
 
@@ -314,23 +342,27 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         The library folder does not exist.
     """
     notify = notify or (lambda msg: None)
-    root, is_demo = resolve_library_path(cfg, library)
-    params = build_params(cfg)
-    profiles = load_profiles(cfg["library"]["rig_profiles"] or None)
-    keyed = _cache_key(cfg, root, params, profiles, notify) if use_cache and root.exists() else None
+    settings, notes = BuildSettings.read(cfg)
+    for note in notes:
+        notify(note)
+    cdir = cache_dir(settings.index.cache_dir)
+    root, is_demo = resolve_library_path(settings.library, cdir, library)
+    params = build_params(settings)
+    profiles = load_profiles(settings.library.rig_profiles or None)
+    keyed = _cache_key(cdir, root, params, profiles, notify) if use_cache and root.exists() else None
     if keyed is not None and keyed[1].exists():
         key, path = keyed
         t0 = time.perf_counter()
         try:
             arrays, meta = load_arrays(path, key)
-            loaded = _from_arrays(arrays, meta, root, is_demo)
+            loaded = _from_arrays(arrays, meta, root, is_demo, settings)
         except (CacheError, KeyError) as exc:
             notify(str(exc) if isinstance(exc, CacheError)
                    else f"index cache {path.name} lacks {exc}; rebuilding")
         else:
             mdir = motions_folder(path)
             loaded.motion_dir = mdir if mdir.is_dir() else None
-            prepare_search(loaded.index, cfg, defer_tree)
+            prepare_search(loaded.index, settings.index, defer_tree)
             loaded.build_s = time.perf_counter() - t0
             return loaded
     t0 = time.perf_counter()
@@ -340,7 +372,9 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         scan = scan_library(root, profiles, params["amc_default_fps"], progress,
                             Digester(params["threshold"], params["views"], params["search_hz"],
                                      tmp_dir and str(tmp_dir)),
-                            scan_workers(cfg), int(cfg["library"]["parallel_min_files"]),
+                            # 0 workers: one per core
+                            settings.library.workers or os.cpu_count() or 1,
+                            settings.library.parallel_min_files,
                             on_item=graph_feed)
         for d, mid in zip(scan.items, scan.ids):
             d.info.id = mid
@@ -350,10 +384,10 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
         if tmp_dir is not None:
             shutil.rmtree(tmp_dir, ignore_errors=True)
         raise
+    skipped = [{"file": s.file, "error": s.error} for s in scan.skipped]
     built = LoadedLibrary(index, root, is_demo, False, 0.0, frame_body, frame_offsets, graph,
-                          features, [{"file": s.file, "error": s.error} for s in scan.skipped],
-                          list(scan.warnings), int(frame_offsets[-1]))
-    prepare_search(index, cfg, defer_tree)
+                          features, settings, skipped, list(scan.warnings), int(frame_offsets[-1]))
+    prepare_search(index, settings.index, defer_tree)
     built.build_s = time.perf_counter() - t0
     if keyed is not None:
         _write_cache(built, keyed, tmp_dir, [d.file_number for d in scan.items], root, notify)

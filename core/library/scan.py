@@ -13,10 +13,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from sketchmo.core.io.asf_amc import AsfSkeleton, load_asf_amc, read_asf
-from sketchmo.core.model.body import figure_height
-from sketchmo.core.io.bvh import detect_unit, read_bvh, scale_motion
 from sketchmo.core.errors import MotionFileError, RigError, SketchmoError
+from sketchmo.core.io.asf_amc import AsfSkeleton, load_asf_amc, read_asf
+from sketchmo.core.io.bvh import detect_unit, read_bvh, scale_motion
+from sketchmo.core.library.settings import LibrarySettings
+from sketchmo.core.model.body import figure_height
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.model.rigs import attach_body, load_profiles
 
@@ -396,17 +397,18 @@ def unique_ids(sources: list[str], root: Path) -> list[str]:
     return ids
 
 
-def resolve_library_path(cfg: dict, explicit: str | Path | None = None) -> tuple[Path, bool]:
-    """The library to use: ``explicit``, else ``[library] path``, else the demo library.
+def resolve_library_path(settings: LibrarySettings, cache: Path,
+                         explicit: str | Path | None = None) -> tuple[Path, bool]:
+    """The library to use: ``explicit``, else ``[library] path``, else the demo library
+    (written into the ``cache`` folder on first use).
 
     Returns
     -------
     (path, is_demo)
     """
-    from sketchmo.core.config import cache_dir
     from sketchmo.core.library.demo import demo_library_path
 
-    chosen = explicit or cfg["library"]["path"]
+    chosen = explicit or settings.path
     if chosen:
         return Path(chosen).expanduser(), False
-    return demo_library_path(cache_dir(cfg)), True
+    return demo_library_path(cache), True

@@ -8,6 +8,7 @@ from sketchmo.core.model.body import LIMBS, MIRROR_LIMBS
 from sketchmo.core.retrieval.results import Candidate, SketchFeature
 from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.search.index import PostureIndex
+from sketchmo.core.search.settings import IndexSettings
 
 
 def pool_depth(st: RetrievalSettings, n_sketches: int | None = None, max_results: int = 5
@@ -22,18 +23,20 @@ def pool_depth(st: RetrievalSettings, n_sketches: int | None = None, max_results
 
 
 def search_rows(index: PostureIndex, sketches: list[SketchFeature], k: int,
-                st: RetrievalSettings, prefetch: int | None = None
+                st: RetrievalSettings, search: IndexSettings, prefetch: int | None = None
                 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """Top-k projected-posture rows and their eq. 5 scores, best first, of each sketch
     (a sketch's readings: the k-d tree searches them in one call).
 
     Parameters
     ----------
+    search : IndexSettings
+        Which back end (``kind``) and its parameters.
     prefetch : int, optional
         Find this many at once and remember them (default :func:`pool_depth`): the same
         query's later, deeper searches take a prefix.
     """
-    kind = index.resolve(st.index_kind, st.matrix_max_rows)
+    kind = index.resolve(search.kind, search.matrix_max_rows)
     prefetch = pool_depth(st) if prefetch is None else int(prefetch)
     matrix = kind == "matrix" and st.weigh_foreshortening
     partial = any(s.partial for s in sketches)  # readings of one sketch: all or none
@@ -43,10 +46,10 @@ def search_rows(index: PostureIndex, sketches: list[SketchFeature], k: int,
         found = index.search_weighted(directions, np.stack([s.weights for s in sketches]), k,
                                       prefetch, st.weigh_foreshortening)
     elif kind == "exact":
-        found = index.search_exact(directions, k, prefetch, eps=st.tree_eps)
+        found = index.search_exact(directions, k, prefetch, eps=search.tree_eps)
     else:
         found = [index.search_rows(s.directions, k, method=kind,
-                                   paper_threshold=st.paper_tree_threshold, prefetch=prefetch)
+                                   paper_threshold=search.paper_tree_threshold, prefetch=prefetch)
                  for s in sketches]
     out = []
     for s, (rows, scores) in zip(sketches, found):
@@ -90,7 +93,8 @@ def readings(sketch: SketchFeature, st: RetrievalSettings) -> list[tuple[bool, b
 
 
 def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature, m_c: int,
-                    st: RetrievalSettings, prefetch: int | None = None) -> list[Candidate]:
+                    st: RetrievalSettings, search: IndexSettings, prefetch: int | None = None
+                    ) -> list[Candidate]:
     """The top ``m_c`` key postures for a sketch, near-duplicates collapsed.
 
     Near-duplicates: same motion and view, frames within ``duplicate_window_s``; the best
@@ -101,12 +105,13 @@ def find_candidates(index: PostureIndex, fps: np.ndarray, sketch: SketchFeature,
     ----------
     fps : array, shape (M,)
         Frame rate of every motion of the index.
-    prefetch : int, optional
+    search, prefetch
         See :func:`search_rows`.
     """
     pool = max(st.candidate_pool_min, st.candidate_pool_factor * m_c)
     kinds = readings(sketch, st)
-    found = search_rows(index, [reading(sketch, m, lg) for m, lg in kinds], pool, st, prefetch)
+    found = search_rows(index, [reading(sketch, m, lg) for m, lg in kinds], pool, st, search,
+                        prefetch)
     rows = np.concatenate([r for r, _ in found])
     scores = np.concatenate([sc for _, sc in found])
     which = np.repeat(np.arange(len(kinds)), [len(r) for r, _ in found])

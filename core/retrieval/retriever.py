@@ -13,13 +13,14 @@ partial sketches matched on the limbs they have.
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 
 from sketchmo.core.build.pipeline import LoadedLibrary
+from sketchmo.core.config import read_settings
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.retrieval.candidates import find_candidates, pool_depth
-from sketchmo.core.search.motiongraph import MotionGraph
 from sketchmo.core.retrieval.ordering import global_ordering
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,  # noqa: F401
                                              SketchFeature)
@@ -27,17 +28,33 @@ from sketchmo.core.retrieval.sequence import (InMotionSearch, greedy, rank, sing
                                               sketch_readings)
 from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.retrieval.synthesis import MotionStore, connect, synthesize
+from sketchmo.core.search.motiongraph import MotionGraph
 
 
 class Retriever:
-    """Searches one opened library (see :func:`sketchmo.core.build.pipeline.open_library`)."""
+    """Searches one opened library (see :func:`sketchmo.core.build.pipeline.open_library`).
 
-    def __init__(self, opened: LoadedLibrary, cfg: dict):
+    Parameters
+    ----------
+    opened : LoadedLibrary
+        Searched with the ``[index]`` and ``[motion_graph]`` settings it was opened with.
+    cfg : configuration dict
+        Its ``[retrieval]`` table is read.
+    notify : callable(str), optional
+        One-line notes about ``[retrieval]`` values replaced by their defaults.
+    """
+
+    def __init__(self, opened: LoadedLibrary, cfg: dict,
+                 notify: Callable[[str], None] | None = None):
+        notify = notify or (lambda msg: None)
         self.opened = opened
         self.index = opened.index
-        self.cfg = cfg
-        self.settings = RetrievalSettings.from_config(cfg)
-        self.store = MotionStore(opened, cfg, self.settings.motion_store_size)
+        self.settings, notes = read_settings(RetrievalSettings, cfg, "retrieval")
+        for note in notes:
+            notify(note)
+        self.index_settings = opened.settings.index
+        self.graph_settings = opened.settings.motion_graph
+        self.store = MotionStore(opened, self.settings.motion_store_size)
         self.in_motion = InMotionSearch(opened.index, opened.frame_features, self.settings)
 
     @property
@@ -49,8 +66,8 @@ class Retriever:
         not); the in-motion features and the graph are ready with the library. Returns the
         seconds it took. Kept for callers that prepare in a loading thread (the GUI)."""
         t0 = time.perf_counter()
-        self.index.prepare(self.index.resolve(self.settings.index_kind,
-                                              self.settings.matrix_max_rows))
+        self.index.prepare(self.index.resolve(self.index_settings.kind,
+                                              self.index_settings.matrix_max_rows))
         return time.perf_counter() - t0
 
     def candidates(self, sketch: SketchFeature, m_c: int | None = None,
@@ -64,7 +81,7 @@ class Retriever:
         """
         return find_candidates(self.index, self.in_motion.fps, sketch,
                                int(m_c or self.settings.candidates), self.settings,
-                               pool_depth(self.settings, n_sketches))
+                               self.index_settings, pool_depth(self.settings, n_sketches))
 
     def frame_step(self, mi: int) -> int:
         return self.in_motion.frame_step(mi)
@@ -97,7 +114,7 @@ class Retriever:
         picked = list(selections) if selections is not None else [None] * len(sketches)
         if len(sketches) == 1:  # one posture: its candidates are the answer
             pool = picked[0] or find_candidates(self.index, self.in_motion.fps, sketches[0],
-                                                3 * max_results, st,
+                                                3 * max_results, st, self.index_settings,
                                                 pool_depth(st, 1, max_results))
             return single_posture(self.in_motion, pool, max_results)
         pools = [self.candidates(s, max(st.auto_pool, st.selected)) for s in sketches]
@@ -115,9 +132,9 @@ class Retriever:
         # The best result is spliced now (its transitions are part of the answer); the
         # alternatives when they are played (synthesize), which keeps the search fast.
         if results and len(results[0].segments) > 1:
-            connect(self.opened, st, results[0])
+            connect(self.opened, self.graph_settings, results[0])
         return results
 
     def synthesize(self, result: SequenceResult) -> tuple[Motion, list[int]]:
         """The result as one motion, and the output frames where each sketch matched."""
-        return synthesize(self.opened, self.settings, self.store, result)
+        return synthesize(self.opened, self.graph_settings, self.store, result)

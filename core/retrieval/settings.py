@@ -1,74 +1,42 @@
-"""Retrieval's settings, read once from the ``[retrieval]``, ``[motion_graph]`` and
-``[index]`` tables (their defaults and reasons live only in config/default.toml)."""
+"""The ``[retrieval]`` table, read once (its defaults and reasons live only in
+config/default.toml). The index's and the motion graph's tables are the search stage's
+(:mod:`sketchmo.core.search.settings`); retrieval takes them from the opened library."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+from sketchmo.core.config import limits
 
 
 @dataclass(frozen=True)
 class RetrievalSettings:
-    """See config/default.toml for what each value means."""
+    """See config/default.toml for what each value means. Scores are eq. 5's mean cosine,
+    in [-1, 1]."""
 
-    candidates: int
-    selected: int
-    auto_pool: int
-    candidate_pool_min: int
-    candidate_pool_factor: int
-    duplicate_window_s: float
-    segment_margin_s: float
+    candidates: int = field(metadata=limits(1, 1000))
+    selected: int = field(metadata=limits(1, 1000))
+    auto_pool: int = field(metadata=limits(1, 10000))
+    candidate_pool_min: int = field(metadata=limits(1, 100000))
+    candidate_pool_factor: int = field(metadata=limits(1, 100))
+    duplicate_window_s: float = field(metadata=limits(0, 60))
+    segment_margin_s: float = field(metadata=limits(0, 60))
     weigh_foreshortening: bool
     mirror_tolerant: bool
-    sequence_method: str
-    accept_min: float
-    accept_margin: float
-    dp_accept_slack: float
-    peaks_per_motion: int
-    peak_separation_s: float
-    alternative_exclusion_s: float
-    splice_cost: float
-    gap_cost_per_s: float
-    view_cost_per_rad: float
-    rank_splice_penalty: float
-    as_drawn_pairing_bonus: float
-    reading_score_margin: float
-    motion_store_size: int
-    index_kind: str
-    matrix_max_rows: int
-    paper_tree_threshold: float
-    tree_eps: float
-    graph_search_s: float
-    blend_s: float
-    blend_speed: float
-    transition_merge_frames: int
-
-    @classmethod
-    def from_config(cls, cfg: dict) -> "RetrievalSettings":
-        r, g, i = cfg["retrieval"], cfg["motion_graph"], cfg["index"]
-        return cls(
-            candidates=int(r["candidates"]), selected=int(r["selected"]),
-            auto_pool=int(r["auto_pool"]), candidate_pool_min=int(r["candidate_pool_min"]),
-            candidate_pool_factor=int(r["candidate_pool_factor"]),
-            duplicate_window_s=float(r["duplicate_window_s"]),
-            segment_margin_s=float(r["segment_margin_s"]),
-            weigh_foreshortening=bool(r["weigh_foreshortening"]),
-            mirror_tolerant=bool(r["mirror_tolerant"]),
-            sequence_method=str(r["sequence_method"]), accept_min=float(r["accept_min"]),
-            accept_margin=float(r["accept_margin"]), dp_accept_slack=float(r["dp_accept_slack"]),
-            peaks_per_motion=int(r["peaks_per_motion"]),
-            peak_separation_s=float(r["peak_separation_s"]),
-            alternative_exclusion_s=float(r["alternative_exclusion_s"]),
-            splice_cost=float(r["splice_cost"]), gap_cost_per_s=float(r["gap_cost_per_s"]),
-            view_cost_per_rad=float(r["view_cost_per_rad"]),
-            rank_splice_penalty=float(r["rank_splice_penalty"]),
-            as_drawn_pairing_bonus=float(r["as_drawn_pairing_bonus"]),
-            reading_score_margin=float(r["reading_score_margin"]),
-            motion_store_size=int(r["motion_store_size"]),
-            index_kind=str(i["kind"]), matrix_max_rows=int(i["matrix_max_rows"]),
-            paper_tree_threshold=float(i["paper_tree_threshold"]),
-            tree_eps=float(i["tree_eps"]),
-            graph_search_s=float(g["search_s"]), blend_s=float(g["blend_s"]),
-            blend_speed=float(g["blend_speed"]),
-            transition_merge_frames=int(g["transition_merge_frames"]))
+    sequence_method: str = field(metadata=limits(choices=("dp", "greedy")))
+    accept_min: float = field(metadata=limits(-1, 1))
+    accept_margin: float = field(metadata=limits(0, 2))
+    dp_accept_slack: float = field(metadata=limits(0, 2))
+    peaks_per_motion: int = field(metadata=limits(1, 1000))
+    peak_separation_s: float = field(metadata=limits(0, 60))
+    alternative_exclusion_s: float = field(metadata=limits(0, 3600))
+    splice_cost: float = field(metadata=limits(0, 100))
+    gap_cost_per_s: float = field(metadata=limits(0, 100))
+    view_cost_per_rad: float = field(metadata=limits(0, 100))
+    rank_splice_penalty: float = field(metadata=limits(0, 10))
+    as_drawn_pairing_bonus: float = field(metadata=limits(0, 1))
+    reading_score_margin: float = field(metadata=limits(0, 2))
+    motion_store_size: int = field(metadata=limits(1, 10000))
+    blas_threads: int = field(metadata=limits(0, 1024))
 
     def accept(self, best_global: float) -> float:
         """A later sketch is found in a motion where a frame scores at least this."""

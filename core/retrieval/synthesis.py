@@ -12,17 +12,17 @@ from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.motion import Motion
 from sketchmo.core.model.rigs import load_profiles
 from sketchmo.core.retrieval.results import SequenceResult
-from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.retrieval.splice import Piece, splice
+from sketchmo.core.search.settings import MotionGraphSettings
 
 
 class MotionStore:
-    """Full motions from the cache folder (or parsed again from their files) on demand;
-    the ``motion_store_size`` most recently used are kept."""
+    """Full motions from the cache folder (or parsed again from their files, with the
+    ``[library]`` settings the library was opened with) on demand; the ``capacity`` most
+    recently used are kept."""
 
-    def __init__(self, opened: LoadedLibrary, cfg: dict, capacity: int):
+    def __init__(self, opened: LoadedLibrary, capacity: int):
         self.opened = opened
-        self.cfg = cfg
         self.capacity = capacity
         self._cache: OrderedDict[str, Motion] = OrderedDict()
         self._profiles = None
@@ -34,12 +34,12 @@ class MotionStore:
         info = self.opened.index.motions[self.opened.index.motion_index[motion_id]]
         m = self.opened.cached_motion(motion_id)
         if m is None:
+            library = self.opened.settings.library
             if self._profiles is None:
-                self._profiles = load_profiles(self.cfg["library"]["rig_profiles"] or None)
+                self._profiles = load_profiles(library.rig_profiles or None)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                m = load_motion(info.source, self._profiles,
-                                float(self.cfg["library"]["amc_default_fps"]))
+                m = load_motion(info.source, self._profiles, library.amc_default_fps)
             m.id = info.id
             m.description = info.description
         self._cache[motion_id] = m
@@ -48,7 +48,7 @@ class MotionStore:
         return m
 
 
-def connect(opened: LoadedLibrary, st: RetrievalSettings, result: SequenceResult) -> None:
+def connect(opened: LoadedLibrary, graph: MotionGraphSettings, result: SequenceResult) -> None:
     """Find a motion-graph transition between consecutive segments.
 
     The seam may leave segment a anywhere in the ``search_s`` after its last sketch and
@@ -58,7 +58,7 @@ def connect(opened: LoadedLibrary, st: RetrievalSettings, result: SequenceResult
     """
     idx = opened.index
     result.transitions = []
-    window = st.graph_search_s
+    window = graph.search_s
     for a, b in zip(result.segments, result.segments[1:]):
         ma, mb = idx.motion_index[a.motion], idx.motion_index[b.motion]
         ia, ib = idx.motions[ma], idx.motions[mb]
@@ -78,7 +78,7 @@ def connect(opened: LoadedLibrary, st: RetrievalSettings, result: SequenceResult
             mid = idx.motions[m].id
             # Witness edges a few frames apart in one motion play as one run.
             if (runs and runs[-1][0] == mid and t0 >= runs[-1][1]
-                    and t0 - runs[-1][2] <= st.transition_merge_frames):
+                    and t0 - runs[-1][2] <= graph.transition_merge_frames):
                 runs[-1][2] = t1
             else:
                 runs.append([mid, t0, t1])
@@ -99,15 +99,16 @@ def _pieces(store: MotionStore, result: SequenceResult) -> list[Piece]:
     return pieces
 
 
-def synthesize(opened: LoadedLibrary, st: RetrievalSettings, store: MotionStore,
+def synthesize(opened: LoadedLibrary, graph: MotionGraphSettings, store: MotionStore,
                result: SequenceResult) -> tuple[Motion, list[int]]:
     """The result as one motion: a single segment's frames, or segments and motion-graph
     transitions spliced. Returns the motion and the output frames where each sketch
     matched."""
     if len(result.segments) > 1 and len(result.transitions) != len(result.segments) - 1:
-        connect(opened, st, result)
+        connect(opened, graph, result)
     pieces = _pieces(store, result)
-    motion, seams = splice(pieces, st.blend_s, motion_id="result", blend_speed=st.blend_speed)
+    motion, seams = splice(pieces, graph.blend_s, motion_id="result",
+                           blend_speed=graph.blend_speed)
     # Where did each sketch land in the output? Walk the pieces' frame counts.
     marks: list[int] = []
     starts = [0] + seams

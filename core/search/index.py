@@ -211,7 +211,7 @@ class PostureIndex:
             from sketchmo.core.search.paper_tree import PaperTree
 
             self._paper = PaperTree(self._flat.reshape(-1, N_LIMBS, 2),
-                                    leaf_size=int(self.params.get("paper_tree_leaf_size", 16)))
+                                    leaf_size=self.params["paper_tree_leaf_size"])
         return self._paper
 
     def search_rows(self, query: np.ndarray, k: int, method: str = "exact",
