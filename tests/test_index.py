@@ -173,33 +173,6 @@ def _queries(idx: PostureIndex, n: int, seed: int) -> np.ndarray:
     return qs / np.linalg.norm(qs, axis=-1, keepdims=True)
 
 
-def test_stored_tree_answers_as_a_built_one(index16):
-    """The cache's copy of the k-d tree (node buffer, point order, bounds) restored over
-    the same features answers exactly as the tree it was taken from; a record that does
-    not fit (other scipy, other index size) or a buffer that does not fit the points is
-    not used: the tree is built instead."""
-    built = _copy_of(index16)
-    arrays, record = built.kdtree and built.tree_state()
-    assert set(arrays) == {"kdtree_buffer", "kdtree_maxes", "kdtree_mins", "kdtree_indices"}
-    restored = _copy_of(index16)
-    restored.restore_tree(arrays, record)
-    tree = restored.kdtree
-    assert tree is not built.kdtree and restored._stored_tree is None
-    np.testing.assert_array_equal(tree.indices, built.kdtree.indices)
-    for q in _queries(index16, 20, 5):
-        for k in (1, 8, 46):
-            (rows_a, sc_a), = built.search_exact(q[None], k)
-            (rows_b, sc_b), = restored.search_exact(q[None], k)
-            np.testing.assert_array_equal(rows_a, rows_b)
-            np.testing.assert_array_equal(sc_a, sc_b)
-    other = _copy_of(index16)
-    other.restore_tree(arrays, {**record, "scipy": "0.0"})
-    assert other._tree_from_store(type(built.kdtree)) is None
-    shuffled = dict(arrays, kdtree_indices=np.roll(arrays["kdtree_indices"], 1))
-    other.restore_tree(shuffled, record)
-    assert other._tree_from_store(type(built.kdtree)) is None
-
-
 def test_deferred_tree_answers_as_the_tree(index16):
     """Without a tree (a one-log command line: :meth:`PostureIndex.defer_tree`) exact
     searches give the tree's rows and scores, several readings at once, and the tree is
@@ -368,9 +341,9 @@ def _cfg_file(tmp_path) -> str:
     return str(f)
 
 
-def test_cache_keeps_the_k_d_tree(shared, tmp_path):
-    """With the k-d tree in use ([index] kind "exact") the cache stores it, a cached load
-    restores it instead of building one, and searches answer as with the built tree; a
+def test_cached_load_builds_the_k_d_tree(shared, tmp_path):
+    """With the k-d tree in use ([index] kind "exact") a cached load builds it (the cache
+    stores only public arrays, no tree), and it answers as the tree of the first build; a
     deferred tree (one-log command line) is not built at load at all."""
     lib = _small_library(shared, tmp_path)
     cfg = load_config()
@@ -378,11 +351,13 @@ def test_cache_keeps_the_k_d_tree(shared, tmp_path):
     cfg["index"]["kind"] = "exact"
     first = open_library(cfg, lib)
     assert not first.cached and first.index.has_tree
-    again = open_library(cfg, lib, defer_tree=True)
-    assert again.cached and not again.index.has_tree
-    restored = again.index._tree_from_store(type(first.index.kdtree))
-    assert restored is not None  # the stored tree fits: restored, not built
-    again.index._kdtree = restored
+    (cache_file,) = (tmp_path / "cache").glob("index-*.npz")
+    with np.load(cache_file) as z:
+        assert not any(name.startswith("kdtree") for name in z.files)
+    deferred = open_library(cfg, lib, defer_tree=True)
+    assert deferred.cached and not deferred.index.has_tree
+    again = open_library(cfg, lib)
+    assert again.cached and again.index.has_tree
     for q in _queries(first.index, 10, 3):
         (rows_a, sc_a), = first.index.search_exact(q[None], 32)
         (rows_b, sc_b), = again.index.search_exact(q[None], 32)

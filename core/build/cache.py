@@ -30,8 +30,8 @@ from sketchmo.core.library.scan import library_files
 #: and the scan's warnings are always stored; 6: the in-motion search's frame features
 #: and the index's directions × visibility are stored, large members memory-mapped; 7: a
 #: trial of a halfway spine, reverted, so caches it wrote are stale; 9: the k-d tree's
-#: node buffer and point order are stored).
-CACHE_VERSION = 9
+#: node buffer and point order are stored; 10: they are not, the tree is built on load).
+CACHE_VERSION = 10
 
 
 _CONTENT_SUFFIXES = (".amc", ".asf", ".bvh")

@@ -299,10 +299,6 @@ def _to_arrays(built: LoadedLibrary) -> tuple[dict, dict]:
     meta = {"motions": [m.__dict__ for m in idx.motions], "n_views": idx.n_views,
             "params": idx.params, "skipped": built.skipped, "warnings": built.warnings,
             "n_frames": built.n_frames}
-    tree = idx.tree_state()
-    if tree is not None:  # the k-d tree loads in a tenth of the time it takes to build
-        arrays.update(tree[0])
-        meta["kdtree"] = tree[1]
     return arrays, meta
 
 
@@ -312,8 +308,6 @@ def _from_arrays(arrays: dict, meta: dict, root: Path, is_demo: bool,
     index = PostureIndex(motions, arrays["kp_motion"], arrays["kp_frame"], arrays["kp_body"],
                          arrays["directions"], arrays["visibility"], meta["n_views"],
                          meta["params"], arrays["weighted"])
-    if "kdtree" in meta:
-        index.restore_tree(arrays, meta["kdtree"])
     graph = MotionGraph.from_arrays(arrays, arrays["frame_offsets"])
     return LoadedLibrary(index, root, is_demo, True, 0.0, arrays["frame_body"],
                          arrays["frame_offsets"], graph, FrameFeatures.from_arrays(arrays),

@@ -26,10 +26,6 @@ from sketchmo.core.search.scoring import score_projected
 _MEMO_SIZE = 16
 #: The k-d tree's leaf size (measured at 10x: 16 and 64 query no faster than 32).
 _TREE_LEAF_SIZE = 32
-#: cKDTree's pickled state, in order (scipy 1.17), and the members the cache stores.
-_TREE_STATE = ("buffer", "data", "n", "m", "leafsize", "maxes", "mins", "indices", "boxsize",
-               "boxsize_data")
-_TREE_ARRAYS = ("buffer", "maxes", "mins", "indices")
 
 
 @dataclass
@@ -78,8 +74,6 @@ class PostureIndex:
         self._flat = np.ascontiguousarray(self.directions.reshape(-1, 2 * N_LIMBS))
         self._vis_flat = np.ascontiguousarray(self.visibility.reshape(-1, N_LIMBS))
         self._kdtree = None
-        #: A stored tree's arrays and record (:meth:`restore_tree`), used on first need.
-        self._stored_tree: tuple[dict, dict] | None = None
         #: Exact searches answered by a matrix product before the k-d tree is built (see
         #: :meth:`defer_tree`); 0 = build the tree on the first exact search.
         self._searches_before_tree = 0
@@ -118,69 +112,15 @@ class PostureIndex:
 
     @property
     def kdtree(self):
-        """scipy's cKDTree over :attr:`features` (built on first use or by :meth:`prepare`,
-        from the cache's copy where it has one: :meth:`restore_tree`)."""
+        """scipy's cKDTree over :attr:`features`, built on first use or by :meth:`prepare`
+        (0.05 s at 76,032 rows, 0.6-0.75 s at 935,216; the cache does not store it, since
+        cKDTree has no public way to save and restore a built tree)."""
         if self._kdtree is None:
             from scipy.spatial import cKDTree
 
-            self._kdtree = self._tree_from_store(cKDTree)
-            if self._kdtree is None:
-                self._kdtree = cKDTree(self._flat, leafsize=_TREE_LEAF_SIZE,
-                                       balanced_tree=False, compact_nodes=False)
+            self._kdtree = cKDTree(self._flat, leafsize=_TREE_LEAF_SIZE,
+                                   balanced_tree=False, compact_nodes=False)
         return self._kdtree
-
-    def tree_state(self) -> tuple[dict[str, np.ndarray], dict] | None:
-        """The built k-d tree as arrays and a JSON record, for the cache (None: not built).
-
-        cKDTree pickles its node buffer, point order and bounds; the points themselves
-        are :attr:`features` (as float64), so they are not stored twice. Restoring took
-        0.08 s at 935,216 postures, building 0.6-0.75 s.
-        """
-        if self._kdtree is None:
-            return None
-        import scipy
-
-        state = self._kdtree.__getstate__()
-        if len(state) != len(_TREE_STATE) or state[8] is not None:
-            return None  # a cKDTree layout this code does not know: build on load
-        arrays = {f"kdtree_{name}": np.asarray(state[i])
-                  for i, name in enumerate(_TREE_STATE) if name in _TREE_ARRAYS}
-        record = {"scipy": scipy.__version__, "n": int(state[2]), "m": int(state[3]),
-                  "leafsize": int(state[4])}
-        return arrays, record
-
-    def restore_tree(self, arrays: dict[str, np.ndarray], record: dict) -> None:
-        """Remember a stored tree (:meth:`tree_state`): the first exact search restores it
-        instead of building one (if the record fits this scipy and this index)."""
-        if all(f"kdtree_{name}" in arrays for name in _TREE_ARRAYS):
-            self._stored_tree = ({n: arrays[f"kdtree_{n}"] for n in _TREE_ARRAYS}, dict(record))
-
-    def _tree_from_store(self, ckdtree: type):
-        """The stored tree, or None where there is none or it does not fit (another scipy
-        version, another index, a failed self-check)."""
-        stored, self._stored_tree = self._stored_tree, None
-        if stored is None:
-            return None
-        import scipy
-
-        arrays, record = stored
-        if record != {"scipy": scipy.__version__, "n": self.n_projected, "m": 2 * N_LIMBS,
-                      "leafsize": _TREE_LEAF_SIZE}:
-            return None
-        state = {"data": self._flat.astype(np.float64), "n": record["n"], "m": record["m"],
-                 "leafsize": record["leafsize"], "boxsize": None, "boxsize_data": None,
-                 **{n: np.array(a) for n, a in arrays.items()}}
-        tree = ckdtree.__new__(ckdtree)
-        try:
-            tree.__setstate__(tuple(state[name] for name in _TREE_STATE))
-            # Self-check: a row finds itself or its duplicate (a buffer that does not fit
-            # the points fails).
-            row = self.n_projected // 2
-            dist, found = tree.query(self._flat[row], k=1)
-        except (TypeError, ValueError, IndexError):
-            return None
-        return (tree if dist == 0.0 and np.array_equal(self._flat[int(found)], self._flat[row])
-                else None)
 
     @property
     def has_tree(self) -> bool:
