@@ -349,7 +349,31 @@ def _read_amc_regular(text: str, layout: _AmcLayout
     """
     if not text.isascii():
         return None
-    # Header: ':' keywords, '#' comments and blank lines before the first frame.
+    start = _header_end(text)
+    names = _first_frame(text, start)
+    if not names or "root" not in names or len(set(names)) != len(names):
+        return None
+    counts = [layout.n_values(n) for n in names]
+    if any(c is None for c in counts):
+        return None
+    frames = _FrameBytes.of(text, start)
+    if frames is None:
+        return None
+    starts = frames.line_starts(names, counts)
+    if starts is None or not frames.frame_numbers_are_digits(starts):
+        return None
+    numeric = frames.numbers_only(starts, names)
+    if numeric is None:
+        return None
+    table = _number_table(numeric, len(starts), 1 + sum(counts))
+    if table is None:
+        return None
+    return (*_root_and_bone_columns(table, names, counts, layout), len(starts))
+
+
+def _header_end(text: str) -> int:
+    """Where the first frame starts: after the ``:`` keywords, ``#`` comments and blank
+    lines of the header."""
     start = 0
     while start < len(text):
         end = text.find("\n", start)
@@ -358,77 +382,112 @@ def _read_amc_regular(text: str, layout: _AmcLayout
         if s and not s.startswith(":") and not s.startswith("#"):
             break
         start = end + 1
-    names = _first_frame(text, start)
-    if not names or "root" not in names or len(set(names)) != len(names):
-        return None
-    counts = [layout.n_values(n) for n in names]
-    if any(c is None for c in counts):
-        return None
-    data = text[start:].rstrip().encode("ascii")
-    u8 = np.frombuffer(data, np.uint8)
-    newlines = np.flatnonzero(u8 == 10)
-    # Control characters other than tab, newline and a carriage return before a newline
-    # are left to the general reader (str.splitlines and str.split take some of them as
-    # line breaks or spaces), and so is a '#' among the frames.
-    n_controls = np.count_nonzero(u8 < 32) - len(newlines)
-    if n_controls:
-        n_crlf = data.count(b"\r\n")
-        if n_controls != data.count(b"\t") + n_crlf or data.count(b"\r") != n_crlf:
+    return start
+
+
+class _FrameBytes:
+    """The frames of an ASCII AMC file (its text after the header) as bytes, with where
+    its lines start and end."""
+
+    def __init__(self, u8: np.ndarray, newlines: np.ndarray, has_controls: bool) -> None:
+        self.u8 = u8
+        self.newlines = newlines
+        #: Tabs or carriage returns (before newlines) among the frames.
+        self.has_controls = has_controls
+        self.line_start = np.concatenate([[0], newlines + 1])
+        self.line_end = np.concatenate([newlines, [len(u8)]])
+
+    @classmethod
+    def of(cls, text: str, start: int) -> "_FrameBytes | None":
+        """The frames of ``text`` from ``start``, or None where the general reader must
+        decide: control characters other than tab, newline and a carriage return before a
+        newline (``str.splitlines`` and ``str.split`` take some of them as line breaks or
+        spaces), a '#' or DEL among the frames, or a header that is not plain text."""
+        data = text[start:].rstrip().encode("ascii")
+        u8 = np.frombuffer(data, np.uint8)
+        newlines = np.flatnonzero(u8 == 10)
+        n_controls = np.count_nonzero(u8 < 32) - len(newlines)
+        if n_controls:
+            n_crlf = data.count(b"\r\n")
+            if n_controls != data.count(b"\t") + n_crlf or data.count(b"\r") != n_crlf:
+                return None
+        if b"#" in data or b"\x7f" in data or not _plain_header(text[:start]):
             return None
-    if b"#" in data or b"\x7f" in data or not _plain_header(text[:start]):
-        return None
-    line_start = np.concatenate([[0], newlines + 1])
-    line_end = np.concatenate([newlines, [len(u8)]])
-    per_frame = 1 + len(names)
-    if len(line_start) % per_frame:
-        return None
-    n_frames = len(line_start) // per_frame
-    # Tokens per line, from where tokens start: a non-space after a space or at the start
-    # (what is left at or below ' ' is a tab, newline or carriage return).
-    printable = u8 > 32
-    token_start = printable.copy()
-    token_start[1:] &= ~printable[:-1]
-    tokens_before = np.searchsorted(np.flatnonzero(token_start), line_start)
-    per_line = np.diff(np.append(tokens_before, np.count_nonzero(token_start)))
-    per_line = per_line.reshape(n_frames, per_frame)
-    expected = np.array([1] + [1 + c for c in counts])
-    if not np.array_equal(per_line, np.broadcast_to(expected, per_line.shape)):
-        return None
-    starts = line_start.reshape(n_frames, per_frame)
-    # Frame-number lines: digits, with spaces (or a '\r') around them.
-    frame_len = line_end[::per_frame] - starts[:, 0]
-    width = int(frame_len.max())
-    if width > 32:
-        return None
-    at = starts[:, 0, None] + np.arange(width)
-    inside = np.arange(width) < frame_len[:, None]
-    chars = u8[np.minimum(at, len(u8) - 1)]
-    if not np.all(~inside | _DIGIT[chars] | (chars <= 32)):
-        return None
-    # Bone lines: the name in place, followed by a space or the line's end; then blanked.
-    padded = np.concatenate([u8, np.array([10], np.uint8)])
-    numeric = padded.copy()
-    for row, name in enumerate(names, 1):
-        want = np.frombuffer(name.encode("ascii"), np.uint8)
-        at = starts[:, row, None] + np.arange(len(want))
-        if not (np.array_equal(padded[at], np.broadcast_to(want, at.shape))
-                and np.all(padded[at[:, -1] + 1] <= 32)):
+        return cls(u8, newlines, bool(n_controls))
+
+    def line_starts(self, names: list[str], counts: list[int]) -> np.ndarray | None:
+        """Where each line starts, shape (frames, 1 + bones), if every frame has a frame
+        number line and a line per bone of ``names`` with its ``counts`` values (tokens
+        counted, not read); else None."""
+        per_frame = 1 + len(names)
+        if len(self.line_start) % per_frame:
             return None
-        numeric[at] = 32
-    # One text row per frame: the newlines inside a frame become spaces.
-    numeric[newlines] = 32
-    if n_controls:  # carriage returns (before newlines) and tabs
-        numeric[:-1][u8 < 32] = 32
-    numeric[starts[1:, 0] - 1] = 10
+        n_frames = len(self.line_start) // per_frame
+        # Tokens per line, from where tokens start: a non-space after a space or at the
+        # start (what is left at or below ' ' is a tab, newline or carriage return).
+        printable = self.u8 > 32
+        token_start = printable.copy()
+        token_start[1:] &= ~printable[:-1]
+        tokens_before = np.searchsorted(np.flatnonzero(token_start), self.line_start)
+        per_line = np.diff(np.append(tokens_before, np.count_nonzero(token_start)))
+        per_line = per_line.reshape(n_frames, per_frame)
+        expected = np.array([1] + [1 + c for c in counts])
+        if not np.array_equal(per_line, np.broadcast_to(expected, per_line.shape)):
+            return None
+        return self.line_start.reshape(n_frames, per_frame)
+
+    def frame_numbers_are_digits(self, starts: np.ndarray) -> bool:
+        """Whether each frame's first line holds digits, with spaces (or a '\\r') around
+        them."""
+        frame_len = self.line_end[::starts.shape[1]] - starts[:, 0]
+        width = int(frame_len.max())
+        if width > 32:
+            return False
+        at = starts[:, 0, None] + np.arange(width)
+        inside = np.arange(width) < frame_len[:, None]
+        chars = self.u8[np.minimum(at, len(self.u8) - 1)]
+        return bool(np.all(~inside | _DIGIT[chars] | (chars <= 32)))
+
+    def numbers_only(self, starts: np.ndarray, names: list[str]) -> np.ndarray | None:
+        """The bytes with every bone line's name blanked and one line per frame (the
+        newlines inside a frame become spaces), plus a final newline; None where a bone
+        line does not start with its name, followed by a space or the line's end."""
+        padded = np.concatenate([self.u8, np.array([10], np.uint8)])
+        numeric = padded.copy()
+        for row, name in enumerate(names, 1):
+            want = np.frombuffer(name.encode("ascii"), np.uint8)
+            at = starts[:, row, None] + np.arange(len(want))
+            if not (np.array_equal(padded[at], np.broadcast_to(want, at.shape))
+                    and np.all(padded[at[:, -1] + 1] <= 32)):
+                return None
+            numeric[at] = 32
+        numeric[self.newlines] = 32
+        if self.has_controls:  # carriage returns (before newlines) and tabs
+            numeric[:-1][self.u8 < 32] = 32
+        numeric[starts[1:, 0] - 1] = 10
+        return numeric
+
+
+def _number_table(numeric: np.ndarray, n_frames: int, n_values: int) -> np.ndarray | None:
+    """The numbers of :meth:`_FrameBytes.numbers_only`'s bytes, shape (n_frames, n_values),
+    by numpy's C text reader; None where a value is not a finite number or a row has
+    another count."""
     try:
         table = np.loadtxt(io.StringIO(numeric[:-1].tobytes().decode("ascii")), dtype=np.float64,
                            comments=None, ndmin=2)
     except ValueError:
         return None
-    if table.shape != (n_frames, 1 + sum(counts)) or not np.all(np.isfinite(table)):
+    if table.shape != (n_frames, n_values) or not np.all(np.isfinite(table)):
         return None
-    root = np.zeros((n_frames, layout.n_root))
-    bones = np.zeros((n_frames, int(layout.col0[-1])))
+    return table
+
+
+def _root_and_bone_columns(table: np.ndarray, names: list[str], counts: list[int],
+                           layout: _AmcLayout) -> tuple[np.ndarray, np.ndarray]:
+    """The table's columns (frame number, then each bone of ``names`` in file order) as
+    the root's values and the bones' in ASF bone order."""
+    root = np.zeros((len(table), layout.n_root))
+    bones = np.zeros((len(table), int(layout.col0[-1])))
     c = 1
     for name, k in zip(names, counts):
         if name == "root":
@@ -437,7 +496,7 @@ def _read_amc_regular(text: str, layout: _AmcLayout
             s = layout.slot_of[name]
             bones[:, layout.col0[s]:layout.col0[s + 1]] = table[:, c:c + k]
         c += k
-    return root, bones, n_frames
+    return root, bones
 
 
 def asf_to_skeleton(asf: AsfSkeleton) -> tuple[Skeleton, list[np.ndarray]]:
