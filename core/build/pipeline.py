@@ -222,8 +222,7 @@ def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFee
                                     {"threshold": params["threshold"], "views": params["views"],
                                      **params})
     _release_freed_memory()
-    offsets = np.zeros(len(digests) + 1, dtype=np.int64)
-    np.cumsum([len(d.body) for d in digests], out=offsets[1:])
+    offsets = np.concatenate([[0], np.cumsum([len(d.body) for d in digests], dtype=np.int64)])
     # Each motion's body is copied in and its own array let go at once (the digest keeps
     # a view): the library's frames are held once, not twice, while they are joined.
     frame_body = np.empty((int(offsets[-1]), 12, 3), np.float32)
@@ -257,8 +256,7 @@ def _release_freed_memory() -> None:
 def _joined_frame_features(parts: list[FrameFeatures]) -> FrameFeatures:
     """One motion's frame features after another, as :func:`build_frame_features` gives
     them for the whole library."""
-    offsets = np.zeros(len(parts) + 1, dtype=np.int64)
-    np.cumsum([len(p.units) for p in parts], out=offsets[1:])
+    offsets = np.concatenate([[0], np.cumsum([len(p.units) for p in parts], dtype=np.int64)])
     return FrameFeatures(np.concatenate([p.units for p in parts]),
                          np.concatenate([p.denominator for p in parts]), offsets,
                          np.concatenate([p.steps for p in parts]).astype(np.int64))

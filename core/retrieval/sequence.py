@@ -56,7 +56,8 @@ def peaks(sc: np.ndarray, accept: np.ndarray, min_sep: int, most: int) -> list[n
 def _windowed_max(sc: np.ndarray, min_sep: int) -> np.ndarray:
     """Max of a ±min_sep window along the last axis, the window clipped at the ends."""
     local = sc.copy()
-    for k in range(1, min(min_sep, sc.shape[1] - 1) + 1):  # sliding max, shift by shift
+    # Sliding max, shift by shift, in place (a new array per shift doubled its time).
+    for k in range(1, min(min_sep, sc.shape[1] - 1) + 1):
         np.maximum(local[:, k:], sc[:, :-k], out=local[:, k:])
         np.maximum(local[:, :-k], sc[:, k:], out=local[:, :-k])
     return local
@@ -146,8 +147,7 @@ class InMotionSearch:
         ff = self.features
         mi = np.asarray(motions, dtype=np.int64)
         lo, hi = ff.offsets[mi], ff.offsets[mi + 1]
-        starts = np.zeros(len(mi) + 1, dtype=np.int64)
-        np.cumsum(hi - lo, out=starts[1:])
+        starts = np.concatenate([[0], np.cumsum(hi - lo, dtype=np.int64)])
         if len(mi) == 1:  # a view of the stored arrays, no copy
             units, den = ff.units[lo[0]:hi[0]], ff.denominator[lo[0]:hi[0]]
         else:
@@ -159,7 +159,9 @@ class InMotionSearch:
         sc = score_limb_units_by_view(units, self.bases, np.stack([r.directions for r in flat]),
                                       np.stack([r.weights for r in flat]),
                                       self.st.weigh_foreshortening, den)  # (V, R, T)
-        # Best view of every reading and frame; ties go to the first view (as argmax).
+        # Best view of every reading and frame; ties go to the first view (as argmax). A
+        # loop over views with the maximum kept in place: sc.max(0) and sc.argmax(0) over
+        # the short first axis took a quarter longer.
         best, views = sc[0].copy(), np.zeros(sc.shape[1:], dtype=np.int64)
         for v in range(1, len(sc)):
             better = sc[v] > best

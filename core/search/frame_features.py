@@ -81,8 +81,7 @@ def build_frame_features(frame_body: np.ndarray, frame_offsets: np.ndarray,
     frame_offsets = np.asarray(frame_offsets, dtype=np.int64)
     steps = np.asarray(steps, dtype=np.int64)
     counts = -(-np.diff(frame_offsets) // np.maximum(steps, 1))  # ceil: frames 0, s, 2s, ...
-    offsets = np.zeros(len(counts) + 1, dtype=np.int64)
-    np.cumsum(counts, out=offsets[1:])
+    offsets = np.concatenate([[0], np.cumsum(counts, dtype=np.int64)])
     motion = np.repeat(np.arange(len(counts)), counts)
     local = np.arange(offsets[-1]) - offsets[:-1][motion]
     frames = frame_offsets[:-1][motion] + local * steps[motion]

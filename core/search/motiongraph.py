@@ -231,9 +231,8 @@ class MotionGraph:
         order = np.argsort(self.edge_src, kind="stable")
         self._edge_of = order
         self._indices = np.asarray(self.edge_dst)[order]
-        self._indptr = np.zeros(self.n_nodes + 1, dtype=np.int64)
-        np.cumsum(np.bincount(np.asarray(self.edge_src, dtype=np.int64), minlength=self.n_nodes),
-                  out=self._indptr[1:])
+        out_degree = np.bincount(np.asarray(self.edge_src, dtype=np.int64), minlength=self.n_nodes)
+        self._indptr = np.concatenate([[0], np.cumsum(out_degree, dtype=np.int64)])
 
     @property
     def n_nodes(self) -> int:
@@ -324,8 +323,7 @@ class MotionGraphBuilder:
         groups = np.array([g for g, _n, _s in self._motions], dtype=np.int64)
         frames = np.array([n for _g, n, _s in self._motions], dtype=np.int64)
         steps = np.array([s for _g, _n, s in self._motions], dtype=np.int64)
-        frame_offsets = np.zeros(n_motions + 1, dtype=np.int64)
-        np.cumsum(frames, out=frame_offsets[1:])
+        frame_offsets = np.concatenate([[0], np.cumsum(frames, dtype=np.int64)])
         if not n_motions or frame_offsets[-1] == 0:
             empty = np.zeros(0, dtype=np.int64)
             return MotionGraph(empty, empty, empty, empty, empty, frame_offsets, empty)

@@ -158,7 +158,8 @@ def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: 
     full = np.all(w == 1.0, axis=0)
     if full.all() and full_denominator is not None:  # one (V, N) denominator for all
         den_v = np.maximum(np.asarray(full_denominator, dtype=np.float32).T, _EPS)
-        return np.divide(num, den_v[:, None, :], out=num)
+        num /= den_v[:, None, :]
+        return num
     den = np.empty_like(num)
     if full.any():
         if full_denominator is None:
@@ -167,4 +168,5 @@ def score_limb_units_by_view(units: np.ndarray, bases: np.ndarray, sketch_dirs: 
     if not full.all():
         den[:, ~full] = (unit_visibility(units, bases) @ w[:, ~full]).transpose(1, 2, 0)
     np.maximum(den, _EPS, out=den)
-    return np.divide(num, den, out=num)
+    num /= den
+    return num
