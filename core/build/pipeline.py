@@ -196,9 +196,9 @@ class GraphFeed:
     order), so it runs while the workers parse the next files: at 10x it is half of a cold
     build and would otherwise start only after the scan."""
 
-    def __init__(self, params: dict) -> None:
-        self.builder = MotionGraphBuilder(params["graph_threshold"])
-        self.graph_hz = params["graph_hz"]
+    def __init__(self, settings: MotionGraphSettings) -> None:
+        self.builder = MotionGraphBuilder(settings.threshold)
+        self.graph_hz = settings.sample_hz
         self.skeletons: dict[tuple, int] = {}
 
     def __call__(self, d: MotionDigest) -> None:
@@ -213,14 +213,20 @@ def build_stages(digests: list[MotionDigest], params: dict, graph_feed: GraphFee
     every frame's body, the motion graph (``graph_feed``: its clustering, fed every digest
     during the scan), the in-motion search's frame features.
 
+    Parameters
+    ----------
+    digests : one per motion, in library order
+    params : dict
+        :func:`build_params` (the index keeps it; its ``views`` are projected).
+    graph_feed : GraphFeed
+
     Returns
     -------
     index, frame_body (total frames, 12, 3), frame_offsets (M + 1,), graph, frame_features
     """
     index = index_from_key_postures([d.info for d in digests], [d.key_frames for d in digests],
                                     [d.body[d.key_frames] for d in digests], params["views"],
-                                    {"threshold": params["threshold"], "views": params["views"],
-                                     **params})
+                                    params)
     _release_freed_memory()
     offsets = np.concatenate([[0], np.cumsum([len(d.body) for d in digests], dtype=np.int64)])
     # Each motion's body is copied in and its own array let go at once (the digest keeps
@@ -360,10 +366,10 @@ def open_library(cfg: dict, library: str | Path | None = None, progress: Progres
     t0 = time.perf_counter()
     tmp_dir = _new_motion_dir(keyed[1]) if keyed is not None else None
     try:
-        graph_feed = GraphFeed(params)
-        scan = scan_library(root, profiles, params["amc_default_fps"], progress,
-                            Digester(params["threshold"], params["views"], params["search_hz"],
-                                     tmp_dir and str(tmp_dir)),
+        graph_feed = GraphFeed(settings.motion_graph)
+        scan = scan_library(root, profiles, settings.library.amc_default_fps, progress,
+                            Digester(settings.keyposture.threshold, settings.features.views,
+                                     settings.features.search_hz, tmp_dir and str(tmp_dir)),
                             # 0 workers: one per core
                             settings.library.workers or os.cpu_count() or 1,
                             settings.library.parallel_min_files,
