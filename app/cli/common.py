@@ -7,7 +7,7 @@ import os
 import sys
 from typing import Any
 
-from sketchmo.core.config import ConfigError, load_config
+from sketchmo.core.config import ConfigError, load_config, read_settings
 
 
 def add_common(parser: argparse.ArgumentParser, json_flag: bool = True) -> None:
@@ -39,7 +39,9 @@ def limit_blas_threads(cfg: dict[str, Any]) -> None:
     loads (numpy's and scipy's, and the scan's worker processes inherit it): OpenBLAS then
     starts no extra threads, 30 ms less CPU at start, and threadpoolctl is not needed.
     """
-    n = int(cfg["retrieval"]["blas_threads"])
+    from sketchmo.core.retrieval.settings import RetrievalSettings  # imports no numpy
+
+    n = read_settings(RetrievalSettings, cfg, "retrieval")[0].blas_threads
     if n <= 0:
         return
     if "numpy" not in sys.modules:

@@ -24,15 +24,20 @@ def run_inspect(args: argparse.Namespace) -> int:
     cfg = config_from(args)
     if cfg is None:
         return 2
+    from sketchmo.core.config import read_settings
     from sketchmo.core.library.scan import load_motion
+    from sketchmo.core.library.settings import LibrarySettings
     from sketchmo.core.model.body import JOINTS
     from sketchmo.core.model.rigs import load_profiles
 
+    settings, notes = read_settings(LibrarySettings, cfg, "library")
+    for note in notes:
+        warn(note)
     try:
-        profiles = load_profiles(cfg["library"]["rig_profiles"] or None)
+        profiles = load_profiles(settings.rig_profiles or None)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            motion = load_motion(args.file, profiles, cfg["library"]["amc_default_fps"])
+            motion = load_motion(args.file, profiles, settings.amc_default_fps)
         for w in caught:
             warn(str(w.message))
     except SketchmoError as exc:
@@ -72,7 +77,7 @@ def run_index(args: argparse.Namespace) -> int:
     if cfg is None:
         return 2
     limit_blas_threads(cfg)
-    from sketchmo.core.library.build import open_library
+    from sketchmo.core.build.pipeline import open_library
 
     try:
         opened = open_library(cfg, args.library, progress=TerminalProgress("loading motions"),

@@ -49,7 +49,7 @@ def run_query(args: argparse.Namespace) -> int:
     # The engine is imported after the BLAS cap and before the clocks start (the steps
     # below import what they use again, at no cost).
     import sketchmo.core.io.strokelog  # noqa: F401
-    import sketchmo.core.library.build  # noqa: F401
+    import sketchmo.core.build.pipeline  # noqa: F401
     import sketchmo.core.retrieval.retriever  # noqa: F401
     import sketchmo.core.sketch.label  # noqa: F401
     from sketchmo.core.sketch.settings import sketch_settings
@@ -86,7 +86,7 @@ def run_query(args: argparse.Namespace) -> int:
 
 def _open_retriever(cfg: dict, args: argparse.Namespace) -> Retriever | None:
     """The library's retriever, or None after saying why there is nothing to search."""
-    from sketchmo.core.library.build import open_library
+    from sketchmo.core.build.pipeline import open_library
     from sketchmo.core.retrieval.retriever import Retriever
 
     try:
@@ -100,7 +100,7 @@ def _open_retriever(cfg: dict, args: argparse.Namespace) -> Retriever | None:
     if not opened.index.motions:
         error(f"no usable motions in {opened.library_path}")
         return None
-    return Retriever(opened, cfg)
+    return Retriever(opened, cfg, notify=warn)
 
 
 def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettings,

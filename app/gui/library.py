@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from sketchmo.core.errors import SketchmoError
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.jobs import Job
@@ -88,7 +88,7 @@ class Library:
         if self.loading:
             self.banner.add("a library is still loading", "info")
             return
-        from sketchmo.core.library.build import open_library
+        from sketchmo.core.build.pipeline import open_library
 
         cfg = self.cfg
         notes = self._load_notes = []
@@ -108,7 +108,7 @@ class Library:
             if opened.index.motions:
                 # Built here, off the UI thread, with its in-motion search features
                 # ready, so the first "Find motion" is as fast as the rest.
-                retriever = Retriever(opened, cfg)
+                retriever = Retriever(opened, cfg, notify=notes.append)
                 retriever.prepare()
             return OpenedLibrary(opened, fallback, retriever)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from sketchmo.core.library.build import LoadedLibrary
+from sketchmo.core.build.pipeline import LoadedLibrary
 
 from sketchmo.app.gui.intents import EditLibraryPath, OpenLibrary
 from sketchmo.app.gui.state import AppState

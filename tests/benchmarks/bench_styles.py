@@ -63,7 +63,7 @@ import numpy as np
 # -- the engine's entry points (the only imports of sketchmo; module paths may move) ------
 from sketchmo.core.config import load_config
 from sketchmo.core.io.strokelog import parse_stroke_log
-from sketchmo.core.library.build import open_library
+from sketchmo.core.build.pipeline import open_library
 from sketchmo.core.model.body import (JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO, LIMBS,
                                      figure_height)
 from sketchmo.core.retrieval.candidates import reading, readings
