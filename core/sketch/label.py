@@ -80,10 +80,20 @@ class LabelledPosture:
         <sketchmo.core.sketch.reading.Reading.kind>`): as the drawing rule's stroke order
         says, or inferred from the drawing. (The CLI's JSON calls it "reading".)
     lr_ambiguous : bool
-        Left and right were not decided by the drawing (an inferred reading): retrieval
-        should also try the mirrored figure.
+        Left and right were not decided by the drawing (an inferred reading, or any
+        reading unless ``[sketch] sides_from_stroke_order``): retrieval also tries the
+        mirrored figure and the other pairing of arms with legs.
     missing : list of str
         Parts not found, e.g. ["left leg"].
+    reading_cost : float
+        The reading's cost (:attr:`Reading.cost <sketchmo.core.sketch.reading.Reading.cost>`:
+        how badly the strokes fit a stick figure's parts; 0 for no reading).
+    ink_explained : float
+        The share of the drawn ink (arc length of every stroke) in strokes read as a part,
+        0..1: a stick figure explains nearly all of it, writing or a doodle much less.
+    scribbles : int
+        Strokes that look like scribbles (wound up or zig-zagging, see
+        :mod:`~sketchmo.core.sketch.clean`), whether or not they were read as a part.
     """
 
     joints_px: np.ndarray
@@ -99,6 +109,9 @@ class LabelledPosture:
     reading_kind: str = "rule"
     lr_ambiguous: bool = False
     missing: list[str] = field(default_factory=list)
+    reading_cost: float = 0.0
+    ink_explained: float = 0.0
+    scribbles: int = 0
 
     @property
     def ok(self) -> bool:
@@ -249,7 +262,26 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
     return LabelledPosture(fig.joints, directions, lengths, present, msgs,
                            None if canvas is None else (float(canvas[0]), float(canvas[1])),
                            fig.strokes, fig.corner_found, parts, ignored, rd.kind,
-                           rd.kind == "inferred", missing)
+                           _sides_undecided(rd, settings), missing, float(rd.cost),
+                           _ink_explained(raw, parts),
+                           sum(1 for c in usable if c.is_scribble))
+
+
+def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
+    """The share of the ink (arc length of the raw strokes, arrays (n, 2)) in strokes read
+    as a part; 0 without ink."""
+    ink = np.array([float(np.linalg.norm(np.diff(r, axis=0), axis=1).sum()) if len(r) > 1
+                    else 0.0 for r in raw])
+    read = np.array([bool(p) for p in parts])
+    total = ink.sum()
+    return float(ink[read].sum() / total) if total > 0 else 0.0
+
+
+def _sides_undecided(rd: Reading, settings: SketchSettings) -> bool:
+    """Whether the drawing leaves the figure's left and right undecided: always for an
+    inferred reading; for the rule's reading unless ``sides_from_stroke_order`` (a 2D stick
+    figure does not show which way it faces, only the rule's order would say it)."""
+    return rd.kind == "inferred" or not settings.sides_from_stroke_order
 
 
 def _left_out(fig: Figure, parts: list[list[str]], cleaned: Sequence[CleanStroke | None],

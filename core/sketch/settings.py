@@ -61,6 +61,7 @@ class SketchSettings:
     rule_margin: float = field(metadata=_COST)
     rule_sure_cost: float = field(metadata=_COST)
     capped_rule_margin: float = field(metadata=_COST)
+    sides_from_stroke_order: bool
 
 
 def sketch_settings(cfg: Mapping[str, Any]) -> tuple[SketchSettings, list[str]]:
