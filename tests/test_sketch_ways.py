@@ -2,6 +2,7 @@
 the rule's reading wins on rule drawings; the messages name the real problem."""
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.label import LabelledPosture, label_posture
+from sketchmo.core.sketch.settings import default_sketch_settings
 from sketchmo.core.testing.drawing_ways import WAYS
 from sketchmo.core.testing.simulate import simulate_posture
 
@@ -28,13 +30,13 @@ def bodies(shared) -> np.ndarray:
     return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(5)])
 
 
-def drawn(body: np.ndarray, way: str, rng: np.random.Generator):
+def drawn(body: np.ndarray, way: str, rng: np.random.Generator, settings=None):
     sim = simulate_posture(body, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
                            way=WAYS[way])
     text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
                      + [json.dumps(e) for e in sim.events])
     log = parse_stroke_log(text)
-    return label_posture(log.postures[0], canvas=log.canvas), sim, log.postures[0]
+    return label_posture(log.postures[0], settings, canvas=log.canvas), sim, log.postures[0]
 
 
 def joint_error(lp: LabelledPosture, sim) -> float:
@@ -63,10 +65,12 @@ def test_each_way_reads_as_the_right_figure(bodies, way, max_median, min_complet
 
 
 def test_rule_drawings_keep_the_rule_reading_and_lr(bodies):
+    # With the paper's rule for sides switched on ([sketch] sides_from_stroke_order).
+    rule_sides = dataclasses.replace(default_sketch_settings(), sides_from_stroke_order=True)
     rng = np.random.default_rng(6)
     for b in bodies:
         for way in ("rule", "backwards", "extra last"):
-            lp, sim, strokes = drawn(b, way, rng)
+            lp, sim, strokes = drawn(b, way, rng, rule_sides)
             assert lp.reading_kind == "rule" and not lp.lr_ambiguous, (way, lp.warnings)
             assert lp.parts[:5] == [["head", "torso"], ["right arm"], ["left arm"],
                                     ["right leg"], ["left leg"]]
@@ -74,6 +78,15 @@ def test_rule_drawings_keep_the_rule_reading_and_lr(bodies):
             far = [np.asarray(strokes[1].xy)[k] for k in (0, -1)]
             hand = lp.joints_px[JOINT_INDEX["r_hand"]]
             assert min(np.linalg.norm(hand - f) for f in far) < 1.0
+
+
+def test_by_default_no_posture_takes_its_sides_from_the_stroke_order(bodies):
+    rng = np.random.default_rng(6)
+    for b in bodies[:4]:
+        lp, sim, _ = drawn(b, "rule", rng)
+        # Read by the rule's order, but left and right are left open: both are searched.
+        assert lp.reading_kind == "rule" and lp.lr_ambiguous, lp.warnings
+        assert joint_error(lp, sim) < 3.0
 
 
 def test_head_circle_is_the_head_and_no_stroke_is_called_extra(bodies):
