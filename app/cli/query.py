@@ -17,6 +17,7 @@ if TYPE_CHECKING:  # imported when a query runs (`sketchmo --help` pays for none
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import LabelledPosture
     from sketchmo.core.sketch.settings import SketchSettings
+    from sketchmo.core.verdict import VerdictSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -53,6 +54,7 @@ def run_query(args: argparse.Namespace) -> int:
     import sketchmo.core.retrieval.retriever  # noqa: F401
     import sketchmo.core.sketch.label  # noqa: F401
     from sketchmo.core.sketch.settings import sketch_settings
+    from sketchmo.core.verdict import verdict_settings
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
@@ -62,12 +64,14 @@ def run_query(args: argparse.Namespace) -> int:
     if retriever is None:
         return 1
     label_settings, notes = sketch_settings(cfg)
-    for note in notes:
+    judge, more_notes = verdict_settings(cfg)
+    for note in notes + more_notes:
         warn(note)
     load_ms = (time.perf_counter() - t0) * 1e3
     status = 0
     for log_path in args.log:
-        answer = _query_log(log_path, retriever, label_settings, args.top, args.method)
+        answer = _query_log(log_path, retriever, label_settings, judge, args.top,
+                            args.method)
         if answer is None:
             status = 1
             continue
@@ -104,7 +108,7 @@ def _open_retriever(cfg: dict, args: argparse.Namespace) -> Retriever | None:
 
 
 def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettings,
-               top: int | None,
+               judge: VerdictSettings, top: int | None,
                method: str | None) -> tuple[dict, list[SequenceResult]] | None:
     """One log's answer: its JSON object (``timing_ms`` ``load`` still 0) and the
     sequence results, or None after saying why the log cannot be read."""
@@ -121,7 +125,7 @@ def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettin
         warn(f"{log_path}: {w}")
     postures = label_log(log, label_settings)
     t2 = time.perf_counter()
-    out_postures, features = _search_postures(postures, retriever, top)
+    out_postures, features = _search_postures(postures, retriever, judge, top)
     t3 = time.perf_counter()
     results = retriever.sequence(features, method=method) if features else []
     t4 = time.perf_counter()
@@ -136,22 +140,29 @@ def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettin
     return out, results
 
 
-def _search_postures(postures: list[LabelledPosture], retriever: Retriever, top: int | None
+def _search_postures(postures: list[LabelledPosture], retriever: Retriever,
+                     judge: VerdictSettings, top: int | None
                      ) -> tuple[list[dict], list[SketchFeature]]:
-    """Each posture's candidates and warnings (its JSON entry), and the features of the
-    usable ones for the sequence search."""
+    """Each posture's candidates, warnings and the engine's verdict (its JSON entry), and
+    the features of the usable ones for the sequence search. A drawing that is no stick
+    figure keeps no candidates and is not searched for the sequence."""
     from sketchmo.core.retrieval.retriever import SketchFeature
+    from sketchmo.core.verdict import not_a_figure, posture_verdict
 
     entries, features = [], []
-    n_usable = sum(1 for lp in postures if lp.usable)
-    for lp in postures:
+    searched = [lp.usable and not not_a_figure(lp, judge) for lp in postures]
+    for lp, search in zip(postures, searched):
         entry = {"candidates": [], "warnings": list(lp.warnings)}
-        if lp.usable:
+        candidates = []
+        if search:
             feat = SketchFeature.from_labelled(lp)
             features.append(feat)
-            entry["candidates"] = [c.as_dict() for c in retriever.candidates(feat, top, n_usable)]
-        else:
+            candidates = retriever.candidates(feat, top, sum(searched))
+            entry["candidates"] = [c.as_dict() for c in candidates]
+        elif not lp.usable:
             entry["warnings"].append("not searched: nothing could be labelled")
+        verdict = posture_verdict(lp, candidates, judge)
+        entry.update(verdict.as_dict())
         entries.append(entry)
     return entries, features
 
@@ -180,7 +191,8 @@ def _export_best(out: dict, results: list[SequenceResult], retriever: Retriever,
 def _print_text(out: dict) -> None:
     print(f"{out['log']}:")
     for i, p in enumerate(out["postures"], 1):
-        print(f"  posture {i}:")
+        print(f"  posture {i}: " + ("understood" if p["understood"] else
+                                     f"not understood: {p['reason']}"))
         for w in p["warnings"]:
             print(f"    ! {w}")
         for r, c in enumerate(p["candidates"], 1):

@@ -15,6 +15,7 @@ from sketchmo.core.model.body import LIMB_NAMES, STROKE_LIMBS
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.sketch.label import label_log, sketch_settings
 from sketchmo.core.io.strokelog import read_stroke_log
+from sketchmo.core.verdict import VerdictSettings, posture_verdict, verdict_settings
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
 
@@ -28,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_sketch)
 
 
-def _posture_json(i: int, lp, candidates) -> dict:
+def _posture_json(i: int, lp, candidates, judge: VerdictSettings) -> dict:
     return {
         "index": i,
         "joints": lp.joints_dict(),
@@ -44,6 +45,8 @@ def _posture_json(i: int, lp, candidates) -> dict:
                     for k, parts in enumerate(lp.parts)],
         "candidates": candidates,
         "warnings": list(lp.warnings),
+        # The verdict on the drawing alone (``sketch`` searches no library).
+        **posture_verdict(lp, None, judge).as_dict(),
     }
 
 
@@ -52,7 +55,8 @@ def run_sketch(args: argparse.Namespace) -> int:
     if cfg is None:
         return 2
     settings, notes = sketch_settings(cfg)
-    for note in notes:
+    judge, more_notes = verdict_settings(cfg)
+    for note in notes + more_notes:
         warn(note)
     try:
         log = read_stroke_log(args.log)
@@ -67,7 +71,7 @@ def run_sketch(args: argparse.Namespace) -> int:
     if args.json:
         print_json({
             "canvas": [int(c) if float(c).is_integer() else c for c in log.canvas],
-            "postures": [_posture_json(i, lp, c)
+            "postures": [_posture_json(i, lp, c, judge)
                          for i, (lp, c) in enumerate(zip(postures, log.candidates))],
             "log_warnings": list(log.warnings),
         })
@@ -79,9 +83,11 @@ def run_sketch(args: argparse.Namespace) -> int:
         missing = [r for r, ids in STROKE_LIMBS.items() if not lp.present[list(ids)].all()]
         state = "ok" if lp.ok else ("partial (missing " + ", ".join(missing) + ")"
                                     if lp.usable else "unusable")
-        how = "rule reading" if lp.reading_kind == "rule" else "inferred reading" + (
+        how = ("rule reading" if lp.reading_kind == "rule" else "inferred reading") + (
             ", left/right undecided" if lp.lr_ambiguous else "")
-        print(f"posture {i + 1}: {state}, {how}")
+        verdict = posture_verdict(lp, None, judge)
+        print(f"posture {i + 1}: {state}, {how}, " + (
+            "understood" if verdict.understood else f"not understood: {verdict.reason}"))
         for k, parts in enumerate(lp.parts):
             print(f"  stroke {k + 1}: " + (", ".join(parts) if parts else
                                            "ignored (" + lp.ignored.get(k, "") + ")"))
