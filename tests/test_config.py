@@ -12,7 +12,8 @@ class _Gui:
     width: int = field(metadata=limits(1, 16384))
     canvas_size: tuple[float, float] = field(metadata=limits(16, 8192))
     export_name: str
-    understood_min_score: float = field(metadata=limits(0, 1))
+    # (This test used [gui] understood_min_score, which moved to [retrieval].)
+    banner_info_s: float = field(metadata=limits(0, 60))
 
 
 def test_shipped_values_read_as_their_types():
@@ -27,8 +28,8 @@ def test_shipped_values_read_as_their_types():
 @pytest.mark.parametrize("key, bad", [("width", 0), ("width", 2.5), ("width", True),
                                       ("width", "wide"), ("canvas_size", [600]),
                                       ("canvas_size", [600, "x"]), ("canvas_size", [8, 600]),
-                                      ("export_name", 3), ("understood_min_score", 1.5),
-                                      ("understood_min_score", float("nan"))])
+                                      ("export_name", 3), ("banner_info_s", 61.5),
+                                      ("banner_info_s", float("nan"))])
 def test_a_bad_value_takes_the_shipped_default_with_a_one_line_note(key, bad):
     cfg = default_config()
     cfg["gui"][key] = bad
@@ -40,8 +41,8 @@ def test_a_bad_value_takes_the_shipped_default_with_a_one_line_note(key, bad):
 
 def test_an_int_is_a_valid_float_and_a_missing_table_is_the_defaults():
     cfg = default_config()
-    cfg["gui"]["understood_min_score"] = 1
-    assert read_settings(_Gui, cfg, "gui")[0].understood_min_score == 1.0
+    cfg["gui"]["banner_info_s"] = 1
+    assert read_settings(_Gui, cfg, "gui")[0].banner_info_s == 1.0
     assert read_settings(_Gui, {}, "gui") == read_settings(_Gui, default_config(), "gui")
 
 

@@ -140,13 +140,14 @@ def test_bad_gui_settings_fall_back_to_the_shipped_defaults_with_a_note():
     from sketchmo.core.config import default_config
 
     shipped = default_config()["gui"]
+    # understood_min_score moved to [retrieval] (tests/test_verdict.py): an old [gui] key
+    # is ignored.
     out, notes = gui_settings({"gui": {"canvas_size": [0, "x"], "idle_timeout_s": -3,
                                        "thumbnail_px": 96, "understood_min_score": 1.5}})
     assert out.canvas_size == tuple(float(v) for v in shipped["canvas_size"])
     assert out.idle_timeout_s == shipped["idle_timeout_s"]
-    assert out.understood_min_score == shipped["understood_min_score"]
     assert out.thumbnail_px == 96
-    assert len(notes) == 3 and all(n.startswith("[gui] ") for n in notes)
+    assert len(notes) == 2 and all(n.startswith("[gui] ") for n in notes)
     # Every setting comes from config/default.toml: nothing is defaulted in the code.
     assert gui_settings({})[0] == gui_settings({"gui": shipped})[0] and not gui_settings({})[1]
 
@@ -687,14 +688,15 @@ def test_swap_control_flips_the_reading_and_replays(tmp_path, display_env, cmu_l
 @pytest.mark.gui
 def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
         tmp_path, display_env, cmu_library, cmu_bodies):
-    """The threshold is config ([gui] understood_min_score): raised above any score, every
-    complete figure counts as misread, so the message and the stroke labels must appear;
-    with the shipped threshold the same drawing is understood and says nothing of it."""
+    """The threshold is config ([retrieval] understood_min_score, the engine's verdict):
+    raised above any score, every complete figure counts as misread, so the message and the
+    stroke labels must appear; with the shipped threshold the same drawing is understood
+    and says nothing of it."""
     from sketchmo.app.gui import palette
 
     events = simulated_events(cmu_bodies, [(1, 1200)], seed=5)
     strict = tmp_path / "strict.toml"
-    strict.write_text("[gui]\nunderstood_min_score = 1.0\n")
+    strict.write_text("[retrieval]\nunderstood_min_score = 1.0\n")
     runs = {}
     for name, extra in (("shipped", []), ("strict", ["--config", str(strict)])):
         proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), *extra,
@@ -704,7 +706,8 @@ def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
     assert ok["complete"] and ok["understood"] and ok["best_score"] > 0.93
     assert not any("not understood" in m.lower() for m in ok["messages"])
     assert not bad["understood"]
-    assert bad["messages"][0].startswith("Not understood: the best match scores only")
+    assert bad["messages"][0].startswith("Not understood: read as a figure, but no library "
+                                         "posture is close")
     # Under the canvas: the message in warning ink; on the canvas: a label per stroke.
     layout = runs["strict"][0]["layout"]
     x0, _, x1, y1 = layout["canvas"]
@@ -715,3 +718,19 @@ def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
     white = (1.0, 1.0, 1.0)  # the labels' backing (the paper is 36 away from it)
     assert (canvas_ink_pixels(runs["strict"][1], layout["canvas"], white, tol=15)
             > canvas_ink_pixels(runs["shipped"][1], layout["canvas"], white, tol=15) + 300)
+
+
+@pytest.mark.gui
+def test_writing_is_not_a_stick_figure_and_gets_no_candidates(tmp_path, display_env,
+                                                              cmu_library):
+    """Letters written on the canvas: the engine's verdict says "not a stick figure", the
+    grid shows no tiles and the note under the canvas says why."""
+    from sketchmo.core.testing.not_figures import drawing_events, written_word
+
+    events = drawing_events(written_word("HELLO", (40, 220), 100))
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library),
+                               log=events)
+    p = side["state"]["postures"][0]
+    assert p["labelled"] and not p["understood"] and p["candidates"] == 0
+    assert p["messages"][0].startswith("Not understood: not a stick figure")
+

@@ -101,7 +101,11 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
         return
     cands = results.candidates
     if not cands:
-        _center_note(f"No candidates yet: {_why_none(state.library, results.readout)}.")
+        if results.verdict is not None and results.verdict.withhold:
+            # The engine withheld them: say why instead of showing tiles.
+            _center_note(f"No candidates: {results.verdict.reason}. Clear and draw a figure.")
+        else:
+            _center_note(f"No candidates yet: {_why_none(state.library, results.readout)}.")
         return
     thumbnail_keys = [(state.library.generation, c.motion, c.frame, c.view) for c in cands]
     layout["cells"] = _tiles(state, posture, cands, thumbnail_keys)

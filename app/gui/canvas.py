@@ -127,7 +127,7 @@ def guide(state: AppState) -> None:
     posture_no = s.current_index + 1
     imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     imgui.same_line()
-    if results is not None and not results.understood(state.settings.understood_min_score):
+    if results is not None and not results.understood():
         imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
                            "read; Undo or Clear to redraw")
     elif readout is not None and readout.complete:
@@ -195,7 +195,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
     if readout is not None:
-        misread = not results.understood(state.settings.understood_min_score)
+        misread = not results.understood()
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
         _reading_overlay(dl, view, readout, joint_names=not misread)
         if misread:

@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
     from sketchmo.core.retrieval.retriever import SketchFeature
     from sketchmo.core.sketch.settings import SketchSettings
+    from sketchmo.core.verdict import Verdict, VerdictSettings
 
 
 @dataclass
@@ -36,19 +37,21 @@ class PostureResults:
     stroke_ended_at : float or None
         ``perf_counter`` when the posture's last stroke ended, until its candidates were
         all on screen (the latency measure).
+    verdict : Verdict or None
+        The engine's verdict on the reading and its candidates
+        (:func:`sketchmo.core.verdict.posture_verdict`, the posture still being drawn:
+        missing parts are no reason yet); None before the first reading.
     """
 
     version: int = -1
     readout: PostureReadout | None = None
     candidates: list[Candidate] = field(default_factory=list)
     stroke_ended_at: float | None = None
+    verdict: Verdict | None = None
 
-    def understood(self, min_score: float) -> bool:
-        """False when a complete figure's best match scores below ``min_score`` (it was
-        most likely read wrongly); True otherwise (also while nothing is found yet)."""
-        if self.readout is None or not self.readout.complete or not self.candidates:
-            return True
-        return float(self.candidates[0].score) >= min_score
+    def understood(self) -> bool:
+        """The engine's verdict (True while nothing is read yet)."""
+        return self.verdict is None or self.verdict.understood
 
 
 @dataclass
@@ -59,8 +62,9 @@ class Note:
     warning: bool = True  # else a neutral note
 
 
-def posture_notes(results: PostureResults | None, final: bool, min_score: float) -> list[Note]:
-    """What to tell the user about a posture's reading, most important first.
+def posture_notes(results: PostureResults | None, final: bool) -> list[Note]:
+    """What to tell the user about a posture's reading, most important first: the
+    engine's verdict when it was not understood, then the reading's messages.
 
     Parameters
     ----------
@@ -68,18 +72,14 @@ def posture_notes(results: PostureResults | None, final: bool, min_score: float)
         The posture's current results.
     final : bool
         The posture is meant to be done (say what is missing).
-    min_score : float
-        ``[gui] understood_min_score``.
     """
     if results is None or results.readout is None:
         return []
     readout = results.readout
     out = []
-    if not results.understood(min_score):
-        best = results.candidates[0].score
-        out.append(Note(f"Not understood: the best match scores only {best:.2f} (a figure "
-                        f"read right scores about 0.99). The labels show how each stroke "
-                        f"was read; if they are right, the library has no closer posture."))
+    if not results.understood():
+        out.append(Note(f"Not understood: {results.verdict.reason}. The labels show how each "
+                        f"stroke was read."))
     out += [Note(m) for m in readout.messages(final=final)]
     if readout.lr_ambiguous:
         out.append(Note("left and right were guessed: Swap L/R below flips them", False))
@@ -98,6 +98,8 @@ class PostureSearch:
         Candidates per posture (``[gui] candidates``; 0: ``[retrieval] candidates``).
     library : Library
         Whose retriever is searched (under its lock).
+    verdict : VerdictSettings, optional
+        The engine's verdict settings (``[retrieval]``); None: the shipped ones.
 
     Attributes
     ----------
@@ -111,8 +113,10 @@ class PostureSearch:
     """
 
     def __init__(self, sketch: SketchSettings, canvas_size: tuple[float, float],
-                 n_candidates: int, library: Library) -> None:
+                 n_candidates: int, library: Library,
+                 verdict: VerdictSettings | None = None) -> None:
         self.sketch = sketch
+        self.verdict_settings = verdict
         self.canvas_size = canvas_size
         self.n_candidates = n_candidates
         self.library = library
@@ -157,9 +161,10 @@ class PostureSearch:
         if r.version == posture.version:
             return True
         if not posture.strokes:
-            r.version, r.readout, r.candidates = posture.version, None, []
+            r.version, r.readout, r.candidates, r.verdict = posture.version, None, [], None
             return True
         from sketchmo.core.retrieval.retriever import SketchFeature
+        from sketchmo.core.verdict import posture_verdict
 
         t0 = time.perf_counter()
         readout = read_posture(posture.strokes, self.sketch, self.canvas_size,
@@ -167,7 +172,9 @@ class PostureSearch:
         t1 = time.perf_counter()
         candidates: list[Candidate] = []
         retriever = self.library.retriever
-        if retriever is not None and readout.searchable:
+        # A drawing that is no stick figure is not searched (the grid says why).
+        verdict = posture_verdict(readout.labelled, None, self.verdict_settings, final=False)
+        if retriever is not None and readout.searchable and not verdict.withhold:
             if not self.library.lock.acquire(blocking=wait):
                 return False
             try:
@@ -176,7 +183,11 @@ class PostureSearch:
             finally:
                 self.library.lock.release()
         t2 = time.perf_counter()
-        r.version, r.readout, r.candidates = posture.version, readout, candidates
+        if candidates:
+            verdict = posture_verdict(readout.labelled, candidates, self.verdict_settings,
+                                      final=False)
+        r.version, r.readout, r.candidates, r.verdict = (posture.version, readout, candidates,
+                                                         verdict)
         self.timings["label"] = (t1 - t0) * 1e3
         self.timings["search"] = (t2 - t1) * 1e3
         return True

@@ -108,7 +108,6 @@ def logs_equal(a: list[dict], b: list[dict], time_tolerance: float = 1e-6) -> tu
 def describe_state(state: AppState) -> dict[str, Any]:
     """A JSON summary of what the window shows (for tests and the benchmark)."""
     s = state.session
-    min_score = state.settings.understood_min_score
     postures = []
     for p in s.postures:
         r = state.current_results(p)
@@ -119,7 +118,7 @@ def describe_state(state: AppState) -> dict[str, Any]:
             "best_score": float(r.candidates[0].score) if r is not None and r.candidates else None,
             "labelled": bool(readout is not None and readout.labelled.usable),
             "complete": bool(readout is not None and readout.complete),
-            "understood": r.understood(min_score) if r is not None else True,
+            "understood": r.understood() if r is not None else True,
             "parts": readout.parts if readout is not None else [],
             "present": ([bool(v) for v in readout.labelled.present] if readout is not None else []),
             "messages": [n.text for n in state.posture_notes(p)],

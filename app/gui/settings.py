@@ -34,7 +34,6 @@ class GuiSettings:
     banner_warning_s: float = field(metadata=_NOT_NEGATIVE)
     banner_kiosk_error_s: float = field(metadata=_NOT_NEGATIVE)
     banner_lines: int = field(metadata=_NOT_NEGATIVE)
-    understood_min_score: float = field(metadata=limits(0, 1))
 
 
 def gui_settings(cfg: Mapping[str, Any]) -> tuple[GuiSettings, list[str]]:

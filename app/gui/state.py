@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from sketchmo.core.sketch.settings import sketch_settings
+from sketchmo.core.verdict import verdict_settings
 
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.intents import (
@@ -102,13 +103,17 @@ class AppState:
         sketch, notes = sketch_settings(cfg)
         for note in notes:
             banner.add(note, "warning")
+        verdict, notes = verdict_settings(cfg)
+        for note in notes:
+            banner.add(note, "warning")
         w, h = canvas_size or settings.canvas_size
         size = (float(w), float(h))
         library = Library(cfg, banner)
         return cls(cfg, settings, kiosk, size, banner,
                    recording=Recording(size, _folder(settings.sessions_dir, "sessions"), banner),
                    library=library,
-                   posture_search=PostureSearch(sketch, size, settings.candidates, library),
+                   posture_search=PostureSearch(sketch, size, settings.candidates, library,
+                                                 verdict),
                    motions=MotionResults(library, banner, _folder(settings.export_dir, "exports"),
                                          settings.export_name))
 
@@ -134,7 +139,7 @@ class AppState:
         # Missing parts are said once the posture is meant to be done: its figure is
         # complete, or the user moved on.
         final = complete or posture is not self.session.current
-        return posture_notes(results, final, self.settings.understood_min_score)
+        return posture_notes(results, final)
 
     # -- recording ---------------------------------------------------------------------
     def start_recording(self, path: str | os.PathLike | None = None) -> None:

@@ -147,7 +147,7 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
                        imgui.get_text_line_height()), u32(border if current else (0.3, 0.3, 0.3, 1)), 3.0)
     dl.add_text(vec2(x + 5, y + 3), u32((0.05, 0.05, 0.05, 1) if current else (1, 1, 1, 1)), label)
     n = len(p.strokes)
-    if results is not None and not results.understood(state.settings.understood_min_score):
+    if results is not None and not results.understood():
         status = "not understood"
     elif readout is not None and readout.complete:
         status = "complete"
