@@ -734,3 +734,11 @@ def test_writing_is_not_a_stick_figure_and_gets_no_candidates(tmp_path, display_
     assert p["labelled"] and not p["understood"] and p["candidates"] == 0
     assert p["messages"][0].startswith("Not understood: not a stick figure")
 
+
+def test_a_stroke_read_as_the_head_alone_is_labelled_head():
+    from sketchmo.app.gui.canvas import role_label
+
+    assert role_label(1, ["head"]) == "2: head"
+    assert role_label(0, ["head", "torso"]) == "1: torso"
+    assert role_label(2, ["right arm"]) == "3: right arm"
+    assert role_label(3, []) == "4: left out"

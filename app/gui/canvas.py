@@ -309,12 +309,20 @@ def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
+def role_label(i: int, parts: list[str]) -> str:
+    """What stroke ``i`` (0-based) was read as, for its label: "3: left arm", "1: torso"
+    (a stroke that is head and torso is labelled by the torso), "2: head" (the head
+    alone), "4: left out"."""
+    shown = [p for p in parts if p != "head"] or list(parts)
+    return f"{i + 1}: " + (" + ".join(shown) or "left out")
+
+
 def _role_labels(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
                  strokes: list[Stroke]) -> None:
     """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
     for i, st in enumerate(strokes):
         parts = readout.parts[i] if i < len(readout.parts) else []
-        text = f"{i + 1}: " + (" + ".join(p for p in parts if p != "head") or "left out")
+        text = role_label(i, parts)
         mid = view.to_screen(st.xy[len(st.xy) // 2])
         w = imgui.calc_text_size(text).x
         h = imgui.get_text_line_height()
