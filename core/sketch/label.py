@@ -268,10 +268,13 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
 
 
 def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
-    """The share of the ink (arc length of the raw strokes, arrays (n, 2)) in strokes read
-    as a part; 0 without ink."""
-    ink = np.array([float(np.linalg.norm(np.diff(r, axis=0), axis=1).sum()) if len(r) > 1
-                    else 0.0 for r in raw])
+    """The share of the ink (arc length of the raw strokes, arrays (n, 2); steps between
+    non-finite samples count nothing) in strokes read as a part; 0 without ink."""
+    ink = np.zeros(len(raw))
+    for i, r in enumerate(raw):
+        if len(r) > 1:
+            steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
+            ink[i] = steps[np.isfinite(steps)].sum()
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
     return float(ink[read].sum() / total) if total > 0 else 0.0
