@@ -127,7 +127,7 @@ def guide(state: AppState) -> None:
     posture_no = s.current_index + 1
     imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     imgui.same_line()
-    if results is not None and not results.understood(state.settings.understood_min_score):
+    if results is not None and not results.understood():
         imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
                            "read; Undo or Clear to redraw")
     elif readout is not None and readout.complete:
@@ -195,7 +195,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
     if readout is not None:
-        misread = not results.understood(state.settings.understood_min_score)
+        misread = not results.understood()
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
         _reading_overlay(dl, view, readout, joint_names=not misread)
         if misread:
@@ -309,12 +309,20 @@ def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
+def role_label(i: int, parts: list[str]) -> str:
+    """What stroke ``i`` (0-based) was read as, for its label: "3: left arm", "1: torso"
+    (a stroke that is head and torso is labelled by the torso), "2: head" (the head
+    alone), "4: left out"."""
+    shown = [p for p in parts if p != "head"] or list(parts)
+    return f"{i + 1}: " + (" + ".join(shown) or "left out")
+
+
 def _role_labels(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
                  strokes: list[Stroke]) -> None:
     """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
     for i, st in enumerate(strokes):
         parts = readout.parts[i] if i < len(readout.parts) else []
-        text = f"{i + 1}: " + (" + ".join(p for p in parts if p != "head") or "left out")
+        text = role_label(i, parts)
         mid = view.to_screen(st.xy[len(st.xy) // 2])
         w = imgui.calc_text_size(text).x
         h = imgui.get_text_line_height()
