@@ -143,7 +143,7 @@ def test_bad_gui_settings_fall_back_to_the_shipped_defaults_with_a_note():
     from sketchmo.core.config import default_config
 
     shipped = default_config()["gui"]
-    # understood_min_score moved to [retrieval] (tests/test_verdict.py): an old [gui] key
+    # understood_min_score moved to [verdict] (tests/test_verdict.py): an old [gui] key
     # is ignored.
     out, notes = gui_settings({"gui": {"canvas_size": [0, "x"], "idle_timeout_s": -3,
                                        "thumbnail_px": 96, "understood_min_score": 1.5}})
@@ -691,7 +691,7 @@ def test_swap_control_flips_the_reading_and_replays(tmp_path, display_env, cmu_l
 @pytest.mark.gui
 def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
         tmp_path, display_env, cmu_library, cmu_bodies):
-    """The threshold is config ([retrieval] understood_min_score, the engine's verdict):
+    """The threshold is config ([verdict] understood_min_score, the engine's verdict):
     raised above any score, every complete figure counts as misread, so the message and the
     stroke labels must appear; with the shipped threshold the same drawing is understood
     and says nothing of it."""
@@ -699,7 +699,7 @@ def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
 
     events = simulated_events(cmu_bodies, [(1, 1200)], seed=5)
     strict = tmp_path / "strict.toml"
-    strict.write_text("[retrieval]\nunderstood_min_score = 1.0\n")
+    strict.write_text("[verdict]\nunderstood_min_score = 1.0\n")
     runs = {}
     for name, extra in (("shipped", []), ("strict", ["--config", str(strict)])):
         proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), *extra,

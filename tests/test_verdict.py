@@ -1,4 +1,4 @@
-"""The engine's verdict (core/verdict.py): writing, a filled box and a scribble are "not a
+"""The engine's verdict (core/retrieval/verdict.py): writing, a filled box and a scribble are "not a
 stick figure"; real CMU postures drawn in every style are not; ``query --json`` carries
 "understood" and "reason"."""
 from __future__ import annotations
@@ -18,7 +18,7 @@ from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
 from sketchmo.core.testing.not_figures import (filled_box, scribble, write_drawing_log,
                                                written_word)
 from sketchmo.core.testing.simulate import simulate_posture, write_simulated_log
-from sketchmo.core.verdict import NOT_A_STICK_FIGURE, posture_verdict, verdict_settings
+from sketchmo.core.retrieval.verdict import NOT_A_STICK_FIGURE, posture_verdict, verdict_settings
 
 CANVAS = (600, 600)
 #: Held-out subjects (the reader is tuned on 02, 05, 14, 49).
@@ -87,9 +87,9 @@ def test_a_complete_figure_far_from_every_library_posture_may_be_misread(bodies)
     verdict = posture_verdict(lp, far)
     assert not verdict.understood and not verdict.withhold
     assert "no library posture is close" in verdict.reason and "misread" in verdict.reason
-    # The threshold is [retrieval] understood_min_score.
+    # The threshold is [verdict] understood_min_score.
     cfg = default_config()
-    cfg["retrieval"]["understood_min_score"] = 0.8
+    cfg["verdict"]["understood_min_score"] = 0.8
     assert posture_verdict(lp, far, verdict_settings(cfg)[0]).understood
 
 
@@ -107,13 +107,13 @@ def test_no_torso_and_nothing_read_say_why(bodies):
     assert not posture_verdict(empty, None).understood
 
 
-def test_verdict_settings_live_in_retrieval_and_bad_values_fall_back():
+def test_verdict_settings_live_in_their_table_and_bad_values_fall_back():
     cfg = default_config()
     assert "understood_min_score" not in cfg["gui"]  # moved to the engine's table
-    cfg["retrieval"]["understood_min_score"] = 1.5
+    cfg["verdict"]["understood_min_score"] = 1.5
     cfg["gui"]["understood_min_score"] = 0.5  # an old config file's key: ignored
     settings, notes = verdict_settings(cfg)
-    assert settings.understood_min_score == default_config()["retrieval"]["understood_min_score"]
+    assert settings.understood_min_score == default_config()["verdict"]["understood_min_score"]
     assert len(notes) == 1 and "understood_min_score" in notes[0]
     from sketchmo.app.gui.settings import gui_settings
     assert gui_settings(cfg)[1] == []

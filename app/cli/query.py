@@ -17,7 +17,7 @@ if TYPE_CHECKING:  # imported when a query runs (`sketchmo --help` pays for none
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import LabelledPosture
     from sketchmo.core.sketch.settings import SketchSettings
-    from sketchmo.core.verdict import VerdictSettings
+    from sketchmo.core.retrieval.verdict import VerdictSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -54,7 +54,7 @@ def run_query(args: argparse.Namespace) -> int:
     import sketchmo.core.retrieval.retriever  # noqa: F401
     import sketchmo.core.sketch.label  # noqa: F401
     from sketchmo.core.sketch.settings import sketch_settings
-    from sketchmo.core.verdict import verdict_settings
+    from sketchmo.core.retrieval.verdict import verdict_settings
 
     if args.top is not None and args.top < 1:
         error("--top must be at least 1")
@@ -147,7 +147,7 @@ def _search_postures(postures: list[LabelledPosture], retriever: Retriever,
     the features of the usable ones for the sequence search. A drawing that is no stick
     figure keeps no candidates and is not searched for the sequence."""
     from sketchmo.core.retrieval.retriever import SketchFeature
-    from sketchmo.core.verdict import not_a_figure, posture_verdict
+    from sketchmo.core.retrieval.verdict import not_a_figure, posture_verdict
 
     entries, features = [], []
     searched = [lp.usable and not not_a_figure(lp, judge) for lp in postures]

@@ -15,7 +15,7 @@ from sketchmo.core.model.body import LIMB_NAMES, STROKE_LIMBS
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.sketch.label import label_log, sketch_settings
 from sketchmo.core.io.strokelog import read_stroke_log
-from sketchmo.core.verdict import VerdictSettings, posture_verdict, verdict_settings
+from sketchmo.core.retrieval.verdict import VerdictSettings, posture_verdict, verdict_settings
 
 from sketchmo.app.cli.common import add_common, config_from, error, print_json, warn
 

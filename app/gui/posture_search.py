@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
     from sketchmo.core.retrieval.retriever import SketchFeature
     from sketchmo.core.sketch.settings import SketchSettings
-    from sketchmo.core.verdict import Verdict, VerdictSettings
+    from sketchmo.core.retrieval.verdict import Verdict, VerdictSettings
 
 
 @dataclass
@@ -39,7 +39,7 @@ class PostureResults:
         all on screen (the latency measure).
     verdict : Verdict or None
         The engine's verdict on the reading and its candidates
-        (:func:`sketchmo.core.verdict.posture_verdict`, the posture still being drawn:
+        (:func:`sketchmo.core.retrieval.verdict.posture_verdict`, the posture still being drawn:
         missing parts are no reason yet); None before the first reading.
     """
 
@@ -164,7 +164,7 @@ class PostureSearch:
             r.version, r.readout, r.candidates, r.verdict = posture.version, None, [], None
             return True
         from sketchmo.core.retrieval.retriever import SketchFeature
-        from sketchmo.core.verdict import posture_verdict
+        from sketchmo.core.retrieval.verdict import posture_verdict
 
         t0 = time.perf_counter()
         readout = read_posture(posture.strokes, self.sketch, self.canvas_size,

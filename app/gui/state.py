@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from sketchmo.core.sketch.settings import sketch_settings
-from sketchmo.core.verdict import verdict_settings
+from sketchmo.core.retrieval.verdict import verdict_settings
 
 from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.intents import (

@@ -6,7 +6,7 @@ filled-in box, a scribble -- is "not a stick figure" and its candidates are with
 complete figure whose best candidate scores below ``understood_min_score`` was most likely
 read wrongly; anything else was understood. The reason is in the user's words.
 
-The settings are read from the ``[retrieval]`` table (:class:`VerdictSettings`).
+The settings are read from the ``[verdict]`` table (:class:`VerdictSettings`).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ NOT_A_STICK_FIGURE = "not a stick figure"
 
 @dataclass(frozen=True)
 class VerdictSettings:
-    """The verdict's settings (``[retrieval]``); see config/default.toml for each one."""
+    """The ``[verdict]`` table; see config/default.toml for each one."""
 
     understood_min_score: float = field(metadata=limits(0.0, 1.0))
     figure_min_ink: float = field(metadata=limits(0.0, 1.0))
@@ -41,7 +41,7 @@ class VerdictSettings:
 def verdict_settings(cfg: Mapping[str, Any] | None = None) -> tuple[VerdictSettings, list[str]]:
     """The verdict's settings from a whole configuration (None: the shipped one), and
     one-line notes about values replaced by their defaults."""
-    return read_settings(VerdictSettings, default_config() if cfg is None else cfg, "retrieval")
+    return read_settings(VerdictSettings, default_config() if cfg is None else cfg, "verdict")
 
 
 @dataclass(frozen=True)
