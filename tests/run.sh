@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 # A virtual X server and software OpenGL for the GUI tests, and the X libraries GLFW loads.
 missing=()
 command -v Xvfb >/dev/null 2>&1 || missing+=(xvfb)
+# xdotool moves the X pointer over the real window (tests/test_gui.py: no sample lost).
+command -v xdotool >/dev/null 2>&1 || missing+=(xdotool)
 for pkg in libgl1-mesa-dri libglx-mesa0 libgl1 libegl1 libxrandr2 libxinerama1 libxcursor1 libxi6 libxxf86vm1; do
     dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done

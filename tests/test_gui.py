@@ -714,3 +714,95 @@ def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
     white = (1.0, 1.0, 1.0)  # the labels' backing (the paper is 36 away from it)
     assert (canvas_ink_pixels(runs["strict"][1], layout["canvas"], white, tol=15)
             > canvas_ink_pixels(runs["shipped"][1], layout["canvas"], white, tol=15) + 300)
+
+
+# -- input at its own rate: no pen sample lost to a slow frame ----------------------------
+
+#: Every frame sleeps this long (the app's test hook): 5 fps, a busy machine.
+SLOW_FRAME_MS = 200
+
+
+def mouse_strokes(events: list[dict]) -> list[dict]:
+    """Pen events as a mouse draws them: pressure 1, no point repeated within a stroke."""
+    out = []
+    for ev in events:
+        if ev["type"] == "move" and out and (out[-1]["x"], out[-1]["y"]) == (ev["x"], ev["y"]):
+            continue
+        out.append(dict(ev, p=1.0))
+    return out
+
+
+@pytest.mark.gui
+def test_a_slow_frame_loop_keeps_every_pointer_sample_with_its_time(tmp_path, display_env,
+                                                                    cmu_bodies):
+    """A drawn posture fed as mouse samples through the pointer queue (as GLFW's callbacks
+    feed it) while every frame sleeps 200 ms: every sample is recorded, in canvas pixels,
+    with the time it was given, though a frame takes in a dozen of them."""
+    strokes = mouse_strokes(one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0))
+    work = tmp_path / "fed"
+    work.mkdir()
+    write_stroke_log(work / "fed.jsonl", strokes, CANVAS)
+    env = dict(display_env, SKETCHMO_GUI_POINTER_LOG=str(work / "fed.jsonl"),
+               SKETCHMO_GUI_FRAME_SLEEP_MS=str(SLOW_FRAME_MS))
+    proc, side, run = run_app(tmp_path, env, "--stats", str(work / "stats.json"), name="slow")
+    from sketchmo.app.gui.replay import logs_equal
+
+    recorded = _events(run / "recorded.jsonl")
+    ok, why = logs_equal(_events(work / "fed.jsonl"), recorded)
+    assert ok, why
+    phases = json.loads((work / "stats.json").read_text())["phases"]
+    intervals = [ph["interval_ms_median"] for ph in phases.values()]
+    assert min(intervals) >= SLOW_FRAME_MS  # the frames were slow ...
+    span = strokes[-1]["t"] - strokes[0]["t"]
+    assert len(strokes) > 4 * span * 1e3 / SLOW_FRAME_MS  # ... and took in many samples each
+    assert side["state"]["postures"][0]["strokes"] == 5
+
+
+@pytest.mark.gui
+def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, display_env):
+    """xdotool moves the X pointer over the canvas (a 200 Hz stroke of 120 moves) while the
+    app's frames take 200 ms: GLFW's callbacks queue every move and each becomes a stroke
+    point, where sampling once per frame kept 3 or 4."""
+    if shutil.which("xdotool") is None:
+        pytest.skip("xdotool is not installed (apt-get install xdotool; tests/run.sh does)")
+    work = tmp_path / "xdo"
+    work.mkdir()
+    env = dict(display_env, SKETCHMO_GUI_FRAME_SLEEP_MS=str(SLOW_FRAME_MS),
+               XDG_CACHE_HOME=str(tmp_path / "cache"), XDG_DATA_HOME=str(work / "data"))
+    argv = [sys.executable, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
+            "--linger", "10", "--screenshot", str(work / "shot.png"),
+            "--record", str(work / "recorded.jsonl")]
+    app = subprocess.Popen(argv, cwd=work, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        sidecar = work / "shot.png.json"
+        while not sidecar.exists() and app.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert sidecar.exists(), app.stderr.read() if app.poll() is not None else "no screenshot"
+        time.sleep(0.2)  # the sidecar is written whole before the next frame
+        x0, y0, x1, y1 = json.loads(sidecar.read_text())["layout"]["canvas"]
+        window = subprocess.run(["xdotool", "search", "--name", "sketchmo"], env=env,
+                                capture_output=True, text=True, check=True).stdout.split()[0]
+        moves = [(round(x0 + 60 + 2.5 * i), round((y0 + y1) / 2 + 40 * np.sin(i / 9)))
+                 for i in range(1, 121)]
+        start = (round(x0 + 60), round((y0 + y1) / 2))
+        cmd = ["xdotool", "mousemove", "--window", window, *map(str, start), "mousedown", "1"]
+        for x, y in moves:
+            cmd += ["mousemove", "--window", window, str(x), str(y), "sleep", "0.005"]
+        cmd += ["mouseup", "1"]
+        subprocess.run(cmd, env=env, check=True, timeout=30)
+        out, err = app.communicate(timeout=60)
+    finally:
+        if app.poll() is None:
+            app.kill()
+    assert app.returncode == 0 and "Traceback" not in err, err[-3000:]
+    events = _events(work / "recorded.jsonl")
+    pen = [e for e in events if e["type"] in ("down", "move", "up")]
+    assert [e["type"] for e in pen] == ["down"] + ["move"] * len(moves) + ["up"]
+    # Each point where it was sent, in canvas pixels (the layout is rounded to 0.1 px).
+    scale = (x1 - x0) / CANVAS[0]
+    sent = np.array([start, *moves], float)
+    got = np.array([[e["x"], e["y"]] for e in pen[:-1]])
+    np.testing.assert_allclose(got, (sent - [x0, y0]) / scale, atol=0.5)
+    assert all(b["t"] >= a["t"] for a, b in zip(pen, pen[1:]))

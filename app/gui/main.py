@@ -3,10 +3,20 @@ reset, replay / screenshot / exit for headless runs, and the guard that turns an
 exception of a frame into a banner message instead of a crash.
 
 Per frame: collect finished worker jobs and search changed postures
-(``AppState.update``), feed the replay's events, poll the tablet (with the mouse in
-canvas pixels) and hand its events to the same ``AppState.handle``, draw the panels
-(each ``panel.gui(state)`` reads the state and records intents), then apply the intents
-and shortcuts.
+(``AppState.update``), feed the replay's events, poll the tablet (with every mouse sample
+queued since the last frame, in canvas pixels: :mod:`.pointer`) and hand its events to
+the same ``AppState.handle``, draw the panels (each ``panel.gui(state)`` reads the state
+and records intents), then apply the intents and shortcuts.
+
+Test hooks (environment variables, not settings):
+
+- ``SKETCHMO_GUI_FAULT_FRAME=N``: frame N raises in the middle of drawing (it must become
+  a banner, not a crash);
+- ``SKETCHMO_GUI_FRAME_SLEEP_MS=MS``: every frame sleeps MS milliseconds (a slow machine:
+  no pen sample may be lost);
+- ``SKETCHMO_GUI_POINTER_LOG=LOG``: once the app is ready, LOG's strokes are fed as mouse
+  samples through the pointer queue at their own pace (:class:`.pointer.PointerFeed`);
+  with ``--exit-after-replay`` the app exits when they are all in.
 """
 from __future__ import annotations
 
@@ -27,6 +37,8 @@ from sketchmo.app.gui import candidates, canvas, library_panel, result, status, 
 from sketchmo.app.gui.intents import (Clear, NextPosture, PlayPause, RequestExport, Reset,
                                       Retrieve, Undo)
 from sketchmo.app.gui.jobs import log_exception
+from sketchmo.app.gui.pointer import (PointerFeed, PointerQueue, canvas_samples,
+                                      install_glfw_callbacks)
 from sketchmo.app.gui.replay import Replay, describe_state
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import vec2
@@ -35,8 +47,10 @@ if TYPE_CHECKING:
     from sketchmo.app.tablet.device import TabletInput
 
 
-#: Tests set SKETCHMO_GUI_FAULT_FRAME=N to make frame N raise in the middle of drawing.
+#: Test hooks (see the module's docstring).
 _FAULT_FRAME = int(os.environ.get("SKETCHMO_GUI_FAULT_FRAME", "-1") or -1)
+_FRAME_SLEEP_S = float(os.environ.get("SKETCHMO_GUI_FRAME_SLEEP_MS", "0") or 0) / 1e3
+_POINTER_LOG = os.environ.get("SKETCHMO_GUI_POINTER_LOG") or None
 
 
 @dataclass
@@ -85,6 +99,16 @@ class App:
             self.tablet = TabletInput(cfg, st.canvas_size)
         except Exception as exc:  # no tablet layer: the mouse still works
             st.banner.add(f"tablet input unavailable ({exc}); using the mouse", "warning")
+        #: Mouse samples as the window system delivers them (GLFW callbacks, once
+        #: installed; until then, or without GLFW, the mouse is sampled once per frame).
+        self.pointer = PointerQueue()
+        self.pointer_callbacks = False
+        self.pointer_feed: PointerFeed | None = None
+        if _POINTER_LOG:
+            try:
+                self.pointer_feed = PointerFeed(read_stroke_log(_POINTER_LOG).events, self.pointer)
+            except StrokeLogError as exc:
+                st.banner.add(f"cannot feed {_POINTER_LOG}: {exc}", "error")
         self.frames = 0
         self.last_frame_t = time.perf_counter()
         self.prev_update_t: float | None = None
@@ -95,9 +119,19 @@ class App:
         self.errors_seen: set[str] = set()
         self.last_input = time.monotonic()
         self.ready_frames = 0
+        self.fed_at = 0
         self.gl_renderer = ""
 
     # -- callbacks ------------------------------------------------------------------------
+    def add_input_callbacks(self) -> None:
+        """Before imgui's GLFW backend installs its callbacks: ours, which it chains to."""
+        if self.pointer_feed is not None:
+            return  # the feed owns the mouse (the real pointer would cut into its strokes)
+        try:
+            self.pointer_callbacks = install_glfw_callbacks(self.pointer)
+        except Exception as exc:  # per-frame mouse sampling still works
+            self._report(exc, "mouse input callbacks unavailable")
+
     def post_init(self) -> None:
         """GL is up: shaders, meshes, caches; style for the screen."""
         from sketchmo.app.gui.palette import THUMBNAIL_BG
@@ -138,6 +172,8 @@ class App:
         io.config_error_recovery_enable_debug_log = True  # one of the three must be on
 
     def show_gui(self) -> None:
+        if _FRAME_SLEEP_S:
+            time.sleep(_FRAME_SLEEP_S)
         t0 = time.perf_counter()
         self._guarded(self._before_ui)
         recover = imgui_internal.ErrorRecoveryState()
@@ -191,6 +227,10 @@ class App:
                 st.handle(ev)
             st.screen.replay_progress = (None if self.replay.finished
                                          else (self.replay.position, len(self.replay.events)))
+        feed = self.pointer_feed
+        if (feed is not None and not feed.started and st.screen.canvas is not None
+                and self._library_ready()):
+            feed.start(st.screen.canvas)
         self._input()  # before drawing, so a stroke shows in the frame it was drawn
         runner = hello_imgui.get_runner_params()
         # Render continuously while anything moves; idle (low fps) otherwise.
@@ -261,20 +301,25 @@ class App:
         status.gui(st)
 
     def _input(self) -> None:
-        """Pen and mouse through the tablet layer into the one event handler (the canvas
-        placement and press state are the previous frame's: the layout is stable)."""
+        """Pen and mouse through the tablet layer into the one event handler. Every mouse
+        sample queued since the last frame counts (a press on the canvas starts a
+        stroke), placed with the latest frame's canvas (the layout is stable)."""
         st = self.state
         scr = st.screen
         tab = self.tablet
-        mouse = None
+        queued = self.pointer.drain()
+        mouse, samples = None, []
         if scr.canvas is not None and self.replay is None:
-            io = imgui.get_io()
-            mx, my = scr.canvas.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
-            mouse = (mx, my, bool(scr.canvas_active))
+            if self.pointer_callbacks or self.pointer_feed is not None:
+                samples = canvas_samples(queued, scr.canvas)
+            else:  # no callbacks: the mouse as it is now, pressed = the canvas is active
+                io = imgui.get_io()
+                mx, my = scr.canvas.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
+                mouse = (mx, my, bool(scr.canvas_active))
         events = []
         if tab is not None:
             try:
-                events = tab.poll(mouse)
+                events = tab.poll(mouse, samples)
             except Exception as exc:
                 self._report(exc, "tablet")
             scr.device_name = tab.device_name
@@ -331,8 +376,13 @@ class App:
     def _headless(self) -> None:
         """Screenshot when the replay is done (or the app is ready), then exit if asked."""
         o, st = self.options, self.state
-        ready = (self.replay.finished if self.replay is not None
-                 else st.library.job is not None and st.library.job.done and not st.busy)
+        ready = self.replay.finished if self.replay is not None else self._library_ready()
+        feed = self.pointer_feed
+        if feed is not None and not feed.finished:
+            self.fed_at = self.frames
+            ready = False
+        elif feed is not None and self.frames < self.fed_at + 3:
+            ready = False  # a few more frames: the last samples are drained and drawn
         if not ready:
             return
         self.ready_frames += 1
@@ -346,6 +396,10 @@ class App:
             hello_imgui.get_runner_params().app_shall_exit = True
 
     # -- helpers ---------------------------------------------------------------------------
+    def _library_ready(self) -> bool:
+        st = self.state
+        return st.library.job is not None and st.library.job.done and not st.busy
+
     def _phase(self) -> str:
         st = self.state
         if st.motions.playback is not None and st.motions.playback.playing:
@@ -420,6 +474,7 @@ def run(cfg: dict[str, Any], options: Options) -> int:
     gl_options.anti_aliasing_samples = int(settings.window_msaa_samples)
     rp.renderer_backend_options.open_gl_options = gl_options
     rp.ini_disable = True  # no imgui.ini left in the working folder
+    rp.callbacks.post_init_add_platform_backend_callbacks = app.add_input_callbacks
     rp.callbacks.post_init = app.post_init
     rp.callbacks.show_gui = app.show_gui
     rp.callbacks.before_swap = app.before_swap

@@ -1,10 +1,12 @@
 """Pen input for the GUI: the hidapi backend (the only place hidapi is imported, and only
 when asked), a device thread with hot-plug, and the mouse fallback.
 
-The GUI makes one :class:`TabletInput` and, every frame, calls ``poll(mouse)`` to get the
-stroke events of that frame (``{"type", "t", "x", "y", "p"}`` dicts in canvas pixels) and
-reads ``device_name`` (tablet name or ``"mouse"``) and ``message`` (a one-line status for
-the user, or None) for the status bar.
+The GUI makes one :class:`TabletInput` and, every frame, calls ``poll(mouse_samples=...)``
+with the mouse samples the window system delivered since the last frame (each with its
+own time) to get the stroke events of that frame (``{"type", "t", "x", "y", "p"}`` dicts
+in canvas pixels) and reads ``device_name`` (tablet name or ``"mouse"``) and ``message``
+(a one-line status for the user, or None) for the status bar. Pen reports are queued by
+the device thread as they arrive, each timed then, so a slow frame loses none either.
 
 - A background thread owns the device: it scans for a tablet every
   ``[tablet] rescan_interval_s`` (:mod:`~sketchmo.app.tablet.discovery`), opens it
@@ -34,7 +36,7 @@ import queue
 import sys
 import threading
 import time
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 from sketchmo.app.tablet.backend import Backend
 from sketchmo.app.tablet.discovery import find_tablet, list_devices, parse_device_setting
@@ -212,15 +214,22 @@ class TabletInput:
         self.message = text
         self.messages.append(text)
 
-    def poll(self, mouse: tuple[float, float, bool] | None = None) -> list[dict[str, Any]]:
+    def poll(self, mouse: tuple[float, float, bool] | None = None,
+             mouse_samples: Sequence[tuple[float, float, bool, float]] = ()
+             ) -> list[dict[str, Any]]:
         """The stroke events since the last call. Call once per frame.
 
         Parameters
         ----------
         mouse : (x, y, left_button_down), optional
-            The mouse in canvas pixels. It draws when no tablet is connected, and also when
-            one is but its pen is out of range (with the kernel driver bound, the pen
-            moves the system pointer too; its clicks must not draw twice).
+            The mouse in canvas pixels now (timed by the clock). It draws when no tablet is
+            connected, and also when one is but its pen is out of range (with the kernel
+            driver bound, the pen moves the system pointer too; its clicks must not draw
+            twice).
+        mouse_samples : sequence of (x, y, left_button_down, t)
+            Every mouse sample since the last call, oldest first, each with its own time
+            (canvas pixels, seconds of the clock): the GUI queues them as the window
+            system delivers them, so a slow frame loses none. Taken after ``mouse``.
 
         Returns
         -------
@@ -252,16 +261,17 @@ class TabletInput:
             elif kind == _MESSAGE:
                 self._say(payload)
         if mouse is not None:
-            events.extend(self._mouse(mouse))
+            events.extend(self._mouse(mouse, self.clock()))
+        for x, y, down, t in mouse_samples:
+            events.extend(self._mouse((x, y, down), float(t)))
         return events
 
-    def _mouse(self, mouse: tuple[float, float, bool]) -> list[dict[str, Any]]:
+    def _mouse(self, mouse: tuple[float, float, bool], t: float) -> list[dict[str, Any]]:
         x, y, down = float(mouse[0]), float(mouse[1]), bool(mouse[2])
         pressed = down and not self._mouse_prev_down
         self._mouse_prev_down = down
         x = min(max(x, 0.0), self._width)
         y = min(max(y, 0.0), self._height)
-        t = self.clock()
         p = self.mouse_pressure
         if self._mouse_active:
             if not down:
