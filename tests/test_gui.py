@@ -806,3 +806,58 @@ def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, displa
     got = np.array([[e["x"], e["y"]] for e in pen[:-1]])
     np.testing.assert_allclose(got, (sent - [x0, y0]) / scale, atol=0.5)
     assert all(b["t"] >= a["t"] for a, b in zip(pen, pen[1:]))
+
+
+# -- nothing stale: what no longer describes the drawing is cleared or marked ---------------
+
+@pytest.mark.gui
+def test_after_clear_no_timing_or_latency_of_the_old_figure_is_shown(tmp_path, display_env,
+                                                                    cmu_library, cmu_bodies):
+    events = one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0)
+    drawn = list(events)
+    events.append(after(events, "clear"))
+    runs = {}
+    for name, log in (("drawn", drawn), ("cleared", events)):
+        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
+                                   name=name)
+        runs[name] = side
+    shown = runs["drawn"]["layout"]["status_search"]
+    assert shown[0].startswith("Last search: label") and "candidates shown" in shown[1]
+    assert runs["drawn"]["state"]["candidate_latencies_ms"]
+    cleared = runs["cleared"]
+    assert cleared["state"]["candidate_latencies_ms"]  # measured, but of a figure now gone
+    assert cleared["layout"]["status_search"] == []
+    assert cleared["layout"]["candidates_title"] == "Candidates" and not cleared["layout"]["cells"]
+
+
+@pytest.mark.gui
+def test_motions_found_before_a_posture_was_added_are_marked_out_of_date(
+        tmp_path, display_env, cmu_library, cmu_bodies):
+    """Two postures searched, then a third drawn and a fourth begun: the results say the
+    drawing changed, the status bar drops their timing, and the grid says whose candidates
+    it shows while the posture being drawn is empty."""
+    from sketchmo.app.gui.result import OUT_OF_DATE
+
+    events = simulated_events(cmu_bodies, [(0, 400), (0, 470)], seed=7)
+    events.append(after(events, "retrieve"))
+    searched = list(events)
+    events.append(after(events, "next_posture"))
+    events += one_posture(cmu_bodies, 1, 1200, seed=4, t0=events[-1]["t"] + 0.3)
+    events.append(after(events, "next_posture"))
+    runs = {}
+    for name, log in (("searched", searched), ("changed", events)):
+        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
+                                   name=name)
+        runs[name] = side
+    before, changed = runs["searched"], runs["changed"]
+    assert before["state"]["results"] >= 1 and not before["state"]["results_out_of_date"]
+    assert before["layout"]["results_note"] is None
+    assert any(t.startswith("Last search:") and "sequence" in t
+               for t in before["layout"]["status_search"])
+    assert before["layout"]["candidates_title"] == "Candidates for key posture 2"
+    state = changed["state"]
+    assert state["results"] >= 1 and state["results_out_of_date"] and state["current"] == 3
+    assert changed["layout"]["results_note"] == OUT_OF_DATE
+    assert not any("sequence" in t for t in changed["layout"]["status_search"])
+    title = changed["layout"]["candidates_title"]
+    assert title.startswith("Candidates for key posture 3") and "key posture 4 is empty" in title

@@ -91,6 +91,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     posture = state.session.grid_posture()
     if posture is None:
         imgui.text("Candidates")
+        layout["candidates_title"] = "Candidates"
         _center_note("Draw a key posture on the canvas: its closest matches in the library "
                      "appear here while you draw, as soon as there is a body and a limb.")
         return
@@ -117,8 +118,16 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
 def _heading(state: AppState, posture: Posture, results: PostureResults | None) -> None:
     """Which posture the candidates are of, whether they are final, how to pick."""
     readout = results.readout if results is not None else None
-    imgui.text(f"Candidates for key posture {state.session.postures.index(posture) + 1}")
+    title = f"Candidates for key posture {state.session.postures.index(posture) + 1}"
+    imgui.text(title)
     imgui.same_line()
+    if posture is not state.session.current:
+        # The posture being drawn is still empty: say whose candidates these are.
+        note = f"(the last one drawn; key posture {state.session.current_index + 1} is empty)"
+        imgui.text_colored(vec4(palette.WARN_TEXT), note)
+        imgui.same_line()
+        title += " " + note
+    state.screen.layout["candidates_title"] = title
     final = readout is not None and readout.complete
     state.screen.layout["candidates_final"] = final
     if results is not None and results.candidates and not final:

@@ -63,6 +63,9 @@ class MotionResults:
         The last file written.
     timings : dict of str to float
         Sequence search and splice time of the last search (ms).
+    searched_for : tuple or None
+        What the drawing was when the results were searched for (the caller's
+        :meth:`~.state.AppState.drawing`); once it differs, they are out of date.
     """
 
     def __init__(self, library: Library, banner: Banner, export_dir: Path,
@@ -79,6 +82,7 @@ class MotionResults:
         self.export_name = export_name
         self.last_export: str | None = None
         self.timings: dict[str, float] = {}
+        self.searched_for: tuple | None = None
 
     @property
     def searching(self) -> bool:
@@ -92,11 +96,19 @@ class MotionResults:
     def forget(self) -> None:
         """No results (the postures they were found through changed)."""
         self.found, self.selected, self.playback = [], -1, None
+        self.searched_for = None
+        self.timings.clear()
+
+    def out_of_date(self, drawing: tuple) -> bool:
+        """There are results (or a search) but of another drawing than ``drawing``."""
+        return self.searched_for is not None and self.searched_for != drawing
 
     # -- the sequence search -------------------------------------------------------------
-    def search(self, features: list[SketchFeature], selections: list[list[Candidate]]) -> None:
+    def search(self, features: list[SketchFeature], selections: list[list[Candidate]],
+               drawing: tuple) -> None:
         """The sequence search through ``features`` (and the user's picks, if any) in a
-        worker thread; the best result plays when it is done."""
+        worker thread; the best result plays when it is done. ``drawing`` says what the
+        drawing is (:attr:`searched_for`)."""
         retriever, lock = self.library.retriever, self.library.lock
         if retriever is None:
             return
@@ -112,6 +124,7 @@ class MotionResults:
             return SearchOutcome(found, best, (t1 - t0) * 1e3, (t2 - t1) * 1e3)
 
         self.forget()
+        self.searched_for = drawing
         self.search_job = Job("retrieve", work)
 
     def _searched(self, job: Job[SearchOutcome]) -> None:

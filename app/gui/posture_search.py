@@ -35,12 +35,20 @@ class PostureResults:
     stroke_ended_at : float or None
         ``perf_counter`` when the posture's last stroke ended, until its candidates were
         all on screen (the latency measure).
+    label_ms, search_ms : float or None
+        How long reading and searching these strokes took (None: not searched).
+    shown_ms : float or None
+        The figure's last pen-up to all its candidates on screen (None: not measured for
+        these strokes).
     """
 
     version: int = -1
     readout: PostureReadout | None = None
     candidates: list[Candidate] = field(default_factory=list)
     stroke_ended_at: float | None = None
+    label_ms: float | None = None
+    search_ms: float | None = None
+    shown_ms: float | None = None
 
     def understood(self, min_score: float) -> bool:
         """False when a complete figure's best match scores below ``min_score`` (it was
@@ -102,7 +110,8 @@ class PostureSearch:
     ----------
     per_posture : dict of Posture to PostureResults
     timings : dict of str to float
-        Label and search time of the last search (ms), for the status bar.
+        Label and search time of the last search (ms; the status bar shows the grid
+        posture's own, :class:`PostureResults`).
     candidate_latencies_ms : list of float
         Last stroke of a complete figure to all its candidates on screen (ms), per figure.
     stroke_update_ms : list of float
@@ -157,6 +166,7 @@ class PostureSearch:
             return True
         if not posture.strokes:
             r.version, r.readout, r.candidates = posture.version, None, []
+            r.label_ms = r.search_ms = r.shown_ms = None
             return True
         from sketchmo.core.retrieval.retriever import SketchFeature
 
@@ -176,8 +186,8 @@ class PostureSearch:
                 self.library.lock.release()
         t2 = time.perf_counter()
         r.version, r.readout, r.candidates = posture.version, readout, candidates
-        self.timings["label"] = (t1 - t0) * 1e3
-        self.timings["search"] = (t2 - t1) * 1e3
+        r.label_ms, r.search_ms, r.shown_ms = (t1 - t0) * 1e3, (t2 - t1) * 1e3, None
+        self.timings["label"], self.timings["search"] = r.label_ms, r.search_ms
         return True
 
     def label_and_search_all(self, postures: Sequence[Posture], wait: bool = False) -> None:
@@ -198,7 +208,8 @@ class PostureSearch:
         if r is None or r.stroke_ended_at is None:
             return
         if r.readout is not None and r.readout.complete:  # measured on finished figures
-            self.candidate_latencies_ms.append((time.perf_counter() - r.stroke_ended_at) * 1e3)
+            r.shown_ms = (time.perf_counter() - r.stroke_ended_at) * 1e3
+            self.candidate_latencies_ms.append(r.shown_ms)
         r.stroke_ended_at = None
 
     def features_and_selections(self, postures: Sequence[Posture]

@@ -130,6 +130,7 @@ def describe_state(state: AppState) -> dict[str, Any]:
         "postures": postures,
         "current": s.current_index,
         "results": len(mo.found),
+        "results_out_of_date": state.motions_out_of_date,
         "result_index": mo.selected,
         "playing": bool(pb is not None and pb.playing),
         "playback_frames": pb.n_frames if pb is not None else 0,

@@ -77,6 +77,10 @@ class Viewport3D:
         self.distance = min(max(self.distance * (0.9 ** wheel), 1.0), 20.0)
 
 
+#: Above the motions found once the drawing has changed since they were searched for.
+OUT_OF_DATE = "drawing changed: F to search again"
+
+
 def _result_label(r: SequenceResult, n: int) -> str:
     if r.synthesized:
         motions = " + ".join(s.motion for s in r.segments)
@@ -90,6 +94,11 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     list_w = min(360.0, size[0] * 0.36)
     imgui.begin_child("##results", vec2(list_w, size[1]), imgui.ChildFlags_.borders)
     imgui.text("Results")
+    stale = state.motions_out_of_date
+    state.screen.layout["results_note"] = OUT_OF_DATE if stale else None
+    if stale:
+        imgui.same_line()
+        imgui.text_colored(vec4(palette.WARN_TEXT), OUT_OF_DATE)
     if mo.search_job is not None and mo.search_job.running:
         imgui.text_colored(vec4(palette.TEXT_DIM), "searching the library ...")
     elif not mo.found:
@@ -98,6 +107,8 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                            "Draw one or more key postures, then press Find motion (F): the "
                            "motions that pass through them in order are listed here.")
         imgui.pop_text_wrap_pos()
+    if stale:  # still playable and exportable, but visibly not of this drawing
+        imgui.push_style_var(imgui.StyleVar_.alpha, imgui.get_style().alpha * 0.5)
     for i, r in enumerate(mo.found):
         imgui.push_id(i)
         sel = i == mo.selected
@@ -111,6 +122,8 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                 imgui.text_colored(vec4(palette.WARN_TEXT), f"    ! {w}")
                 imgui.pop_text_wrap_pos()
         imgui.pop_id()
+    if stale:
+        imgui.pop_style_var()
     imgui.end_child()
     imgui.same_line()
     imgui.begin_group()

@@ -118,6 +118,17 @@ class AppState:
         """Label, search, sequence and splice time of the last searches (ms)."""
         return {**self.posture_search.timings, **self.motions.timings}
 
+    def drawing(self) -> tuple:
+        """What the search for motions depends on: each drawn posture, in order, with its
+        strokes' version (a stroke, clear or swap bumps it) and the user's picks."""
+        return tuple((p, p.version, tuple(p.selected or ()))
+                     for p in self.session.postures if p.strokes)
+
+    @property
+    def motions_out_of_date(self) -> bool:
+        """The motions listed were found for a drawing that has changed since."""
+        return self.motions.out_of_date(self.drawing())
+
     def current_results(self, posture: Posture | None) -> PostureResults | None:
         """``posture``'s results if they are of its strokes as they are now, else None."""
         return self.posture_search.current(posture)
@@ -188,7 +199,7 @@ class AppState:
         if not features:
             self.banner.add("draw a key posture first (head, body, arms, legs)", "info")
             return
-        self.motions.search(features, selections)
+        self.motions.search(features, selections, self.drawing())
 
     def request_export(self) -> None:
         """The Export button: logs an export event with the chosen path, which writes it."""

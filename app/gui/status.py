@@ -17,19 +17,16 @@ def gui(state: AppState) -> None:
     if scr.device_message and scr.device_message != f"tablet: {scr.device_name}":
         imgui.same_line()
         imgui.text_colored(dim, f"({scr.device_message[:70]})")
-    t = state.timings
     imgui.same_line(0, 30)
-    if t:
-        parts = [f"{k} {t[k]:.0f} ms" for k in ("label", "search", "sequence") if k in t]
-        imgui.text("Last search: " + ", ".join(parts))
-    else:
-        imgui.text_colored(dim, "Last search: -")
-    latencies = state.posture_search.candidate_latencies_ms
-    if latencies:
+    shown = []
+    for text in search_texts(state):
+        imgui.text(text)
         imgui.same_line(0, 30)
-        imgui.text(f"candidates shown {latencies[-1]:.0f} ms after the "
-                   f"figure's last stroke")
-    imgui.same_line(0, 30)
+        shown.append(text)
+    if not shown:
+        imgui.text_colored(dim, "Last search: -")
+        imgui.same_line(0, 30)
+    scr.layout["status_search"] = shown
     imgui.text_colored(dim, f"{imgui.get_io().framerate:.0f} fps")
     if state.recording.path is not None:
         imgui.same_line(0, 30)
@@ -37,6 +34,23 @@ def gui(state: AppState) -> None:
     if scr.replay_progress is not None:
         imgui.same_line(0, 30)
         imgui.text_colored(vec4(palette.ACCENT), "replaying %d/%d" % scr.replay_progress)
+
+
+def search_texts(state: AppState) -> list[str]:
+    """The status bar's timings, only of what is on screen now: the reading and search
+    of the grid's posture as drawn, the sequence search of motions still listed for this
+    drawing, and how soon the figure's candidates were shown."""
+    results = state.current_results(state.session.grid_posture())
+    parts = []
+    if results is not None and results.label_ms is not None:
+        parts += [f"label {results.label_ms:.0f} ms", f"search {results.search_ms:.0f} ms"]
+    motions = state.motions
+    if "sequence" in motions.timings and motions.found and not state.motions_out_of_date:
+        parts.append(f"sequence {motions.timings['sequence']:.0f} ms")
+    out = ["Last search: " + ", ".join(parts)] if parts else []
+    if results is not None and results.shown_ms is not None:
+        out.append(f"candidates shown {results.shown_ms:.0f} ms after the figure's last stroke")
+    return out
 
 
 def banner(state: AppState) -> None:
