@@ -371,6 +371,9 @@ def test_replay_shows_strokes_and_candidates_records_and_exports(tmp_path, displ
     from sketchmo.core.library.scan import load_motion
     motion = load_motion(export)
     assert motion.n_frames > 1 and state["last_export"] == str(export)
+    assert side["layout"]["status_export"] == f"saved {export}"  # the whole path
+    scores = side["layout"]["cells_score"]  # one reading (the rule's): in score order
+    assert scores == sorted(scores, reverse=True) and side["layout"]["candidates_order"] == ""
 
 
 @pytest.mark.gui
@@ -861,3 +864,87 @@ def test_motions_found_before_a_posture_was_added_are_marked_out_of_date(
     assert not any("sequence" in t for t in changed["layout"]["status_search"])
     title = changed["layout"]["candidates_title"]
     assert title.startswith("Candidates for key posture 3") and "key posture 4 is empty" in title
+
+
+# -- the grid's order, export feedback, chips and labels, side colours ----------------------
+
+def test_chips_agree_with_the_strokes_and_labels_of_sparse_drawings(cmu_bodies):
+    """Strokes of two to five points (what a slow frame loop used to record) can put a
+    knee on its foot: that limb has no length and is not matched, though the stroke was
+    read as the leg. Its chip must then say "read, too short" (partial), not "missing",
+    and the canvas labels only the joints of matched limbs, so chips and labels agree."""
+    from sketchmo.app.gui.readout import PARTS, read_posture
+    from sketchmo.core.config import load_config
+    from sketchmo.core.io.strokelog import parse_stroke_log as parse
+    from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, STROKE_LIMBS
+
+    sketch_cfg = load_config(None)["sketch"]
+    header = json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})
+    rng = np.random.default_rng(0)
+    partial_seen = 0
+    for k in range(300):
+        events = one_posture(cmu_bodies, k % 2, (300 + 31 * k) % 4000, seed=k, t0=0.0)
+        strokes = parse(header + "\n" + "\n".join(json.dumps(e) for e in events)).postures[0]
+        for st in strokes:  # keep a few points of each stroke, in order, a hand's jitter
+            keep = np.sort(rng.choice(len(st.xy), min(len(st.xy), rng.integers(2, 5)),
+                                      replace=False))
+            st.xy, st.t, st.p = st.xy[keep] + rng.normal(0, 4, (len(keep), 2)), st.t[keep], st.p[keep]
+        readout = read_posture(strokes, sketch_cfg, CANVAS)
+        read = {p for parts in readout.parts for p in parts}
+        found, partial = set(readout.found), set(readout.partial)
+        assert not found & partial
+        for part in PARTS[2:]:  # a part a stroke was read as has a chip that says so
+            assert (part in read) == (part in found | partial), (k, part, readout.parts)
+        labelled = readout.matched_joints
+        for part, limbs in STROKE_LIMBS.items():
+            if part != "torso" and part not in found | partial:
+                assert not labelled[LIMB_TO[list(limbs)]].any(), (k, part)
+        assert np.isfinite(readout.labelled.joints_px[labelled]).all()
+        for part in partial:
+            assert any(f"the {part} is too short to match" in m for m in readout.messages(True))
+            assert not any(f"no {part}" in m for m in readout.messages(True))
+        partial_seen += bool(partial)
+    # The case the chips got wrong occurs (if the labeller stops giving limbs of no length,
+    # this sample no longer tests it).
+    assert partial_seen
+
+
+@pytest.mark.gui
+def test_merged_limbs_keep_side_colours_with_a_guessed_mark_and_tiles_say_their_order(
+        tmp_path, display_env, cmu_library, cmu_bodies):
+    """Both arms in one stroke and both legs in one: each stroke is drawn in its two sides'
+    inks (the figure's right warm, left cool, never one mauve), the side joints' labels
+    carry a "?" (the sides are guessed), and when the tiles take the readings in turn the
+    heading says so."""
+    from sketchmo.app.gui import palette
+    from sketchmo.app.gui.candidates import READINGS_IN_TURN
+    from sketchmo.core.testing.drawing_ways import WAYS
+    from sketchmo.core.testing.simulate import simulate_posture
+
+    sim = simulate_posture(cmu_bodies[1][1200], 0.3, np.random.default_rng(4), canvas=CANVAS,
+                           noise=1.0, way=WAYS["merged arms+legs"])
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library),
+                               log=sim.events)
+    layout = side["layout"]
+    posture = side["state"]["postures"][0]
+    assert posture["complete"]
+
+    def ink(name):
+        return [round(c, 3) for c in palette.PART_INK[name][:3]]
+
+    merged = [i for i, parts in enumerate(posture["parts"])
+              if {"right arm", "left arm"} <= set(parts) or {"right leg", "left leg"} <= set(parts)]
+    assert merged
+    for i in merged:
+        limb = "arm" if "right arm" in posture["parts"][i] else "leg"
+        assert sorted(layout["stroke_piece_inks"][i]) == sorted([ink(f"right {limb}"),
+                                                                 ink(f"left {limb}")])
+    img = screenshot(work)
+    assert canvas_ink_pixels(img, layout["canvas"], palette.BOTH_SIDES_INK, tol=20) < 20
+    for name in ("right leg", "left leg", "right arm", "left arm"):
+        assert canvas_ink_pixels(img, layout["canvas"], palette.PART_INK[name], tol=30) > 60, name
+    sided = [t for t in layout["joint_labels"] if t.startswith(("R ", "L "))]
+    assert sided and all(t.endswith("?") for t in sided)
+    scores = layout["cells_score"]
+    in_order = all(a >= b for a, b in zip(scores, scores[1:]))
+    assert not in_order and layout["candidates_order"] == READINGS_IN_TURN

@@ -43,6 +43,21 @@ def reading_tag(mirrored: bool, legs_swapped: bool) -> str:
             (True, True): ARMS_TAG}.get((bool(mirrored), bool(legs_swapped)), "")
 
 
+#: The grid's heading when the tiles take the readings in turn (not in score order).
+READINGS_IN_TURN = "readings in turn: the best of each reading, then the next best of each"
+
+
+def tile_order_note(cands: list[Candidate]) -> str:
+    """What the heading says about the tiles' order: "" when they are in score order;
+    :data:`READINGS_IN_TURN` when several readings alternate (the search gives each
+    reading's best first, so one reading's near-copies cannot crowd out the others)."""
+    scores = [float(c.score) for c in cands]
+    if all(a >= b for a, b in zip(scores, scores[1:])):
+        return ""
+    readings = {(bool(c.mirrored), bool(c.legs_swapped)) for c in cands}
+    return READINGS_IN_TURN if len(readings) > 1 else ""
+
+
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:
     """Columns and cell edge that fit ``n`` square images (plus labels) in w × h."""
     best = (1, 0.0)
@@ -107,6 +122,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     thumbnail_keys = [(state.library.generation, c.motion, c.frame, c.view) for c in cands]
     layout["cells"] = _tiles(state, posture, cands, thumbnail_keys)
     layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
+    layout["cells_score"] = [round(float(c.score), 4) for c in cands]
     layout["cells_tag"] = [reading_tag(c.mirrored, c.legs_swapped) for c in cands]
     thumbs = state.graphics.thumbnails
     if results.stroke_ended_at is not None and thumbs is not None and all(
@@ -132,6 +148,11 @@ def _heading(state: AppState, posture: Posture, results: PostureResults | None) 
     state.screen.layout["candidates_final"] = final
     if results is not None and results.candidates and not final:
         imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
+        imgui.same_line()
+    order = tile_order_note(results.candidates) if results is not None else ""
+    state.screen.layout["candidates_order"] = order
+    if order:
+        imgui.text_colored(vec4(palette.TEXT_DIM), order + ";")
         imgui.same_line()
     imgui.text_colored(vec4(palette.TEXT_DIM),
                        "click the ones that fit to pick them (none picked = automatic)")

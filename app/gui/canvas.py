@@ -15,7 +15,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
+from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import Clear, NextPosture, Retrieve, Undo
@@ -111,9 +111,43 @@ _PAINTER = StrokePainter()
 
 
 def stroke_inks(readout: PostureReadout | None, n: int) -> list[tuple]:
-    """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading)."""
+    """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading).
+    A stroke of both sides gets :data:`~.palette.BOTH_SIDES_INK` here; it is drawn in
+    its sides' inks (:func:`stroke_pieces`)."""
     parts = readout.parts if readout is not None else []
     return [palette.stroke_ink(parts[i] if i < len(parts) else None) for i in range(n)]
+
+
+#: Where a stroke of both arms or both legs passes from one side to the other, and the
+#: joints that end each side.
+_SIDE_HUBS = {"arm": ("neck", "r_hand", "l_hand"), "leg": ("pelvis", "r_foot", "l_foot")}
+
+
+def stroke_pieces(xy: np.ndarray, parts: list[str] | None, ink: tuple,
+                  readout: PostureReadout | None) -> list[tuple[int, int, tuple]]:
+    """How to ink one stroke: ``[(start, end, ink)]`` runs of its points ``xy`` (n, 2).
+
+    A stroke read as both arms (through the shoulders) or both legs (an upside-down V) is
+    cut where it passes closest to the joint the sides share (neck, pelvis), and each piece
+    takes its side's ink -- the figure's right warm, its left cool -- as a stroke of one
+    side would. Every other stroke is one run of ``ink``. The pieces share the cut point.
+    """
+    whole = [(0, len(xy), ink)]
+    if ink != palette.BOTH_SIDES_INK or readout is None or len(xy) < 3:
+        return whole
+    limbs = {p.split()[1] for p in parts or [] if p.startswith(("right", "left"))}
+    if len(limbs) != 1:
+        return whole
+    limb = limbs.pop()
+    hub, right_end, left_end = (readout.labelled.joints_px[JOINT_INDEX[n]]
+                                for n in _SIDE_HUBS[limb])
+    if not (np.isfinite(hub).all() and np.isfinite(right_end).all() and np.isfinite(left_end).all()):
+        return whole
+    cut = int(np.clip(np.linalg.norm(xy - hub, axis=1).argmin(), 1, len(xy) - 2))
+    first_right = (np.linalg.norm(xy[0] - right_end) <= np.linalg.norm(xy[0] - left_end))
+    sides = ("right", "left") if first_right else ("left", "right")
+    return [(0, cut + 1, palette.PART_INK[f"{sides[0]} {limb}"]),
+            (cut, len(xy), palette.PART_INK[f"{sides[1]} {limb}"])]
 
 
 def guide(state: AppState) -> None:
@@ -139,23 +173,32 @@ def guide(state: AppState) -> None:
     else:
         imgui.new_line()
     found = set(readout.found) if readout is not None else set()
+    partial = set(readout.partial) if readout is not None else set()
     pad = imgui.get_style().frame_padding
     dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
     h = imgui.get_text_line_height() + 2 * pad.y
-    chips = []
+    chips, chip_states = [], {}
     for part in PARTS:
-        w = imgui.calc_text_size(part).x + 2 * pad.x
+        # A part read but too short to match: its ink outlined, with a "?" (its stroke is
+        # coloured and its joints placed, so an empty chip would contradict the canvas).
+        label = part + " ?" if part in partial else part
+        w = imgui.calc_text_size(label).x + 2 * pad.x
         if part in found:
             dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0)
             col = u32((1, 1, 1, 1))
+        elif part in partial:
+            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0, 3.0)
+            col = u32(palette.WARN_TEXT)
         else:
             dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.TEXT_DIM), 6.0, 1.0)
             col = u32(palette.TEXT_DIM)
-        dl.add_text(vec2(x + pad.x, y + pad.y), col, part)
+        dl.add_text(vec2(x + pad.x, y + pad.y), col, label)
         chips.append([round(x, 1), round(y, 1), round(x + w, 1), round(y + h, 1)])
+        chip_states[part] = "found" if part in found else "partial" if part in partial else ""
         x += w + pad.x
     state.screen.layout["part_chips"] = dict(zip(PARTS, chips))
+    state.screen.layout["part_chip_states"] = chip_states
     state.screen.layout["hint"] = HINT
     imgui.dummy(vec2(1, h + pad.y))
 
@@ -189,15 +232,22 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     readout = results.readout if results is not None else None
     inks = stroke_inks(readout, len(s.current.strokes))
     cur = s.current
+    pieces = []
     for i, (st, ink) in enumerate(zip(cur.strokes, inks)):
-        _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (cur, cur.version, i, ink))
+        parts = readout.parts[i] if readout is not None and i < len(readout.parts) else None
+        runs = stroke_pieces(st.xy, parts, ink, readout)
+        for k, (a, b, piece_ink) in enumerate(runs):
+            _PAINTER.draw(dl, st.xy[a:b], st.p[a:b], view, piece_ink, width,
+                          (cur, cur.version, i, (k, piece_ink)))
+        pieces.append([[round(c, 3) for c in piece_ink[:3]] for _, _, piece_ink in runs])
     open_pts = s.open_points()
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
     if readout is not None:
         misread = not results.understood(state.settings.understood_min_score)
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
-        _reading_overlay(dl, view, readout, joint_names=not misread)
+        state.screen.layout["joint_labels"] = _reading_overlay(dl, view, readout,
+                                                               joint_names=not misread)
         if misread:
             _role_labels(dl, view, readout, s.current.strokes)
     hover = state.screen.tablet_hover
@@ -207,6 +257,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     dl.pop_clip_rect()
     state.screen.layout["canvas"] = [round(float(v_), 1) for v_ in r]
     state.screen.layout["stroke_inks"] = [[round(c, 3) for c in ink[:3]] for ink in inks]
+    state.screen.layout["stroke_piece_inks"] = pieces
     return CanvasFrame(view, active)
 
 
@@ -224,8 +275,9 @@ def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> None
 
 
 def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
-                     joint_names: bool) -> None:
-    """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
+                     joint_names: bool) -> list[str]:
+    """The figure as read: thin limb lines in their part's colour, and the labelled joints;
+    returns the joint labels written."""
     lp = readout.labelled
     pts = view.to_screen(lp.joints_px)
     present = np.asarray(lp.present, bool)
@@ -235,17 +287,24 @@ def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureRea
             dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
     rad = max(3.0, 5.0 * view.scale)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
-    shown = [i for i, (x, y) in enumerate(pts) if np.isfinite(x) and np.isfinite(y)]
+    # The joints of matched limbs only, as the guide's chips count them.
+    matched = readout.matched_joints
+    shown = [i for i, (x, y) in enumerate(pts) if matched[i] and np.isfinite(x) and np.isfinite(y)]
     for i in shown:
         dl.add_circle_filled(vec2(*pts[i]), rad + 1.5, ring)
         dl.add_circle_filled(vec2(*pts[i]), rad, col)
     if not joint_names or not shown:
-        return
-    labels = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i]) for i in shown]
+        return []
+    # Left and right guessed (not the rule's order): the side joints say so, in the sides'
+    # own inks still (Swap L/R flips them).
+    guessed = "?" if readout.lr_ambiguous else ""
+    labels = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i]) + (guessed if JOINTS[i][:2] in ("r_", "l_") else "")
+              for i in shown]
     sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in labels])
     corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
     for (x, y), label in zip(corners, labels):
         dl.add_text(vec2(float(x), float(y)), txt, label)
+    return labels
 
 
 def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:

@@ -263,6 +263,8 @@ class App:
         status.banner(st)
         avail = imgui.get_content_region_avail()
         footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
+        if st.motions.last_export:  # the status bar's line with the saved file's path
+            footer_h += imgui.get_text_line_height_with_spacing()
         main_h = max(200.0, avail.y - footer_h)
         left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
         spacing = imgui.get_style().item_spacing

@@ -78,7 +78,29 @@ class PostureReadout:
 
     @property
     def found(self) -> list[str]:
+        """Parts found whole: every limb of theirs is matched."""
         return [p for p in PARTS if p not in self.missing]
+
+    @property
+    def partial(self) -> list[str]:
+        """Limb parts a stroke was read as but not matched whole: a limb of theirs has no
+        length (a stroke of two or three points puts the knee on the foot). Their strokes
+        take the part's ink and their joints are placed, so the guide must not say they
+        are simply missing."""
+        read = {part for parts in self.parts for part in parts}
+        return [p for p in PARTS[2:] if p in read and p in self.missing]
+
+    @property
+    def matched_joints(self) -> np.ndarray:
+        """Which of the 12 joints a matched limb ends at, shape (12,) bool: the joints the
+        canvas labels (a joint of no matched limb is not part of what is searched)."""
+        from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_JOINTS
+
+        present = np.asarray(self.labelled.present, bool)
+        out = np.zeros(N_JOINTS, bool)
+        out[LIMB_FROM[present]] = True
+        out[LIMB_TO[present]] = True
+        return out
 
     def messages(self, final: bool) -> list[str]:
         """What to tell the user, in their words: left-out strokes (and why), the labeller's
@@ -90,8 +112,12 @@ class PostureReadout:
             # lines are said above, and only once the posture is meant to be done.
             if w not in out and not any(f"no {p} found" in w for p in self.missing):
                 out.append(w)
-        if final and self.missing:
-            out.insert(0, "no " + " and no ".join(self.missing) + " found")
+        partial = self.partial
+        for part in partial:
+            out.insert(0, f"the {part} is too short to match (its joints meet): draw it longer")
+        missing = [m for m in self.missing if m not in partial]
+        if final and missing:
+            out.insert(0, "no " + " and no ".join(missing) + " found")
         return out
 
 

@@ -231,6 +231,7 @@ class AppState:
         self.session = SketchSession()
         self.posture_search.clear()
         self.motions.forget()
+        self.motions.last_export = None
         self.banner.clear()
         self.intents.clear()
         if self.recording.active:

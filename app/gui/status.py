@@ -34,6 +34,10 @@ def gui(state: AppState) -> None:
     if scr.replay_progress is not None:
         imgui.same_line(0, 30)
         imgui.text_colored(vec4(palette.ACCENT), "replaying %d/%d" % scr.replay_progress)
+    saved = state.motions.last_export
+    scr.layout["status_export"] = f"saved {saved}" if saved else None
+    if saved:  # the whole path, on its own line: where the file is matters
+        imgui.text_colored(vec4(palette.OK_TEXT), f"saved {saved}")
 
 
 def search_texts(state: AppState) -> list[str]:

@@ -8,7 +8,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from sketchmo.app.gui import palette
-from sketchmo.app.gui.canvas import stroke_inks
+from sketchmo.app.gui.canvas import stroke_inks, stroke_pieces
 from sketchmo.app.gui.intents import (Clear, DeletePosture, MovePosture, NextPosture,
                                       SelectPosture, SwapSides)
 from sketchmo.app.gui.screen import CanvasView
@@ -133,13 +133,16 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
             _LINES.clear()
         for k, (xy, ink) in enumerate(zip(pts, inks)):
             if k < len(p.strokes):  # a finished stroke: cached
-                key = (p, p.version, k, round(x, 1), round(y, 1), round(scale, 4))
-                line = _LINES.get(key)
-                if line is None:
-                    line = _LINES[key] = _thumbnail_line(view, xy)
+                key = (p, p.version, k, ink, round(x, 1), round(y, 1), round(scale, 4))
+                lines = _LINES.get(key)
+                if lines is None:
+                    parts = readout.parts[k] if readout is not None and k < len(readout.parts) else None
+                    lines = _LINES[key] = [(_thumbnail_line(view, xy[a:b]), u32(piece_ink))
+                                           for a, b, piece_ink in stroke_pieces(xy, parts, ink, readout)]
             else:  # the open stroke changes every frame
-                line = _thumbnail_line(view, xy)
-            dl.add_polyline(line, u32(ink), 2.0, 0)
+                lines = [(_thumbnail_line(view, xy), u32(ink))]
+            for line, col in lines:
+                dl.add_polyline(line, col, 2.0, 0)
     border = palette.ACCENT if current else palette.PAPER_EDGE
     dl.add_rect(vec2(x, y), vec2(x + w, y + size), u32(border), 4.0, 3.0 if current else 1.0)
     label = f"{i + 1}"
