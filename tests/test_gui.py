@@ -948,3 +948,68 @@ def test_merged_limbs_keep_side_colours_with_a_guessed_mark_and_tiles_say_their_
     scores = layout["cells_score"]
     in_order = all(a >= b for a, b in zip(scores, scores[1:]))
     assert not in_order and layout["candidates_order"] == READINGS_IN_TURN
+
+
+# -- the kiosk's layout, scaled to the screen ------------------------------------------------
+
+def _texts_outside_panels(layout: dict) -> list:
+    """Every reported text box that runs past its panel's rectangle (0.5 px of rounding)."""
+    bad = []
+    for panel, text, x0, y0, x1, y1 in layout["texts"]:
+        r = layout["panels"].get(panel)
+        if r is None or x0 < r[0] - 0.5 or x1 > r[2] + 0.5 or y0 < r[1] - 0.5 or y1 > r[3] + 0.5:
+            bad.append((panel, text, [x0, y0, x1, y1], r))
+    return bad
+
+
+@pytest.fixture(scope="session")
+def kiosk_session(cmu_bodies) -> list[dict]:
+    """Three postures, a search, and a fourth posture begun (its hint on the paper)."""
+    events = simulated_events(cmu_bodies, [(0, 400), (0, 470), (1, 1200)], seed=7)
+    events.append(after(events, "retrieve"))
+    events.append(after(events, "next_posture"))
+    return events
+
+
+@pytest.fixture(scope="session")
+def desktop_canvas_edge(tmp_path_factory, display_env, cmu_library, kiosk_session) -> float:
+    """The canvas's edge in the 1600 x 1000 desktop window (pixels)."""
+    tmp = tmp_path_factory.mktemp("desktop")
+    proc, side, work = run_app(tmp, display_env, "--library", str(cmu_library),
+                               log=kiosk_session)
+    x0, _, x1, _ = side["layout"]["canvas"]
+    assert not _texts_outside_panels(side["layout"])
+    return x1 - x0
+
+
+@pytest.mark.gui
+@pytest.mark.parametrize("size", ["1280x800", "1920x1080", "3840x2160"])
+def test_kiosk_layout_fits_the_screen_with_a_canvas_no_smaller_than_the_desktops(
+        size, tmp_path, cmu_library, kiosk_session, desktop_canvas_edge):
+    """--fullscreen on a screen of that size: the screenshot is the whole screen, no text
+    runs past its panel (headings, hints, messages, the status bar wrap instead), the text
+    grows with the screen, and the canvas is at least as large as the desktop window's."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
+    xvfb, env = start_xvfb(size)
+    try:
+        proc, side, work = run_app(tmp_path, env, "--fullscreen", "--library", str(cmu_library),
+                                   log=kiosk_session, timeout=240)
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=10)
+    w, h = (int(v) for v in size.split("x"))
+    assert side["size"] == [w, h]
+    layout = side["layout"]
+    assert len(layout["texts"]) >= 8 and not _texts_outside_panels(layout)
+    panels = layout["panels"]
+    for name in ("left", "candidates", "result", "strip", "footer"):
+        x0, y0, x1, y1 = panels[name]
+        assert 0 <= x0 < x1 <= w + 0.5 and 0 <= y0 < y1 <= h + 0.5, (name, panels[name])
+    hint = [t for t in layout["texts"] if t[0] == "canvas"]
+    assert hint and "Draw key posture 4 here" in [t[1] for t in hint]
+    x0, y0, x1, y1 = layout["canvas"]
+    assert x1 - x0 >= desktop_canvas_edge and y1 - y0 >= desktop_canvas_edge
+    line_h = max(t[5] - t[3] for t in layout["texts"])
+    assert line_h >= 0.016 * h  # text scaled to the screen (17 px on 1000)
+    assert side["state"]["results"] >= 1 and len(layout["cells"]) >= 8

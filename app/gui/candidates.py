@@ -22,7 +22,7 @@ from sketchmo.app.gui.posture_search import PostureResults
 from sketchmo.app.gui.readout import PostureReadout
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
@@ -105,7 +105,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     layout["cells"] = []
     posture = state.session.grid_posture()
     if posture is None:
-        imgui.text("Candidates")
+        TextFlow(layout["texts"], "candidates").add("Candidates")
         layout["candidates_title"] = "Candidates"
         _center_note("Draw a key posture on the canvas: its closest matches in the library "
                      "appear here while you draw, as soon as there is a body and a limb.")
@@ -135,27 +135,23 @@ def _heading(state: AppState, posture: Posture, results: PostureResults | None) 
     """Which posture the candidates are of, whether they are final, how to pick."""
     readout = results.readout if results is not None else None
     title = f"Candidates for key posture {state.session.postures.index(posture) + 1}"
-    imgui.text(title)
-    imgui.same_line()
+    flow = TextFlow(state.screen.layout["texts"], "candidates")
+    flow.add(title)
     if posture is not state.session.current:
         # The posture being drawn is still empty: say whose candidates these are.
         note = f"(the last one drawn; key posture {state.session.current_index + 1} is empty)"
-        imgui.text_colored(vec4(palette.WARN_TEXT), note)
-        imgui.same_line()
+        flow.add(note, palette.WARN_TEXT)
         title += " " + note
     state.screen.layout["candidates_title"] = title
     final = readout is not None and readout.complete
     state.screen.layout["candidates_final"] = final
     if results is not None and results.candidates and not final:
-        imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
-        imgui.same_line()
+        flow.add("so far, on the parts drawn", palette.WARN_TEXT)
     order = tile_order_note(results.candidates) if results is not None else ""
     state.screen.layout["candidates_order"] = order
     if order:
-        imgui.text_colored(vec4(palette.TEXT_DIM), order + ";")
-        imgui.same_line()
-    imgui.text_colored(vec4(palette.TEXT_DIM),
-                       "click the ones that fit to pick them (none picked = automatic)")
+        flow.add(order + ";", palette.TEXT_DIM)
+    flow.add("click the ones that fit to pick them (none picked = automatic)", palette.TEXT_DIM)
 
 
 def _why_none(library: Library, readout: PostureReadout | None) -> str:

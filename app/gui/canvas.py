@@ -23,7 +23,7 @@ from sketchmo.app.gui.readout import PARTS, PostureReadout
 from sketchmo.app.gui.screen import CanvasView
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, vec4, wrap_lines
 
 #: The hint above the canvas: what to draw, not in which order.
 HINT = "head, body, arms, legs - any order"
@@ -159,24 +159,23 @@ def guide(state: AppState) -> None:
     readout = results.readout if results is not None else None
     n_drawn = len(s.drawn_postures())
     posture_no = s.current_index + 1
-    imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
-    imgui.same_line()
+    flow = TextFlow(state.screen.layout["texts"], "left")
+    flow.add(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     if results is not None and not results.understood(state.settings.understood_min_score):
-        imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
-                           "read; Undo or Clear to redraw")
+        flow.add("not understood - the labels show how it was read; Undo or Clear to redraw",
+                 palette.WARN_TEXT)
     elif readout is not None and readout.complete:
-        imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
+        flow.add("complete - Enter: next posture, F: find the motion", palette.OK_TEXT)
     elif cur.strokes:
         # An empty canvas writes the hint on the paper itself; once drawing starts the
         # hint moves up here.
-        imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
-    else:
-        imgui.new_line()
+        flow.add(f"draw a stick figure: {HINT}", palette.TEXT_DIM)
     found = set(readout.found) if readout is not None else set()
     partial = set(readout.partial) if readout is not None else set()
     pad = imgui.get_style().frame_padding
     dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
+    left, right = x, x + imgui.get_content_region_avail().x
     h = imgui.get_text_line_height() + 2 * pad.y
     chips, chip_states = [], {}
     for part in PARTS:
@@ -184,6 +183,8 @@ def guide(state: AppState) -> None:
         # coloured and its joints placed, so an empty chip would contradict the canvas).
         label = part + " ?" if part in partial else part
         w = imgui.calc_text_size(label).x + 2 * pad.x
+        if x > left and x + w > right:  # the next row: no chip cut at the panel's edge
+            x, y = left, y + h + pad.y
         if part in found:
             dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0)
             col = u32((1, 1, 1, 1))
@@ -200,6 +201,7 @@ def guide(state: AppState) -> None:
     state.screen.layout["part_chips"] = dict(zip(PARTS, chips))
     state.screen.layout["part_chip_states"] = chip_states
     state.screen.layout["hint"] = HINT
+    imgui.set_cursor_screen_pos(vec2(left, y))
     imgui.dummy(vec2(1, h + pad.y))
 
 
@@ -227,7 +229,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
             for i, st in enumerate(prev.strokes):
                 _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8,
                               (prev, prev.version, i, palette.GHOST))
-        _empty_hint(dl, view, s.current_index + 1)
+        state.screen.layout["texts"] += _empty_hint(dl, view, s.current_index + 1)
     results = state.current_results(s.current)
     readout = results.readout if results is not None else None
     inks = stroke_inks(readout, len(s.current.strokes))
@@ -256,22 +258,32 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
         dl.add_circle(vec2(*c), 5.0, u32((0.2, 0.2, 0.2, 0.8)), 16, 1.5)
     dl.pop_clip_rect()
     state.screen.layout["canvas"] = [round(float(v_), 1) for v_ in r]
+    state.screen.layout["panels"]["canvas"] = state.screen.layout["canvas"]
     state.screen.layout["stroke_inks"] = [[round(c, 3) for c in ink[:3]] for ink in inks]
     state.screen.layout["stroke_piece_inks"] = pieces
     return CanvasFrame(view, active)
 
 
-def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> None:
+def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> list[list]:
+    """The hint written on the empty paper, each line centred and wrapped to the paper's
+    width; returns the lines' boxes (``layout["texts"]`` rows of the panel "canvas")."""
     r = view.rect
-    lines = [f"Draw key posture {posture_no} here",
-             f"a stick figure: {HINT}",
-             "(the figure's right arm and leg in front view are on your left)"]
+    margin = 0.04 * (r[2] - r[0])
+    paragraphs = [f"Draw key posture {posture_no} here",
+                  f"a stick figure: {HINT}",
+                  "(the figure's right arm and leg in front view are on your left)"]
     y = r[1] + (r[3] - r[1]) * 0.06
-    for i, text in enumerate(lines):
-        w = imgui.calc_text_size(text).x
+    boxes = []
+    for i, text in enumerate(paragraphs):
         col = u32((0.25, 0.25, 0.28, 1.0) if i == 0 else (0.42, 0.42, 0.45, 1.0))
-        dl.add_text(vec2((r[0] + r[2] - w) / 2, y), col, text)
-        y += imgui.get_text_line_height_with_spacing()
+        for line in wrap_lines(text, r[2] - r[0] - 2 * margin):
+            w = imgui.calc_text_size(line).x
+            x = (r[0] + r[2] - w) / 2
+            dl.add_text(vec2(x, y), col, line)
+            boxes.append(["canvas", line, round(x, 1), round(y, 1), round(x + w, 1),
+                          round(y + imgui.get_text_line_height(), 1)])
+            y += imgui.get_text_line_height_with_spacing()
+    return boxes
 
 
 def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
@@ -425,10 +437,9 @@ def controls(state: AppState) -> None:
     imgui.end_disabled()
     notes = state.posture_notes(s.current)
     state.screen.layout["messages"] = [n.text for n in notes]
-    imgui.push_text_wrap_pos(0)
     for n in notes[:MESSAGES_SHOWN]:
+        flow = TextFlow(state.screen.layout["texts"], "left")
         if n.warning:
-            imgui.text_colored(vec4(palette.WARN_TEXT), f"! {n.text}")
+            flow.add(f"! {n.text}", palette.WARN_TEXT)
         else:
-            imgui.text_colored(vec4(palette.TEXT_DIM), n.text)
-    imgui.pop_text_wrap_pos()
+            flow.add(n.text, palette.TEXT_DIM)

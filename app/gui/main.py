@@ -41,7 +41,7 @@ from sketchmo.app.gui.pointer import (PointerFeed, PointerQueue, canvas_samples,
                                       install_glfw_callbacks)
 from sketchmo.app.gui.replay import Replay, describe_state
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import vec2
+from sketchmo.app.gui.style import report_panel, vec2
 
 if TYPE_CHECKING:
     from sketchmo.app.tablet.device import TabletInput
@@ -121,6 +121,9 @@ class App:
         self.ready_frames = 0
         self.fed_at = 0
         self.gl_renderer = ""
+        self.screen_factor = 1.0
+        #: The footer's height in the last frame (library bar, status bar: they may wrap).
+        self.footer_h: float | None = None
 
     # -- callbacks ------------------------------------------------------------------------
     def add_input_callbacks(self) -> None:
@@ -157,19 +160,32 @@ class App:
             self.state.graphics.viewport = Viewport3D(renderer, 0 if software else samples)
         except Exception as exc:
             self._report(exc, "3D rendering unavailable")
-        style = imgui.get_style()
-        scale = float(settings.kiosk_font_scale if self.options.fullscreen else settings.font_scale)
-        style.font_scale_main = scale
-        style.frame_padding = vec2(10, 7 if not self.options.fullscreen else 10)
-        style.item_spacing = vec2(10, 8)
-        style.frame_rounding = 5.0
-        style.grab_min_size = 14.0
-        style.scrollbar_size = 18.0 if self.options.fullscreen else 14.0
+        self._apply_style(1.0)
         io = imgui.get_io()
         io.config_error_recovery = True
         io.config_error_recovery_enable_assert = False
         io.config_error_recovery_enable_tooltip = False
         io.config_error_recovery_enable_debug_log = True  # one of the three must be on
+
+    def _apply_style(self, screen_factor: float) -> None:
+        """Text size and spacing; in kiosk mode scaled by ``screen_factor`` (the screen's
+        height over 1000 px), so the layout of a 1600 x 1000 kiosk keeps its proportions
+        from a 1280 x 800 screen to a 4K one."""
+        settings = self.state.settings
+        style = imgui.get_style()
+        if self.options.fullscreen:
+            f = max(screen_factor, float(settings.font_scale) / float(settings.kiosk_font_scale))
+            style.font_scale_main = float(settings.kiosk_font_scale) * f
+        else:
+            f = 1.0
+            style.font_scale_main = float(settings.font_scale)
+        style.frame_padding = vec2(10 * f, (10 if self.options.fullscreen else 7) * f)
+        style.item_spacing = vec2(10 * f, 8 * f)
+        style.window_padding = vec2(8 * f, 8 * f)
+        style.frame_rounding = 5.0 * f
+        style.grab_min_size = 14.0 * f
+        style.scrollbar_size = (18.0 if self.options.fullscreen else 14.0) * f
+        self.screen_factor = screen_factor
 
     def show_gui(self) -> None:
         if _FRAME_SLEEP_S:
@@ -218,6 +234,10 @@ class App:
     # -- the frame -----------------------------------------------------------------------
     def _before_ui(self) -> None:
         st = self.state
+        if self.options.fullscreen:  # the screen's size is known once the window is up
+            factor = round(imgui.get_io().display_size.y / 1000.0, 3)
+            if factor > 0 and factor != self.screen_factor:
+                self._apply_style(factor)
         now = time.perf_counter()
         dt = min(0.1, now - (self.prev_update_t if self.prev_update_t is not None else now))
         self.prev_update_t = now
@@ -260,47 +280,72 @@ class App:
         if self.frames == _FAULT_FRAME:  # tests: prove a failing frame becomes a banner
             raise RuntimeError("injected fault (SKETCHMO_GUI_FAULT_FRAME)")
         st = self.state
+        layout = st.screen.layout
+        layout["texts"], layout["panels"] = [], {}
         status.banner(st)
         avail = imgui.get_content_region_avail()
-        footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
-        if st.motions.last_export:  # the status bar's line with the saved file's path
-            footer_h += imgui.get_text_line_height_with_spacing()
+        footer_h = self.footer_h or imgui.get_frame_height_with_spacing() * 2 + 14
         main_h = max(200.0, avail.y - footer_h)
         left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
         spacing = imgui.get_style().item_spacing
-        # Left column: guide, canvas, buttons and messages, key-posture strip.
-        imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
-        canvas.guide(st)
         line = imgui.get_text_line_height()
-        strip_h = max(line * 12.5, main_h * 0.27)  # thumbnails and one row of buttons
+        # The kiosk's screen is rarely tall enough for the strip under a canvas as large
+        # as the desktop window's: there the strip goes under the results.
+        strip_right = self.options.fullscreen
+        strip_h = (max(line * 12.5, main_h * 0.27) if not strip_right
+                   else max(line * 10.0, main_h * 0.24))  # thumbnails and a row of buttons
+        # Left column: guide, canvas, buttons and messages (and the key-posture strip).
+        imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "left")
+        canvas.guide(st)
         controls_h = (imgui.get_frame_height() * 1.25 + spacing.y * 2
                       + imgui.get_text_line_height_with_spacing() * canvas.MESSAGE_ROWS)
         if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):
             controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
-        canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
+        below = controls_h + spacing.y + (0.0 if strip_right else strip_h)
+        canvas_h = max(100.0, imgui.get_content_region_avail().y - below)
         frame = canvas.gui(st, (imgui.get_content_region_avail().x, canvas_h))
         st.screen.canvas, st.screen.canvas_active = frame.view, frame.active
         canvas.controls(st)
-        imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
-        strip.gui(st, strip_h - spacing.y)
+        if not strip_right:
+            imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
+            strip.gui(st, strip_h - spacing.y)
         imgui.end_child()
         imgui.same_line()
-        # Right column: candidate grid above, results and playback below.
+        # Right column: candidate grid above, results and playback below (and the strip).
         imgui.begin_child("##right", vec2(0, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         right_w = imgui.get_content_region_avail().x
-        cand_h = main_h * 0.5
+        rest_h = main_h - (strip_h + spacing.y if strip_right else 0.0)
+        cand_h = rest_h * 0.5
         imgui.begin_child("##candidates", vec2(right_w, cand_h), imgui.ChildFlags_.borders,
                           imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "candidates")
         candidates.gui(st, (right_w, cand_h))
         imgui.end_child()
-        res_h = imgui.get_content_region_avail().y
+        res_h = rest_h - cand_h - spacing.y
         imgui.begin_child("##result", vec2(right_w, res_h), 0, imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "result")
         result.gui(st, (right_w, res_h))
         imgui.end_child()
+        if strip_right:
+            imgui.begin_child("##strip_panel", vec2(right_w, strip_h), 0,
+                              imgui.WindowFlags_.no_scrollbar)
+            report_panel(layout, "strip")
+            strip.gui(st, strip_h - spacing.y)
+            imgui.end_child()
         imgui.end_child()
         imgui.separator()
+        top = imgui.get_cursor_screen_pos().y
+        imgui.begin_group()
         library_panel.gui(st)
         status.gui(st)
+        imgui.end_group()
+        x0 = imgui.get_window_pos().x
+        layout["panels"]["footer"] = [round(x0, 1), round(top, 1),
+                                      round(x0 + imgui.get_window_size().x, 1),
+                                      round(imgui.get_item_rect_max().y, 1)]
+        # Next frame's room for it: what it took (plus the separator and spacing).
+        self.footer_h = imgui.get_item_rect_max().y - top + spacing.y * 2 + 6
 
     def _input(self) -> None:
         """Pen and mouse through the tablet layer into the one event handler. Every mouse

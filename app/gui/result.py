@@ -17,7 +17,7 @@ from sketchmo.app.gui.playback import Playback
 from sketchmo.app.gui.render import (RenderTarget, SkeletonRenderer, ground_grid, look_at,
                                      perspective)
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+from sketchmo.app.gui.style import button_height, px, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import SequenceResult
@@ -91,7 +91,7 @@ def _result_label(r: SequenceResult, n: int) -> str:
 
 def gui(state: AppState, size: tuple[float, float]) -> None:
     mo = state.motions
-    list_w = min(360.0, size[0] * 0.36)
+    list_w = min(px(360.0), size[0] * 0.36)
     imgui.begin_child("##results", vec2(list_w, size[1]), imgui.ChildFlags_.borders)
     imgui.text("Results")
     stale = state.motions_out_of_date
@@ -170,7 +170,7 @@ def _playback_controls(state: AppState) -> None:
     imgui.same_line()
     n = pb.n_frames if pb is not None else 1
     frame = int(pb.frame) if pb is not None else 0
-    speed_w = 150.0
+    speed_w = px(150.0)
     imgui.set_next_item_width(max(80.0, imgui.get_content_region_avail().x - speed_w
                                   - imgui.get_style().item_spacing.x))
     changed, frame = imgui.slider_int("##scrub", frame, 0, max(0, n - 1),
@@ -202,7 +202,7 @@ def _export_controls(state: AppState) -> None:
     imgui.align_text_to_frame_padding()
     imgui.text("Export BVH")
     imgui.same_line()
-    imgui.set_next_item_width(260)
+    imgui.set_next_item_width(px(260))
     changed, text = imgui.input_text("##export_name", mo.export_name)
     if changed:
         state.request(EditExportName(text))

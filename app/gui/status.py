@@ -7,37 +7,33 @@ from imgui_bundle import imgui
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import DismissMessage
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
 
 
 def gui(state: AppState) -> None:
+    """One line (two where the screen is narrow): input, timings, fps, the session log;
+    and the exported file's whole path on a line of its own."""
     scr = state.screen
-    dim = vec4(palette.TEXT_DIM)
-    imgui.text(f"Input: {scr.device_name}")
+    dim = palette.TEXT_DIM
+    flow = TextFlow(scr.layout["texts"], "footer", gap=30)
+    flow.add(f"Input: {scr.device_name}")
     if scr.device_message and scr.device_message != f"tablet: {scr.device_name}":
-        imgui.same_line()
-        imgui.text_colored(dim, f"({scr.device_message[:70]})")
-    imgui.same_line(0, 30)
-    shown = []
-    for text in search_texts(state):
-        imgui.text(text)
-        imgui.same_line(0, 30)
-        shown.append(text)
+        flow.add(f"({scr.device_message})", dim)
+    shown = search_texts(state)
+    for text in shown:
+        flow.add(text)
     if not shown:
-        imgui.text_colored(dim, "Last search: -")
-        imgui.same_line(0, 30)
+        flow.add("Last search: -", dim)
     scr.layout["status_search"] = shown
-    imgui.text_colored(dim, f"{imgui.get_io().framerate:.0f} fps")
+    flow.add(f"{imgui.get_io().framerate:.0f} fps", dim)
     if state.recording.path is not None:
-        imgui.same_line(0, 30)
-        imgui.text_colored(dim, f"recording {state.recording.path.name}")
+        flow.add(f"recording {state.recording.path.name}", dim)
     if scr.replay_progress is not None:
-        imgui.same_line(0, 30)
-        imgui.text_colored(vec4(palette.ACCENT), "replaying %d/%d" % scr.replay_progress)
+        flow.add("replaying %d/%d" % scr.replay_progress, palette.ACCENT)
     saved = state.motions.last_export
     scr.layout["status_export"] = f"saved {saved}" if saved else None
     if saved:  # the whole path, on its own line: where the file is matters
-        imgui.text_colored(vec4(palette.OK_TEXT), f"saved {saved}")
+        TextFlow(scr.layout["texts"], "footer").add(f"saved {saved}", palette.OK_TEXT)
 
 
 def search_texts(state: AppState) -> list[str]:

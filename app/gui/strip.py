@@ -14,7 +14,7 @@ from sketchmo.app.gui.intents import (Clear, DeletePosture, MovePosture, NextPos
 from sketchmo.app.gui.screen import CanvasView
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, vec4
 
 #: Screen polylines of finished strokes, while the strip does not move (a cache keyed by
 #: the posture, its version, the stroke's index and the thumbnail's placement).
@@ -28,10 +28,14 @@ _THUMB_ASPECT = 0.85
 
 def gui(state: AppState, height: float) -> None:
     s = state.session
-    imgui.text("Key postures")
-    imgui.same_line()
-    imgui.text_colored(vec4(palette.TEXT_DIM),
-                       "click one to edit it; the motion passes through them in this order")
+    heading_top = imgui.get_cursor_pos_y()
+    flow = TextFlow(state.screen.layout["texts"], "strip" if "strip" in state.screen.layout.get(
+        "panels", {}) else "left")
+    flow.add("Key postures")
+    flow.add("click one to edit it; the motion passes through them in this order",
+             palette.TEXT_DIM)
+    # A heading wrapped to two lines takes its room from the thumbnails.
+    height -= imgui.get_cursor_pos_y() - heading_top - imgui.get_text_line_height_with_spacing()
     bh = button_height()
     sp = imgui.get_style()
     # One row of buttons for the posture being edited, under the thumbnails: buttons under
