@@ -206,8 +206,10 @@ def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str,
     line_h = imgui.get_text_line_height()
     dl = imgui.get_window_draw_list()
     if thumbs is not None:
-        segs, colors = palette.body_bones(c.body)
-        tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
+        tex = thumbs.get(key)  # rendered once: no bones or camera to work out again
+        if tex is None:
+            segs, colors = palette.body_bones(c.body)
+            tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
         dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
                      vec2(0, 1), vec2(1, 0))
     border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))

@@ -286,37 +286,66 @@ def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> list
     return boxes
 
 
+@dataclass
+class _OverlayPlan:
+    """What the reading overlay draws, in screen pixels (worked out once per reading and
+    canvas placement: placing the labels is the costly part)."""
+
+    lines: list[tuple[imgui.ImVec2, imgui.ImVec2, int]]
+    dots: list[imgui.ImVec2]
+    radius: float
+    labels: list[tuple[imgui.ImVec2, str]]
+
+
+#: The last overlay worked out: (readout, origin, scale, font size, joint names), plan.
+_OVERLAY: list = [None, None]
+
+
+def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) -> _OverlayPlan:
+    key = (view.origin, view.scale, imgui.get_font_size(), joint_names)
+    if _OVERLAY[0] is not None and _OVERLAY[0][0] is readout and _OVERLAY[0][1:] == key:
+        return _OVERLAY[1]
+    lp = readout.labelled
+    pts = view.to_screen(lp.joints_px)
+    present = np.asarray(lp.present, bool)
+    lines = []
+    for k in np.flatnonzero(present):
+        a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
+        if np.isfinite(a).all() and np.isfinite(b).all():
+            lines.append((vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55))))
+    rad = max(3.0, 5.0 * view.scale)
+    # The joints of matched limbs only, as the guide's chips count them.
+    matched = readout.matched_joints
+    shown = [i for i, (x, y) in enumerate(pts) if matched[i] and np.isfinite(x) and np.isfinite(y)]
+    labels: list[tuple[imgui.ImVec2, str]] = []
+    if joint_names and shown:
+        # Left and right guessed (not the rule's order): the side joints say so, in the
+        # sides' own inks still (Swap L/R flips them).
+        guessed = "?" if readout.lr_ambiguous else ""
+        texts = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i])
+                 + (guessed if JOINTS[i][:2] in ("r_", "l_") else "") for i in shown]
+        sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in texts])
+        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
+        labels = [(vec2(float(x), float(y)), t) for (x, y), t in zip(corners, texts)]
+    plan = _OverlayPlan(lines, [vec2(*pts[i]) for i in shown], rad, labels)
+    _OVERLAY[:] = [(readout, *key), plan]
+    return plan
+
+
 def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
                      joint_names: bool) -> list[str]:
     """The figure as read: thin limb lines in their part's colour, and the labelled joints;
     returns the joint labels written."""
-    lp = readout.labelled
-    pts = view.to_screen(lp.joints_px)
-    present = np.asarray(lp.present, bool)
-    for k in np.flatnonzero(present):
-        a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
-        if np.isfinite(a).all() and np.isfinite(b).all():
-            dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
-    rad = max(3.0, 5.0 * view.scale)
+    plan = _overlay_plan(view, readout, joint_names)
+    for a, b, col in plan.lines:
+        dl.add_line(a, b, col, 2.0)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
-    # The joints of matched limbs only, as the guide's chips count them.
-    matched = readout.matched_joints
-    shown = [i for i, (x, y) in enumerate(pts) if matched[i] and np.isfinite(x) and np.isfinite(y)]
-    for i in shown:
-        dl.add_circle_filled(vec2(*pts[i]), rad + 1.5, ring)
-        dl.add_circle_filled(vec2(*pts[i]), rad, col)
-    if not joint_names or not shown:
-        return []
-    # Left and right guessed (not the rule's order): the side joints say so, in the sides'
-    # own inks still (Swap L/R flips them).
-    guessed = "?" if readout.lr_ambiguous else ""
-    labels = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i]) + (guessed if JOINTS[i][:2] in ("r_", "l_") else "")
-              for i in shown]
-    sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in labels])
-    corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
-    for (x, y), label in zip(corners, labels):
-        dl.add_text(vec2(float(x), float(y)), txt, label)
-    return labels
+    for dot in plan.dots:
+        dl.add_circle_filled(dot, plan.radius + 1.5, ring)
+        dl.add_circle_filled(dot, plan.radius, col)
+    for corner, label in plan.labels:
+        dl.add_text(corner, txt, label)
+    return [label for _, label in plan.labels]
 
 
 def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:

@@ -112,7 +112,8 @@ class App:
         self.frames = 0
         self.last_frame_t = time.perf_counter()
         self.prev_update_t: float | None = None
-        self.frame_log: list[tuple[float, float, str]] = []  # (interval ms, work ms, phase)
+        #: (interval ms, work ms, phase, of the work: 3D viewport ms)
+        self.frame_log: list[tuple[float, float, str, float]] = []
         self.shot_pending = False
         self.shot_done = False
         self.done_at: float | None = None
@@ -190,6 +191,8 @@ class App:
     def show_gui(self) -> None:
         if _FRAME_SLEEP_S:
             time.sleep(_FRAME_SLEEP_S)
+        viewport = self.state.graphics.viewport
+        view_s = viewport.render_s if viewport is not None else 0.0
         t0 = time.perf_counter()
         self._guarded(self._before_ui)
         recover = imgui_internal.ErrorRecoveryState()
@@ -204,7 +207,8 @@ class App:
         interval = (t0 - self.last_frame_t) * 1e3
         self.last_frame_t = t0
         if self.options.stats and self.frames > 2:
-            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase()))
+            view_ms = ((viewport.render_s - view_s) * 1e3) if viewport is not None else 0.0
+            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase(), view_ms))
         self.frames += 1
 
     def _guarded(self, step: Callable[[], None]) -> None:
@@ -482,13 +486,16 @@ class App:
         import numpy as np
 
         phases: dict[str, dict[str, float]] = {}
-        for phase in sorted({p for _, _, p in self.frame_log}):
-            iv = np.array([i for i, _, p in self.frame_log if p == phase])
-            wk = np.array([w for _, w, p in self.frame_log if p == phase])
+        for phase in sorted({p for _, _, p, _ in self.frame_log}):
+            iv = np.array([i for i, _, p, _ in self.frame_log if p == phase])
+            wk = np.array([w for _, w, p, _ in self.frame_log if p == phase])
+            vw = np.array([v for _, _, p, v in self.frame_log if p == phase])
             phases[phase] = {"frames": int(len(iv)), "interval_ms_median": float(np.median(iv)),
                              "interval_ms_p95": float(np.percentile(iv, 95)),
                              "work_ms_median": float(np.median(wk)),
-                             "work_ms_p95": float(np.percentile(wk, 95))}
+                             "work_ms_p95": float(np.percentile(wk, 95)),
+                             "viewport_ms_median": float(np.median(vw)),
+                             "viewport_ms_p95": float(np.percentile(vw, 95))}
         gfx = self.state.graphics
         search = self.state.posture_search
         out = {"phases": phases, "candidate_latency_ms": search.candidate_latencies_ms,

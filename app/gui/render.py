@@ -201,17 +201,22 @@ def _color_texture(width: int, height: int) -> tuple[int, int]:
 
 
 class RenderTarget:
-    """A multisampled framebuffer resolved into a plain RGBA texture of the same size."""
+    """A multisampled framebuffer resolved into a plain RGBA texture of the same size; with
+    ``samples=0`` the texture is drawn into directly (with a depth buffer), no resolve."""
 
     def __init__(self, width: int, height: int, samples: int = 4) -> None:
         self.width, self.height = max(1, int(width)), max(1, int(height))
         self.samples = int(samples)
         self.texture, self.resolve_fbo = _color_texture(self.width, self.height)
-        self.fbo = int(GL.glGenFramebuffers(1))
+        self.direct = self.samples == 0
+        # Direct: the texture's own framebuffer gets the depth buffer (on software GL the
+        # copy of a resolve costs as much as drawing the skeleton).
+        self.fbo = self.resolve_fbo if self.direct else int(GL.glGenFramebuffers(1))
         self.color_rb, self.depth_rb = (int(x) for x in GL.glGenRenderbuffers(2))
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
-        for rb, fmt, att in ((self.color_rb, GL.GL_RGBA8, GL.GL_COLOR_ATTACHMENT0),
-                             (self.depth_rb, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)):
+        attachments = ((self.color_rb, GL.GL_RGBA8, GL.GL_COLOR_ATTACHMENT0),
+                       (self.depth_rb, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT))
+        for rb, fmt, att in attachments[1:] if self.direct else attachments:
             GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
             GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, self.samples, fmt,
                                                 self.width, self.height)
@@ -241,17 +246,18 @@ class RenderTarget:
         """Resolve into the texture (or the framebuffer ``resolve_into``) and restore the
         previous framebuffer and viewport."""
         prev_fbo, vp = saved
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER,
-                             self.resolve_fbo if resolve_into is None else resolve_into)
-        GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
-                             GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+        if not (self.direct and resolve_into is None):
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER,
+                                 self.resolve_fbo if resolve_into is None else resolve_into)
+            GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
+                                 GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
         GL.glViewport(*vp)
         GL.glDisable(GL.GL_DEPTH_TEST)
 
     def delete(self) -> None:
-        GL.glDeleteFramebuffers(2, [self.fbo, self.resolve_fbo])
+        GL.glDeleteFramebuffers(1 if self.direct else 2, list({self.fbo, self.resolve_fbo}))
         GL.glDeleteRenderbuffers(2, [self.color_rb, self.depth_rb])
         GL.glDeleteTextures([self.texture])
 
@@ -266,7 +272,7 @@ class SkeletonRenderer:
                    for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill")}
         self._u_line_vp = GL.glGetUniformLocation(self.line_prog, "u_vp")
         self._meshes = {}
-        for name, (pos, nrm) in (("cylinder", _cylinder()), ("sphere", _sphere())):
+        for name, (pos, nrm) in (("cylinder", _cylinder()), ("sphere", _sphere(6, 8))):
             vao = int(GL.glGenVertexArrays(1))
             vbo, ibo = (int(x) for x in GL.glGenBuffers(2))
             GL.glBindVertexArray(vao)
@@ -435,6 +441,14 @@ class ThumbnailCache:
 
     def has(self, key: Hashable) -> bool:
         return key in self._targets
+
+    def get(self, key: Hashable) -> int | None:
+        """The texture of ``key`` if it was rendered (and now the most recently used)."""
+        found = self._targets.get(key)
+        if found is None:
+            return None
+        self._targets.move_to_end(key)
+        return found[0]
 
     def _render(self, target: RenderTarget, segments: np.ndarray, colors: np.ndarray,
                 joints: np.ndarray, d: np.ndarray, into_fbo: int) -> None:

@@ -5,6 +5,7 @@ sketched key postures marked where they matched, speed, and BVH export."""
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -30,12 +31,20 @@ class Viewport3D:
         self.renderer = renderer
         self.samples = samples
         self.target: RenderTarget | None = None
+        #: The target drawn into before ``target``: frames alternate between the two, so
+        #: a frame never clears the texture the last one is still showing (the driver
+        #: would wait for the last frame to be drawn first).
+        self.spare: RenderTarget | None = None
         self.yaw = math.radians(35.0)
         self.pitch = math.radians(14.0)
         self.distance = 3.4
         self.renders = 0
+        #: Seconds spent drawing so far (the benchmark's "of which 3D view").
+        self.render_s = 0.0
         #: What the target shows: the playback, its frame, the size and the camera.
         self._drawn: tuple | None = None
+        #: The ground grid's vertices and the (snapped centre, height) they are for.
+        self._grid: tuple[tuple, np.ndarray] | None = None
 
     def render(self, playback: Playback, width: int, height: int) -> int:
         """Draw the current frame; returns the texture."""
@@ -44,6 +53,8 @@ class Viewport3D:
         key = (playback, frame, width, height, self.yaw, self.pitch, self.distance)
         if key == self._drawn and self.target is not None:
             return self.target.texture  # same picture as last frame: no GL work
+        t0 = time.perf_counter()
+        self.target, self.spare = self.spare, self.target
         if self.target is None or (self.target.width, self.target.height) != (width, height):
             if self.target is not None:
                 self.target.delete()
@@ -57,8 +68,7 @@ class Viewport3D:
                             math.cos(self.yaw) * math.cos(self.pitch)])
         eye = target + eye_dir * self.distance
         vp = perspective(40.0, width / height, 0.05, 100.0) @ look_at(eye, target)
-        grid = ground_grid((float(root[0]), float(root[2])))
-        grid[:, 1] = ground
+        grid = self._ground(float(root[0]), float(root[2]), float(ground))
         saved = self.target.begin(palette.VIEWPORT_BG)
         try:
             self.renderer.draw_lines(vp, grid)
@@ -67,7 +77,18 @@ class Viewport3D:
         finally:
             self.target.end(saved)
         self.renders += 1
+        self.render_s += time.perf_counter() - t0
         return self.target.texture
+
+    def _ground(self, x: float, z: float, height: float, step: float = 0.5) -> np.ndarray:
+        """The grid around (x, z) at ``height``: it moves in steps, so it is made anew only
+        when the root crosses one (not every frame)."""
+        key = (round(x / step), round(z / step), height)
+        if self._grid is None or self._grid[0] != key:
+            grid = ground_grid((x, z), step=step)
+            grid[:, 1] = height
+            self._grid = (key, grid)
+        return self._grid[1]
 
     def drag(self, dx: float, dy: float) -> None:
         self.yaw -= dx * 0.01

@@ -122,12 +122,12 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     readout = results.readout if results is not None else None
     pts = [st.xy for st in p.strokes]
     inks = stroke_inks(readout, len(pts))
-    if current and s.open_pts:
+    drawing = current and bool(s.open_pts)
+    if drawing:
         pts.append(s.open_points()[:, :2])
         inks.append(palette.UNREAD_INK)
     if pts:
-        allp = np.concatenate(pts)
-        lo, hi = allp.min(0), allp.max(0)
+        lo, hi = _bounds(pts) if drawing else _finished_bounds(p)
         span = max(float((hi - lo).max()), 1.0)
         scale = (size - 12) / span
         center = (lo + hi) / 2
@@ -170,6 +170,27 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     for text in reversed(lines):
         ty -= imgui.get_text_line_height()
         dl.add_text(vec2(x + w - imgui.calc_text_size(text).x - 5, ty), u32((0.3, 0.3, 0.3, 1)), text)
+
+
+#: The bounds of each posture's finished strokes, by (posture, version).
+_BOUNDS: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _bounds(pts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest x, y of the strokes ``pts`` (each (n, 2)): two arrays (2,)."""
+    allp = np.concatenate(pts)
+    return allp.min(0), allp.max(0)
+
+
+def _finished_bounds(p: Posture) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_bounds` of ``p``'s strokes, worked out once per version (not every frame)."""
+    key = (p, p.version)
+    found = _BOUNDS.get(key)
+    if found is None:
+        if len(_BOUNDS) > _MAX_LINES:
+            _BOUNDS.clear()
+        found = _BOUNDS[key] = _bounds([st.xy for st in p.strokes])
+    return found
 
 
 def _thumbnail_line(view: CanvasView, xy: np.ndarray) -> list[imgui.ImVec2]:
