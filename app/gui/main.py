@@ -112,8 +112,9 @@ class App:
         self.frames = 0
         self.last_frame_t = time.perf_counter()
         self.prev_update_t: float | None = None
-        #: (interval ms, work ms, phase, of the work: 3D viewport ms)
-        self.frame_log: list[tuple[float, float, str, float]] = []
+        #: (interval ms, work ms, phase, of the work: 3D viewport ms, the work's CPU ms on
+        #: this thread: without the time other processes or the GL driver's threads took)
+        self.frame_log: list[tuple[float, float, str, float, float]] = []
         self.shot_pending = False
         self.shot_done = False
         self.done_at: float | None = None
@@ -193,6 +194,9 @@ class App:
             time.sleep(_FRAME_SLEEP_S)
         viewport = self.state.graphics.viewport
         view_s = viewport.render_s if viewport is not None else 0.0
+        # The CPU clock only for --stats, and outside the wall-clock span: on a busy
+        # machine its system call is where the process is put aside.
+        c0 = time.thread_time() if self.options.stats else 0.0
         t0 = time.perf_counter()
         self._guarded(self._before_ui)
         recover = imgui_internal.ErrorRecoveryState()
@@ -204,11 +208,13 @@ class App:
             self._report(exc)
         self._guarded(self._after_ui)  # input, shortcuts, idle, exit: even if drawing failed
         t1 = time.perf_counter()
+        c1 = time.thread_time() if self.options.stats else 0.0
         interval = (t0 - self.last_frame_t) * 1e3
         self.last_frame_t = t0
         if self.options.stats and self.frames > 2:
             view_ms = ((viewport.render_s - view_s) * 1e3) if viewport is not None else 0.0
-            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase(), view_ms))
+            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase(), view_ms,
+                                   (c1 - c0) * 1e3))
         self.frames += 1
 
     def _guarded(self, step: Callable[[], None]) -> None:
@@ -486,16 +492,17 @@ class App:
         import numpy as np
 
         phases: dict[str, dict[str, float]] = {}
-        for phase in sorted({p for _, _, p, _ in self.frame_log}):
-            iv = np.array([i for i, _, p, _ in self.frame_log if p == phase])
-            wk = np.array([w for _, w, p, _ in self.frame_log if p == phase])
-            vw = np.array([v for _, _, p, v in self.frame_log if p == phase])
+        for phase in sorted({row[2] for row in self.frame_log}):
+            rows = np.array([(i, w, v, c) for i, w, p, v, c in self.frame_log if p == phase])
+            iv, wk, vw, cpu = rows.T
             phases[phase] = {"frames": int(len(iv)), "interval_ms_median": float(np.median(iv)),
                              "interval_ms_p95": float(np.percentile(iv, 95)),
                              "work_ms_median": float(np.median(wk)),
                              "work_ms_p95": float(np.percentile(wk, 95)),
                              "viewport_ms_median": float(np.median(vw)),
-                             "viewport_ms_p95": float(np.percentile(vw, 95))}
+                             "viewport_ms_p95": float(np.percentile(vw, 95)),
+                             "work_cpu_ms_median": float(np.median(cpu)),
+                             "work_cpu_ms_p95": float(np.percentile(cpu, 95))}
         gfx = self.state.graphics
         search = self.state.posture_search
         out = {"phases": phases, "candidate_latency_ms": search.candidate_latencies_ms,

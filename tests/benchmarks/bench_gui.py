@@ -11,7 +11,9 @@ Two runs, each ``sketchmo gui --exit-after-replay --linger S --stats JSON``:
 Per phase it prints the frame interval (wall time between frames: what the user sees)
 and the app's own work per frame (Python + the GL calls it makes), median and 95th
 percentile, and of that work the 3D viewport's drawing (on software GL its first call
-also waits for the driver to finish drawing the last frame), and the candidate latency (a posture's last pen-up to all its thumbnails
+also waits for the driver to finish drawing the last frame); the work's CPU time on the
+GUI thread (what it costs without the time other processes or the driver's own threads
+took: steadier on a busy machine); and the candidate latency (a posture's last pen-up to all its thumbnails
 drawn) of every completed posture, and the reading + search done after every stroke
 (the live candidate grid).
 
@@ -110,7 +112,7 @@ def main() -> None:
             xvfb.terminate()
     print(f"GL renderer: {playing.get('gl_renderer', '?')}   window {args.size}")
     print(f"{'phase':<14} {'frames':>6} {'interval ms (median / p95)':>28} {'work ms (median / p95)':>24}"
-          f" {'of which 3D view':>18}")
+          f" {'of which 3D view':>18} {'work CPU ms':>14}")
     rows = [("idle", idle["phases"].get("idle"))]
     rows += [(k, v) for k, v in playing["phases"].items() if k.startswith("playing")]
     for name, ph in rows:
@@ -118,7 +120,8 @@ def main() -> None:
             continue
         print(f"{name:<14} {ph['frames']:>6} {ph['interval_ms_median']:>15.1f} / "
               f"{ph['interval_ms_p95']:>6.1f}    {ph['work_ms_median']:>12.1f} / {ph['work_ms_p95']:>6.1f}"
-              f"    {ph.get('viewport_ms_median', 0.0):>6.1f} / {ph.get('viewport_ms_p95', 0.0):>5.1f}")
+              f"    {ph.get('viewport_ms_median', 0.0):>6.1f} / {ph.get('viewport_ms_p95', 0.0):>5.1f}"
+              f"    {ph.get('work_cpu_ms_median', 0.0):>5.1f} / {ph.get('work_cpu_ms_p95', 0.0):>5.1f}")
     lat = playing["candidate_latency_ms"]
     print("candidate latency ms (the pen-up completing a figure to all its thumbnails drawn): "
           + ", ".join(f"{v:.0f}" for v in lat))
