@@ -31,15 +31,23 @@ layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in vec3 i_a;
 layout(location = 3) in vec3 i_b;
 layout(location = 4) in vec3 i_color;
+layout(location = 5) in float a_ball;  // bone-and-ball mesh: 1 on the ball's vertices
 uniform mat4 u_vp;
 uniform float u_radius;
-uniform int u_sphere;
+uniform int u_sphere;  // 0: cylinders, 1: spheres, 2: cylinders with a ball at their end
+uniform float u_ball_radius;
+uniform vec3 u_ball_rgb;
 out vec3 v_nrm;
 out vec3 v_color;
 void main() {
     vec3 world;
     vec3 n;
-    if (u_sphere == 0) {
+    v_color = i_color;
+    if (u_sphere == 2 && a_ball > 0.5) {
+        world = i_b + a_pos * u_ball_radius;
+        n = a_nrm;
+        v_color = u_ball_rgb;
+    } else if (u_sphere != 1) {
         vec3 d = i_b - i_a;
         float len = length(d);
         vec3 z = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
@@ -53,7 +61,6 @@ void main() {
         n = a_nrm;
     }
     v_nrm = n;
-    v_color = i_color;
     gl_Position = u_vp * vec4(world, 1.0);
 }
 """
@@ -269,19 +276,31 @@ class SkeletonRenderer:
         self.mesh_prog = _compile(_MESH_VS, _MESH_FS)
         self.line_prog = _compile(_LINE_VS, _LINE_FS)
         self._u = {name: GL.glGetUniformLocation(self.mesh_prog, name)
-                   for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill")}
+                   for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill",
+                                "u_ball_radius", "u_ball_rgb")}
         self._u_line_vp = GL.glGetUniformLocation(self.line_prog, "u_vp")
         self._meshes = {}
-        for name, (pos, nrm) in (("cylinder", _cylinder()), ("sphere", _sphere(6, 8))):
+        cylinder, sphere = _cylinder(), _sphere(6, 8)
+        # A bone and the joint at its end in one mesh: a whole skeleton in one draw call
+        # (on software GL each call has a fixed cost as large as the drawing itself).
+        flags = np.concatenate([np.zeros(len(cylinder[0])), np.ones(len(sphere[0]))])[:, None]
+        bone_ball = (np.concatenate([cylinder[0], sphere[0]]), np.concatenate([cylinder[1], sphere[1]]))
+        for name, (pos, nrm), ball in (("cylinder", cylinder, None), ("sphere", sphere, None),
+                                       ("bone_ball", bone_ball, flags)):
             vao = int(GL.glGenVertexArrays(1))
             vbo, ibo = (int(x) for x in GL.glGenBuffers(2))
             GL.glBindVertexArray(vao)
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
-            data = np.ascontiguousarray(np.concatenate([pos, nrm], 1), np.float32)
+            columns = [pos, nrm] if ball is None else [pos, nrm, ball]
+            data = np.ascontiguousarray(np.concatenate(columns, 1), np.float32)
+            stride = data.shape[1] * 4
             GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
             for loc, off in ((0, 0), (1, 12)):
                 GL.glEnableVertexAttribArray(loc)
-                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 24, ctypes.c_void_p(off))
+                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, stride, ctypes.c_void_p(off))
+            if ball is not None:
+                GL.glEnableVertexAttribArray(5)
+                GL.glVertexAttribPointer(5, 1, GL.GL_FLOAT, False, stride, ctypes.c_void_p(24))
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
             for loc, off in ((2, 0), (3, 12), (4, 24)):  # per instance: a, b, colour
                 GL.glEnableVertexAttribArray(loc)
@@ -312,7 +331,7 @@ class SkeletonRenderer:
         vao, ibo, n_verts = self._meshes[mesh]
         rows = np.ascontiguousarray(rows, np.float32)
         GL.glUniform1f(self._u["u_radius"], float(radius))
-        GL.glUniform1i(self._u["u_sphere"], 1 if sphere else 0)
+        GL.glUniform1i(self._u["u_sphere"], 2 if mesh == "bone_ball" else 1 if sphere else 0)
         GL.glBindVertexArray(vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
         GL.glBufferData(GL.GL_ARRAY_BUFFER, rows.nbytes, rows, GL.GL_STREAM_DRAW)
@@ -323,9 +342,12 @@ class SkeletonRenderer:
     def draw_skeleton(self, vp: np.ndarray, eye_dir: np.ndarray, segments: np.ndarray,
                       colors: np.ndarray, radius: float, joints: np.ndarray | None = None,
                       joint_radius: float | None = None,
-                      joint_rgb: tuple[float, float, float] = (0.84, 0.84, 0.82)) -> None:
+                      joint_rgb: tuple[float, float, float] = (0.84, 0.84, 0.82),
+                      joints_at_ends: bool = False) -> None:
         """Draw bones (B, 2, 3) as lit cylinders (colours (B, 3)) and optional joints (N, 3)
-        as spheres of ``joint_rgb``, one instanced draw call each."""
+        as spheres of ``joint_rgb``, one instanced draw call each; ``joints_at_ends``: a
+        joint at every bone's end instead (``joints`` ignored), bones and joints in one
+        call."""
         segments = np.asarray(segments, np.float32).reshape(-1, 2, 3)
         finite = np.isfinite(segments).all(axis=(1, 2))
         if not finite.any():
@@ -333,6 +355,12 @@ class SkeletonRenderer:
         self._mesh_uniforms(vp, eye_dir)
         rows = np.concatenate([segments[finite, 0], segments[finite, 1],
                                np.asarray(colors, np.float32)[finite]], 1)
+        if joints_at_ends:
+            GL.glUniform1f(self._u["u_ball_radius"], float(joint_radius or radius * 1.4))
+            GL.glUniform3f(self._u["u_ball_rgb"], *joint_rgb)
+            self._instances("bone_ball", rows, radius, sphere=False)
+            GL.glUseProgram(0)
+            return
         self._instances("cylinder", rows, radius, sphere=False)
         if joints is not None:
             joints = np.asarray(joints, np.float32).reshape(-1, 3)

@@ -72,8 +72,9 @@ class Viewport3D:
         saved = self.target.begin(palette.VIEWPORT_BG)
         try:
             self.renderer.draw_lines(vp, grid)
+            # Every joint drawn is a bone's end: bones and joints in one draw call.
             self.renderer.draw_skeleton(vp, eye_dir, segs, playback.colors, radius=0.026,
-                                        joints=segs[:, 1], joint_radius=0.032)
+                                        joint_radius=0.032, joints_at_ends=True)
         finally:
             self.target.end(saved)
         self.renders += 1
