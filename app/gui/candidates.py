@@ -196,47 +196,82 @@ def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
     return cells
 
 
-def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
-               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
-               on: bool, hovered: bool) -> None:
-    """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
-    the reading it was found with, its motion, score and description."""
-    x, y = corner
-    edge, label_h = grid.edge, grid.label_h
+@dataclass(frozen=True)
+class _TileFace:
+    """What a tile shows that does not change from frame to frame, in screen pixels: the
+    image's corners, and the texts and tag with their places and colours."""
+
+    image: tuple[imgui.ImVec2, imgui.ImVec2]
+    rects: list[tuple[imgui.ImVec2, imgui.ImVec2, int]]
+    texts: list[tuple[imgui.ImVec2, int, str]]
+    tooltip: str
+
+
+#: Tile faces by (thumbnail key, rank, corner, edge, label height, font size).
+_FACES: dict[tuple, _TileFace] = {}
+
+
+def _face(c: Candidate, rank: int, x: float, y: float, edge: float, label_h: float) -> _TileFace:
     line_h = imgui.get_text_line_height()
-    dl = imgui.get_window_draw_list()
-    if thumbs is not None:
-        tex = thumbs.get(key)  # rendered once: no bones or camera to work out again
-        if tex is None:
-            segs, colors = palette.body_bones(c.body)
-            tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
-        dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
-                     vec2(0, 1), vec2(1, 0))
-    border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
-    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
-                4.0 if on else 1.0)
-    if on:
-        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
-                           u32(palette.ACCENT), 3.0)
-        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
-    dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
+    rects, texts = [], []
+    texts.append((vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}"))
     tag = reading_tag(c.mirrored, c.legs_swapped)
     if tag:
         # Found with another reading of the sketch: say so on the tile, not only on
         # hover (a pen on a kiosk rarely hovers).
         tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
         tw = imgui.calc_text_size(tag).x
-        dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
-                           u32(palette.MIRRORED_TAG_BG), 3.0)
-        dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag)
-    name = _fit(c.motion, edge - 8)
-    dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
+        rects.append((vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
+                      u32(palette.MIRRORED_TAG_BG)))
+        texts.append((vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag))
+    texts.append((vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), _fit(c.motion, edge - 8)))
     desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
-    info = _fit(f"{c.score:.3f}  {desc}", edge - 8)
-    dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
+    texts.append((vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM),
+                  _fit(f"{c.score:.3f}  {desc}", edge - 8)))
+    tooltip = (f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
+               f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
+    return _TileFace((vec2(x, y), vec2(x + edge, y + edge)), rects, texts, tooltip)
+
+
+def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
+               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
+               on: bool, hovered: bool) -> None:
+    """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
+    the reading it was found with, its motion, score and description (all but the pick
+    mark and the border worked out once per place: the grid is drawn every frame)."""
+    x, y = corner
+    edge, label_h = grid.edge, grid.label_h
+    face_key = (key, rank, x, y, edge, label_h, imgui.get_font_size())
+    face = _FACES.get(face_key)
+    if face is None:
+        if len(_FACES) > 500:
+            _FACES.clear()
+        face = _FACES[face_key] = _face(c, rank, x, y, edge, label_h)
+    dl = imgui.get_window_draw_list()
+    if thumbs is not None:
+        tex = thumbs.get(key)  # rendered once: no bones or camera to work out again
+        if tex is None:
+            segs, colors = palette.body_bones(c.body)
+            tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
+        dl.add_image(imgui.ImTextureRef(tex), *face.image, _UV0, _UV1)
+    border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
+    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
+                4.0 if on else 1.0)
+    if on:
+        line_h = imgui.get_text_line_height()
+        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
+                           u32(palette.ACCENT), 3.0)
+        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
+    for a, b, col in face.rects:
+        dl.add_rect_filled(a, b, col, 3.0)
+    for at, col, text in face.texts:
+        dl.add_text(at, col, text)
     if hovered:
-        imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
-                          f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
+        imgui.set_tooltip(face.tooltip)
+
+
+#: The thumbnails are rendered upside down (GL's origin is bottom-left).
+_UV0, _UV1 = imgui.ImVec2(0, 1), imgui.ImVec2(1, 0)
 
 
 _FIT_CACHE: dict[tuple[str, int, float], str] = {}

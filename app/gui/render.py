@@ -154,6 +154,16 @@ def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]
     return pos, pos.copy()
 
 
+def _indexed(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle-list vertices (n, k) as unique vertices (m, k) float32 and an index list
+    (n,) uint16: shared corners are shaded once (software GL shades every vertex it is
+    given, six times a quad's corner without indices)."""
+    unique, first, index = np.unique(np.round(vertices, 6), axis=0, return_index=True,
+                                     return_inverse=True)
+    return (np.ascontiguousarray(vertices[first], np.float32),
+            np.ascontiguousarray(index.reshape(-1), np.uint16))
+
+
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 1.0, 0.0])
             ) -> np.ndarray:
     """World-to-camera matrix (4, 4), camera looking from ``eye`` at ``target``."""
@@ -280,21 +290,24 @@ class SkeletonRenderer:
                                 "u_ball_radius", "u_ball_rgb")}
         self._u_line_vp = GL.glGetUniformLocation(self.line_prog, "u_vp")
         self._meshes = {}
-        cylinder, sphere = _cylinder(), _sphere(6, 8)
-        # A bone and the joint at its end in one mesh: a whole skeleton in one draw call
-        # (on software GL each call has a fixed cost as large as the drawing itself).
+        # Few facets: joints are a few pixels across, and on software GL every triangle of
+        # every frame is set up on the GUI thread.
+        cylinder, sphere = _cylinder(8), _sphere(4, 6)
+        # A bone and the joint at its end in one mesh: a whole skeleton in one draw call.
         flags = np.concatenate([np.zeros(len(cylinder[0])), np.ones(len(sphere[0]))])[:, None]
         bone_ball = (np.concatenate([cylinder[0], sphere[0]]), np.concatenate([cylinder[1], sphere[1]]))
         for name, (pos, nrm), ball in (("cylinder", cylinder, None), ("sphere", sphere, None),
                                        ("bone_ball", bone_ball, flags)):
             vao = int(GL.glGenVertexArrays(1))
-            vbo, ibo = (int(x) for x in GL.glGenBuffers(2))
+            vbo, ibo, ebo = (int(x) for x in GL.glGenBuffers(3))
             GL.glBindVertexArray(vao)
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
             columns = [pos, nrm] if ball is None else [pos, nrm, ball]
-            data = np.ascontiguousarray(np.concatenate(columns, 1), np.float32)
+            data, index = _indexed(np.concatenate(columns, 1))
             stride = data.shape[1] * 4
             GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+            GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ebo)  # kept by the VAO
+            GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, index.nbytes, index, GL.GL_STATIC_DRAW)
             for loc, off in ((0, 0), (1, 12)):
                 GL.glEnableVertexAttribArray(loc)
                 GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, stride, ctypes.c_void_p(off))
@@ -307,9 +320,11 @@ class SkeletonRenderer:
                 GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 36, ctypes.c_void_p(off))
                 GL.glVertexAttribDivisor(loc, 1)
             GL.glBindVertexArray(0)
-            self._meshes[name] = (vao, ibo, len(pos))
+            GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
+            self._meshes[name] = (vao, ibo, len(index))
         self.line_vao = int(GL.glGenVertexArrays(1))
         self.line_vbo = int(GL.glGenBuffers(1))
+        self._lines_uploaded: np.ndarray | None = None  # what line_vbo holds
         GL.glBindVertexArray(self.line_vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
         GL.glEnableVertexAttribArray(0)
@@ -328,14 +343,15 @@ class SkeletonRenderer:
         GL.glUniform3f(self._u["u_fill"], *(-key * np.array([1.0, 0.2, 1.0])))
 
     def _instances(self, mesh: str, rows: np.ndarray, radius: float, sphere: bool) -> None:
-        vao, ibo, n_verts = self._meshes[mesh]
+        vao, ibo, n_indices = self._meshes[mesh]
         rows = np.ascontiguousarray(rows, np.float32)
         GL.glUniform1f(self._u["u_radius"], float(radius))
         GL.glUniform1i(self._u["u_sphere"], 2 if mesh == "bone_ball" else 1 if sphere else 0)
         GL.glBindVertexArray(vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
         GL.glBufferData(GL.GL_ARRAY_BUFFER, rows.nbytes, rows, GL.GL_STREAM_DRAW)
-        GL.glDrawArraysInstanced(GL.GL_TRIANGLES, 0, n_verts, len(rows))
+        GL.glDrawElementsInstanced(GL.GL_TRIANGLES, n_indices, GL.GL_UNSIGNED_SHORT, None,
+                                   len(rows))
         GL.glBindVertexArray(0)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
@@ -371,15 +387,18 @@ class SkeletonRenderer:
         GL.glUseProgram(0)
 
     def draw_lines(self, vp: np.ndarray, vertices: np.ndarray) -> None:
-        """Draw GL_LINES from (N, 7) rows of x, y, z, r, g, b, a (blended)."""
-        vertices = np.ascontiguousarray(vertices, np.float32)
+        """Draw GL_LINES from (N, 7) rows of x, y, z, r, g, b, a (blended). The same array
+        as last time (the ground grid, frame after frame) is not uploaded again."""
         GL.glUseProgram(self.line_prog)
         GL.glUniformMatrix4fv(self._u_line_vp, 1, GL.GL_TRUE, vp.astype(np.float32))
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
         GL.glBindVertexArray(self.line_vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
-        GL.glBufferData(GL.GL_ARRAY_BUFFER, vertices.nbytes, vertices, GL.GL_STREAM_DRAW)
+        if vertices is not self._lines_uploaded:
+            self._lines_uploaded = vertices
+            data = np.ascontiguousarray(vertices, np.float32)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
         GL.glDrawArrays(GL.GL_LINES, 0, len(vertices))
         GL.glBindVertexArray(0)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)

@@ -25,6 +25,8 @@ def button_height() -> float:
 def wrap_lines(text: str, width: float) -> list[str]:
     """``text`` broken at spaces into lines no wider than ``width`` pixels (a word wider
     than a line is broken where it must)."""
+    if imgui.calc_text_size(text).x <= width:  # the usual case: one measure
+        return [text]
     lines: list[str] = []
     line = ""
     for word in text.split(" "):
@@ -77,14 +79,16 @@ class TextFlow:
                 imgui.new_line()
         self.first = False
         x = imgui.get_cursor_screen_pos().x
-        for k, line in enumerate(wrap_lines(text, self.right - x)):
+        lines = [text] if x + width <= self.right else wrap_lines(text, self.right - x)
+        for line in lines:
             if color is None:
                 imgui.text(line)
             else:
                 imgui.text_colored(vec4(color), line)
             lo, hi = imgui.get_item_rect_min(), imgui.get_item_rect_max()
+            line_w = width if line is text else imgui.calc_text_size(line).x
             self.report.append([self.panel, line, round(lo.x, 1), round(lo.y, 1),
-                                round(lo.x + imgui.calc_text_size(line).x, 1), round(hi.y, 1)])
+                                round(lo.x + line_w, 1), round(hi.y, 1)])
 
 
 def report_panel(layout: dict, name: str) -> None:
