@@ -11,14 +11,13 @@ from sketchmo.app.gui import palette
 from sketchmo.app.gui.canvas import stroke_inks, stroke_pieces
 from sketchmo.app.gui.intents import (Clear, DeletePosture, MovePosture, NextPosture,
                                       SelectPosture, SwapSides)
+from sketchmo.app.gui.posture_search import PostureResults
 from sketchmo.app.gui.screen import CanvasView
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, vec4
 
-#: Screen polylines of finished strokes, while the strip does not move (a cache keyed by
-#: the posture, its version, the stroke's index and the thumbnail's placement).
-_LINES: dict[tuple, list[imgui.ImVec2]] = {}
+#: Most thumbnail faces and stroke bounds kept.
 _MAX_LINES = 300
 #: Strokes longer than this are thinned for the small thumbnail.
 _THUMB_POINTS = 80
@@ -109,6 +108,12 @@ def _posture_buttons(state: AppState, bh: float) -> None:
     imgui.text_colored(vec4(palette.TEXT_DIM), f"posture {i + 1}")
 
 
+#: A thumbnail's drawing while its posture, its reading and its place do not change: by
+#: (posture, version, picks, swap, number, current, x, y, size), the reading it was made
+#: with and the draw list's calls as (method name, arguments).
+_FACES: dict[tuple, tuple[object, list[tuple[str, tuple]]]] = {}
+
+
 def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     s = state.session
     current = p is s.current
@@ -117,12 +122,34 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     if imgui.invisible_button("##thumb", vec2(w, size)) and not current:
         state.request(SelectPosture(i))
     dl = imgui.get_window_draw_list()
-    dl.add_rect_filled(vec2(x, y), vec2(x + w, y + size), u32(palette.PAPER), 4.0)
     results = state.current_results(p)
+    drawing = current and bool(s.open_pts)
+    readout = results.readout if results is not None else None
+    key = (p, p.version, tuple(p.selected or ()), p.swapped, i, current, x, y, size)
+    cached = None if drawing else _FACES.get(key)
+    if cached is not None and cached[0] is readout:
+        face = cached[1]
+    else:
+        face = _thumbnail_face(state, i, p, results, current, drawing, x, y, w, size)
+        if not drawing:
+            if len(_FACES) > _MAX_LINES:
+                _FACES.clear()
+            _FACES[key] = (readout, face)
+    for method, args in face:
+        getattr(dl, method)(*args)
+
+
+def _thumbnail_face(state: AppState, i: int, p: Posture, results: PostureResults | None,
+                    current: bool, drawing: bool, x: float, y: float, w: float, size: float
+                    ) -> list[tuple[str, tuple]]:
+    """The draw calls of one thumbnail: paper, strokes in their inks, border, number and
+    status."""
+    s = state.session
+    calls: list[tuple[str, tuple]] = [("add_rect_filled", (vec2(x, y), vec2(x + w, y + size),
+                                                           u32(palette.PAPER), 4.0))]
     readout = results.readout if results is not None else None
     pts = [st.xy for st in p.strokes]
     inks = stroke_inks(readout, len(pts))
-    drawing = current and bool(s.open_pts)
     if drawing:
         pts.append(s.open_points()[:, :2])
         inks.append(palette.UNREAD_INK)
@@ -133,26 +160,23 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
         center = (lo + hi) / 2
         view = CanvasView((x + w / 2 - center[0] * scale, y + size / 2 - center[1] * scale), scale,
                           state.canvas_size)
-        if len(_LINES) > _MAX_LINES:
-            _LINES.clear()
         for k, (xy, ink) in enumerate(zip(pts, inks)):
-            if k < len(p.strokes):  # a finished stroke: cached
-                key = (p, p.version, k, ink, round(x, 1), round(y, 1), round(scale, 4))
-                lines = _LINES.get(key)
-                if lines is None:
-                    parts = readout.parts[k] if readout is not None and k < len(readout.parts) else None
-                    lines = _LINES[key] = [(_thumbnail_line(view, xy[a:b]), u32(piece_ink))
-                                           for a, b, piece_ink in stroke_pieces(xy, parts, ink, readout)]
-            else:  # the open stroke changes every frame
-                lines = [(_thumbnail_line(view, xy), u32(ink))]
-            for line, col in lines:
-                dl.add_polyline(line, col, 2.0, 0)
+            parts = readout.parts[k] if readout is not None and k < len(readout.parts) else None
+            runs = (stroke_pieces(xy, parts, ink, readout) if k < len(p.strokes)
+                    else [(0, len(xy), ink)])
+            for a, b, piece_ink in runs:
+                calls.append(("add_polyline", (_thumbnail_line(view, xy[a:b]), u32(piece_ink),
+                                               2.0, 0)))
     border = palette.ACCENT if current else palette.PAPER_EDGE
-    dl.add_rect(vec2(x, y), vec2(x + w, y + size), u32(border), 4.0, 3.0 if current else 1.0)
+    calls.append(("add_rect", (vec2(x, y), vec2(x + w, y + size), u32(border), 4.0,
+                               3.0 if current else 1.0)))
     label = f"{i + 1}"
-    dl.add_rect_filled(vec2(x + 2, y + 2), vec2(x + 8 + imgui.calc_text_size(label).x, y + 4 +
-                       imgui.get_text_line_height()), u32(border if current else (0.3, 0.3, 0.3, 1)), 3.0)
-    dl.add_text(vec2(x + 5, y + 3), u32((0.05, 0.05, 0.05, 1) if current else (1, 1, 1, 1)), label)
+    calls.append(("add_rect_filled", (vec2(x + 2, y + 2),
+                                      vec2(x + 8 + imgui.calc_text_size(label).x,
+                                           y + 4 + imgui.get_text_line_height()),
+                                      u32(border if current else (0.3, 0.3, 0.3, 1)), 3.0)))
+    calls.append(("add_text", (vec2(x + 5, y + 3),
+                               u32((0.05, 0.05, 0.05, 1) if current else (1, 1, 1, 1)), label)))
     n = len(p.strokes)
     if results is not None and not results.understood(state.settings.understood_min_score):
         status = "not understood"
@@ -169,7 +193,9 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
     ty = y + size - 3
     for text in reversed(lines):
         ty -= imgui.get_text_line_height()
-        dl.add_text(vec2(x + w - imgui.calc_text_size(text).x - 5, ty), u32((0.3, 0.3, 0.3, 1)), text)
+        calls.append(("add_text", (vec2(x + w - imgui.calc_text_size(text).x - 5, ty),
+                                   u32((0.3, 0.3, 0.3, 1)), text)))
+    return calls
 
 
 #: The bounds of each posture's finished strokes, by (posture, version).
