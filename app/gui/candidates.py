@@ -220,10 +220,11 @@ def _face(c: Candidate, rank: int, x: float, y: float, edge: float, label_h: flo
         # Found with another reading of the sketch: say so on the tile, not only on
         # hover (a pen on a kiosk rarely hovers).
         tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
-        tw = imgui.calc_text_size(tag).x
+        shown = _fit(tag, x + edge - 6 - tag_x)  # a small tile: cut, never past its edge
+        tw = imgui.calc_text_size(shown).x
         rects.append((vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
                       u32(palette.MIRRORED_TAG_BG)))
-        texts.append((vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag))
+        texts.append((vec2(tag_x, y + 3), u32((1, 1, 1, 1)), shown))
     texts.append((vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), _fit(c.motion, edge - 8)))
     desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
     texts.append((vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM),
