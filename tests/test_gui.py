@@ -375,6 +375,13 @@ def test_replay_shows_strokes_and_candidates_records_and_exports(tmp_path, displ
     from sketchmo.core.library.scan import load_motion
     motion = load_motion(export)
     assert motion.n_frames > 1 and state["last_export"] == str(export)
+    assert side["layout"]["status_export"] == f"saved {export}"  # the whole path
+    # Rule drawings are searched both ways by default ([sketch] sides_from_stroke_order):
+    # tiles out of score order are the readings taking turns, and the heading says so.
+    scores = side["layout"]["cells_score"]
+    in_order = scores == sorted(scores, reverse=True)
+    from sketchmo.app.gui.candidates import READINGS_IN_TURN
+    assert side["layout"]["candidates_order"] == ("" if in_order else READINGS_IN_TURN)
 
 
 @pytest.mark.gui
@@ -745,3 +752,300 @@ def test_a_stroke_read_as_the_head_alone_is_labelled_head():
     assert role_label(0, ["head", "torso"]) == "1: torso"
     assert role_label(2, ["right arm"]) == "3: right arm"
     assert role_label(3, []) == "4: left out"
+
+
+# -- input at its own rate: no pen sample lost to a slow frame ----------------------------
+
+#: Every frame sleeps this long (the app's test hook): 5 fps, a busy machine.
+SLOW_FRAME_MS = 200
+
+
+def mouse_strokes(events: list[dict]) -> list[dict]:
+    """Pen events as a mouse draws them: pressure 1, no point repeated within a stroke."""
+    out = []
+    for ev in events:
+        if ev["type"] == "move" and out and (out[-1]["x"], out[-1]["y"]) == (ev["x"], ev["y"]):
+            continue
+        out.append(dict(ev, p=1.0))
+    return out
+
+
+@pytest.mark.gui
+def test_a_slow_frame_loop_keeps_every_pointer_sample_with_its_time(tmp_path, display_env,
+                                                                    cmu_bodies):
+    """A drawn posture fed as mouse samples through the pointer queue (as GLFW's callbacks
+    feed it) while every frame sleeps 200 ms: every sample is recorded, in canvas pixels,
+    with the time it was given, though a frame takes in a dozen of them."""
+    strokes = mouse_strokes(one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0))
+    work = tmp_path / "fed"
+    work.mkdir()
+    write_stroke_log(work / "fed.jsonl", strokes, CANVAS)
+    env = dict(display_env, SKETCHMO_GUI_POINTER_LOG=str(work / "fed.jsonl"),
+               SKETCHMO_GUI_FRAME_SLEEP_MS=str(SLOW_FRAME_MS))
+    proc, side, run = run_app(tmp_path, env, "--stats", str(work / "stats.json"), name="slow")
+    from sketchmo.app.gui.replay import logs_equal
+
+    recorded = _events(run / "recorded.jsonl")
+    ok, why = logs_equal(_events(work / "fed.jsonl"), recorded)
+    assert ok, why
+    phases = json.loads((work / "stats.json").read_text())["phases"]
+    intervals = [ph["interval_ms_median"] for ph in phases.values()]
+    assert min(intervals) >= SLOW_FRAME_MS  # the frames were slow ...
+    span = strokes[-1]["t"] - strokes[0]["t"]
+    assert len(strokes) > 4 * span * 1e3 / SLOW_FRAME_MS  # ... and took in many samples each
+    assert side["state"]["postures"][0]["strokes"] == 5
+
+
+@pytest.mark.gui
+def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, display_env):
+    """xdotool moves the X pointer over the canvas (a 200 Hz stroke of 120 moves) while the
+    app's frames take 200 ms: GLFW's callbacks queue every move and each becomes a stroke
+    point, where sampling once per frame kept 3 or 4."""
+    if shutil.which("xdotool") is None:
+        pytest.skip("xdotool is not installed (apt-get install xdotool; tests/run.sh does)")
+    work = tmp_path / "xdo"
+    work.mkdir()
+    env = dict(display_env, SKETCHMO_GUI_FRAME_SLEEP_MS=str(SLOW_FRAME_MS),
+               XDG_CACHE_HOME=str(tmp_path / "cache"), XDG_DATA_HOME=str(work / "data"))
+    argv = [sys.executable, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
+            "--linger", "10", "--screenshot", str(work / "shot.png"),
+            "--record", str(work / "recorded.jsonl")]
+    app = subprocess.Popen(argv, cwd=work, env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        sidecar = work / "shot.png.json"
+        while not sidecar.exists() and app.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert sidecar.exists(), app.stderr.read() if app.poll() is not None else "no screenshot"
+        time.sleep(0.2)  # the sidecar is written whole before the next frame
+        x0, y0, x1, y1 = json.loads(sidecar.read_text())["layout"]["canvas"]
+        window = subprocess.run(["xdotool", "search", "--name", "sketchmo"], env=env,
+                                capture_output=True, text=True, check=True).stdout.split()[0]
+        moves = [(round(x0 + 60 + 2.5 * i), round((y0 + y1) / 2 + 40 * np.sin(i / 9)))
+                 for i in range(1, 121)]
+        start = (round(x0 + 60), round((y0 + y1) / 2))
+        cmd = ["xdotool", "mousemove", "--window", window, *map(str, start), "mousedown", "1"]
+        for x, y in moves:
+            cmd += ["mousemove", "--window", window, str(x), str(y), "sleep", "0.005"]
+        cmd += ["mouseup", "1"]
+        subprocess.run(cmd, env=env, check=True, timeout=30)
+        out, err = app.communicate(timeout=60)
+    finally:
+        if app.poll() is None:
+            app.kill()
+    assert app.returncode == 0 and "Traceback" not in err, err[-3000:]
+    events = _events(work / "recorded.jsonl")
+    pen = [e for e in events if e["type"] in ("down", "move", "up")]
+    assert [e["type"] for e in pen] == ["down"] + ["move"] * len(moves) + ["up"]
+    # Each point where it was sent, in canvas pixels (the layout is rounded to 0.1 px).
+    scale = (x1 - x0) / CANVAS[0]
+    sent = np.array([start, *moves], float)
+    got = np.array([[e["x"], e["y"]] for e in pen[:-1]])
+    np.testing.assert_allclose(got, (sent - [x0, y0]) / scale, atol=0.5)
+    assert all(b["t"] >= a["t"] for a, b in zip(pen, pen[1:]))
+
+
+# -- nothing stale: what no longer describes the drawing is cleared or marked ---------------
+
+@pytest.mark.gui
+def test_after_clear_no_timing_or_latency_of_the_old_figure_is_shown(tmp_path, display_env,
+                                                                    cmu_library, cmu_bodies):
+    events = one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0)
+    drawn = list(events)
+    events.append(after(events, "clear"))
+    runs = {}
+    for name, log in (("drawn", drawn), ("cleared", events)):
+        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
+                                   name=name)
+        runs[name] = side
+    shown = runs["drawn"]["layout"]["status_search"]
+    assert shown[0].startswith("Last search: label") and "candidates shown" in shown[1]
+    assert runs["drawn"]["state"]["candidate_latencies_ms"]
+    cleared = runs["cleared"]
+    assert cleared["state"]["candidate_latencies_ms"]  # measured, but of a figure now gone
+    assert cleared["layout"]["status_search"] == []
+    assert cleared["layout"]["candidates_title"] == "Candidates" and not cleared["layout"]["cells"]
+
+
+@pytest.mark.gui
+def test_motions_found_before_a_posture_was_added_are_marked_out_of_date(
+        tmp_path, display_env, cmu_library, cmu_bodies):
+    """Two postures searched, then a third drawn and a fourth begun: the results say the
+    drawing changed, the status bar drops their timing, and the grid says whose candidates
+    it shows while the posture being drawn is empty."""
+    from sketchmo.app.gui.result import OUT_OF_DATE
+
+    events = simulated_events(cmu_bodies, [(0, 400), (0, 470)], seed=7)
+    events.append(after(events, "retrieve"))
+    searched = list(events)
+    events.append(after(events, "next_posture"))
+    events += one_posture(cmu_bodies, 1, 1200, seed=4, t0=events[-1]["t"] + 0.3)
+    events.append(after(events, "next_posture"))
+    runs = {}
+    for name, log in (("searched", searched), ("changed", events)):
+        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
+                                   name=name)
+        runs[name] = side
+    before, changed = runs["searched"], runs["changed"]
+    assert before["state"]["results"] >= 1 and not before["state"]["results_out_of_date"]
+    assert before["layout"]["results_note"] is None
+    assert any(t.startswith("Last search:") and "sequence" in t
+               for t in before["layout"]["status_search"])
+    assert before["layout"]["candidates_title"] == "Candidates for key posture 2"
+    state = changed["state"]
+    assert state["results"] >= 1 and state["results_out_of_date"] and state["current"] == 3
+    assert changed["layout"]["results_note"] == OUT_OF_DATE
+    assert not any("sequence" in t for t in changed["layout"]["status_search"])
+    title = changed["layout"]["candidates_title"]
+    assert title.startswith("Candidates for key posture 3") and "key posture 4 is empty" in title
+
+
+# -- the grid's order, export feedback, chips and labels, side colours ----------------------
+
+def test_chips_agree_with_the_strokes_and_labels_of_sparse_drawings(cmu_bodies):
+    """Strokes of two to five points (what a slow frame loop used to record) can put a
+    knee on its foot: that limb has no length and is not matched, though the stroke was
+    read as the leg. Its chip must then say "read, too short" (partial), not "missing",
+    and the canvas labels only the joints of matched limbs, so chips and labels agree."""
+    from sketchmo.app.gui.readout import PARTS, read_posture
+    from sketchmo.core.config import load_config
+    from sketchmo.core.io.strokelog import parse_stroke_log as parse
+    from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, STROKE_LIMBS
+    from sketchmo.core.sketch.settings import sketch_settings
+
+    sketch_cfg = sketch_settings(load_config(None))[0]
+    header = json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})
+    rng = np.random.default_rng(0)
+    partial_seen = 0
+    for k in range(300):
+        events = one_posture(cmu_bodies, k % 2, (300 + 31 * k) % 4000, seed=k, t0=0.0)
+        strokes = parse(header + "\n" + "\n".join(json.dumps(e) for e in events)).postures[0]
+        for st in strokes:  # keep a few points of each stroke, in order, a hand's jitter
+            keep = np.sort(rng.choice(len(st.xy), min(len(st.xy), rng.integers(2, 5)),
+                                      replace=False))
+            st.xy, st.t, st.p = st.xy[keep] + rng.normal(0, 4, (len(keep), 2)), st.t[keep], st.p[keep]
+        readout = read_posture(strokes, sketch_cfg, CANVAS)
+        read = {p for parts in readout.parts for p in parts}
+        found, partial = set(readout.found), set(readout.partial)
+        assert not found & partial
+        for part in PARTS[2:]:  # a part a stroke was read as has a chip that says so
+            assert (part in read) == (part in found | partial), (k, part, readout.parts)
+        labelled = readout.matched_joints
+        for part, limbs in STROKE_LIMBS.items():
+            if part != "torso" and part not in found | partial:
+                assert not labelled[LIMB_TO[list(limbs)]].any(), (k, part)
+        assert np.isfinite(readout.labelled.joints_px[labelled]).all()
+        for part in partial:
+            assert any(f"the {part} is too short to match" in m for m in readout.messages(True))
+            assert not any(f"no {part}" in m for m in readout.messages(True))
+        partial_seen += bool(partial)
+    # The case the chips got wrong occurs (if the labeller stops giving limbs of no length,
+    # this sample no longer tests it).
+    assert partial_seen
+
+
+@pytest.mark.gui
+def test_merged_limbs_keep_side_colours_with_a_guessed_mark_and_tiles_say_their_order(
+        tmp_path, display_env, cmu_library, cmu_bodies):
+    """Both arms in one stroke and both legs in one: each stroke is drawn in its two sides'
+    inks (the figure's right warm, left cool, never one mauve), the side joints' labels
+    carry a "?" (the sides are guessed), and when the tiles take the readings in turn the
+    heading says so."""
+    from sketchmo.app.gui import palette
+    from sketchmo.app.gui.candidates import READINGS_IN_TURN
+    from sketchmo.core.testing.drawing_ways import WAYS
+    from sketchmo.core.testing.simulate import simulate_posture
+
+    sim = simulate_posture(cmu_bodies[1][1200], 0.3, np.random.default_rng(4), canvas=CANVAS,
+                           noise=1.0, way=WAYS["merged arms+legs"])
+    proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library),
+                               log=sim.events)
+    layout = side["layout"]
+    posture = side["state"]["postures"][0]
+    assert posture["complete"]
+
+    def ink(name):
+        return [round(c, 3) for c in palette.PART_INK[name][:3]]
+
+    merged = [i for i, parts in enumerate(posture["parts"])
+              if {"right arm", "left arm"} <= set(parts) or {"right leg", "left leg"} <= set(parts)]
+    assert merged
+    for i in merged:
+        limb = "arm" if "right arm" in posture["parts"][i] else "leg"
+        assert sorted(layout["stroke_piece_inks"][i]) == sorted([ink(f"right {limb}"),
+                                                                 ink(f"left {limb}")])
+    img = screenshot(work)
+    assert canvas_ink_pixels(img, layout["canvas"], palette.BOTH_SIDES_INK, tol=20) < 20
+    for name in ("right leg", "left leg", "right arm", "left arm"):
+        assert canvas_ink_pixels(img, layout["canvas"], palette.PART_INK[name], tol=30) > 60, name
+    sided = [t for t in layout["joint_labels"] if t.startswith(("R ", "L "))]
+    assert sided and all(t.endswith("?") for t in sided)
+    scores = layout["cells_score"]
+    in_order = all(a >= b for a, b in zip(scores, scores[1:]))
+    assert not in_order and layout["candidates_order"] == READINGS_IN_TURN
+
+
+# -- the kiosk's layout, scaled to the screen ------------------------------------------------
+
+def _texts_outside_panels(layout: dict) -> list:
+    """Every reported text box that runs past its panel's rectangle (0.5 px of rounding)."""
+    bad = []
+    for panel, text, x0, y0, x1, y1 in layout["texts"]:
+        r = layout["panels"].get(panel)
+        if r is None or x0 < r[0] - 0.5 or x1 > r[2] + 0.5 or y0 < r[1] - 0.5 or y1 > r[3] + 0.5:
+            bad.append((panel, text, [x0, y0, x1, y1], r))
+    return bad
+
+
+@pytest.fixture(scope="session")
+def kiosk_session(cmu_bodies) -> list[dict]:
+    """Three postures, a search, and a fourth posture begun (its hint on the paper)."""
+    events = simulated_events(cmu_bodies, [(0, 400), (0, 470), (1, 1200)], seed=7)
+    events.append(after(events, "retrieve"))
+    events.append(after(events, "next_posture"))
+    return events
+
+
+@pytest.fixture(scope="session")
+def desktop_canvas_edge(tmp_path_factory, display_env, cmu_library, kiosk_session) -> float:
+    """The canvas's edge in the 1600 x 1000 desktop window (pixels)."""
+    tmp = tmp_path_factory.mktemp("desktop")
+    proc, side, work = run_app(tmp, display_env, "--library", str(cmu_library),
+                               log=kiosk_session)
+    x0, _, x1, _ = side["layout"]["canvas"]
+    assert not _texts_outside_panels(side["layout"])
+    return x1 - x0
+
+
+@pytest.mark.gui
+@pytest.mark.parametrize("size", ["1280x800", "1920x1080", "3840x2160"])
+def test_kiosk_layout_fits_the_screen_with_a_canvas_no_smaller_than_the_desktops(
+        size, tmp_path, cmu_library, kiosk_session, desktop_canvas_edge):
+    """--fullscreen on a screen of that size: the screenshot is the whole screen, no text
+    runs past its panel (headings, hints, messages, the status bar wrap instead), the text
+    grows with the screen, and the canvas is at least as large as the desktop window's."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
+    xvfb, env = start_xvfb(size)
+    try:
+        proc, side, work = run_app(tmp_path, env, "--fullscreen", "--library", str(cmu_library),
+                                   log=kiosk_session, timeout=240)
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=10)
+    w, h = (int(v) for v in size.split("x"))
+    assert side["size"] == [w, h]
+    layout = side["layout"]
+    assert len(layout["texts"]) >= 8 and not _texts_outside_panels(layout)
+    panels = layout["panels"]
+    for name in ("left", "candidates", "result", "strip", "footer"):
+        x0, y0, x1, y1 = panels[name]
+        assert 0 <= x0 < x1 <= w + 0.5 and 0 <= y0 < y1 <= h + 0.5, (name, panels[name])
+    hint = [t for t in layout["texts"] if t[0] == "canvas"]
+    assert hint and "Draw key posture 4 here" in [t[1] for t in hint]
+    x0, y0, x1, y1 = layout["canvas"]
+    assert x1 - x0 >= desktop_canvas_edge and y1 - y0 >= desktop_canvas_edge
+    line_h = max(t[5] - t[3] for t in layout["texts"])
+    assert line_h >= 0.016 * h  # text scaled to the screen (17 px on 1000)
+    assert side["state"]["results"] >= 1 and len(layout["cells"]) >= 8

@@ -22,7 +22,7 @@ from sketchmo.app.gui.posture_search import PostureResults
 from sketchmo.app.gui.readout import PostureReadout
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
@@ -41,6 +41,21 @@ def reading_tag(mirrored: bool, legs_swapped: bool) -> str:
     """The tile's tag for the reading a candidate was found with ("" = as drawn)."""
     return {(True, False): MIRRORED_TAG, (False, True): LEGS_TAG,
             (True, True): ARMS_TAG}.get((bool(mirrored), bool(legs_swapped)), "")
+
+
+#: The grid's heading when the tiles take the readings in turn (not in score order).
+READINGS_IN_TURN = "readings in turn: the best of each reading, then the next best of each"
+
+
+def tile_order_note(cands: list[Candidate]) -> str:
+    """What the heading says about the tiles' order: "" when they are in score order;
+    :data:`READINGS_IN_TURN` when several readings alternate (the search gives each
+    reading's best first, so one reading's near-copies cannot crowd out the others)."""
+    scores = [float(c.score) for c in cands]
+    if all(a >= b for a, b in zip(scores, scores[1:])):
+        return ""
+    readings = {(bool(c.mirrored), bool(c.legs_swapped)) for c in cands}
+    return READINGS_IN_TURN if len(readings) > 1 else ""
 
 
 def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple[int, float]:
@@ -90,7 +105,8 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     layout["cells"] = []
     posture = state.session.grid_posture()
     if posture is None:
-        imgui.text("Candidates")
+        TextFlow(layout["texts"], "candidates").add("Candidates")
+        layout["candidates_title"] = "Candidates"
         _center_note("Draw a key posture on the canvas: its closest matches in the library "
                      "appear here while you draw, as soon as there is a body and a limb.")
         return
@@ -110,6 +126,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     thumbnail_keys = [(state.library.generation, c.motion, c.frame, c.view) for c in cands]
     layout["cells"] = _tiles(state, posture, cands, thumbnail_keys)
     layout["cells_mirrored"] = [bool(c.mirrored) for c in cands]
+    layout["cells_score"] = [round(float(c.score), 4) for c in cands]
     layout["cells_tag"] = [reading_tag(c.mirrored, c.legs_swapped) for c in cands]
     thumbs = state.graphics.thumbnails
     if results.stroke_ended_at is not None and thumbs is not None and all(
@@ -121,15 +138,24 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
 def _heading(state: AppState, posture: Posture, results: PostureResults | None) -> None:
     """Which posture the candidates are of, whether they are final, how to pick."""
     readout = results.readout if results is not None else None
-    imgui.text(f"Candidates for key posture {state.session.postures.index(posture) + 1}")
-    imgui.same_line()
+    title = f"Candidates for key posture {state.session.postures.index(posture) + 1}"
+    flow = TextFlow(state.screen.layout["texts"], "candidates")
+    flow.add(title)
+    if posture is not state.session.current:
+        # The posture being drawn is still empty: say whose candidates these are.
+        note = f"(the last one drawn; key posture {state.session.current_index + 1} is empty)"
+        flow.add(note, palette.WARN_TEXT)
+        title += " " + note
+    state.screen.layout["candidates_title"] = title
     final = readout is not None and readout.complete
     state.screen.layout["candidates_final"] = final
     if results is not None and results.candidates and not final:
-        imgui.text_colored(vec4(palette.WARN_TEXT), "so far, on the parts drawn")
-        imgui.same_line()
-    imgui.text_colored(vec4(palette.TEXT_DIM),
-                       "click the ones that fit to pick them (none picked = automatic)")
+        flow.add("so far, on the parts drawn", palette.WARN_TEXT)
+    order = tile_order_note(results.candidates) if results is not None else ""
+    state.screen.layout["candidates_order"] = order
+    if order:
+        flow.add(order + ";", palette.TEXT_DIM)
+    flow.add("click the ones that fit to pick them (none picked = automatic)", palette.TEXT_DIM)
 
 
 def _why_none(library: Library, readout: PostureReadout | None) -> str:
@@ -174,45 +200,83 @@ def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
     return cells
 
 
-def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
-               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
-               on: bool, hovered: bool) -> None:
-    """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
-    the reading it was found with, its motion, score and description."""
-    x, y = corner
-    edge, label_h = grid.edge, grid.label_h
+@dataclass(frozen=True)
+class _TileFace:
+    """What a tile shows that does not change from frame to frame, in screen pixels: the
+    image's corners, and the texts and tag with their places and colours."""
+
+    image: tuple[imgui.ImVec2, imgui.ImVec2]
+    rects: list[tuple[imgui.ImVec2, imgui.ImVec2, int]]
+    texts: list[tuple[imgui.ImVec2, int, str]]
+    tooltip: str
+
+
+#: Tile faces by (thumbnail key, rank, corner, edge, label height, font size).
+_FACES: dict[tuple, _TileFace] = {}
+
+
+def _face(c: Candidate, rank: int, x: float, y: float, edge: float, label_h: float) -> _TileFace:
     line_h = imgui.get_text_line_height()
-    dl = imgui.get_window_draw_list()
-    if thumbs is not None:
-        segs, colors = palette.body_bones(c.body)
-        tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
-        dl.add_image(imgui.ImTextureRef(tex), vec2(x, y), vec2(x + edge, y + edge),
-                     vec2(0, 1), vec2(1, 0))
-    border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
-    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
-                4.0 if on else 1.0)
-    if on:
-        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
-                           u32(palette.ACCENT), 3.0)
-        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
-    dl.add_text(vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}")
+    rects, texts = [], []
+    texts.append((vec2(x + 5, y + 3), u32((0.85, 0.85, 0.85, 1)), f"{rank + 1}"))
     tag = reading_tag(c.mirrored, c.legs_swapped)
     if tag:
         # Found with another reading of the sketch: say so on the tile, not only on
         # hover (a pen on a kiosk rarely hovers).
         tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
-        tw = imgui.calc_text_size(tag).x
-        dl.add_rect_filled(vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
-                           u32(palette.MIRRORED_TAG_BG), 3.0)
-        dl.add_text(vec2(tag_x, y + 3), u32((1, 1, 1, 1)), tag)
-    name = _fit(c.motion, edge - 8)
-    dl.add_text(vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), name)
+        shown = _fit(tag, x + edge - 6 - tag_x)  # a small tile: cut, never past its edge
+        tw = imgui.calc_text_size(shown).x
+        rects.append((vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
+                      u32(palette.MIRRORED_TAG_BG)))
+        texts.append((vec2(tag_x, y + 3), u32((1, 1, 1, 1)), shown))
+    texts.append((vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), _fit(c.motion, edge - 8)))
     desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
-    info = _fit(f"{c.score:.3f}  {desc}", edge - 8)
-    dl.add_text(vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM), info)
+    texts.append((vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM),
+                  _fit(f"{c.score:.3f}  {desc}", edge - 8)))
+    tooltip = (f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
+               f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
+    return _TileFace((vec2(x, y), vec2(x + edge, y + edge)), rects, texts, tooltip)
+
+
+def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
+               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
+               on: bool, hovered: bool) -> None:
+    """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
+    the reading it was found with, its motion, score and description (all but the pick
+    mark and the border worked out once per place: the grid is drawn every frame)."""
+    x, y = corner
+    edge, label_h = grid.edge, grid.label_h
+    face_key = (key, rank, x, y, edge, label_h, imgui.get_font_size())
+    face = _FACES.get(face_key)
+    if face is None:
+        if len(_FACES) > 500:
+            _FACES.clear()
+        face = _FACES[face_key] = _face(c, rank, x, y, edge, label_h)
+    dl = imgui.get_window_draw_list()
+    if thumbs is not None:
+        tex = thumbs.get(key)  # rendered once: no bones or camera to work out again
+        if tex is None:
+            segs, colors = palette.body_bones(c.body)
+            tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
+        dl.add_image(imgui.ImTextureRef(tex), *face.image, _UV0, _UV1)
+    border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
+    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
+                4.0 if on else 1.0)
+    if on:
+        line_h = imgui.get_text_line_height()
+        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
+                           u32(palette.ACCENT), 3.0)
+        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
+    for a, b, col in face.rects:
+        dl.add_rect_filled(a, b, col, 3.0)
+    for at, col, text in face.texts:
+        dl.add_text(at, col, text)
     if hovered:
-        imgui.set_tooltip(f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
-                          f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
+        imgui.set_tooltip(face.tooltip)
+
+
+#: The thumbnails are rendered upside down (GL's origin is bottom-left).
+_UV0, _UV1 = imgui.ImVec2(0, 1), imgui.ImVec2(1, 0)
 
 
 _FIT_CACHE: dict[tuple[str, int, float], str] = {}

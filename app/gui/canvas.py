@@ -15,7 +15,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.model.body import JOINTS, LIMB_FROM, LIMB_TO
+from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import Clear, NextPosture, Retrieve, Undo
@@ -23,7 +23,7 @@ from sketchmo.app.gui.readout import PARTS, PostureReadout
 from sketchmo.app.gui.screen import CanvasView
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, vec4, wrap_lines
 
 #: The hint above the canvas: what to draw, not in which order.
 HINT = "head, body, arms, legs - any order"
@@ -111,9 +111,43 @@ _PAINTER = StrokePainter()
 
 
 def stroke_inks(readout: PostureReadout | None, n: int) -> list[tuple]:
-    """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading)."""
+    """Ink of each of ``n`` strokes: the part it was read as (unread ink without a reading).
+    A stroke of both sides gets :data:`~.palette.BOTH_SIDES_INK` here; it is drawn in
+    its sides' inks (:func:`stroke_pieces`)."""
     parts = readout.parts if readout is not None else []
     return [palette.stroke_ink(parts[i] if i < len(parts) else None) for i in range(n)]
+
+
+#: Where a stroke of both arms or both legs passes from one side to the other, and the
+#: joints that end each side.
+_SIDE_HUBS = {"arm": ("neck", "r_hand", "l_hand"), "leg": ("pelvis", "r_foot", "l_foot")}
+
+
+def stroke_pieces(xy: np.ndarray, parts: list[str] | None, ink: tuple,
+                  readout: PostureReadout | None) -> list[tuple[int, int, tuple]]:
+    """How to ink one stroke: ``[(start, end, ink)]`` runs of its points ``xy`` (n, 2).
+
+    A stroke read as both arms (through the shoulders) or both legs (an upside-down V) is
+    cut where it passes closest to the joint the sides share (neck, pelvis), and each piece
+    takes its side's ink -- the figure's right warm, its left cool -- as a stroke of one
+    side would. Every other stroke is one run of ``ink``. The pieces share the cut point.
+    """
+    whole = [(0, len(xy), ink)]
+    if ink != palette.BOTH_SIDES_INK or readout is None or len(xy) < 3:
+        return whole
+    limbs = {p.split()[1] for p in parts or [] if p.startswith(("right", "left"))}
+    if len(limbs) != 1:
+        return whole
+    limb = limbs.pop()
+    hub, right_end, left_end = (readout.labelled.joints_px[JOINT_INDEX[n]]
+                                for n in _SIDE_HUBS[limb])
+    if not (np.isfinite(hub).all() and np.isfinite(right_end).all() and np.isfinite(left_end).all()):
+        return whole
+    cut = int(np.clip(np.linalg.norm(xy - hub, axis=1).argmin(), 1, len(xy) - 2))
+    first_right = (np.linalg.norm(xy[0] - right_end) <= np.linalg.norm(xy[0] - left_end))
+    sides = ("right", "left") if first_right else ("left", "right")
+    return [(0, cut + 1, palette.PART_INK[f"{sides[0]} {limb}"]),
+            (cut, len(xy), palette.PART_INK[f"{sides[1]} {limb}"])]
 
 
 def guide(state: AppState) -> None:
@@ -125,38 +159,49 @@ def guide(state: AppState) -> None:
     readout = results.readout if results is not None else None
     n_drawn = len(s.drawn_postures())
     posture_no = s.current_index + 1
-    imgui.text(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
-    imgui.same_line()
+    flow = TextFlow(state.screen.layout["texts"], "left")
+    flow.add(f"Key posture {posture_no}" + (f" of {max(n_drawn, posture_no)}" if n_drawn > 1 else ""))
     if results is not None and not results.understood():
-        imgui.text_colored(vec4(palette.WARN_TEXT), "not understood - the labels show how it was "
-                           "read; Undo or Clear to redraw")
+        flow.add("not understood - the labels show how it was read; Undo or Clear to redraw",
+                 palette.WARN_TEXT)
     elif readout is not None and readout.complete:
-        imgui.text_colored(vec4(palette.OK_TEXT), "complete - Enter: next posture, F: find the motion")
+        flow.add("complete - Enter: next posture, F: find the motion", palette.OK_TEXT)
     elif cur.strokes:
         # An empty canvas writes the hint on the paper itself; once drawing starts the
         # hint moves up here.
-        imgui.text_colored(vec4(palette.TEXT_DIM), f"draw a stick figure: {HINT}")
-    else:
-        imgui.new_line()
+        flow.add(f"draw a stick figure: {HINT}", palette.TEXT_DIM)
     found = set(readout.found) if readout is not None else set()
+    partial = set(readout.partial) if readout is not None else set()
     pad = imgui.get_style().frame_padding
     dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
+    left, right = x, x + imgui.get_content_region_avail().x
     h = imgui.get_text_line_height() + 2 * pad.y
-    chips = []
+    chips, chip_states = [], {}
     for part in PARTS:
-        w = imgui.calc_text_size(part).x + 2 * pad.x
+        # A part read but too short to match: its ink outlined, with a "?" (its stroke is
+        # coloured and its joints placed, so an empty chip would contradict the canvas).
+        label = part + " ?" if part in partial else part
+        w = imgui.calc_text_size(label).x + 2 * pad.x
+        if x > left and x + w > right:  # the next row: no chip cut at the panel's edge
+            x, y = left, y + h + pad.y
         if part in found:
             dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0)
             col = u32((1, 1, 1, 1))
+        elif part in partial:
+            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0, 3.0)
+            col = u32(palette.WARN_TEXT)
         else:
             dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.TEXT_DIM), 6.0, 1.0)
             col = u32(palette.TEXT_DIM)
-        dl.add_text(vec2(x + pad.x, y + pad.y), col, part)
+        dl.add_text(vec2(x + pad.x, y + pad.y), col, label)
         chips.append([round(x, 1), round(y, 1), round(x + w, 1), round(y + h, 1)])
+        chip_states[part] = "found" if part in found else "partial" if part in partial else ""
         x += w + pad.x
     state.screen.layout["part_chips"] = dict(zip(PARTS, chips))
+    state.screen.layout["part_chip_states"] = chip_states
     state.screen.layout["hint"] = HINT
+    imgui.set_cursor_screen_pos(vec2(left, y))
     imgui.dummy(vec2(1, h + pad.y))
 
 
@@ -184,20 +229,27 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
             for i, st in enumerate(prev.strokes):
                 _PAINTER.draw(dl, st.xy, st.p, view, palette.GHOST, width * 0.8,
                               (prev, prev.version, i, palette.GHOST))
-        _empty_hint(dl, view, s.current_index + 1)
+        state.screen.layout["texts"] += _empty_hint(dl, view, s.current_index + 1)
     results = state.current_results(s.current)
     readout = results.readout if results is not None else None
     inks = stroke_inks(readout, len(s.current.strokes))
     cur = s.current
+    pieces = []
     for i, (st, ink) in enumerate(zip(cur.strokes, inks)):
-        _PAINTER.draw(dl, st.xy, st.p, view, ink, width, (cur, cur.version, i, ink))
+        parts = readout.parts[i] if readout is not None and i < len(readout.parts) else None
+        runs = stroke_pieces(st.xy, parts, ink, readout)
+        for k, (a, b, piece_ink) in enumerate(runs):
+            _PAINTER.draw(dl, st.xy[a:b], st.p[a:b], view, piece_ink, width,
+                          (cur, cur.version, i, (k, piece_ink)))
+        pieces.append([[round(c, 3) for c in piece_ink[:3]] for _, _, piece_ink in runs])
     open_pts = s.open_points()
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
     if readout is not None:
         misread = not results.understood()
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
-        _reading_overlay(dl, view, readout, joint_names=not misread)
+        state.screen.layout["joint_labels"] = _reading_overlay(dl, view, readout,
+                                                               joint_names=not misread)
         if misread:
             _role_labels(dl, view, readout, s.current.strokes)
     hover = state.screen.tablet_hover
@@ -206,46 +258,94 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
         dl.add_circle(vec2(*c), 5.0, u32((0.2, 0.2, 0.2, 0.8)), 16, 1.5)
     dl.pop_clip_rect()
     state.screen.layout["canvas"] = [round(float(v_), 1) for v_ in r]
+    state.screen.layout["panels"]["canvas"] = state.screen.layout["canvas"]
     state.screen.layout["stroke_inks"] = [[round(c, 3) for c in ink[:3]] for ink in inks]
+    state.screen.layout["stroke_piece_inks"] = pieces
     return CanvasFrame(view, active)
 
 
-def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> None:
+def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> list[list]:
+    """The hint written on the empty paper, each line centred and wrapped to the paper's
+    width; returns the lines' boxes (``layout["texts"]`` rows of the panel "canvas")."""
     r = view.rect
-    lines = [f"Draw key posture {posture_no} here",
-             f"a stick figure: {HINT}",
-             "(the figure's right arm and leg in front view are on your left)"]
+    margin = 0.04 * (r[2] - r[0])
+    paragraphs = [f"Draw key posture {posture_no} here",
+                  f"a stick figure: {HINT}",
+                  "(the figure's right arm and leg in front view are on your left)"]
     y = r[1] + (r[3] - r[1]) * 0.06
-    for i, text in enumerate(lines):
-        w = imgui.calc_text_size(text).x
+    boxes = []
+    for i, text in enumerate(paragraphs):
         col = u32((0.25, 0.25, 0.28, 1.0) if i == 0 else (0.42, 0.42, 0.45, 1.0))
-        dl.add_text(vec2((r[0] + r[2] - w) / 2, y), col, text)
-        y += imgui.get_text_line_height_with_spacing()
+        for line in wrap_lines(text, r[2] - r[0] - 2 * margin):
+            w = imgui.calc_text_size(line).x
+            x = (r[0] + r[2] - w) / 2
+            dl.add_text(vec2(x, y), col, line)
+            boxes.append(["canvas", line, round(x, 1), round(y, 1), round(x + w, 1),
+                          round(y + imgui.get_text_line_height(), 1)])
+            y += imgui.get_text_line_height_with_spacing()
+    return boxes
 
 
-def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
-                     joint_names: bool) -> None:
-    """The figure as read: thin limb lines in their part's colour, and the labelled joints."""
+@dataclass
+class _OverlayPlan:
+    """What the reading overlay draws, in screen pixels (worked out once per reading and
+    canvas placement: placing the labels is the costly part)."""
+
+    lines: list[tuple[imgui.ImVec2, imgui.ImVec2, int]]
+    dots: list[imgui.ImVec2]
+    radius: float
+    labels: list[tuple[imgui.ImVec2, str]]
+
+
+#: The last overlay worked out: (readout, origin, scale, font size, joint names), plan.
+_OVERLAY: list = [None, None]
+
+
+def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) -> _OverlayPlan:
+    key = (view.origin, view.scale, imgui.get_font_size(), joint_names)
+    if _OVERLAY[0] is not None and _OVERLAY[0][0] is readout and _OVERLAY[0][1:] == key:
+        return _OVERLAY[1]
     lp = readout.labelled
     pts = view.to_screen(lp.joints_px)
     present = np.asarray(lp.present, bool)
+    lines = []
     for k in np.flatnonzero(present):
         a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
         if np.isfinite(a).all() and np.isfinite(b).all():
-            dl.add_line(vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55)), 2.0)
+            lines.append((vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55))))
     rad = max(3.0, 5.0 * view.scale)
+    # The joints of matched limbs only, as the guide's chips count them.
+    matched = readout.matched_joints
+    shown = [i for i, (x, y) in enumerate(pts) if matched[i] and np.isfinite(x) and np.isfinite(y)]
+    labels: list[tuple[imgui.ImVec2, str]] = []
+    if joint_names and shown:
+        # Left and right guessed (not the rule's order): the side joints say so, in the
+        # sides' own inks still (Swap L/R flips them).
+        guessed = "?" if readout.lr_ambiguous else ""
+        texts = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i])
+                 + (guessed if JOINTS[i][:2] in ("r_", "l_") else "") for i in shown]
+        sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in texts])
+        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
+        labels = [(vec2(float(x), float(y)), t) for (x, y), t in zip(corners, texts)]
+    plan = _OverlayPlan(lines, [vec2(*pts[i]) for i in shown], rad, labels)
+    _OVERLAY[:] = [(readout, *key), plan]
+    return plan
+
+
+def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
+                     joint_names: bool) -> list[str]:
+    """The figure as read: thin limb lines in their part's colour, and the labelled joints;
+    returns the joint labels written."""
+    plan = _overlay_plan(view, readout, joint_names)
+    for a, b, col in plan.lines:
+        dl.add_line(a, b, col, 2.0)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
-    shown = [i for i, (x, y) in enumerate(pts) if np.isfinite(x) and np.isfinite(y)]
-    for i in shown:
-        dl.add_circle_filled(vec2(*pts[i]), rad + 1.5, ring)
-        dl.add_circle_filled(vec2(*pts[i]), rad, col)
-    if not joint_names or not shown:
-        return
-    labels = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i]) for i in shown]
-    sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in labels])
-    corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
-    for (x, y), label in zip(corners, labels):
-        dl.add_text(vec2(float(x), float(y)), txt, label)
+    for dot in plan.dots:
+        dl.add_circle_filled(dot, plan.radius + 1.5, ring)
+        dl.add_circle_filled(dot, plan.radius, col)
+    for corner, label in plan.labels:
+        dl.add_text(corner, txt, label)
+    return [label for _, label in plan.labels]
 
 
 def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:
@@ -374,10 +474,9 @@ def controls(state: AppState) -> None:
     imgui.end_disabled()
     notes = state.posture_notes(s.current)
     state.screen.layout["messages"] = [n.text for n in notes]
-    imgui.push_text_wrap_pos(0)
     for n in notes[:MESSAGES_SHOWN]:
+        flow = TextFlow(state.screen.layout["texts"], "left")
         if n.warning:
-            imgui.text_colored(vec4(palette.WARN_TEXT), f"! {n.text}")
+            flow.add(f"! {n.text}", palette.WARN_TEXT)
         else:
-            imgui.text_colored(vec4(palette.TEXT_DIM), n.text)
-    imgui.pop_text_wrap_pos()
+            flow.add(n.text, palette.TEXT_DIM)

@@ -3,10 +3,20 @@ reset, replay / screenshot / exit for headless runs, and the guard that turns an
 exception of a frame into a banner message instead of a crash.
 
 Per frame: collect finished worker jobs and search changed postures
-(``AppState.update``), feed the replay's events, poll the tablet (with the mouse in
-canvas pixels) and hand its events to the same ``AppState.handle``, draw the panels
-(each ``panel.gui(state)`` reads the state and records intents), then apply the intents
-and shortcuts.
+(``AppState.update``), feed the replay's events, poll the tablet (with every mouse sample
+queued since the last frame, in canvas pixels: :mod:`.pointer`) and hand its events to
+the same ``AppState.handle``, draw the panels (each ``panel.gui(state)`` reads the state
+and records intents), then apply the intents and shortcuts.
+
+Test hooks (environment variables, not settings):
+
+- ``SKETCHMO_GUI_FAULT_FRAME=N``: frame N raises in the middle of drawing (it must become
+  a banner, not a crash);
+- ``SKETCHMO_GUI_FRAME_SLEEP_MS=MS``: every frame sleeps MS milliseconds (a slow machine:
+  no pen sample may be lost);
+- ``SKETCHMO_GUI_POINTER_LOG=LOG``: once the app is ready, LOG's strokes are fed as mouse
+  samples through the pointer queue at their own pace (:class:`.pointer.PointerFeed`);
+  with ``--exit-after-replay`` the app exits when they are all in.
 """
 from __future__ import annotations
 
@@ -27,16 +37,20 @@ from sketchmo.app.gui import candidates, canvas, library_panel, result, status, 
 from sketchmo.app.gui.intents import (Clear, NextPosture, PlayPause, RequestExport, Reset,
                                       Retrieve, Undo)
 from sketchmo.app.gui.jobs import log_exception
+from sketchmo.app.gui.pointer import (PointerFeed, PointerQueue, canvas_samples,
+                                      install_glfw_callbacks)
 from sketchmo.app.gui.replay import Replay, describe_state
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import vec2
+from sketchmo.app.gui.style import report_panel, vec2
 
 if TYPE_CHECKING:
     from sketchmo.app.tablet.device import TabletInput
 
 
-#: Tests set SKETCHMO_GUI_FAULT_FRAME=N to make frame N raise in the middle of drawing.
+#: Test hooks (see the module's docstring).
 _FAULT_FRAME = int(os.environ.get("SKETCHMO_GUI_FAULT_FRAME", "-1") or -1)
+_FRAME_SLEEP_S = float(os.environ.get("SKETCHMO_GUI_FRAME_SLEEP_MS", "0") or 0) / 1e3
+_POINTER_LOG = os.environ.get("SKETCHMO_GUI_POINTER_LOG") or None
 
 
 @dataclass
@@ -85,19 +99,44 @@ class App:
             self.tablet = TabletInput(cfg, st.canvas_size)
         except Exception as exc:  # no tablet layer: the mouse still works
             st.banner.add(f"tablet input unavailable ({exc}); using the mouse", "warning")
+        #: Mouse samples as the window system delivers them (GLFW callbacks, once
+        #: installed; until then, or without GLFW, the mouse is sampled once per frame).
+        self.pointer = PointerQueue()
+        self.pointer_callbacks = False
+        self.pointer_feed: PointerFeed | None = None
+        if _POINTER_LOG:
+            try:
+                self.pointer_feed = PointerFeed(read_stroke_log(_POINTER_LOG).events, self.pointer)
+            except StrokeLogError as exc:
+                st.banner.add(f"cannot feed {_POINTER_LOG}: {exc}", "error")
         self.frames = 0
         self.last_frame_t = time.perf_counter()
         self.prev_update_t: float | None = None
-        self.frame_log: list[tuple[float, float, str]] = []  # (interval ms, work ms, phase)
+        #: (interval ms, work ms, phase, of the work: 3D viewport ms, the work's CPU ms on
+        #: this thread: without the time other processes or the GL driver's threads took)
+        self.frame_log: list[tuple[float, float, str, float, float]] = []
         self.shot_pending = False
         self.shot_done = False
         self.done_at: float | None = None
         self.errors_seen: set[str] = set()
         self.last_input = time.monotonic()
         self.ready_frames = 0
+        self.fed_at = 0
         self.gl_renderer = ""
+        self.screen_factor = 1.0
+        #: The footer's height in the last frame (library bar, status bar: they may wrap).
+        self.footer_h: float | None = None
 
     # -- callbacks ------------------------------------------------------------------------
+    def add_input_callbacks(self) -> None:
+        """Before imgui's GLFW backend installs its callbacks: ours, which it chains to."""
+        if self.pointer_feed is not None:
+            return  # the feed owns the mouse (the real pointer would cut into its strokes)
+        try:
+            self.pointer_callbacks = install_glfw_callbacks(self.pointer)
+        except Exception as exc:  # per-frame mouse sampling still works
+            self._report(exc, "mouse input callbacks unavailable")
+
     def post_init(self) -> None:
         """GL is up: shaders, meshes, caches; style for the screen."""
         from sketchmo.app.gui.palette import THUMBNAIL_BG
@@ -123,21 +162,41 @@ class App:
             self.state.graphics.viewport = Viewport3D(renderer, 0 if software else samples)
         except Exception as exc:
             self._report(exc, "3D rendering unavailable")
-        style = imgui.get_style()
-        scale = float(settings.kiosk_font_scale if self.options.fullscreen else settings.font_scale)
-        style.font_scale_main = scale
-        style.frame_padding = vec2(10, 7 if not self.options.fullscreen else 10)
-        style.item_spacing = vec2(10, 8)
-        style.frame_rounding = 5.0
-        style.grab_min_size = 14.0
-        style.scrollbar_size = 18.0 if self.options.fullscreen else 14.0
+        self._apply_style(1.0)
         io = imgui.get_io()
         io.config_error_recovery = True
         io.config_error_recovery_enable_assert = False
         io.config_error_recovery_enable_tooltip = False
         io.config_error_recovery_enable_debug_log = True  # one of the three must be on
 
+    def _apply_style(self, screen_factor: float) -> None:
+        """Text size and spacing; in kiosk mode scaled by ``screen_factor`` (the screen's
+        height over 1000 px), so the layout of a 1600 x 1000 kiosk keeps its proportions
+        from a 1280 x 800 screen to a 4K one."""
+        settings = self.state.settings
+        style = imgui.get_style()
+        if self.options.fullscreen:
+            f = max(screen_factor, float(settings.font_scale) / float(settings.kiosk_font_scale))
+            style.font_scale_main = float(settings.kiosk_font_scale) * f
+        else:
+            f = 1.0
+            style.font_scale_main = float(settings.font_scale)
+        style.frame_padding = vec2(10 * f, (10 if self.options.fullscreen else 7) * f)
+        style.item_spacing = vec2(10 * f, 8 * f)
+        style.window_padding = vec2(8 * f, 8 * f)
+        style.frame_rounding = 5.0 * f
+        style.grab_min_size = 14.0 * f
+        style.scrollbar_size = (18.0 if self.options.fullscreen else 14.0) * f
+        self.screen_factor = screen_factor
+
     def show_gui(self) -> None:
+        if _FRAME_SLEEP_S:
+            time.sleep(_FRAME_SLEEP_S)
+        viewport = self.state.graphics.viewport
+        view_s = viewport.render_s if viewport is not None else 0.0
+        # The CPU clock only for --stats, and outside the wall-clock span: on a busy
+        # machine its system call is where the process is put aside.
+        c0 = time.thread_time() if self.options.stats else 0.0
         t0 = time.perf_counter()
         self._guarded(self._before_ui)
         recover = imgui_internal.ErrorRecoveryState()
@@ -149,10 +208,13 @@ class App:
             self._report(exc)
         self._guarded(self._after_ui)  # input, shortcuts, idle, exit: even if drawing failed
         t1 = time.perf_counter()
+        c1 = time.thread_time() if self.options.stats else 0.0
         interval = (t0 - self.last_frame_t) * 1e3
         self.last_frame_t = t0
         if self.options.stats and self.frames > 2:
-            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase()))
+            view_ms = ((viewport.render_s - view_s) * 1e3) if viewport is not None else 0.0
+            self.frame_log.append((interval, (t1 - t0) * 1e3, self._phase(), view_ms,
+                                   (c1 - c0) * 1e3))
         self.frames += 1
 
     def _guarded(self, step: Callable[[], None]) -> None:
@@ -182,6 +244,10 @@ class App:
     # -- the frame -----------------------------------------------------------------------
     def _before_ui(self) -> None:
         st = self.state
+        if self.options.fullscreen:  # the screen's size is known once the window is up
+            factor = round(imgui.get_io().display_size.y / 1000.0, 3)
+            if factor > 0 and factor != self.screen_factor:
+                self._apply_style(factor)
         now = time.perf_counter()
         dt = min(0.1, now - (self.prev_update_t if self.prev_update_t is not None else now))
         self.prev_update_t = now
@@ -191,6 +257,10 @@ class App:
                 st.handle(ev)
             st.screen.replay_progress = (None if self.replay.finished
                                          else (self.replay.position, len(self.replay.events)))
+        feed = self.pointer_feed
+        if (feed is not None and not feed.started and st.screen.canvas is not None
+                and self._library_ready()):
+            feed.start(st.screen.canvas)
         self._input()  # before drawing, so a stroke shows in the frame it was drawn
         runner = hello_imgui.get_runner_params()
         # Render continuously while anything moves; idle (low fps) otherwise.
@@ -220,61 +290,93 @@ class App:
         if self.frames == _FAULT_FRAME:  # tests: prove a failing frame becomes a banner
             raise RuntimeError("injected fault (SKETCHMO_GUI_FAULT_FRAME)")
         st = self.state
+        layout = st.screen.layout
+        layout["texts"], layout["panels"] = [], {}
         status.banner(st)
         avail = imgui.get_content_region_avail()
-        footer_h = imgui.get_frame_height_with_spacing() * 2 + 14
+        footer_h = self.footer_h or imgui.get_frame_height_with_spacing() * 2 + 14
         main_h = max(200.0, avail.y - footer_h)
         left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
         spacing = imgui.get_style().item_spacing
-        # Left column: guide, canvas, buttons and messages, key-posture strip.
-        imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
-        canvas.guide(st)
         line = imgui.get_text_line_height()
-        strip_h = max(line * 12.5, main_h * 0.27)  # thumbnails and one row of buttons
+        # The kiosk's screen is rarely tall enough for the strip under a canvas as large
+        # as the desktop window's: there the strip goes under the results.
+        strip_right = self.options.fullscreen
+        strip_h = (max(line * 12.5, main_h * 0.27) if not strip_right
+                   else max(line * 10.0, main_h * 0.24))  # thumbnails and a row of buttons
+        # Left column: guide, canvas, buttons and messages (and the key-posture strip).
+        imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "left")
+        canvas.guide(st)
         controls_h = (imgui.get_frame_height() * 1.25 + spacing.y * 2
                       + imgui.get_text_line_height_with_spacing() * canvas.MESSAGE_ROWS)
         if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):
             controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
-        canvas_h = max(100.0, imgui.get_content_region_avail().y - strip_h - controls_h - spacing.y)
+        below = controls_h + spacing.y + (0.0 if strip_right else strip_h)
+        canvas_h = max(100.0, imgui.get_content_region_avail().y - below)
         frame = canvas.gui(st, (imgui.get_content_region_avail().x, canvas_h))
         st.screen.canvas, st.screen.canvas_active = frame.view, frame.active
         canvas.controls(st)
-        imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
-        strip.gui(st, strip_h - spacing.y)
+        if not strip_right:
+            imgui.set_cursor_pos_y(max(imgui.get_cursor_pos_y(), main_h - strip_h))
+            strip.gui(st, strip_h - spacing.y)
         imgui.end_child()
         imgui.same_line()
-        # Right column: candidate grid above, results and playback below.
+        # Right column: candidate grid above, results and playback below (and the strip).
         imgui.begin_child("##right", vec2(0, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         right_w = imgui.get_content_region_avail().x
-        cand_h = main_h * 0.5
+        rest_h = main_h - (strip_h + spacing.y if strip_right else 0.0)
+        cand_h = rest_h * 0.5
         imgui.begin_child("##candidates", vec2(right_w, cand_h), imgui.ChildFlags_.borders,
                           imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "candidates")
         candidates.gui(st, (right_w, cand_h))
         imgui.end_child()
-        res_h = imgui.get_content_region_avail().y
+        res_h = rest_h - cand_h - spacing.y
         imgui.begin_child("##result", vec2(right_w, res_h), 0, imgui.WindowFlags_.no_scrollbar)
+        report_panel(layout, "result")
         result.gui(st, (right_w, res_h))
         imgui.end_child()
+        if strip_right:
+            imgui.begin_child("##strip_panel", vec2(right_w, strip_h), 0,
+                              imgui.WindowFlags_.no_scrollbar)
+            report_panel(layout, "strip")
+            strip.gui(st, strip_h - spacing.y)
+            imgui.end_child()
         imgui.end_child()
         imgui.separator()
+        top = imgui.get_cursor_screen_pos().y
+        imgui.begin_group()
         library_panel.gui(st)
         status.gui(st)
+        imgui.end_group()
+        x0 = imgui.get_window_pos().x
+        layout["panels"]["footer"] = [round(x0, 1), round(top, 1),
+                                      round(x0 + imgui.get_window_size().x, 1),
+                                      round(imgui.get_item_rect_max().y, 1)]
+        # Next frame's room for it: what it took (plus the separator and spacing).
+        self.footer_h = imgui.get_item_rect_max().y - top + spacing.y * 2 + 6
 
     def _input(self) -> None:
-        """Pen and mouse through the tablet layer into the one event handler (the canvas
-        placement and press state are the previous frame's: the layout is stable)."""
+        """Pen and mouse through the tablet layer into the one event handler. Every mouse
+        sample queued since the last frame counts (a press on the canvas starts a
+        stroke), placed with the latest frame's canvas (the layout is stable)."""
         st = self.state
         scr = st.screen
         tab = self.tablet
-        mouse = None
+        queued = self.pointer.drain()
+        mouse, samples = None, []
         if scr.canvas is not None and self.replay is None:
-            io = imgui.get_io()
-            mx, my = scr.canvas.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
-            mouse = (mx, my, bool(scr.canvas_active))
+            if self.pointer_callbacks or self.pointer_feed is not None:
+                samples = canvas_samples(queued, scr.canvas)
+            else:  # no callbacks: the mouse as it is now, pressed = the canvas is active
+                io = imgui.get_io()
+                mx, my = scr.canvas.to_canvas(io.mouse_pos.x, io.mouse_pos.y)
+                mouse = (mx, my, bool(scr.canvas_active))
         events = []
         if tab is not None:
             try:
-                events = tab.poll(mouse)
+                events = tab.poll(mouse, samples)
             except Exception as exc:
                 self._report(exc, "tablet")
             scr.device_name = tab.device_name
@@ -331,8 +433,13 @@ class App:
     def _headless(self) -> None:
         """Screenshot when the replay is done (or the app is ready), then exit if asked."""
         o, st = self.options, self.state
-        ready = (self.replay.finished if self.replay is not None
-                 else st.library.job is not None and st.library.job.done and not st.busy)
+        ready = self.replay.finished if self.replay is not None else self._library_ready()
+        feed = self.pointer_feed
+        if feed is not None and not feed.finished:
+            self.fed_at = self.frames
+            ready = False
+        elif feed is not None and self.frames < self.fed_at + 3:
+            ready = False  # a few more frames: the last samples are drained and drawn
         if not ready:
             return
         self.ready_frames += 1
@@ -346,6 +453,10 @@ class App:
             hello_imgui.get_runner_params().app_shall_exit = True
 
     # -- helpers ---------------------------------------------------------------------------
+    def _library_ready(self) -> bool:
+        st = self.state
+        return st.library.job is not None and st.library.job.done and not st.busy
+
     def _phase(self) -> str:
         st = self.state
         if st.motions.playback is not None and st.motions.playback.playing:
@@ -381,13 +492,17 @@ class App:
         import numpy as np
 
         phases: dict[str, dict[str, float]] = {}
-        for phase in sorted({p for _, _, p in self.frame_log}):
-            iv = np.array([i for i, _, p in self.frame_log if p == phase])
-            wk = np.array([w for _, w, p in self.frame_log if p == phase])
+        for phase in sorted({row[2] for row in self.frame_log}):
+            rows = np.array([(i, w, v, c) for i, w, p, v, c in self.frame_log if p == phase])
+            iv, wk, vw, cpu = rows.T
             phases[phase] = {"frames": int(len(iv)), "interval_ms_median": float(np.median(iv)),
                              "interval_ms_p95": float(np.percentile(iv, 95)),
                              "work_ms_median": float(np.median(wk)),
-                             "work_ms_p95": float(np.percentile(wk, 95))}
+                             "work_ms_p95": float(np.percentile(wk, 95)),
+                             "viewport_ms_median": float(np.median(vw)),
+                             "viewport_ms_p95": float(np.percentile(vw, 95)),
+                             "work_cpu_ms_median": float(np.median(cpu)),
+                             "work_cpu_ms_p95": float(np.percentile(cpu, 95))}
         gfx = self.state.graphics
         search = self.state.posture_search
         out = {"phases": phases, "candidate_latency_ms": search.candidate_latencies_ms,
@@ -420,6 +535,7 @@ def run(cfg: dict[str, Any], options: Options) -> int:
     gl_options.anti_aliasing_samples = int(settings.window_msaa_samples)
     rp.renderer_backend_options.open_gl_options = gl_options
     rp.ini_disable = True  # no imgui.ini left in the working folder
+    rp.callbacks.post_init_add_platform_backend_callbacks = app.add_input_callbacks
     rp.callbacks.post_init = app.post_init
     rp.callbacks.show_gui = app.show_gui
     rp.callbacks.before_swap = app.before_swap

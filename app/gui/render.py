@@ -31,15 +31,23 @@ layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in vec3 i_a;
 layout(location = 3) in vec3 i_b;
 layout(location = 4) in vec3 i_color;
+layout(location = 5) in float a_ball;  // bone-and-ball mesh: 1 on the ball's vertices
 uniform mat4 u_vp;
 uniform float u_radius;
-uniform int u_sphere;
+uniform int u_sphere;  // 0: cylinders, 1: spheres, 2: cylinders with a ball at their end
+uniform float u_ball_radius;
+uniform vec3 u_ball_rgb;
 out vec3 v_nrm;
 out vec3 v_color;
 void main() {
     vec3 world;
     vec3 n;
-    if (u_sphere == 0) {
+    v_color = i_color;
+    if (u_sphere == 2 && a_ball > 0.5) {
+        world = i_b + a_pos * u_ball_radius;
+        n = a_nrm;
+        v_color = u_ball_rgb;
+    } else if (u_sphere != 1) {
         vec3 d = i_b - i_a;
         float len = length(d);
         vec3 z = len > 1e-6 ? d / len : vec3(0.0, 1.0, 0.0);
@@ -53,7 +61,6 @@ void main() {
         n = a_nrm;
     }
     v_nrm = n;
-    v_color = i_color;
     gl_Position = u_vp * vec4(world, 1.0);
 }
 """
@@ -147,6 +154,16 @@ def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]
     return pos, pos.copy()
 
 
+def _indexed(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Triangle-list vertices (n, k) as unique vertices (m, k) float32 and an index list
+    (n,) uint16: shared corners are shaded once (software GL shades every vertex it is
+    given, six times a quad's corner without indices)."""
+    unique, first, index = np.unique(np.round(vertices, 6), axis=0, return_index=True,
+                                     return_inverse=True)
+    return (np.ascontiguousarray(vertices[first], np.float32),
+            np.ascontiguousarray(index.reshape(-1), np.uint16))
+
+
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 1.0, 0.0])
             ) -> np.ndarray:
     """World-to-camera matrix (4, 4), camera looking from ``eye`` at ``target``."""
@@ -201,17 +218,22 @@ def _color_texture(width: int, height: int) -> tuple[int, int]:
 
 
 class RenderTarget:
-    """A multisampled framebuffer resolved into a plain RGBA texture of the same size."""
+    """A multisampled framebuffer resolved into a plain RGBA texture of the same size; with
+    ``samples=0`` the texture is drawn into directly (with a depth buffer), no resolve."""
 
     def __init__(self, width: int, height: int, samples: int = 4) -> None:
         self.width, self.height = max(1, int(width)), max(1, int(height))
         self.samples = int(samples)
         self.texture, self.resolve_fbo = _color_texture(self.width, self.height)
-        self.fbo = int(GL.glGenFramebuffers(1))
+        self.direct = self.samples == 0
+        # Direct: the texture's own framebuffer gets the depth buffer (on software GL the
+        # copy of a resolve costs as much as drawing the skeleton).
+        self.fbo = self.resolve_fbo if self.direct else int(GL.glGenFramebuffers(1))
         self.color_rb, self.depth_rb = (int(x) for x in GL.glGenRenderbuffers(2))
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.fbo)
-        for rb, fmt, att in ((self.color_rb, GL.GL_RGBA8, GL.GL_COLOR_ATTACHMENT0),
-                             (self.depth_rb, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)):
+        attachments = ((self.color_rb, GL.GL_RGBA8, GL.GL_COLOR_ATTACHMENT0),
+                       (self.depth_rb, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT))
+        for rb, fmt, att in attachments[1:] if self.direct else attachments:
             GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
             GL.glRenderbufferStorageMultisample(GL.GL_RENDERBUFFER, self.samples, fmt,
                                                 self.width, self.height)
@@ -241,17 +263,18 @@ class RenderTarget:
         """Resolve into the texture (or the framebuffer ``resolve_into``) and restore the
         previous framebuffer and viewport."""
         prev_fbo, vp = saved
-        GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
-        GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER,
-                             self.resolve_fbo if resolve_into is None else resolve_into)
-        GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
-                             GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
+        if not (self.direct and resolve_into is None):
+            GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.fbo)
+            GL.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER,
+                                 self.resolve_fbo if resolve_into is None else resolve_into)
+            GL.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height,
+                                 GL.GL_COLOR_BUFFER_BIT, GL.GL_NEAREST)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
         GL.glViewport(*vp)
         GL.glDisable(GL.GL_DEPTH_TEST)
 
     def delete(self) -> None:
-        GL.glDeleteFramebuffers(2, [self.fbo, self.resolve_fbo])
+        GL.glDeleteFramebuffers(1 if self.direct else 2, list({self.fbo, self.resolve_fbo}))
         GL.glDeleteRenderbuffers(2, [self.color_rb, self.depth_rb])
         GL.glDeleteTextures([self.texture])
 
@@ -263,28 +286,45 @@ class SkeletonRenderer:
         self.mesh_prog = _compile(_MESH_VS, _MESH_FS)
         self.line_prog = _compile(_LINE_VS, _LINE_FS)
         self._u = {name: GL.glGetUniformLocation(self.mesh_prog, name)
-                   for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill")}
+                   for name in ("u_vp", "u_radius", "u_sphere", "u_light", "u_fill",
+                                "u_ball_radius", "u_ball_rgb")}
         self._u_line_vp = GL.glGetUniformLocation(self.line_prog, "u_vp")
         self._meshes = {}
-        for name, (pos, nrm) in (("cylinder", _cylinder()), ("sphere", _sphere())):
+        # Few facets: joints are a few pixels across, and on software GL every triangle of
+        # every frame is set up on the GUI thread.
+        cylinder, sphere = _cylinder(8), _sphere(4, 6)
+        # A bone and the joint at its end in one mesh: a whole skeleton in one draw call.
+        flags = np.concatenate([np.zeros(len(cylinder[0])), np.ones(len(sphere[0]))])[:, None]
+        bone_ball = (np.concatenate([cylinder[0], sphere[0]]), np.concatenate([cylinder[1], sphere[1]]))
+        for name, (pos, nrm), ball in (("cylinder", cylinder, None), ("sphere", sphere, None),
+                                       ("bone_ball", bone_ball, flags)):
             vao = int(GL.glGenVertexArrays(1))
-            vbo, ibo = (int(x) for x in GL.glGenBuffers(2))
+            vbo, ibo, ebo = (int(x) for x in GL.glGenBuffers(3))
             GL.glBindVertexArray(vao)
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
-            data = np.ascontiguousarray(np.concatenate([pos, nrm], 1), np.float32)
+            columns = [pos, nrm] if ball is None else [pos, nrm, ball]
+            data, index = _indexed(np.concatenate(columns, 1))
+            stride = data.shape[1] * 4
             GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+            GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, ebo)  # kept by the VAO
+            GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, index.nbytes, index, GL.GL_STATIC_DRAW)
             for loc, off in ((0, 0), (1, 12)):
                 GL.glEnableVertexAttribArray(loc)
-                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 24, ctypes.c_void_p(off))
+                GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, stride, ctypes.c_void_p(off))
+            if ball is not None:
+                GL.glEnableVertexAttribArray(5)
+                GL.glVertexAttribPointer(5, 1, GL.GL_FLOAT, False, stride, ctypes.c_void_p(24))
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
             for loc, off in ((2, 0), (3, 12), (4, 24)):  # per instance: a, b, colour
                 GL.glEnableVertexAttribArray(loc)
                 GL.glVertexAttribPointer(loc, 3, GL.GL_FLOAT, False, 36, ctypes.c_void_p(off))
                 GL.glVertexAttribDivisor(loc, 1)
             GL.glBindVertexArray(0)
-            self._meshes[name] = (vao, ibo, len(pos))
+            GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, 0)
+            self._meshes[name] = (vao, ibo, len(index))
         self.line_vao = int(GL.glGenVertexArrays(1))
         self.line_vbo = int(GL.glGenBuffers(1))
+        self._lines_uploaded: np.ndarray | None = None  # what line_vbo holds
         GL.glBindVertexArray(self.line_vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
         GL.glEnableVertexAttribArray(0)
@@ -303,23 +343,27 @@ class SkeletonRenderer:
         GL.glUniform3f(self._u["u_fill"], *(-key * np.array([1.0, 0.2, 1.0])))
 
     def _instances(self, mesh: str, rows: np.ndarray, radius: float, sphere: bool) -> None:
-        vao, ibo, n_verts = self._meshes[mesh]
+        vao, ibo, n_indices = self._meshes[mesh]
         rows = np.ascontiguousarray(rows, np.float32)
         GL.glUniform1f(self._u["u_radius"], float(radius))
-        GL.glUniform1i(self._u["u_sphere"], 1 if sphere else 0)
+        GL.glUniform1i(self._u["u_sphere"], 2 if mesh == "bone_ball" else 1 if sphere else 0)
         GL.glBindVertexArray(vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, ibo)
         GL.glBufferData(GL.GL_ARRAY_BUFFER, rows.nbytes, rows, GL.GL_STREAM_DRAW)
-        GL.glDrawArraysInstanced(GL.GL_TRIANGLES, 0, n_verts, len(rows))
+        GL.glDrawElementsInstanced(GL.GL_TRIANGLES, n_indices, GL.GL_UNSIGNED_SHORT, None,
+                                   len(rows))
         GL.glBindVertexArray(0)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
 
     def draw_skeleton(self, vp: np.ndarray, eye_dir: np.ndarray, segments: np.ndarray,
                       colors: np.ndarray, radius: float, joints: np.ndarray | None = None,
                       joint_radius: float | None = None,
-                      joint_rgb: tuple[float, float, float] = (0.84, 0.84, 0.82)) -> None:
+                      joint_rgb: tuple[float, float, float] = (0.84, 0.84, 0.82),
+                      joints_at_ends: bool = False) -> None:
         """Draw bones (B, 2, 3) as lit cylinders (colours (B, 3)) and optional joints (N, 3)
-        as spheres of ``joint_rgb``, one instanced draw call each."""
+        as spheres of ``joint_rgb``, one instanced draw call each; ``joints_at_ends``: a
+        joint at every bone's end instead (``joints`` ignored), bones and joints in one
+        call."""
         segments = np.asarray(segments, np.float32).reshape(-1, 2, 3)
         finite = np.isfinite(segments).all(axis=(1, 2))
         if not finite.any():
@@ -327,6 +371,12 @@ class SkeletonRenderer:
         self._mesh_uniforms(vp, eye_dir)
         rows = np.concatenate([segments[finite, 0], segments[finite, 1],
                                np.asarray(colors, np.float32)[finite]], 1)
+        if joints_at_ends:
+            GL.glUniform1f(self._u["u_ball_radius"], float(joint_radius or radius * 1.4))
+            GL.glUniform3f(self._u["u_ball_rgb"], *joint_rgb)
+            self._instances("bone_ball", rows, radius, sphere=False)
+            GL.glUseProgram(0)
+            return
         self._instances("cylinder", rows, radius, sphere=False)
         if joints is not None:
             joints = np.asarray(joints, np.float32).reshape(-1, 3)
@@ -337,15 +387,18 @@ class SkeletonRenderer:
         GL.glUseProgram(0)
 
     def draw_lines(self, vp: np.ndarray, vertices: np.ndarray) -> None:
-        """Draw GL_LINES from (N, 7) rows of x, y, z, r, g, b, a (blended)."""
-        vertices = np.ascontiguousarray(vertices, np.float32)
+        """Draw GL_LINES from (N, 7) rows of x, y, z, r, g, b, a (blended). The same array
+        as last time (the ground grid, frame after frame) is not uploaded again."""
         GL.glUseProgram(self.line_prog)
         GL.glUniformMatrix4fv(self._u_line_vp, 1, GL.GL_TRUE, vp.astype(np.float32))
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
         GL.glBindVertexArray(self.line_vao)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.line_vbo)
-        GL.glBufferData(GL.GL_ARRAY_BUFFER, vertices.nbytes, vertices, GL.GL_STREAM_DRAW)
+        if vertices is not self._lines_uploaded:
+            self._lines_uploaded = vertices
+            data = np.ascontiguousarray(vertices, np.float32)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
         GL.glDrawArrays(GL.GL_LINES, 0, len(vertices))
         GL.glBindVertexArray(0)
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, 0)
@@ -435,6 +488,14 @@ class ThumbnailCache:
 
     def has(self, key: Hashable) -> bool:
         return key in self._targets
+
+    def get(self, key: Hashable) -> int | None:
+        """The texture of ``key`` if it was rendered (and now the most recently used)."""
+        found = self._targets.get(key)
+        if found is None:
+            return None
+        self._targets.move_to_end(key)
+        return found[0]
 
     def _render(self, target: RenderTarget, segments: np.ndarray, colors: np.ndarray,
                 joints: np.ndarray, d: np.ndarray, into_fbo: int) -> None:

@@ -5,6 +5,7 @@ sketched key postures marked where they matched, speed, and BVH export."""
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,7 +18,7 @@ from sketchmo.app.gui.playback import Playback
 from sketchmo.app.gui.render import (RenderTarget, SkeletonRenderer, ground_grid, look_at,
                                      perspective)
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, u32, vec2, vec4
+from sketchmo.app.gui.style import button_height, px, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import SequenceResult
@@ -30,12 +31,20 @@ class Viewport3D:
         self.renderer = renderer
         self.samples = samples
         self.target: RenderTarget | None = None
+        #: The target drawn into before ``target``: frames alternate between the two, so
+        #: a frame never clears the texture the last one is still showing (the driver
+        #: would wait for the last frame to be drawn first).
+        self.spare: RenderTarget | None = None
         self.yaw = math.radians(35.0)
         self.pitch = math.radians(14.0)
         self.distance = 3.4
         self.renders = 0
+        #: Seconds spent drawing so far (the benchmark's "of which 3D view").
+        self.render_s = 0.0
         #: What the target shows: the playback, its frame, the size and the camera.
         self._drawn: tuple | None = None
+        #: The ground grid's vertices and the (snapped centre, height) they are for.
+        self._grid: tuple[tuple, np.ndarray] | None = None
 
     def render(self, playback: Playback, width: int, height: int) -> int:
         """Draw the current frame; returns the texture."""
@@ -44,6 +53,8 @@ class Viewport3D:
         key = (playback, frame, width, height, self.yaw, self.pitch, self.distance)
         if key == self._drawn and self.target is not None:
             return self.target.texture  # same picture as last frame: no GL work
+        t0 = time.perf_counter()
+        self.target, self.spare = self.spare, self.target
         if self.target is None or (self.target.width, self.target.height) != (width, height):
             if self.target is not None:
                 self.target.delete()
@@ -57,17 +68,28 @@ class Viewport3D:
                             math.cos(self.yaw) * math.cos(self.pitch)])
         eye = target + eye_dir * self.distance
         vp = perspective(40.0, width / height, 0.05, 100.0) @ look_at(eye, target)
-        grid = ground_grid((float(root[0]), float(root[2])))
-        grid[:, 1] = ground
+        grid = self._ground(float(root[0]), float(root[2]), float(ground))
         saved = self.target.begin(palette.VIEWPORT_BG)
         try:
             self.renderer.draw_lines(vp, grid)
+            # Every joint drawn is a bone's end: bones and joints in one draw call.
             self.renderer.draw_skeleton(vp, eye_dir, segs, playback.colors, radius=0.026,
-                                        joints=segs[:, 1], joint_radius=0.032)
+                                        joint_radius=0.032, joints_at_ends=True)
         finally:
             self.target.end(saved)
         self.renders += 1
+        self.render_s += time.perf_counter() - t0
         return self.target.texture
+
+    def _ground(self, x: float, z: float, height: float, step: float = 0.5) -> np.ndarray:
+        """The grid around (x, z) at ``height``: it moves in steps, so it is made anew only
+        when the root crosses one (not every frame)."""
+        key = (round(x / step), round(z / step), height)
+        if self._grid is None or self._grid[0] != key:
+            grid = ground_grid((x, z), step=step)
+            grid[:, 1] = height
+            self._grid = (key, grid)
+        return self._grid[1]
 
     def drag(self, dx: float, dy: float) -> None:
         self.yaw -= dx * 0.01
@@ -75,6 +97,10 @@ class Viewport3D:
 
     def zoom(self, wheel: float) -> None:
         self.distance = min(max(self.distance * (0.9 ** wheel), 1.0), 20.0)
+
+
+#: Above the motions found once the drawing has changed since they were searched for.
+OUT_OF_DATE = "drawing changed: F to search again"
 
 
 def _result_label(r: SequenceResult, n: int) -> str:
@@ -87,9 +113,14 @@ def _result_label(r: SequenceResult, n: int) -> str:
 
 def gui(state: AppState, size: tuple[float, float]) -> None:
     mo = state.motions
-    list_w = min(360.0, size[0] * 0.36)
+    list_w = min(px(360.0), size[0] * 0.36)
     imgui.begin_child("##results", vec2(list_w, size[1]), imgui.ChildFlags_.borders)
     imgui.text("Results")
+    stale = state.motions_out_of_date
+    state.screen.layout["results_note"] = OUT_OF_DATE if stale else None
+    if stale:
+        imgui.same_line()
+        imgui.text_colored(vec4(palette.WARN_TEXT), OUT_OF_DATE)
     if mo.search_job is not None and mo.search_job.running:
         imgui.text_colored(vec4(palette.TEXT_DIM), "searching the library ...")
     elif not mo.found:
@@ -98,6 +129,8 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                            "Draw one or more key postures, then press Find motion (F): the "
                            "motions that pass through them in order are listed here.")
         imgui.pop_text_wrap_pos()
+    if stale:  # still playable and exportable, but visibly not of this drawing
+        imgui.push_style_var(imgui.StyleVar_.alpha, imgui.get_style().alpha * 0.5)
     for i, r in enumerate(mo.found):
         imgui.push_id(i)
         sel = i == mo.selected
@@ -111,6 +144,8 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
                 imgui.text_colored(vec4(palette.WARN_TEXT), f"    ! {w}")
                 imgui.pop_text_wrap_pos()
         imgui.pop_id()
+    if stale:
+        imgui.pop_style_var()
     imgui.end_child()
     imgui.same_line()
     imgui.begin_group()
@@ -157,7 +192,7 @@ def _playback_controls(state: AppState) -> None:
     imgui.same_line()
     n = pb.n_frames if pb is not None else 1
     frame = int(pb.frame) if pb is not None else 0
-    speed_w = 150.0
+    speed_w = px(150.0)
     imgui.set_next_item_width(max(80.0, imgui.get_content_region_avail().x - speed_w
                                   - imgui.get_style().item_spacing.x))
     changed, frame = imgui.slider_int("##scrub", frame, 0, max(0, n - 1),
@@ -189,7 +224,7 @@ def _export_controls(state: AppState) -> None:
     imgui.align_text_to_frame_padding()
     imgui.text("Export BVH")
     imgui.same_line()
-    imgui.set_next_item_width(260)
+    imgui.set_next_item_width(px(260))
     changed, text = imgui.input_text("##export_name", mo.export_name)
     if changed:
         state.request(EditExportName(text))

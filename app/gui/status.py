@@ -7,36 +7,50 @@ from imgui_bundle import imgui
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import DismissMessage
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
 
 
 def gui(state: AppState) -> None:
+    """One line (two where the screen is narrow): input, timings, fps, the session log;
+    and the exported file's whole path on a line of its own."""
     scr = state.screen
-    dim = vec4(palette.TEXT_DIM)
-    imgui.text(f"Input: {scr.device_name}")
+    dim = palette.TEXT_DIM
+    flow = TextFlow(scr.layout["texts"], "footer", gap=30)
+    flow.add(f"Input: {scr.device_name}")
     if scr.device_message and scr.device_message != f"tablet: {scr.device_name}":
-        imgui.same_line()
-        imgui.text_colored(dim, f"({scr.device_message[:70]})")
-    t = state.timings
-    imgui.same_line(0, 30)
-    if t:
-        parts = [f"{k} {t[k]:.0f} ms" for k in ("label", "search", "sequence") if k in t]
-        imgui.text("Last search: " + ", ".join(parts))
-    else:
-        imgui.text_colored(dim, "Last search: -")
-    latencies = state.posture_search.candidate_latencies_ms
-    if latencies:
-        imgui.same_line(0, 30)
-        imgui.text(f"candidates shown {latencies[-1]:.0f} ms after the "
-                   f"figure's last stroke")
-    imgui.same_line(0, 30)
-    imgui.text_colored(dim, f"{imgui.get_io().framerate:.0f} fps")
+        flow.add(f"({scr.device_message})", dim)
+    shown = search_texts(state)
+    for text in shown:
+        flow.add(text)
+    if not shown:
+        flow.add("Last search: -", dim)
+    scr.layout["status_search"] = shown
+    flow.add(f"{imgui.get_io().framerate:.0f} fps", dim)
     if state.recording.path is not None:
-        imgui.same_line(0, 30)
-        imgui.text_colored(dim, f"recording {state.recording.path.name}")
+        flow.add(f"recording {state.recording.path.name}", dim)
     if scr.replay_progress is not None:
-        imgui.same_line(0, 30)
-        imgui.text_colored(vec4(palette.ACCENT), "replaying %d/%d" % scr.replay_progress)
+        flow.add("replaying %d/%d" % scr.replay_progress, palette.ACCENT)
+    saved = state.motions.last_export
+    scr.layout["status_export"] = f"saved {saved}" if saved else None
+    if saved:  # the whole path, on its own line: where the file is matters
+        TextFlow(scr.layout["texts"], "footer").add(f"saved {saved}", palette.OK_TEXT)
+
+
+def search_texts(state: AppState) -> list[str]:
+    """The status bar's timings, only of what is on screen now: the reading and search
+    of the grid's posture as drawn, the sequence search of motions still listed for this
+    drawing, and how soon the figure's candidates were shown."""
+    results = state.current_results(state.session.grid_posture())
+    parts = []
+    if results is not None and results.label_ms is not None:
+        parts += [f"label {results.label_ms:.0f} ms", f"search {results.search_ms:.0f} ms"]
+    motions = state.motions
+    if "sequence" in motions.timings and motions.found and not state.motions_out_of_date:
+        parts.append(f"sequence {motions.timings['sequence']:.0f} ms")
+    out = ["Last search: " + ", ".join(parts)] if parts else []
+    if results is not None and results.shown_ms is not None:
+        out.append(f"candidates shown {results.shown_ms:.0f} ms after the figure's last stroke")
+    return out
 
 
 def banner(state: AppState) -> None:
