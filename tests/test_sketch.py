@@ -523,7 +523,8 @@ def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, len
     """One run's cost as an arm or a leg of one trunk, from its definition: its root's
     squared distance from where it belongs (an arm: the trunk; a leg: the pelvis) in
     attach_sd trunk lengths, plus the priors of where it meets the trunk (arms), which way
-    it points against the trunk's pelvis -> head direction, and its length."""
+    it points against the trunk's pelvis -> head direction, and its length (that one capped
+    at length_prior_cap)."""
     from sketchmo.core.sketch.curves import nearest_on_polyline
 
     cap, sd = settings.prior_cost_cap, settings.attach_sd
@@ -536,11 +537,12 @@ def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, len
     if as_arm:
         d, s = nearest_on_polyline(root, trunk)
         return ((d / L / sd) ** 2 + _prior_by_hand("neck_frac", s / L, cap)
-                + _prior_by_hand("cos_arm", cos_up, cap) + _prior_by_hand("log_arm", log_len, cap)
+                + _prior_by_hand("cos_arm", cos_up, cap)
+                + _prior_by_hand("log_arm", log_len, min(cap, settings.length_prior_cap))
                 + reverse)
     d = float(np.linalg.norm(root - trunk[-1]))
     return ((d / L / sd) ** 2 + _prior_by_hand("cos_leg", -cos_up, cap)
-            + _prior_by_hand("log_leg", log_len, cap) + reverse)
+            + _prior_by_hand("log_leg", log_len, min(cap, settings.length_prior_cap)) + reverse)
 
 
 def test_limb_costs_are_their_definition():

@@ -94,12 +94,16 @@ class Blob:
         0 for a dot.
     mask : int
         The pieces of a loop (it may also be read as a limb), as a bit mask.
+    spread : float
+        How far its points' distance to its centre varies (std / mean; 0 for a dot and a
+        true circle).
     """
 
     stroke: int
     centre: np.ndarray
     radius: float
     mask: int = 0
+    spread: float = 0.0
 
 
 def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
@@ -125,7 +129,8 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
-                blobs.append(Blob(st.index, centre, float(r.mean())))
+                blobs.append(Blob(st.index, centre, float(r.mean()),
+                                  spread=float(r.std() / r.mean())))
     return blobs, lines
 
 

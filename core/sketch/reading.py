@@ -317,21 +317,45 @@ def _bits(masks: Sequence[int], n: int) -> np.ndarray:
                          bitorder="little")[:, :n].astype(np.float64)
 
 
+def _head_loop_mask(trunks: Sequence[Trunk], spread: float) -> int:
+    """The pieces of every round loop (varying less than ``spread``) that some trunk
+    has as its head, as a bit mask."""
+    mask = 0
+    for t in trunks:
+        if t.blob is not None and t.blob.mask and t.blob.spread < spread:
+            mask |= t.blob.mask
+    return mask
+
+
+def _head_loops_kept(trunks: list[Trunk], blobs: Sequence[Blob], spread: float) -> list[Trunk]:
+    """The trunks, less those drawn with a round head loop's pieces (a circle is no
+    trunk) while a trunk has that loop as its head."""
+    heads = _head_loop_mask(trunks, spread)
+    kept = [t for t in trunks if not t.mask & heads & ~(t.blob.mask if t.blob is not None else 0)]
+    return kept or trunks
+
+
 def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | None:
     """Every trunk long enough (``min_trunk_fraction`` of the longest run) scored at once,
     without the overlap cost; None if there is none."""
     missing = settings.missing_part_cost
     trunks = trunks_of(drawing.runs, drawing.blobs, drawing.pieces, drawing.tol, settings)
-    trunk_len, coarse = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
+    trunk_len = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)[0]
     long_enough = trunk_len >= settings.min_trunk_fraction * float(drawing.lengths.max())
     if not long_enough.any():
         return None
     trunks = [t for t, ok in zip(trunks, long_enough) if ok]
-    coarse = coarse[long_enough]
+    trunks = _head_loops_kept(trunks, drawing.blobs, settings.head_loop_spread)
+    coarse = lengths_and_resampled([t.measured for t in trunks], _TRUNK_POINTS)[1]
     arm, leg = limb_costs(coarse, drawing.ends, drawing.lengths, settings)
     n_pieces = len(drawing.pieces)
     trunk_pieces = _bits([t.mask for t in trunks], n_pieces)                     # (T, P)
     valid = trunk_pieces @ _bits([r.mask for r in drawing.runs], n_pieces).T == 0   # (T, R)
+    heads = _head_loop_mask(trunks, settings.head_loop_spread)
+    if heads:
+        # A head loop is never a limb (the reading with it as the head exists).
+        valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
+                                                   n_pieces).T == 0)
     arm_eff = np.where(valid, arm.min(axis=2) - drawing.run_ignore, np.inf)
     leg_eff = np.where(valid, leg.min(axis=2) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]

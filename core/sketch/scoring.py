@@ -71,6 +71,9 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap, sd = settings.prior_cost_cap, settings.attach_sd
+    # People draw limbs longer and shorter than bodies are: a limb's length tells less
+    # than where it joins the trunk.
+    length_cap = min(cap, settings.length_prior_cap)
     d_trunk, s_trunk = nearest_on_polylines(ends.reshape(-1, 2), trunks)
     d_trunk, neck_frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
@@ -80,9 +83,9 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, settings.reverse_limb_cost])
     arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, cap)
-           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, cap) + reverse)
+           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, length_cap) + reverse)
     leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
-           + prior_cost("log_leg", log_len, cap) + reverse)
+           + prior_cost("log_leg", log_len, length_cap) + reverse)
     return arm, leg
 
 

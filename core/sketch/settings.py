@@ -50,6 +50,8 @@ class SketchSettings:
     loop_closure: float = field(metadata=_FRACTION)
     attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
+    length_prior_cap: float = field(metadata=_COST)
+    head_loop_spread: float = field(metadata=_FRACTION)
     reverse_limb_cost: float = field(metadata=_COST)
     missing_part_cost: float = field(metadata=_COST)
     ignore_piece_cost: float = field(metadata=_COST)

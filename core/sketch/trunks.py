@@ -18,7 +18,7 @@ from sketchmo.core.sketch.curves import norms, polyline_length
 from sketchmo.core.sketch.pieces import Blob, Piece, Run
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["Trunk", "trunks_of"]
+__all__ = ["Trunk", "standard_head", "trunks_of"]
 
 #: Two strokes join into one trunk only if they turn by less than this at the joint
 #: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
@@ -43,6 +43,11 @@ class Trunk:
         The head loop or dot at its top.
     split : int
         A trunk of two strokes: how many of ``pts`` the head-side one drew (0: one stroke).
+    body : array, shape (k, 2), or None
+        What the priors measure limbs against (None: ``pts``). With a head blob: the
+        drawn trunk below it with a head of the measured proportion on top, whatever the
+        blob's size (a cartoon head half the figure's height must not make every limb
+        look short, nor move the neck down the trunk).
     """
 
     pts: np.ndarray
@@ -51,6 +56,12 @@ class Trunk:
     cost: float
     blob: Blob | None = None
     split: int = 0
+    body: np.ndarray | None = None
+
+    @property
+    def measured(self) -> np.ndarray:
+        """The polyline limbs are scored against, shape (k, 2)."""
+        return self.pts if self.body is None else self.body
 
 
 def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
@@ -118,10 +129,33 @@ def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost:
     return out
 
 
-def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float
-                ) -> list[Trunk]:
+def standard_head(top: np.ndarray, trunk: np.ndarray, neck_fraction: float) -> np.ndarray:
+    """The trunk below a drawn head with a head of the measured proportion on top: the
+    neck ``neck_fraction`` of the way down from the head, toward ``top`` (the drawn head's
+    top).
+
+    Parameters
+    ----------
+    top : array, shape (2,)
+    trunk : array, shape (n, 2)
+        Neck -> pelvis.
+    neck_fraction : float
+
+    Returns
+    -------
+    array, shape (n + 1, 2)
+    """
+    up = top - trunk[0]
+    up = up / max(float(np.hypot(*up)), 1e-9)
+    head = polyline_length(trunk) * neck_fraction / max(1.0 - neck_fraction, 1e-6)
+    return np.concatenate([(trunk[0] + head * up)[None], trunk])
+
+
+def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
+                neck_fraction: float) -> list[Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close (costing
-    its distance from the top, in ``sd`` trunk lengths, squared)."""
+    its distance from the top, in ``sd`` trunk lengths, squared); such a trunk is scored
+    with a head of the measured proportion (:func:`standard_head`)."""
     out = list(base)
     if not blobs or not base:
         return out
@@ -140,7 +174,8 @@ def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float
             L = max(polyline_length(t.pts), 1e-6)
             out.append(Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
                              t.strokes, t.cost + (gap / L / sd) ** 2, bl,
-                             t.split + 1 if t.split else 0))
+                             t.split + 1 if t.split else 0,
+                             standard_head(top, t.pts, neck_fraction)))
     return out
 
 
@@ -162,4 +197,4 @@ def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece
     """
     base = [Trunk(pts, r.mask, r.strokes, 0.0) for r in runs for pts in (r.pts, r.pts[::-1])]
     base += _joined(runs, pieces, tol, settings.join_cost)
-    return _with_blobs(base, blobs, tol, settings.attach_sd)
+    return _with_blobs(base, blobs, tol, settings.attach_sd, settings.neck_fraction)
