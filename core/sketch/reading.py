@@ -37,7 +37,7 @@ from sketchmo.core.sketch.curves import lengths_and_resampled, resample_count
 from sketchmo.core.sketch.pieces import Blob, Piece, Run, find_blobs, runs_of, split_pieces
 from sketchmo.core.sketch.scoring import fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
-from sketchmo.core.sketch.trunks import Trunk, trunks_of
+from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
 
 __all__ = ["Drawing", "Reading", "infer_reading", "read_figure", "rule_reading"]
 
@@ -200,40 +200,82 @@ class Drawing:
 
 # -- the rule's reading ----------------------------------------------------------------
 
-def _rule_runs(drawing: Drawing, n_strokes: int) -> list[int | None]:
+def _rule_runs(drawing: Drawing, n_strokes: int, first: int) -> list[int | None]:
     """Per part of :data:`~sketchmo.core.model.body.STROKES`, the run of the whole stroke
-    the rule says drew it (None: that stroke was not drawn, or is a dot)."""
+    the rule says drew it, the rule's strokes starting at stroke ``first`` (None: that
+    stroke was not drawn, or is a dot)."""
     whole = {}
     for i, r in enumerate(drawing.runs):
         st = drawing.strokes[r.strokes[0]]
         if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
             whole[r.strokes[0]] = i
-    used = [whole.get(i) for i in range(min(n_strokes, len(STROKES)))]
+    used = [whole.get(i) for i in range(first, min(n_strokes, first + len(STROKES)))]
     return used + [None] * (len(STROKES) - len(used))
 
 
-def _rule_limb_costs(drawing: Drawing, trunk_run: int, limb_runs: list[int | None],
-                     settings: SketchSettings) -> list[dict[int, list[float]]]:
-    """Per way of reading the trunk (0: as drawn, 1: reversed), each drawn limb run's
-    cost rooted at its first / last point, as the part its slot is (an arm or a leg)."""
-    drawn = [r for r in limb_runs if r is not None]
-    if not drawn:
-        return [{}, {}]
+def _head_top(head: Blob, end: np.ndarray, tol: float) -> np.ndarray | None:
+    """The top of head ``head`` sitting on a trunk end (its far side from the end), or
+    None if it does not sit there (within ``2 tol``)."""
+    off = head.centre - end
+    dist = float(np.hypot(*off))
+    if abs(dist - head.radius) >= 2 * tol or dist < 1e-6:
+        return None
+    return head.centre + off / dist * head.radius
+
+
+def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: SketchSettings
+                 ) -> list[tuple[int, np.ndarray, np.ndarray, float]]:
+    """The ways of reading the rule's trunk: (way, polyline head -> pelvis, what limbs are
+    measured against, cost), way 0 as drawn, 1 reversed; with a head, only the ways whose
+    top it sits on (the head's top first)."""
     pts = drawing.runs[trunk_run].pts
-    trunks = np.stack([resample_count(pts, _TRUNK_POINTS), resample_count(pts[::-1], _TRUNK_POINTS)])
+    out = []
+    for way, line in ((0, pts), (1, pts[::-1])):
+        if head is None:
+            out.append((way, line, line, 0.0))
+            continue
+        top = _head_top(head, line[0], drawing.tol)
+        if top is not None:
+            gap = abs(float(np.hypot(*(head.centre - line[0]))) - head.radius)
+            L = max(drawing.lengths[trunk_run], 1e-6)
+            out.append((way, np.concatenate([top[None], line]),
+                        standard_head(top, line, settings.neck_fraction),
+                        (gap / L / settings.attach_sd) ** 2))
+    return out
+
+
+def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs: list[int | None],
+                     settings: SketchSettings) -> list[dict[int, tuple[list[float], float]]]:
+    """Per way of reading the trunk (polylines ``measured``), each drawn limb run's cost
+    rooted at its first / last point as the part its slot is (an arm or a leg), and how
+    much cheaper it would be as the other kind of limb."""
+    drawn = [r for r in limb_runs if r is not None]
+    if not drawn or not measured:
+        return [{} for _ in measured]
+    trunks = np.stack([resample_count(m, _TRUNK_POINTS) for m in measured])
     arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings)
     as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
-    costs = np.where(as_arm[None, :, None], arm, leg)                          # (2, R, 2)
-    return [dict(zip(drawn, costs[way].tolist())) for way in (0, 1)]
+    costs = np.where(as_arm[None, :, None], arm, leg)                          # (W, R, 2)
+    other = np.where(as_arm[None, :, None], leg, arm).min(axis=2)              # (W, R)
+    gain = costs.min(axis=2) - other
+    return [{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(drawn)}
+            for way in range(len(measured))]
 
 
-def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings) -> Reading:
+def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
+                 head: Blob | None = None) -> Reading:
     """The rule's reading: stroke i is part :data:`~sketchmo.core.model.body.STROKES` [i];
     scored like any other (without the overlap cost: the person said which stroke is
     which, and an arm may hang along the trunk).
 
+    With ``head`` (a head loop or dot drawn before or after the rule's five strokes), the
+    rule's strokes start after it if it was drawn first, and the trunk is read with the
+    head at its top; the reading is then of kind "inferred" (the drawing did not follow
+    the rule, so left and right are not taken from it).
+
     A stroke drawn as a part costs no more than the part missing; the reading is then
-    ``capped`` (and never ``sure``).
+    ``capped`` (and never ``sure``), as it is when a limb is a far better figure as the
+    other kind of limb (``rule_misfit_cost``: "arms" hanging from the pelvis are legs).
 
     Parameters
     ----------
@@ -242,40 +284,51 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings) -> 
     n_strokes : int
         How many strokes the posture has (usable or not).
     settings : SketchSettings
+    head : Blob, optional
     """
     missing = settings.missing_part_cost
-    used = _rule_runs(drawing, n_strokes)
+    first = 1 if head is not None and head.stroke == 0 else 0
+    used = _rule_runs(drawing, n_strokes, first)
     trunk_run, limb_runs = used[0], used[1:]
+    head_stroke = -1 if head is None else head.stroke
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)
-                  if p.stroke >= len(STROKES))
-    ignored += drawing.blob_ignore * sum(b.stroke >= len(STROKES) and not b.mask
+                  if not first <= p.stroke < first + len(STROKES) and p.stroke != head_stroke)
+    ignored += drawing.blob_ignore * sum(not first <= b.stroke < first + len(STROKES)
+                                         and not b.mask and b.stroke != head_stroke
                                          for b in drawing.blobs)
-    of_run = [] if trunk_run is None else _rule_limb_costs(drawing, trunk_run, limb_runs, settings)
+    ways = [] if trunk_run is None else _rule_trunks(drawing, trunk_run, head, settings)
+    of_run = _rule_limb_costs(drawing, [w[2] for w in ways], limb_runs, settings)
     best = None
-    for way in ((None,) if trunk_run is None else (0, 1)):
-        c = ignored + (missing * 3 if way is None else 0.0)
+    for w in (range(len(ways)) if ways else (None,)):
+        c = ignored + (missing * 3 if w is None else ways[w][3])
         roots, capped = [], False
         for r in limb_runs:
-            if r is None or way is None:
+            if r is None or w is None:
                 c += missing if r is None else 0.0
                 roots.append(0)
                 continue
-            fwd, rev = of_run[way][r]
+            (fwd, rev), gain = of_run[w][r]
             roots.append(0 if fwd <= rev else 1)
             low = fwd if fwd <= rev else rev
             c += min(low, missing)
-            capped = capped or low > missing
+            capped = capped or low > missing or gain > settings.rule_misfit_cost
         if best is None or c < best[0]:
-            best = (c, way, roots, capped)
-    c, way, roots, capped = best
+            best = (c, w, roots, capped)
+    c, w, roots, capped = best
+    if head is not None and w is None:
+        return Reading("rule", np.inf)
     # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
-    n_missing = sum(r is None for r in used) + (way is None) * 2
-    rd = Reading("rule", c, capped=capped,
+    n_missing = sum(r is None for r in used) + (w is None) * 2
+    # A head loop is no part of the paper's rule: the stroke order names the parts, but
+    # the drawing did not follow the rule, so its sides are not taken from the order.
+    rd = Reading("rule" if head is None else "inferred", c, capped=capped,
                  sure=c - missing * n_missing <= settings.rule_sure_cost and not capped)
-    if way is not None:
+    if w is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
-        rd.torso, rd.torso_strokes = drawing.runs[trunk_run].pts, (0,)
+        rd.torso = drawing.runs[trunk_run].pts if head is None else ways[w][1]
+        rd.torso_strokes = (first,)
+        rd.head_stroke = None if head is None else head.stroke
     for role, r, root in zip(LimbRole, limb_runs, roots):
         if r is not None:
             run = drawing.runs[r]
@@ -492,6 +545,16 @@ def _assemble(cost: float, trunk: Trunk, arms: Sequence[int], arm_roots: Sequenc
     return rd
 
 
+def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
+                size: float) -> list[Blob]:
+    """A head drawn before or after the rule's five strokes: the first stroke, or the last
+    one past the torso, when it is a dot or a round loop (``head_loop_spread``)."""
+    ends = [st for st in strokes if st.index in (0, n_strokes - 1)]
+    blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure)
+    return [bl for bl in blobs if bl.spread < settings.head_loop_spread
+            and (bl.stroke == 0 or n_strokes > len(STROKES))]
+
+
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
@@ -509,6 +572,10 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     """
     whole = Drawing.whole(strokes, settings, size)
     rule = rule_reading(whole, n_strokes, settings)
+    for head in _rule_heads(strokes, n_strokes, settings, size):
+        with_head = rule_reading(whole, n_strokes, settings, head)
+        if with_head.cost < rule.cost:
+            rule = with_head
     if rule.sure or not whole.runs:
         return rule
     # Scribbles are never a part: left out before reading (the messages say why).

@@ -63,6 +63,7 @@ class SketchSettings:
     rule_margin: float = field(metadata=_COST)
     rule_sure_cost: float = field(metadata=_COST)
     capped_rule_margin: float = field(metadata=_COST)
+    rule_misfit_cost: float = field(metadata=_COST)
 
 
 def sketch_settings(cfg: Mapping[str, Any]) -> tuple[SketchSettings, list[str]]:
