@@ -17,9 +17,11 @@ import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
-                                         norm, norms, points_at)
+                                         norm, norms, points_at, polyline_length, resample_count,
+                                         segment_d2)
 
-__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "cusps", "find_blobs", "runs_of", "split_pieces"]
+__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
+           "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
@@ -366,7 +368,28 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         _crossing_cuts(coarse, s, ks, ms, near, crossing)
     apexes = cusps(coarse, s, cusp_deg)
     return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k], apexes[k], min_piece)]
+            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol),
+                                     apexes[k], min_piece)]
+
+
+def comes_back(st: CleanStroke, tol: float) -> bool:
+    """Does a stroke end (or, in its middle half, pass) within ``tol`` of where it
+    started, reaching at least ``4 tol`` across: a loop, or a figure-eight of both legs
+    (not a small scribble)?"""
+    if len(st.pts) <= 2 or norm(np.ptp(st.pts, axis=0)) < 4 * tol:
+        return False
+    return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
+
+
+def _return_cut(st: CleanStroke, tol: float) -> list[float]:
+    """Where a stroke comes back to where it started, in its middle half (a figure-eight
+    of both legs passes the pelvis between them): that arc length, or none."""
+    s = arc_length(st.pts)
+    d = norms(st.pts - st.pts[0])
+    middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
+    if not (middle & (d < tol)).any():
+        return []
+    return [float(s[np.where(middle, d, np.inf).argmin()])]
 
 
 def runs_of(pieces: Sequence[Piece]) -> list[Run]:
@@ -386,4 +409,104 @@ def runs_of(pieces: Sequence[Piece]) -> list[Run]:
                 out.append(Run(tuple(sel), sum(1 << i for i in sel), pts,
                                sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
                                (stroke,)))
+    return out
+
+
+#: Points a limb drawn with a return (a leg loop, a tree pose's foot brought back) is cut
+#: to when its knee and foot are looked for.
+_RETURN_POINTS = 25
+#: The return turns back at the foot by at least this many degrees.
+_RETURN_TURN_DEG = 60.0
+
+
+def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
+    """The two corners (i < j) of the start -> q[i] -> q[j] -> end polyline that fits
+    evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
+    to its segment)."""
+    n = len(q)
+    a = np.broadcast_to(q[:, None, None], (n, n, n, 2))             # segment a -> b
+    d = np.broadcast_to((q[None, :] - q[:, None])[:, :, None], (n, n, n, 2))
+    p = np.broadcast_to(q[None, None], (n, n, n, 2))                 # each point
+    d2 = segment_d2(p[..., 0], p[..., 1], a[..., 0], a[..., 1], d[..., 0], d[..., 1])[0]
+    k = np.arange(n)
+    between = (k[None, None] >= k[:, None, None]) & (k[None, None] <= k[None, :, None])
+    seg = np.where(between, d2, 0.0).sum(axis=2)                     # (n, n): a..b on a-b
+    cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
+    ok = (k[:, None] >= 1) & (k[None, :] > k[:, None]) & (k[None, :] <= n - 2)
+    i, j = np.unravel_index(np.where(ok, cost, np.inf).argmin(), cost.shape)
+    return int(i), int(j)
+
+
+def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
+    """A limb drawn hip -> knee -> foot -> back (a leg loop, or a tree pose's foot brought
+    back to the other leg) without its return: the polyline up to where it turns back at
+    the foot (its second corner), or None if it does not turn back (the last stretch
+    shorter than ``min_return`` or turning less than :data:`_RETURN_TURN_DEG`).
+
+    Parameters
+    ----------
+    pts : array, shape (n, 2)
+        From the hip (or shoulder) end.
+    min_return : float
+
+    Returns
+    -------
+    array, shape (m, 2), or None
+    """
+    if len(pts) < 4:
+        return None
+    q = resample_count(pts, _RETURN_POINTS)
+    i, j = _two_corner_fit(q)
+    back, out = q[-1] - q[j], q[j] - q[i]
+    if norm(back) < min_return or norm(out) < 1e-9:
+        return None
+    turn = np.degrees(np.arccos(np.clip(back @ out / (norm(back) * norm(out)), -1.0, 1.0)))
+    if turn < _RETURN_TURN_DEG:
+        return None
+    s = arc_length(pts)
+    foot = s[-1] * j / (_RETURN_POINTS - 1)
+    keep = s < foot
+    return np.concatenate([pts[keep], points_at(pts, s, foot)[None]])
+
+
+def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
+                   tol: float, min_return: float) -> list[Run]:
+    """Runs drawn with a return, as limbs without it (:func:`without_return`): runs whose
+    both ends are on the figure (a loop's ends meet; a tree pose's foot comes back to the
+    other leg), read from either end.
+
+    Parameters
+    ----------
+    runs, pieces : the posture's
+    lines : its strokes that are not dots
+    tol : float
+        Touch distance, px.
+    min_return : float
+        The shortest return, px.
+
+    Returns
+    -------
+    list of Run
+        Each with the pieces (and mask) of the run it is cut from.
+    """
+    out: list[Run] = []
+    if not runs:
+        return out
+    strokes = {st.index: st.pts for st in lines}
+    for r in runs:
+        if r.length < 4 * tol:
+            continue
+        ends = r.pts[[0, -1]]
+        near = []
+        for k in (0, 1):
+            loop = norm(ends[0] - ends[1]) < tol
+            other = any(norms(pts - ends[k]).min() < tol
+                        for index, pts in strokes.items() if index != r.strokes[0])
+            near.append(loop or other)
+        if not all(near):
+            continue
+        for pts in (r.pts, r.pts[::-1]):
+            cut = without_return(pts, min_return)
+            if cut is not None:
+                out.append(Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes))
     return out

@@ -33,8 +33,10 @@ import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import lengths_and_resampled, resample_count
-from sketchmo.core.sketch.pieces import Blob, Piece, Run, find_blobs, runs_of, split_pieces
+from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, resample_count
+from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blobs, returning_runs,
+                                         runs_of,
+                                         split_pieces, without_return)
 from sketchmo.core.sketch.scoring import fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
@@ -166,6 +168,13 @@ class Drawing:
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in strokes if not st.is_dot]
         runs = [Run((i,), 1 << i, p.pts, p.length, (p.stroke, 0), (p.stroke,))
                 for i, p in enumerate(pieces)]
+        # A limb drawn as a loop (hip -> knee -> foot -> back to the hip) without its return.
+        tol = settings.touch_fraction * size
+        for i, r in enumerate(runs):
+            if r.length > 4 * tol and np.hypot(*(r.pts[0] - r.pts[-1])) < tol:
+                cut = without_return(r.pts, settings.min_piece_fraction * size)
+                if cut is not None:
+                    runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
 
     @classmethod
@@ -176,9 +185,11 @@ class Drawing:
         Parameters as :meth:`whole`."""
         tol = settings.touch_fraction * size
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
-        pieces = split_pieces(lines, tol, settings.min_piece_fraction * size, settings.cusp_deg)
-        return cls._of(strokes, blobs, pieces, runs_of(pieces), settings, size,
-                       overlap_samples=True)
+        min_piece = settings.min_piece_fraction * size
+        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
+        runs = runs_of(pieces)
+        runs += returning_runs(runs, pieces, lines, tol, min_piece)
+        return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
     def _of(cls, strokes: Sequence[CleanStroke], blobs: list[Blob], pieces: list[Piece],
@@ -207,7 +218,8 @@ def _rule_runs(drawing: Drawing, n_strokes: int, first: int) -> list[int | None]
     whole = {}
     for i, r in enumerate(drawing.runs):
         st = drawing.strokes[r.strokes[0]]
-        if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
+        drawn = sum(drawing.pieces[i].length for i in r.pieces)
+        if len(r.strokes) == 1 and abs(drawn - st.length) < 1e-6 * max(st.length, 1.0):
             whole[r.strokes[0]] = i
     used = [whole.get(i) for i in range(first, min(n_strokes, first + len(STROKES)))]
     return used + [None] * (len(STROKES) - len(used))
@@ -317,12 +329,17 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     c, w, roots, capped = best
     if head is not None and w is None:
         return Reading("rule", np.inf)
-    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
+    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count, unless
+    # a stroke comes back to where it started: both legs may be one figure-eight).
     n_missing = sum(r is None for r in used) + (w is None) * 2
+    hidden = n_missing > 0 and any(
+        comes_back(drawing.strokes[drawing.runs[r].strokes[0]], drawing.tol)
+        for r in used if r is not None)
     # A head loop is no part of the paper's rule: the stroke order names the parts, but
     # the drawing did not follow the rule, so its sides are not taken from the order.
     rd = Reading("rule" if head is None else "inferred", c, capped=capped,
-                 sure=c - missing * n_missing <= settings.rule_sure_cost and not capped)
+                 sure=(c - missing * n_missing <= settings.rule_sure_cost and not capped
+                       and not hidden))
     if w is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -578,8 +595,12 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
             rule = with_head
     if rule.sure or not whole.runs:
         return rule
-    # Scribbles are never a part: left out before reading (the messages say why).
-    inferred = infer_reading(Drawing.cut([st for st in strokes if not st.is_scribble],
+    # Scribbles are never a part: left out before reading (the messages say why); but a
+    # stroke that comes back to where it started (a head loop, legs as a figure-eight)
+    # is no scribble, however much it turns.
+    tol = settings.touch_fraction * size
+    inferred = infer_reading(Drawing.cut([st for st in strokes
+                                          if not st.is_scribble or comes_back(st, tol)],
                                          settings, size), settings)
     margin = settings.capped_rule_margin if rule.capped else settings.rule_margin
     if inferred is None or rule.cost <= inferred.cost + margin:
