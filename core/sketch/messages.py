@@ -2,7 +2,7 @@
 
 Messages name the real problem in the user's words: which part is missing ("no left leg
 found"), which stroke was left out and why ("stroke 7 looks like a ground line, not part
-of the figure"), which limb starts far from the trunk. They never ask to undo a stroke
+of the figure", "stroke 1 looks like a mat"), which limb starts far from the trunk. They never ask to undo a stroke
 that was read as part of the figure.
 """
 from __future__ import annotations
@@ -15,6 +15,7 @@ from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, PARTS, STROKE_
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms, polyline_length
 from sketchmo.core.sketch.figure import Figure
+from sketchmo.core.sketch.scenery import scenery_kind
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["attach_warnings", "ignored_reason", "missing_parts", "presence"]
@@ -58,6 +59,8 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
     pts = st.pts
     chord = float(np.linalg.norm(pts[-1] - pts[0]))
     d = pts[-1] - pts[0]
+    if len(figure_pts) and scenery_kind(st, figure_pts, tol) == "mat":
+        return f"{name} looks like a mat, not part of the figure"
     if len(figure_pts):
         lo_y = float(figure_pts[:, 1].max())
         height = float(np.ptp(figure_pts[:, 1])) or 1.0

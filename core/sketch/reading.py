@@ -37,6 +37,7 @@ from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, 
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blobs, returning_runs,
                                          runs_of,
                                          split_pieces, without_return)
+from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
@@ -211,17 +212,17 @@ class Drawing:
 
 # -- the rule's reading ----------------------------------------------------------------
 
-def _rule_runs(drawing: Drawing, n_strokes: int, first: int) -> list[int | None]:
+def _rule_runs(drawing: Drawing, slots: Sequence[int]) -> list[int | None]:
     """Per part of :data:`~sketchmo.core.model.body.STROKES`, the run of the whole stroke
-    the rule says drew it, the rule's strokes starting at stroke ``first`` (None: that
-    stroke was not drawn, or is a dot)."""
+    the rule says drew it: of stroke ``slots[k]`` for part k (None: that stroke was not
+    drawn, or is a dot)."""
     whole = {}
     for i, r in enumerate(drawing.runs):
         st = drawing.strokes[r.strokes[0]]
         drawn = sum(drawing.pieces[i].length for i in r.pieces)
         if len(r.strokes) == 1 and abs(drawn - st.length) < 1e-6 * max(st.length, 1.0):
             whole[r.strokes[0]] = i
-    used = [whole.get(i) for i in range(first, min(n_strokes, first + len(STROKES)))]
+    used = [whole.get(i) for i in slots]
     return used + [None] * (len(STROKES) - len(used))
 
 
@@ -275,7 +276,7 @@ def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs
 
 
 def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
-                 head: Blob | None = None) -> Reading:
+                 head: Blob | None = None, scenery: Sequence[int] = ()) -> Reading:
     """The rule's reading: stroke i is part :data:`~sketchmo.core.model.body.STROKES` [i];
     scored like any other (without the overlap cost: the person said which stroke is
     which, and an arm may hang along the trunk).
@@ -297,17 +298,20 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
         How many strokes the posture has (usable or not).
     settings : SketchSettings
     head : Blob, optional
+    scenery : sequence of int
+        Strokes left out as scenery: the rule counts the others.
     """
     missing = settings.missing_part_cost
-    first = 1 if head is not None and head.stroke == 0 else 0
-    used = _rule_runs(drawing, n_strokes, first)
-    trunk_run, limb_runs = used[0], used[1:]
     head_stroke = -1 if head is None else head.stroke
+    counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
+    slots = counted[:len(STROKES)]
+    used = _rule_runs(drawing, slots)
+    trunk_run, limb_runs = used[0], used[1:]
+    first = slots[0] if slots else 0
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)
-                  if not first <= p.stroke < first + len(STROKES) and p.stroke != head_stroke)
-    ignored += drawing.blob_ignore * sum(not first <= b.stroke < first + len(STROKES)
-                                         and not b.mask and b.stroke != head_stroke
-                                         for b in drawing.blobs)
+                  if p.stroke not in slots and p.stroke != head_stroke)
+    ignored += drawing.blob_ignore * sum(b.stroke not in slots and not b.mask
+                                         and b.stroke != head_stroke for b in drawing.blobs)
     ways = [] if trunk_run is None else _rule_trunks(drawing, trunk_run, head, settings)
     of_run = _rule_limb_costs(drawing, [w[2] for w in ways], limb_runs, settings)
     best = None
@@ -565,11 +569,13 @@ def _assemble(cost: float, trunk: Trunk, arms: Sequence[int], arm_roots: Sequenc
 def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> list[Blob]:
     """A head drawn before or after the rule's five strokes: the first stroke, or the last
-    one past the torso, when it is a dot or a round loop (``head_loop_spread``)."""
-    ends = [st for st in strokes if st.index in (0, n_strokes - 1)]
+    one past the rule's five, when it is a dot or a round loop (``head_loop_spread``).
+    ``strokes``: the posture's usable strokes, scenery left out."""
+    if not strokes:
+        return []
+    ends = [strokes[0]] + ([strokes[-1]] if len(strokes) > len(STROKES) else [])
     blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure)
-    return [bl for bl in blobs if bl.spread < settings.head_loop_spread
-            and (bl.stroke == 0 or n_strokes > len(STROKES))]
+    return [bl for bl in blobs if bl.spread < settings.head_loop_spread]
 
 
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
@@ -587,10 +593,13 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     size : float
         Figure size in px (touch tolerances are fractions of it).
     """
+    # Scenery (a ground line, a mat) is never a part: left out before reading.
+    scenery = scenery_strokes(strokes, settings.touch_fraction * size)
+    strokes = [st for st in strokes if st.index not in scenery]
     whole = Drawing.whole(strokes, settings, size)
-    rule = rule_reading(whole, n_strokes, settings)
+    rule = rule_reading(whole, n_strokes, settings, scenery=tuple(scenery))
     for head in _rule_heads(strokes, n_strokes, settings, size):
-        with_head = rule_reading(whole, n_strokes, settings, head)
+        with_head = rule_reading(whole, n_strokes, settings, head, tuple(scenery))
         if with_head.cost < rule.cost:
             rule = with_head
     if rule.sure or not whole.runs:

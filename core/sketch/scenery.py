@@ -1,0 +1,93 @@
+"""Scenery drawn with the figure: a ground line, a mat (a long thin box or rectangle under
+or beside the figure, in one stroke or several). It is left out before the figure is read
+(never read as a limb) and the messages say what it looks like.
+
+Coordinates: canvas pixels, y down.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from sketchmo.core.sketch.clean import CleanStroke
+from sketchmo.core.sketch.curves import norm, norms
+
+__all__ = ["scenery_kind", "scenery_strokes"]
+
+#: A ground line or a mat's edge: nearly straight (chord / length above this) ...
+_STRAIGHT = 0.9
+#: ... and nearly level (|dy| below this fraction of |dx|).
+_LEVEL = 0.3
+#: A mat: a closed stroke (ends closer than this fraction of its length) ...
+_CLOSED = 0.2
+#: ... at most this thick for its length ...
+_THIN = 0.3
+#: ... whose path is about its box's perimeter (a rectangle, within this fraction).
+_PERIMETER = 0.25
+#: Scenery is at least this fraction of the figure's height long ...
+_MIN_LENGTH = 0.5
+#: ... and lies no higher than this fraction of it above the figure's lowest point.
+_LOW = 0.1
+
+
+def _shape(pts: np.ndarray, length: float) -> str | None:
+    """"line" for a straight level stroke, "box" for a thin level rectangle, else None."""
+    d = pts[-1] - pts[0]
+    if norm(d) > _STRAIGHT * length and abs(d[1]) < _LEVEL * abs(d[0]):
+        return "line"
+    w, h = np.ptp(pts, axis=0)
+    if (norm(d) < _CLOSED * length and h < _THIN * w
+            and abs(length - 2 * (w + h)) < _PERIMETER * 2 * (w + h)):
+        return "box"
+    return None
+
+
+def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float,
+                 touch_pts: np.ndarray | None = None) -> str | None:
+    """What stroke ``st`` looks like next to the figure drawn with ``figure_pts``
+    (shape (n, 2)): "ground line", "mat" or None (part of the figure, as far as can be
+    told).
+
+    Scenery is level (a straight line or a thin rectangle), at least half the figure's
+    height long, at or below its lowest point, and its ends touch none of ``touch_pts``
+    (shape (m, 2); default ``figure_pts``): a leg drawn level starts at the pelvis.
+    """
+    if st.is_dot or len(figure_pts) < 2:
+        return None
+    shape = _shape(st.pts, st.length)
+    if shape is None:
+        return None
+    height = float(np.ptp(figure_pts[:, 1]))
+    lowest = float(figure_pts[:, 1].max())
+    if height <= 0 or st.length < _MIN_LENGTH * height:
+        return None
+    if st.pts[:, 1].min() < lowest - _LOW * height:
+        return None
+    touch_pts = figure_pts if touch_pts is None else touch_pts
+    ends_free = len(touch_pts) == 0 or all(float(norms(touch_pts - end).min()) > tol
+                                           for end in st.pts[[0, -1]])
+    if not ends_free:
+        return None
+    return "ground line" if shape == "line" else "mat"
+
+
+def scenery_strokes(strokes: Sequence[CleanStroke], tol: float) -> dict[int, str]:
+    """The strokes of a posture that are scenery (:func:`scenery_kind`), measured against
+    the strokes that are not level lines or thin boxes: stroke index -> what it looks
+    like."""
+    shaped = {st.index: _shape(st.pts, st.length) for st in strokes if not st.is_dot}
+    rest = [st.pts for st in strokes if not st.is_dot and shaped[st.index] is None]
+    if not rest:
+        return {}
+    figure_pts = np.concatenate(rest)
+    out = {}
+    for st in strokes:
+        if not st.is_dot and shaped[st.index] is not None:
+            # Its ends may touch a mat (a mat's thickness line), not another line.
+            touch = [o.pts for o in strokes if o.index != st.index and shaped.get(o.index) != "box"]
+            kind = scenery_kind(st, figure_pts, tol,
+                                np.concatenate(touch) if touch else np.zeros((0, 2)))
+            if kind is not None:
+                out[st.index] = kind
+    return out
