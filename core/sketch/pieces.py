@@ -127,7 +127,8 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
                   and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
         if closed:
-            centre = st.pts.mean(axis=0)
+            # The box's centre: an open or overlapping stretch does not pull it over.
+            centre = 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0))
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
@@ -381,13 +382,25 @@ def comes_back(st: CleanStroke, tol: float) -> bool:
     return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
 
 
+def _passes_start(pts: np.ndarray, tol: float) -> bool:
+    """Does a polyline (shape (n, 2)) pass within ``tol`` of its start in its middle
+    half?"""
+    return bool(_return_cut_of(pts, tol))
+
+
 def _return_cut(st: CleanStroke, tol: float) -> list[float]:
     """Where a stroke comes back to where it started, in its middle half (a figure-eight
     of both legs passes the pelvis between them): that arc length, or none."""
-    s = arc_length(st.pts)
-    d = norms(st.pts - st.pts[0])
+    return _return_cut_of(st.pts, tol)
+
+
+def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
+    """:func:`_return_cut` of a polyline (shape (n, 2)) that goes at least ``2 tol`` away
+    from its start (a short one is never cut)."""
+    s = arc_length(pts)
+    d = norms(pts - pts[0])
     middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
-    if not (middle & (d < tol)).any():
+    if d.max() < 2 * tol or not (middle & (d < tol)).any():
         return []
     return [float(s[np.where(middle, d, np.inf).argmin()])]
 
@@ -470,10 +483,13 @@ def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
 
 
 def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
-                   tol: float, min_return: float) -> list[Run]:
-    """Runs drawn with a return, as limbs without it (:func:`without_return`): runs whose
-    both ends are on the figure (a loop's ends meet; a tree pose's foot comes back to the
-    other leg), read from either end.
+                   tol: float, min_return: float, heads: frozenset[int] = frozenset()
+                   ) -> list[Run]:
+    """The runs, those drawn with a return also as limbs without it
+    (:func:`without_return`): runs whose both ends are on the figure (a loop's ends meet;
+    a tree pose's foot comes back to the other leg), read from either end. A loop is only
+    read without its return (its ends meet: it points nowhere), unless it is of one of the
+    strokes ``heads`` (head candidates: read as they are).
 
     Parameters
     ----------
@@ -487,26 +503,25 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     Returns
     -------
     list of Run
-        Each with the pieces (and mask) of the run it is cut from.
+        The cut ones with the pieces (and mask) of the run they are cut from, after the
+        others.
     """
-    out: list[Run] = []
-    if not runs:
-        return out
+    kept: list[Run] = []
+    cut_runs: list[Run] = []
     strokes = {st.index: st.pts for st in lines}
     for r in runs:
-        if r.length < 4 * tol:
-            continue
         ends = r.pts[[0, -1]]
-        near = []
-        for k in (0, 1):
-            loop = norm(ends[0] - ends[1]) < tol
-            other = any(norms(pts - ends[k]).min() < tol
-                        for index, pts in strokes.items() if index != r.strokes[0])
-            near.append(loop or other)
-        if not all(near):
+        loop = norm(ends[0] - ends[1]) < tol
+        # A limb never comes back through its root: a run passing its start (both loops
+        # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
+        if r.length < 4 * tol or _passes_start(r.pts, tol) or not (loop or all(
+                any(norms(pts - end).min() < tol for index, pts in strokes.items()
+                    if index != r.strokes[0]) for end in ends)):
+            kept.append(r)
             continue
-        for pts in (r.pts, r.pts[::-1]):
-            cut = without_return(pts, min_return)
-            if cut is not None:
-                out.append(Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes))
-    return out
+        cuts = [without_return(pts, min_return) for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
+        cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
+                     for c in cuts if c is not None]
+        if not loop or r.strokes[0] in heads or all(c is None for c in cuts):
+            kept.append(r)
+    return kept + cut_runs

@@ -188,8 +188,8 @@ class Drawing:
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
         min_piece = settings.min_piece_fraction * size
         pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
-        runs = runs_of(pieces)
-        runs += returning_runs(runs, pieces, lines, tol, min_piece)
+        runs = returning_runs(runs_of(pieces), pieces, lines, tol, min_piece,
+                              frozenset(bl.stroke for bl in blobs))
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
