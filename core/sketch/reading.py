@@ -38,7 +38,7 @@ from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blob
                                          runs_of,
                                          split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
-from sketchmo.core.sketch.scoring import fold_cost, limb_costs, on_trunk
+from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
 
@@ -261,7 +261,7 @@ def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs
                      settings: SketchSettings) -> list[dict[int, tuple[list[float], float]]]:
     """Per way of reading the trunk (polylines ``measured``), each drawn limb run's cost
     rooted at its first / last point as the part its slot is (an arm or a leg), and how
-    much cheaper it would be as the other kind of limb."""
+    much cheaper where it joins the trunk would be for the other kind of limb."""
     drawn = [r for r in limb_runs if r is not None]
     if not drawn or not measured:
         return [{} for _ in measured]
@@ -269,8 +269,11 @@ def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs
     arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings)
     as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
     costs = np.where(as_arm[None, :, None], arm, leg)                          # (W, R, 2)
-    other = np.where(as_arm[None, :, None], leg, arm).min(axis=2)              # (W, R)
-    gain = costs.min(axis=2) - other
+    # Where it joins the trunk decides arm or leg, whatever its length.
+    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
+    at_slot = np.where(as_arm[None, :, None], arm_at, leg_at).min(axis=2)       # (W, R)
+    at_other = np.where(as_arm[None, :, None], leg_at, arm_at).min(axis=2)
+    gain = at_slot - at_other
     return [{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(drawn)}
             for way in range(len(measured))]
 

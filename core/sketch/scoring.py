@@ -16,7 +16,7 @@ from sketchmo.core.sketch.curves import nearest_on_polylines, norms, segment_d2
 from sketchmo.core.sketch.priors_table import PRIORS
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["fold_cost", "limb_costs", "on_trunk", "prior_cost"]
+__all__ = ["attach_costs", "fold_cost", "limb_costs", "on_trunk", "prior_cost"]
 
 #: Each prior's histogram of costs, as an array.
 _PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
@@ -44,6 +44,32 @@ def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     bins = len(costs)
     idx = np.clip(((x - h["lo"]) / (h["hi"] - h["lo"]) * bins).astype(np.intp), 0, bins - 1)
     return np.minimum(costs[idx], cap)
+
+
+def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The part of :func:`limb_costs` that says where a run joins the trunk: as an arm,
+    the squared distance of its root from the trunk (in ``attach_sd`` trunk lengths) and
+    the prior of where along the trunk it is; as a leg, that of its root from the pelvis.
+
+    Parameters
+    ----------
+    trunks : array, shape (T, M, 2)
+    ends : array, shape (R, 2, 2)
+    settings : SketchSettings
+
+    Returns
+    -------
+    arm, leg : arrays, shape (T, R, 2)
+    """
+    n_t, n_r = len(trunks), len(ends)
+    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
+    sd = settings.attach_sd
+    d_trunk, s_trunk = nearest_on_polylines(ends.reshape(-1, 2), trunks)
+    d_trunk, neck_frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
+    return ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, settings.prior_cost_cap),
+            (d_pelvis / L / sd) ** 2)
 
 
 def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
