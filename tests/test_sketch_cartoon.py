@@ -1,0 +1,178 @@
+"""Drawings as people make them (issue 18): cartoon heads of any size, drawn first or last;
+geometry over stroke order; mats and ground lines left out; crossed legs as loops."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from sketchmo.core.io.strokelog import parse_stroke_log
+from sketchmo.core.model.body import JOINT_INDEX, figure_height
+from sketchmo.core.sketch.curves import resample as resample_polyline
+from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.testing.drawing_styles import STYLES
+from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
+from sketchmo.core.testing.simulate import simulate_posture
+
+CANVAS = (600, 600)
+J = JOINT_INDEX
+#: Held out of the reader's tuning (its settings were tuned on 02, 05, 14, 49).
+MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
+
+#: A figure whose head (a circle from y = 70 to 300) is half its height (to the feet at
+#: y = 560; canvas px, y down).
+BODY = {"neck": (300, 300), "pelvis": (300, 400), "r_elbow": (250, 340), "r_hand": (200, 380),
+        "l_elbow": (350, 340), "l_hand": (400, 380), "r_knee": (270, 480), "r_foot": (260, 560),
+        "l_knee": (330, 480), "l_foot": (340, 560)}
+HEAD_CENTRE, HEAD_RADIUS = (300, 185), 115
+
+
+def line(*points) -> np.ndarray:
+    return resample_polyline(np.asarray(points, dtype=float), 2.0)
+
+
+def circle(centre, radius, turns: float = 1.0, start: float = 0.5 * np.pi) -> np.ndarray:
+    a = start + np.linspace(0.0, 2 * np.pi * turns, 90)
+    return np.asarray(centre, float) + radius * np.stack([np.cos(a), np.sin(a)], axis=1)
+
+
+def body_strokes(b=BODY) -> list[np.ndarray]:
+    """Torso (neck -> pelvis), right arm, left arm, right leg, left leg."""
+    return [line(b["neck"], b["pelvis"]), line(b["neck"], b["r_elbow"], b["r_hand"]),
+            line(b["neck"], b["l_elbow"], b["l_hand"]), line(b["pelvis"], b["r_knee"], b["r_foot"]),
+            line(b["pelvis"], b["l_knee"], b["l_foot"])]
+
+
+@pytest.mark.parametrize("turns", [0.92, 1.0, 1.1])
+@pytest.mark.parametrize("head_last", [False, True])
+def test_head_half_the_figure_height_is_the_head(head_last, turns):
+    """A head circle of 230 px on a 490 px figure (open by a quarter of its diameter,
+    closed, or overlapping itself), drawn first or last: the head, every other stroke its
+    part, nothing left out, the limbs where they were drawn."""
+    head = circle(HEAD_CENTRE, HEAD_RADIUS, turns)
+    strokes = body_strokes() + [head] if head_last else [head] + body_strokes()
+    lp = label_posture(strokes, canvas=CANVAS)
+    h = len(strokes) - 1 if head_last else 0
+    assert lp.parts[h] == ["head"], (lp.parts, lp.warnings)
+    assert lp.ignored == {} and lp.complete, lp.warnings
+    parts = sorted(p for i, ps in enumerate(lp.parts) if i != h for p in ps)
+    assert parts == ["left arm", "left leg", "right arm", "right leg", "torso"]
+    # Arms are arms and legs are legs (the head's size does not swap them).
+    for role, end in (("right arm", "r_hand"), ("left arm", "l_hand"),
+                      ("right leg", "r_foot"), ("left leg", "l_foot")):
+        stroke = next(i for i, ps in enumerate(lp.parts) if any(p == role for p in ps))
+        kind = "arm" if "arm" in role else "leg"
+        assert kind in " ".join(lp.parts[stroke])
+    hands = sorted(lp.joints_px[[J["r_hand"], J["l_hand"]], 0].tolist())
+    feet = lp.joints_px[[J["r_foot"], J["l_foot"]], 1]
+    assert hands == pytest.approx([200, 400], abs=3) and feet == pytest.approx([560, 560], abs=3)
+    assert lp.joints_px[J["head"], 1] == pytest.approx(70, abs=6)
+
+
+def test_arms_hanging_from_the_pelvis_are_legs():
+    """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
+    order): the rule's slots call them arms, the drawing says legs."""
+    b = BODY
+    strokes = [line((300, 200), b["neck"], b["pelvis"]),
+               line(b["pelvis"], b["r_knee"], b["r_foot"]),
+               line(b["pelvis"], b["l_knee"], b["l_foot"])]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert sorted(lp.parts[1] + lp.parts[2]) == ["left leg", "right leg"], lp.parts
+    assert sorted(lp.missing) == ["left arm", "right arm"]
+    assert lp.joints_px[J["pelvis"]] == pytest.approx(b["pelvis"], abs=3)
+
+
+def _with_head(strokes):
+    """The rule's strokes: the torso drawn from the top of the head (a line) down."""
+    return [line((300, 220), BODY["neck"], BODY["pelvis"])] + strokes[1:]
+
+
+@pytest.mark.parametrize("first", [False, True])
+@pytest.mark.parametrize("kind", ["ground line", "mat", "mat box"])
+def test_mat_and_ground_line_are_left_out_with_their_reason(kind, first):
+    """A ground line under the feet, a mat (a long thin rectangle in one stroke) under the
+    figure, or a mat drawn as a box (the rectangle and its thickness line), drawn before
+    or after the figure: left out, saying what they look like; the figure reads as drawn,
+    in the rule's order."""
+    figure = _with_head(body_strokes())
+    if kind == "ground line":
+        scenery = [line((150, 565), (470, 567))]
+    else:
+        x0, x1, y0, y1 = 120.0, 520.0, 565.0, 585.0
+        scenery = [line((x1, y0), (x1, y1), (x0, y1), (x0, y0), (x1, y0))]
+        if kind == "mat box":
+            scenery.append(line((x0, y1 + 8), (x1, y1 + 8)))
+    strokes = scenery + figure if first else figure + scenery
+    lp = label_posture(strokes, canvas=CANVAS)
+    at = list(range(len(scenery))) if first else list(range(5, 5 + len(scenery)))
+    assert sorted(lp.ignored) == at, (lp.parts, lp.warnings)
+    looks = "ground line" if kind == "ground line" else "mat"
+    assert f"stroke {at[0] + 1} looks like a {looks}" in lp.ignored[at[0]]
+    fig_parts = [p for i, p in enumerate(lp.parts) if i not in at]
+    assert fig_parts == [["head", "torso"], ["right arm"], ["left arm"], ["right leg"], ["left leg"]]
+    assert lp.complete and lp.joints_px[J["r_foot"]] == pytest.approx(BODY["r_foot"], abs=3)
+
+
+@pytest.mark.parametrize("one_stroke", [True, False])
+def test_figure_eight_is_two_legs(one_stroke):
+    """Crossed legs as one figure-eight (pelvis -> knee -> foot -> back, twice) or two
+    loops: two legs, each foot where its loop turns back (not back at the pelvis)."""
+    b = BODY
+    right = line(b["pelvis"], b["r_knee"], b["r_foot"], b["pelvis"])
+    left = line(b["pelvis"], b["l_knee"], b["l_foot"], b["pelvis"])
+    legs = [np.concatenate([right, left[1:]])] if one_stroke else [right, left]
+    strokes = _with_head(body_strokes())[:3] + legs
+    lp = label_posture(strokes, canvas=CANVAS)
+    leg_parts = sorted(p for ps in lp.parts[3:] for p in ps)
+    assert leg_parts == ["left leg", "right leg"], (lp.parts, lp.warnings)
+    assert lp.complete and lp.ignored == {}
+    feet = sorted(lp.joints_px[[J["r_foot"], J["l_foot"]]].tolist())
+    assert np.allclose(feet, sorted([b["r_foot"], b["l_foot"]]), atol=6), feet
+    knees = sorted(lp.joints_px[[J["r_knee"], J["l_knee"]]].tolist())
+    assert np.allclose(knees, sorted([b["r_knee"], b["l_knee"]]), atol=8), knees
+
+
+@pytest.fixture(scope="module")
+def bodies(shared) -> np.ndarray:
+    from sketchmo.core.library.scan import load_motion
+    rng = np.random.default_rng(21)
+    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
+             if (shared / "mocap" / "cmu" / m).is_file()]
+    assert len(found) >= 3
+    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(6)])
+
+
+def _drawn(body, way: str, style: str, rng):
+    sim = simulate_posture(body, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
+                           way=MATRIX_WAYS[way], style=STYLES[style])
+    text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                     + [json.dumps(e) for e in sim.events])
+    log = parse_stroke_log(text)
+    return label_posture(log.postures[0], canvas=log.canvas), sim
+
+
+def _joint_error(lp, sim) -> float:
+    """Median joint error, % of the figure height (the better side if left/right is open)."""
+    h = float(figure_height(sim.joints_px))
+    cands = [lp] + ([lp.swapped()] if lp.lr_ambiguous else [])
+    return min(float(np.nanmedian(np.linalg.norm(c.joints_px - sim.joints_px, axis=1))) / h * 100
+               for c in cands)
+
+
+@pytest.mark.parametrize("way, max_median, min_complete", [
+    ("rule", 3.0, 0.9), ("head circle", 3.0, 0.9), ("scenery", 3.0, 0.85),
+    ("figure-eight legs", 4.0, 0.7), ("trunk into leg", 3.5, 0.8), ("merged limbs", 3.5, 0.8),
+])
+def test_cmu_postures_in_cartoon_style_read_within_joint_bounds(bodies, way, max_median,
+                                                                min_complete):
+    """Real CMU postures (held-out subjects) drawn in the cartoon style (heads 15-53 % of
+    the height, drawn first or last; arm lengths varied): read as the right figure."""
+    rng = np.random.default_rng(31)
+    errs, complete = [], []
+    for b in bodies:
+        lp, sim = _drawn(b, way, "cartoon", rng)
+        errs.append(_joint_error(lp, sim))
+        complete.append(lp.complete)
+    assert np.median(errs) < max_median, errs
+    assert np.mean(complete) >= min_complete, complete
