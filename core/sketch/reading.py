@@ -3,8 +3,10 @@
 A posture is whatever strokes the person drew: any count, any order, any direction. The
 reader
 
-1. sets aside closed loops and dots (head candidates) and cuts the other strokes into
-   pieces where they meet (:mod:`~sketchmo.core.sketch.pieces`);
+1. leaves scenery out (a ground line, a mat: :mod:`~sketchmo.core.sketch.scenery`), sets
+   aside closed loops and dots (head candidates) and cuts the other strokes into pieces
+   where they meet (:mod:`~sketchmo.core.sketch.pieces`); a limb drawn with a return (a
+   leg loop, a tree pose's foot brought back) is also read without it;
 2. enumerates readings: a trunk (:mod:`~sketchmo.core.sketch.trunks`: a run of pieces of
    one stroke, or two runs of two strokes joined end to end, oriented either way, with an
    optional head loop / dot at its top), and two arms and two legs, each a run of pieces
@@ -15,9 +17,14 @@ reader
 
 The rule's reading (strokes in the order torso, right arm, left arm, right leg, left leg;
 :func:`rule_reading`) is scored the same way and wins unless an inferred reading beats it
-by ``rule_margin``: drawings that follow the rule read exactly as before. Left and right
-come from the rule's order; an inferred reading calls the earlier-drawn arm (leg) the right
-one and marks the posture left/right-ambiguous: neither which side is the figure's right
+by ``rule_margin`` (``capped_rule_margin`` when the rule's reading is a poor figure:
+geometry beats stroke order): drawings that follow the rule read exactly as before. A
+head loop or dot drawn before or after the rule's five strokes is read with them. Limbs
+are measured against the trunk under a head of the measured proportion, whatever the
+drawn head's size, and a round head loop is never a limb while a reading with it as the
+head exists. Left and right come from the rule's order; an inferred reading (and the
+rule's order read with a head loop) calls the earlier-drawn arm (leg) the right one and
+marks the posture left/right-ambiguous: neither which side is the figure's right
 nor which arm goes with which leg (both meet the trunk at one point) is in a stick figure,
 so retrieval searches every such reading (:func:`sketchmo.core.retrieval.candidates.readings`).
 
