@@ -508,15 +508,20 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     """
     kept: list[Run] = []
     cut_runs: list[Run] = []
-    strokes = {st.index: st.pts for st in lines}
-    for r in runs:
-        ends = r.pts[[0, -1]]
-        loop = norm(ends[0] - ends[1]) < tol
+    if not runs or not lines:
+        return list(runs)
+    # Which run ends touch another stroke: all at once.
+    all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
+    owner = np.concatenate([np.full(len(st.pts), st.index) for st in lines])
+    ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
+    d = norms(ends[:, :, None] - all_pts[None, None])                       # (R, 2, N)
+    own = owner[None, None, :] == np.array([r.strokes[0] for r in runs])[:, None, None]
+    touches = np.where(own, np.inf, d).min(axis=2) < tol                     # (R, 2)
+    loops = norms(ends[:, 0] - ends[:, 1]) < tol
+    for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
         # A limb never comes back through its root: a run passing its start (both loops
         # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
-        if r.length < 4 * tol or _passes_start(r.pts, tol) or not (loop or all(
-                any(norms(pts - end).min() < tol for index, pts in strokes.items()
-                    if index != r.strokes[0]) for end in ends)):
+        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol):
             kept.append(r)
             continue
         cuts = [without_return(pts, min_return) for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
