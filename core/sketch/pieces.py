@@ -17,9 +17,11 @@ import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
-                                         norm, norms, points_at)
+                                         norm, norms, points_at, polyline_length, resample_count,
+                                         segment_d2)
 
-__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "cusps", "find_blobs", "runs_of", "split_pieces"]
+__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
+           "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
@@ -94,12 +96,16 @@ class Blob:
         0 for a dot.
     mask : int
         The pieces of a loop (it may also be read as a limb), as a bit mask.
+    spread : float
+        How far its points' distance to its centre varies (std / mean; 0 for a dot and a
+        true circle).
     """
 
     stroke: int
     centre: np.ndarray
     radius: float
     mask: int = 0
+    spread: float = 0.0
 
 
 def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
@@ -121,11 +127,13 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
                   and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
         if closed:
-            centre = st.pts.mean(axis=0)
+            # The box's centre: an open or overlapping stretch does not pull it over.
+            centre = 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0))
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
-                blobs.append(Blob(st.index, centre, float(r.mean())))
+                blobs.append(Blob(st.index, centre, float(r.mean()),
+                                  spread=float(r.std() / r.mean())))
     return blobs, lines
 
 
@@ -361,7 +369,40 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         _crossing_cuts(coarse, s, ks, ms, near, crossing)
     apexes = cusps(coarse, s, cusp_deg)
     return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k], apexes[k], min_piece)]
+            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol),
+                                     apexes[k], min_piece)]
+
+
+def comes_back(st: CleanStroke, tol: float) -> bool:
+    """Does a stroke end (or, in its middle half, pass) within ``tol`` of where it
+    started, reaching at least ``4 tol`` across: a loop, or a figure-eight of both legs
+    (not a small scribble)?"""
+    if len(st.pts) <= 2 or norm(np.ptp(st.pts, axis=0)) < 4 * tol:
+        return False
+    return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
+
+
+def _passes_start(pts: np.ndarray, tol: float) -> bool:
+    """Does a polyline (shape (n, 2)) pass within ``tol`` of its start in its middle
+    half?"""
+    return bool(_return_cut_of(pts, tol))
+
+
+def _return_cut(st: CleanStroke, tol: float) -> list[float]:
+    """Where a stroke comes back to where it started, in its middle half (a figure-eight
+    of both legs passes the pelvis between them): that arc length, or none."""
+    return _return_cut_of(st.pts, tol)
+
+
+def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
+    """:func:`_return_cut` of a polyline (shape (n, 2)) that goes at least ``2 tol`` away
+    from its start (a short one is never cut)."""
+    s = arc_length(pts)
+    d = norms(pts - pts[0])
+    middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
+    if d.max() < 2 * tol or not (middle & (d < tol)).any():
+        return []
+    return [float(s[np.where(middle, d, np.inf).argmin()])]
 
 
 def runs_of(pieces: Sequence[Piece]) -> list[Run]:
@@ -382,3 +423,110 @@ def runs_of(pieces: Sequence[Piece]) -> list[Run]:
                                sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
                                (stroke,)))
     return out
+
+
+#: Points a limb drawn with a return (a leg loop, a tree pose's foot brought back) is cut
+#: to when its knee and foot are looked for.
+_RETURN_POINTS = 25
+#: The return turns back at the foot by at least this many degrees.
+_RETURN_TURN_DEG = 60.0
+
+
+def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
+    """The two corners (i < j) of the start -> q[i] -> q[j] -> end polyline that fits
+    evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
+    to its segment)."""
+    n = len(q)
+    a = np.broadcast_to(q[:, None, None], (n, n, n, 2))             # segment a -> b
+    d = np.broadcast_to((q[None, :] - q[:, None])[:, :, None], (n, n, n, 2))
+    p = np.broadcast_to(q[None, None], (n, n, n, 2))                 # each point
+    d2 = segment_d2(p[..., 0], p[..., 1], a[..., 0], a[..., 1], d[..., 0], d[..., 1])[0]
+    k = np.arange(n)
+    between = (k[None, None] >= k[:, None, None]) & (k[None, None] <= k[None, :, None])
+    seg = np.where(between, d2, 0.0).sum(axis=2)                     # (n, n): a..b on a-b
+    cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
+    ok = (k[:, None] >= 1) & (k[None, :] > k[:, None]) & (k[None, :] <= n - 2)
+    i, j = np.unravel_index(np.where(ok, cost, np.inf).argmin(), cost.shape)
+    return int(i), int(j)
+
+
+def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
+    """A limb drawn hip -> knee -> foot -> back (a leg loop, or a tree pose's foot brought
+    back to the other leg) without its return: the polyline up to where it turns back at
+    the foot (its second corner), or None if it does not turn back (the last stretch
+    shorter than ``min_return`` or turning less than :data:`_RETURN_TURN_DEG`).
+
+    Parameters
+    ----------
+    pts : array, shape (n, 2)
+        From the hip (or shoulder) end.
+    min_return : float
+
+    Returns
+    -------
+    array, shape (m, 2), or None
+    """
+    if len(pts) < 4:
+        return None
+    q = resample_count(pts, _RETURN_POINTS)
+    i, j = _two_corner_fit(q)
+    back, out = q[-1] - q[j], q[j] - q[i]
+    if norm(back) < min_return or norm(out) < 1e-9:
+        return None
+    turn = np.degrees(np.arccos(np.clip(back @ out / (norm(back) * norm(out)), -1.0, 1.0)))
+    if turn < _RETURN_TURN_DEG:
+        return None
+    s = arc_length(pts)
+    foot = s[-1] * j / (_RETURN_POINTS - 1)
+    keep = s < foot
+    return np.concatenate([pts[keep], points_at(pts, s, foot)[None]])
+
+
+def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
+                   tol: float, min_return: float, heads: frozenset[int] = frozenset()
+                   ) -> list[Run]:
+    """The runs, those drawn with a return also as limbs without it
+    (:func:`without_return`): runs whose both ends are on the figure (a loop's ends meet;
+    a tree pose's foot comes back to the other leg), read from either end. A loop is only
+    read without its return (its ends meet: it points nowhere), unless it is of one of the
+    strokes ``heads`` (head candidates: read as they are).
+
+    Parameters
+    ----------
+    runs, pieces : the posture's
+    lines : its strokes that are not dots
+    tol : float
+        Touch distance, px.
+    min_return : float
+        The shortest return, px.
+
+    Returns
+    -------
+    list of Run
+        The cut ones with the pieces (and mask) of the run they are cut from, after the
+        others.
+    """
+    kept: list[Run] = []
+    cut_runs: list[Run] = []
+    if not runs or not lines:
+        return list(runs)
+    # Which run ends touch another stroke: all at once.
+    all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
+    owner = np.concatenate([np.full(len(st.pts), st.index) for st in lines])
+    ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
+    d = norms(ends[:, :, None] - all_pts[None, None])                       # (R, 2, N)
+    own = owner[None, None, :] == np.array([r.strokes[0] for r in runs])[:, None, None]
+    touches = np.where(own, np.inf, d).min(axis=2) < tol                     # (R, 2)
+    loops = norms(ends[:, 0] - ends[:, 1]) < tol
+    for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
+        # A limb never comes back through its root: a run passing its start (both loops
+        # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
+        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol):
+            kept.append(r)
+            continue
+        cuts = [without_return(pts, min_return) for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
+        cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
+                     for c in cuts if c is not None]
+        if not loop or r.strokes[0] in heads or all(c is None for c in cuts):
+            kept.append(r)
+    return kept + cut_runs

@@ -3,8 +3,10 @@
 A posture is whatever strokes the person drew: any count, any order, any direction. The
 reader
 
-1. sets aside closed loops and dots (head candidates) and cuts the other strokes into
-   pieces where they meet (:mod:`~sketchmo.core.sketch.pieces`);
+1. leaves scenery out (a ground line, a mat: :mod:`~sketchmo.core.sketch.scenery`), sets
+   aside closed loops and dots (head candidates) and cuts the other strokes into pieces
+   where they meet (:mod:`~sketchmo.core.sketch.pieces`); a limb drawn with a return (a
+   leg loop, a tree pose's foot brought back) is also read without it;
 2. enumerates readings: a trunk (:mod:`~sketchmo.core.sketch.trunks`: a run of pieces of
    one stroke, or two runs of two strokes joined end to end, oriented either way, with an
    optional head loop / dot at its top), and two arms and two legs, each a run of pieces
@@ -15,9 +17,14 @@ reader
 
 The rule's reading (strokes in the order torso, right arm, left arm, right leg, left leg;
 :func:`rule_reading`) is scored the same way and wins unless an inferred reading beats it
-by ``rule_margin``: drawings that follow the rule read exactly as before. Left and right
-come from the rule's order; an inferred reading calls the earlier-drawn arm (leg) the right
-one and marks the posture left/right-ambiguous: neither which side is the figure's right
+by ``rule_margin`` (``capped_rule_margin`` when the rule's reading is a poor figure:
+geometry beats stroke order): drawings that follow the rule read exactly as before. A
+head loop or dot drawn before or after the rule's five strokes is read with them. Limbs
+are measured against the trunk under a head of the measured proportion, whatever the
+drawn head's size, and a round head loop is never a limb while a reading with it as the
+head exists. Left and right come from the rule's order; an inferred reading (and the
+rule's order read with a head loop) calls the earlier-drawn arm (leg) the right one and
+marks the posture left/right-ambiguous: neither which side is the figure's right
 nor which arm goes with which leg (both meet the trunk at one point) is in a stick figure,
 so retrieval searches every such reading (:func:`sketchmo.core.retrieval.candidates.readings`).
 
@@ -33,11 +40,14 @@ import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import lengths_and_resampled, resample_count
-from sketchmo.core.sketch.pieces import Blob, Piece, Run, find_blobs, runs_of, split_pieces
-from sketchmo.core.sketch.scoring import fold_cost, limb_costs, on_trunk
+from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, resample_count
+from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blobs, returning_runs,
+                                         runs_of,
+                                         split_pieces, without_return)
+from sketchmo.core.sketch.scenery import scenery_strokes
+from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
-from sketchmo.core.sketch.trunks import Trunk, trunks_of
+from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
 
 __all__ = ["Drawing", "Reading", "infer_reading", "read_figure", "rule_reading"]
 
@@ -166,6 +176,13 @@ class Drawing:
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in strokes if not st.is_dot]
         runs = [Run((i,), 1 << i, p.pts, p.length, (p.stroke, 0), (p.stroke,))
                 for i, p in enumerate(pieces)]
+        # A limb drawn as a loop (hip -> knee -> foot -> back to the hip) without its return.
+        tol = settings.touch_fraction * size
+        for i, r in enumerate(runs):
+            if r.length > 4 * tol and np.hypot(*(r.pts[0] - r.pts[-1])) < tol:
+                cut = without_return(r.pts, settings.min_piece_fraction * size)
+                if cut is not None:
+                    runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
 
     @classmethod
@@ -176,9 +193,11 @@ class Drawing:
         Parameters as :meth:`whole`."""
         tol = settings.touch_fraction * size
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
-        pieces = split_pieces(lines, tol, settings.min_piece_fraction * size, settings.cusp_deg)
-        return cls._of(strokes, blobs, pieces, runs_of(pieces), settings, size,
-                       overlap_samples=True)
+        min_piece = settings.min_piece_fraction * size
+        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
+        runs = returning_runs(runs_of(pieces), pieces, lines, tol, min_piece,
+                              frozenset(bl.stroke for bl in blobs))
+        return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
     def _of(cls, strokes: Sequence[CleanStroke], blobs: list[Blob], pieces: list[Piece],
@@ -200,40 +219,86 @@ class Drawing:
 
 # -- the rule's reading ----------------------------------------------------------------
 
-def _rule_runs(drawing: Drawing, n_strokes: int) -> list[int | None]:
+def _rule_runs(drawing: Drawing, slots: Sequence[int]) -> list[int | None]:
     """Per part of :data:`~sketchmo.core.model.body.STROKES`, the run of the whole stroke
-    the rule says drew it (None: that stroke was not drawn, or is a dot)."""
+    the rule says drew it: of stroke ``slots[k]`` for part k (None: that stroke was not
+    drawn, or is a dot)."""
     whole = {}
     for i, r in enumerate(drawing.runs):
         st = drawing.strokes[r.strokes[0]]
-        if len(r.strokes) == 1 and abs(r.length - st.length) < 1e-6 * max(st.length, 1.0):
+        drawn = sum(drawing.pieces[i].length for i in r.pieces)
+        if len(r.strokes) == 1 and abs(drawn - st.length) < 1e-6 * max(st.length, 1.0):
             whole[r.strokes[0]] = i
-    used = [whole.get(i) for i in range(min(n_strokes, len(STROKES)))]
+    used = [whole.get(i) for i in slots]
     return used + [None] * (len(STROKES) - len(used))
 
 
-def _rule_limb_costs(drawing: Drawing, trunk_run: int, limb_runs: list[int | None],
-                     settings: SketchSettings) -> list[dict[int, list[float]]]:
-    """Per way of reading the trunk (0: as drawn, 1: reversed), each drawn limb run's
-    cost rooted at its first / last point, as the part its slot is (an arm or a leg)."""
-    drawn = [r for r in limb_runs if r is not None]
-    if not drawn:
-        return [{}, {}]
+def _head_top(head: Blob, end: np.ndarray, tol: float) -> np.ndarray | None:
+    """The top of head ``head`` sitting on a trunk end (its far side from the end), or
+    None if it does not sit there (within ``2 tol``)."""
+    off = head.centre - end
+    dist = float(np.hypot(*off))
+    if abs(dist - head.radius) >= 2 * tol or dist < 1e-6:
+        return None
+    return head.centre + off / dist * head.radius
+
+
+def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: SketchSettings
+                 ) -> list[tuple[int, np.ndarray, np.ndarray, float]]:
+    """The ways of reading the rule's trunk: (way, polyline head -> pelvis, what limbs are
+    measured against, cost), way 0 as drawn, 1 reversed; with a head, only the ways whose
+    top it sits on (the head's top first)."""
     pts = drawing.runs[trunk_run].pts
-    trunks = np.stack([resample_count(pts, _TRUNK_POINTS), resample_count(pts[::-1], _TRUNK_POINTS)])
+    out = []
+    for way, line in ((0, pts), (1, pts[::-1])):
+        if head is None:
+            out.append((way, line, line, 0.0))
+            continue
+        top = _head_top(head, line[0], drawing.tol)
+        if top is not None:
+            gap = abs(float(np.hypot(*(head.centre - line[0]))) - head.radius)
+            L = max(drawing.lengths[trunk_run], 1e-6)
+            out.append((way, np.concatenate([top[None], line]),
+                        standard_head(top, line, settings.neck_fraction),
+                        (gap / L / settings.attach_sd) ** 2))
+    return out
+
+
+def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs: list[int | None],
+                     settings: SketchSettings) -> list[dict[int, tuple[list[float], float]]]:
+    """Per way of reading the trunk (polylines ``measured``), each drawn limb run's cost
+    rooted at its first / last point as the part its slot is (an arm or a leg), and how
+    much cheaper where it joins the trunk would be for the other kind of limb."""
+    drawn = [r for r in limb_runs if r is not None]
+    if not drawn or not measured:
+        return [{} for _ in measured]
+    trunks = np.stack([resample_count(m, _TRUNK_POINTS) for m in measured])
     arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings)
     as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
-    costs = np.where(as_arm[None, :, None], arm, leg)                          # (2, R, 2)
-    return [dict(zip(drawn, costs[way].tolist())) for way in (0, 1)]
+    costs = np.where(as_arm[None, :, None], arm, leg)                          # (W, R, 2)
+    # Where it joins the trunk decides arm or leg, whatever its length.
+    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
+    at_slot = np.where(as_arm[None, :, None], arm_at, leg_at).min(axis=2)       # (W, R)
+    at_other = np.where(as_arm[None, :, None], leg_at, arm_at).min(axis=2)
+    gain = at_slot - at_other
+    return [{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(drawn)}
+            for way in range(len(measured))]
 
 
-def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings) -> Reading:
+def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
+                 head: Blob | None = None, scenery: Sequence[int] = ()) -> Reading:
     """The rule's reading: stroke i is part :data:`~sketchmo.core.model.body.STROKES` [i];
     scored like any other (without the overlap cost: the person said which stroke is
     which, and an arm may hang along the trunk).
 
+    With ``head`` (a head loop or dot drawn before or after the rule's five strokes), the
+    rule's strokes start after it if it was drawn first, and the trunk is read with the
+    head at its top; the reading is then of kind "inferred" (the drawing did not follow
+    the rule, so left and right are not taken from it).
+
     A stroke drawn as a part costs no more than the part missing; the reading is then
-    ``capped`` (and never ``sure``).
+    ``capped`` (and never ``sure``), as it is when a limb is a far better figure as the
+    other kind of limb (``rule_misfit_cost``: "arms" hanging from the pelvis are legs).
 
     Parameters
     ----------
@@ -242,40 +307,59 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings) -> 
     n_strokes : int
         How many strokes the posture has (usable or not).
     settings : SketchSettings
+    head : Blob, optional
+    scenery : sequence of int
+        Strokes left out as scenery: the rule counts the others.
     """
     missing = settings.missing_part_cost
-    used = _rule_runs(drawing, n_strokes)
+    head_stroke = -1 if head is None else head.stroke
+    counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
+    slots = counted[:len(STROKES)]
+    used = _rule_runs(drawing, slots)
     trunk_run, limb_runs = used[0], used[1:]
+    first = slots[0] if slots else 0
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)
-                  if p.stroke >= len(STROKES))
-    ignored += drawing.blob_ignore * sum(b.stroke >= len(STROKES) and not b.mask
-                                         for b in drawing.blobs)
-    of_run = [] if trunk_run is None else _rule_limb_costs(drawing, trunk_run, limb_runs, settings)
+                  if p.stroke not in slots and p.stroke != head_stroke)
+    ignored += drawing.blob_ignore * sum(b.stroke not in slots and not b.mask
+                                         and b.stroke != head_stroke for b in drawing.blobs)
+    ways = [] if trunk_run is None else _rule_trunks(drawing, trunk_run, head, settings)
+    of_run = _rule_limb_costs(drawing, [w[2] for w in ways], limb_runs, settings)
     best = None
-    for way in ((None,) if trunk_run is None else (0, 1)):
-        c = ignored + (missing * 3 if way is None else 0.0)
+    for w in (range(len(ways)) if ways else (None,)):
+        c = ignored + (missing * 3 if w is None else ways[w][3])
         roots, capped = [], False
         for r in limb_runs:
-            if r is None or way is None:
+            if r is None or w is None:
                 c += missing if r is None else 0.0
                 roots.append(0)
                 continue
-            fwd, rev = of_run[way][r]
+            (fwd, rev), gain = of_run[w][r]
             roots.append(0 if fwd <= rev else 1)
             low = fwd if fwd <= rev else rev
             c += min(low, missing)
-            capped = capped or low > missing
+            capped = capped or low > missing or gain > settings.rule_misfit_cost
         if best is None or c < best[0]:
-            best = (c, way, roots, capped)
-    c, way, roots, capped = best
-    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count).
-    n_missing = sum(r is None for r in used) + (way is None) * 2
-    rd = Reading("rule", c, capped=capped,
-                 sure=c - missing * n_missing <= settings.rule_sure_cost and not capped)
-    if way is not None:
+            best = (c, w, roots, capped)
+    c, w, roots, capped = best
+    if head is not None and w is None:
+        return Reading("rule", np.inf)
+    # Sure: the strokes drawn fit their parts (parts not drawn at all do not count, unless
+    # a stroke comes back to where it started: both legs may be one figure-eight).
+    n_missing = sum(r is None for r in used) + (w is None) * 2
+    hidden = n_missing > 0 and any(
+        comes_back(drawing.strokes[drawing.runs[r].strokes[0]], drawing.tol)
+        for r in used if r is not None)
+    # A head loop is no part of the paper's rule: the stroke order names the parts, but
+    # the drawing did not follow the rule, so its sides are not taken from the order.
+    rd = Reading("rule" if head is None else "inferred", c, capped=capped,
+                 sure=(c - missing * n_missing <= settings.rule_sure_cost and not capped
+                       and not hidden))
+    if w is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
-        rd.torso, rd.torso_strokes = drawing.runs[trunk_run].pts, (0,)
+        rd.torso = drawing.runs[trunk_run].pts if head is None else ways[w][1]
+        rd.torso_strokes = (first,)
+        rd.head_stroke = None if head is None else head.stroke
     for role, r, root in zip(LimbRole, limb_runs, roots):
         if r is not None:
             run = drawing.runs[r]
@@ -317,21 +401,45 @@ def _bits(masks: Sequence[int], n: int) -> np.ndarray:
                          bitorder="little")[:, :n].astype(np.float64)
 
 
+def _head_loop_mask(trunks: Sequence[Trunk], spread: float) -> int:
+    """The pieces of every round loop (varying less than ``spread``) that some trunk
+    has as its head, as a bit mask."""
+    mask = 0
+    for t in trunks:
+        if t.blob is not None and t.blob.mask and t.blob.spread < spread:
+            mask |= t.blob.mask
+    return mask
+
+
+def _head_loops_kept(trunks: list[Trunk], blobs: Sequence[Blob], spread: float) -> list[Trunk]:
+    """The trunks, less those drawn with a round head loop's pieces (a circle is no
+    trunk) while a trunk has that loop as its head."""
+    heads = _head_loop_mask(trunks, spread)
+    kept = [t for t in trunks if not t.mask & heads & ~(t.blob.mask if t.blob is not None else 0)]
+    return kept or trunks
+
+
 def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | None:
     """Every trunk long enough (``min_trunk_fraction`` of the longest run) scored at once,
     without the overlap cost; None if there is none."""
     missing = settings.missing_part_cost
     trunks = trunks_of(drawing.runs, drawing.blobs, drawing.pieces, drawing.tol, settings)
-    trunk_len, coarse = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)
+    trunk_len = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)[0]
     long_enough = trunk_len >= settings.min_trunk_fraction * float(drawing.lengths.max())
     if not long_enough.any():
         return None
     trunks = [t for t, ok in zip(trunks, long_enough) if ok]
-    coarse = coarse[long_enough]
+    trunks = _head_loops_kept(trunks, drawing.blobs, settings.head_loop_spread)
+    coarse = lengths_and_resampled([t.measured for t in trunks], _TRUNK_POINTS)[1]
     arm, leg = limb_costs(coarse, drawing.ends, drawing.lengths, settings)
     n_pieces = len(drawing.pieces)
     trunk_pieces = _bits([t.mask for t in trunks], n_pieces)                     # (T, P)
     valid = trunk_pieces @ _bits([r.mask for r in drawing.runs], n_pieces).T == 0   # (T, R)
+    heads = _head_loop_mask(trunks, settings.head_loop_spread)
+    if heads:
+        # A head loop is never a limb (the reading with it as the head exists).
+        valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
+                                                   n_pieces).T == 0)
     arm_eff = np.where(valid, arm.min(axis=2) - drawing.run_ignore, np.inf)
     leg_eff = np.where(valid, leg.min(axis=2) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
@@ -468,6 +576,18 @@ def _assemble(cost: float, trunk: Trunk, arms: Sequence[int], arm_roots: Sequenc
     return rd
 
 
+def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
+                size: float) -> list[Blob]:
+    """A head drawn before or after the rule's five strokes: the first stroke, or the last
+    one past the rule's five, when it is a dot or a round loop (``head_loop_spread``).
+    ``strokes``: the posture's usable strokes, scenery left out."""
+    if not strokes:
+        return []
+    ends = [strokes[0]] + ([strokes[-1]] if len(strokes) > len(STROKES) else [])
+    blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure)
+    return [bl for bl in blobs if bl.spread < settings.head_loop_spread]
+
+
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
@@ -483,12 +603,23 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     size : float
         Figure size in px (touch tolerances are fractions of it).
     """
+    # Scenery (a ground line, a mat) is never a part: left out before reading.
+    scenery = scenery_strokes(strokes, settings.touch_fraction * size)
+    strokes = [st for st in strokes if st.index not in scenery]
     whole = Drawing.whole(strokes, settings, size)
-    rule = rule_reading(whole, n_strokes, settings)
+    rule = rule_reading(whole, n_strokes, settings, scenery=tuple(scenery))
+    for head in _rule_heads(strokes, n_strokes, settings, size):
+        with_head = rule_reading(whole, n_strokes, settings, head, tuple(scenery))
+        if with_head.cost < rule.cost:
+            rule = with_head
     if rule.sure or not whole.runs:
         return rule
-    # Scribbles are never a part: left out before reading (the messages say why).
-    inferred = infer_reading(Drawing.cut([st for st in strokes if not st.is_scribble],
+    # Scribbles are never a part: left out before reading (the messages say why); but a
+    # stroke that comes back to where it started (a head loop, legs as a figure-eight)
+    # is no scribble, however much it turns.
+    tol = settings.touch_fraction * size
+    inferred = infer_reading(Drawing.cut([st for st in strokes
+                                          if not st.is_scribble or comes_back(st, tol)],
                                          settings, size), settings)
     margin = settings.capped_rule_margin if rule.capped else settings.rule_margin
     if inferred is None or rule.cost <= inferred.cost + margin:
