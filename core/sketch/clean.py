@@ -17,12 +17,12 @@ import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import (lengths_and_resampled, norms, polyline_length,
+from sketchmo.core.sketch.curves import (lengths_and_resampled, norm, norms, polyline_length,
                                          resample_many, turning_angle_deg)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
-           "clean_strokes", "smooth", "thin"]
+           "clean_strokes", "smooth", "smooth_gaussian", "thin"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -31,10 +31,21 @@ MAX_COORD = 1e6
 MAX_POINTS = 400
 #: Strokes of fewer samples are not smoothed (their samples are their corners).
 _MIN_SMOOTH_SAMPLES = 4
-#: A scribble: its path is this many times its extent, or it turns this many degrees in all
-#: (a drawn circle is about 2.2 times its extent and turns 360 degrees).
+#: A scribble, measured at the figure's scale (on the stroke smoothed over
+#: :data:`SCRIBBLE_SMOOTH` of the figure's size, so that a hand's tremor of a percent or two
+#: of the figure's height is no wiggle): it turns more than :data:`SCRIBBLE_TURN_DEG` in all
+#: (round and round, or back and forth many times), or its path is more than
+#: :data:`SCRIBBLE_PATH` times its extent while it turns back at least
+#: :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag: a drawn circle, which turns
+#: one way, is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times).
 SCRIBBLE_PATH = 2.5
 SCRIBBLE_TURN_DEG = 720.0
+SCRIBBLE_BACK_DEG = 90.0
+#: Standard deviation of the Gaussian the scribble test smooths a stroke with (along its
+#: arc length), as a fraction of the figure's size (its bounding-box diagonal). Measured
+#: on simulated drawings of the tuning subjects: 1.5 % leaves no tremor line (6-12 Hz,
+#: 1.2 % of the height) and no head circle a scribble.
+SCRIBBLE_SMOOTH = 0.015
 #: Points the turning is measured on (coarse: a shaky line must not add up to turns).
 _TURN_POINTS = 16
 
@@ -59,7 +70,8 @@ class CleanStroke:
     raw : array, shape (n, 2)
         The finite, thinned pen samples.
     is_scribble : bool
-        Far more path than extent, or turning round and round: not a body part.
+        At the figure's scale, far more path than extent while turning back and forth, or
+        turning round and round: not a body part (a tremor is no wiggle, a loop no scribble).
     """
 
     index: int
@@ -181,16 +193,49 @@ def _usable_samples(xys: list[np.ndarray], warns: list[str]) -> list[np.ndarray]
     return out
 
 
-def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float]) -> list[bool]:
-    """Which of the resampled strokes (of those lengths) are scribbles: their path
-    (:data:`SCRIBBLE_PATH`) and turning (:data:`SCRIBBLE_TURN_DEG`, measured on
-    :data:`_TURN_POINTS` evenly spaced points) against their extent."""
+def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
+    """An evenly resampled stroke smoothed by a Gaussian of ``sigma`` points (its ends
+    held: the stroke is padded with copies of them).
+
+    Parameters
+    ----------
+    pts : array, shape (m, 2)
+    sigma : float
+        In resampled points; below 0.3 nothing is smoothed.
+
+    Returns
+    -------
+    array, shape (m, 2)
+    """
+    if sigma < 0.3 or len(pts) < 3:
+        return pts
+    half = int(math.ceil(3.0 * sigma))
+    kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
+    kernel /= kernel.sum()
+    padded = np.concatenate([np.repeat(pts[:1], half, axis=0), pts,
+                             np.repeat(pts[-1:], half, axis=0)])
+    return np.stack([np.convolve(padded[:, 0], kernel, mode="valid"),
+                     np.convolve(padded[:, 1], kernel, mode="valid")], axis=1)
+
+
+def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float) -> list[bool]:
+    """Which of the resampled strokes (of those lengths) are scribbles at the figure's
+    scale: smoothed over :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px), their path
+    against their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning
+    back) and their turning (:data:`SCRIBBLE_TURN_DEG`), measured on :data:`_TURN_POINTS`
+    evenly spaced points."""
     if not len(lines):
         return []
-    extent = norms(np.array([np.ptp(pts, axis=0) for pts in lines]))
-    turn = turning_angle_deg(lengths_and_resampled(list(lines), _TURN_POINTS)[1])
-    return ((np.asarray(lengths) > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
-            | (turn.sum(axis=-1) > SCRIBBLE_TURN_DEG)).tolist()
+    smoothed = [smooth_gaussian(pts, SCRIBBLE_SMOOTH * size * (len(pts) - 1) / max(length, 1e-9))
+                for pts, length in zip(lines, lengths)]
+    extent = norms(np.array([np.ptp(pts, axis=0) for pts in smoothed]))
+    path = np.array([polyline_length(pts) for pts in smoothed])
+    turn = turning_angle_deg(lengths_and_resampled(smoothed, _TURN_POINTS)[1], signed=True)
+    turned = np.abs(turn).sum(axis=-1)
+    # Turned in all minus turned net: twice what the stroke turned against its own sense.
+    back = 0.5 * (turned - np.abs(turn.sum(axis=-1)))
+    zigzag = (path > SCRIBBLE_PATH * np.maximum(extent, 1e-6)) & (back >= SCRIBBLE_BACK_DEG)
+    return (zigzag | (turned > SCRIBBLE_TURN_DEG)).tolist()
 
 
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
@@ -221,7 +266,11 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
     resampled, lengths = (resample_many([smooth(raws[i], settings.smoothing_passes) for i in lines],
                                         settings.resample_px, MAX_POINTS) if lines else ([], []))
-    scribble = _scribbles(resampled, lengths)
+    # The figure's size: the diagonal of all usable samples' bounding box.
+    usable = [raw for raw in raws if raw is not None and len(raw)]
+    everything = np.concatenate(usable) if usable else np.zeros((1, 2))
+    size = norm(np.ptp(everything, axis=0))
+    scribble = _scribbles(resampled, lengths, size)
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):

@@ -314,13 +314,16 @@ def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, 
     return lengths, out
 
 
-def turning_angle_deg(points: np.ndarray) -> np.ndarray:
+def turning_angle_deg(points: np.ndarray, signed: bool = False) -> np.ndarray:
     """Turn of the path at each interior vertex, degrees (0 = straight on).
 
     Parameters
     ----------
     points : array, shape (..., n, 2)
         One polyline, or several of the same point count.
+    signed : bool
+        Keep the sense of each turn (positive from +x towards +y), so that a loop's turns
+        add up to about 360 degrees and a zig-zag's cancel.
 
     Returns
     -------
@@ -328,5 +331,5 @@ def turning_angle_deg(points: np.ndarray) -> np.ndarray:
     """
     d = np.diff(np.asarray(points, dtype=np.float64), axis=-2)
     ang = np.arctan2(d[..., 1], d[..., 0])
-    turn = np.diff(ang, axis=-1)
-    return np.degrees(np.abs((turn + np.pi) % (2 * np.pi) - np.pi))
+    turn = (np.diff(ang, axis=-1) + np.pi) % (2 * np.pi) - np.pi
+    return np.degrees(turn if signed else np.abs(turn))
