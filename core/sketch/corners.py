@@ -22,8 +22,8 @@ import numpy as np
 
 from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline, segment_d2
 
-__all__ = ["bend_angle_deg", "best_single_corner", "find_limb_corner", "find_limb_corners",
-           "polyline_residuals", "shortstraw"]
+__all__ = ["bend_angle_deg", "best_single_corner", "fillet_corner", "find_limb_corner",
+           "find_limb_corners", "polyline_residuals", "shortstraw", "straight_stretch"]
 
 
 def _path_length(points: np.ndarray, a: int, b: int) -> float:
@@ -275,3 +275,121 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         out.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg
                    else None)
     return out
+
+
+def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Total-least-squares line of points, shape (m, 2), m >= 2: (centroid (2,), unit
+    direction (2,), rms distance of the points from it)."""
+    centre = points.mean(axis=0)
+    spread = points - centre
+    cov = spread.T @ spread
+    _, vectors = np.linalg.eigh(cov)
+    direction = vectors[:, 1]                       # the larger eigenvalue's
+    off = spread[:, 0] * direction[1] - spread[:, 1] * direction[0]
+    return centre, direction, float(np.sqrt((off * off).mean()))
+
+
+def straight_stretch(side: np.ndarray, tolerance_sd: float = 3.0, min_tolerance: float = 1.0
+                     ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """The line of a limb's straight stretch, grown from its far end towards its corner.
+
+    The far half of ``side`` is taken as straight; the stretch then runs on towards the
+    corner while the points stay within ``tolerance_sd`` times the far half's rms
+    distance from its line (at least ``min_tolerance`` px): where a rounded corner (a
+    fillet) starts to leave the line, the stretch ends. Its line is fitted again on the
+    whole stretch.
+
+    Parameters
+    ----------
+    side : array, shape (m, 2), m >= 2
+        From the far end (hand, foot, shoulder, hip) to the corner.
+    tolerance_sd, min_tolerance : float
+
+    Returns
+    -------
+    centre, direction : arrays, shape (2,)
+        A point of the line and its unit direction (pointing from the far end on).
+    rms : float
+        The far half's rms distance from its line (the hand's wobble).
+    leaves : array, shape (2,)
+        The stretch's last point: where the stroke leaves the line (a fillet's start; the
+        corner itself for a sharp one).
+    """
+    m = len(side)
+    seed = max(2, (m + 1) // 2)
+    centre, direction, rms = _fit_line(side[:seed])
+    spread = side - centre
+    off = np.abs(spread[:, 0] * direction[1] - spread[:, 1] * direction[0])
+    beyond = np.flatnonzero(off[seed:] > max(tolerance_sd * rms, min_tolerance))
+    end = seed + (int(beyond[0]) if len(beyond) else m - seed)
+    if end > seed:
+        centre, direction, _ = _fit_line(side[:end])
+    if float((side[-1] - side[0]) @ direction) < 0.0:
+        direction = -direction
+    return centre, direction, rms, side[end - 1]
+
+
+def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None, *,
+                  min_bend_deg: float = 15.0, max_shift: float = 0.4,
+                  max_wobble: float = 0.02) -> np.ndarray | None:
+    """Where a limb bent at ``points[k]`` meant its corner: where the lines of its two
+    straight stretches meet, seen from the corner on the curve.
+
+    A corner drawn round (a fillet of any radius; 0 = a sharp corner, whose lines meet at
+    the drawn vertex) is cut: the meant corner lies off the curve, outwards along the
+    corner's bisector, where the upper arm's and the forearm's lines cross
+    (:func:`straight_stretch` on each side of ``k``). Only that outward move is taken
+    (along the limb, the lines' crossing is ill-defined for a slight bend), and at most as
+    far as the fillet reaches (from the corner on the curve to where the stroke leaves
+    the farther line: 0 for a sharp corner) and as a fillet can cut: ``max_shift`` times
+    the shorter side's chord times sin(bend / 2) (two rounds of corner cutting at a quarter
+    pass the corner at a quarter of that with sides of equal length).
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+        The evenly resampled limb, trunk end first.
+    k : int
+        Its corner on the curve (:func:`find_limb_corner`), 0 < k < n - 1.
+    on_curve : array, shape (2,), optional
+        The corner as drawn (default ``points[k]``; e.g. the pen's own sample there).
+    min_bend_deg : float
+        Lines turning less than this are near-parallel: no meeting point.
+    max_shift : float
+    max_wobble : float
+        Sides farther from straight than this (rms distance from their line, in limb
+        chords: a tremor) give no lines to trust.
+
+    Returns
+    -------
+    array, shape (2,), or None
+        None when the lines are not straight or do not meet ahead of the curve (use the
+        on-curve corner).
+    """
+    p = np.asarray(points, dtype=np.float64)
+    if not 0 < k < len(p) - 1:
+        return None
+    corner = p[k] if on_curve is None else np.asarray(on_curve, dtype=np.float64)
+    first, second = p[:k + 1], p[k:][::-1]
+    c1, d1, rms1, leaves1 = straight_stretch(first)
+    c2, d2, rms2, leaves2 = straight_stretch(second)
+    cross = d1[0] * d2[1] - d1[1] * d2[0]
+    # Both directions point towards the corner: the path turns from d1 into -d2.
+    turn = math.degrees(math.acos(min(max(float(d1 @ -d2), -1.0), 1.0)))
+    if turn < min_bend_deg or abs(cross) < 1e-9:
+        return None
+    w = c2 - c1
+    meet = c1 + (w[0] * d2[1] - w[1] * d2[0]) / cross * d1
+    outward = d1 + d2
+    outward /= max(norm(outward), 1e-12)
+    chords = norm(first[-1] - first[0]), norm(second[-1] - second[0])
+    reach = min(chords)
+    if max(rms1, rms2) > max_wobble * sum(chords):
+        return None
+    # No farther than the fillet reaches: a sharp corner's stretches run up to it.
+    fillet = max(norm(leaves1 - corner), norm(leaves2 - corner))
+    limit = min(max_shift * reach * math.sin(math.radians(turn) / 2.0), fillet)
+    shift = float((meet - corner) @ outward)
+    if shift <= 0.0:
+        return None
+    return corner + min(shift, limit) * outward

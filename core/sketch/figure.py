@@ -9,9 +9,12 @@ polyline -- place the 12 joints:
   decision orients each limb (its start is the end at the trunk);
 - neck = where the trunk crosses the line joining the two arms' starts (the nearest trunk
   point if it does not); spine = halfway by arc length from neck to pelvis;
-- hands / feet = the limb ends away from the neck / pelvis; elbow / knee = the limb's
-  corner (:func:`sketchmo.core.sketch.corners.find_limb_corner`) put back on the pen's
-  samples, or its arc-length midpoint if it has none.
+- hands / feet = the limb ends away from the neck / pelvis; elbow / knee = where the
+  lines of the two straight stretches either side of the limb's corner
+  (:func:`sketchmo.core.sketch.corners.find_limb_corner`) meet
+  (:func:`~sketchmo.core.sketch.corners.fillet_corner`: a rounded corner is cut), else
+  that corner put back on the pen's samples, or the limb's arc-length midpoint if it has
+  no corner.
 
 Coordinates: canvas pixels, y down.
 """
@@ -23,7 +26,7 @@ from typing import Mapping
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
-from sketchmo.core.sketch.corners import find_limb_corner, find_limb_corners
+from sketchmo.core.sketch.corners import fillet_corner, find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
                                          points_at)
 from sketchmo.core.sketch.settings import SketchSettings
@@ -266,8 +269,10 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
                                 np.array([limbs[r][0] for r, _ in bent]),
                                 np.array([limbs[r][-1] for r, _ in bent]),
                                 2.0 * settings.resample_px)
-        for (role, _), at in zip(bent, on_raw):
-            fig.joints[_J[LIMB_JOINTS[role][0]]] = at
+        for (role, k), at in zip(bent, on_raw):
+            meet = (fillet_corner(limbs[role], k, at, min_bend_deg=min_bend)
+                    if settings.corner_at == "lines" else None)
+            fig.joints[_J[LIMB_JOINTS[role][0]]] = at if meet is None else meet
     for role, k in zip(roles, corners):
         mid_name, end_name, _ = LIMB_JOINTS[role]
         pts = limbs[role]

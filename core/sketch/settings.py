@@ -37,6 +37,7 @@ class SketchSettings:
     straw_window: int = field(metadata=limits(1, 50))
     straw_ratio: float = field(metadata=limits(0.01, 1.0))
     min_corner_deg: float = field(metadata=_DEGREES)
+    corner_at: str = field(metadata=limits(choices=("lines", "curve")))
     # -- joints on the trunk (figure.py) --
     spine_fraction: float = field(metadata=_FRACTION)
     neck_fraction: float = field(metadata=_FRACTION)
