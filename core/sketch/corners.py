@@ -329,9 +329,18 @@ def straight_stretch(side: np.ndarray, tolerance_sd: float = 3.0, min_tolerance:
     return centre, direction, rms, side[end - 1]
 
 
+def _fillet_reach(turn_deg: float) -> float:
+    """How far a circular fillet's corner lies beyond the fillet's middle, in multiples of
+    the distance from that middle to where the fillet leaves a line, for a path turning
+    ``turn_deg``: r (1 / cos(turn / 2) - 1) against 2 r sin(turn / 4); at most 3."""
+    half = math.radians(turn_deg) / 2.0
+    return min((1.0 / max(math.cos(half), 1e-9) - 1.0) / max(2.0 * math.sin(half / 2.0), 1e-9),
+               3.0)
+
+
 def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None, *,
                   min_bend_deg: float = 15.0, max_shift: float = 0.4,
-                  max_wobble: float = 0.02) -> np.ndarray | None:
+                  max_wobble: float = 0.02, slack: float = 1.5) -> np.ndarray | None:
     """Where a limb bent at ``points[k]`` meant its corner: where the lines of its two
     straight stretches meet, seen from the corner on the curve.
 
@@ -339,11 +348,13 @@ def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None
     the drawn vertex) is cut: the meant corner lies off the curve, outwards along the
     corner's bisector, where the upper arm's and the forearm's lines cross
     (:func:`straight_stretch` on each side of ``k``). Only that outward move is taken
-    (along the limb, the lines' crossing is ill-defined for a slight bend), and at most as
-    far as the fillet reaches (from the corner on the curve to where the stroke leaves
-    the farther line: 0 for a sharp corner) and as a fillet can cut: ``max_shift`` times
-    the shorter side's chord times sin(bend / 2) (two rounds of corner cutting at a quarter
-    pass the corner at a quarter of that with sides of equal length).
+    (along the limb, the lines' crossing is ill-defined for a slight bend), at most
+
+    - ``slack`` times as far as a circular fillet puts it that reaches from the corner on
+      the curve to where the stroke leaves the farther line (:func:`_fillet_reach`; 0 for
+      a sharp corner, whose stretches run up to it),
+    - ``max_shift`` times the shorter side's chord times sin(bend / 2) (two rounds of
+      corner cutting at a quarter pass the corner at a quarter of that, sides equal).
 
     Parameters
     ----------
@@ -355,7 +366,7 @@ def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None
         The corner as drawn (default ``points[k]``; e.g. the pen's own sample there).
     min_bend_deg : float
         Lines turning less than this are near-parallel: no meeting point.
-    max_shift : float
+    max_shift, slack : float
     max_wobble : float
         Sides farther from straight than this (rms distance from their line, in limb
         chords: a tremor) give no lines to trust.
@@ -386,9 +397,9 @@ def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None
     reach = min(chords)
     if max(rms1, rms2) > max_wobble * sum(chords):
         return None
-    # No farther than the fillet reaches: a sharp corner's stretches run up to it.
     fillet = max(norm(leaves1 - corner), norm(leaves2 - corner))
-    limit = min(max_shift * reach * math.sin(math.radians(turn) / 2.0), fillet)
+    limit = min(max_shift * reach * math.sin(math.radians(turn) / 2.0),
+                slack * _fillet_reach(turn) * fillet)
     shift = float((meet - corner) @ outward)
     if shift <= 0.0:
         return None
