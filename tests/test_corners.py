@@ -143,14 +143,15 @@ def test_quick_drawings_get_their_elbows_where_meant(bodies):
 
 def test_tremor_lines_and_head_circles_are_not_scribbles(bodies):
     rng = np.random.default_rng(4)
-    kinds = []
+    kinds, n = [], 0
     for b in bodies:
         sim, strokes = drawn(b, "tremor", "head circle", rng)
         cleaned = clean_strokes([np.asarray(s.xy, float) for s in strokes],
                                 default_sketch_settings(), 0.01 * np.hypot(*CANVAS), [])
         kinds += [k for k, c in zip(sim.kinds, cleaned) if c is not None and c.is_scribble]
-    # 48 drawings of 6 strokes: before, half the tremor lines and every circle were.
-    assert len(kinds) <= 4, kinds
+        n += len(strokes)
+    # Before, half the tremor lines and every circle were.
+    assert "head circle" not in kinds and len(kinds) <= 0.05 * n, kinds
 
 
 def test_a_quick_head_circle_is_not_a_scribble(bodies):

@@ -31,13 +31,14 @@ MAX_COORD = 1e6
 MAX_POINTS = 400
 #: Strokes of fewer samples are not smoothed (their samples are their corners).
 _MIN_SMOOTH_SAMPLES = 4
-#: A scribble, measured at the figure's scale (on the stroke smoothed over
+#: A scribble: its turning, measured at the figure's scale (on the stroke smoothed over
 #: :data:`SCRIBBLE_SMOOTH` of the figure's size, so that a hand's tremor of a percent or two
-#: of the figure's height is no wiggle): it turns more than :data:`SCRIBBLE_TURN_DEG` in all
+#: of the figure's height is no wiggle), is more than :data:`SCRIBBLE_TURN_DEG` in all
 #: (round and round, or back and forth many times), or its path is more than
-#: :data:`SCRIBBLE_PATH` times its extent while it turns back at least
-#: :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag: a drawn circle, which turns
-#: one way, is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times).
+#: :data:`SCRIBBLE_PATH` times its extent while it turns back, at the figure's scale, at
+#: least :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag; a drawn circle, which
+#: turns one way, is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times; a
+#: tremor's line, whose wiggles add path, turns neither way once smoothed).
 SCRIBBLE_PATH = 2.5
 SCRIBBLE_TURN_DEG = 720.0
 SCRIBBLE_BACK_DEG = 90.0
@@ -219,22 +220,22 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
 
 
 def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float) -> list[bool]:
-    """Which of the resampled strokes (of those lengths) are scribbles at the figure's
-    scale: smoothed over :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px), their path
-    against their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning
-    back) and their turning (:data:`SCRIBBLE_TURN_DEG`), measured on :data:`_TURN_POINTS`
-    evenly spaced points."""
+    """Which of the resampled strokes (of those lengths) are scribbles: their path against
+    their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning back)
+    and their turning (:data:`SCRIBBLE_TURN_DEG`), the turning measured on
+    :data:`_TURN_POINTS` evenly spaced points of the stroke smoothed over
+    :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px)."""
     if not len(lines):
         return []
     smoothed = [smooth_gaussian(pts, SCRIBBLE_SMOOTH * size * (len(pts) - 1) / max(length, 1e-9))
                 for pts, length in zip(lines, lengths)]
-    extent = norms(np.array([np.ptp(pts, axis=0) for pts in smoothed]))
-    path = np.array([polyline_length(pts) for pts in smoothed])
+    extent = norms(np.array([np.ptp(pts, axis=0) for pts in lines]))
     turn = turning_angle_deg(lengths_and_resampled(smoothed, _TURN_POINTS)[1], signed=True)
     turned = np.abs(turn).sum(axis=-1)
     # Turned in all minus turned net: twice what the stroke turned against its own sense.
     back = 0.5 * (turned - np.abs(turn.sum(axis=-1)))
-    zigzag = (path > SCRIBBLE_PATH * np.maximum(extent, 1e-6)) & (back >= SCRIBBLE_BACK_DEG)
+    zigzag = ((np.asarray(lengths) > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
+              & (back >= SCRIBBLE_BACK_DEG))
     return (zigzag | (turned > SCRIBBLE_TURN_DEG)).tolist()
 
 
