@@ -36,12 +36,14 @@ _MIN_SMOOTH_SAMPLES = 4
 #: of the figure's height is no wiggle), is more than :data:`SCRIBBLE_TURN_DEG` in all
 #: (round and round, or back and forth many times), or its path is more than
 #: :data:`SCRIBBLE_PATH` times its extent while it turns back, at the figure's scale, at
-#: least :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag; a drawn circle, which
-#: turns one way, is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times; a
-#: tremor's line, whose wiggles add path, turns neither way once smoothed).
+#: least :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag) or round more than
+#: :data:`SCRIBBLE_LOOP_DEG` (a small knot). A drawn circle, which turns one way round once,
+#: is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times; a tremor's line,
+#: whose wiggles add path, turns neither way once smoothed.
 SCRIBBLE_PATH = 2.5
 SCRIBBLE_TURN_DEG = 720.0
 SCRIBBLE_BACK_DEG = 90.0
+SCRIBBLE_LOOP_DEG = 540.0
 #: Standard deviation of the Gaussian the scribble test smooths a stroke with (along its
 #: arc length), as a fraction of the figure's size (its bounding-box diagonal). Measured
 #: on simulated drawings of the tuning subjects: 1.5 % leaves no tremor line (6-12 Hz,
@@ -221,8 +223,8 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
 
 def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float) -> list[bool]:
     """Which of the resampled strokes (of those lengths) are scribbles: their path against
-    their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning back)
-    and their turning (:data:`SCRIBBLE_TURN_DEG`), the turning measured on
+    their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning back or
+    :data:`SCRIBBLE_LOOP_DEG` of turning) and their turning (:data:`SCRIBBLE_TURN_DEG`), the turning measured on
     :data:`_TURN_POINTS` evenly spaced points of the stroke smoothed over
     :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px)."""
     if not len(lines):
@@ -235,7 +237,7 @@ def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: floa
     # Turned in all minus turned net: twice what the stroke turned against its own sense.
     back = 0.5 * (turned - np.abs(turn.sum(axis=-1)))
     zigzag = ((np.asarray(lengths) > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
-              & (back >= SCRIBBLE_BACK_DEG))
+              & ((back >= SCRIBBLE_BACK_DEG) | (turned > SCRIBBLE_LOOP_DEG)))
     return (zigzag | (turned > SCRIBBLE_TURN_DEG)).tolist()
 
 
