@@ -224,21 +224,29 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
 def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float) -> list[bool]:
     """Which of the resampled strokes (of those lengths) are scribbles: their path against
     their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning back or
-    :data:`SCRIBBLE_LOOP_DEG` of turning) and their turning (:data:`SCRIBBLE_TURN_DEG`), the turning measured on
-    :data:`_TURN_POINTS` evenly spaced points of the stroke smoothed over
-    :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px)."""
+    :data:`SCRIBBLE_LOOP_DEG` of turning) and their turning (:data:`SCRIBBLE_TURN_DEG`),
+    the turning measured on :data:`_TURN_POINTS` evenly spaced points of the stroke
+    smoothed over :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px). Only a stroke
+    that is one on the pen's own samples is smoothed (smoothing takes turning away)."""
     if not len(lines):
         return []
-    smoothed = [smooth_gaussian(pts, SCRIBBLE_SMOOTH * size * (len(pts) - 1) / max(length, 1e-9))
-                for pts, length in zip(lines, lengths)]
+    lengths = np.asarray(lengths, dtype=np.float64)
     extent = norms(np.array([np.ptp(pts, axis=0) for pts in lines]))
+    long_path = lengths > SCRIBBLE_PATH * np.maximum(extent, 1e-6)
+    pen_turned = turning_angle_deg(lengths_and_resampled(list(lines), _TURN_POINTS)[1]).sum(axis=-1)
+    out = np.zeros(len(lines), dtype=bool)
+    maybe = np.flatnonzero(long_path | (pen_turned > SCRIBBLE_TURN_DEG))
+    if len(maybe) == 0:
+        return out.tolist()
+    smoothed = [smooth_gaussian(lines[i], SCRIBBLE_SMOOTH * size * (len(lines[i]) - 1)
+                                / max(lengths[i], 1e-9)) for i in maybe]
     turn = turning_angle_deg(lengths_and_resampled(smoothed, _TURN_POINTS)[1], signed=True)
     turned = np.abs(turn).sum(axis=-1)
     # Turned in all minus turned net: twice what the stroke turned against its own sense.
     back = 0.5 * (turned - np.abs(turn.sum(axis=-1)))
-    zigzag = ((np.asarray(lengths) > SCRIBBLE_PATH * np.maximum(extent, 1e-6))
-              & ((back >= SCRIBBLE_BACK_DEG) | (turned > SCRIBBLE_LOOP_DEG)))
-    return (zigzag | (turned > SCRIBBLE_TURN_DEG)).tolist()
+    zigzag = long_path[maybe] & ((back >= SCRIBBLE_BACK_DEG) | (turned > SCRIBBLE_LOOP_DEG))
+    out[maybe] = zigzag | (turned > SCRIBBLE_TURN_DEG)
+    return out.tolist()
 
 
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,

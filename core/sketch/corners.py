@@ -281,12 +281,12 @@ def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Total-least-squares line of points, shape (m, 2), m >= 2: (centroid (2,), unit
     direction (2,), rms distance of the points from it)."""
     centre = points.mean(axis=0)
-    spread = points - centre
-    cov = spread.T @ spread
-    _, vectors = np.linalg.eigh(cov)
-    direction = vectors[:, 1]                       # the larger eigenvalue's
-    off = spread[:, 0] * direction[1] - spread[:, 1] * direction[0]
-    return centre, direction, float(np.sqrt((off * off).mean()))
+    dx, dy = points[:, 0] - centre[0], points[:, 1] - centre[1]
+    # The principal axis of the 2 x 2 scatter matrix, in closed form.
+    angle = 0.5 * math.atan2(2.0 * float(dx @ dy), float(dx @ dx) - float(dy @ dy))
+    direction = np.array([math.cos(angle), math.sin(angle)])
+    off = dx * direction[1] - dy * direction[0]
+    return centre, direction, math.sqrt(float(off @ off) / len(points))
 
 
 def straight_stretch(side: np.ndarray, tolerance_sd: float = 3.0, min_tolerance: float = 1.0
