@@ -33,6 +33,7 @@ class VerdictSettings:
     figure_min_ink: float = field(metadata=limits(0.0, 1.0))
     figure_max_cost: float = field(metadata=limits(0.0, 1000.0))
     figure_max_left_out: int = field(metadata=limits(0, 1000))
+    figure_never_cost: float = field(metadata=limits(0.0, 1000.0))
     limb_max_turns: float = field(metadata=limits(0.0, 100.0))
     torso_max_turns: float = field(metadata=limits(0.0, 100.0))
     winding_min_extent: float = field(metadata=limits(0.0, 10.0))
@@ -101,6 +102,8 @@ def not_a_figure(lp: Any, settings: VerdictSettings) -> bool:
     tenth of the figure's size."""
     if not lp.usable:
         return False
+    if lp.reading_cost > settings.figure_never_cost:
+        return True  # no drawn figure was ever read at such a cost (writing read in order)
     if (lp.ink_explained < settings.figure_min_ink
             and lp.reading_cost > settings.figure_max_cost
             and len(lp.ignored) > settings.figure_max_left_out):
