@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from conftest import held_out_frames
+
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.clean import clean_strokes
@@ -20,8 +22,6 @@ from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
 from sketchmo.core.testing.simulate import simulate_posture
 
 CANVAS = (600, 600)
-#: Subjects held out of the reader's tuning (as tests/test_sketch_ways.py).
-MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
 ELBOWS = [JOINT_INDEX["r_elbow"], JOINT_INDEX["l_elbow"]]
 
 
@@ -111,12 +111,7 @@ def test_an_overshooting_corner_is_not_pushed_past_the_overshoot():
 
 @pytest.fixture(scope="module")
 def bodies(shared) -> np.ndarray:
-    from sketchmo.core.library.scan import load_motion
-    rng = np.random.default_rng(21)
-    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
-             if (shared / "mocap" / "cmu" / m).is_file()]
-    assert len(found) >= 3
-    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(12)])
+    return held_out_frames(12, seed=21)
 
 
 def drawn(body: np.ndarray, style: str, way: str, rng: np.random.Generator):

@@ -7,6 +7,8 @@ import json
 import numpy as np
 import pytest
 
+from conftest import held_out_frames
+
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.curves import resample as resample_polyline
@@ -17,8 +19,6 @@ from sketchmo.core.testing.simulate import simulate_posture
 
 CANVAS = (600, 600)
 J = JOINT_INDEX
-#: Held out of the reader's tuning (its settings were tuned on 02, 05, 14, 49).
-MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
 
 #: A figure whose head (a circle from y = 70 to 300) is half its height (to the feet at
 #: y = 560; canvas px, y down).
@@ -135,12 +135,7 @@ def test_figure_eight_is_two_legs(one_stroke):
 
 @pytest.fixture(scope="module")
 def bodies(shared) -> np.ndarray:
-    from sketchmo.core.library.scan import load_motion
-    rng = np.random.default_rng(21)
-    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
-             if (shared / "mocap" / "cmu" / m).is_file()]
-    assert len(found) >= 3
-    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(6)])
+    return held_out_frames(6, seed=21)
 
 
 def _drawn(body, way: str, style: str, rng):

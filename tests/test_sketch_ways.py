@@ -8,6 +8,8 @@ import json
 import numpy as np
 import pytest
 
+from conftest import HELD_OUT_MOTIONS, held_out_frames
+
 from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.label import LabelledPosture, label_posture
@@ -16,18 +18,11 @@ from sketchmo.core.testing.drawing_ways import WAYS
 from sketchmo.core.testing.simulate import simulate_posture
 
 CANVAS = (600, 600)
-#: Subjects held out of the reader's tuning (its priors come from 02, 05, 14, 49).
-MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
 
 
 @pytest.fixture(scope="module")
 def bodies(shared) -> np.ndarray:
-    from sketchmo.core.library.scan import load_motion
-    rng = np.random.default_rng(11)
-    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
-             if (shared / "mocap" / "cmu" / m).is_file()]
-    assert len(found) >= 3
-    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(5)])
+    return held_out_frames(5, seed=11)
 
 
 def drawn(body: np.ndarray, way: str, rng: np.random.Generator, settings=None):
@@ -161,7 +156,7 @@ def _arms_down(shared, n: int) -> np.ndarray:
     from sketchmo.core.library.scan import load_motion
     J = JOINT_INDEX
     out = []
-    for m in MOTIONS:
+    for m in HELD_OUT_MOTIONS:
         path = shared / "mocap" / "cmu" / m
         if path.is_file():
             b = load_motion(path).body

@@ -10,6 +10,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from conftest import held_out_frames
+
 from sketchmo.app.cli import main as cli_main
 from sketchmo.core.config import default_config
 from sketchmo.core.sketch.label import label_posture
@@ -21,18 +23,11 @@ from sketchmo.core.testing.simulate import simulate_posture, write_simulated_log
 from sketchmo.core.retrieval.verdict import NOT_A_STICK_FIGURE, posture_verdict, verdict_settings
 
 CANVAS = (600, 600)
-#: Held-out subjects (the reader is tuned on 02, 05, 14, 49).
-MOTIONS = ("09/09_01.amc", "16/16_01.amc", "127/127_05.amc", "03/03_01.amc")
 
 
 @pytest.fixture(scope="module")
 def bodies(shared) -> np.ndarray:
-    from sketchmo.core.library.scan import load_motion
-    rng = np.random.default_rng(21)
-    found = [load_motion(shared / "mocap" / "cmu" / m).body for m in MOTIONS
-             if (shared / "mocap" / "cmu" / m).is_file()]
-    assert len(found) >= 3
-    return np.asarray([b[rng.integers(len(b))] for b in found for _ in range(2)])
+    return held_out_frames(2, seed=21)
 
 
 NOT_FIGURES = {
