@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sketchmo.core.retrieval.results import Candidate, SequenceResult, SketchFeature, overlapping
-from sketchmo.core.retrieval.sequence import InMotionSearch, segment_peaks
+from sketchmo.core.retrieval.sequence import InMotionSearch, near_picks, segment_peaks
 
 
 @dataclass
@@ -149,10 +149,17 @@ def _result_from_path(search: InMotionSearch, s: _States, path: list[int]) -> Se
 
 def global_ordering(search: InMotionSearch, readings: list[list[SketchFeature]],
                     selections: list[list[Candidate]], best_global: list[float],
-                    max_results: int) -> list[SequenceResult]:
+                    max_results: int, picks: list[list[Candidate]] | None = None
+                    ) -> list[SequenceResult]:
     """The best path, then alternatives: each next one may not reuse (within
     ``alternative_exclusion_s``) a match of an earlier answer, so the list offers other
-    motions and other occurrences (another cycle of a repeated move), not near-copies."""
+    motions and other occurrences (another cycle of a repeated move), not near-copies.
+
+    ``picks``: per sketch, the candidates the user picked. A state at a picked posture
+    (:func:`near_picks`) earns a bonus larger than any path's score and costs, so the
+    best path passes through as many picks as any path can (a splice where no motion has
+    them all), and among those has the best score; the bonus is not in the result's score.
+    """
     s = _collect_states(search, readings, selections, best_global)
     if s is None:
         return []
@@ -160,10 +167,20 @@ def global_ordering(search: InMotionSearch, readings: list[list[SketchFeature]],
     costs = _transition_costs(search, s)
     window = search.st.alternative_exclusion_s
     results: list[SequenceResult] = []
-    forward = _ForwardPass([x.astype(np.float64) for x in s.score], costs)
+    scores = [x.astype(np.float64) for x in s.score]
+    # Scores are at most 1 and costs at least 0 and at most splice_cost a step: one more
+    # pick on the path outweighs every other difference between two paths.
+    bonus = 2.0 * n + search.st.splice_cost * n + 1.0
+    at_pick = [near_picks(search, sel, s.motion[j], s.frame[j]) if sel else
+               np.zeros(len(s.motion[j]), dtype=bool)
+               for j, sel in enumerate(picks or [[] for _ in range(n)])]
+    forward = _ForwardPass([sc + bonus * near for sc, near in zip(scores, at_pick)], costs)
     for _ in range(3 * max_results):
         path, total = forward.best()
-        if not np.isfinite(total) or total < -n:
+        if not np.isfinite(total):
+            break
+        total -= bonus * sum(bool(at_pick[j][p]) for j, p in enumerate(path))
+        if total < -n:
             break
         res = _result_from_path(search, s, path)
         forward.mask([np.flatnonzero(

@@ -79,10 +79,16 @@ class Segment:
     sketches: list[int] = field(default_factory=list)
     frames: list[int] = field(default_factory=list)
     scores: list[float] = field(default_factory=list)
+    #: Per entry of ``sketches``: that sketch matched a posture the user picked (within
+    #: ``[retrieval] duplicate_window_s`` of the picked frame, in the picked motion).
+    picked: list[bool] = field(default_factory=list)
 
     def as_dict(self) -> dict:
-        return {"motion": self.motion, "start": int(self.start), "end": int(self.end),
-                "sketches": self.sketches, "frames": [int(f) for f in self.frames]}
+        d = {"motion": self.motion, "start": int(self.start), "end": int(self.end),
+             "sketches": self.sketches, "frames": [int(f) for f in self.frames]}
+        if any(self.picked):
+            d["picked"] = [bool(p) for p in self.picked]
+        return d
 
 
 @dataclass
@@ -94,10 +100,21 @@ class SequenceResult:
     score: float
     transitions: list[list[tuple[str, int, int]]] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    #: The user picked candidates for some sketches: does this result pass through a pick
+    #: of every one of them? None when nothing was picked.
+    honours_picks: bool | None = None
+
+    def picked_matches(self) -> list[tuple[int, str, int]]:
+        """(sketch, motion, frame) of every sketch that matched a picked posture (where
+        the GUI marks the pick on the result's scrubber)."""
+        return [(k, seg.motion, int(f)) for seg in self.segments
+                for k, f, p in zip(seg.sketches, seg.frames, seg.picked) if p]
 
     def as_dict(self) -> dict:
         d = {"segments": [s.as_dict() for s in self.segments], "synthesized": self.synthesized,
              "score": round(float(self.score), 5)}
+        if self.honours_picks is not None:
+            d["honours_picks"] = bool(self.honours_picks)
         if self.transitions:
             d["transitions"] = [[{"motion": m, "start": a, "end": b} for m, a, b in tr]
                                 for tr in self.transitions]

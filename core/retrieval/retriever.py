@@ -24,7 +24,8 @@ from sketchmo.core.retrieval.candidates import find_candidates, pool_depth
 from sketchmo.core.retrieval.ordering import global_ordering
 from sketchmo.core.retrieval.results import (Candidate, Segment, SequenceResult,  # noqa: F401
                                              SketchFeature)
-from sketchmo.core.retrieval.sequence import (InMotionSearch, greedy, rank, single_posture,
+from sketchmo.core.retrieval.sequence import (InMotionSearch, greedy, mark_picks,
+                                              picks_note, rank, single_posture,
                                               sketch_readings)
 from sketchmo.core.retrieval.settings import RetrievalSettings
 from sketchmo.core.retrieval.synthesis import MotionStore, connect, synthesize
@@ -102,7 +103,11 @@ class Retriever:
         sketches : the key postures, in order
         selections : per sketch, the candidates the user picked; for a sketch with none,
             Algorithm 1 takes the top ``[retrieval] selected`` and the global search the
-            top ``[retrieval] auto_pool``
+            top ``[retrieval] auto_pool``. A pick means "this one": results pass through
+            one of a sketch's picks (its motion, within ``duplicate_window_s`` of its
+            frame), those passing through the most picks first; each result's
+            ``honours_picks`` and its segments' ``picked`` say which (and the first
+            result warns when it misses a pick)
         method : "greedy" (the paper's Algorithm 1) or "dp" (global ordering search)
         """
         if not sketches:
@@ -112,23 +117,31 @@ class Retriever:
         if method not in ("greedy", "dp"):
             raise ValueError(f"unknown sequence method {method!r} (greedy or dp)")
         picked = list(selections) if selections is not None else [None] * len(sketches)
+        picks = [list(sel or []) for sel in picked]
         if len(sketches) == 1:  # one posture: its candidates are the answer
             pool = picked[0] or find_candidates(self.index, self.in_motion.fps, sketches[0],
                                                 3 * max_results, st, self.index_settings,
                                                 pool_depth(st, 1, max_results))
-            return single_posture(self.in_motion, pool, max_results)
+            results = single_posture(self.in_motion, pool, max_results)
+            mark_picks(self.in_motion, results, picks)
+            return results
         pools = [self.candidates(s, max(st.auto_pool, st.selected)) for s in sketches]
         readings = sketch_readings(sketches, picked, st)
         # A sketch the user picked nothing for takes its top m (the CLI's "selection").
         chosen = [sel if sel else pool[: st.selected] for sel, pool in zip(picked, pools)]
         best_global = [max((c.score for c in pool[:1]), default=0.0) for pool in pools]
         if method == "greedy":
-            results = greedy(self.in_motion, readings, chosen, best_global)
+            results = greedy(self.in_motion, readings, chosen, best_global, picks)
         else:
             # The global search looks through the wider pool where the user chose nothing.
             lists = [sel if sel else pool for sel, pool in zip(picked, pools)]
-            results = global_ordering(self.in_motion, readings, lists, best_global, max_results)
+            results = global_ordering(self.in_motion, readings, lists, best_global, max_results,
+                                      picks)
+        mark_picks(self.in_motion, results, picks)
         results = rank(results, st)[:max_results]
+        note = picks_note(results[0], picks) if results else None
+        if note:
+            results[0].warnings.append(note)
         # The best result is spliced now (its transitions are part of the answer); the
         # alternatives when they are played (synthesize), which keeps the search fast.
         if results and len(results[0].segments) > 1:

@@ -180,17 +180,23 @@ class InMotionSearch:
         n = len(readings)
         return (np.array(out_s).reshape(n, -1), np.array(out_v).reshape(n, -1), starts)
 
-    def find_after(self, mi: int, readings: list[SketchFeature], after: int, accept: float
-                   ) -> tuple[int, float] | None:
-        """The best-scoring frame after ``after`` if it scores ≥ ``accept``, else None."""
+    def find_after(self, mi: int, readings: list[SketchFeature], after: int, accept: float,
+                   picks: list[Candidate] | None = None) -> tuple[int, float] | None:
+        """The best-scoring frame after ``after`` if it scores ≥ ``accept``, else None.
+        With ``picks``: the best frame after ``after`` at one of the picked postures
+        (:func:`near_picks`), whatever it scores (the user chose it), else None."""
         sc = self.scores(mi, [readings])[0][0]
         step = self.frame_step(mi)
+        if picks:
+            frames = np.arange(len(sc)) * step
+            sc = np.where(near_picks(self, picks, np.full(len(sc), mi), frames), sc, -np.inf)
+            accept = -1.0
         first = after // step + 1
         sc = sc[first:]
         if not len(sc):
             return None
         f = int(np.argmax(sc))
-        if sc[f] < accept:
+        if not np.isfinite(sc[f]) or sc[f] < accept:
             return None
         return (first + f) * step, float(sc[f])
 
@@ -204,11 +210,61 @@ class InMotionSearch:
                        list(sketch_ids), list(frames), list(scores))
 
 
+def pick_window(search: "InMotionSearch", mi: int) -> int:
+    """Frames of motion ``mi`` either side of a picked frame that still count as the
+    picked posture: ``duplicate_window_s``, the window inside which candidates are one
+    posture (near-duplicates), so a pick means that candidate's whole bunch."""
+    return int(round(search.st.duplicate_window_s * search.fps[mi]))
+
+
+def near_picks(search: "InMotionSearch", picks: list[Candidate], motions: np.ndarray,
+               frames: np.ndarray) -> np.ndarray:
+    """Which matches (motion rows, frames; shapes (S,)) are one of the picked postures:
+    the picked motion, within :func:`pick_window` of the picked frame. Shape (S,), bool."""
+    motions, frames = np.asarray(motions, dtype=np.int64), np.asarray(frames, dtype=np.int64)
+    out = np.zeros(len(motions), dtype=bool)
+    for c in picks:
+        mi = search.index.motion_index[c.motion]
+        out |= (motions == mi) & (np.abs(frames - c.frame) <= pick_window(search, mi))
+    return out
+
+
+def mark_picks(search: "InMotionSearch", results: list[SequenceResult],
+               picks: list[list[Candidate]]) -> None:
+    """Set each segment's ``picked`` (per sketch: it matched a picked posture) and each
+    result's ``honours_picks`` (it passes through a pick of every sketch with picks; None
+    when nothing was picked)."""
+    wanted = {j for j, sel in enumerate(picks) if sel}
+    for res in results:
+        honoured = set()
+        for seg in res.segments:
+            mi = search.index.motion_index[seg.motion]
+            seg.picked = [bool(picks[k] and near_picks(search, picks[k], [mi], [f])[0])
+                          for k, f in zip(seg.sketches, seg.frames)]
+            honoured |= {k for k, p in zip(seg.sketches, seg.picked) if p}
+        res.honours_picks = wanted <= honoured if wanted else None
+
+
+def picks_honoured(res: SequenceResult) -> int:
+    """How many sketches of the result matched a picked posture."""
+    return sum(sum(bool(p) for p in seg.picked) for seg in res.segments)
+
+
+def picks_note(result: SequenceResult, picks: list[list[Candidate]]) -> str | None:
+    """One line when ``result`` misses a sketch's picks (None when it honours them all)."""
+    if result.honours_picks is not False:
+        return None
+    return (f"no result passes through every picked posture: the best passes through "
+            f"{picks_honoured(result)} of {sum(bool(sel) for sel in picks)}")
+
+
 def rank(results: list[SequenceResult], st: RetrievalSettings) -> list[SequenceResult]:
-    """Answers best first: mean score less ``rank_splice_penalty`` per splice (a wrong
-    first answer tends to be spliced where the right one is a single motion); ties keep
-    the search's order."""
-    return sorted(results, key=lambda r: -(r.score - st.rank_splice_penalty * (len(r.segments) - 1)))
+    """Answers best first: those passing through more of the user's picks first (a pick
+    means "this one"; see :func:`mark_picks`), then mean score less
+    ``rank_splice_penalty`` per splice (a wrong first answer tends to be spliced where the
+    right one is a single motion); ties keep the search's order."""
+    return sorted(results, key=lambda r: (-picks_honoured(r), -(
+        r.score - st.rank_splice_penalty * (len(r.segments) - 1))))
 
 
 def single_posture(search: InMotionSearch, candidates: list[Candidate], max_results: int
@@ -226,11 +282,20 @@ def single_posture(search: InMotionSearch, candidates: list[Candidate], max_resu
     return out
 
 
+
+
 def greedy(search: InMotionSearch, readings: list[list[SketchFeature]],
-           selections: list[list[Candidate]], best_global: list[float]) -> list[SequenceResult]:
+           selections: list[list[Candidate]], best_global: list[float],
+           picks: list[list[Candidate]] | None = None) -> list[SequenceResult]:
     """Algorithm 1: from S_i, follow each selected candidate's motion as far as the later
-    sketches are found in order; keep the motions reaching the largest k; go on at k+1."""
+    sketches are found in order; keep the motions reaching the largest k; go on at k+1.
+
+    ``picks``: per sketch, the candidates the user picked (the selection of that sketch).
+    A motion followed reaches a picked sketch only through one of its picks; else the
+    result goes on from the picks (a splice), so it passes through them.
+    """
     n = len(readings)
+    picks = picks or [[] for _ in range(n)]
     i = 0
     groups: list[list[Segment]] = []
     while i < n:
@@ -239,7 +304,8 @@ def greedy(search: InMotionSearch, readings: list[list[SketchFeature]],
             mi = search.index.motion_index[cand.motion]
             frames, scores, k = [cand.frame], [cand.score], i
             for j in range(i + 1, n):
-                hit = search.find_after(mi, readings[j], frames[-1], search.st.accept(best_global[j]))
+                hit = search.find_after(mi, readings[j], frames[-1],
+                                        search.st.accept(best_global[j]), picks[j])
                 if hit is None:
                     break
                 frames.append(hit[0])
