@@ -13,7 +13,7 @@ from sketchmo.app.cli.common import (TerminalProgress, add_common, config_from, 
                                      warn)
 
 if TYPE_CHECKING:  # imported when a query runs (`sketchmo --help` pays for none of it)
-    from sketchmo.core.retrieval.results import SequenceResult
+    from sketchmo.core.retrieval.results import Candidate, SequenceResult
     from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
     from sketchmo.core.sketch.label import LabelledPosture
     from sketchmo.core.sketch.settings import SketchSettings
@@ -113,6 +113,7 @@ def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettin
     """One log's answer: its JSON object (``timing_ms`` ``load`` still 0) and the
     sequence results, or None after saying why the log cannot be read."""
     from sketchmo.core.io.strokelog import read_stroke_log
+    from sketchmo.core.retrieval.sequence import picks_note
     from sketchmo.core.sketch.label import label_log
 
     t1 = time.perf_counter()
@@ -125,10 +126,17 @@ def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettin
         warn(f"{log_path}: {w}")
     postures = label_log(log, label_settings)
     t2 = time.perf_counter()
-    out_postures, features = _search_postures(postures, retriever, judge, top)
+    out_postures, features, shown = _search_postures(postures, retriever, judge, top)
+    picks, warnings = _picks(log.candidates, shown, str(log_path))
     t3 = time.perf_counter()
-    results = retriever.sequence(features, method=method) if features else []
+    results = (retriever.sequence(features, picks if any(picks) else None, method=method)
+               if features else [])
     t4 = time.perf_counter()
+    note = picks_note(results[0], picks) if results else None
+    if note:
+        warnings.append(f"{log_path}: {note}")
+    for w in warnings:
+        warn(w)
     out = {
         "log": str(log_path),
         "postures": out_postures,
@@ -137,19 +145,43 @@ def _query_log(log_path: str, retriever: Retriever, label_settings: SketchSettin
                       "search": round((t3 - t2) * 1e3, 2),
                       "sequence": round((t4 - t3) * 1e3, 2)},
     }
+    if warnings:
+        out["warnings"] = warnings
     return out, results
+
+
+def _picks(ranks: list[list[int] | None], shown: list[list[Candidate] | None], log_path: str
+           ) -> tuple[list[list[Candidate]], list[str]]:
+    """The candidates the log's ``select_candidates`` picked (ranks into each posture's
+    shown candidates), one list per searched posture; and one-line warnings about picks
+    that name no shown candidate or a posture that was not searched."""
+    picks, warnings = [], []
+    for i, cands in enumerate(shown):
+        chosen = (ranks[i] if i < len(ranks) else None) or []
+        if cands is None:
+            if chosen:
+                warnings.append(f"{log_path}: posture {i + 1} was not searched: its picked "
+                                f"candidates are ignored")
+            continue
+        bad = [r for r in chosen if r >= len(cands)]
+        if bad:
+            warnings.append(f"{log_path}: posture {i + 1} has {len(cands)} candidates: "
+                            f"picked rank(s) {', '.join(str(r) for r in bad)} ignored")
+        picks.append([cands[r] for r in dict.fromkeys(chosen) if r < len(cands)])
+    return picks, warnings
 
 
 def _search_postures(postures: list[LabelledPosture], retriever: Retriever,
                      judge: VerdictSettings, top: int | None
-                     ) -> tuple[list[dict], list[SketchFeature]]:
-    """Each posture's candidates, warnings and the engine's verdict (its JSON entry), and
-    the features of the usable ones for the sequence search. A drawing that is no stick
-    figure keeps no candidates and is not searched for the sequence."""
+                     ) -> tuple[list[dict], list[SketchFeature], list[list[Candidate] | None]]:
+    """Each posture's candidates, warnings and the engine's verdict (its JSON entry), the
+    features of the usable ones for the sequence search, and per posture the candidates
+    shown (None: not searched). A drawing that is no stick figure keeps no candidates and
+    is not searched for the sequence."""
     from sketchmo.core.retrieval.retriever import SketchFeature
     from sketchmo.core.retrieval.verdict import not_a_figure, posture_verdict
 
-    entries, features = [], []
+    entries, features, shown = [], [], []
     searched = [lp.usable and not not_a_figure(lp, judge) for lp in postures]
     for lp, search in zip(postures, searched):
         entry = {"candidates": [], "warnings": list(lp.warnings)}
@@ -164,7 +196,8 @@ def _search_postures(postures: list[LabelledPosture], retriever: Retriever,
         verdict = posture_verdict(lp, candidates, judge)
         entry.update(verdict.as_dict())
         entries.append(entry)
-    return entries, features
+        shown.append(candidates if search else None)
+    return entries, features, shown
 
 
 def _export_best(out: dict, results: list[SequenceResult], retriever: Retriever, export: str,
@@ -201,7 +234,11 @@ def _print_text(out: dict) -> None:
     for n, r in enumerate(out["sequence"]["results"], 1):
         kind = "spliced" if r["synthesized"] else "segment"
         segs = ", ".join(f"{s['motion']} [{s['start']}..{s['end']}]" for s in r["segments"])
-        print(f"  result {n} ({kind}, score {r['score']:.3f}): {segs}")
+        picked = ("" if "honours_picks" not in r else
+                  ", through the picks" if r["honours_picks"] else ", misses a pick")
+        print(f"  result {n} ({kind}, score {r['score']:.3f}{picked}): {segs}")
+    for w in out.get("warnings", []):
+        print(f"  ! {w}")
     t = out["timing_ms"]
     print(f"  time: load {t['load']:.0f} ms, label {t['label']:.1f} ms, "
           f"search {t['search']:.1f} ms, sequence {t['sequence']:.1f} ms")
