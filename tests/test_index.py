@@ -365,3 +365,21 @@ def test_cached_load_builds_the_k_d_tree(shared, tmp_path):
         np.testing.assert_array_equal(rows_a, rows_b)
         np.testing.assert_array_equal(sc_a, sc_b)
     np.testing.assert_array_equal(again.index.kdtree.indices, first.index.kdtree.indices)
+
+
+def test_auto_index_kind_follows_the_searches_the_process_makes(shared, tmp_path):
+    """``[index] kind = "auto"``: a process of few searches (a one-log command line,
+    which defers the tree) takes the matrix product below matrix_max_rows; any other (the
+    GUI, several logs) the k-d tree, built at load, whatever the library's size."""
+    lib = _small_library(shared, tmp_path)
+    cfg = load_config()
+    cfg["index"]["cache_dir"] = str(tmp_path / "cache")
+    assert cfg["index"]["kind"] == "auto"
+    many = open_library(cfg, lib)
+    rows = cfg["index"]["matrix_max_rows"]
+    assert many.index.n_projected <= rows
+    assert many.index.resolve("auto", rows) == "exact" and many.index.has_tree
+    few = open_library(cfg, lib, defer_tree=True)
+    assert few.index.resolve("auto", rows) == "matrix" and not few.index.has_tree
+    assert few.index.resolve("auto", few.index.n_projected - 1) == "exact"
+    assert many.index.resolve("matrix", rows) == "matrix"

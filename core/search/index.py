@@ -77,6 +77,8 @@ class PostureIndex:
         #: Exact searches answered by a matrix product before the k-d tree is built (see
         #: :meth:`defer_tree`); 0 = build the tree on the first exact search.
         self._searches_before_tree = 0
+        #: The process said it makes few searches (:meth:`defer_tree`; see :meth:`resolve`).
+        self._few_searches = False
         self._sq_norms: np.ndarray | None = None
         if weighted is None:
             weighted = self.directions * self.visibility[..., None]
@@ -103,12 +105,16 @@ class PostureIndex:
 
     # -- back ends -----------------------------------------------------------------------
     def resolve(self, method: str, matrix_max_rows: int) -> str:
-        """``"auto"``: the exact matrix product up to ``matrix_max_rows`` projected postures
-        (no tree to build, no scipy.spatial import: a short-lived process starts faster),
-        the exact k-d tree above; any other method as given."""
+        """``"auto"``: by the searches the process will make. One that searches a few
+        sketches (it said so with :meth:`defer_tree`: a one-log command line) takes the
+        exact matrix product up to ``matrix_max_rows`` projected postures (no tree to
+        build, no scipy.spatial import: it starts faster), the k-d tree above; any other
+        (the GUI, several logs) the k-d tree, the faster search once built. Any other
+        method as given."""
         if method != "auto":
             return method
-        return "matrix" if self.n_projected <= matrix_max_rows else "exact"
+        few = self._few_searches and self.n_projected <= matrix_max_rows
+        return "matrix" if few else "exact"
 
     @property
     def kdtree(self):
@@ -134,8 +140,10 @@ class PostureIndex:
         importing scipy.spatial and building the tree over 10⁶ vectors costs it more than
         a matrix product over all of them for each search. The answers are the exact
         nearest (:meth:`_matrix_query`); the tree's are within ``1 + eps`` of them.
+        It also marks the process as one of few searches (:meth:`resolve` ``"auto"``).
         """
         self._searches_before_tree = int(searches)
+        self._few_searches = self._searches_before_tree > 0
 
     def prepare(self, method: str) -> None:
         """Build the search structure of ``method`` now (the library load does this, so
