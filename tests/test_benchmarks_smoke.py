@@ -109,3 +109,12 @@ def test_bench_styles_quick(tmp_path):
         clean = rows[("clean", "rule")]
         assert clean[0] >= 75.0 and clean[2] < 4.0 and clean[6] < 8.0
     assert "quick/rule: elbow median" in out
+
+
+def test_bench_sketches_needed_quick(tmp_path):
+    out = run_bench("bench_sketches_needed.py", tmp_path)
+    rows = [line for line in out.splitlines() if "found within 1 sketch" in line]
+    assert [r.split(":")[0].strip() for r in rows] == ["without picks", "with picks"]
+    for row in rows:
+        shares = [float(x) for x in re.findall(r"([\d.]+) %", row)]
+        assert len(shares) == 3 and shares == sorted(shares) and all(0 <= s <= 100 for s in shares)

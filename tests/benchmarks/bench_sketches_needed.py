@@ -1,0 +1,115 @@
+"""How many sketches does a person need before the clip they want comes first?
+
+A simulated user wants a target clip (a motion of the held-out CMU subjects) and draws its
+key postures one at a time: three random frames of the clip, in order, ≥ 0.4 s apart and
+distinct poses (pairwise yaw-aligned error ≥ 0.1 m), from one azimuth ± 0.2 rad, through
+the sketch simulator, stroke log and labelling. After each sketch the sequence search runs
+on the sketches so far; with picks, the user first picks the tile of the sketched posture
+when the grid's first 12 candidates show it (a candidate of the target clip that is the
+sketched posture, benchmark posture rule; the best one). The user stops when the target
+clip is the first result (every segment of it is the target clip).
+
+Reported: the share of targets found within 1, 2 and 3 sketches, with and without picks.
+
+Run by hand: ``python tests/benchmarks/bench_sketches_needed.py [--targets 100]`` (the
+shared CMU set; a few minutes); ``--quick`` is the CI smoke version (subject 02 alone).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from retrieval_eval import sketch_of  # noqa: E402
+
+from sketchmo.core.build.pipeline import open_library  # noqa: E402
+from sketchmo.core.config import load_config  # noqa: E402
+from sketchmo.core.retrieval.retriever import Retriever  # noqa: E402
+from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error  # noqa: E402
+
+SHARED = Path(__file__).resolve().parents[3] / "shared"
+HELD_OUT = ("09", "16", "127", "03")
+GRID = 12  # tiles a person looks at
+MOST = 3
+
+
+def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int):
+    """(motion index, frames (3,), sketches) of ``n`` target clips."""
+    rng = np.random.default_rng(seed)
+    idx = opened.index
+    pool = [i for i, m in enumerate(idx.motions) if m.id.split("_")[0] in subjects]
+    out = []
+    while len(out) < n:
+        mi = int(pool[int(rng.integers(len(pool)))])
+        info = idx.motions[mi]
+        body = opened.motion_body(info.id)
+        gap = int(0.4 * info.fps)
+        if len(body) < MOST * gap + 2:
+            continue
+        fr = np.sort(rng.choice(len(body), MOST, replace=False))
+        if np.min(np.diff(fr)) < gap or min(
+                yaw_aligned_error(body[fr[a]], body[fr[b]]) for a, b in ((0, 1), (1, 2), (0, 2))) < 0.1:
+            continue
+        az = float(rng.uniform(0, 2 * np.pi))
+        sketches = [sketch_of(body[f], az + rng.normal(0, 0.2), rng, 1.0, cfg)[0] for f in fr]
+        out.append((mi, fr, sketches))
+    return out
+
+
+def pick_of(opened, retriever: Retriever, sketch, motion: str, frame: int, fps: float) -> list:
+    """The grid's tile of the sketched posture in the target clip (the best), or none."""
+    truth = opened.motion_body(motion)[frame]
+    for c in retriever.candidates(sketch, GRID):
+        if c.motion == motion and same_posture(c.body, truth, c.motion, c.frame, motion, frame, fps):
+            return [c]
+    return []
+
+
+def sketches_needed(opened, retriever: Retriever, target, picks: bool) -> int | None:
+    """Sketches drawn until the target clip came first (None: not within three)."""
+    mi, frames, sketches = target
+    info = opened.index.motions[mi]
+    chosen: list[list] = []
+    for n in range(1, MOST + 1):
+        chosen.append(pick_of(opened, retriever, sketches[n - 1], info.id, int(frames[n - 1]),
+                              info.fps) if picks else [])
+        results = retriever.sequence(sketches[:n], chosen if any(chosen) else None)
+        if results and all(s.motion == info.id for s in results[0].segments):
+            return n
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="CI smoke run (subject 02, 6 targets)")
+    ap.add_argument("--targets", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=11)
+    args = ap.parse_args(argv)
+    cfg = load_config()
+    tmp = None
+    if args.quick:
+        tmp = tempfile.TemporaryDirectory()
+        cfg["index"]["cache_dir"] = tmp.name
+    lib = SHARED / "mocap" / "cmu" / ("02" if args.quick else "")
+    subjects = ("02",) if args.quick else HELD_OUT
+    n = 6 if args.quick else args.targets
+    opened = open_library(cfg, lib)
+    retriever = Retriever(opened, cfg)
+    trials = targets(opened, cfg, n, subjects, args.seed)
+    print(f"{len(trials)} target clips of subjects {', '.join(subjects)}; library "
+          f"{len(opened.index.motions)} motions, {opened.index.n_projected:,} projected postures")
+    for picks in (False, True):
+        needed = [sketches_needed(opened, retriever, t, picks) for t in trials]
+        shares = [sum(k is not None and k <= m for k in needed) / len(trials)
+                  for m in range(1, MOST + 1)]
+        print(f"  {'with picks   ' if picks else 'without picks'}: found within 1 sketch "
+              f"{100 * shares[0]:5.1f} %, 2 {100 * shares[1]:5.1f} %, 3 {100 * shares[2]:5.1f} %")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
