@@ -210,14 +210,14 @@ class InMotionSearch:
                        list(sketch_ids), list(frames), list(scores))
 
 
-def pick_window(search: "InMotionSearch", mi: int) -> int:
+def pick_window(search: InMotionSearch, mi: int) -> int:
     """Frames of motion ``mi`` either side of a picked frame that still count as the
     picked posture: ``duplicate_window_s``, the window inside which candidates are one
     posture (near-duplicates), so a pick means that candidate's whole bunch."""
     return int(round(search.st.duplicate_window_s * search.fps[mi]))
 
 
-def near_picks(search: "InMotionSearch", picks: list[Candidate], motions: np.ndarray,
+def near_picks(search: InMotionSearch, picks: list[Candidate], motions: np.ndarray,
                frames: np.ndarray) -> np.ndarray:
     """Which matches (motion rows, frames; shapes (S,)) are one of the picked postures:
     the picked motion, within :func:`pick_window` of the picked frame. Shape (S,), bool."""
@@ -229,7 +229,7 @@ def near_picks(search: "InMotionSearch", picks: list[Candidate], motions: np.nda
     return out
 
 
-def mark_picks(search: "InMotionSearch", results: list[SequenceResult],
+def mark_picks(search: InMotionSearch, results: list[SequenceResult],
                picks: list[list[Candidate]]) -> None:
     """Set each segment's ``picked`` (per sketch: it matched a picked posture) and each
     result's ``honours_picks`` (it passes through a pick of every sketch with picks; None
@@ -239,7 +239,8 @@ def mark_picks(search: "InMotionSearch", results: list[SequenceResult],
         honoured = set()
         for seg in res.segments:
             mi = search.index.motion_index[seg.motion]
-            seg.picked = [bool(picks[k] and near_picks(search, picks[k], [mi], [f])[0])
+            seg.picked = [bool(k < len(picks) and picks[k]
+                               and near_picks(search, picks[k], [mi], [f])[0])
                           for k, f in zip(seg.sketches, seg.frames)]
             honoured |= {k for k, p in zip(seg.sketches, seg.picked) if p}
         res.honours_picks = wanted <= honoured if wanted else None
@@ -280,8 +281,6 @@ def single_posture(search: InMotionSearch, candidates: list[Candidate], max_resu
         if len(out) >= max_results:
             break
     return out
-
-
 
 
 def greedy(search: InMotionSearch, readings: list[list[SketchFeature]],
