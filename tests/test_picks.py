@@ -71,8 +71,9 @@ def held_out_log(opened, path: Path, seed: int, picks: dict[int, list[int]] | No
         if len(body) < 3 * gap + 2:
             continue
         fr = np.sort(rng.choice(len(body), 3, replace=False))
+        pairs = ((0, 1), (1, 2), (0, 2))
         if np.min(np.diff(fr)) >= gap and min(
-                yaw_aligned_error(body[fr[a]], body[fr[b]]) for a, b in ((0, 1), (1, 2), (0, 2))) >= 0.1:
+                yaw_aligned_error(body[fr[a]], body[fr[b]]) for a, b in pairs) >= 0.1:
             break
     az = float(rng.uniform(0, 2 * np.pi))
     events, _ = simulate_session(body[fr], az + rng.normal(0, 0.2, 3), rng, canvas=CANVAS)
@@ -112,7 +113,8 @@ SEEDS = (1, 2, 3, 4)
 @pytest.mark.parametrize("method", ["dp", "greedy"])
 def test_pick_on_posture_one_steers_the_first_result(opened, retriever, tmp_path, method):
     for seed in SEEDS:
-        feats, grid, _ = features_and_grid(retriever, held_out_log(opened, tmp_path / "a.jsonl", seed))
+        log = held_out_log(opened, tmp_path / "a.jsonl", seed)
+        feats, grid, _ = features_and_grid(retriever, log)
         pick = grid[1][2]  # posture 1's third tile
         first = retriever.sequence(feats, [[], [pick], []], method=method)[0]
         motion, frame, picked = match_of(first, 1)
@@ -125,7 +127,8 @@ def test_pick_on_posture_one_steers_the_first_result(opened, retriever, tmp_path
 @pytest.mark.parametrize("method", ["dp", "greedy"])
 def test_two_picks_on_one_posture_pass_through_one_of_them(opened, retriever, tmp_path, method):
     for seed in SEEDS:
-        feats, grid, _ = features_and_grid(retriever, held_out_log(opened, tmp_path / "b.jsonl", seed))
+        log = held_out_log(opened, tmp_path / "b.jsonl", seed)
+        feats, grid, _ = features_and_grid(retriever, log)
         picks = [grid[1][2], grid[1][5]]
         first = retriever.sequence(feats, [[], picks, []], method=method)[0]
         motion, frame, picked = match_of(first, 1)
