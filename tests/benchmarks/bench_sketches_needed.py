@@ -2,7 +2,8 @@
 
 A simulated user wants a target clip (a motion of the held-out CMU subjects) and draws its
 key postures one at a time: three random frames of the clip, in order, ≥ 0.4 s apart and
-distinct poses (pairwise yaw-aligned error ≥ 0.1 m), from one azimuth ± 0.2 rad, through
+distinct poses (pairwise yaw-aligned error ≥ 0.1 m), from one azimuth ± ``--jitter`` rad
+(default 0.2) at simulator noise ``--noise`` (default 1), through
 the sketch simulator, stroke log and labelling. After each sketch the sequence search runs
 on the sketches so far; with picks, the user first picks the tile of the sketched posture
 when the grid's first 12 candidates show it (a candidate of the target clip that is the
@@ -37,7 +38,8 @@ GRID = 12  # tiles a person looks at
 MOST = 3
 
 
-def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int):
+def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int,
+            noise: float = 1.0, jitter: float = 0.2):
     """(motion index, frames (3,), sketches) of ``n`` target clips."""
     rng = np.random.default_rng(seed)
     idx = opened.index
@@ -55,7 +57,8 @@ def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int):
                 yaw_aligned_error(body[fr[a]], body[fr[b]]) for a, b in ((0, 1), (1, 2), (0, 2))) < 0.1:
             continue
         az = float(rng.uniform(0, 2 * np.pi))
-        sketches = [sketch_of(body[f], az + rng.normal(0, 0.2), rng, 1.0, cfg)[0] for f in fr]
+        sketches = [sketch_of(body[f], az + rng.normal(0, jitter), rng, noise, cfg)[0]
+                    for f in fr]
         out.append((mi, fr, sketches))
     return out
 
@@ -88,6 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="CI smoke run (subject 02, 6 targets)")
     ap.add_argument("--targets", type=int, default=100)
     ap.add_argument("--seed", type=int, default=11)
+    ap.add_argument("--noise", type=float, default=1.0, help="sketch simulator noise")
+    ap.add_argument("--jitter", type=float, default=0.2, help="view jitter, radians")
     args = ap.parse_args(argv)
     cfg = load_config()
     tmp = None
@@ -99,8 +104,9 @@ def main(argv: list[str] | None = None) -> int:
     n = 6 if args.quick else args.targets
     opened = open_library(cfg, lib)
     retriever = Retriever(opened, cfg)
-    trials = targets(opened, cfg, n, subjects, args.seed)
-    print(f"{len(trials)} target clips of subjects {', '.join(subjects)}; library "
+    trials = targets(opened, cfg, n, subjects, args.seed, args.noise, args.jitter)
+    print(f"{len(trials)} target clips of subjects {', '.join(subjects)} (noise {args.noise}, "
+          f"view jitter {args.jitter} rad); library "
           f"{len(opened.index.motions)} motions, {opened.index.n_projected:,} projected postures")
     for picks in (False, True):
         needed = [sketches_needed(opened, retriever, t, picks) for t in trials]
