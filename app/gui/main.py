@@ -260,7 +260,7 @@ class App:
         feed = self.pointer_feed
         if (feed is not None and not feed.started and st.screen.canvas is not None
                 and self._library_ready()):
-            feed.start(st.screen.canvas)
+            feed.start(lambda: st.screen.canvas)
         self._input()  # before drawing, so a stroke shows in the frame it was drawn
         runner = hello_imgui.get_runner_params()
         # Render continuously while anything moves; idle (low fps) otherwise.

@@ -155,20 +155,24 @@ class PointerFeed:
     def finished(self) -> bool:
         return self._done.is_set()
 
-    def start(self, view: CanvasView) -> None:
-        """Feed the events, placed on the canvas at ``view``."""
-        self._thread = threading.Thread(target=self._run, args=(view,), name="sketchmo-feed",
+    def start(self, view_of: Callable[[], CanvasView]) -> None:
+        """Feed the events, each placed on the canvas where the latest frame drew it
+        (``view_of()``): a banner that comes or goes moves the canvas, and a pen held at
+        a canvas point stays on that point."""
+        self._thread = threading.Thread(target=self._run, args=(view_of,), name="sketchmo-feed",
                                         daemon=True)
         self._thread.start()
 
-    def _run(self, view: CanvasView) -> None:
+    def _run(self, view_of: Callable[[], CanvasView]) -> None:
         try:
             if not self.events:
                 return
+            view = view_of()
             t0, first = time.monotonic(), float(self.events[0]["t"])
             for ev in self.events:
                 t = t0 + float(ev["t"]) - first
                 time.sleep(max(0.0, t - time.monotonic()))
+                view = view_of() or view
                 x, y = (float(v) for v in view.to_screen((float(ev["x"]), float(ev["y"]))))
                 if ev["type"] == "move":
                     self.queue.moved(x, y, t)
