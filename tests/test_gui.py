@@ -356,6 +356,7 @@ def test_replay_shows_strokes_and_candidates_records_and_exports(tmp_path, displ
     assert [p["strokes"] for p in state["postures"]] == [5, 5, 5]
     assert all(p["labelled"] and p["candidates"] >= 8 for p in state["postures"])
     assert state["postures"][2]["selected"] == [0, 1]
+    assert side["layout"]["scrub_picked"] == [2]  # the result passes through a pick of sketch 3
     assert state["library"]["motions"] == 2 and not state["library"]["demo"]
     assert state["results"] >= 1 and state["playing"] and state["playback_frames"] > 1
     assert not [m for m in state["banner"] if m["level"] == "error"], state["banner"]

@@ -148,7 +148,9 @@ class MotionResults:
             return
         motion, marks = spliced
         old = self.playback
-        self.playback = Playback(motion, marks, old.speed if old else 1.0)
+        result = self.found[self.selected] if 0 <= self.selected < len(self.found) else None
+        picked = {k for k, _, _ in result.picked_matches()} if result is not None else set()
+        self.playback = Playback(motion, marks, old.speed if old else 1.0, picked)
 
     def select(self, i: int) -> None:
         """Play result ``i`` (spliced in a worker thread)."""

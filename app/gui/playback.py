@@ -16,13 +16,17 @@ class Playback:
     motion : Motion
     marks : list of int
         Output frames where each sketched posture matched.
+    picked : set of int, optional
+        The sketches (indices into ``marks``) that matched a candidate the user picked.
     speed : float
         Playback speed (a new result keeps the previous one's).
     """
 
-    def __init__(self, motion: Motion, marks: list[int], speed: float = 1.0) -> None:
+    def __init__(self, motion: Motion, marks: list[int], speed: float = 1.0,
+                 picked: set[int] | None = None) -> None:
         self.motion = motion
         self.marks = list(marks)
+        self.picked = set(picked or ())
         self.points = motion.points  # (F, P, 3) float32, computed once
         self.bone_from, self.bone_to, self.colors = skeleton_bone_table(
             motion.skeleton.parents, motion.skeleton.end_parents, motion.body_points)

@@ -205,10 +205,14 @@ def _playback_controls(state: AppState) -> None:
         grab = imgui.get_style().grab_min_size
         for k, m in enumerate(pb.marks):  # where each sketched posture matched
             mx = smin.x + grab / 2 + (smax.x - smin.x - grab) * m / (n - 1)
+            # A sketch that matched a tile the user picked says so: the pick was honoured.
+            ink = u32(palette.OK_TEXT if k in pb.picked else palette.ACCENT)
             dl.add_triangle_filled(vec2(mx - 6, smin.y - 1), vec2(mx + 6, smin.y - 1),
-                                   vec2(mx, smin.y + 7), u32(palette.ACCENT))
-            dl.add_line(vec2(mx, smin.y), vec2(mx, smax.y), u32(palette.ACCENT), 2.0)
-            dl.add_text(vec2(mx + 3, smax.y + 1), u32(palette.ACCENT), f"{k + 1}")
+                                   vec2(mx, smin.y + 7), ink)
+            dl.add_line(vec2(mx, smin.y), vec2(mx, smax.y), ink, 2.0)
+            dl.add_text(vec2(mx + 3, smax.y + 1), ink,
+                        f"{k + 1} picked" if k in pb.picked else f"{k + 1}")
+        state.screen.layout["scrub_picked"] = sorted(pb.picked)
     imgui.same_line()
     imgui.set_next_item_width(speed_w)
     changed, speed = imgui.slider_float("##speed", pb.speed if pb is not None else 1.0, 0.1, 2.0,
