@@ -34,6 +34,30 @@ def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(counts[:-1])]).astype(np.intp)
 
 
+def _joined_arc_length(polys: Sequence[np.ndarray]
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Several polylines laid end to end, with each point's arc length along its own
+    polyline offset so the polylines never share a value (a gap of 1 before each).
+
+    Returns
+    -------
+    pts : array, shape (N, 2)
+        Every point, the polylines one after another.
+    along : array, shape (N,)
+        Running arc length; a polyline's own lengths are ``along - along[first]``.
+    first, last : int arrays, shape (len(polys),)
+        Where each polyline starts and ends in ``pts``.
+    """
+    counts = np.array([len(p) for p in polys])
+    first = offsets(counts)
+    last = first + counts - 1
+    pts = np.concatenate(polys)
+    step = np.empty(len(pts))
+    step[1:] = norms(pts[1:] - pts[:-1])
+    step[first] = 1.0                      # the gap before each polyline
+    return pts, np.cumsum(step), first, last
+
+
 def segment_d2(px: np.ndarray, py: np.ndarray, ax: np.ndarray, ay: np.ndarray,
                dx: np.ndarray, dy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Squared distance from points to segments (not their infinite lines), x and y apart.
@@ -167,14 +191,7 @@ def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
     resampled : list of arrays, shape (m_i, 2), 2 <= m_i <= max_points
     lengths : array, shape (len(polys),)
     """
-    counts = np.array([len(p) for p in polys])
-    first = offsets(counts)
-    last = first + counts - 1
-    pts = np.concatenate(polys)
-    step = np.empty(len(pts))
-    step[1:] = norms(pts[1:] - pts[:-1])
-    step[first] = 1.0                      # the gap before each polyline
-    along = np.cumsum(step)
+    pts, along, first, last = _joined_arc_length(polys)
     total = along[last] - along[first]
     m = np.clip(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2, max_points)
     out_first = offsets(m)
@@ -298,13 +315,7 @@ def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, 
     lengths : array, shape (T,)
     resampled : array, shape (T, n, 2)
     """
-    first = offsets([len(p) for p in polys])
-    last = first + np.array([len(p) for p in polys]) - 1
-    pts = np.concatenate(polys)
-    step = np.empty(len(pts))
-    step[1:] = norms(pts[1:] - pts[:-1])
-    step[first] = 1.0                      # the gap before each polyline
-    along = np.cumsum(step)
+    pts, along, first, last = _joined_arc_length(polys)
     lengths = along[last] - along[first]
     targets = (np.arange(n)[None, :] * (lengths[:, None] / (n - 1))) + along[first][:, None]
     targets[:, -1] = along[last]
