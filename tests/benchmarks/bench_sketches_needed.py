@@ -25,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from retrieval_eval import sketch_of  # noqa: E402
+from retrieval_eval import sequence_trials  # noqa: E402
 
 from sketchmo.core.build.pipeline import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
 from sketchmo.core.retrieval.retriever import Retriever  # noqa: E402
-from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error  # noqa: E402
+from sketchmo.core.testing.evaluate import same_posture  # noqa: E402
 
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 HELD_OUT = ("09", "16", "127", "03")
@@ -40,27 +40,12 @@ MOST = 3
 
 def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int,
             noise: float = 1.0, jitter: float = 0.2):
-    """(motion index, frames (3,), sketches) of ``n`` target clips."""
-    rng = np.random.default_rng(seed)
-    idx = opened.index
-    pool = [i for i, m in enumerate(idx.motions) if m.id.split("_")[0] in subjects]
-    out = []
-    while len(out) < n:
-        mi = int(pool[int(rng.integers(len(pool)))])
-        info = idx.motions[mi]
-        body = opened.motion_body(info.id)
-        gap = int(0.4 * info.fps)
-        if len(body) < MOST * gap + 2:
-            continue
-        fr = np.sort(rng.choice(len(body), MOST, replace=False))
-        if np.min(np.diff(fr)) < gap or min(
-                yaw_aligned_error(body[fr[a]], body[fr[b]]) for a, b in ((0, 1), (1, 2), (0, 2))) < 0.1:
-            continue
-        az = float(rng.uniform(0, 2 * np.pi))
-        sketches = [sketch_of(body[f], az + rng.normal(0, jitter), rng, noise, cfg)[0]
-                    for f in fr]
-        out.append((mi, fr, sketches))
-    return out
+    """(motion index, frames (3,), sketches) of ``n`` target clips: the retrieval
+    benchmark's three-sketch trials (frames 0.4 s apart, poses distinct, one azimuth)."""
+    assert MOST == 3, "sequence_trials draws three sketches a clip"
+    trials = sequence_trials(opened, cfg, n, noise, seed, view_jitter=jitter,
+                             subjects=set(subjects))
+    return [(t.motion, t.frames, t.sketches) for t in trials]
 
 
 def pick_of(opened, retriever: Retriever, sketch, motion: str, frame: int, fps: float) -> list:
