@@ -10,6 +10,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -17,8 +18,8 @@ import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
-                                         norm, norms, points_at, polyline_length, resample_count,
-                                         segment_d2)
+                                         norm, norms, offsets, points_at, polyline_length,
+                                         resample_count, segment_d2)
 
 __all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
            "split_pieces", "without_return"]
@@ -432,20 +433,33 @@ _RETURN_POINTS = 25
 _RETURN_TURN_DEG = 60.0
 
 
+@functools.lru_cache(maxsize=4)
+def _segments_and_points(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every segment ``a -> b`` (a < b) between two of ``n`` points, with each point ``k``
+    it stands for in a fit (``a <= k <= b``): three int arrays of one length,
+    ``n (n - 1) (n + 4) / 6`` (about a sixth of all n**3 triples)."""
+    a, b = np.triu_indices(n, 1)
+    count = b - a + 1
+    first = np.repeat(offsets(count), count)
+    k = np.repeat(a, count) + np.arange(int(count.sum())) - first
+    return np.repeat(a, count), np.repeat(b, count), k
+
+
 def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     """The two corners (i < j) of the start -> q[i] -> q[j] -> end polyline that fits
     evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
     to its segment)."""
     n = len(q)
-    a = np.broadcast_to(q[:, None, None], (n, n, n, 2))             # segment a -> b
-    d = np.broadcast_to((q[None, :] - q[:, None])[:, :, None], (n, n, n, 2))
-    p = np.broadcast_to(q[None, None], (n, n, n, 2))                 # each point
-    d2 = segment_d2(p[..., 0], p[..., 1], a[..., 0], a[..., 1], d[..., 0], d[..., 1])[0]
-    k = np.arange(n)
-    between = (k[None, None] >= k[:, None, None]) & (k[None, None] <= k[None, :, None])
-    seg = np.where(between, d2, 0.0).sum(axis=2)                     # (n, n): a..b on a-b
+    a, b, k = _segments_and_points(n)
+    d2 = segment_d2(q[k, 0], q[k, 1], q[a, 0], q[a, 1], q[b, 0] - q[a, 0], q[b, 1] - q[a, 1])[0]
+    # Summed over the points as an (n, n, n) array, 0 for the points a segment does not
+    # stand for: each segment's sum then adds its terms in the order of k.
+    on_segment = np.zeros((n, n, n))
+    on_segment[a, b, k] = d2
+    seg = on_segment.sum(axis=2)                                     # (n, n): a..b on a-b
     cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
-    ok = (k[:, None] >= 1) & (k[None, :] > k[:, None]) & (k[None, :] <= n - 2)
+    idx = np.arange(n)
+    ok = (idx[:, None] >= 1) & (idx[None, :] > idx[:, None]) & (idx[None, :] <= n - 2)
     i, j = np.unravel_index(np.where(ok, cost, np.inf).argmin(), cost.shape)
     return int(i), int(j)
 
