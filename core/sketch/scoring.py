@@ -46,6 +46,28 @@ def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     return np.minimum(costs[idx], cap)
 
 
+def _nearest_on_trunks(ends: np.ndarray, trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from each run end to each trunk, and the arc length along the trunk of
+    the nearest point (:func:`~sketchmo.core.sketch.curves.nearest_on_polylines`).
+
+    Runs of consecutive pieces share their ends (where the pieces were cut), so each
+    distinct point is measured once.
+
+    Parameters
+    ----------
+    ends : array, shape (R, 2, 2)
+    trunks : array, shape (T, M, 2)
+
+    Returns
+    -------
+    distances, arc lengths : arrays, shape (T, R, 2)
+    """
+    points, which = np.unique(ends.reshape(-1, 2), axis=0, return_inverse=True)
+    d, s = nearest_on_polylines(points, trunks)                      # (T, distinct points)
+    shape = (len(trunks),) + ends.shape[:2]
+    return d[:, which.ravel()].reshape(shape), s[:, which.ravel()].reshape(shape)
+
+
 def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The part of :func:`limb_costs` that says where a run joins the trunk: as an arm,
@@ -62,11 +84,10 @@ def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
     -------
     arm, leg : arrays, shape (T, R, 2)
     """
-    n_t, n_r = len(trunks), len(ends)
     L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
     sd = settings.attach_sd
-    d_trunk, s_trunk = nearest_on_polylines(ends.reshape(-1, 2), trunks)
-    d_trunk, neck_frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_trunk, s_trunk = _nearest_on_trunks(ends, trunks)
+    neck_frac = s_trunk / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     return ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, settings.prior_cost_cap),
             (d_pelvis / L / sd) ** 2)
@@ -91,7 +112,6 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk. Without
         the overlap cost (:func:`on_trunk`).
     """
-    n_t, n_r = len(trunks), len(ends)
     # The trunk's length is the unit of every distance and length.
     L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
@@ -100,8 +120,8 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     # People draw limbs longer and shorter than bodies are: a limb's length tells less
     # than where it joins the trunk.
     length_cap = min(cap, settings.length_prior_cap)
-    d_trunk, s_trunk = nearest_on_polylines(ends.reshape(-1, 2), trunks)
-    d_trunk, neck_frac = d_trunk.reshape(n_t, n_r, 2), s_trunk.reshape(n_t, n_r, 2) / L
+    d_trunk, s_trunk = _nearest_on_trunks(ends, trunks)
+    neck_frac = s_trunk / L
     d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
     cos_up = (v[None, ..., 0] * up[:, None, None, 0]
