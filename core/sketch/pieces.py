@@ -524,13 +524,17 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     cut_runs: list[Run] = []
     if not runs or not lines:
         return list(runs)
-    # Which run ends touch another stroke: all at once.
+    # Which run ends touch another stroke: all at once, each distinct (stroke, end) once
+    # (runs of consecutive pieces share the points they were cut at).
     all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
     owner = np.concatenate([np.full(len(st.pts), st.index) for st in lines])
     ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
-    d = norms(ends[:, :, None] - all_pts[None, None])                       # (R, 2, N)
-    own = owner[None, None, :] == np.array([r.strokes[0] for r in runs])[:, None, None]
-    touches = np.where(own, np.inf, d).min(axis=2) < tol                     # (R, 2)
+    stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
+                                   ends.reshape(-1, 2)])                     # (2R, 3)
+    distinct, which = np.unique(stroke_ends, axis=0, return_inverse=True)    # (D, 3)
+    d = norms(distinct[:, None, 1:] - all_pts[None])                         # (D, N)
+    own = owner[None, :] == distinct[:, :1]
+    touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which.ravel()].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
     for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
         # A limb never comes back through its root: a run passing its start (both loops
