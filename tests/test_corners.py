@@ -45,12 +45,16 @@ def rounded_l(corner: np.ndarray, a: np.ndarray, b: np.ndarray, radius: float,
 def limb_corner(stroke: np.ndarray) -> np.ndarray:
     """The corner the labeller places on a limb stroke drawn with these samples (resampled
     as it does; on the samples when no fillet is found)."""
-    step = default_sketch_settings().resample_px
+    settings = default_sketch_settings()
+    step = settings.resample_px
     pts = resample(stroke, step)
     k = find_limb_corners([pts], min_bend_deg=15.0)[0]
     assert k is not None
     on_raw = corners_on_raw([stroke], pts[k][None], pts[:1], pts[-1:], 2.0 * step)[0]
-    meet = fillet_corner(pts, k, on_raw)
+    meet = fillet_corner(pts, k, on_raw, max_shift=settings.fillet_max_shift,
+                         max_wobble=settings.fillet_max_wobble, slack=settings.fillet_slack,
+                         tolerance_sd=settings.fillet_tolerance_sd,
+                         min_tolerance=settings.fillet_min_tolerance_px)
     return on_raw if meet is None else meet
 
 

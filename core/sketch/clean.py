@@ -31,24 +31,6 @@ MAX_COORD = 1e6
 MAX_POINTS = 400
 #: Strokes of fewer samples are not smoothed (their samples are their corners).
 _MIN_SMOOTH_SAMPLES = 4
-#: A scribble: its turning, measured at the figure's scale (on the stroke smoothed over
-#: :data:`SCRIBBLE_SMOOTH` of the figure's size, so that a hand's tremor of a percent or two
-#: of the figure's height is no wiggle), is more than :data:`SCRIBBLE_TURN_DEG` in all
-#: (round and round, or back and forth many times), or its path is more than
-#: :data:`SCRIBBLE_PATH` times its extent while it turns back, at the figure's scale, at
-#: least :data:`SCRIBBLE_BACK_DEG` against its own sense (a zig-zag) or round more than
-#: :data:`SCRIBBLE_LOOP_DEG` (a small knot). A drawn circle, which turns one way round once,
-#: is about 2.2 times its extent and, drawn round 1.1 times, 2.5 times; a tremor's line,
-#: whose wiggles add path, turns neither way once smoothed.
-SCRIBBLE_PATH = 2.5
-SCRIBBLE_TURN_DEG = 720.0
-SCRIBBLE_BACK_DEG = 90.0
-SCRIBBLE_LOOP_DEG = 540.0
-#: Standard deviation of the Gaussian the scribble test smooths a stroke with (along its
-#: arc length), as a fraction of the figure's size (its bounding-box diagonal). Measured
-#: on simulated drawings of the tuning subjects: 1.5 % leaves no tremor line (6-12 Hz,
-#: 1.2 % of the height) and no head circle a scribble.
-SCRIBBLE_SMOOTH = 0.015
 #: Points the turning is measured on (coarse: a shaky line must not add up to turns).
 _TURN_POINTS = 16
 
@@ -221,31 +203,34 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
                      np.convolve(padded[:, 1], kernel, mode="valid")], axis=1)
 
 
-def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float) -> list[bool]:
+def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float,
+               settings: SketchSettings) -> list[bool]:
     """Which of the resampled strokes (of those lengths) are scribbles: their path against
-    their extent (:data:`SCRIBBLE_PATH`, with :data:`SCRIBBLE_BACK_DEG` of turning back or
-    :data:`SCRIBBLE_LOOP_DEG` of turning) and their turning (:data:`SCRIBBLE_TURN_DEG`),
-    the turning measured on :data:`_TURN_POINTS` evenly spaced points of the stroke
-    smoothed over :data:`SCRIBBLE_SMOOTH` of the figure's ``size`` (px). Only a stroke
-    that is one on the pen's own samples is smoothed (smoothing takes turning away)."""
+    their extent (``scribble_path``, with ``scribble_back_deg`` of turning back or
+    ``scribble_loop_deg`` of turning) and their turning (``scribble_turn_deg``), the
+    turning measured on :data:`_TURN_POINTS` evenly spaced points of the stroke smoothed
+    over ``scribble_smooth`` of the figure's ``size`` (px); see config/default.toml. Only
+    a stroke that is one on the pen's own samples is smoothed (smoothing takes turning
+    away)."""
     if not len(lines):
         return []
     lengths = np.asarray(lengths, dtype=np.float64)
     extent = norms(np.array([np.ptp(pts, axis=0) for pts in lines]))
-    long_path = lengths > SCRIBBLE_PATH * np.maximum(extent, 1e-6)
+    long_path = lengths > settings.scribble_path * np.maximum(extent, 1e-6)
     pen_turned = turning_angle_deg(lengths_and_resampled(list(lines), _TURN_POINTS)[1]).sum(axis=-1)
     out = np.zeros(len(lines), dtype=bool)
-    maybe = np.flatnonzero(long_path | (pen_turned > SCRIBBLE_TURN_DEG))
+    maybe = np.flatnonzero(long_path | (pen_turned > settings.scribble_turn_deg))
     if len(maybe) == 0:
         return out.tolist()
-    smoothed = [smooth_gaussian(lines[i], SCRIBBLE_SMOOTH * size * (len(lines[i]) - 1)
+    smoothed = [smooth_gaussian(lines[i], settings.scribble_smooth * size * (len(lines[i]) - 1)
                                 / max(lengths[i], 1e-9)) for i in maybe]
     turn = turning_angle_deg(lengths_and_resampled(smoothed, _TURN_POINTS)[1], signed=True)
     turned = np.abs(turn).sum(axis=-1)
     # Turned in all minus turned net: twice what the stroke turned against its own sense.
     back = 0.5 * (turned - np.abs(turn.sum(axis=-1)))
-    zigzag = long_path[maybe] & ((back >= SCRIBBLE_BACK_DEG) | (turned > SCRIBBLE_LOOP_DEG))
-    out[maybe] = zigzag | (turned > SCRIBBLE_TURN_DEG)
+    zigzag = long_path[maybe] & ((back >= settings.scribble_back_deg)
+                                      | (turned > settings.scribble_loop_deg))
+    out[maybe] = zigzag | (turned > settings.scribble_turn_deg)
     return out.tolist()
 
 
@@ -281,7 +266,7 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     usable = [raw for raw in raws if raw is not None and len(raw)]
     everything = np.concatenate(usable) if usable else np.zeros((1, 2))
     size = norm(np.ptp(everything, axis=0))
-    scribble = _scribbles(resampled, lengths, size)
+    scribble = _scribbles(resampled, lengths, size, settings)
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):

@@ -289,7 +289,7 @@ def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return centre, direction, math.sqrt(float(off @ off) / len(points))
 
 
-def straight_stretch(side: np.ndarray, tolerance_sd: float = 3.0, min_tolerance: float = 1.0
+def straight_stretch(side: np.ndarray, tolerance_sd: float, min_tolerance: float
                      ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     """The line of a limb's straight stretch, grown from its far end towards its corner.
 
@@ -304,6 +304,7 @@ def straight_stretch(side: np.ndarray, tolerance_sd: float = 3.0, min_tolerance:
     side : array, shape (m, 2), m >= 2
         From the far end (hand, foot, shoulder, hip) to the corner.
     tolerance_sd, min_tolerance : float
+        ``fillet_tolerance_sd``, ``fillet_min_tolerance_px`` of config/default.toml.
 
     Returns
     -------
@@ -339,8 +340,9 @@ def _fillet_reach(turn_deg: float) -> float:
 
 
 def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None, *,
-                  min_bend_deg: float = 15.0, max_shift: float = 0.4,
-                  max_wobble: float = 0.02, slack: float = 1.5) -> np.ndarray | None:
+                  min_bend_deg: float = 15.0, max_shift: float, max_wobble: float,
+                  slack: float, tolerance_sd: float, min_tolerance: float
+                  ) -> np.ndarray | None:
     """Where a limb bent at ``points[k]`` meant its corner: where the lines of its two
     straight stretches meet, seen from the corner on the curve.
 
@@ -370,6 +372,10 @@ def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None
     max_wobble : float
         Sides farther from straight than this (rms distance from their line, in limb
         chords: a tremor) give no lines to trust.
+    tolerance_sd, min_tolerance : float
+        Of each side's straight stretch (:func:`straight_stretch`).
+
+    The ``[sketch]`` settings ``fillet_*`` of config/default.toml give them.
 
     Returns
     -------
@@ -382,8 +388,8 @@ def fillet_corner(points: np.ndarray, k: int, on_curve: np.ndarray | None = None
         return None
     corner = p[k] if on_curve is None else np.asarray(on_curve, dtype=np.float64)
     first, second = p[:k + 1], p[k:][::-1]
-    c1, d1, rms1, leaves1 = straight_stretch(first)
-    c2, d2, rms2, leaves2 = straight_stretch(second)
+    c1, d1, rms1, leaves1 = straight_stretch(first, tolerance_sd, min_tolerance)
+    c2, d2, rms2, leaves2 = straight_stretch(second, tolerance_sd, min_tolerance)
     cross = d1[0] * d2[1] - d1[1] * d2[0]
     # Both directions point towards the corner: the path turns from d1 into -d2.
     turn = math.degrees(math.acos(min(max(float(d1 @ -d2), -1.0), 1.0)))

@@ -31,20 +31,9 @@ from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, 
                                          points_at)
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["LIMB_JOINTS", "UPPER_TORSO", "Figure", "corners_on_raw", "orient_figure",
+__all__ = ["LIMB_JOINTS", "Figure", "corners_on_raw", "orient_figure",
            "place_joints", "place_limbs", "place_trunk", "place_trunk_without_torso"]
 
-#: Arms start on this upper fraction of the trunk (by arc length from the head).
-UPPER_TORSO = 0.5
-#: Two arm starts closer than this (trunk lengths) define no line: side views.
-_SAME_POINT = 0.03
-#: The line through the arm starts may cross the trunk this far (in multiples of the
-#: starts' distance) beyond either start and still count.
-_LINE_MARGIN = 0.75
-#: A neck closer to the head end than this (trunk fraction) means no head was drawn; one
-#: farther than the second number means the arms were drawn from the hips.
-_NECK_AT_TOP = 0.03
-_NECK_AT_PELVIS = 0.9
 #: Joints of each limb: (corner, far end, root).
 LIMB_JOINTS = {
     LimbRole.RIGHT_ARM: ("r_elbow", "r_hand", "neck"), LimbRole.LEFT_ARM: ("l_elbow", "l_hand", "neck"),
@@ -80,12 +69,15 @@ def _line_crossings(p0: np.ndarray, p1: np.ndarray, pts: np.ndarray, s: np.ndarr
     return (s[:-1] + u * np.sqrt(ex * ex + ey * ey))[hit]
 
 
-def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarray) -> float:
-    """Arc length of the neck along the trunk from the arm starts."""
+def _neck_from_starts(starts: list[np.ndarray], torso: np.ndarray, s_t: np.ndarray,
+                      settings: SketchSettings) -> float:
+    """Arc length of the neck along the trunk from the arm starts (where the line through
+    them crosses it: ``arm_starts_apart``, ``arm_line_margin``)."""
     L = s_t[-1]
-    if len(starts) == 2 and norm(starts[1] - starts[0]) > _SAME_POINT * L:
+    if len(starts) == 2 and norm(starts[1] - starts[0]) > settings.arm_starts_apart * L:
         p0, p1 = starts
-        cross = _line_crossings(p0, p1, torso, s_t, -_LINE_MARGIN, 1.0 + _LINE_MARGIN)
+        margin = settings.arm_line_margin
+        cross = _line_crossings(p0, p1, torso, s_t, -margin, 1.0 + margin)
         if len(cross) == 1:             # the usual case: no nearest of several to find
             return float(cross[0])
         if len(cross):
@@ -103,7 +95,7 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
 
     All limbs decide the trunk together: each limb costs the distance (in trunk lengths)
     from its start to where it belongs -- an arm to the nearest point of the upper trunk
-    (:data:`UPPER_TORSO`), a leg to the pelvis end -- its start being whichever end is
+    (``settings.upper_torso``), a leg to the pelvis end -- its start being whichever end is
     cheaper, reading it backwards costing ``settings.orient_reverse_limb_cost`` more; the
     trunk read pelvis -> head costs ``settings.orient_reverse_torso_cost`` more. One table of distances from
     every limb end to every trunk point serves both orientations.
@@ -140,7 +132,7 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
 
     total = []
     for last in (False, True):
-        upper = f >= 1.0 - UPPER_TORSO if last else f <= UPPER_TORSO
+        upper = f >= 1.0 - settings.upper_torso if last else f <= settings.upper_torso
         torso_cost = settings.orient_reverse_torso_cost if last else 0.0
         total.append(torso_cost + limb_costs(upper, 0 if last else -1).min(axis=1).sum())
     head_last = bool(total[1] < total[0])
@@ -148,7 +140,7 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
         torso = torso[::-1]
         dist = dist[:, :, ::-1]
         s = arc_length(torso)
-    costs = limb_costs(s <= UPPER_TORSO * s[-1], -1)
+    costs = limb_costs(s <= settings.upper_torso * s[-1], -1)
     return head_last, s, (costs[:, 0] > costs[:, 1]).tolist()
 
 
@@ -175,7 +167,7 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     neck_spine = None if arms else neck_and_spine(s_neck)
     # Two passes so that hands and starts agree ("hand = the end away from the neck").
     for _ in range(2 if arms else 0):
-        s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t)
+        s_neck = _neck_from_starts([limbs[r][0] for r in arms], torso, s_t, settings)
         neck_spine = neck_and_spine(s_neck)
         flipped = False
         for r in arms:
@@ -185,11 +177,11 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
                 flipped = True
         if not flipped:
             break
-    if s_neck < _NECK_AT_TOP * L:
+    if s_neck < settings.neck_at_top * L:
         fig.neck_ok = False
         warns.append("the arms start at the very top of the torso: draw the head too "
                      "(a circle, or the torso stroke from the top of the head)")
-    elif s_neck > _NECK_AT_PELVIS * L:
+    elif s_neck > settings.neck_at_pelvis * L:
         warns.append("the arms start near the pelvis: arms start at the shoulders")
     fig.joints[_J["head"]], fig.joints[_J["pelvis"]] = torso[0], torso[-1]
     fig.joints[[_J["neck"], _J["spine"]]] = neck_spine
@@ -270,7 +262,12 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
                                 np.array([limbs[r][-1] for r, _ in bent]),
                                 2.0 * settings.resample_px)
         for (role, k), at in zip(bent, on_raw):
-            meet = (fillet_corner(limbs[role], k, at, min_bend_deg=min_bend)
+            meet = (fillet_corner(limbs[role], k, at, min_bend_deg=min_bend,
+                                  max_shift=settings.fillet_max_shift,
+                                  max_wobble=settings.fillet_max_wobble,
+                                  slack=settings.fillet_slack,
+                                  tolerance_sd=settings.fillet_tolerance_sd,
+                                  min_tolerance=settings.fillet_min_tolerance_px)
                     if settings.corner_at == "lines" else None)
             fig.joints[_J[LIMB_JOINTS[role][0]]] = at if meet is None else meet
     for role, k in zip(roles, corners):

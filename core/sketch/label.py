@@ -248,13 +248,14 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
     if not usable:
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
-        return _empty(n, warns, canvas, cleaned, min_len)
+        return _empty(n, warns, canvas, cleaned, min_len, settings)
     size = max(_diagonal([c.pts for c in usable]), 1e-6)
     rd = read_figure(usable, n, settings, size)
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
-    ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len)
+    ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len,
+                        settings)
     missing = missing_parts(present, rd.torso is not None)
     roles_of = {role: [i for i in range(n) if role in parts[i]] for role in fig.strokes}
     msgs = (list(ignored.values()) + [f"no {m} found" for m in missing] + warns
@@ -288,12 +289,13 @@ def _sides_undecided(rd: Reading, settings: SketchSettings) -> bool:
 
 
 def _left_out(fig: Figure, parts: list[list[str]], cleaned: Sequence[CleanStroke | None],
-              present: np.ndarray, tol: float, min_len: float) -> dict[int, str]:
+              present: np.ndarray, tol: float, min_len: float, settings: SketchSettings
+              ) -> dict[int, str]:
     """Each usable stroke not read as a part -> why, in the user's words."""
     left_out = [i for i, p in enumerate(parts) if not p and cleaned[i] is not None]
     fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
                else np.zeros((0, 2)))
-    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()))
+    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()), settings)
             for i in left_out}
 
 
@@ -306,8 +308,9 @@ def _matching_message(present: np.ndarray) -> list[str]:
 
 
 def _empty(n: int, warns: list[str], canvas: tuple[float, float] | None,
-           cleaned: Sequence[CleanStroke | None], min_len: float) -> LabelledPosture:
-    ignored = {i: ignored_reason(c, np.zeros((0, 2)), 0.0, min_len, False)
+           cleaned: Sequence[CleanStroke | None], min_len: float, settings: SketchSettings
+           ) -> LabelledPosture:
+    ignored = {i: ignored_reason(c, np.zeros((0, 2)), 0.0, min_len, False, settings)
                for i, c in enumerate(cleaned) if c is not None}
     return LabelledPosture(np.full((N_JOINTS, 2), np.nan), np.zeros((N_LIMBS, 2)),
                            np.zeros(N_LIMBS), np.zeros(N_LIMBS, dtype=bool),

@@ -20,12 +20,6 @@ from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["attach_warnings", "ignored_reason", "missing_parts", "presence"]
 
-#: A ground line: nearly straight (chord / length above this) ...
-_GROUND_STRAIGHT = 0.9
-#: ... nearly level (|dy| below this fraction of |dx|) ...
-_GROUND_LEVEL = 0.3
-#: ... and no higher than this fraction of the figure's height above its lowest point.
-_GROUND_LOW = 0.15
 
 
 def presence(fig: Figure, has_torso: bool, yup: np.ndarray) -> np.ndarray:
@@ -51,21 +45,24 @@ def missing_parts(present: np.ndarray, has_head: bool) -> list[str]:
 
 
 def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
-                   min_len: float, complete: bool) -> str:
-    """Why stroke ``st`` is not part of the figure, in the user's words."""
+                   min_len: float, complete: bool, settings: SketchSettings) -> str:
+    """Why stroke ``st`` is not part of the figure, in the user's words (a ground line:
+    straight and level as scenery is, on average no higher than ``ground_line_low`` of
+    the figure's height above its lowest point)."""
     name = f"stroke {st.index + 1}" if st is not None else "a stroke"
     if st is None or st.is_dot:
         return f"{name} is too short to be a part (at least {min_len:.0f} px): left out"
     pts = st.pts
     chord = float(np.linalg.norm(pts[-1] - pts[0]))
     d = pts[-1] - pts[0]
-    if len(figure_pts) and scenery_kind(st, figure_pts, tol) == "mat":
+    if len(figure_pts) and scenery_kind(st, figure_pts, tol, settings) == "mat":
         return f"{name} looks like a mat, not part of the figure"
     if len(figure_pts):
         lo_y = float(figure_pts[:, 1].max())
         height = float(np.ptp(figure_pts[:, 1])) or 1.0
-        if (chord > _GROUND_STRAIGHT * st.length and abs(d[1]) < _GROUND_LEVEL * abs(d[0])
-                and pts[:, 1].mean() > lo_y - _GROUND_LOW * height):
+        if (chord > settings.scenery_straight * st.length
+                and abs(d[1]) < settings.scenery_level * abs(d[0])
+                and pts[:, 1].mean() > lo_y - settings.ground_line_low * height):
             return f"{name} looks like a ground line, not part of the figure"
     if st.is_scribble:
         return f"{name} looks like a scribble, not part of the figure"

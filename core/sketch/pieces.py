@@ -21,7 +21,7 @@ from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, near
                                          norm, norms, offsets, points_at, polyline_length,
                                          resample_count, segment_d2)
 
-__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
+__all__ = ["Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
            "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
@@ -29,14 +29,6 @@ _CROSS_POINTS = 48
 #: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
 #: points are looked for only between chunks whose boxes meet.
 _CHUNK = 8
-#: A closed loop is a head when its points' distance to its centre varies by less than
-#: this fraction (a drawn circle or oval; a merged-arms stroke with the hands together is
-#: not one).
-_LOOP_RADIUS_SPREAD = 0.3
-#: Strokes passing within this many touch tolerances of each other are cut there.
-_NEAR_FACTOR = 1.5
-#: Longest run of pieces of one stroke read as one part.
-MAX_RUN = 3
 
 
 @dataclass
@@ -109,14 +101,16 @@ class Blob:
     spread: float = 0.0
 
 
-def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
+def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float
                ) -> tuple[list[Blob], list[CleanStroke]]:
     """Dots and closed loops (head candidates), and the strokes that are not dots (loops
     included: a folded arm can look like one).
 
     A loop's ends are closer than ``closure`` times its length (or half ``tol``), its box
     is not thin, it is longer than ``2 tol``, and its points are about as far from its
-    centre all the way round (:data:`_LOOP_RADIUS_SPREAD`).
+    centre all the way round (their distance to it varies by less than ``spread`` of its
+    mean: a drawn circle or oval; a merged-arms stroke with the hands together is not
+    one).
     """
     blobs, lines = [], []
     for st in strokes:
@@ -132,7 +126,7 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float
             centre = 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0))
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
-            if r.std() < _LOOP_RADIUS_SPREAD * r.mean():
+            if r.std() < spread * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean()),
                                   spread=float(r.std() / r.mean())))
     return blobs, lines
@@ -334,9 +328,10 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
-                 cusp_deg: float = 180.0) -> list[Piece]:
+                 near_factor: float, cusp_deg: float = 180.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
-    it passes close by, and at sharp corners (turning ``cusp_deg`` or more).
+    it passes close by (within ``near_factor`` times ``tol``), and at sharp corners
+    (turning ``cusp_deg`` or more).
 
     Parameters
     ----------
@@ -346,6 +341,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         Touch distance, px.
     min_piece : float
         No piece is shorter than this (px).
+    near_factor : float
     cusp_deg : float
 
     Returns
@@ -359,7 +355,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     coarse = lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
     s = np.concatenate([np.zeros((len(lines), 1)),
                         np.cumsum(norms(coarse[:, 1:] - coarse[:, :-1]), axis=1)], axis=1)
-    near = _NEAR_FACTOR * tol
+    near = near_factor * tol
     lo, hi = coarse.min(axis=1) - near, coarse.max(axis=1) + near
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
@@ -406,8 +402,8 @@ def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
     return [float(s[np.where(middle, d, np.inf).argmin()])]
 
 
-def runs_of(pieces: Sequence[Piece]) -> list[Run]:
-    """Runs of consecutive pieces of one stroke (up to :data:`MAX_RUN`, and every whole
+def runs_of(pieces: Sequence[Piece], max_run: int) -> list[Run]:
+    """Runs of consecutive pieces of one stroke (up to ``max_run``, and every whole
     stroke)."""
     by_stroke: dict[int, list[int]] = {}
     for i, p in enumerate(pieces):
@@ -416,7 +412,7 @@ def runs_of(pieces: Sequence[Piece]) -> list[Run]:
     for stroke, ids in by_stroke.items():
         for a in range(len(ids)):
             for b in range(a, len(ids)):
-                if b - a + 1 > MAX_RUN and not (a == 0 and b == len(ids) - 1):
+                if b - a + 1 > max_run and not (a == 0 and b == len(ids) - 1):
                     continue
                 sel = ids[a:b + 1]
                 pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
@@ -429,8 +425,6 @@ def runs_of(pieces: Sequence[Piece]) -> list[Run]:
 #: Points a limb drawn with a return (a leg loop, a tree pose's foot brought back) is cut
 #: to when its knee and foot are looked for.
 _RETURN_POINTS = 25
-#: The return turns back at the foot by at least this many degrees.
-_RETURN_TURN_DEG = 60.0
 
 
 @functools.lru_cache(maxsize=4)
@@ -464,17 +458,18 @@ def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     return int(i), int(j)
 
 
-def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
+def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
+                   ) -> np.ndarray | None:
     """A limb drawn hip -> knee -> foot -> back (a leg loop, or a tree pose's foot brought
     back to the other leg) without its return: the polyline up to where it turns back at
     the foot (its second corner), or None if it does not turn back (the last stretch
-    shorter than ``min_return`` or turning less than :data:`_RETURN_TURN_DEG`).
+    shorter than ``min_return`` or turning back less than ``min_turn_deg``).
 
     Parameters
     ----------
     pts : array, shape (n, 2)
         From the hip (or shoulder) end.
-    min_return : float
+    min_return, min_turn_deg : float
 
     Returns
     -------
@@ -488,7 +483,7 @@ def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
     if norm(back) < min_return or norm(out) < 1e-9:
         return None
     turn = np.degrees(np.arccos(np.clip(back @ out / (norm(back) * norm(out)), -1.0, 1.0)))
-    if turn < _RETURN_TURN_DEG:
+    if turn < min_turn_deg:
         return None
     s = arc_length(pts)
     foot = s[-1] * j / (_RETURN_POINTS - 1)
@@ -497,8 +492,8 @@ def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
 
 
 def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
-                   tol: float, min_return: float, heads: frozenset[int] = frozenset()
-                   ) -> list[Run]:
+                   tol: float, min_return: float, min_turn_deg: float,
+                   heads: frozenset[int] = frozenset()) -> list[Run]:
     """The runs, those drawn with a return also as limbs without it
     (:func:`without_return`): runs whose both ends are on the figure (a loop's ends meet;
     a tree pose's foot comes back to the other leg), read from either end. A loop is only
@@ -513,6 +508,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         Touch distance, px.
     min_return : float
         The shortest return, px.
+    min_turn_deg : float
+        The least turn back at the foot (:func:`without_return`).
 
     Returns
     -------
@@ -542,7 +539,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol):
             kept.append(r)
             continue
-        cuts = [without_return(pts, min_return) for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
+        cuts = [without_return(pts, min_return, min_turn_deg)
+                for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
                      for c in cuts if c is not None]
         if not loop or r.strokes[0] in heads or all(c is None for c in cuts):

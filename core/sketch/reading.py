@@ -51,12 +51,6 @@ from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
 
 __all__ = ["Drawing", "Reading", "infer_reading", "read_figure", "rule_reading"]
 
-#: Top-scoring limb candidates per role kept when pairing them, and cheapest arm pairs and
-#: leg pairs combined per trunk. Measured on the tuning subjects (30 drawings a way): 6 / 8
-#: missed the best reading of 1 in 6 "any order" drawings, 14 / 40 about none, no slower
-#: (the best reading is found sooner, so fewer trunks are tried).
-_TOP_LIMBS = 14
-_TOP_PAIRS = 40
 #: Trunks whose overlap cost is measured at a time (the search tries about one a drawing).
 _MEASURE_BATCH = 8
 #: Points along a run tested for lying on the trunk.
@@ -180,7 +174,8 @@ class Drawing:
         tol = settings.touch_fraction * size
         for i, r in enumerate(runs):
             if r.length > 4 * tol and np.hypot(*(r.pts[0] - r.pts[-1])) < tol:
-                cut = without_return(r.pts, settings.min_piece_fraction * size)
+                cut = without_return(r.pts, settings.min_piece_fraction * size,
+                                     settings.return_turn_deg)
                 if cut is not None:
                     runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
@@ -192,11 +187,12 @@ class Drawing:
         (:mod:`~sketchmo.core.sketch.pieces`): what an inferred reading is made of.
         Parameters as :meth:`whole`."""
         tol = settings.touch_fraction * size
-        blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
+        blobs, lines = find_blobs(strokes, tol, settings.loop_closure,
+                                  settings.loop_radius_spread)
         min_piece = settings.min_piece_fraction * size
-        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
-        runs = returning_runs(runs_of(pieces), pieces, lines, tol, min_piece,
-                              frozenset(bl.stroke for bl in blobs))
+        pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg)
+        runs = returning_runs(runs_of(pieces, settings.max_run), pieces, lines, tol, min_piece,
+                              settings.return_turn_deg, frozenset(bl.stroke for bl in blobs))
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
@@ -475,10 +471,11 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
 
 
 def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
-                keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
-    """The ``keep`` cheapest ways to pick two disjoint runs (or fewer, each absent one
-    costing ``missing``): (cost, mask, run ids), cheapest first."""
-    order = [int(i) for i in np.argsort(cost) if valid[i]][:_TOP_LIMBS]
+                top_limbs: int, keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
+    """The ``keep`` cheapest ways to pick two disjoint runs of the ``top_limbs`` cheapest
+    (or fewer, each absent one costing ``missing``): (cost, mask, run ids), cheapest
+    first."""
+    order = [int(i) for i in np.argsort(cost) if valid[i]][:top_limbs]
     out = [(2 * missing, 0, ())]
     for x, a in enumerate(order):
         out.append((cost[a] + missing, masks[a], (a,)))
@@ -490,12 +487,14 @@ def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missi
 
 
 def _best_limbs(base: float, arm_eff: np.ndarray, leg_eff: np.ndarray, masks: Sequence[int],
-                valid: np.ndarray, missing: float, best: float | None
+                valid: np.ndarray, settings: SketchSettings, best: float | None
                 ) -> tuple[float, tuple[int, ...], tuple[int, ...]] | None:
-    """The cheapest two arms and two legs of one trunk (``base``: its own cost), if
-    cheaper than ``best``: (cost, arm runs, leg runs), else None."""
-    arm_pairs = _best_pairs(arm_eff, masks, valid, missing, _TOP_PAIRS)
-    leg_pairs = _best_pairs(leg_eff, masks, valid, missing, _TOP_PAIRS)
+    """The cheapest two arms and two legs of one trunk (``base``: its own cost), of the
+    ``top_pairs`` cheapest arm pairs and leg pairs, if cheaper than ``best``: (cost, arm
+    runs, leg runs), else None."""
+    missing = settings.missing_part_cost
+    arm_pairs = _best_pairs(arm_eff, masks, valid, missing, settings.top_limbs, settings.top_pairs)
+    leg_pairs = _best_pairs(leg_eff, masks, valid, missing, settings.top_limbs, settings.top_pairs)
     found = None
     # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
     for ca, ma, ia in arm_pairs:
@@ -551,7 +550,7 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
         _, ti = heapq.heappop(queue)
         arm_eff, leg_eff = measured[ti][:2]
         found = _best_limbs(scores.base[ti], arm_eff, leg_eff, masks, scores.valid[ti],
-                            settings.missing_part_cost, None if best is None else best[0])
+                            settings, None if best is None else best[0])
         if found is not None:
             best = (found[0], ti, found[1], found[2])
     cost, ti, arms, legs = best
@@ -584,7 +583,8 @@ def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     if not strokes:
         return []
     ends = [strokes[0]] + ([strokes[-1]] if len(strokes) > len(STROKES) else [])
-    blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure)
+    blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure,
+                          settings.loop_radius_spread)
     return [bl for bl in blobs if bl.spread < settings.head_loop_spread]
 
 
@@ -604,7 +604,7 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
         Figure size in px (touch tolerances are fractions of it).
     """
     # Scenery (a ground line, a mat) is never a part: left out before reading.
-    scenery = scenery_strokes(strokes, settings.touch_fraction * size)
+    scenery = scenery_strokes(strokes, settings.touch_fraction * size, settings)
     strokes = [st for st in strokes if st.index not in scenery]
     whole = Drawing.whole(strokes, settings, size)
     rule = rule_reading(whole, n_strokes, settings, scenery=tuple(scenery))

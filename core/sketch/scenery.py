@@ -12,57 +12,46 @@ import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms
+from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["scenery_kind", "scenery_strokes"]
 
-#: A ground line or a mat's edge: nearly straight (chord / length above this) ...
-_STRAIGHT = 0.9
-#: ... and nearly level (|dy| below this fraction of |dx|).
-_LEVEL = 0.3
-#: A mat: a closed stroke (ends closer than this fraction of its length) ...
-_CLOSED = 0.2
-#: ... at most this thick for its length ...
-_THIN = 0.3
-#: ... whose path is about its box's perimeter (a rectangle, within this fraction).
-_PERIMETER = 0.25
-#: Scenery is at least this fraction of the figure's height long ...
-_MIN_LENGTH = 0.5
-#: ... and lies no higher than this fraction of it above the figure's lowest point.
-_LOW = 0.1
-
-
-def _shape(pts: np.ndarray, length: float) -> str | None:
-    """"line" for a straight level stroke, "box" for a thin level rectangle, else None."""
+def _shape(pts: np.ndarray, length: float, settings: SketchSettings) -> str | None:
+    """"line" for a straight level stroke, "box" for a thin level rectangle, else None
+    (``scenery_straight``, ``scenery_level``; ``scenery_closed``, ``scenery_thin``,
+    ``scenery_perimeter``)."""
     d = pts[-1] - pts[0]
-    if norm(d) > _STRAIGHT * length and abs(d[1]) < _LEVEL * abs(d[0]):
+    if (norm(d) > settings.scenery_straight * length
+            and abs(d[1]) < settings.scenery_level * abs(d[0])):
         return "line"
     w, h = np.ptp(pts, axis=0)
-    if (norm(d) < _CLOSED * length and h < _THIN * w
-            and abs(length - 2 * (w + h)) < _PERIMETER * 2 * (w + h)):
+    if (norm(d) < settings.scenery_closed * length and h < settings.scenery_thin * w
+            and abs(length - 2 * (w + h)) < settings.scenery_perimeter * 2 * (w + h)):
         return "box"
     return None
 
 
-def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float,
+def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float, settings: SketchSettings,
                  touch_pts: np.ndarray | None = None) -> str | None:
     """What stroke ``st`` looks like next to the figure drawn with ``figure_pts``
     (shape (n, 2)): "ground line", "mat" or None (part of the figure, as far as can be
     told).
 
-    Scenery is level (a straight line or a thin rectangle), at least half the figure's
-    height long, at or below its lowest point, and its ends touch none of ``touch_pts``
+    Scenery is level (a straight line or a thin rectangle), at least
+    ``scenery_min_length`` of the figure's height long, at or below its lowest point (no
+    higher than ``scenery_low`` of it above), and its ends touch none of ``touch_pts``
     (shape (m, 2); default ``figure_pts``): a leg drawn level starts at the pelvis.
     """
     if st.is_dot or len(figure_pts) < 2:
         return None
-    shape = _shape(st.pts, st.length)
+    shape = _shape(st.pts, st.length, settings)
     if shape is None:
         return None
     height = float(np.ptp(figure_pts[:, 1]))
     lowest = float(figure_pts[:, 1].max())
-    if height <= 0 or st.length < _MIN_LENGTH * height:
+    if height <= 0 or st.length < settings.scenery_min_length * height:
         return None
-    if st.pts[:, 1].min() < lowest - _LOW * height:
+    if st.pts[:, 1].min() < lowest - settings.scenery_low * height:
         return None
     touch_pts = figure_pts if touch_pts is None else touch_pts
     ends_free = len(touch_pts) == 0 or all(float(norms(touch_pts - end).min()) > tol
@@ -72,11 +61,12 @@ def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float,
     return "ground line" if shape == "line" else "mat"
 
 
-def scenery_strokes(strokes: Sequence[CleanStroke], tol: float) -> dict[int, str]:
+def scenery_strokes(strokes: Sequence[CleanStroke], tol: float, settings: SketchSettings
+                    ) -> dict[int, str]:
     """The strokes of a posture that are scenery (:func:`scenery_kind`), measured against
     the strokes that are not level lines or thin boxes: stroke index -> what it looks
     like."""
-    shaped = {st.index: _shape(st.pts, st.length) for st in strokes if not st.is_dot}
+    shaped = {st.index: _shape(st.pts, st.length, settings) for st in strokes if not st.is_dot}
     rest = [st.pts for st in strokes if not st.is_dot and shaped[st.index] is None]
     if not rest:
         return {}
@@ -86,7 +76,7 @@ def scenery_strokes(strokes: Sequence[CleanStroke], tol: float) -> dict[int, str
         if not st.is_dot and shaped[st.index] is not None:
             # Its ends may touch a mat (a mat's thickness line), not another line.
             touch = [o.pts for o in strokes if o.index != st.index and shaped.get(o.index) != "box"]
-            kind = scenery_kind(st, figure_pts, tol,
+            kind = scenery_kind(st, figure_pts, tol, settings,
                                 np.concatenate(touch) if touch else np.zeros((0, 2)))
             if kind is not None:
                 out[st.index] = kind

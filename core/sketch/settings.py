@@ -17,6 +17,8 @@ __all__ = ["SketchSettings", "default_sketch_settings", "sketch_settings"]
 _COST = limits(0.0, 1000.0)
 _FRACTION = limits(0.0, 1.0)
 _DEGREES = limits(0.0, 180.0)
+#: A stroke's turning summed along it: up to a hundred times round.
+_TURNING = limits(0.0, 36000.0)
 
 
 @dataclass(frozen=True)
@@ -32,23 +34,52 @@ class SketchSettings:
     smoothing_passes: int = field(metadata=limits(0, 100))
     min_sample_gap_px: float = field(metadata=limits(0.0, 100.0))
     min_stroke_fraction: float = field(metadata=_FRACTION)
+    scribble_path: float = field(metadata=limits(1.0, 100.0))
+    scribble_turn_deg: float = field(metadata=_TURNING)
+    scribble_back_deg: float = field(metadata=_TURNING)
+    scribble_loop_deg: float = field(metadata=_TURNING)
+    scribble_smooth: float = field(metadata=_FRACTION)
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
     straw_ratio: float = field(metadata=limits(0.01, 1.0))
     min_corner_deg: float = field(metadata=_DEGREES)
     corner_at: str = field(metadata=limits(choices=("lines", "curve")))
+    fillet_tolerance_sd: float = field(metadata=limits(0.0, 100.0))
+    fillet_min_tolerance_px: float = field(metadata=limits(0.0, 100.0))
+    fillet_max_shift: float = field(metadata=limits(0.0, 10.0))
+    fillet_max_wobble: float = field(metadata=_FRACTION)
+    fillet_slack: float = field(metadata=limits(0.0, 10.0))
     # -- joints on the trunk (figure.py) --
     spine_fraction: float = field(metadata=_FRACTION)
     neck_fraction: float = field(metadata=_FRACTION)
+    upper_torso: float = field(metadata=_FRACTION)
+    arm_starts_apart: float = field(metadata=_FRACTION)
+    arm_line_margin: float = field(metadata=limits(0.0, 10.0))
+    neck_at_top: float = field(metadata=_FRACTION)
+    neck_at_pelvis: float = field(metadata=_FRACTION)
     attach_tolerance: float = field(metadata=limits(0.0, 10.0))
     orient_reverse_limb_cost: float = field(metadata=limits(0.0, 10.0))
     orient_reverse_torso_cost: float = field(metadata=limits(0.0, 10.0))
     # -- reading the figure (pieces.py, scoring.py, reading.py) --
     touch_fraction: float = field(metadata=_FRACTION)
+    near_factor: float = field(metadata=limits(0.0, 10.0))
     min_piece_fraction: float = field(metadata=_FRACTION)
     cusp_deg: float = field(metadata=_DEGREES)
     loop_closure: float = field(metadata=_FRACTION)
+    loop_radius_spread: float = field(metadata=_FRACTION)
+    return_turn_deg: float = field(metadata=_DEGREES)
+    max_run: int = field(metadata=limits(1, 20))
+    # -- scenery (scenery.py, messages.py) --
+    scenery_straight: float = field(metadata=_FRACTION)
+    scenery_level: float = field(metadata=limits(0.0, 10.0))
+    scenery_closed: float = field(metadata=_FRACTION)
+    scenery_thin: float = field(metadata=limits(0.0, 10.0))
+    scenery_perimeter: float = field(metadata=_FRACTION)
+    scenery_min_length: float = field(metadata=limits(0.0, 10.0))
+    scenery_low: float = field(metadata=_FRACTION)
+    ground_line_low: float = field(metadata=_FRACTION)
+    # -- scoring and searching readings (trunks.py, scoring.py, reading.py) --
     attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
@@ -58,6 +89,7 @@ class SketchSettings:
     ignore_piece_cost: float = field(metadata=_COST)
     ignore_length_cost: float = field(metadata=_COST)
     join_cost: float = field(metadata=_COST)
+    join_min_cos: float = field(metadata=limits(-1.0, 1.0))
     min_trunk_fraction: float = field(metadata=_FRACTION)
     # Never negative: the search's lower bounds leave the overlap cost out.
     overlap_cost: float = field(metadata=_COST)
@@ -65,6 +97,8 @@ class SketchSettings:
     rule_sure_cost: float = field(metadata=_COST)
     capped_rule_margin: float = field(metadata=_COST)
     rule_misfit_cost: float = field(metadata=_COST)
+    top_limbs: int = field(metadata=limits(1, 100))
+    top_pairs: int = field(metadata=limits(1, 1000))
     sides_from_stroke_order: bool
 
 

@@ -20,11 +20,6 @@ from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["Trunk", "standard_head", "trunks_of"]
 
-#: Two strokes join into one trunk only if they turn by less than this at the joint
-#: (cos 60 deg): a torso drawn in two strokes bends at the neck, two legs fold back.
-_JOIN_MIN_COS = 0.5
-
-
 @dataclass
 class Trunk:
     """One way of reading pieces as the trunk.
@@ -64,15 +59,17 @@ class Trunk:
         return self.pts if self.body is None else self.body
 
 
-def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
+def _continues(out_chord: np.ndarray, in_chord: np.ndarray, min_cos: float) -> np.ndarray:
     """Does a second stroke carry on from where the first ends (a torso drawn in two
     strokes), rather than turn back (two legs from the pelvis)? Compares the chords of
-    the third of each next to the joint.
+    the third of each next to the joint: the cosine of the turn between them is above
+    ``min_cos`` (``join_min_cos``).
 
     Parameters
     ----------
     out_chord, in_chord : arrays, shape (J, 2)
         The first's chord into the joint, the second's chord out of it.
+    min_cos : float
 
     Returns
     -------
@@ -81,11 +78,11 @@ def _continues(out_chord: np.ndarray, in_chord: np.ndarray) -> np.ndarray:
     nu, nv = norms(out_chord), norms(in_chord)
     dot = out_chord[:, 0] * in_chord[:, 0] + out_chord[:, 1] * in_chord[:, 1]
     with np.errstate(invalid="ignore", divide="ignore"):
-        return (nu > 0) & (nv > 0) & (dot / (nu * nv) > _JOIN_MIN_COS)
+        return (nu > 0) & (nv > 0) & (dot / (nu * nv) > min_cos)
 
 
-def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost: float
-            ) -> list[Trunk]:
+def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost: float,
+            min_cos: float) -> list[Trunk]:
     """Trunks of two runs of two strokes joined end to end: where one's pen-up meets the
     other's pen-down (or any two pen ends, never at a cut), the second carrying on from
     the first (:func:`_continues`)."""
@@ -118,7 +115,7 @@ def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost:
     out_chord = np.stack([lasts - before_third, firsts - at_third], axis=1)  # (E, 2, 2)
     in_chord = np.stack([at_third - firsts, before_third - lasts], axis=1)
     xs, ys, ias, jbs = np.nonzero(joins)
-    ok = _continues(out_chord[xs, ias], in_chord[ys, jbs])
+    ok = _continues(out_chord[xs, ias], in_chord[ys, jbs], min_cos)
     out = []
     for x, y, ia, jb in zip(xs[ok].tolist(), ys[ok].tolist(), ias[ok].tolist(), jbs[ok].tolist()):
         a, b = ends_at[x], ends_at[y]
@@ -196,5 +193,5 @@ def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece
     list of Trunk
     """
     base = [Trunk(pts, r.mask, r.strokes, 0.0) for r in runs for pts in (r.pts, r.pts[::-1])]
-    base += _joined(runs, pieces, tol, settings.join_cost)
+    base += _joined(runs, pieces, tol, settings.join_cost, settings.join_min_cos)
     return _with_blobs(base, blobs, tol, settings.attach_sd, settings.neck_fraction)
