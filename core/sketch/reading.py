@@ -269,11 +269,12 @@ def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs
     if not drawn or not measured:
         return [{} for _ in measured]
     trunks = np.stack([resample_count(m, _TRUNK_POINTS) for m in measured])
-    arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings)
+    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
+    arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings,
+                          (arm_at, leg_at))
     as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
     costs = np.where(as_arm[None, :, None], arm, leg)                          # (W, R, 2)
     # Where it joins the trunk decides arm or leg, whatever its length.
-    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
     at_slot = np.where(as_arm[None, :, None], arm_at, leg_at).min(axis=2)       # (W, R)
     at_other = np.where(as_arm[None, :, None], leg_at, arm_at).min(axis=2)
     gain = at_slot - at_other

@@ -94,8 +94,12 @@ def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
 
 
 def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
-               settings: SketchSettings) -> tuple[np.ndarray, np.ndarray]:
-    """Cost of each run as an arm and as a leg, rooted at either end, for several trunks.
+               settings: SketchSettings,
+               attach: tuple[np.ndarray, np.ndarray] | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of each run as an arm and as a leg, rooted at either end, for several trunks:
+    where it joins the trunk (:func:`attach_costs`), which way it points and how long it
+    is.
 
     Parameters
     ----------
@@ -105,6 +109,8 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         Each run's first and last point.
     lengths : array, shape (R,)
     settings : SketchSettings
+    attach : (arm, leg) arrays, shape (T, R, 2), optional
+        :func:`attach_costs` of these trunks and ends, when the caller has them already.
 
     Returns
     -------
@@ -112,26 +118,24 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk. Without
         the overlap cost (:func:`on_trunk`).
     """
+    arm_at, leg_at = attach_costs(trunks, ends, settings) if attach is None else attach
     # The trunk's length is the unit of every distance and length.
     L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
-    cap, sd = settings.prior_cost_cap, settings.attach_sd
+    cap = settings.prior_cost_cap
     # People draw limbs longer and shorter than bodies are: a limb's length tells less
     # than where it joins the trunk.
     length_cap = min(cap, settings.length_prior_cap)
-    d_trunk, s_trunk = _nearest_on_trunks(ends, trunks)
-    neck_frac = s_trunk / L
-    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
     v = ends[:, ::-1] - ends                                         # root -> far end
     cos_up = (v[None, ..., 0] * up[:, None, None, 0]
               + v[None, ..., 1] * up[:, None, None, 1]) / np.maximum(norms(v), 1e-9)[None]
     log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
     reverse = np.array([0.0, settings.reverse_limb_cost])
-    arm = ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, cap)
-           + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, length_cap) + reverse)
-    leg = ((d_pelvis / L / sd) ** 2 + prior_cost("cos_leg", -cos_up, cap)
-           + prior_cost("log_leg", log_len, length_cap) + reverse)
+    arm = (arm_at + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, length_cap)
+           + reverse)
+    leg = (leg_at + prior_cost("cos_leg", -cos_up, cap) + prior_cost("log_leg", log_len, length_cap)
+           + reverse)
     return arm, leg
 
 
