@@ -180,6 +180,13 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0,
     return m
 
 
+def translation(offset: np.ndarray) -> np.ndarray:
+    """The matrix (4, 4) moving points by ``offset`` (3,)."""
+    m = np.eye(4)
+    m[:3, 3] = offset
+    return m
+
+
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
     f = 1.0 / np.tan(np.radians(fov_y_deg) / 2)
     m = np.zeros((4, 4))

@@ -16,7 +16,7 @@ from sketchmo.app.gui.intents import (EditExportName, Orbit, PlayPause, RequestE
                                       SelectResult, SetSpeed, Zoom)
 from sketchmo.app.gui.playback import Playback
 from sketchmo.app.gui.render import (RenderTarget, SkeletonRenderer, ground_grid, look_at,
-                                     perspective)
+                                     perspective, translation)
 from sketchmo.app.gui.state import AppState
 from sketchmo.app.gui.style import button_height, px, u32, vec2, vec4
 
@@ -45,6 +45,8 @@ class Viewport3D:
         self._drawn: tuple | None = None
         #: The ground grid's vertices and the (snapped centre, height) they are for.
         self._grid: tuple[tuple, np.ndarray] | None = None
+        #: The camera at the origin: (yaw, pitch, distance, aspect), matrix, direction.
+        self._turned: tuple[tuple, np.ndarray, np.ndarray] | None = None
 
     def render(self, playback: Playback, width: int, height: int) -> int:
         """Draw the current frame; returns the texture."""
@@ -64,10 +66,8 @@ class Viewport3D:
         root = playback.root()
         ground = playback.ground_y
         target = np.array([root[0], ground + 0.9, root[2]])
-        eye_dir = np.array([math.sin(self.yaw) * math.cos(self.pitch), math.sin(self.pitch),
-                            math.cos(self.yaw) * math.cos(self.pitch)])
-        eye = target + eye_dir * self.distance
-        vp = perspective(40.0, width / height, 0.05, 100.0) @ look_at(eye, target)
+        turned, eye_dir = self._camera(width / height)
+        vp = turned @ translation(-target)  # following the root only moves the camera
         grid = self._ground(float(root[0]), float(root[2]), float(ground))
         saved = self.target.begin(palette.VIEWPORT_BG)
         try:
@@ -80,6 +80,19 @@ class Viewport3D:
         self.renders += 1
         self.render_s += time.perf_counter() - t0
         return self.target.texture
+
+    def _camera(self, aspect: float) -> tuple[np.ndarray, np.ndarray]:
+        """The camera looking at the origin, as a view-projection matrix (4, 4), and its
+        direction from the target (3,): it changes only when the view is orbited, zoomed
+        or resized, so it is worked out then, not every frame."""
+        key = (self.yaw, self.pitch, self.distance, aspect)
+        if self._turned is None or self._turned[0] != key:
+            eye_dir = np.array([math.sin(self.yaw) * math.cos(self.pitch), math.sin(self.pitch),
+                                math.cos(self.yaw) * math.cos(self.pitch)])
+            vp = (perspective(40.0, aspect, 0.05, 100.0)
+                  @ look_at(eye_dir * self.distance, np.zeros(3)))
+            self._turned = (key, vp, eye_dir)
+        return self._turned[1], self._turned[2]
 
     def _ground(self, x: float, z: float, height: float, step: float = 0.5) -> np.ndarray:
         """The grid around (x, z) at ``height``: it moves in steps, so it is made anew only
