@@ -30,6 +30,9 @@ class Playback:
         self.points = motion.points  # (F, P, 3) float32, computed once
         self.bone_from, self.bone_to, self.colors = skeleton_bone_table(
             motion.skeleton.parents, motion.skeleton.end_parents, motion.body_points)
+        # Every frame's bones (F, B, 2, 3), made once: the viewport draws a new frame of
+        # them every frame it shows.
+        self.bones = np.stack([self.points[:, self.bone_from], self.points[:, self.bone_to]], 2)
         self.frame = 0.0
         self.playing = True
         self.speed = float(speed)
@@ -45,9 +48,8 @@ class Playback:
             self.frame = (self.frame + dt * self.motion.fps * self.speed) % self.n_frames
 
     def segments(self) -> np.ndarray:
-        """Bones of the current frame, shape (B, 2, 3), one array op (no loop)."""
-        pts = self.points[int(self.frame) % self.n_frames]
-        return np.stack([pts[self.bone_from], pts[self.bone_to]], 1)
+        """Bones of the current frame, shape (B, 2, 3)."""
+        return self.bones[int(self.frame) % self.n_frames]
 
     def root(self) -> np.ndarray:
         """The root point (3,) of the current frame (the camera follows it)."""
