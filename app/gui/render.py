@@ -123,7 +123,8 @@ def _compile(vs: str, fs: str) -> int:
 
 
 def _cylinder(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """Unit cylinder along +Z (z in 0..1, radius 1) as triangles: positions, normals."""
+    """Unit cylinder along +Z (z in 0..1, radius 1) as triangles, counter-clockwise seen
+    from outside: positions, normals."""
     a = 2 * np.pi * np.arange(segments) / segments
     b = np.roll(a, -1)
     ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
@@ -139,7 +140,7 @@ def _cylinder(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    """Unit sphere as triangles (positions = normals)."""
+    """Unit sphere as triangles, counter-clockwise seen from outside (positions = normals)."""
     th = np.linspace(0, np.pi, rings + 1)
     ph = np.linspace(0, 2 * np.pi, segments + 1)
     t0, t1 = th[:-1, None], th[1:, None]
@@ -149,7 +150,7 @@ def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]
         return np.stack(np.broadcast_arrays(np.sin(t) * np.cos(p), np.cos(t),
                                             np.sin(t) * np.sin(p)), -1)
 
-    quads = [pt(t0, p0), pt(t1, p0), pt(t1, p1), pt(t0, p0), pt(t1, p1), pt(t0, p1)]
+    quads = [pt(t0, p0), pt(t1, p1), pt(t1, p0), pt(t0, p0), pt(t0, p1), pt(t1, p1)]
     pos = np.stack(quads, 2).reshape(-1, 3).astype(np.float32)
     return pos, pos.copy()
 
@@ -261,7 +262,11 @@ class RenderTarget:
         GL.glClearColor(*clear_rgb, 1.0)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         GL.glEnable(GL.GL_DEPTH_TEST)
-        GL.glDisable(GL.GL_CULL_FACE)
+        # Bones and joints are closed (a bone's open ends are inside the joints' balls):
+        # the faces turned away are never seen. On software GL, setting up those hidden
+        # halves of every triangle cost more than the rest of the 3D view's frame.
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_BACK)
         GL.glDisable(GL.GL_SCISSOR_TEST)
         GL.glDisable(GL.GL_BLEND)
         return int(prev_fbo), [int(v) for v in prev_vp]
@@ -279,6 +284,7 @@ class RenderTarget:
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
         GL.glViewport(*vp)
         GL.glDisable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
 
     def delete(self) -> None:
         GL.glDeleteFramebuffers(1 if self.direct else 2, list({self.fbo, self.resolve_fbo}))
