@@ -257,8 +257,23 @@ def _export_controls(state: AppState) -> None:
         imgui.set_tooltip(where)
 
 
+#: Texts shortened to a width: by (text, width, font size). The export path is the same
+#: frame after frame; shortening it measures it once per character cut.
+_FIT_LEFT: dict[tuple[str, int, float], str] = {}
+
+
 def _fit_left(text: str, width: float) -> str:
     """``text`` shortened from the left (paths: the file name matters most)."""
+    key = (text, int(width), imgui.get_font_size())
+    shown = _FIT_LEFT.get(key)
+    if shown is None:
+        if len(_FIT_LEFT) > 100:
+            _FIT_LEFT.clear()
+        shown = _FIT_LEFT[key] = _cut_left(text, width)
+    return shown
+
+
+def _cut_left(text: str, width: float) -> str:
     if imgui.calc_text_size(text).x <= width:
         return text
     while len(text) > 4 and imgui.calc_text_size(".." + text).x > width:
