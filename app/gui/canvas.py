@@ -170,14 +170,51 @@ def guide(state: AppState) -> None:
         # An empty canvas writes the hint on the paper itself; once drawing starts the
         # hint moves up here.
         flow.add(f"draw a stick figure: {HINT}", palette.TEXT_DIM)
-    found = set(readout.found) if readout is not None else set()
-    partial = set(readout.partial) if readout is not None else set()
+    found = frozenset(readout.found) if readout is not None else frozenset()
+    partial = frozenset(readout.partial) if readout is not None else frozenset()
     pad = imgui.get_style().frame_padding
-    dl = imgui.get_window_draw_list()
     x, y = imgui.get_cursor_screen_pos()
-    left, right = x, x + imgui.get_content_region_avail().x
+    right = x + imgui.get_content_region_avail().x
+    key = (found, partial, x, y, right, imgui.get_font_size(), pad.x, pad.y)
+    chips = _CHIPS.get(key)
+    if chips is None:
+        if len(_CHIPS) > 100:
+            _CHIPS.clear()
+        chips = _CHIPS[key] = _chips(found, partial, x, y, right, pad)
+    dl = imgui.get_window_draw_list()
+    for method, args in chips.calls:
+        getattr(dl, method)(*args)
+    state.screen.layout["part_chips"] = chips.boxes
+    state.screen.layout["part_chip_states"] = chips.states
+    state.screen.layout["hint"] = HINT
+    imgui.set_cursor_screen_pos(vec2(x, chips.bottom))
+    imgui.dummy(vec2(1, chips.height + pad.y))
+
+
+@dataclass(frozen=True)
+class _Chips:
+    """The part chips as drawn: the draw list's calls as (method name, arguments), each
+    chip's box and state by part, and the last row's top and height (screen pixels)."""
+
+    calls: list[tuple[str, tuple]]
+    boxes: dict[str, list[float]]
+    states: dict[str, str]
+    bottom: float
+    height: float
+
+
+#: The chips' drawing while the parts read and the place do not change: by (found,
+#: partial, corner, right edge, font size, padding).
+_CHIPS: dict[tuple, _Chips] = {}
+
+
+def _chips(found: frozenset, partial: frozenset, left: float, y: float, right: float,
+           pad: imgui.ImVec2) -> _Chips:
+    """One chip per part, in rows that fit between ``left`` and ``right``."""
+    x = left
     h = imgui.get_text_line_height() + 2 * pad.y
-    chips, chip_states = [], {}
+    calls: list[tuple[str, tuple]] = []
+    boxes, states = {}, {}
     for part in PARTS:
         # A part read but too short to match: its ink outlined, with a "?" (its stroke is
         # coloured and its joints placed, so an empty chip would contradict the canvas).
@@ -185,24 +222,21 @@ def guide(state: AppState) -> None:
         w = imgui.calc_text_size(label).x + 2 * pad.x
         if x > left and x + w > right:  # the next row: no chip cut at the panel's edge
             x, y = left, y + h + pad.y
+        corners = (vec2(x, y), vec2(x + w, y + h))
         if part in found:
-            dl.add_rect_filled(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0)
+            calls.append(("add_rect_filled", (*corners, u32(palette.CHIP_INK[part]), 6.0)))
             col = u32((1, 1, 1, 1))
         elif part in partial:
-            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.CHIP_INK[part]), 6.0, 3.0)
+            calls.append(("add_rect", (*corners, u32(palette.CHIP_INK[part]), 6.0, 3.0)))
             col = u32(palette.WARN_TEXT)
         else:
-            dl.add_rect(vec2(x, y), vec2(x + w, y + h), u32(palette.TEXT_DIM), 6.0, 1.0)
+            calls.append(("add_rect", (*corners, u32(palette.TEXT_DIM), 6.0, 1.0)))
             col = u32(palette.TEXT_DIM)
-        dl.add_text(vec2(x + pad.x, y + pad.y), col, label)
-        chips.append([round(x, 1), round(y, 1), round(x + w, 1), round(y + h, 1)])
-        chip_states[part] = "found" if part in found else "partial" if part in partial else ""
+        calls.append(("add_text", (vec2(x + pad.x, y + pad.y), col, label)))
+        boxes[part] = [round(x, 1), round(y, 1), round(x + w, 1), round(y + h, 1)]
+        states[part] = "found" if part in found else "partial" if part in partial else ""
         x += w + pad.x
-    state.screen.layout["part_chips"] = dict(zip(PARTS, chips))
-    state.screen.layout["part_chip_states"] = chip_states
-    state.screen.layout["hint"] = HINT
-    imgui.set_cursor_screen_pos(vec2(left, y))
-    imgui.dummy(vec2(1, h + pad.y))
+    return _Chips(calls, boxes, states, y, h)
 
 
 def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
