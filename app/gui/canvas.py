@@ -266,16 +266,12 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
         state.screen.layout["texts"] += _empty_hint(dl, view, s.current_index + 1)
     results = state.current_results(s.current)
     readout = results.readout if results is not None else None
-    inks = stroke_inks(readout, len(s.current.strokes))
     cur = s.current
-    pieces = []
-    for i, (st, ink) in enumerate(zip(cur.strokes, inks)):
-        parts = readout.parts[i] if readout is not None and i < len(readout.parts) else None
-        runs = stroke_pieces(st.xy, parts, ink, readout)
+    inking = _inking(cur, readout)
+    for i, (st, runs) in enumerate(zip(cur.strokes, inking.pieces)):
         for k, (a, b, piece_ink) in enumerate(runs):
             _PAINTER.draw(dl, st.xy[a:b], st.p[a:b], view, piece_ink, width,
                           (cur, cur.version, i, (k, piece_ink)))
-        pieces.append([[round(c, 3) for c in piece_ink[:3]] for _, _, piece_ink in runs])
     open_pts = s.open_points()
     if len(open_pts):
         _PAINTER.draw(dl, open_pts[:, :2], open_pts[:, 3], view, palette.UNREAD_INK, width)
@@ -293,9 +289,42 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     dl.pop_clip_rect()
     state.screen.layout["canvas"] = [round(float(v_), 1) for v_ in r]
     state.screen.layout["panels"]["canvas"] = state.screen.layout["canvas"]
-    state.screen.layout["stroke_inks"] = [[round(c, 3) for c in ink[:3]] for ink in inks]
-    state.screen.layout["stroke_piece_inks"] = pieces
+    state.screen.layout["stroke_inks"] = inking.report_inks
+    state.screen.layout["stroke_piece_inks"] = inking.report_pieces
     return CanvasFrame(view, active)
+
+
+@dataclass(frozen=True)
+class _Inking:
+    """How a posture's strokes are inked: per stroke its pieces ``[(start, end, ink)]``
+    (:func:`stroke_pieces`), and the inks as the layout reports them (RGB rounded)."""
+
+    pieces: list[list[tuple[int, int, tuple]]]
+    report_inks: list[list[float]]
+    report_pieces: list[list[list[float]]]
+
+
+#: The last inking worked out: ((posture, version, readout), inking).
+_INKING: list = [None, None]
+
+
+def _inking(posture: Posture, readout: PostureReadout | None) -> _Inking:
+    """The inking of ``posture``'s strokes as ``readout`` read them, worked out once per
+    strokes and reading (not every frame: a stroke of both sides is cut at a searched
+    point)."""
+    last = _INKING[0]
+    if last is not None and last[0] is posture and last[1] == posture.version and last[2] is readout:
+        return _INKING[1]
+    inks = stroke_inks(readout, len(posture.strokes))
+    pieces = []
+    for i, (st, ink) in enumerate(zip(posture.strokes, inks)):
+        parts = readout.parts[i] if readout is not None and i < len(readout.parts) else None
+        pieces.append(stroke_pieces(st.xy, parts, ink, readout))
+    inking = _Inking(pieces, [[round(c, 3) for c in ink[:3]] for ink in inks],
+                     [[[round(c, 3) for c in piece_ink[:3]] for _, _, piece_ink in runs]
+                      for runs in pieces])
+    _INKING[:] = [(posture, posture.version, readout), inking]
+    return inking
 
 
 def _empty_hint(dl: imgui.ImDrawList, view: CanvasView, posture_no: int) -> list[list]:
