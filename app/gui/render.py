@@ -157,12 +157,17 @@ def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]
 
 def _indexed(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Triangle-list vertices (n, k) as unique vertices (m, k) float32 and an index list
-    (n,) uint16: shared corners are shaded once (software GL shades every vertex it is
-    given, six times a quad's corner without indices)."""
+    (3 t,) uint16 of the t <= n / 3 triangles that cover pixels: shared corners are
+    shaded once (software GL shades every vertex it is given, six times a quad's corner
+    without indices), and a triangle with two corners the same (at a sphere's poles) is
+    left out (software GL sets up every triangle it is given, in every frame)."""
     unique, first, index = np.unique(np.round(vertices, 6), axis=0, return_index=True,
                                      return_inverse=True)
+    corners = index.reshape(-1, 3)
+    covers = ((corners[:, 0] != corners[:, 1]) & (corners[:, 1] != corners[:, 2])
+              & (corners[:, 2] != corners[:, 0]))
     return (np.ascontiguousarray(vertices[first], np.float32),
-            np.ascontiguousarray(index.reshape(-1), np.uint16))
+            np.ascontiguousarray(corners[covers].reshape(-1), np.uint16))
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 1.0, 0.0])
