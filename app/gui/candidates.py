@@ -183,18 +183,25 @@ def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
     opened = state.library.opened
     n_views = opened.index.n_views if opened is not None else 8
     cells = []
+    font_size = imgui.get_font_size()
     for rank, (c, key) in enumerate(zip(cands, thumbnail_keys)):
         x, y = grid.corner(rank)
-        imgui.set_cursor_screen_pos(vec2(x, y))
+        face_key = (key, rank, x, y, grid.edge, label_h, font_size)
+        face = _FACES.get(face_key)
+        if face is None:
+            if len(_FACES) > 500:
+                _FACES.clear()
+            face = _FACES[face_key] = _face(c, rank, x, y, grid.edge, label_h)
+        imgui.set_cursor_screen_pos(face.image[0])
         imgui.push_id(rank)
-        if imgui.invisible_button("##cand", vec2(grid.edge, grid.edge + label_h)):
+        if imgui.invisible_button("##cand", face.button):
             picked ^= {rank}
             state.request(SelectCandidates(idx, tuple(sorted(picked))))
         hovered = imgui.is_item_hovered()
         imgui.pop_id()
-        _draw_tile(state.graphics.thumbnails, c, key, rank, (x, y), grid, n_views,
-                   on=rank in picked, hovered=hovered)
-        cells.append([round(x, 1), round(y, 1), round(x + grid.edge, 1), round(y + grid.edge, 1)])
+        _draw_tile(state.graphics.thumbnails, c, key, face, n_views, on=rank in picked,
+                   hovered=hovered)
+        cells.append(face.cell)
     imgui.set_cursor_screen_pos(vec2(x0, y0 + grid.height(len(cands))))
     imgui.dummy(vec2(1, 1))  # an item after moving the cursor (imgui's layout rule)
     return cells
@@ -203,12 +210,18 @@ def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
 @dataclass(frozen=True)
 class _TileFace:
     """What a tile shows that does not change from frame to frame, in screen pixels: the
-    image's corners, and the texts and tag with their places and colours."""
+    image's corners, the button's size, the border's corners, the pick mark's box, the
+    texts and tag with their places and colours, and the image's box for the layout
+    report."""
 
     image: tuple[imgui.ImVec2, imgui.ImVec2]
+    button: imgui.ImVec2
+    border: tuple[imgui.ImVec2, imgui.ImVec2]
+    mark: tuple[imgui.ImVec2, imgui.ImVec2, imgui.ImVec2]
     rects: list[tuple[imgui.ImVec2, imgui.ImVec2, int]]
     texts: list[tuple[imgui.ImVec2, int, str]]
     tooltip: str
+    cell: list[float]
 
 
 #: Tile faces by (thumbnail key, rank, corner, edge, label height, font size).
@@ -235,23 +248,19 @@ def _face(c: Candidate, rank: int, x: float, y: float, edge: float, label_h: flo
                   _fit(f"{c.score:.3f}  {desc}", edge - 8)))
     tooltip = (f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
                f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
-    return _TileFace((vec2(x, y), vec2(x + edge, y + edge)), rects, texts, tooltip)
+    mark = (vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
+            vec2(x + edge - 26, y + 5))
+    return _TileFace((vec2(x, y), vec2(x + edge, y + edge)), vec2(edge, edge + label_h),
+                     (vec2(x, y), vec2(x + edge, y + edge + label_h)), mark, rects, texts,
+                     tooltip, [round(x, 1), round(y, 1), round(x + edge, 1), round(y + edge, 1)])
 
 
 def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str, int, int],
-               rank: int, corner: tuple[float, float], grid: _Grid, n_views: int,
-               on: bool, hovered: bool) -> None:
+               face: _TileFace, n_views: int, on: bool, hovered: bool) -> None:
     """One candidate: its skeleton from the view it matched in, the pick mark, its rank,
     the reading it was found with, its motion, score and description (all but the pick
-    mark and the border worked out once per place: the grid is drawn every frame)."""
-    x, y = corner
-    edge, label_h = grid.edge, grid.label_h
-    face_key = (key, rank, x, y, edge, label_h, imgui.get_font_size())
-    face = _FACES.get(face_key)
-    if face is None:
-        if len(_FACES) > 500:
-            _FACES.clear()
-        face = _FACES[face_key] = _face(c, rank, x, y, edge, label_h)
+    mark and the border's colour worked out once per place: the grid is drawn every
+    frame)."""
     dl = imgui.get_window_draw_list()
     if thumbs is not None:
         tex = thumbs.get(key)  # rendered once: no bones or camera to work out again
@@ -260,13 +269,11 @@ def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str,
             tex = thumbs.texture(key, segs, colors, c.body, _direction(c.view, n_views))
         dl.add_image(imgui.ImTextureRef(tex), *face.image, _UV0, _UV1)
     border = palette.ACCENT if on else ((0.6, 0.6, 0.65, 1) if hovered else (0.3, 0.3, 0.34, 1))
-    dl.add_rect(vec2(x, y), vec2(x + edge, y + edge + label_h), u32(border), 4.0,
-                4.0 if on else 1.0)
+    dl.add_rect(*face.border, u32(border), 4.0, 4.0 if on else 1.0)
     if on:
-        line_h = imgui.get_text_line_height()
-        dl.add_rect_filled(vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
-                           u32(palette.ACCENT), 3.0)
-        dl.add_text(vec2(x + edge - 26, y + 5), u32((0, 0, 0, 1)), "ok")
+        mark_min, mark_max, mark_text = face.mark
+        dl.add_rect_filled(mark_min, mark_max, u32(palette.ACCENT), 3.0)
+        dl.add_text(mark_text, u32((0, 0, 0, 1)), "ok")
     for a, b, col in face.rects:
         dl.add_rect_filled(a, b, col, 3.0)
     for at, col, text in face.texts:
