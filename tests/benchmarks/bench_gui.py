@@ -17,9 +17,16 @@ took: steadier on a busy machine); and the candidate latency (a posture's last p
 drawn) of every completed posture, and the reading + search done after every stroke
 (the live candidate grid).
 
+``--python NAME=PYTHON`` (repeatable) compares interpreters (another checkout's venv: a
+before/after table): the playing run only, this interpreter ("this") and each named one in
+turn, ``--rounds`` times, on the same replay; it prints every run and the median over the
+rounds of each figure. On a busy machine wall times swing with the load from run to run;
+taking the versions in turn spreads the load over both, and the CPU times are steadier.
+
 Run by hand::
 
     python tests/benchmarks/bench_gui.py [--linger 6] [--size 1600x1000] [--quick]
+        [--python before=/path/to/venv/bin/python --rounds 5]
 """
 from __future__ import annotations
 
@@ -74,9 +81,10 @@ def make_log(path: Path) -> None:
     write_stroke_log(path, events, CANVAS)
 
 
-def run(env: dict, work: Path, name: str, args: list[str], linger: float) -> dict:
+def run(env: dict, work: Path, name: str, args: list[str], linger: float,
+        python: str = sys.executable) -> dict:
     stats = work / f"{name}.json"
-    argv = [sys.executable, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
+    argv = [python, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
             "--linger", str(linger), "--stats", str(stats), "--record", str(work / f"{name}.jsonl"),
             "--screenshot", str(work / f"{name}.png"), *args]
     proc = subprocess.run(argv, env=env, cwd=work, capture_output=True, text=True, timeout=300)
@@ -85,13 +93,49 @@ def run(env: dict, work: Path, name: str, args: list[str], linger: float) -> dic
     return json.loads(stats.read_text())
 
 
+#: The figures of a playing phase compared between interpreters: (label, stats key).
+COMPARED = (("work median", "work_ms_median"), ("work p95", "work_ms_p95"),
+            ("CPU median", "work_cpu_ms_median"), ("CPU p95", "work_cpu_ms_p95"),
+            ("3D view median", "viewport_ms_median"), ("interval median", "interval_ms_median"))
+
+
+def playing_phase(stats: dict) -> dict:
+    """The phase of a run's statistics with the result playing (16 thumbnails shown)."""
+    return next(v for k, v in stats["phases"].items() if k.startswith("playing"))
+
+
+def compare(env: dict, work: Path, common: list[str], pythons: list[tuple[str, str]],
+            rounds: int, linger: float) -> None:
+    """The playing run with each interpreter in turn, ``rounds`` times; print every run
+    and the medians over the rounds."""
+    runs: dict[str, list[dict]] = {name: [] for name, _ in pythons}
+    print(f"{'run':<16} " + " ".join(f"{label:>15}" for label, _ in COMPARED) + "  (ms)")
+    for r in range(rounds):
+        for name, python in pythons:
+            # Each interpreter its own cache: another checkout may store the index otherwise.
+            env_n = dict(env, XDG_CACHE_HOME=str(work / "cache" / name))
+            ph = playing_phase(run(env_n, work, f"playing-{name}", common, linger, python))
+            runs[name].append(ph)
+            print(f"{name + ' ' + str(r + 1):<16} "
+                  + " ".join(f"{ph.get(key, np.nan):>15.2f}" for _, key in COMPARED), flush=True)
+    for name, phs in runs.items():
+        print(f"{name + ' median':<16} " + " ".join(
+            f"{np.median([ph.get(key, np.nan) for ph in phs]):>15.2f}" for _, key in COMPARED))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--linger", type=float, default=6.0, help="seconds measured after the replay")
     ap.add_argument("--size", default="1600x1000", help="screen (and window) size")
     ap.add_argument("--quick", action="store_true", help="short run for CI")
     ap.add_argument("--keep", metavar="DIR", help="keep screenshots and stats here")
+    ap.add_argument("--python", action="append", default=[], metavar="NAME=PYTHON",
+                    help="compare with another interpreter (e.g. before=/venv/bin/python)")
+    ap.add_argument("--rounds", type=int, default=5, help="runs per interpreter with --python")
     args = ap.parse_args()
+    pythons = [("this", sys.executable)] + [tuple(p.split("=", 1)) for p in args.python]
+    if any(len(p) != 2 or not p[1] for p in pythons):
+        sys.exit("bench_gui: --python takes NAME=PYTHON")
     linger = 1.5 if args.quick else args.linger
     xvfb, env = start_xvfb(args.size)
     try:
@@ -104,6 +148,10 @@ def main() -> None:
             lib = make_library(work) if not (work / "cmu14").exists() else work / "cmu14"
             make_log(work / "session.jsonl")
             common = ["--config", str(work / "bench.toml"), "--library", str(lib)]
+            if args.python:
+                compare(env, work, common + ["--replay", str(work / "session.jsonl")], pythons,
+                        args.rounds, linger)
+                return
             idle = run(env, work, "idle", common, linger)
             playing = run(env, work, "playing", common + ["--replay", str(work / "session.jsonl")],
                           linger)
