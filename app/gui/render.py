@@ -123,7 +123,8 @@ def _compile(vs: str, fs: str) -> int:
 
 
 def _cylinder(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """Unit cylinder along +Z (z in 0..1, radius 1) as triangles: positions, normals."""
+    """Unit cylinder along +Z (z in 0..1, radius 1) as triangles, counter-clockwise seen
+    from outside: positions, normals."""
     a = 2 * np.pi * np.arange(segments) / segments
     b = np.roll(a, -1)
     ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
@@ -139,7 +140,7 @@ def _cylinder(segments: int = 10) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    """Unit sphere as triangles (positions = normals)."""
+    """Unit sphere as triangles, counter-clockwise seen from outside (positions = normals)."""
     th = np.linspace(0, np.pi, rings + 1)
     ph = np.linspace(0, 2 * np.pi, segments + 1)
     t0, t1 = th[:-1, None], th[1:, None]
@@ -149,19 +150,24 @@ def _sphere(rings: int = 8, segments: int = 12) -> tuple[np.ndarray, np.ndarray]
         return np.stack(np.broadcast_arrays(np.sin(t) * np.cos(p), np.cos(t),
                                             np.sin(t) * np.sin(p)), -1)
 
-    quads = [pt(t0, p0), pt(t1, p0), pt(t1, p1), pt(t0, p0), pt(t1, p1), pt(t0, p1)]
+    quads = [pt(t0, p0), pt(t1, p1), pt(t1, p0), pt(t0, p0), pt(t0, p1), pt(t1, p1)]
     pos = np.stack(quads, 2).reshape(-1, 3).astype(np.float32)
     return pos, pos.copy()
 
 
 def _indexed(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Triangle-list vertices (n, k) as unique vertices (m, k) float32 and an index list
-    (n,) uint16: shared corners are shaded once (software GL shades every vertex it is
-    given, six times a quad's corner without indices)."""
+    (3 t,) uint16 of the t <= n / 3 triangles that cover pixels: shared corners are
+    shaded once (software GL shades every vertex it is given, six times a quad's corner
+    without indices), and a triangle with two corners the same (at a sphere's poles) is
+    left out (software GL sets up every triangle it is given, in every frame)."""
     unique, first, index = np.unique(np.round(vertices, 6), axis=0, return_index=True,
                                      return_inverse=True)
+    corners = index.reshape(-1, 3)
+    covers = ((corners[:, 0] != corners[:, 1]) & (corners[:, 1] != corners[:, 2])
+              & (corners[:, 2] != corners[:, 0]))
     return (np.ascontiguousarray(vertices[first], np.float32),
-            np.ascontiguousarray(index.reshape(-1), np.uint16))
+            np.ascontiguousarray(corners[covers].reshape(-1), np.uint16))
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 1.0, 0.0])
@@ -177,6 +183,13 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0,
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
     m[:3, 3] = -m[:3, :3] @ np.asarray(eye, float)
+    return m
+
+
+def translation(offset: np.ndarray) -> np.ndarray:
+    """The matrix (4, 4) moving points by ``offset`` (3,)."""
+    m = np.eye(4)
+    m[:3, 3] = offset
     return m
 
 
@@ -254,7 +267,11 @@ class RenderTarget:
         GL.glClearColor(*clear_rgb, 1.0)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         GL.glEnable(GL.GL_DEPTH_TEST)
-        GL.glDisable(GL.GL_CULL_FACE)
+        # Bones and joints are closed (a bone's open ends are inside the joints' balls):
+        # the faces turned away are never seen. On software GL, setting up those hidden
+        # halves of every triangle cost more than the rest of the 3D view's frame.
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glCullFace(GL.GL_BACK)
         GL.glDisable(GL.GL_SCISSOR_TEST)
         GL.glDisable(GL.GL_BLEND)
         return int(prev_fbo), [int(v) for v in prev_vp]
@@ -272,6 +289,7 @@ class RenderTarget:
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, prev_fbo)
         GL.glViewport(*vp)
         GL.glDisable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
 
     def delete(self) -> None:
         GL.glDeleteFramebuffers(1 if self.direct else 2, list({self.fbo, self.resolve_fbo}))
