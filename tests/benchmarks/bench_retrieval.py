@@ -18,7 +18,9 @@ stroke log → labelling → retrieval path.
   search + sequence + splice).
 
 Run by hand: ``python tests/benchmarks/bench_retrieval.py`` (about 15 minutes; writes
-plots to tests/benchmarks/results/); ``--quick`` is the CI smoke version.
+plots to tests/benchmarks/results/); ``--quick`` is the CI smoke version; ``--sequences``
+prints only the sequence figures (the variants, the sequence rows, two motions, the fair
+rule; a few minutes) and writes nothing.
 """
 from __future__ import annotations
 
@@ -50,11 +52,43 @@ def ms(a: np.ndarray) -> str:
     return f"median {np.median(a):6.2f} ms, p95 {np.percentile(a, 95):6.2f} ms"
 
 
+def single_posture_figures(opened, retr: Retriever, base: dict, singles: list, quick: bool,
+                           say) -> tuple[dict, list, list]:
+    """Single-posture success by top k, by angle to the nearest view and by sketch noise
+    (said as they come); returns them for the plot."""
+    r = eval_single(opened, retr, singles)
+    say("\nsingle posture (noise 1.0): " + ", ".join(f"top-{k} {pct(v)}" for k, v in r["success"].items()))
+    topk = r["success"]
+
+    # by angle between the sketch's azimuth and the nearest indexed view
+    v = opened.index.n_views
+    off = np.array([abs(((t.azimuth / (2 * np.pi) * v + 0.5) % 1.0) - 0.5) * 360.0 / v for t in singles])
+    ok4 = []
+    for t in singles:
+        one = eval_single(opened, retr, [t], top_ks=(4,))
+        ok4.append(one["success"][4])
+    ok4 = np.array(ok4)
+    bins = np.linspace(0, 180.0 / v, 4)
+    by_angle = [(f"{a:.1f}-{b:.1f}°", float(ok4[(off >= a) & (off <= b)].mean()) if np.any((off >= a) & (off <= b)) else float("nan"))
+                for a, b in zip(bins, bins[1:])]
+    say("  top-4 by angle to the nearest view: " + ", ".join(f"{k} {pct(x)}" for k, x in by_angle))
+
+    noise_levels = [0.0, 0.5, 1.0, 1.5, 2.0, 3.0] if not quick else [0.0, 2.0]
+    by_noise = []
+    for nz in noise_levels:
+        tr = single_trials(opened, base, len(singles) // 2, nz, seed=10)
+        by_noise.append((nz, eval_single(opened, retr, tr)["success"][4]))
+    say("  top-4 by sketch noise: " + ", ".join(f"{nz:g}: {pct(x)}" for nz, x in by_noise))
+    return topk, by_angle, by_noise
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="small CI smoke run")
+    ap.add_argument("--sequences", action="store_true",
+                    help="only the sequence figures, printed (results/ is not written)")
     args = ap.parse_args()
-    quick = args.quick
+    quick, singles_too = args.quick, not args.sequences
     n_single, n_seq, n_mixed = (30, 10, 6) if quick else (400, 200, 100)
     lib = SHARED / "mocap" / "cmu" / ("02" if quick else "")
     base = load_config()
@@ -76,29 +110,9 @@ def main() -> None:
     mixed = mixed_trials(opened, base, n_mixed, 1.0, seed=3)
 
     # --- single posture ------------------------------------------------------------------
-    r = eval_single(opened, retr, singles)
-    say("\nsingle posture (noise 1.0): " + ", ".join(f"top-{k} {pct(v)}" for k, v in r["success"].items()))
-    topk = r["success"]
-
-    # by angle between the sketch's azimuth and the nearest indexed view
-    v = opened.index.n_views
-    off = np.array([abs(((t.azimuth / (2 * np.pi) * v + 0.5) % 1.0) - 0.5) * 360.0 / v for t in singles])
-    ok4 = []
-    for t in singles:
-        one = eval_single(opened, retr, [t], top_ks=(4,))
-        ok4.append(one["success"][4])
-    ok4 = np.array(ok4)
-    bins = np.linspace(0, 180.0 / v, 4)
-    by_angle = [(f"{a:.1f}-{b:.1f}°", float(ok4[(off >= a) & (off <= b)].mean()) if np.any((off >= a) & (off <= b)) else float("nan"))
-                for a, b in zip(bins, bins[1:])]
-    say("  top-4 by angle to the nearest view: " + ", ".join(f"{k} {pct(x)}" for k, x in by_angle))
-
-    noise_levels = [0.0, 0.5, 1.0, 1.5, 2.0, 3.0] if not quick else [0.0, 2.0]
-    by_noise = []
-    for nz in noise_levels:
-        tr = single_trials(opened, base, n_single // 2, nz, seed=10)
-        by_noise.append((nz, eval_single(opened, retr, tr)["success"][4]))
-    say("  top-4 by sketch noise: " + ", ".join(f"{nz:g}: {pct(x)}" for nz, x in by_noise))
+    if singles_too:
+        topk, by_angle, by_noise = single_posture_figures(opened, retr, base, singles, quick,
+                                                          say)
 
     # --- beyond the paper ----------------------------------------------------------------
     say("\nbeyond the paper (single top-4 / sequence lenient, dp + simulated user):")
@@ -118,24 +132,25 @@ def main() -> None:
         sq = eval_sequence(o, rv, seqs, "dp", True)
         say(f"  {label:<38} {o.index.n_projected:>8,} postures  single {pct(s1)}  "
             f"sequence {pct(sq['lenient'])} (strict {pct(sq['first'])})")
-    # mirror tolerance on sketches whose sides were mixed up
-    swapped = [type(t)(t.motion, t.frame, t.azimuth, t.sketch.mirrored(), t.label_s) for t in singles]
-    cfg = copy.deepcopy(base)
-    cfg["retrieval"]["mirror_tolerant"] = True
-    r_m = eval_single(opened, Retriever(opened, cfg), swapped)["success"][4]
-    r_p = eval_single(opened, retr, swapped)["success"][4]
-    r_ok = eval_single(opened, Retriever(opened, cfg), singles)["success"][4]
-    say(f"  left/right mixed up: top-4 {pct(r_p)} plain, {pct(r_m)} mirror-tolerant "
-        f"(mirror-tolerant on correct sketches: {pct(r_ok)})")
-    # partial sketches: one limb stroke left out
-    rng = np.random.default_rng(7)
-    partial = []
-    for t in singles:
-        w = t.sketch.weights.copy()
-        stroke = rng.integers(1, 5)
-        w[[3 + 2 * (stroke - 1), 4 + 2 * (stroke - 1)]] = 0.0
-        partial.append(type(t)(t.motion, t.frame, t.azimuth, SketchFeature(t.sketch.directions, w), t.label_s))
-    say(f"  one limb stroke missing: top-4 {pct(eval_single(opened, retr, partial)['success'][4])}")
+    if singles_too:
+        # mirror tolerance on sketches whose sides were mixed up
+        swapped = [type(t)(t.motion, t.frame, t.azimuth, t.sketch.mirrored(), t.label_s) for t in singles]
+        cfg = copy.deepcopy(base)
+        cfg["retrieval"]["mirror_tolerant"] = True
+        r_m = eval_single(opened, Retriever(opened, cfg), swapped)["success"][4]
+        r_p = eval_single(opened, retr, swapped)["success"][4]
+        r_ok = eval_single(opened, Retriever(opened, cfg), singles)["success"][4]
+        say(f"  left/right mixed up: top-4 {pct(r_p)} plain, {pct(r_m)} mirror-tolerant "
+            f"(mirror-tolerant on correct sketches: {pct(r_ok)})")
+        # partial sketches: one limb stroke left out
+        rng = np.random.default_rng(7)
+        partial = []
+        for t in singles:
+            w = t.sketch.weights.copy()
+            stroke = rng.integers(1, 5)
+            w[[3 + 2 * (stroke - 1), 4 + 2 * (stroke - 1)]] = 0.0
+            partial.append(type(t)(t.motion, t.frame, t.azimuth, SketchFeature(t.sketch.directions, w), t.label_s))
+        say(f"  one limb stroke missing: top-4 {pct(eval_single(opened, retr, partial)['success'][4])}")
 
     # --- sequences -----------------------------------------------------------------------
     say("\nsequences of 3 sketches from one motion (first result):")
@@ -175,6 +190,9 @@ def main() -> None:
                 f"{pct(h['fair_top1'])} (unranked {pct(h0['fair_top1'])})  top-5 "
                 f"{pct(h['fair_top5'])}  strict {pct(h['first'])}   tuning: top-1 "
                 f"{pct(t['fair_top1'])}  top-5 {pct(t['fair_top5'])}")
+    if not singles_too:
+        tmp.cleanup()
+        return
     # One-posture answers come from the candidates; the full sequence search they replaced
     # is still reachable through the global ordering search with one sketch.
     from sketchmo.core.retrieval.ordering import global_ordering  # noqa: E402
