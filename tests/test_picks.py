@@ -1,7 +1,8 @@
 """A picked candidate steers the motion (issue 19): results pass through the picked
 posture (its motion, within ``[retrieval] duplicate_window_s`` of its frame), with both
-sequence methods, through one of several picks, across a splice; the query CLI reads the
-log's ``select_candidates`` and says which sketch matched a pick.
+sequence methods, through one of several picks, across a splice; among the results that
+honour them, the global search still takes the best fit for the other sketches; the query
+CLI reads the log's ``select_candidates`` and says which sketch matched a pick.
 
 Logs: the sketch simulator draws three random frames of one motion of the held-out CMU
 subjects; the library is those subjects and 05 (symlinked, read in place)."""
@@ -149,6 +150,55 @@ def test_picks_in_unrelated_motions_are_both_honoured_by_a_splice(opened, retrie
         motion, frame, picked = match_of(first, sketch)
         assert is_at(opened, retriever, motion, frame, pick) and picked
     assert first.honours_picks is True and not first.warnings
+
+
+def one_motion_answer(retriever, feats, seed: int, method: str = "dp"):
+    """The first result without picks, which has to be one motion for these tests."""
+    first = retriever.sequence(feats, method=method)[0]
+    assert len(first.segments) == 1, (seed, first)
+    return first
+
+
+def test_a_look_alike_pick_keeps_the_other_sketches_where_they_fit_best(opened, retriever,
+                                                                        tmp_path):
+    """A person picks posture 1's tile of another motion (a look-alike): the result passes
+    through it and no worse than splicing it onto the unpicked answer's other matches (the
+    pick does not drag sketches 2 and 3 into the picked motion when it fits them worse)."""
+    for seed in SEEDS:
+        feats, grid, _ = features_and_grid(retriever, held_out_log(opened, tmp_path / "e.jsonl",
+                                                                   seed))
+        alone = one_motion_answer(retriever, feats, seed)
+        scores = alone.segments[0].scores
+        inside_costs = sum(scores) - len(scores) * alone.score  # alone's own moves
+        for pick in [c for c in grid[0] if c.motion != alone.segments[0].motion][:3]:
+            first = retriever.sequence(feats, [[pick], [], []], method="dp")[0]
+            motion, frame, picked = match_of(first, 0)
+            assert is_at(opened, retriever, motion, frame, pick) and picked, (seed, first)
+            at_pick = next(g.scores[g.sketches.index(0)] for g in first.segments
+                           if 0 in g.sketches)
+            spliced_on = (at_pick + scores[1] + scores[2] - retriever.settings.splice_cost
+                          - inside_costs)
+            assert len(scores) * first.score >= spliced_on - 1e-9, (seed, pick, first, alone)
+
+
+@pytest.mark.parametrize("method", ["dp", "greedy"])
+def test_picks_of_look_alikes_and_the_best_motion_keep_the_best_motion(opened, retriever,
+                                                                       tmp_path, method):
+    """Several picks for posture 1, look-alikes of other motions and the tile of the motion
+    that has every sketch: the first result is that motion alone, through its tile."""
+    for seed in (2, 4, 6, 7):  # posture 1's grid shows the unpicked answer's frame
+        feats, grid, _ = features_and_grid(retriever, held_out_log(opened, tmp_path / "f.jsonl",
+                                                                   seed))
+        alone = one_motion_answer(retriever, feats, seed, method)
+        best = alone.segments[0]
+        own = [c for c in grid[0] if is_at(opened, retriever, best.motion, best.frames[0], c)]
+        others = [c for c in grid[0] if c.motion != best.motion][:3]
+        assert own and others, (seed, grid[0])
+        first = retriever.sequence(feats, [others + own[:1], [], []], method=method)[0]
+        assert [s.motion for s in first.segments] == [best.motion], (seed, first)
+        motion, frame, picked = match_of(first, 0)
+        assert is_at(opened, retriever, motion, frame, own[0]) and picked
+        assert first.honours_picks is True
 
 
 def test_results_without_picks_say_nothing_of_picks(opened, retriever, tmp_path):
