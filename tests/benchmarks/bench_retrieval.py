@@ -11,8 +11,21 @@ stroke log → labelling → retrieval path.
 - Sequence: 3 sketches from one motion, ≥ 0.4 s apart, distinct poses, one azimuth ± 0.2
   rad. Strict success = the first result has a segment of the target motion covering the
   sketched frames; lenient = the first result matched every sketch, in order, to the same
-  posture in the target motion. Paper: 85–95 % per participant. The simulated user picks
-  the candidates of the grid that are the sketched posture.
+  posture in the target motion; fair rule = the first result matched every sketch, in
+  order, on a frame of the sketched 3D pose, in any motion. Paper: 85–95 % per
+  participant. Picks: *auto* picks nothing; the *simulated user* picks as below.
+- The simulated user (``retrieval_eval.simulated_user``) is a person at the kiosk. For
+  each sketch they look at the kiosk's grid (``[gui] candidates`` tiles) and pick every
+  tile whose figure is the posture they drew (within the posture rule's 0.15 m), and
+  nothing when no tile shows it. A look-alike posture of another motion counts: a tile
+  shows one frame's figure, a person cannot tell from it which clip it belongs to, and a
+  figure within the benchmark's own same-posture bound is one they would take for theirs.
+  Picks are obeyed (issue 19: the result passes through a picked posture in its motion,
+  through one of several), so where a sketch's grid showed only look-alikes the first
+  result passes through one of them: it has every drawn posture (fair rule, what this
+  person asked for) but is not all the target motion (strict, lenient). The strict and
+  lenient rows with picks measure how often the grid showed the target motion's own frame,
+  not whether picks are followed.
 - Speed, end to end from a finished stroke log, at paper scale (≥ 222,584 projected
   postures): single posture (parse + label + search), 3-sketch sequence (parse + label +
   search + sequence + splice).
@@ -34,7 +47,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from retrieval_eval import (TUNING_SUBJECTS, eval_mixed, eval_sequence,  # noqa: E402
-                            eval_single, mixed_trials, sequence_trials, single_trials)
+                            eval_single, kiosk_tiles, mixed_trials, sequence_trials,
+                            single_trials)
 
 from sketchmo.core.build.pipeline import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
@@ -102,6 +116,7 @@ def main() -> None:
 
     opened = open_library(base, lib)
     retr = Retriever(opened, base)
+    tiles = kiosk_tiles(base)  # the simulated user looks at the kiosk's grid
     say(f"library: {len(opened.index.motions)} motions, {opened.index.n_projected:,} projected "
         f"postures (views {base['features']['views']}, key-posture threshold "
         f"{base['keyposture']['threshold']})")
@@ -129,7 +144,7 @@ def main() -> None:
         o = open_library(cfg, lib)
         rv = Retriever(o, cfg)
         s1 = eval_single(o, rv, singles)["success"][4]
-        sq = eval_sequence(o, rv, seqs, "dp", True)
+        sq = eval_sequence(o, rv, seqs, "dp", True, tiles=tiles)
         say(f"  {label:<38} {o.index.n_projected:>8,} postures  single {pct(s1)}  "
             f"sequence {pct(sq['lenient'])} (strict {pct(sq['first'])})")
     if singles_too:
@@ -157,14 +172,14 @@ def main() -> None:
     seq_rows = {}
     for method in ("greedy", "dp"):
         for user in (True, False):
-            sq = eval_sequence(opened, retr, seqs, method, user)
+            sq = eval_sequence(opened, retr, seqs, method, user, tiles=tiles)
             seq_rows[(method, user)] = sq
             who = "simulated user" if user else f"auto (top {base['retrieval']['selected']})"
             name = "Algorithm 1 (greedy)" if method == "greedy" else "global ordering (dp)"
             say(f"  {name:<22} {who:<18} lenient {pct(sq['lenient'])}  strict {pct(sq['first'])}  "
-                f"strict in top 5 {pct(sq['any'])}")
+                f"strict in top 5 {pct(sq['any'])}  fair rule {pct(sq['fair_top1'])}")
     for method in ("greedy", "dp"):
-        mx = eval_mixed(opened, retr, mixed, method, True)
+        mx = eval_mixed(opened, retr, mixed, method, True, tiles=tiles)
         say(f"  two motions, spliced — {method:<6}: {pct(mx['success'])}")
     # The fair rule (every sketch matched, in order, on a frame of the sketched 3D pose;
     # repeated moves count), on sketches of subjects held out of all ranking tuning.
@@ -184,8 +199,9 @@ def main() -> None:
                                     subjects=tuning)
         for user in (False, True):
             who = "simulated user" if user else "auto"
-            h, t = (eval_sequence(opened, retr, tr, "dp", user) for tr in (held, tuned))
-            h0 = eval_sequence(opened, unranked, held, "dp", user)
+            h, t = (eval_sequence(opened, retr, tr, "dp", user, tiles=tiles)
+                    for tr in (held, tuned))
+            h0 = eval_sequence(opened, unranked, held, "dp", user, tiles=tiles)
             say(f"    noise {noise:g}, view jitter {jitter:g} rad, {who:<15} held out: top-1 "
                 f"{pct(h['fair_top1'])} (unranked {pct(h0['fair_top1'])})  top-5 "
                 f"{pct(h['fair_top5'])}  strict {pct(h['first'])}   tuning: top-1 "

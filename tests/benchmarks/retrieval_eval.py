@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sketchmo.app.gui.settings import gui_settings
 from sketchmo.core.build.pipeline import LoadedLibrary
 from sketchmo.core.testing.evaluate import same_posture, yaw_aligned_error
-from sketchmo.core.retrieval.retriever import Retriever, SketchFeature
+from sketchmo.core.retrieval.retriever import Candidate, Retriever, SketchFeature
 from sketchmo.core.testing.simulate import simulate_posture
 from sketchmo.core.sketch.label import label_posture, sketch_settings
 from sketchmo.core.io.strokelog import parse_stroke_log
@@ -107,13 +108,37 @@ def sequence_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed
     return out
 
 
-def simulated_user(retriever: Retriever, sketch: SketchFeature, body_truth: np.ndarray,
-                   motion: str, frame: int, fps: float) -> list:
-    """The candidates a person would pick: those of the grid that are the sketched posture
-    (benchmark rule), or the top one if none is."""
-    grid = retriever.candidates(sketch)
-    picked = [c for c in grid if same_posture(c.body, body_truth, c.motion, c.frame, motion, frame, fps)]
-    return picked or grid[:1]
+#: A tile shows the drawn posture when its body is within this mean joint distance of the
+#: drawn one, pelvis-centred and turned about the vertical to fit (metres): the bound of
+#: the benchmark's posture rule (:func:`same_posture`).
+SAME_POSTURE_M = 0.15
+
+
+def kiosk_tiles(cfg: dict) -> int:
+    """Tiles the kiosk shows per sketched posture: ``[gui] candidates`` (0: the engine's
+    ``[retrieval] candidates``)."""
+    return gui_settings(cfg)[0].candidates or int(cfg["retrieval"]["candidates"])
+
+
+def simulated_user(retriever: Retriever, sketch: SketchFeature, drawn_body: np.ndarray,
+                   tiles: int | None = None) -> list[Candidate]:
+    """The tiles a person at the kiosk picks for one sketch: every tile of the grid whose
+    posture is the one they drew, within :data:`SAME_POSTURE_M`; none when no tile shows it.
+
+    The person judges the figure on the tile, not its motion or frame: a look-alike
+    posture of another motion is picked like the drawn frame itself (a thumbnail cannot
+    tell motions apart), and a tile of the drawn motion a moment away whose pose has moved
+    on is not.
+
+    Parameters
+    ----------
+    drawn_body : array, shape (12, 3)
+        The posture the sketch was drawn from, metres.
+    tiles : int, optional
+        Tiles in the grid (:func:`kiosk_tiles`); None: ``[retrieval] candidates``.
+    """
+    grid = retriever.candidates(sketch, tiles)
+    return [c for c in grid if yaw_aligned_error(c.body, drawn_body) <= SAME_POSTURE_M]
 
 
 def eval_single(opened: LoadedLibrary, retriever: Retriever, trials: list[SingleTrial],
@@ -144,11 +169,13 @@ def matches_every_sketch(opened: LoadedLibrary, result, body: np.ndarray, frames
 
 
 def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[SequenceTrial],
-                  method: str, user: bool, synthesize: bool = False) -> dict:
+                  method: str, user: bool, synthesize: bool = False,
+                  tiles: int | None = None) -> dict:
     """Strict success: the first result has a segment of the target motion covering the
     sketched frames (``any`` also counts later results in the list). Lenient: the first
     result matched every sketch in the target motion. Fair top-1 / top-5: the first / one
-    of the first five results matches every sketch (:func:`matches_every_sketch`)."""
+    of the first five results matches every sketch (:func:`matches_every_sketch`).
+    ``user``: the sketches' picks are :func:`simulated_user`'s from a grid of ``tiles``."""
     idx = opened.index
     first = anyr = lenient = fair1 = fair5 = 0
     times, synth_times = [], []
@@ -157,7 +184,7 @@ def eval_sequence(opened: LoadedLibrary, retriever: Retriever, trials: list[Sequ
         body = opened.motion_body(info.id)
         sel = None
         if user:
-            sel = [simulated_user(retriever, s, body[f], info.id, int(f), info.fps)
+            sel = [simulated_user(retriever, s, body[f], tiles)
                    for s, f in zip(tr.sketches, tr.frames)]
         t = time.perf_counter()
         res = retriever.sequence(tr.sketches, sel, method=method)
@@ -223,7 +250,7 @@ def mixed_trials(opened: LoadedLibrary, cfg: dict, n: int, noise: float, seed: i
 
 
 def eval_mixed(opened: LoadedLibrary, retriever: Retriever, trials: list[MixedTrial], method: str,
-               user: bool) -> dict:
+               user: bool, tiles: int | None = None) -> dict:
     """Success: the first result has a segment of A covering both of A's frames and a
     segment of B containing B's frame."""
     idx = opened.index
@@ -235,7 +262,7 @@ def eval_mixed(opened: LoadedLibrary, retriever: Retriever, trials: list[MixedTr
         sel = None
         if user:
             truth = [(ia, int(fr[0])), (ia, int(fr[1])), (ib, fb)]
-            sel = [simulated_user(retriever, s, opened.motion_body(i.id)[f], i.id, f, i.fps)
+            sel = [simulated_user(retriever, s, opened.motion_body(i.id)[f], tiles)
                    for s, (i, f) in zip(tr.sketches, truth)]
         t = time.perf_counter()
         res = retriever.sequence(tr.sketches, sel, method=method)
