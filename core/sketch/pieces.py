@@ -169,36 +169,47 @@ def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
             s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
 
 
-def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3
-          ) -> list[list[float]]:
+def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
+          min_chord: float = 0.0) -> list[list[float]]:
     """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
-    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex).
+    points before and after (more points where that is shorter than ``min_chord``),
+    turning at least ``min_turn_deg`` (an inverted V's apex).
+
+    The chords are measured at the figure's scale (``min_chord``): a hand's tremor, a
+    wiggle of a percent or two of the figure, turns a short chord by far more than the
+    line does.
 
     Parameters
     ----------
     pts : array, shape (S, n, 2)
-        S polylines of n points each.
+        S polylines of n points each, each evenly spaced.
     s : array, shape (S, n)
         Their cumulative arc lengths.
     min_turn_deg : float
     window : int
+        Fewest points a chord spans.
+    min_chord : float
+        Shortest chord, px.
 
     Returns
     -------
     list of S lists of float
     """
     n = pts.shape[1]
-    if n < 2 * window + 1:
-        return [[] for _ in range(len(pts))]
-    a = pts[:, window:n - window] - pts[:, :n - 2 * window]
-    b = pts[:, 2 * window:] - pts[:, window:n - window]
+    step = s[:, -1] / max(n - 1, 1)                                          # (S,)
+    spans = np.maximum(window, np.ceil(min_chord / np.maximum(step, 1e-12))).astype(int)
+    at = np.arange(n)[None, :]                                               # (1, n)
+    inside = (at - spans[:, None] >= 0) & (at + spans[:, None] <= n - 1)    # (S, n)
+    before = np.clip(at - spans[:, None], 0, n - 1)
+    after = np.clip(at + spans[:, None], 0, n - 1)
+    a = pts - np.take_along_axis(pts, before[..., None], axis=1)            # (S, n, 2)
+    b = np.take_along_axis(pts, after[..., None], axis=1) - pts
     cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
-    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    peak = ((turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
+    turn = np.where(inside, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    peak = (inside & (turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
             & (turn >= np.roll(turn, -1, axis=1)))
-    s_mid = s[:, window:n - window]
-    return [s_mid[i][peak[i]].tolist() for i in range(len(pts))]
+    return [s[i][peak[i]].tolist() for i in range(len(pts))]
 
 
 def _chunk_boxes(coarse: np.ndarray, s: np.ndarray
@@ -333,9 +344,10 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
-                 cusp_deg: float = 180.0) -> list[Piece]:
+                 cusp_deg: float = 180.0, cusp_chord: float = 0.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
-    it passes close by, and at sharp corners (turning ``cusp_deg`` or more).
+    it passes close by, and at sharp corners (turning ``cusp_deg`` or more between chords
+    at least ``cusp_chord`` long: :func:`cusps`).
 
     Parameters
     ----------
@@ -346,6 +358,8 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     min_piece : float
         No piece is shorter than this (px).
     cusp_deg : float
+    cusp_chord : float
+        Px.
 
     Returns
     -------
@@ -367,7 +381,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     crossing: list[list[float]] = [[] for _ in lines]
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, crossing)
-    apexes = cusps(coarse, s, cusp_deg)
+    apexes = cusps(coarse, s, cusp_deg, min_chord=cusp_chord)
     return [piece for k, st in enumerate(lines)
             for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol),
                                      apexes[k], min_piece)]

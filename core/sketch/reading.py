@@ -194,7 +194,8 @@ class Drawing:
         tol = settings.touch_fraction * size
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
         min_piece = settings.min_piece_fraction * size
-        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
+        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg,
+                              settings.cusp_chord_fraction * size)
         runs = returning_runs(runs_of(pieces), pieces, lines, tol, min_piece,
                               frozenset(bl.stroke for bl in blobs))
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)

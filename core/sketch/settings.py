@@ -48,6 +48,7 @@ class SketchSettings:
     touch_fraction: float = field(metadata=_FRACTION)
     min_piece_fraction: float = field(metadata=_FRACTION)
     cusp_deg: float = field(metadata=_DEGREES)
+    cusp_chord_fraction: float = field(metadata=_FRACTION)
     loop_closure: float = field(metadata=_FRACTION)
     attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
