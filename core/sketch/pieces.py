@@ -267,9 +267,14 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     if len(p_i):
         hit, on_k, on_m = _crossings(chunks[ks[p_i], ca], chunks[ms[p_i], cb],
                                      chunk_s[ks[p_i], ca], chunk_s[ms[p_i], cb])
+        of_pair: dict[int, list[tuple[float, float]]] = {}
         for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
-            cuts_of[ks[p]].append(x)
-            cuts_of[ms[p]].append(y)
+            of_pair.setdefault(p, []).append((x, y))
+        for p, hits in of_pair.items():
+            k, m = int(ks[p]), int(ms[p])
+            for x, y in _lone_crossings(coarse[k], s[k], coarse[m], hits, near / _NEAR_FACTOR):
+                cuts_of[k].append(x)
+                cuts_of[m].append(y)
     gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
     gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
     chunk_ends = coarse[:, ::_CHUNK]                                       # (S, C+1, 2)
@@ -279,6 +284,43 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
     if len(p_i):
         _closest_cuts(coarse, s, at, chunks, ks[p_i], ms[p_i], ca, cb, near, cuts_of)
+
+
+def _lone_crossings(a: np.ndarray, s_a: np.ndarray, b: np.ndarray,
+                    hits: list[tuple[float, float]], tol: float) -> list[tuple[float, float]]:
+    """The crossings of two strokes less those where the two run together: consecutive
+    crossings (along ``a``) between which ``a`` stays within ``tol`` of ``b`` (a shaky arm
+    hanging along the trunk crosses it again and again; where they meet is cut anyway, at
+    their closest points).
+
+    Parameters
+    ----------
+    a, b : arrays, shape (n, 2)
+        The two strokes' coarse points.
+    s_a : array, shape (n,)
+        ``a``'s cumulative arc lengths.
+    hits : list of (float, float)
+        Each crossing's arc length along ``a`` and along ``b``.
+    tol : float
+        Touch distance, px.
+
+    Returns
+    -------
+    list of (float, float)
+    """
+    if len(hits) < 2:
+        return hits
+    hits = sorted(hits)
+    along = np.array([x for x, _ in hits])
+    # Each coarse point of ``a`` near ``b`` or not; a stretch between two crossings runs
+    # together if all of its points are.
+    close = norms(a[:, None] - b[None]).min(axis=1) < tol                  # (n,)
+    first_after = np.searchsorted(s_a, along[:-1], side="right")
+    last_before = np.searchsorted(s_a, along[1:], side="left")
+    together = [bool(close[i:j].all()) for i, j in zip(first_after.tolist(), last_before.tolist())]
+    lone = [not (i > 0 and together[i - 1]) and not (i < len(together) and together[i])
+            for i in range(len(hits))]
+    return [h for h, keep in zip(hits, lone) if keep]
 
 
 def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.ndarray,
