@@ -34,7 +34,8 @@ _CHUNK = 8
 _LOOP_RADIUS_SPREAD = 0.3
 #: Strokes passing within this many touch tolerances of each other are cut there.
 _NEAR_FACTOR = 1.5
-#: Longest run of pieces of one stroke read as one part.
+#: Longest run of pieces of one stroke read as one part, unless it starts or ends where
+#: the stroke does.
 MAX_RUN = 3
 
 
@@ -462,8 +463,9 @@ def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
 
 
 def runs_of(pieces: Sequence[Piece]) -> list[Run]:
-    """Runs of consecutive pieces of one stroke (up to :data:`MAX_RUN`, and every whole
-    stroke)."""
+    """Runs of consecutive pieces of one stroke: up to :data:`MAX_RUN` of them, and any
+    number from either end of the stroke (a trunk drawn on into a leg starts where the pen
+    went down, however often the arms and a shaky line cut it)."""
     by_stroke: dict[int, list[int]] = {}
     for i, p in enumerate(pieces):
         by_stroke.setdefault(p.stroke, []).append(i)
@@ -471,7 +473,7 @@ def runs_of(pieces: Sequence[Piece]) -> list[Run]:
     for stroke, ids in by_stroke.items():
         for a in range(len(ids)):
             for b in range(a, len(ids)):
-                if b - a + 1 > MAX_RUN and not (a == 0 and b == len(ids) - 1):
+                if b - a + 1 > MAX_RUN and not (a == 0 or b == len(ids) - 1):
                     continue
                 sel = ids[a:b + 1]
                 pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
