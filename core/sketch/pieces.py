@@ -271,9 +271,10 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
         of_pair: dict[int, list[tuple[float, float]]] = {}
         for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
             of_pair.setdefault(p, []).append((x, y))
+        tol = near / _NEAR_FACTOR                                          # touch distance
         for p, hits in of_pair.items():
             k, m = int(ks[p]), int(ms[p])
-            for x, y in _lone_crossings(coarse[k], s[k], coarse[m], hits, near / _NEAR_FACTOR):
+            for x, y in _meeting_crossings(coarse[k], s[k], coarse[m], hits, tol):
                 cuts_of[k].append(x)
                 cuts_of[m].append(y)
     gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
@@ -287,12 +288,12 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
         _closest_cuts(coarse, s, at, chunks, ks[p_i], ms[p_i], ca, cb, near, cuts_of)
 
 
-def _lone_crossings(a: np.ndarray, s_a: np.ndarray, b: np.ndarray,
-                    hits: list[tuple[float, float]], tol: float) -> list[tuple[float, float]]:
-    """The crossings of two strokes less those where the two run together: consecutive
-    crossings (along ``a``) between which ``a`` stays within ``tol`` of ``b`` (a shaky arm
-    hanging along the trunk crosses it again and again; where they meet is cut anyway, at
-    their closest points).
+def _meeting_crossings(a: np.ndarray, s_a: np.ndarray, b: np.ndarray,
+                       hits: list[tuple[float, float]], tol: float) -> list[tuple[float, float]]:
+    """The crossings of two strokes less those where the two run together: of consecutive
+    crossings (along ``a``) between which ``a`` stays within ``tol`` of ``b``, only the
+    first and the last, where they meet and part (a shaky arm hanging along the trunk
+    crosses it again and again in between).
 
     Parameters
     ----------
@@ -319,9 +320,9 @@ def _lone_crossings(a: np.ndarray, s_a: np.ndarray, b: np.ndarray,
     first_after = np.searchsorted(s_a, along[:-1], side="right")
     last_before = np.searchsorted(s_a, along[1:], side="left")
     together = [bool(close[i:j].all()) for i, j in zip(first_after.tolist(), last_before.tolist())]
-    lone = [not (i > 0 and together[i - 1]) and not (i < len(together) and together[i])
-            for i in range(len(hits))]
-    return [h for h, keep in zip(hits, lone) if keep]
+    inside = [i > 0 and together[i - 1] and i < len(together) and together[i]
+              for i in range(len(hits))]
+    return [h for h, drop in zip(hits, inside) if not drop]
 
 
 def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.ndarray,
