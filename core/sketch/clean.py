@@ -4,7 +4,9 @@ Non-finite and absurd samples are dropped, a pen at rest is thinned (:func:`thin
 the stroke is resampled evenly by arc length along the pen's samples (linearly between
 them, :func:`~sketchmo.core.sketch.curves.resample_many`; optionally smoothed first by
 ``smoothing_passes`` of a [1, 2, 1] / 4 filter, :func:`smooth`), from the pen's first to
-its last sample: joints sit where the pen went down and up. A stroke too short to be a part becomes a dot, which may be a head.
+its last sample: joints sit where the pen went down and up. A shaky stroke (a hand's
+tremor) is smoothed at the figure's scale (:func:`steadied`). A stroke too short to be a
+part becomes a dot, which may be a head.
 Only positions are used: time and pressure are not carried along.
 """
 from __future__ import annotations
@@ -18,11 +20,11 @@ import numpy as np
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
 from sketchmo.core.sketch.curves import (lengths_and_resampled, norm, norms, polyline_length,
-                                         resample_many, turning_angle_deg)
+                                         resample, resample_many, turning_angle_deg)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
-           "clean_strokes", "smooth", "smooth_gaussian", "thin"]
+           "clean_strokes", "smooth", "smooth_gaussian", "steadied", "thin"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -66,8 +68,9 @@ class CleanStroke:
     index : int
         Position in the posture (0 = first drawn).
     pts : array, shape (m, 2)
-        Evenly resampled (smoothed first only with smoothing_passes > 0), in drawing
-        order; a single point (the samples' mean) for a dot.
+        Evenly resampled (smoothed first only with smoothing_passes > 0, and after at the
+        figure's scale if shaky: :func:`steadied`), in drawing order; a single point (the
+        samples' mean) for a dot.
     length : float
         Arc length of ``pts``, px (0 for a dot).
     raw : array, shape (n, 2)
@@ -249,6 +252,38 @@ def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: floa
     return out.tolist()
 
 
+def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
+             spacing: float) -> tuple[np.ndarray, float]:
+    """A shaky stroke as the line the hand meant: smoothed by a Gaussian of ``sigma`` px
+    (along its arc length) and resampled again, if its path is more than ``path_ratio``
+    times the smoothed one's (a tremor's wiggles add path, and cusps and crossings, that
+    the figure does not have); else the stroke as it is.
+
+    Parameters
+    ----------
+    pts : array, shape (m, 2)
+        Evenly resampled, ``length`` px long.
+    length : float
+    sigma : float
+        Px.
+    path_ratio : float
+    spacing : float
+        The resampling step, px.
+
+    Returns
+    -------
+    pts : array, shape (k, 2)
+    length : float
+    """
+    if len(pts) < 3 or length <= 0:
+        return pts, length
+    smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
+    if length <= path_ratio * polyline_length(smoothed):
+        return pts, length
+    out = resample(smoothed, spacing, MAX_POINTS)
+    return out, polyline_length(out)
+
+
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
@@ -282,6 +317,10 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     everything = np.concatenate(usable) if usable else np.zeros((1, 2))
     size = norm(np.ptp(everything, axis=0))
     scribble = _scribbles(resampled, lengths, size)
+    steady = [steadied(pts, float(length), settings.tremor_smooth_fraction * size,
+                       settings.tremor_path_ratio, settings.resample_px)
+              for pts, length in zip(resampled, lengths)]
+    resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):
