@@ -255,9 +255,9 @@ def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: floa
 def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
              spacing: float) -> tuple[np.ndarray, float]:
     """A shaky stroke as the line the hand meant: smoothed by a Gaussian of ``sigma`` px
-    (along its arc length) and resampled again, if its path is more than ``path_ratio``
-    times the smoothed one's (a tremor's wiggles add path, and cusps and crossings, that
-    the figure does not have); else the stroke as it is.
+    (along its arc length; its ends kept) and resampled again, if its path is more than
+    ``path_ratio`` times the smoothed one's (a tremor's wiggles add path, and cusps and
+    crossings, that the figure does not have); else the stroke as it is.
 
     Parameters
     ----------
@@ -277,7 +277,9 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     """
     if len(pts) < 3 or length <= 0:
         return pts, length
-    smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
+    # The ends stay where the pen went down and up (a hand, a foot, the head's top).
+    smoothed = np.concatenate([pts[:1], smooth_gaussian(pts, sigma * (len(pts) - 1) / length)[1:-1],
+                               pts[-1:]])
     if length <= path_ratio * polyline_length(smoothed):
         return pts, length
     out = resample(smoothed, spacing, MAX_POINTS)
@@ -317,9 +319,12 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     everything = np.concatenate(usable) if usable else np.zeros((1, 2))
     size = norm(np.ptp(everything, axis=0))
     scribble = _scribbles(resampled, lengths, size)
-    steady = [steadied(pts, float(length), settings.tremor_smooth_fraction * size,
-                       settings.tremor_path_ratio, settings.resample_px)
-              for pts, length in zip(resampled, lengths)]
+    # Smoothed at the figure's scale, but never over much of a small stroke (a small head
+    # circle shrinks, a short tick shortens: neither is a tremor).
+    sigmas = [min(settings.tremor_smooth_fraction * size,
+                  settings.tremor_smooth_extent * norm(np.ptp(pts, axis=0))) for pts in resampled]
+    steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
+              for pts, length, sigma in zip(resampled, lengths, sigmas)]
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []

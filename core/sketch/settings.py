@@ -33,6 +33,7 @@ class SketchSettings:
     min_sample_gap_px: float = field(metadata=limits(0.0, 100.0))
     min_stroke_fraction: float = field(metadata=_FRACTION)
     tremor_smooth_fraction: float = field(metadata=_FRACTION)
+    tremor_smooth_extent: float = field(metadata=_FRACTION)
     tremor_path_ratio: float = field(metadata=limits(1.0, 100.0))
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
