@@ -318,7 +318,6 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     usable = [raw for raw in raws if raw is not None and len(raw)]
     everything = np.concatenate(usable) if usable else np.zeros((1, 2))
     size = norm(np.ptp(everything, axis=0))
-    scribble = _scribbles(resampled, lengths, size)
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
     sigmas = [min(settings.tremor_smooth_fraction * size,
@@ -326,6 +325,8 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
+    # On the steadied line: a tremor's wiggles are no scribble.
+    scribble = _scribbles(resampled, lengths, size)
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):
