@@ -1,0 +1,85 @@
+"""A hand's tremor (issue 18): real CMU postures drawn with a heavy tremor read as the
+right figure, and a shaky line is read as the line the hand meant."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import held_out_frames
+from test_sketch_cartoon import _drawn, _joint_error
+
+from sketchmo.core.sketch.clean import steadied
+from sketchmo.core.sketch.curves import arc_length, polyline_length, resample
+from sketchmo.core.sketch.pieces import cusps
+
+
+@pytest.fixture(scope="module")
+def bodies(shared) -> np.ndarray:
+    return held_out_frames(6, seed=23)
+
+
+def _torso_strokes_read_with_a_leg(lp, sim) -> list[bool]:
+    """Per stroke drawn as the torso and a leg: was a leg read in it?"""
+    return [any("leg" in part for part in parts)
+            for kind, parts in zip(sim.kinds, lp.parts) if str(kind).startswith("torso and ")]
+
+
+@pytest.mark.parametrize("way, max_median, min_complete", [
+    ("any order", 3.0, 0.9), ("trunk into leg", 3.5, 0.85), ("tree pose", 4.0, 0.8),
+    ("torso in two", 3.5, 0.85),
+])
+def test_cmu_postures_drawn_with_tremor_read_within_joint_bounds(bodies, way, max_median,
+                                                                 min_complete):
+    """Real CMU postures (held-out subjects) drawn with a heavy tremor (1.2 % of the
+    height at 6-12 Hz, drawn 2.5 times slower): read as the right figure; a trunk drawn
+    on into the standing leg is cut at the pelvis."""
+    rng = np.random.default_rng(37)
+    errs, complete, with_leg = [], [], []
+    for b in bodies:
+        lp, sim = _drawn(b, way, "tremor", rng)
+        errs.append(_joint_error(lp, sim))
+        complete.append(lp.complete)
+        with_leg += _torso_strokes_read_with_a_leg(lp, sim)
+    assert np.median(errs) < max_median, errs
+    assert np.mean(complete) >= min_complete, complete
+    if with_leg:
+        assert np.mean(with_leg) >= 0.85, with_leg
+
+
+def _shaky(line: np.ndarray, amplitude: float, wavelength: float) -> np.ndarray:
+    """A polyline (shape (n, 2)) resampled at 1 px with a sideways sine wiggle."""
+    pts = resample(line, 1.0)
+    s = arc_length(pts)
+    along = np.gradient(pts, axis=0)
+    normal = np.stack([-along[:, 1], along[:, 0]], axis=1)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    return pts + amplitude * np.sin(2 * np.pi * s / wavelength)[:, None] * normal
+
+
+def test_a_shaky_line_is_steadied_and_a_steady_one_kept():
+    """A line wiggling 5 px either side every 12 px is read about as long as it was
+    meant; an elbow drawn steadily is left exactly as drawn."""
+    meant = np.array([[100.0, 100.0], [100.0, 300.0]])
+    shaky = resample(_shaky(meant, 5.0, 12.0), 4.0)
+    pts, length = steadied(shaky, polyline_length(shaky), 6.0, 1.25, 4.0)
+    assert polyline_length(shaky) > 1.5 * 200
+    assert abs(length - 200.0) < 20.0, length
+    assert np.allclose(pts[[0, -1]], shaky[[0, -1]])
+    elbow = resample(np.array([[0.0, 0.0], [80.0, 0.0], [80.0, 80.0]]), 4.0)
+    kept, kept_length = steadied(elbow, polyline_length(elbow), 6.0, 1.25, 4.0)
+    assert kept is elbow and kept_length == polyline_length(elbow)
+
+
+def test_tremor_makes_no_cusps_and_an_apex_is_still_one():
+    """Measured between chords at the figure's scale, a shaky straight line has no sharp
+    corner and an inverted V drawn with the same tremor has one, at its apex."""
+    line = _shaky(np.array([[100.0, 100.0], [100.0, 400.0]]), 3.0, 10.0)
+    apex = _shaky(np.array([[0.0, 300.0], [100.0, 0.0], [200.0, 300.0]]), 3.0, 10.0)
+    both = [resample(p, 1.0) for p in (line, apex)]
+    n = 49
+    coarse = np.stack([p[np.linspace(0, len(p) - 1, n).round().astype(int)] for p in both])
+    s = np.stack([arc_length(c) for c in coarse])
+    assert any(cusps(coarse, s, 100.0, min_chord=0.0)), "the wiggles should fool short chords"
+    found = cusps(coarse, s, 100.0, min_chord=30.0)
+    assert found[0] == []
+    assert len(found[1]) == 1 and abs(found[1][0] - 0.5 * s[1, -1]) < 0.1 * s[1, -1], found
