@@ -57,14 +57,14 @@ def _shaky(line: np.ndarray, amplitude: float, wavelength: float) -> np.ndarray:
 
 
 def test_a_shaky_line_is_steadied_and_a_steady_one_kept():
-    """A line wiggling 5 px either side every 12 px is read about as long as it was
-    meant; an elbow drawn steadily is left exactly as drawn."""
+    """A line wiggling 5 px either side every 12 px is read about as long, and ending about
+    where, it was meant; an elbow drawn steadily is left exactly as drawn."""
     meant = np.array([[100.0, 100.0], [100.0, 300.0]])
     shaky = resample(_shaky(meant, 5.0, 12.0), 4.0)
     pts, length = steadied(shaky, polyline_length(shaky), 6.0, 1.25, 4.0)
     assert polyline_length(shaky) > 1.5 * 200
     assert abs(length - 200.0) < 20.0, length
-    assert np.allclose(pts[[0, -1]], shaky[[0, -1]])
+    assert (np.linalg.norm(pts[[0, -1]] - meant, axis=1) < 6.0).all(), pts[[0, -1]]
     elbow = resample(np.array([[0.0, 0.0], [80.0, 0.0], [80.0, 80.0]]), 4.0)
     kept, kept_length = steadied(elbow, polyline_length(elbow), 6.0, 1.25, 4.0)
     assert kept is elbow and kept_length == polyline_length(elbow)

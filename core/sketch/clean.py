@@ -255,7 +255,7 @@ def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: floa
 def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
              spacing: float) -> tuple[np.ndarray, float]:
     """A shaky stroke as the line the hand meant: smoothed by a Gaussian of ``sigma`` px
-    (along its arc length; its ends kept) and resampled again, if its path is more than
+    (along its arc length, ends included) and resampled again, if its path is more than
     ``path_ratio`` times the smoothed one's (a tremor's wiggles add path, and cusps and
     crossings, that the figure does not have); else the stroke as it is.
 
@@ -277,9 +277,8 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     """
     if len(pts) < 3 or length <= 0:
         return pts, length
-    # The ends stay where the pen went down and up (a hand, a foot, the head's top).
-    smoothed = np.concatenate([pts[:1], smooth_gaussian(pts, sigma * (len(pts) - 1) / length)[1:-1],
-                               pts[-1:]])
+    # The ends are smoothed too: the pen's first and last samples are shaken as much.
+    smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
     if length <= path_ratio * polyline_length(smoothed):
         return pts, length
     out = resample(smoothed, spacing, MAX_POINTS)
