@@ -321,11 +321,16 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     # circle shrinks, a short tick shortens: neither is a tremor).
     sigmas = [min(settings.tremor_smooth_fraction * size,
                   settings.tremor_smooth_extent * norm(np.ptp(pts, axis=0))) for pts in resampled]
+    scribble = _scribbles(resampled, lengths, size)
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
+        # A shaky limb that its wiggles made a scribble of is a line once steadied (a
+        # scribble keeps far more path than extent).
+        if (scribble[k] and pts is not before
+                and length < settings.tremor_line_path * norm(np.ptp(pts, axis=0))):
+            scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
-    # On the steadied line: a tremor's wiggles are no scribble.
-    scribble = _scribbles(resampled, lengths, size)
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):
