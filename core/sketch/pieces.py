@@ -173,8 +173,8 @@ def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
 def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
           min_chord: float = 0.0) -> list[list[float]]:
     """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
-    points before and after (more points where that is shorter than ``min_chord``),
-    turning at least ``min_turn_deg`` (an inverted V's apex).
+    points before and after (more points where that is shorter than ``min_chord``, up to a
+    quarter of the stroke), turning at least ``min_turn_deg`` (an inverted V's apex).
 
     The chords are measured at the figure's scale (``min_chord``): a hand's tremor, a
     wiggle of a percent or two of the figure, turns a short chord by far more than the
@@ -198,7 +198,10 @@ def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
     """
     n = pts.shape[1]
     step = s[:, -1] / max(n - 1, 1)                                          # (S,)
-    spans = np.maximum(window, np.ceil(min_chord / np.maximum(step, 1e-12))).astype(int)
+    # A stroke shorter than four chords is measured with chords a quarter of its length (a
+    # short folded arm still has its apex).
+    spans = np.clip(np.ceil(min_chord / np.maximum(step, 1e-12)), window,
+                    max(window, (n - 1) // 4)).astype(int)
     at = np.arange(n)[None, :]                                               # (1, n)
     inside = (at - spans[:, None] >= 0) & (at + spans[:, None] <= n - 1)    # (S, n)
     before = np.clip(at - spans[:, None], 0, n - 1)
