@@ -164,36 +164,50 @@ def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray
             s_b[p, j] + u[hit] * np.sqrt(sx[p, 0, j] ** 2 + sy[p, 0, j] ** 2))
 
 
-def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3
-          ) -> list[list[float]]:
+def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
+          min_chord: float = 0.0) -> list[list[float]]:
     """Arc lengths of sharp corners: local maxima of the turn between the chords ``window``
-    points before and after, turning at least ``min_turn_deg`` (an inverted V's apex).
+    points before and after (more points where that is shorter than ``min_chord``, up to a
+    quarter of the stroke), turning at least ``min_turn_deg`` (an inverted V's apex).
+
+    The chords are measured at the figure's scale (``min_chord``): a hand's tremor, a
+    wiggle of a percent or two of the figure, turns a short chord by far more than the
+    line does.
 
     Parameters
     ----------
     pts : array, shape (S, n, 2)
-        S polylines of n points each.
+        S polylines of n points each, each evenly spaced.
     s : array, shape (S, n)
         Their cumulative arc lengths.
     min_turn_deg : float
     window : int
+        Fewest points a chord spans.
+    min_chord : float
+        Shortest chord, px.
 
     Returns
     -------
     list of S lists of float
     """
     n = pts.shape[1]
-    if n < 2 * window + 1:
-        return [[] for _ in range(len(pts))]
-    a = pts[:, window:n - window] - pts[:, :n - 2 * window]
-    b = pts[:, 2 * window:] - pts[:, window:n - window]
+    step = s[:, -1] / max(n - 1, 1)                                          # (S,)
+    # A stroke shorter than four chords is measured with chords a quarter of its length (a
+    # short folded arm still has its apex).
+    spans = np.clip(np.ceil(min_chord / np.maximum(step, 1e-12)), window,
+                    max(window, (n - 1) // 4)).astype(int)
+    at = np.arange(n)[None, :]                                               # (1, n)
+    inside = (at - spans[:, None] >= 0) & (at + spans[:, None] <= n - 1)    # (S, n)
+    before = np.clip(at - spans[:, None], 0, n - 1)
+    after = np.clip(at + spans[:, None], 0, n - 1)
+    a = pts - np.take_along_axis(pts, before[..., None], axis=1)            # (S, n, 2)
+    b = np.take_along_axis(pts, after[..., None], axis=1) - pts
     cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
-    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    peak = ((turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
+    turn = np.where(inside, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    peak = (inside & (turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
             & (turn >= np.roll(turn, -1, axis=1)))
-    s_mid = s[:, window:n - window]
-    return [s_mid[i][peak[i]].tolist() for i in range(len(pts))]
+    return [s[i][peak[i]].tolist() for i in range(len(pts))]
 
 
 def _chunk_boxes(coarse: np.ndarray, s: np.ndarray
@@ -223,7 +237,7 @@ def _chunk_boxes(coarse: np.ndarray, s: np.ndarray
 
 
 def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.ndarray,
-                   near: float, cuts_of: list[list[float]]) -> None:
+                   near: float, tol: float, cuts_of: list[list[float]]) -> None:
     """Add to ``cuts_of`` where the stroke pairs ``(ks[p], ms[p])`` cross, and where the
     two come closest if that is within ``near`` (an arms stroke passing beside the trunk).
 
@@ -241,6 +255,9 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     ks, ms : arrays of int, shape (P,)
         Pairs of strokes whose boxes grown by ``near`` meet.
     near : float
+    tol : float
+        Touch distance: crossings between which the two stay this close are where they
+        run together (:func:`_meeting_crossings`).
     cuts_of : list of S lists of float
         Per stroke, the arc lengths to cut at.
     """
@@ -251,9 +268,14 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     if len(p_i):
         hit, on_k, on_m = _crossings(chunks[ks[p_i], ca], chunks[ms[p_i], cb],
                                      chunk_s[ks[p_i], ca], chunk_s[ms[p_i], cb])
+        of_pair: dict[int, list[tuple[float, float]]] = {}
         for p, x, y in zip(p_i[hit].tolist(), on_k.tolist(), on_m.tolist()):
-            cuts_of[ks[p]].append(x)
-            cuts_of[ms[p]].append(y)
+            of_pair.setdefault(p, []).append((x, y))
+        for p, hits in of_pair.items():
+            k, m = int(ks[p]), int(ms[p])
+            for x, y in _meeting_crossings(coarse[k], s[k], coarse[m], hits, tol):
+                cuts_of[k].append(x)
+                cuts_of[m].append(y)
     gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
     gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
     chunk_ends = coarse[:, ::_CHUNK]                                       # (S, C+1, 2)
@@ -263,6 +285,43 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
     if len(p_i):
         _closest_cuts(coarse, s, at, chunks, ks[p_i], ms[p_i], ca, cb, near, cuts_of)
+
+
+def _meeting_crossings(a: np.ndarray, s_a: np.ndarray, b: np.ndarray,
+                       hits: list[tuple[float, float]], tol: float) -> list[tuple[float, float]]:
+    """The crossings of two strokes less those where the two run together: of consecutive
+    crossings (along ``a``) between which ``a`` stays within ``tol`` of ``b``, only the
+    first and the last, where they meet and part (a shaky arm hanging along the trunk
+    crosses it again and again in between).
+
+    Parameters
+    ----------
+    a, b : arrays, shape (n, 2)
+        The two strokes' coarse points.
+    s_a : array, shape (n,)
+        ``a``'s cumulative arc lengths.
+    hits : list of (float, float)
+        Each crossing's arc length along ``a`` and along ``b``.
+    tol : float
+        Touch distance, px.
+
+    Returns
+    -------
+    list of (float, float)
+    """
+    if len(hits) < 2:
+        return hits
+    hits = sorted(hits)
+    along = np.array([x for x, _ in hits])
+    # Each coarse point of ``a`` near ``b`` or not; a stretch between two crossings runs
+    # together if all of its points are.
+    close = norms(a[:, None] - b[None]).min(axis=1) < tol                  # (n,)
+    first_after = np.searchsorted(s_a, along[:-1], side="right")
+    last_before = np.searchsorted(s_a, along[1:], side="left")
+    together = [bool(close[i:j].all()) for i, j in zip(first_after.tolist(), last_before.tolist())]
+    inside = [i > 0 and together[i - 1] and i < len(together) and together[i]
+              for i in range(len(hits))]
+    return [h for h, drop in zip(hits, inside) if not drop]
 
 
 def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.ndarray,
@@ -328,10 +387,12 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
-                 near_factor: float, cusp_deg: float = 180.0) -> list[Piece]:
+                 near_factor: float, cusp_deg: float = 180.0, cusp_chord: float = 0.0
+                 ) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by (within ``near_factor`` times ``tol``), and at sharp corners
-    (turning ``cusp_deg`` or more).
+    (turning ``cusp_deg`` or more between chords at least ``cusp_chord`` long:
+    :func:`cusps`).
 
     Parameters
     ----------
@@ -343,6 +404,8 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         No piece is shorter than this (px).
     near_factor : float
     cusp_deg : float
+    cusp_chord : float
+        Px.
 
     Returns
     -------
@@ -363,8 +426,8 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     cuts_of = _touch_cuts(lines, tol)
     crossing: list[list[float]] = [[] for _ in lines]
     if len(ks):
-        _crossing_cuts(coarse, s, ks, ms, near, crossing)
-    apexes = cusps(coarse, s, cusp_deg)
+        _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
+    apexes = cusps(coarse, s, cusp_deg, min_chord=cusp_chord)
     return [piece for k, st in enumerate(lines)
             for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol),
                                      apexes[k], min_piece)]
@@ -403,8 +466,9 @@ def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
 
 
 def runs_of(pieces: Sequence[Piece], max_run: int) -> list[Run]:
-    """Runs of consecutive pieces of one stroke (up to ``max_run``, and every whole
-    stroke)."""
+    """Runs of consecutive pieces of one stroke: up to ``max_run`` of them, and any number
+    from either end of the stroke (a trunk drawn on into a leg starts where the pen went
+    down, however often the arms and a shaky line cut it)."""
     by_stroke: dict[int, list[int]] = {}
     for i, p in enumerate(pieces):
         by_stroke.setdefault(p.stroke, []).append(i)
@@ -412,7 +476,7 @@ def runs_of(pieces: Sequence[Piece], max_run: int) -> list[Run]:
     for stroke, ids in by_stroke.items():
         for a in range(len(ids)):
             for b in range(a, len(ids)):
-                if b - a + 1 > max_run and not (a == 0 and b == len(ids) - 1):
+                if b - a + 1 > max_run and not (a == 0 or b == len(ids) - 1):
                     continue
                 sel = ids[a:b + 1]
                 pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])

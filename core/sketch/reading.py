@@ -190,7 +190,8 @@ class Drawing:
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure,
                                   settings.loop_radius_spread)
         min_piece = settings.min_piece_fraction * size
-        pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg)
+        pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg,
+                              settings.cusp_chord_fraction * size)
         runs = returning_runs(runs_of(pieces, settings.max_run), pieces, lines, tol, min_piece,
                               settings.return_turn_deg, frozenset(bl.stroke for bl in blobs))
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)

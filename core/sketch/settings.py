@@ -39,6 +39,10 @@ class SketchSettings:
     scribble_back_deg: float = field(metadata=_TURNING)
     scribble_loop_deg: float = field(metadata=_TURNING)
     scribble_smooth: float = field(metadata=_FRACTION)
+    tremor_smooth_fraction: float = field(metadata=_FRACTION)
+    tremor_smooth_extent: float = field(metadata=_FRACTION)
+    tremor_path_ratio: float = field(metadata=limits(1.0, 100.0))
+    tremor_line_path: float = field(metadata=limits(1.0, 100.0))
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
@@ -66,6 +70,7 @@ class SketchSettings:
     near_factor: float = field(metadata=limits(0.0, 10.0))
     min_piece_fraction: float = field(metadata=_FRACTION)
     cusp_deg: float = field(metadata=_DEGREES)
+    cusp_chord_fraction: float = field(metadata=_FRACTION)
     loop_closure: float = field(metadata=_FRACTION)
     loop_radius_spread: float = field(metadata=_FRACTION)
     return_turn_deg: float = field(metadata=_DEGREES)
