@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from typing import Collection, Literal, Sequence
 
 import numpy as np
 
@@ -153,8 +153,8 @@ class Drawing:
     tol: float
 
     @classmethod
-    def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float
-              ) -> "Drawing":
+    def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float,
+              parts: Collection[int] | None = None) -> "Drawing":
         """Whole strokes, one run each: all the rule's reading needs. Of the head
         candidates only the dots matter to it (a loop is one of its pieces, never a blob
         left out), so loops are not looked for.
@@ -165,6 +165,9 @@ class Drawing:
         settings : SketchSettings
         size : float
             Figure size in px (tolerances and costs are fractions of it).
+        parts : collection of int, optional
+            The strokes the rule may read as a part (None: all). The others are only
+            left out, which their pieces decide, so their runs are kept as drawn.
         """
         blobs = [Blob(st.index, st.pts[0].copy(), 0.0) for st in strokes if st.is_dot]
         pieces = [Piece(st.index, 0, st.pts, st.length) for st in strokes if not st.is_dot]
@@ -173,6 +176,8 @@ class Drawing:
         # A limb drawn as a loop (hip -> knee -> foot -> back to the hip) without its return.
         tol = settings.touch_fraction * size
         for i, r in enumerate(runs):
+            if parts is not None and r.strokes[0] not in parts:
+                continue
             if r.length > 4 * tol and np.hypot(*(r.pts[0] - r.pts[-1])) < tol:
                 cut = without_return(r.pts, settings.min_piece_fraction * size,
                                      settings.return_turn_deg)
@@ -607,7 +612,10 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     # Scenery (a ground line, a mat) is never a part: left out before reading.
     scenery = scenery_strokes(strokes, settings.touch_fraction * size, settings)
     strokes = [st for st in strokes if st.index not in scenery]
-    whole = Drawing.whole(strokes, settings, size)
+    # The rule reads the first five strokes that are not scenery, or the five after a
+    # head drawn first: a later stroke is only left out.
+    counted = [i for i in range(n_strokes) if i not in scenery]
+    whole = Drawing.whole(strokes, settings, size, parts=set(counted[:len(STROKES) + 1]))
     rule = rule_reading(whole, n_strokes, settings, scenery=tuple(scenery))
     for head in _rule_heads(strokes, n_strokes, settings, size):
         with_head = rule_reading(whole, n_strokes, settings, head, tuple(scenery))
