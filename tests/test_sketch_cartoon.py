@@ -138,6 +138,39 @@ def bodies(shared) -> np.ndarray:
     return held_out_frames(6, seed=21)
 
 
+def _legs_read_from_one_stroke(lp, sim) -> list[list[str]]:
+    """What the stroke drawing both legs was read as."""
+    return [sorted(str(getattr(p, "value", p)) for p in lp.parts[i])
+            for i, kind in enumerate(sim.kinds) if kind == "legs"]
+
+
+@pytest.mark.parametrize("style", ["quick", "sparse", "cartoon"])
+def test_cmu_figure_eights_are_both_legs_in_every_style(shared, style):
+    """Real CMU postures (held-out subjects) with crossed legs drawn as one figure-eight
+    stroke: the stroke is both legs, also drawn quickly (its turn at the pelvis cut round,
+    passing well off the pelvis) or with few samples, and each leg's foot is not back at
+    the pelvis (its loop's return is left off)."""
+    rng = np.random.default_rng(47)
+    read, shins = [], []
+    for b in held_out_frames(4, seed=5):
+        while True:       # one stroke or two loops, even odds: keep the one-stroke ones
+            lp, sim = _drawn(b, "figure-eight legs", style, rng)
+            if "legs" in sim.kinds:
+                break
+        read += _legs_read_from_one_stroke(lp, sim)
+        h = float(figure_height(sim.joints_px))
+        for knee, foot in (("r_knee", "r_foot"), ("l_knee", "l_foot")):
+            # The foot far from the pelvis as drawn (not on the loop's way back).
+            drawn = np.linalg.norm(sim.joints_px[J[foot]] - sim.joints_px[J["pelvis"]])
+            got = np.linalg.norm(lp.joints_px[J[foot]] - lp.joints_px[J["pelvis"]])
+            shins.append(got / max(drawn, 1e-9) if drawn > 0.15 * h else 1.0)
+    # Before: a figure-eight was not both legs in 4-8 of these 16 drawings, and drawn
+    # quickly, a leg's foot was back at the pelvis in half of them.
+    assert sum(r != ["left leg", "right leg"] for r in read) <= len(read) // 8, read
+    shins = np.asarray(shins)
+    assert np.nanmedian(shins) > 0.7 and np.mean(~(shins >= 0.5)) <= 0.1, shins.round(2)
+
+
 def _drawn(body, way: str, style: str, rng):
     sim = simulate_posture(body, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
                            way=MATRIX_WAYS[way], style=STYLES[style])

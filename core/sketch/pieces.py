@@ -20,8 +20,8 @@ from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, near
                                          norm, norms, points_at, polyline_length, resample_count,
                                          segment_d2)
 
-__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "find_blobs", "returning_runs", "runs_of",
-           "split_pieces", "without_return"]
+__all__ = ["MAX_RUN", "Blob", "Piece", "Run", "comes_back", "cusps", "figure_eight_halves",
+           "find_blobs", "returning_runs", "runs_of", "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
@@ -333,7 +333,7 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
 
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
-                 cusp_deg: float = 180.0) -> list[Piece]:
+                 cusp_deg: float = 180.0, dip: float = 0.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by, and at sharp corners (turning ``cusp_deg`` or more).
 
@@ -346,6 +346,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     min_piece : float
         No piece is shorter than this (px).
     cusp_deg : float
+    dip : float
+        A closed stroke is also cut where it comes back this close to its start
+        (:func:`_return_cut_of`: a figure-eight drawn round at the pelvis).
 
     Returns
     -------
@@ -369,7 +372,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
         _crossing_cuts(coarse, s, ks, ms, near, crossing)
     apexes = cusps(coarse, s, cusp_deg)
     return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol),
+            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol, dip),
                                      apexes[k], min_piece)]
 
 
@@ -382,27 +385,77 @@ def comes_back(st: CleanStroke, tol: float) -> bool:
     return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
 
 
-def _passes_start(pts: np.ndarray, tol: float) -> bool:
+def _passes_start(pts: np.ndarray, tol: float, dip: float = 0.0) -> bool:
     """Does a polyline (shape (n, 2)) pass within ``tol`` of its start in its middle
-    half?"""
-    return bool(_return_cut_of(pts, tol))
+    half (or, closed, come back as close as ``dip`` says: :func:`_return_cut_of`)?"""
+    return bool(_return_cut_of(pts, tol, dip))
 
 
-def _return_cut(st: CleanStroke, tol: float) -> list[float]:
+def _return_cut(st: CleanStroke, tol: float, dip: float = 0.0) -> list[float]:
     """Where a stroke comes back to where it started, in its middle half (a figure-eight
     of both legs passes the pelvis between them): that arc length, or none."""
-    return _return_cut_of(st.pts, tol)
+    return _return_cut_of(st.pts, tol, dip)
 
 
-def _return_cut_of(pts: np.ndarray, tol: float) -> list[float]:
+def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0) -> list[float]:
     """:func:`_return_cut` of a polyline (shape (n, 2)) that goes at least ``2 tol`` away
-    from its start (a short one is never cut)."""
+    from its start (a short one is never cut).
+
+    Its middle half passes within ``tol`` of its start; or the polyline is closed (ends
+    within ``tol`` of its start) and its middle half comes back to less than ``dip``
+    times as far from the start as it went before and after (a figure-eight drawn
+    quickly: the turn at the pelvis between the two loops is cut round; a single loop
+    does not come back in its middle).
+    """
     s = arc_length(pts)
     d = norms(pts - pts[0])
     middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
-    if d.max() < 2 * tol or not (middle & (d < tol)).any():
+    if d.max() < 2 * tol or not middle.any():
         return []
-    return [float(s[np.where(middle, d, np.inf).argmin()])]
+    i = int(np.where(middle, d, np.inf).argmin())
+    if d[i] < tol:
+        return [float(s[i])]
+    closed = d[-1] < tol
+    if closed and d[i] < dip * min(d[:i + 1].max(), d[i:].max()):
+        return [float(s[i])]
+    return []
+
+
+def figure_eight_halves(st: CleanStroke, tol: float, min_return: float, dip: float = 0.0
+                        ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Both legs of a figure-eight stroke (pelvis -> one leg's loop -> back past the pelvis
+    -> the other's): the stroke cut where it passes its start in its middle half, each
+    half without its return to the pelvis (:func:`without_return`; as drawn if it has
+    none), both from the pelvis end; None if the stroke does not pass its start.
+
+    Parameters
+    ----------
+    st : CleanStroke
+    tol : float
+        Touch distance, px.
+    min_return : float
+        The shortest return, px.
+    dip : float
+        See :func:`_return_cut_of`.
+
+    Returns
+    -------
+    (array, shape (m, 2), array, shape (k, 2)) or None
+    """
+    if not comes_back(st, tol):
+        return None
+    cut = _return_cut(st, tol, dip)
+    if not cut:
+        return None
+    s = arc_length(st.pts)
+    mid = points_at(st.pts, s, np.array(cut))
+    halves = (np.concatenate([st.pts[s < cut[0]], mid]),
+              np.concatenate([mid, st.pts[s > cut[0]]]))
+    out = []
+    for half in halves:
+        kept = without_return(half, min_return, closed=True)
+        out.append(half if kept is None else kept)
+    return out[0], out[1]
 
 
 def runs_of(pieces: Sequence[Piece]) -> list[Run]:
@@ -450,17 +503,30 @@ def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     return int(i), int(j)
 
 
-def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
+def _turn_deg(a: np.ndarray, b: np.ndarray) -> float:
+    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0)."""
+    if norm(a) < 1e-9 or norm(b) < 1e-9:
+        return 0.0
+    return float(np.degrees(np.arccos(np.clip(a @ b / (norm(a) * norm(b)), -1.0, 1.0))))
+
+
+def without_return(pts: np.ndarray, min_return: float, closed: bool = False
+                   ) -> np.ndarray | None:
     """A limb drawn hip -> knee -> foot -> back (a leg loop, or a tree pose's foot brought
     back to the other leg) without its return: the polyline up to where it turns back at
     the foot (its second corner), or None if it does not turn back (the last stretch
     shorter than ``min_return`` or turning less than :data:`_RETURN_TURN_DEG`).
+
+    A ``closed`` limb (a loop: it comes back to its root) turns back at the foot, so its
+    foot is the corner turning more: the best fit may spend its second corner on a return
+    drawn round (a figure-eight's turn at the pelvis), or both on a foot drawn round.
 
     Parameters
     ----------
     pts : array, shape (n, 2)
         From the hip (or shoulder) end.
     min_return : float
+    closed : bool
 
     Returns
     -------
@@ -470,21 +536,21 @@ def without_return(pts: np.ndarray, min_return: float) -> np.ndarray | None:
         return None
     q = resample_count(pts, _RETURN_POINTS)
     i, j = _two_corner_fit(q)
-    back, out = q[-1] - q[j], q[j] - q[i]
-    if norm(back) < min_return or norm(out) < 1e-9:
-        return None
-    turn = np.degrees(np.arccos(np.clip(back @ out / (norm(back) * norm(out)), -1.0, 1.0)))
-    if turn < _RETURN_TURN_DEG:
+    at_j = _turn_deg(q[j] - q[i], q[-1] - q[j])
+    foot_at = j
+    if closed and _turn_deg(q[i] - q[0], q[j] - q[i]) > at_j:
+        foot_at, at_j = i, _turn_deg(q[i] - q[0], q[j] - q[i])
+    if norm(q[-1] - q[foot_at]) < min_return or at_j < _RETURN_TURN_DEG:
         return None
     s = arc_length(pts)
-    foot = s[-1] * j / (_RETURN_POINTS - 1)
+    foot = s[-1] * foot_at / (_RETURN_POINTS - 1)
     keep = s < foot
     return np.concatenate([pts[keep], points_at(pts, s, foot)[None]])
 
 
 def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
-                   tol: float, min_return: float, heads: frozenset[int] = frozenset()
-                   ) -> list[Run]:
+                   tol: float, min_return: float, heads: frozenset[int] = frozenset(),
+                   dip: float = 0.0) -> list[Run]:
     """The runs, those drawn with a return also as limbs without it
     (:func:`without_return`): runs whose both ends are on the figure (a loop's ends meet;
     a tree pose's foot comes back to the other leg), read from either end. A loop is only
@@ -499,6 +565,10 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         Touch distance, px.
     min_return : float
         The shortest return, px.
+    heads : frozenset of int
+    dip : float
+        A run coming back this close to its start is read as its parts
+        (:func:`_return_cut_of`).
 
     Returns
     -------
@@ -521,12 +591,17 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
         # A limb never comes back through its root: a run passing its start (both loops
         # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
-        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol):
+        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol, dip):
             kept.append(r)
             continue
         cuts = [without_return(pts, min_return) for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
+        uncut = not loop or r.strokes[0] in heads or all(c is None for c in cuts)
+        if loop and cuts[0] is None:
+            # A leg loop whose fit spent a corner on a foot or return drawn round, or a
+            # folded arm (hand back at the shoulder): scoring tells them apart.
+            cuts.append(without_return(r.pts, min_return, closed=True))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
                      for c in cuts if c is not None]
-        if not loop or r.strokes[0] in heads or all(c is None for c in cuts):
+        if uncut:
             kept.append(r)
     return kept + cut_runs

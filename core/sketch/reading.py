@@ -41,8 +41,8 @@ import numpy as np
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, resample_count
-from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blobs, returning_runs,
-                                         runs_of,
+from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
+                                         find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
@@ -144,6 +144,10 @@ class Drawing:
         Of leaving a dot out.
     tol : float
         Touch distance, px.
+    halves : dict int -> (int, int)
+        A figure-eight stroke (both legs in one) -> its two legs' runs
+        (:func:`~sketchmo.core.sketch.pieces.figure_eight_halves`), for the rule's
+        reading: they come after the whole strokes' runs.
     """
 
     strokes: dict[int, CleanStroke]
@@ -157,6 +161,7 @@ class Drawing:
     run_ignore: np.ndarray
     blob_ignore: float
     tol: float
+    halves: dict[int, tuple[int, int]] = field(default_factory=dict)
 
     @classmethod
     def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float
@@ -183,7 +188,20 @@ class Drawing:
                 cut = without_return(r.pts, settings.min_piece_fraction * size)
                 if cut is not None:
                     runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
-        return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
+        # Both legs drawn as one figure-eight: its halves, for the legs' slots.
+        by_index = {st.index: st for st in strokes}
+        halves = {}
+        for r in list(runs):
+            legs = figure_eight_halves(by_index[r.strokes[0]], tol,
+                                       settings.min_piece_fraction * size,
+                                       settings.figure_eight_dip)
+            if legs is not None:
+                halves[r.strokes[0]] = (len(runs), len(runs) + 1)
+                runs += [Run(r.pieces, r.mask, leg, polyline_length(leg), r.key, r.strokes)
+                         for leg in legs]
+        drawing = cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
+        drawing.halves = halves
+        return drawing
 
     @classmethod
     def cut(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float
@@ -194,9 +212,10 @@ class Drawing:
         tol = settings.touch_fraction * size
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure)
         min_piece = settings.min_piece_fraction * size
-        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg)
+        dip = settings.figure_eight_dip
+        pieces = split_pieces(lines, tol, min_piece, settings.cusp_deg, dip)
         runs = returning_runs(runs_of(pieces), pieces, lines, tol, min_piece,
-                              frozenset(bl.stroke for bl in blobs))
+                              frozenset(bl.stroke for bl in blobs), dip)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
@@ -224,7 +243,10 @@ def _rule_runs(drawing: Drawing, slots: Sequence[int]) -> list[int | None]:
     the rule says drew it: of stroke ``slots[k]`` for part k (None: that stroke was not
     drawn, or is a dot)."""
     whole = {}
+    halves = {i for pair in drawing.halves.values() for i in pair}
     for i, r in enumerate(drawing.runs):
+        if i in halves:
+            continue
         st = drawing.strokes[r.strokes[0]]
         drawn = sum(drawing.pieces[i].length for i in r.pieces)
         if len(r.strokes) == 1 and abs(drawn - st.length) < 1e-6 * max(st.length, 1.0):
@@ -316,6 +338,11 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
     slots = counted[:len(STROKES)]
     used = _rule_runs(drawing, slots)
+    if used[4] is None and used[3] is not None:
+        # Both legs drawn as one figure-eight stroke (the last one drawn): its two loops.
+        stroke = drawing.runs[used[3]].strokes[0]
+        if stroke in drawing.halves:
+            used[3:5] = drawing.halves[stroke]
     trunk_run, limb_runs = used[0], used[1:]
     first = slots[0] if slots else 0
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)

@@ -49,6 +49,7 @@ class SketchSettings:
     min_piece_fraction: float = field(metadata=_FRACTION)
     cusp_deg: float = field(metadata=_DEGREES)
     loop_closure: float = field(metadata=_FRACTION)
+    figure_eight_dip: float = field(metadata=_FRACTION)
     attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
