@@ -204,3 +204,27 @@ def test_cmu_postures_in_cartoon_style_read_within_joint_bounds(bodies, way, max
         complete.append(lp.complete)
     assert np.median(errs) < max_median, errs
     assert np.mean(complete) >= min_complete, complete
+
+
+@pytest.mark.parametrize("style", ["clean", "sparse", "cartoon"])
+def test_cmu_tree_pose_bent_leg_ends_at_its_foot(shared, style):
+    """Real CMU postures (held-out subjects) drawn as a tree pose: the bent leg's stroke
+    runs on from its foot back to the standing leg; the foot is where it turned back (not
+    on the standing leg, with the knee on the foot)."""
+    rng = np.random.default_rng(53)
+    feet, knees = [], []
+    for b in held_out_frames(4, seed=8):
+        lp, sim = _drawn(b, "tree pose", style, rng)
+        h = float(figure_height(sim.joints_px))
+        side = "r" if sim.joints_px[J["r_foot"], 1] < sim.joints_px[J["l_foot"], 1] else "l"
+        # The bent leg (the higher foot) as drawn: its joints or, undecided sides, the
+        # other leg's.
+        want = sim.joints_px[[J[f"{side}_knee"], J[f"{side}_foot"]]]
+        options = [lp.joints_px[[J[f"{s}_knee"], J[f"{s}_foot"]]] for s in "rl"]
+        got = min(options, key=lambda j: float(np.linalg.norm(j - want, axis=1).sum()))
+        knees.append(float(np.linalg.norm(got[0] - want[0])) / h)
+        feet.append(float(np.linalg.norm(got[1] - want[1])) / h)
+    # Before: the foot off by more than a tenth of the height (on the standing leg, the
+    # knee on the foot) in 3-6 of these 16.
+    assert (np.asarray(feet) > 0.1).sum() <= 2, np.round(feet, 2)
+    assert np.median(knees) < 0.035, np.round(knees, 2)

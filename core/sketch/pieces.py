@@ -10,6 +10,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -74,6 +75,9 @@ class Run:
         (stroke, first piece's order): drawing order.
     strokes : tuple of int
         The stroke it is part of.
+    returns : bool
+        Drawn on past where it turns back to the figure (a tree pose's foot brought back
+        to the other leg): it is also read without its return (:func:`returning_runs`).
     """
 
     pieces: tuple[int, ...]
@@ -82,6 +86,7 @@ class Run:
     length: float
     key: tuple[int, int]
     strokes: tuple[int, ...]
+    returns: bool = False
 
 
 @dataclass
@@ -603,5 +608,5 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
                      for c in cuts if c is not None]
         if uncut:
-            kept.append(r)
+            kept.append(dataclasses.replace(r, returns=any(c is not None for c in cuts)))
     return kept + cut_runs

@@ -140,6 +140,10 @@ class Drawing:
         ``ignore_length_cost`` per figure size of its length (at most one).
     run_ignore : array, shape (R,)
         Of leaving a run's pieces out.
+    leg_cost : array, shape (R,)
+        Of reading a run as a leg as drawn: ``return_cost`` for one drawn on past where
+        it turns back to the figure (:attr:`Run.returns`: a tree pose's foot brought back
+        to the other leg; a hand on the hip is an arm as drawn), else 0.
     blob_ignore : float
         Of leaving a dot out.
     tol : float
@@ -159,6 +163,7 @@ class Drawing:
     samples: np.ndarray
     piece_ignore: np.ndarray
     run_ignore: np.ndarray
+    leg_cost: np.ndarray
     blob_ignore: float
     tol: float
     halves: dict[int, tuple[int, int]] = field(default_factory=dict)
@@ -229,11 +234,12 @@ class Drawing:
         piece_ignore = np.array([settings.ignore_piece_cost + settings.ignore_length_cost
                                  * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
+        leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
         return cls({st.index: st for st in strokes}, blobs, pieces, runs, ends,
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
-                   settings.ignore_piece_cost, settings.touch_fraction * size)
+                   leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size)
 
 
 # -- the rule's reading ----------------------------------------------------------------
@@ -468,7 +474,7 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
         valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
                                                    n_pieces).T == 0)
     arm_eff = np.where(valid, arm.min(axis=2) - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, leg.min(axis=2) - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -493,7 +499,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch], arm.min(axis=2) - drawing.run_ignore, np.inf)
-    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) - drawing.run_ignore, np.inf)
+    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
+                       np.inf)
     missing = settings.missing_part_cost
     low = (scores.base[batch] + _two_best(arm_eff, missing) + _two_best(leg_eff, missing)).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
