@@ -41,8 +41,8 @@ import numpy as np
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, resample_count
-from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, find_blobs, returning_runs,
-                                         runs_of,
+from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
+                                         find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
@@ -134,10 +134,18 @@ class Drawing:
         ``ignore_length_cost`` per figure size of its length (at most one).
     run_ignore : array, shape (R,)
         Of leaving a run's pieces out.
+    leg_cost : array, shape (R,)
+        Of reading a run as a leg as drawn: ``return_cost`` for one drawn on past where
+        it turns back to the figure (:attr:`Run.returns`: a tree pose's foot brought back
+        to the other leg; a hand on the hip is an arm as drawn), else 0.
     blob_ignore : float
         Of leaving a dot out.
     tol : float
         Touch distance, px.
+    halves : dict int -> (int, int)
+        A figure-eight stroke (both legs in one) -> its two legs' runs
+        (:func:`~sketchmo.core.sketch.pieces.figure_eight_halves`), for the rule's
+        reading: they come after the whole strokes' runs.
     """
 
     strokes: dict[int, CleanStroke]
@@ -149,8 +157,10 @@ class Drawing:
     samples: np.ndarray
     piece_ignore: np.ndarray
     run_ignore: np.ndarray
+    leg_cost: np.ndarray
     blob_ignore: float
     tol: float
+    halves: dict[int, tuple[int, int]] = field(default_factory=dict)
 
     @classmethod
     def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float,
@@ -183,7 +193,20 @@ class Drawing:
                                      settings.return_turn_deg)
                 if cut is not None:
                     runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
-        return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
+        # Both legs drawn as one figure-eight: its halves, for the legs' slots.
+        by_index = {st.index: st for st in strokes}
+        halves = {}
+        for r in list(runs):
+            legs = figure_eight_halves(by_index[r.strokes[0]], tol,
+                                       settings.min_piece_fraction * size,
+                                       settings.return_turn_deg, settings.figure_eight_dip)
+            if legs is not None:
+                halves[r.strokes[0]] = (len(runs), len(runs) + 1)
+                runs += [Run(r.pieces, r.mask, leg, polyline_length(leg), r.key, r.strokes)
+                         for leg in legs]
+        drawing = cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=False)
+        drawing.halves = halves
+        return drawing
 
     @classmethod
     def cut(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float
@@ -195,10 +218,11 @@ class Drawing:
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure,
                                   settings.loop_radius_spread)
         min_piece = settings.min_piece_fraction * size
+        dip = settings.figure_eight_dip
         pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg,
-                              settings.cusp_chord_fraction * size)
+                              settings.cusp_chord_fraction * size, dip)
         runs = returning_runs(runs_of(pieces, settings.max_run), pieces, lines, tol, min_piece,
-                              settings.return_turn_deg, frozenset(bl.stroke for bl in blobs))
+                              settings.return_turn_deg, frozenset(bl.stroke for bl in blobs), dip)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod
@@ -212,11 +236,12 @@ class Drawing:
         piece_ignore = np.array([settings.ignore_piece_cost + settings.ignore_length_cost
                                  * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
+        leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
         return cls({st.index: st for st in strokes}, blobs, pieces, runs, ends,
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
-                   settings.ignore_piece_cost, settings.touch_fraction * size)
+                   leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size)
 
 
 # -- the rule's reading ----------------------------------------------------------------
@@ -226,7 +251,10 @@ def _rule_runs(drawing: Drawing, slots: Sequence[int]) -> list[int | None]:
     the rule says drew it: of stroke ``slots[k]`` for part k (None: that stroke was not
     drawn, or is a dot)."""
     whole = {}
+    halves = {i for pair in drawing.halves.values() for i in pair}
     for i, r in enumerate(drawing.runs):
+        if i in halves:
+            continue
         st = drawing.strokes[r.strokes[0]]
         drawn = sum(drawing.pieces[i].length for i in r.pieces)
         if len(r.strokes) == 1 and abs(drawn - st.length) < 1e-6 * max(st.length, 1.0):
@@ -319,6 +347,11 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
     slots = counted[:len(STROKES)]
     used = _rule_runs(drawing, slots)
+    if used[4] is None and used[3] is not None:
+        # Both legs drawn as one figure-eight stroke (the last one drawn): its two loops.
+        stroke = drawing.runs[used[3]].strokes[0]
+        if stroke in drawing.halves:
+            used[3:5] = drawing.halves[stroke]
     trunk_run, limb_runs = used[0], used[1:]
     first = slots[0] if slots else 0
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)
@@ -444,7 +477,7 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
         valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
                                                    n_pieces).T == 0)
     arm_eff = np.where(valid, arm.min(axis=2) - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, leg.min(axis=2) - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -469,7 +502,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch], arm.min(axis=2) - drawing.run_ignore, np.inf)
-    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) - drawing.run_ignore, np.inf)
+    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
+                       np.inf)
     missing = settings.missing_part_cost
     low = (scores.base[batch] + _two_best(arm_eff, missing) + _two_best(leg_eff, missing)).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),

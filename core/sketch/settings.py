@@ -75,6 +75,7 @@ class SketchSettings:
     loop_radius_spread: float = field(metadata=_FRACTION)
     return_turn_deg: float = field(metadata=_DEGREES)
     max_run: int = field(metadata=limits(1, 20))
+    figure_eight_dip: float = field(metadata=_FRACTION)
     # -- scenery (scenery.py, messages.py) --
     scenery_straight: float = field(metadata=_FRACTION)
     scenery_level: float = field(metadata=limits(0.0, 10.0))
@@ -90,6 +91,7 @@ class SketchSettings:
     length_prior_cap: float = field(metadata=_COST)
     head_loop_spread: float = field(metadata=_FRACTION)
     reverse_limb_cost: float = field(metadata=_COST)
+    return_cost: float = field(metadata=_COST)
     missing_part_cost: float = field(metadata=_COST)
     ignore_piece_cost: float = field(metadata=_COST)
     ignore_length_cost: float = field(metadata=_COST)
