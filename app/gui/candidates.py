@@ -22,7 +22,7 @@ from sketchmo.app.gui.posture_search import PostureResults
 from sketchmo.app.gui.readout import PostureReadout
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, fit_text, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import Candidate
@@ -237,15 +237,16 @@ def _face(c: Candidate, rank: int, x: float, y: float, edge: float, label_h: flo
         # Found with another reading of the sketch: say so on the tile, not only on
         # hover (a pen on a kiosk rarely hovers).
         tag_x = x + 5 + imgui.calc_text_size(f"{rank + 1}").x + 6
-        shown = _fit(tag, x + edge - 6 - tag_x)  # a small tile: cut, never past its edge
+        shown = fit_text(tag, x + edge - 6 - tag_x)  # a small tile: cut, never past its edge
         tw = imgui.calc_text_size(shown).x
         rects.append((vec2(tag_x - 3, y + 3), vec2(tag_x + tw + 3, y + 4 + line_h),
                       u32(palette.MIRRORED_TAG_BG)))
         texts.append((vec2(tag_x, y + 3), u32((1, 1, 1, 1)), shown))
-    texts.append((vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)), _fit(c.motion, edge - 8)))
+    texts.append((vec2(x + 4, y + edge + 2), u32((0.95, 0.95, 0.95, 1)),
+                  fit_text(c.motion, edge - 8)))
     desc = c.description if c.description and c.description != c.motion else f"frame {c.frame}"
     texts.append((vec2(x + 4, y + edge + 3 + line_h), u32(palette.TEXT_DIM),
-                  _fit(f"{c.score:.3f}  {desc}", edge - 8)))
+                  fit_text(f"{c.score:.3f}  {desc}", edge - 8)))
     tooltip = (f"{c.motion}  frame {c.frame}  view {c.view}\n{c.description}\n"
                f"score {c.score:.4f}" + (f"  ({tag})" if tag else ""))
     mark = (vec2(x + edge - 30, y + 4), vec2(x + edge - 4, y + 4 + line_h + 2),
@@ -284,28 +285,6 @@ def _draw_tile(thumbs: ThumbnailCache | None, c: Candidate, key: tuple[int, str,
 
 #: The thumbnails are rendered upside down (GL's origin is bottom-left).
 _UV0, _UV1 = imgui.ImVec2(0, 1), imgui.ImVec2(1, 0)
-
-
-_FIT_CACHE: dict[tuple[str, int, float], str] = {}
-
-
-def _fit(text: str, width: float) -> str:
-    """``text`` cut to ``width`` pixels (memoised: the grid draws the same labels every frame)."""
-    key = (text, int(width), imgui.get_font_size())
-    hit = _FIT_CACHE.get(key)
-    if hit is None:
-        if len(_FIT_CACHE) > 2000:
-            _FIT_CACHE.clear()
-        hit = _FIT_CACHE[key] = _cut(text, width)
-    return hit
-
-
-def _cut(text: str, width: float) -> str:
-    if imgui.calc_text_size(text).x <= width:
-        return text
-    while text and imgui.calc_text_size(text + "..").x > width:
-        text = text[:-1]
-    return text + ".."
 
 
 def _center_note(text: str) -> None:

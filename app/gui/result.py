@@ -18,7 +18,7 @@ from sketchmo.app.gui.playback import Playback
 from sketchmo.app.gui.render import (RenderTarget, SkeletonRenderer, ground_grid, look_at,
                                      perspective, translation)
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import button_height, px, u32, vec2, vec4
+from sketchmo.app.gui.style import button_height, fit_text, px, u32, vec2, vec4
 
 if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import SequenceResult
@@ -252,30 +252,13 @@ def _export_controls(state: AppState) -> None:
     imgui.end_disabled()
     imgui.same_line()
     where = f"saved {mo.last_export}" if mo.last_export else f"to {mo.export_dir}"
-    imgui.text_colored(vec4(palette.TEXT_DIM), _fit_left(where, imgui.get_content_region_avail().x))
+    shown = fit_text(where, imgui.get_content_region_avail().x, keep_end=True)
+    imgui.text_colored(vec4(palette.TEXT_DIM), shown)
     if imgui.is_item_hovered():
         imgui.set_tooltip(where)
 
 
 #: Texts shortened to a width: by (text, width, font size). The export path is the same
 #: frame after frame; shortening it measures it once per character cut.
-_FIT_LEFT: dict[tuple[str, int, float], str] = {}
 
 
-def _fit_left(text: str, width: float) -> str:
-    """``text`` shortened from the left (paths: the file name matters most)."""
-    key = (text, int(width), imgui.get_font_size())
-    shown = _FIT_LEFT.get(key)
-    if shown is None:
-        if len(_FIT_LEFT) > 100:
-            _FIT_LEFT.clear()
-        shown = _FIT_LEFT[key] = _cut_left(text, width)
-    return shown
-
-
-def _cut_left(text: str, width: float) -> str:
-    if imgui.calc_text_size(text).x <= width:
-        return text
-    while len(text) > 4 and imgui.calc_text_size(".." + text).x > width:
-        text = text[1:]
-    return ".." + text

@@ -102,3 +102,32 @@ def px(pixels: float) -> float:
     """A width given in pixels of text at scale 1, at the text scale in use (kiosk text is
     scaled to the screen: fixed widths must follow it)."""
     return pixels * imgui.get_style().font_scale_main
+
+
+#: Texts already cut to a width, by (text, width, font size, which end is kept).
+_FITTED: dict[tuple[str, int, float, bool], str] = {}
+
+
+def fit_text(text: str, width: float, keep_end: bool = False) -> str:
+    """``text`` cut to ``width`` pixels with ".." where it was cut: its end cut off, or,
+    with ``keep_end``, its start (a path, whose file name matters most). Memoised: the
+    panels draw the same labels every frame."""
+    key = (text, int(width), imgui.get_font_size(), keep_end)
+    shown = _FITTED.get(key)
+    if shown is None:
+        if len(_FITTED) > 2000:
+            _FITTED.clear()
+        shown = _FITTED[key] = _cut_to(text, width, keep_end)
+    return shown
+
+
+def _cut_to(text: str, width: float, keep_end: bool) -> str:
+    if imgui.calc_text_size(text).x <= width:
+        return text
+    if keep_end:
+        while len(text) > 4 and imgui.calc_text_size(".." + text).x > width:
+            text = text[1:]
+        return ".." + text
+    while text and imgui.calc_text_size(text + "..").x > width:
+        text = text[:-1]
+    return text + ".."
