@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
-from typing import Collection, Literal, Sequence
+from typing import Collection, Iterator, Literal, Sequence
 
 import numpy as np
 
@@ -511,20 +511,38 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
             for k, ti in enumerate(batch)]
 
 
-def _best_pairs(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray, missing: float,
-                top_limbs: int, keep: int) -> list[tuple[float, int, tuple[int, ...]]]:
+def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray,
+                          missing: float, top_limbs: int, keep: int
+                          ) -> Iterator[tuple[float, int, tuple[int, ...]]]:
     """The ``keep`` cheapest ways to pick two disjoint runs of the ``top_limbs`` cheapest
     (or fewer, each absent one costing ``missing``): (cost, mask, run ids), cheapest
-    first."""
+    first, made as they are asked for (the search mostly wants the first few, but the
+    right arm pair may come late when the legs, cut into many runs, are cheap as arms
+    too). Equal costs come in the order none, then per run its single and its pairs
+    with later runs."""
     order = [int(i) for i in np.argsort(cost) if valid[i]][:top_limbs]
-    out = [(2 * missing, 0, ())]
-    for x, a in enumerate(order):
-        out.append((cost[a] + missing, masks[a], (a,)))
-        for b in order[x + 1:]:
-            if not masks[a] & masks[b]:
-                out.append((cost[a] + cost[b], masks[a] | masks[b], (a, b)))
-    out.sort(key=lambda t: t[0])
-    return out[:keep]
+    c = [cost[a] for a in order]
+    # (cost, x, y): y = -1 one run (x), x = -1 none, else the pair order[x], order[y];
+    # each pair (x, y) is followed by (x, y + 1).
+    heap = [(2 * missing, -1, -1)]
+    for x in range(len(order)):
+        heap.append((c[x] + missing, x, -1))
+        if x + 1 < len(order):
+            heap.append((c[x] + c[x + 1], x, x + 1))
+    heapq.heapify(heap)
+    given = 0
+    while heap and given < keep:
+        total, x, y = heapq.heappop(heap)
+        if y < 0:
+            given += 1
+            yield (total, 0, ()) if x < 0 else (total, masks[order[x]], (order[x],))
+            continue
+        if y + 1 < len(order):
+            heapq.heappush(heap, (c[x] + c[y + 1], x, y + 1))
+        a, b = order[x], order[y]
+        if not masks[a] & masks[b]:
+            given += 1
+            yield total, masks[a] | masks[b], (a, b)
 
 
 def _best_limbs(base: float, arm_eff: np.ndarray, leg_eff: np.ndarray, masks: Sequence[int],
@@ -534,14 +552,25 @@ def _best_limbs(base: float, arm_eff: np.ndarray, leg_eff: np.ndarray, masks: Se
     ``top_pairs`` cheapest arm pairs and leg pairs, if cheaper than ``best``: (cost, arm
     runs, leg runs), else None."""
     missing = settings.missing_part_cost
-    arm_pairs = _best_pairs(arm_eff, masks, valid, missing, settings.top_limbs, settings.top_pairs)
-    leg_pairs = _best_pairs(leg_eff, masks, valid, missing, settings.top_limbs, settings.top_pairs)
+    arm_pairs = _pairs_cheapest_first(arm_eff, masks, valid, missing, settings.top_limbs,
+                                      settings.top_pairs)
+    leg_source = _pairs_cheapest_first(leg_eff, masks, valid, missing, settings.top_limbs,
+                                       settings.top_pairs)
+    leg_pairs = [next(leg_source)]            # the leg pairs asked for so far
     found = None
-    # Both lists are sorted by cost: stop a row (and the rows) once nothing can win.
+    # Both are cheapest first: stop a row (and the rows) once nothing can win.
     for ca, ma, ia in arm_pairs:
         if best is not None and base + ca + leg_pairs[0][0] >= best:
             break
-        for cl, ml, il in leg_pairs:
+        k = 0
+        while True:
+            if k == len(leg_pairs):
+                more = next(leg_source, None)
+                if more is None:
+                    break
+                leg_pairs.append(more)
+            cl, ml, il = leg_pairs[k]
+            k += 1
             c = base + ca + cl
             if best is not None and c >= best:
                 break
