@@ -2,15 +2,24 @@
 right figure, and a shaky line is read as the line the hand meant."""
 from __future__ import annotations
 
+import dataclasses
+import json
+
 import numpy as np
 import pytest
 
 from conftest import held_out_frames
-from test_sketch_cartoon import _drawn, _joint_error
+from test_sketch_cartoon import CANVAS, _drawn, _joint_error
 
+from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.sketch.clean import steadied
 from sketchmo.core.sketch.curves import arc_length, polyline_length, resample
+from sketchmo.core.sketch.label import label_posture
 from sketchmo.core.sketch.pieces import cusps
+from sketchmo.core.sketch.settings import default_sketch_settings
+from sketchmo.core.testing.drawing_styles import STYLES
+from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
+from sketchmo.core.testing.simulate import simulate_posture
 
 
 @pytest.fixture(scope="module")
@@ -83,3 +92,24 @@ def test_tremor_makes_no_cusps_and_an_apex_is_still_one():
     found = cusps(coarse, s, 100.0, min_chord=30.0)
     assert found[0] == []
     assert len(found[1]) == 1 and abs(found[1][0] - 0.5 * s[1, -1]) < 0.1 * s[1, -1], found
+
+
+def test_a_torso_in_two_shaky_strokes_is_read_as_the_widest_search_reads_it(shared):
+    """Drawn with a tremor, the legs are cut into many runs that are cheap as arms too, so
+    the cheapest arm pairs are all legs: the reader still finds the cheapest reading (the
+    one searching every pair finds), rather than an arm read as the lower torso. Real CMU
+    postures (held-out subjects) drawn as a torso in two strokes; with the 14 / 40 limb
+    candidates and pairs kept before, one of these 32 was read otherwise."""
+    widest = dataclasses.replace(default_sketch_settings(), top_limbs=100, top_pairs=1000)
+    rng = np.random.default_rng(6)
+    differ = []
+    for k, b in enumerate(held_out_frames(8, seed=5)):
+        sim = simulate_posture(b, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
+                               way=MATRIX_WAYS["torso in two"], style=STYLES["tremor"])
+        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                         + [json.dumps(e) for e in sim.events])
+        strokes = parse_stroke_log(text).postures[0]
+        read = label_posture(strokes, canvas=CANVAS)
+        if read.parts != label_posture(strokes, widest, canvas=CANVAS).parts:
+            differ.append((k, read.parts))
+    assert not differ, differ
