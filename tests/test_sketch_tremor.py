@@ -94,6 +94,18 @@ def test_tremor_makes_no_cusps_and_an_apex_is_still_one():
     assert len(found[1]) == 1 and abs(found[1][0] - 0.5 * s[1, -1]) < 0.1 * s[1, -1], found
 
 
+def _drawn_frames(way: str, seed: int):
+    """32 held-out CMU postures drawn ``way`` with a tremor: (SimulatedPosture, its
+    strokes as read from its stroke log) each."""
+    rng = np.random.default_rng(seed + 1)
+    for b in held_out_frames(8, seed=seed):
+        sim = simulate_posture(b, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
+                               way=MATRIX_WAYS[way], style=STYLES["tremor"])
+        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                         + [json.dumps(e) for e in sim.events])
+        yield sim, parse_stroke_log(text).postures[0]
+
+
 def test_a_torso_in_two_shaky_strokes_is_read_as_the_widest_search_reads_it(shared):
     """Drawn with a tremor, the legs are cut into many runs that are cheap as arms too, so
     the cheapest arm pairs are all legs: the reader still finds the cheapest reading (the
@@ -101,15 +113,23 @@ def test_a_torso_in_two_shaky_strokes_is_read_as_the_widest_search_reads_it(shar
     postures (held-out subjects) drawn as a torso in two strokes; with the 14 / 40 limb
     candidates and pairs kept before, one of these 32 was read otherwise."""
     widest = dataclasses.replace(default_sketch_settings(), top_limbs=100, top_pairs=1000)
-    rng = np.random.default_rng(6)
     differ = []
-    for k, b in enumerate(held_out_frames(8, seed=5)):
-        sim = simulate_posture(b, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
-                               way=MATRIX_WAYS["torso in two"], style=STYLES["tremor"])
-        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
-                         + [json.dumps(e) for e in sim.events])
-        strokes = parse_stroke_log(text).postures[0]
+    for k, (sim, strokes) in enumerate(_drawn_frames("torso in two", seed=5)):
         read = label_posture(strokes, canvas=CANVAS)
         if read.parts != label_posture(strokes, widest, canvas=CANVAS).parts:
             differ.append((k, read.parts))
     assert not differ, differ
+
+
+def test_a_shaky_trunk_run_on_into_the_standing_leg_of_a_tree_pose_keeps_its_leg():
+    """A tree pose drawn with a tremor, the torso drawn on into the standing leg (four
+    strokes): the rule's reading of that stroke as the head and torso down to the foot,
+    a leg missing, is not taken as sure while the other leg meets it partway down, so the
+    leg in it is found. Real CMU postures (held-out subjects); two of these 32 lost it
+    before."""
+    lost = []
+    for k, (sim, strokes) in enumerate(_drawn_frames("tree pose", seed=5)):
+        lp = label_posture(strokes, canvas=CANVAS)
+        if not all(_torso_strokes_read_with_a_leg(lp, sim)):
+            lost.append((k, lp.parts))
+    assert not lost, lost

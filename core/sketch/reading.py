@@ -40,7 +40,8 @@ import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import lengths_and_resampled, polyline_length, resample_count
+from sketchmo.core.sketch.curves import (lengths_and_resampled, nearest_on_polylines,
+                                         polyline_length, resample_count)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
                                          find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
@@ -294,6 +295,17 @@ def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: 
     return out
 
 
+def _meets_midway(drawing: Drawing, trunk_run: int, runs: Sequence[int]) -> bool:
+    """Does an end of one of ``runs`` touch run ``trunk_run`` (within the touch distance)
+    more than two touch distances from both of its ends?"""
+    trunk = drawing.runs[trunk_run].pts
+    ends = np.concatenate([drawing.runs[r].pts[[0, -1]] for r in runs])      # (2 len(runs), 2)
+    dist, along = nearest_on_polylines(ends, trunk[None])
+    length = float(drawing.lengths[trunk_run])
+    tol = drawing.tol
+    return bool(((dist[0] < tol) & (along[0] > 2 * tol) & (along[0] < length - 2 * tol)).any())
+
+
 def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs: list[int | None],
                      settings: SketchSettings) -> list[dict[int, tuple[list[float], float]]]:
     """Per way of reading the trunk (polylines ``measured``), each drawn limb run's cost
@@ -385,6 +397,11 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     hidden = n_missing > 0 and any(
         comes_back(drawing.strokes[drawing.runs[r].strokes[0]], drawing.tol)
         for r in used if r is not None)
+    # Nor when a leg meets the trunk's stroke partway down: the stroke may run on through
+    # the pelvis into the missing leg (a tree pose's standing leg).
+    legs = [r for r in used[3:] if r is not None]
+    hidden = hidden or (n_missing > 0 and trunk_run is not None and bool(legs)
+                        and _meets_midway(drawing, trunk_run, legs))
     # A head loop is no part of the paper's rule: the stroke order names the parts, but
     # the drawing did not follow the rule, so its sides are not taken from the order.
     rd = Reading("rule" if head is None else "inferred", c, capped=capped,
