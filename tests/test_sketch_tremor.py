@@ -2,15 +2,24 @@
 right figure, and a shaky line is read as the line the hand meant."""
 from __future__ import annotations
 
+import dataclasses
+import json
+
 import numpy as np
 import pytest
 
 from conftest import held_out_frames
-from test_sketch_cartoon import _drawn, _joint_error
+from test_sketch_cartoon import CANVAS, _drawn, _joint_error
 
+from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.sketch.clean import steadied
 from sketchmo.core.sketch.curves import arc_length, polyline_length, resample
+from sketchmo.core.sketch.label import label_posture
 from sketchmo.core.sketch.pieces import cusps
+from sketchmo.core.sketch.settings import default_sketch_settings
+from sketchmo.core.testing.drawing_styles import STYLES
+from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
+from sketchmo.core.testing.simulate import simulate_posture
 
 
 @pytest.fixture(scope="module")
@@ -83,3 +92,44 @@ def test_tremor_makes_no_cusps_and_an_apex_is_still_one():
     found = cusps(coarse, s, 100.0, min_chord=30.0)
     assert found[0] == []
     assert len(found[1]) == 1 and abs(found[1][0] - 0.5 * s[1, -1]) < 0.1 * s[1, -1], found
+
+
+def _drawn_frames(way: str, seed: int):
+    """32 held-out CMU postures drawn ``way`` with a tremor: (SimulatedPosture, its
+    strokes as read from its stroke log) each."""
+    rng = np.random.default_rng(seed + 1)
+    for b in held_out_frames(8, seed=seed):
+        sim = simulate_posture(b, float(rng.uniform(0, 2 * np.pi)), rng, canvas=CANVAS,
+                               way=MATRIX_WAYS[way], style=STYLES["tremor"])
+        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                         + [json.dumps(e) for e in sim.events])
+        yield sim, parse_stroke_log(text).postures[0]
+
+
+def test_a_torso_in_two_shaky_strokes_is_read_as_the_widest_search_reads_it(shared):
+    """Drawn with a tremor, the legs are cut into many runs that are cheap as arms too, so
+    the cheapest arm pairs are all legs: the reader still finds the cheapest reading (the
+    one searching every pair finds), rather than an arm read as the lower torso. Real CMU
+    postures (held-out subjects) drawn as a torso in two strokes; with the 14 / 40 limb
+    candidates and pairs kept before, one of these 32 was read otherwise."""
+    widest = dataclasses.replace(default_sketch_settings(), top_limbs=100, top_pairs=1000)
+    differ = []
+    for k, (sim, strokes) in enumerate(_drawn_frames("torso in two", seed=5)):
+        read = label_posture(strokes, canvas=CANVAS)
+        if read.parts != label_posture(strokes, widest, canvas=CANVAS).parts:
+            differ.append((k, read.parts))
+    assert not differ, differ
+
+
+def test_a_shaky_trunk_run_on_into_the_standing_leg_of_a_tree_pose_keeps_its_leg():
+    """A tree pose drawn with a tremor, the torso drawn on into the standing leg (four
+    strokes): the rule's reading of that stroke as the head and torso down to the foot,
+    a leg missing, is not taken as sure while the other leg meets it partway down, so the
+    leg in it is found. Real CMU postures (held-out subjects); two of these 32 lost it
+    before."""
+    lost = []
+    for k, (sim, strokes) in enumerate(_drawn_frames("tree pose", seed=5)):
+        lp = label_posture(strokes, canvas=CANVAS)
+        if not all(_torso_strokes_read_with_a_leg(lp, sim)):
+            lost.append((k, lp.parts))
+    assert not lost, lost
