@@ -594,6 +594,9 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
                             settings, None if best is None else best[0])
         if found is not None:
             best = (found[0], ti, found[1], found[2])
+    if best is None:
+        # No trunk has a limb reading under the cost cap (a handful of tiny scribbles).
+        return None
     cost, ti, arms, legs = best
     arm_end, leg_end = measured[ti][2:]
     return _assemble(cost, scores.trunks[ti], arms, [int(arm_end[i]) for i in arms], legs,
