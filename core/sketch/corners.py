@@ -232,24 +232,27 @@ def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend
     return k
 
 
-def _best_corner(points: np.ndarray, coarse: int) -> int:
-    """The interior index of least :func:`polyline_residuals` (the first of equal ones)
-    of a polyline of at least 3 points; one of more than ``coarse + 8`` points is searched
-    on every ``ceil(n / coarse)``-th point first, then on every point within that stride
-    of the best."""
+def _best_corner(points: np.ndarray, coarse: int, first: int = 1) -> int:
+    """The interior index (``first`` or later) of least :func:`polyline_residuals` (the
+    first of equal ones) of a polyline of at least 3 points; one of more than
+    ``coarse + 8`` points is searched on every ``ceil(n / coarse)``-th point first, then
+    on every point within that stride of the best."""
     n = len(points)
+    first = min(max(first, 1), n - 2)
     if n <= coarse + 8:
-        candidates = np.arange(1, n - 1)
+        candidates = np.arange(first, n - 1)
     else:
         stride = math.ceil(n / coarse)
-        candidates = np.arange(stride, n - 1, stride)
+        candidates = np.arange(max(stride, first), n - 1, stride)
+        if len(candidates) == 0:
+            candidates = np.array([first])
         best = int(candidates[polyline_residuals(points, candidates).argmin()])
-        candidates = np.arange(max(1, best - stride), min(n - 1, best + stride + 1))
+        candidates = np.arange(max(first, best - stride), min(n - 1, best + stride + 1))
     return int(candidates[polyline_residuals(points, candidates).argmin()])
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
-                      coarse: int = 32) -> list[int | None]:
+                      coarse: int = 32, root_gap: float = 0.0) -> list[int | None]:
     """:func:`find_limb_corner` (method "polyline") of several limbs.
 
     Parameters
@@ -262,6 +265,11 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         A limb of more than ``coarse + 8`` points is searched on about ``coarse`` evenly
         spaced candidates first, then on every point within a stride of the best: the
         same answer for a single-bend stroke at a fraction of the cost.
+    root_gap : float
+        No corner is looked for within this fraction of a limb's points (of its length:
+        limbs are evenly resampled) from its trunk end: a turn there is where a merged
+        stroke, sampled too rarely to keep its apex, turned from the one limb into the
+        other (a stub of the other limb's start left by the cut at the trunk).
 
     Returns
     -------
@@ -271,7 +279,8 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     out: list[int | None] = []
     for limb in limbs:
         p = np.asarray(limb, dtype=np.float64)
-        k = _best_corner(p, coarse) if len(p) >= 3 else None
+        first = math.ceil(root_gap * (len(p) - 1))
+        k = _best_corner(p, coarse, first) if len(p) >= 3 else None
         out.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg
                    else None)
     return out

@@ -249,7 +249,8 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
             limbs[role] = limbs[role][::-1].copy()
     method, min_bend = settings.corner_method, settings.min_corner_deg
     if method == "polyline":
-        corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend)
+        corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend,
+                                    root_gap=settings.corner_root_gap)
     else:
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
                                     window=settings.straw_window,

@@ -1,0 +1,70 @@
+"""Merged limbs (issue 18): both arms in one stroke, both legs in one inverted V. A stroke
+sampled rarely (or drawn quickly) cuts its apex off; the stub of the other limb left at
+a limb's root is not its elbow / knee, and real CMU postures drawn so read within
+bounds."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import held_out_frames
+from test_sketch_cartoon import _drawn, _joint_error
+
+from sketchmo.core.model.body import JOINT_INDEX, figure_height
+from sketchmo.core.sketch.label import label_posture
+
+CANVAS = (640, 560)
+
+
+def test_a_merged_arms_stroke_sampled_rarely_keeps_its_elbow_off_the_neck():
+    """Both arms in one stroke sampled at 4-15 Hz (a tuning-subject drawing of
+    bench_styles sparse): the left arm's start crosses the trunk a few px before the
+    stroke's turn at the neck; its elbow is not put on that turn, next to the neck."""
+    torso = np.array([[323.0, 163.0], [326.0, 196.0], [328.0, 226.0], [323.0, 270.0],
+                      [328.0, 295.0], [328.0, 297.0]])
+    arms = np.array([[376.0, 309.0], [376.0, 308.0], [370.0, 283.0], [336.0, 243.0],
+                     [323.0, 236.0], [278.0, 272.0], [267.0, 285.0], [266.0, 286.0]])
+    legs = np.array([[327.0, 483.0], [326.0, 468.0], [328.0, 394.0], [328.0, 376.0],
+                     [328.0, 312.0], [321.0, 307.0], [313.0, 374.0], [312.0, 395.0],
+                     [317.0, 453.0], [326.0, 506.0], [326.0, 507.0]])
+    lp = label_posture([torso, arms, legs], canvas=CANVAS)
+    j = lp.joints_px
+    neck = j[JOINT_INDEX["neck"]]
+    elbows = j[[JOINT_INDEX["r_elbow"], JOINT_INDEX["l_elbow"]]]
+    assert (np.linalg.norm(elbows - neck, axis=1) > 12.0).all(), (elbows, neck)
+    # The knees (drawn at about (326, 380) and (309, 391)) are not on the pelvis either.
+    knees = j[[JOINT_INDEX["r_knee"], JOINT_INDEX["l_knee"]]]
+    assert (knees[:, 1] > 350.0).all(), knees
+
+
+@pytest.fixture(scope="module")
+def bodies(shared) -> np.ndarray:
+    return held_out_frames(4, seed=41)
+
+
+@pytest.mark.parametrize("style, max_median, max_mean_corner", [
+    # Measured on these 16 (elbows and knees, % of the height): sparse 3.8 (4.3 with a
+    # corner allowed at the root), clean 2.1 (2.6).
+    ("sparse", 3.0, 4.0), ("clean", 3.0, 2.3),
+])
+def test_cmu_postures_drawn_with_merged_limbs_read_within_joint_bounds(bodies, style,
+                                                                       max_median,
+                                                                       max_mean_corner):
+    """Real CMU postures (held-out subjects) drawn with both arms in one stroke and both
+    legs in one: read as the right figure, the elbows and knees where they were drawn
+    (mean error, % of the figure's height)."""
+    rng = np.random.default_rng(43)
+    corners = [JOINT_INDEX[name] for name in ("r_elbow", "l_elbow", "r_knee", "l_knee")]
+    errs, corner_errs = [], []
+    for b in bodies:
+        lp, sim = _drawn(b, "merged limbs", style, rng)
+        errs.append(_joint_error(lp, sim))
+        h = float(figure_height(sim.joints_px))
+        cands = [lp] + ([lp.swapped()] if lp.lr_ambiguous else [])
+        best = min(cands, key=lambda c: np.nanmedian(np.linalg.norm(c.joints_px - sim.joints_px,
+                                                                    axis=1)))
+        corner_errs += (np.linalg.norm(best.joints_px[corners] - sim.joints_px[corners], axis=1)
+                        / h * 100).tolist()
+    assert np.median(errs) < max_median, errs
+    assert np.isfinite(corner_errs).mean() >= 0.9, corner_errs
+    assert np.nanmean(corner_errs) < max_mean_corner, corner_errs
