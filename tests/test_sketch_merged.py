@@ -68,3 +68,25 @@ def test_cmu_postures_drawn_with_merged_limbs_read_within_joint_bounds(bodies, s
     assert np.median(errs) < max_median, errs
     assert np.isfinite(corner_errs).mean() >= 0.9, corner_errs
     assert np.nanmean(corner_errs) < max_mean_corner, corner_errs
+
+
+@pytest.fixture(scope="module")
+def more_bodies(shared) -> np.ndarray:
+    return held_out_frames(6, seed=47)
+
+
+def test_shaky_merged_limbs_are_limbs_not_scribbles(more_bodies):
+    """Real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in one
+    stroke and both legs in one: such a stroke turns back at its apex and elbows, its
+    path 2-3 times its extent as a scribble's, yet its long straight limbs make it a
+    line drawing: nearly all are read as two limbs (measured on these 24: 43 of 48; 41
+    when they are taken for scribbles)."""
+    rng = np.random.default_rng(53)
+    read, errs = [], []
+    for b in more_bodies:
+        lp, sim = _drawn(b, "merged limbs", "tremor", rng)
+        errs.append(_joint_error(lp, sim))
+        read += [len(parts) == 2 for kind, parts in zip(sim.kinds, lp.parts)
+                 if kind in ("arms", "legs")]
+    assert np.mean(read) >= 42 / 48, read
+    assert np.median(errs) < 2.5, errs

@@ -237,6 +237,33 @@ def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: floa
     return out.tolist()
 
 
+def longest_straight(pts: np.ndarray, straightness: float) -> float:
+    """The longest stretch of a polyline that is nearly straight: its chord at least
+    ``straightness`` times its arc length, px (0 for fewer than 2 points).
+
+    Parameters
+    ----------
+    pts : array, shape (n, 2)
+        Evenly spaced.
+    straightness : float
+        0..1.
+
+    Returns
+    -------
+    float
+    """
+    if len(pts) < 2:
+        return 0.0
+    step = polyline_length(pts) / (len(pts) - 1)
+    longest = 0.0
+    for span in range(1, len(pts)):
+        chords = norms(pts[span:] - pts[:-span])
+        if not (chords >= straightness * span * step).any():
+            break
+        longest = span * step
+    return longest
+
+
 def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
              spacing: float) -> tuple[np.ndarray, float]:
     """A shaky stroke as the line the hand meant: smoothed by a Gaussian of ``sigma`` px
@@ -314,6 +341,13 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         # scribble keeps far more path than extent).
         if (scribble[k] and pts is not before
                 and length < settings.tremor_line_path * norm(np.ptp(pts, axis=0))):
+            scribble[k] = False
+        # A shaky stroke of both arms or both legs turns back at its apex and its elbows
+        # (its path is 2-3 times its extent, as a scribble's), but a scribble is a tangle of
+        # short lines: a long straight stretch (a limb's) makes it a line drawing.
+        if (scribble[k] and pts is not before
+                and longest_straight(pts, settings.tremor_line_straightness)
+                >= settings.tremor_line_stretch * size):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}

@@ -43,6 +43,8 @@ class SketchSettings:
     tremor_smooth_extent: float = field(metadata=_FRACTION)
     tremor_path_ratio: float = field(metadata=limits(1.0, 100.0))
     tremor_line_path: float = field(metadata=limits(1.0, 100.0))
+    tremor_line_stretch: float = field(metadata=_FRACTION)
+    tremor_line_straightness: float = field(metadata=_FRACTION)
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
