@@ -496,14 +496,8 @@ def figure_eight_halves(st: CleanStroke, tol: float, min_return: float, min_turn
     Parameters
     ----------
     st : CleanStroke
-    tol : float
-        Touch distance, px.
-    min_return : float
-        The shortest return, px.
-    min_turn_deg : float
-        The least turn back at the foot (:func:`without_return`).
-    dip : float
-        See :func:`_return_cut_of`.
+    tol, min_return, min_turn_deg, dip : float
+        As for :func:`returning_runs`.
 
     Returns
     -------
