@@ -274,7 +274,8 @@ def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     ink = np.zeros(len(raw))
     for i, r in enumerate(raw):
         if len(r) > 1:
-            steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
+            with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
+                steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
             ink[i] = steps[np.isfinite(steps)].sum()
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
