@@ -194,10 +194,13 @@ class Drawing:
                                      settings.return_turn_deg)
                 if cut is not None:
                     runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
-        # Both legs drawn as one figure-eight: its halves, for the legs' slots.
+        # Both legs drawn as one figure-eight: its halves, for the legs' slots (of the
+        # strokes the rule may read as a part: the others' halves are never looked up).
         by_index = {st.index: st for st in strokes}
         halves = {}
         for r in list(runs):
+            if parts is not None and r.strokes[0] not in parts:
+                continue
             legs = figure_eight_halves(by_index[r.strokes[0]], tol,
                                        settings.min_piece_fraction * size,
                                        settings.return_turn_deg, settings.figure_eight_dip)
