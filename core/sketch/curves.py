@@ -10,10 +10,10 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["arc_length", "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
-           "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
-           "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
-           "turning_angle_deg"]
+__all__ = ["arc_length", "joined_lengths", "lengths_and_resampled", "nearest_on_polyline",
+           "nearest_on_polyline_many", "nearest_on_polylines", "norm", "norms", "offsets",
+           "point_at", "points_at", "polyline_length", "resample", "resample_count",
+           "resample_many", "segment_d2", "turning_angle_deg"]
 
 
 def norms(v: np.ndarray) -> np.ndarray:
@@ -295,6 +295,22 @@ def nearest_on_polylines(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray,
     seg_start[:, 1:] = np.cumsum(seg_len, axis=1)                        # (T, M)
     s = seg_start[t, nearest] + u[t, q, nearest] * seg_len[t, nearest]
     return np.sqrt(d2[t, q, nearest]), s
+
+
+def joined_lengths(polys: list[np.ndarray]) -> np.ndarray:
+    """Arc length of each polyline, as :func:`lengths_and_resampled` gives it (the same
+    bits: laid end to end on one arc-length axis), without resampling them.
+
+    Parameters
+    ----------
+    polys : list of arrays, shape (n_i, 2), n_i >= 1
+
+    Returns
+    -------
+    array, shape (T,)
+    """
+    _, along, first, last = _joined_arc_length(polys)
+    return along[last] - along[first]
 
 
 def lengths_and_resampled(polys: list[np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -40,8 +40,8 @@ import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (lengths_and_resampled, nearest_on_polylines,
-                                         polyline_length, resample_count)
+from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
+                                         nearest_on_polylines, polyline_length, resample_count)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
                                          find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
@@ -480,7 +480,7 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     without the overlap cost; None if there is none."""
     missing = settings.missing_part_cost
     trunks = trunks_of(drawing.runs, drawing.blobs, drawing.pieces, drawing.tol, settings)
-    trunk_len = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)[0]
+    trunk_len = joined_lengths([t.pts for t in trunks])
     long_enough = trunk_len >= settings.min_trunk_fraction * float(drawing.lengths.max())
     if not long_enough.any():
         return None
