@@ -40,8 +40,8 @@ import numpy as np
 
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (lengths_and_resampled, nearest_on_polylines,
-                                         polyline_length, resample_count)
+from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
+                                         nearest_on_polylines, polyline_length, resample_count)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
                                          find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
@@ -194,10 +194,13 @@ class Drawing:
                                      settings.return_turn_deg)
                 if cut is not None:
                     runs[i] = Run(r.pieces, r.mask, cut, polyline_length(cut), r.key, r.strokes)
-        # Both legs drawn as one figure-eight: its halves, for the legs' slots.
+        # Both legs drawn as one figure-eight: its halves, for the legs' slots (of the
+        # strokes the rule may read as a part: the others' halves are never looked up).
         by_index = {st.index: st for st in strokes}
         halves = {}
         for r in list(runs):
+            if parts is not None and r.strokes[0] not in parts:
+                continue
             legs = figure_eight_halves(by_index[r.strokes[0]], tol,
                                        settings.min_piece_fraction * size,
                                        settings.return_turn_deg, settings.figure_eight_dip)
@@ -477,7 +480,7 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     without the overlap cost; None if there is none."""
     missing = settings.missing_part_cost
     trunks = trunks_of(drawing.runs, drawing.blobs, drawing.pieces, drawing.tol, settings)
-    trunk_len = lengths_and_resampled([t.pts for t in trunks], _TRUNK_POINTS)[0]
+    trunk_len = joined_lengths([t.pts for t in trunks])
     long_enough = trunk_len >= settings.min_trunk_fraction * float(drawing.lengths.max())
     if not long_enough.any():
         return None
