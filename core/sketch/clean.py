@@ -24,7 +24,8 @@ from sketchmo.core.sketch.curves import (lengths_and_resampled, norm, norms, pol
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
-           "clean_strokes", "smooth", "smooth_gaussian", "steadied", "thin"]
+           "clean_strokes", "longest_straight", "smooth", "smooth_gaussian", "steadied",
+           "thin"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -297,6 +298,19 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     return out, polyline_length(out)
 
 
+def _line_once_steadied(pts: np.ndarray, length: float, size: float,
+                        settings: SketchSettings) -> bool:
+    """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
+    scribble on the pen's samples a line after all? Yes when its path is short against its
+    extent (a scribble keeps far more path), or when it has a long straight stretch: a
+    shaky stroke of both arms or both legs turns back at its apex and elbows (its path 2-3
+    times its extent, as a scribble's), but a scribble is a tangle of short lines."""
+    if length < settings.tremor_line_path * norm(np.ptp(pts, axis=0)):
+        return True
+    return (longest_straight(pts, settings.tremor_line_straightness)
+            >= settings.tremor_line_stretch * size)
+
+
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
@@ -337,17 +351,7 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
-        # A shaky limb that its wiggles made a scribble of is a line once steadied (a
-        # scribble keeps far more path than extent).
-        if (scribble[k] and pts is not before
-                and length < settings.tremor_line_path * norm(np.ptp(pts, axis=0))):
-            scribble[k] = False
-        # A shaky stroke of both arms or both legs turns back at its apex and its elbows
-        # (its path is 2-3 times its extent, as a scribble's), but a scribble is a tangle of
-        # short lines: a long straight stretch (a limb's) makes it a line drawing.
-        if (scribble[k] and pts is not before
-                and longest_straight(pts, settings.tremor_line_straightness)
-                >= settings.tremor_line_stretch * size):
+        if scribble[k] and pts is not before and _line_once_steadied(pts, length, size, settings):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}
