@@ -315,6 +315,14 @@ def run_app(tmp_path: Path, env: dict, *args: str, log: list[dict] | None = None
     return proc, side, work
 
 
+def sidecars_of(tmp_path: Path, env: dict, library: Path, logs: dict[str, list[dict]]
+                ) -> dict[str, dict]:
+    """Run the app on each replay (by name) on one library; returns each run's screenshot
+    sidecar."""
+    return {name: run_app(tmp_path, env, "--library", str(library), log=log, name=name)[1]
+            for name, log in logs.items()}
+
+
 def screenshot(work: Path) -> np.ndarray:
     from sketchmo.app.gui.screenshot import read_png
 
@@ -855,11 +863,7 @@ def test_after_clear_no_timing_or_latency_of_the_old_figure_is_shown(tmp_path, d
     events = one_posture(cmu_bodies, 0, 400, seed=3, t0=0.0)
     drawn = list(events)
     events.append(after(events, "clear"))
-    runs = {}
-    for name, log in (("drawn", drawn), ("cleared", events)):
-        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
-                                   name=name)
-        runs[name] = side
+    runs = sidecars_of(tmp_path, display_env, cmu_library, {"drawn": drawn, "cleared": events})
     shown = runs["drawn"]["layout"]["status_search"]
     assert shown[0].startswith("Last search: label") and "candidates shown" in shown[1]
     assert runs["drawn"]["state"]["candidate_latencies_ms"]
@@ -883,11 +887,8 @@ def test_motions_found_before_a_posture_was_added_are_marked_out_of_date(
     events.append(after(events, "next_posture"))
     events += one_posture(cmu_bodies, 1, 1200, seed=4, t0=events[-1]["t"] + 0.3)
     events.append(after(events, "next_posture"))
-    runs = {}
-    for name, log in (("searched", searched), ("changed", events)):
-        proc, side, work = run_app(tmp_path, display_env, "--library", str(cmu_library), log=log,
-                                   name=name)
-        runs[name] = side
+    runs = sidecars_of(tmp_path, display_env, cmu_library,
+                       {"searched": searched, "changed": events})
     before, changed = runs["searched"], runs["changed"]
     assert before["state"]["results"] >= 1 and not before["state"]["results_out_of_date"]
     assert before["layout"]["results_note"] is None
