@@ -5,10 +5,11 @@ key postures one at a time: three random frames of the clip, in order, ≥ 0.4 s
 distinct poses (pairwise yaw-aligned error ≥ 0.1 m), from one azimuth ± ``--jitter`` rad
 (default 0.2) at simulator noise ``--noise`` (default 1), through
 the sketch simulator, stroke log and labelling. After each sketch the sequence search runs
-on the sketches so far; with picks, the user first picks the tile of the sketched posture
-when the grid's first 12 candidates show it (a candidate of the target clip that is the
-sketched posture, benchmark posture rule; the best one). The user stops when the target
-clip is the first result (every segment of it is the target clip).
+on the sketches so far; with picks, the user first picks what the retrieval benchmark's
+simulated kiosk user picks (``retrieval_eval.simulated_user``): every tile of the kiosk's
+grid (``[gui] candidates``) whose figure is the posture they drew, look-alikes of other
+motions included, nothing when no tile shows it. The user stops when the target clip is
+the first result (every segment of it is the target clip).
 
 Reported: the share of targets found within 1, 2 and 3 sketches, with and without picks.
 
@@ -25,16 +26,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from retrieval_eval import sequence_trials  # noqa: E402
+from retrieval_eval import kiosk_tiles, sequence_trials, simulated_user  # noqa: E402
 
 from sketchmo.core.build.pipeline import open_library  # noqa: E402
 from sketchmo.core.config import load_config  # noqa: E402
 from sketchmo.core.retrieval.retriever import Retriever  # noqa: E402
-from sketchmo.core.testing.evaluate import same_posture  # noqa: E402
 
 SHARED = Path(__file__).resolve().parents[3] / "shared"
 HELD_OUT = ("09", "16", "127", "03")
-GRID = 12  # tiles a person looks at
 MOST = 3
 
 
@@ -48,23 +47,17 @@ def targets(opened, cfg: dict, n: int, subjects: tuple[str, ...], seed: int,
     return [(t.motion, t.frames, t.sketches) for t in trials]
 
 
-def pick_of(opened, retriever: Retriever, sketch, motion: str, frame: int, fps: float) -> list:
-    """The grid's tile of the sketched posture in the target clip (the best), or none."""
-    truth = opened.motion_body(motion)[frame]
-    for c in retriever.candidates(sketch, GRID):
-        if c.motion == motion and same_posture(c.body, truth, c.motion, c.frame, motion, frame, fps):
-            return [c]
-    return []
-
-
-def sketches_needed(opened, retriever: Retriever, target, picks: bool) -> int | None:
-    """Sketches drawn until the target clip came first (None: not within three)."""
+def sketches_needed(opened, retriever: Retriever, target, picks: bool, tiles: int
+                    ) -> int | None:
+    """Sketches drawn until the target clip came first (None: not within three);
+    ``tiles``: the kiosk grid the user picks from."""
     mi, frames, sketches = target
     info = opened.index.motions[mi]
+    body = opened.motion_body(info.id)
     chosen: list[list] = []
     for n in range(1, MOST + 1):
-        chosen.append(pick_of(opened, retriever, sketches[n - 1], info.id, int(frames[n - 1]),
-                              info.fps) if picks else [])
+        chosen.append(simulated_user(retriever, sketches[n - 1], body[int(frames[n - 1])], tiles)
+                      if picks else [])
         results = retriever.sequence(sketches[:n], chosen if any(chosen) else None)
         if results and all(s.motion == info.id for s in results[0].segments):
             return n
@@ -94,7 +87,8 @@ def main(argv: list[str] | None = None) -> int:
           f"view jitter {args.jitter} rad); library "
           f"{len(opened.index.motions)} motions, {opened.index.n_projected:,} projected postures")
     for picks in (False, True):
-        needed = [sketches_needed(opened, retriever, t, picks) for t in trials]
+        needed = [sketches_needed(opened, retriever, t, picks, kiosk_tiles(cfg))
+                  for t in trials]
         shares = [sum(k is not None and k <= m for k in needed) / len(trials)
                   for m in range(1, MOST + 1)]
         print(f"  {'with picks   ' if picks else 'without picks'}: found within 1 sketch "
