@@ -90,3 +90,26 @@ def test_shaky_merged_limbs_are_limbs_not_scribbles(more_bodies):
                  if kind in ("arms", "legs")]
     assert np.mean(read) >= 42 / 48, read
     assert np.median(errs) < 2.5, errs
+
+
+@pytest.fixture(scope="module")
+def shaky_bodies(shared) -> np.ndarray:
+    return held_out_frames(6, seed=67)
+
+
+def test_a_shaky_vee_of_both_arms_or_legs_is_no_scribble(shaky_bodies):
+    """Real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in one
+    stroke and both legs in one: a shaky V (two lines meeting at the shoulder or hip) is
+    never left out as a scribble, and nearly every one is read as its two limbs (measured
+    on these 24: 47 of 48, none a scribble; 45 with 2 scribbles when a V could be one)."""
+    rng = np.random.default_rng(59)
+    read, scribbles = [], []
+    for b in shaky_bodies:
+        lp, sim = _drawn(b, "merged limbs", "tremor", rng)
+        for i, (kind, parts) in enumerate(zip(sim.kinds, lp.parts)):
+            if kind in ("arms", "legs"):
+                read.append(len(parts) == 2)
+                if "scribble" in lp.ignored.get(i, ""):
+                    scribbles.append((kind, lp.ignored[i]))
+    assert not scribbles, scribbles
+    assert np.mean(read) >= 47 / 48, read

@@ -298,14 +298,42 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     return out, polyline_length(out)
 
 
+def _path_over_extent(pts: np.ndarray) -> float:
+    """A polyline's (shape (n, 2)) path length over its box's diagonal (1 for a straight
+    line; inf for a point)."""
+    extent = norm(np.ptp(pts, axis=0))
+    return polyline_length(pts) / extent if extent > 0 else np.inf
+
+
+def _is_vee(pts: np.ndarray, max_path: float) -> bool:
+    """Is a polyline (shape (n, 2)) two lines meeting at an apex (an inverted V: both arms
+    or both legs in one stroke)? Cut at its point farthest from the chord of its ends, each
+    half's path is less than ``max_path`` times its extent."""
+    if len(pts) < 3:
+        return False
+    chord = pts[-1] - pts[0]
+    offset = pts - pts[0]
+    if norm(chord) > 0:
+        off_chord = np.abs(offset[:, 0] * chord[1] - offset[:, 1] * chord[0]) / norm(chord)
+    else:
+        off_chord = norms(offset)
+    apex = int(off_chord.argmax())
+    if apex in (0, len(pts) - 1):
+        return False
+    return max(_path_over_extent(pts[:apex + 1]), _path_over_extent(pts[apex:])) < max_path
+
+
 def _line_once_steadied(pts: np.ndarray, length: float, size: float,
                         settings: SketchSettings) -> bool:
     """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
     scribble on the pen's samples a line after all? Yes when its path is short against its
-    extent (a scribble keeps far more path), or when it has a long straight stretch: a
-    shaky stroke of both arms or both legs turns back at its apex and elbows (its path 2-3
-    times its extent, as a scribble's), but a scribble is a tangle of short lines."""
+    extent (a scribble keeps far more path), when it has a long straight stretch, or when
+    it is two lines meeting at an apex (:func:`_is_vee`): a shaky stroke of both arms or both
+    legs turns back at its apex and elbows (its path 2-3 times its extent, as a
+    scribble's), but a scribble is a tangle of short lines."""
     if length < settings.tremor_line_path * norm(np.ptp(pts, axis=0)):
+        return True
+    if _is_vee(pts, settings.tremor_vee_path):
         return True
     return (longest_straight(pts, settings.tremor_line_straightness)
             >= settings.tremor_line_stretch * size)

@@ -45,6 +45,7 @@ class SketchSettings:
     tremor_line_path: float = field(metadata=limits(1.0, 100.0))
     tremor_line_stretch: float = field(metadata=_FRACTION)
     tremor_line_straightness: float = field(metadata=_FRACTION)
+    tremor_vee_path: float = field(metadata=limits(1.0, 100.0))
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
