@@ -37,6 +37,25 @@ def test_a_merged_arms_stroke_sampled_rarely_keeps_its_elbow_off_the_neck():
     assert (knees[:, 1] > 350.0).all(), knees
 
 
+def test_a_merged_arms_stroke_turning_back_on_the_trunk_is_both_arms():
+    """Both arms in one stroke sampled at 4-15 Hz (a tuning-subject drawing of bench_styles
+    sparse), hands hanging by the body: read from one hand, the stroke turns back at the
+    shoulder, on the trunk, and runs on as the other arm to the other hand. That is two
+    arms meeting at the shoulder, not one arm drawn with a return (which left the left
+    arm missing)."""
+    torso = np.array([[309.0, 84.0], [308.0, 143.0], [306.0, 228.0], [305.0, 264.0]])
+    arms = np.array([[294.0, 277.0], [319.0, 223.0], [305.0, 216.0], [281.0, 286.0]])
+    legs = np.array([[312.0, 533.0], [273.0, 431.0], [308.0, 269.0], [274.0, 336.0],
+                     [299.0, 441.0], [327.0, 472.0]])
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert len(lp.parts[1]) == 2, lp.parts
+    hands = lp.joints_px[[JOINT_INDEX["r_hand"], JOINT_INDEX["l_hand"]]]
+    # The hands where the stroke ends (either side: left and right are not told apart).
+    ends = arms[[0, -1]]
+    to_end = np.linalg.norm(hands[:, None] - ends[None], axis=2)          # (hand, end)
+    assert min(to_end[0, 0] + to_end[1, 1], to_end[0, 1] + to_end[1, 0]) < 10.0, hands
+
+
 @pytest.fixture(scope="module")
 def bodies(shared) -> np.ndarray:
     return held_out_frames(4, seed=41)

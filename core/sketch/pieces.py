@@ -622,9 +622,26 @@ def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float,
     return np.concatenate([pts[keep], points_at(pts, s, foot)[None]])
 
 
+def _unless_another_limb(cut: np.ndarray | None, pts: np.ndarray, stroke: int,
+                        all_pts: np.ndarray, owner: np.ndarray, gap: float, tol: float
+                        ) -> np.ndarray | None:
+    """A limb ``pts`` (shape (n, 2), root first) cut without its return (``cut``, shape
+    (m, 2), or None: :func:`without_return`), or None when the return is another limb: it
+    turns back within ``gap`` px of another stroke's points (``all_pts``, shape (N, 2), of
+    strokes ``owner``, shape (N,)) and runs on more than ``tol`` px (a shorter one is an
+    overshoot past the shoulder or hip)."""
+    if cut is None or polyline_length(pts) - polyline_length(cut) <= tol:
+        return cut
+    others = all_pts[owner != stroke]
+    if len(others) and float(norms(others - cut[-1]).min()) < gap:
+        return None
+    return cut
+
+
 def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence[CleanStroke],
                    tol: float, min_return: float, min_turn_deg: float,
-                   heads: frozenset[int] = frozenset(), dip: float = 0.0) -> list[Run]:
+                   heads: frozenset[int] = frozenset(), dip: float = 0.0,
+                   off_figure: float = 0.0) -> list[Run]:
     """The runs, those drawn with a return also as limbs without it
     (:func:`without_return`): runs whose both ends are on the figure (a loop's ends meet;
     a tree pose's foot comes back to the other leg), read from either end. A loop is only
@@ -645,6 +662,11 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     dip : float
         A run coming back this close to its start is read as its parts
         (:func:`_return_cut_of`).
+    off_figure : float
+        A limb turns back at least this many ``tol`` from the other strokes: a stroke
+        turning back nearer and running on more than ``tol`` (a merged-arms stroke sampled
+        rarely, its apex on the trunk) is two limbs meeting there, not one and its return
+        (:func:`_unless_another_limb`).
 
     Returns
     -------
@@ -674,13 +696,19 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol, dip):
             kept.append(r)
             continue
-        cuts = [without_return(pts, min_return, min_turn_deg)
+        # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
+        # is two limbs meeting there, not one and its return.
+        gap = off_figure * tol
+        cuts = [_unless_another_limb(without_return(pts, min_return, min_turn_deg), pts,
+                                     r.strokes[0], all_pts, owner, gap, tol)
                 for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
         uncut = not loop or r.strokes[0] in heads or all(c is None for c in cuts)
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
             # folded arm (hand back at the shoulder): scoring tells them apart.
-            cuts.append(without_return(r.pts, min_return, min_turn_deg, closed=True))
+            cuts.append(_unless_another_limb(
+                without_return(r.pts, min_return, min_turn_deg, closed=True), r.pts,
+                r.strokes[0], all_pts, owner, gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
                      for c in cuts if c is not None]
         if uncut:

@@ -226,7 +226,8 @@ class Drawing:
         pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg,
                               settings.cusp_chord_fraction * size, dip)
         runs = returning_runs(runs_of(pieces, settings.max_run), pieces, lines, tol, min_piece,
-                              settings.return_turn_deg, frozenset(bl.stroke for bl in blobs), dip)
+                              settings.return_turn_deg, frozenset(bl.stroke for bl in blobs), dip,
+                              settings.return_off_figure)
         return cls._of(strokes, blobs, pieces, runs, settings, size, overlap_samples=True)
 
     @classmethod

@@ -78,6 +78,7 @@ class SketchSettings:
     loop_closure: float = field(metadata=_FRACTION)
     loop_radius_spread: float = field(metadata=_FRACTION)
     return_turn_deg: float = field(metadata=_DEGREES)
+    return_off_figure: float = field(metadata=limits(0.0, 10.0))
     max_run: int = field(metadata=limits(1, 20))
     figure_eight_dip: float = field(metadata=_FRACTION)
     # -- scenery (scenery.py, messages.py) --
