@@ -298,29 +298,20 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     return out, polyline_length(out)
 
 
-def _path_over_extent(pts: np.ndarray) -> float:
-    """A polyline's (shape (n, 2)) path length over its box's diagonal (1 for a straight
-    line; inf for a point)."""
-    extent = norm(np.ptp(pts, axis=0))
-    return polyline_length(pts) / extent if extent > 0 else np.inf
-
-
 def _is_vee(pts: np.ndarray, max_path: float) -> bool:
     """Is a polyline (shape (n, 2)) two lines meeting at an apex (an inverted V: both arms
-    or both legs in one stroke)? Cut at its point farthest from the chord of its ends, each
-    half's path is less than ``max_path`` times its extent."""
+    or both legs in one stroke)? Cut somewhere (where the more bent half bends least),
+    each half's path is less than ``max_path`` times its extent (its box's diagonal)."""
     if len(pts) < 3:
         return False
-    chord = pts[-1] - pts[0]
-    offset = pts - pts[0]
-    if norm(chord) > 0:
-        off_chord = np.abs(offset[:, 0] * chord[1] - offset[:, 1] * chord[0]) / norm(chord)
-    else:
-        off_chord = norms(offset)
-    apex = int(off_chord.argmax())
-    if apex in (0, len(pts) - 1):
-        return False
-    return max(_path_over_extent(pts[:apex + 1]), _path_over_extent(pts[apex:])) < max_path
+    path = np.concatenate([[0.0], np.cumsum(norms(pts[1:] - pts[:-1]))])     # (n,)
+    # Each half's box, cut at every point: from the start up to it, and from it to the end.
+    first = norms(np.maximum.accumulate(pts) - np.minimum.accumulate(pts))
+    last = norms(np.maximum.accumulate(pts[::-1]) - np.minimum.accumulate(pts[::-1]))[::-1]
+    inner = slice(1, len(pts) - 1)
+    bent = np.maximum(path[inner] / np.maximum(first[inner], 1e-9),
+                      (path[-1] - path[inner]) / np.maximum(last[inner], 1e-9))
+    return bool(bent.min() < max_path)
 
 
 def _line_once_steadied(pts: np.ndarray, length: float, size: float,
