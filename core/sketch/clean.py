@@ -318,13 +318,10 @@ def _line_once_steadied(pts: np.ndarray, length: float, size: float,
                         settings: SketchSettings) -> bool:
     """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
     scribble on the pen's samples a line after all? Yes when its path is short against its
-    extent (a scribble keeps far more path), when it has a long straight stretch, or when
-    it is two lines meeting at an apex (:func:`_is_vee`): a shaky stroke of both arms or both
-    legs turns back at its apex and elbows (its path 2-3 times its extent, as a
-    scribble's), but a scribble is a tangle of short lines."""
+    extent (a scribble keeps far more path), or when it has a long straight stretch: a
+    shaky stroke of both arms or both legs turns back at its apex and elbows (its path 2-3
+    times its extent, as a scribble's), but a scribble is a tangle of short lines."""
     if length < settings.tremor_line_path * norm(np.ptp(pts, axis=0)):
-        return True
-    if _is_vee(pts, settings.tremor_vee_path):
         return True
     return (longest_straight(pts, settings.tremor_line_straightness)
             >= settings.tremor_line_stretch * size)
@@ -370,7 +367,11 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
-        if scribble[k] and pts is not before and _line_once_steadied(pts, length, size, settings):
+        # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
+        # are no scribble.
+        if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
+                            or (pts is not before
+                                and _line_once_steadied(pts, length, size, settings))):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}
