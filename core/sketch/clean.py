@@ -298,6 +298,22 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     return out, polyline_length(out)
 
 
+def _is_vee(pts: np.ndarray, max_path: float) -> bool:
+    """Is a polyline (shape (n, 2)) two lines meeting at an apex (an inverted V: both arms
+    or both legs in one stroke)? Cut somewhere (where the more bent half bends least),
+    each half's path is less than ``max_path`` times its extent (its box's diagonal)."""
+    if len(pts) < 3:
+        return False
+    path = np.concatenate([[0.0], np.cumsum(norms(pts[1:] - pts[:-1]))])     # (n,)
+    # Each half's box, cut at every point: from the start up to it, and from it to the end.
+    first = norms(np.maximum.accumulate(pts) - np.minimum.accumulate(pts))
+    last = norms(np.maximum.accumulate(pts[::-1]) - np.minimum.accumulate(pts[::-1]))[::-1]
+    inner = slice(1, len(pts) - 1)
+    bent = np.maximum(path[inner] / np.maximum(first[inner], 1e-9),
+                      (path[-1] - path[inner]) / np.maximum(last[inner], 1e-9))
+    return bool(bent.min() < max_path)
+
+
 def _line_once_steadied(pts: np.ndarray, length: float, size: float,
                         settings: SketchSettings) -> bool:
     """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
@@ -351,7 +367,11 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
-        if scribble[k] and pts is not before and _line_once_steadied(pts, length, size, settings):
+        # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
+        # are no scribble.
+        if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
+                            or (pts is not before
+                                and _line_once_steadied(pts, length, size, settings))):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}

@@ -39,6 +39,7 @@ class SketchSettings:
     scribble_back_deg: float = field(metadata=_TURNING)
     scribble_loop_deg: float = field(metadata=_TURNING)
     scribble_smooth: float = field(metadata=_FRACTION)
+    scribble_vee_path: float = field(metadata=limits(1.0, 100.0))
     tremor_smooth_fraction: float = field(metadata=_FRACTION)
     tremor_smooth_extent: float = field(metadata=_FRACTION)
     tremor_path_ratio: float = field(metadata=limits(1.0, 100.0))
@@ -77,6 +78,7 @@ class SketchSettings:
     loop_closure: float = field(metadata=_FRACTION)
     loop_radius_spread: float = field(metadata=_FRACTION)
     return_turn_deg: float = field(metadata=_DEGREES)
+    return_off_figure: float = field(metadata=limits(0.0, 10.0))
     max_run: int = field(metadata=limits(1, 20))
     figure_eight_dip: float = field(metadata=_FRACTION)
     # -- scenery (scenery.py, messages.py) --
