@@ -132,3 +132,33 @@ def test_a_shaky_vee_of_both_arms_or_legs_is_no_scribble(shaky_bodies):
                     scribbles.append((kind, lp.ignored[i]))
     assert not scribbles, scribbles
     assert np.mean(read) >= 47 / 48, read
+
+
+def test_a_straight_arm_of_a_merged_stroke_has_its_elbow_midway():
+    """A figure drawn with the mouse on the kiosk (xdotool; the pen's samples as the app
+    logged them): head, torso, both arms as one inverted V with its apex at the neck, two
+    legs and a ground line. The arms are straight save a slight turn near the apex; a
+    person puts each elbow well away from the neck (the left one about midway), not on
+    that turn 23 px from it (which gave the upper arm a direction 14 deg off)."""
+    strokes = [np.array(s, float) for s in (
+        [[328.9, 83.5], [326.3, 92.4], [321.2, 101.4], [314.8, 107.8], [304.5, 110.4],
+         [295.5, 110.4], [286.5, 107.8], [278.8, 101.4], [273.7, 92.4], [272.4, 83.5],
+         [273.7, 73.2], [278.8, 64.2], [286.5, 57.8], [295.5, 55.2], [304.5, 55.2],
+         [314.8, 57.8], [321.2, 64.2], [326.3, 73.2], [328.9, 83.5], [328.9, 83.5]],
+        [[300.6, 115.6], [300.6, 160.5], [300.6, 205.4], [300.6, 250.4], [300.6, 288.9],
+         [300.6, 288.9]],
+        [[210.8, 243.9], [236.4, 205.4], [262.1, 166.9], [287.8, 141.2], [300.6, 134.8],
+         [319.9, 147.7], [345.6, 179.7], [371.3, 211.8], [396.9, 243.9], [396.9, 243.9]],
+        [[300.6, 288.9], [319.9, 340.2], [335.3, 391.6], [345.6, 443.0], [352.0, 487.9],
+         [352.0, 487.9]],
+        [[300.6, 288.9], [281.4, 340.2], [266.0, 391.6], [255.7, 443.0], [249.3, 487.9],
+         [249.3, 487.9]],
+        [[140.2, 513.6], [217.2, 513.6], [294.2, 513.6], [371.3, 513.6], [448.3, 513.6],
+         [499.6, 513.6], [499.6, 513.6]])]
+    lp = label_posture(strokes, canvas=(600, 600))
+    j = lp.joints_px
+    neck = j[JOINT_INDEX["neck"]]
+    for elbow, hand in (("r_elbow", "r_hand"), ("l_elbow", "l_hand")):
+        upper = np.linalg.norm(j[JOINT_INDEX[elbow]] - neck)
+        fore = np.linalg.norm(j[JOINT_INDEX[hand]] - j[JOINT_INDEX[elbow]])
+        assert 0.4 < upper / fore < 2.5, (elbow, upper, fore)

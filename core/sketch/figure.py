@@ -26,9 +26,9 @@ from typing import Mapping
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
-from sketchmo.core.sketch.corners import fillet_corner, find_limb_corner, find_limb_corners
+from sketchmo.core.sketch.corners import bend_angle_deg, fillet_corner, find_limb_corner, find_limb_corners
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
-                                         points_at)
+                                         points_at, polyline_length)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["LIMB_JOINTS", "Figure", "corners_on_raw", "orient_figure",
@@ -238,6 +238,30 @@ def corners_on_raw(raws: list[np.ndarray], corners: np.ndarray, starts: np.ndarr
     return out
 
 
+def _hugs_root(root: np.ndarray, corner: np.ndarray, limb: np.ndarray, gap: float,
+               max_bend_deg: float) -> bool:
+    """Whether a limb's corner is a slight bend within ``gap`` of its length from the
+    joint it hangs from (neck / pelvis): a person sees a straight limb there, the bend
+    being where a merged stroke turned at the shoulder or the pen rounded it, and an
+    upper limb that short would give the feature the direction of a few pixels. A sharp
+    bend there is kept (an upper arm pointing at the viewer).
+
+    Parameters
+    ----------
+    root, corner : arrays, shape (2,)
+    limb : array, shape (n, 2)
+        From the trunk end to the hand / foot.
+    gap : float
+        Fraction of the limb's length.
+    max_bend_deg : float
+        Bends (limb start -> corner -> end) below it count as slight.
+    """
+    if np.isnan(root).any():
+        return False
+    return bool(norm(corner - root) < gap * polyline_length(limb)
+                and bend_angle_deg(limb[0], corner, limb[-1]) < max_bend_deg)
+
+
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
                 settings: SketchSettings) -> None:
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
@@ -272,8 +296,12 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
                     if settings.corner_at == "lines" else None)
             fig.joints[_J[LIMB_JOINTS[role][0]]] = at if meet is None else meet
     for role, k in zip(roles, corners):
-        mid_name, end_name, _ = LIMB_JOINTS[role]
+        mid_name, end_name, root_name = LIMB_JOINTS[role]
         pts = limbs[role]
+        if k is not None and _hugs_root(fig.joints[_J[root_name]], fig.joints[_J[mid_name]],
+                                        pts, settings.slight_root_gap,
+                                        settings.slight_root_bend_deg):
+            k = None
         if k is None:
             s = arc_length(pts)
             fig.joints[_J[mid_name]] = point_at(pts, s, 0.5 * s[-1])

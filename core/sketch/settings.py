@@ -52,6 +52,8 @@ class SketchSettings:
     straw_ratio: float = field(metadata=limits(0.01, 1.0))
     min_corner_deg: float = field(metadata=_DEGREES)
     corner_root_gap: float = field(metadata=_FRACTION)
+    slight_root_gap: float = field(metadata=_FRACTION)
+    slight_root_bend_deg: float = field(metadata=_DEGREES)
     corner_at: str = field(metadata=limits(choices=("lines", "curve")))
     fillet_tolerance_sd: float = field(metadata=limits(0.0, 100.0))
     fillet_min_tolerance_px: float = field(metadata=limits(0.0, 100.0))
