@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from sketchmo.core.sketch.curves import norms, polyline_length
+from sketchmo.core.sketch.curves import joined_lengths, norms, polyline_length
 from sketchmo.core.sketch.pieces import Blob, Piece, Run
 from sketchmo.core.sketch.settings import SketchSettings
 
@@ -142,10 +142,19 @@ def standard_head(top: np.ndarray, trunk: np.ndarray, neck_fraction: float) -> n
     -------
     array, shape (n + 1, 2)
     """
-    up = top - trunk[0]
-    up = up / max(float(np.hypot(*up)), 1e-9)
-    head = polyline_length(trunk) * neck_fraction / max(1.0 - neck_fraction, 1e-6)
-    return np.concatenate([(trunk[0] + head * up)[None], trunk])
+    head = _head_points(top[None], trunk[:1], np.array([polyline_length(trunk)]), neck_fraction)
+    return np.concatenate([head, trunk])
+
+
+def _head_points(tops: np.ndarray, necks: np.ndarray, lengths: np.ndarray,
+                 neck_fraction: float) -> np.ndarray:
+    """The top of a head of the measured proportion on each of several trunks
+    (:func:`standard_head`): arrays ``tops``, ``necks`` (H, 2), ``lengths`` (H,) of the
+    trunks below the heads; shape (H, 2)."""
+    up = tops - necks
+    up = up / np.maximum(norms(up), 1e-9)[:, None]
+    head = lengths * neck_fraction / max(1.0 - neck_fraction, 1e-6)
+    return necks + head[:, None] * up
 
 
 def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
@@ -161,18 +170,21 @@ def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
     radii = np.array([bl.radius for bl in blobs])
     dists = norms(centres[None] - tops[:, None])                             # (B, K)
     near = (np.abs(dists - radii[None]) < 2 * tol) & (dists > 1e-6)
-    for ti, k in zip(*np.nonzero(near)):
-        t, bl = base[ti], blobs[k]
-        if not t.mask & bl.mask:
-            off = bl.centre - t.pts[0]
-            dist = float(dists[ti, k])
-            gap = abs(dist - bl.radius)
-            top = bl.centre + off / dist * bl.radius
-            L = max(polyline_length(t.pts), 1e-6)
-            out.append(Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask,
-                             t.strokes, t.cost + (gap / L / sd) ** 2, bl,
-                             t.split + 1 if t.split else 0,
-                             standard_head(top, t.pts, neck_fraction)))
+    pairs = [(ti, k) for ti, k in zip(*np.nonzero(near)) if not base[ti].mask & blobs[k].mask]
+    if not pairs:
+        return out
+    ti, k = np.array(pairs).T
+    # Each trunk with its head's top (the blob's far side) and a standard head on top.
+    gap = np.abs(dists[ti, k] - radii[k])
+    head_tops = centres[k] + (centres[k] - tops[ti]) / dists[ti, k][:, None] * radii[k][:, None]
+    lengths = joined_lengths([base[i].pts for i in ti])
+    heads = _head_points(head_tops, tops[ti], lengths, neck_fraction)
+    costs = (gap / np.maximum(lengths, 1e-6) / sd) ** 2
+    for i, kb, top, head, cost in zip(ti.tolist(), k.tolist(), head_tops, heads, costs.tolist()):
+        t, bl = base[i], blobs[kb]
+        out.append(Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask, t.strokes,
+                         t.cost + cost, bl, t.split + 1 if t.split else 0,
+                         np.concatenate([head[None], t.pts])))
     return out
 
 
