@@ -449,6 +449,14 @@ def _two_best(eff: np.ndarray, missing: float) -> np.ndarray:
     return e.sum(axis=1) if e.shape[1] == 2 else e.sum(axis=1) + missing
 
 
+def _cheapest_pair(eff: np.ndarray, apart: np.ndarray, missing: float) -> np.ndarray:
+    """Per row of limb costs (B, R), the cost of its two cheapest runs that share no
+    piece (``apart``, shape (R, R)), or of one (the other missing) or none, each missing
+    one costing ``missing``: shape (B,). No pair of the search's is cheaper."""
+    pairs = np.where(apart, eff[:, :, None] + eff[:, None, :], np.inf).min(axis=(1, 2))
+    return np.minimum(np.minimum(pairs, eff.min(axis=1) + missing), 2 * missing)
+
+
 def _bits(masks: Sequence[int], n: int) -> np.ndarray:
     """The bit masks (Python ints of any size) as rows of 0 / 1, shape (len(masks), n),
     float (exact: they are summed in matrix products)."""
@@ -509,10 +517,11 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     return _TrunkScores(trunks, coarse, arm, leg, valid, base, bound)
 
 
-def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
+def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np.ndarray,
              settings: SketchSettings) -> list[tuple[float, int, tuple[np.ndarray, ...]]]:
-    """The overlap cost of a few trunks (one pass): per trunk, its lower bound with it,
-    its index, and its limb costs with it (arm, leg: (R,), each run's cheaper end) and
+    """The overlap cost of a few trunks (one pass): per trunk, its lower bound with it
+    (its cheapest arm pair and leg pair of runs ``apart``: :func:`_cheapest_pair`), its
+    index, and its limb costs with it (arm, leg: (R,), each run's cheaper end) and
     which end of each run is at the trunk (arm, leg: (R,))."""
     arm, leg = scores.arm[batch], scores.leg[batch]
     if drawing.samples.size:
@@ -526,7 +535,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing,
     leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
                        np.inf)
     missing = settings.missing_part_cost
-    low = (scores.base[batch] + _two_best(arm_eff, missing) + _two_best(leg_eff, missing)).tolist()
+    low = (scores.base[batch] + _cheapest_pair(arm_eff, apart, missing)
+           + _cheapest_pair(leg_eff, apart, missing)).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
                           np.argmin(leg[k], axis=1)))
             for k, ti in enumerate(batch)]
@@ -607,7 +617,9 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
     lower bound first (its two best arms and two best legs, overlaps allowed, no overlap
     cost), stopping once the bound passes the best full reading found. The overlap cost
     (never negative) is measured only for the trunks tried: the same reading as scoring
-    every trunk with it.
+    every trunk with it. Measured, a trunk's bound is its cheapest pair of arms and pair
+    of legs that share no piece: a limb drawn with a return is also a run without it, of
+    the same pieces, and the two are no pair (a tree pose tried 18 trunks, now 4).
 
     Parameters
     ----------
@@ -619,6 +631,8 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
     if scores is None:
         return None
     masks = [r.mask for r in drawing.runs]
+    run_pieces = _bits(masks, len(drawing.pieces))
+    apart = run_pieces @ run_pieces.T == 0                                     # (R, R)
     by_bound = np.argsort(scores.bound).tolist()
     measured: dict[int, tuple[np.ndarray, ...]] = {}
     queue: list[tuple[float, int]] = []         # (lower bound with the overlap, trunk)
@@ -631,7 +645,7 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
         if (done < len(by_bound) and (not queue or queue[0][0] > nxt)
                 and (best is None or nxt < best[0])):
             for low, ti, limbs in _measure(scores, by_bound[done:done + _MEASURE_BATCH],
-                                           drawing, settings):
+                                           drawing, apart, settings):
                 measured[ti] = limbs
                 heapq.heappush(queue, (low, ti))
             done += _MEASURE_BATCH
