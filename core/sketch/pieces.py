@@ -546,15 +546,17 @@ _RETURN_POINTS = 25
 
 
 @functools.lru_cache(maxsize=4)
-def _segments_and_points(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _segments_and_points(n: int) -> tuple[np.ndarray, ...]:
     """Every segment ``a -> b`` (a < b) between two of ``n`` points, with each point ``k``
-    it stands for in a fit (``a <= k <= b``): three int arrays of one length,
-    ``n (n - 1) (n + 4) / 6`` (about a sixth of all n**3 triples)."""
-    a, b = np.triu_indices(n, 1)
-    count = b - a + 1
-    first = np.repeat(offsets(count), count)
-    k = np.repeat(a, count) + np.arange(int(count.sum())) - first
-    return np.repeat(a, count), np.repeat(b, count), k
+    it stands for in a fit (``a <= k <= b``): int arrays ``a``, ``b``, ``k`` of one
+    length, ``n (n - 1) (n + 4) / 6`` (about a sixth of all n**3 triples), segment by
+    segment; and per segment (``n (n - 1) / 2``) its ``a``, its ``b`` and where its
+    triples start."""
+    seg_a, seg_b = np.triu_indices(n, 1)
+    count = seg_b - seg_a + 1
+    starts = offsets(count)
+    k = np.repeat(seg_a, count) + np.arange(int(count.sum())) - np.repeat(starts, count)
+    return np.repeat(seg_a, count), np.repeat(seg_b, count), k, seg_a, seg_b, starts
 
 
 def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
@@ -562,13 +564,10 @@ def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
     to its segment)."""
     n = len(q)
-    a, b, k = _segments_and_points(n)
+    a, b, k, seg_a, seg_b, starts = _segments_and_points(n)
     d2 = segment_d2(q[k, 0], q[k, 1], q[a, 0], q[a, 1], q[b, 0] - q[a, 0], q[b, 1] - q[a, 1])[0]
-    # Summed over the points as an (n, n, n) array, 0 for the points a segment does not
-    # stand for: each segment's sum then adds its terms in the order of k.
-    on_segment = np.zeros((n, n, n))
-    on_segment[a, b, k] = d2
-    seg = on_segment.sum(axis=2)                                     # (n, n): a..b on a-b
+    seg = np.zeros((n, n))
+    seg[seg_a, seg_b] = np.add.reduceat(d2, starts)                  # (n, n): a..b on a-b
     cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
     idx = np.arange(n)
     ok = (idx[:, None] >= 1) & (idx[None, :] > idx[:, None]) & (idx[None, :] <= n - 2)
