@@ -609,6 +609,26 @@ def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float,
         return None
     q = resample_count(pts, _RETURN_POINTS)
     i, j = _two_corner_fit(q)
+    return _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed)
+
+
+def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg: float
+                               ) -> list[np.ndarray | None]:
+    """:func:`without_return` of a polyline (shape (n, 2)) read from its first point and
+    from its last, of one fit: the points reversed, the best fit is the same corners."""
+    if len(pts) < 4:
+        return [None, None]
+    q = resample_count(pts, _RETURN_POINTS)
+    i, j = _two_corner_fit(q)
+    last = _RETURN_POINTS - 1
+    return [_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
+            _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, min_turn_deg)]
+
+
+def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: float,
+                 min_turn_deg: float, closed: bool = False) -> np.ndarray | None:
+    """:func:`without_return` of ``pts`` (shape (n, 2)), resampled as ``q``
+    (:data:`_RETURN_POINTS`, 2), whose best fit has its corners at ``q[i]`` and ``q[j]``."""
     at_j = _turn_deg(q[j] - q[i], q[-1] - q[j])
     foot_at = j
     if closed and _turn_deg(q[i] - q[0], q[j] - q[i]) > at_j:
@@ -698,9 +718,10 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
         gap = off_figure * tol
-        cuts = [_unless_another_limb(without_return(pts, min_return, min_turn_deg), pts,
-                                     r.strokes[0], all_pts, owner, gap, tol)
-                for pts in ((r.pts,) if loop else (r.pts, r.pts[::-1]))]
+        cuts = ([without_return(r.pts, min_return, min_turn_deg)] if loop
+                else _without_return_either_way(r.pts, min_return, min_turn_deg))
+        cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
+                for c, pts in zip(cuts, (r.pts, r.pts[::-1]))]
         uncut = not loop or r.strokes[0] in heads or all(c is None for c in cuts)
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
