@@ -5,8 +5,9 @@ Real postures (random frames of the *held-out* CMU subjects 09, 16, 127, 03, rea
 :data:`sketchmo.core.testing.drawing_ways.WAYS` (noise 1, random azimuth), written to and
 read back from a stroke log (as the app gets them), and labelled. Per way the table gives
 the labelling time per posture, wall clock and the process's own CPU time, median and
-95th percentile (each drawing labelled ``--repeat`` times, its fastest run kept: on a
-shared machine the others measure the neighbours), and the joint error against the
+95th percentile (each drawing labelled ``--repeat`` times, in rounds through all drawings
+in shuffled order, its fastest run kept: on a shared machine the others measure the
+neighbours), and the joint error against the
 posture the simulated person meant (% of figure height, median).
 
 With ``--baseline CHECKOUT`` the same drawings are also labelled, in a child process, by
@@ -85,23 +86,32 @@ def _sketch_settings():
 
 
 def label_all(drawings: list[dict], repeat: int) -> list[dict]:
-    """Label each drawing ``repeat`` times: its output and its fastest wall / CPU time."""
+    """Label each drawing ``repeat`` times: its output and its fastest wall / CPU time.
+
+    The runs go in rounds, each through every drawing in a new shuffled order: a slow
+    spell of the machine (a neighbour on the host, a clock change) then costs a drawing
+    one of its runs, not all of them, and not a whole way's drawings at once."""
     from sketchmo.core.sketch.label import label_posture
 
     cfg = _sketch_settings()
     label_posture(drawings[0]["strokes"], cfg, canvas=CANVAS)     # imports, caches
-    out = []
-    for d in drawings:
-        walls, cpus = [], []
-        for _ in range(repeat):
+    walls = np.full((len(drawings), repeat), np.inf)
+    cpus = np.full((len(drawings), repeat), np.inf)
+    outputs = [None] * len(drawings)
+    rng = np.random.default_rng(0)
+    for r in range(repeat):
+        for i in rng.permutation(len(drawings)):
             t, c = time.perf_counter(), time.process_time()
-            lp = label_posture(d["strokes"], cfg, canvas=CANVAS)
-            walls.append(time.perf_counter() - t)
-            cpus.append(time.process_time() - c)
+            outputs[i] = label_posture(drawings[i]["strokes"], cfg, canvas=CANVAS)
+            walls[i, r] = time.perf_counter() - t
+            cpus[i, r] = time.process_time() - c
+    out = []
+    for i, lp in enumerate(outputs):
         # (``reading`` in checkouts older than the rename, for --baseline)
         kind = lp.reading_kind if hasattr(lp, "reading_kind") else lp.reading
         out.append({"joints": lp.joints_px, "reading": kind, "parts": lp.parts,
-                    "present": lp.present, "warnings": lp.warnings, "wall": min(walls), "cpu": min(cpus)})
+                    "present": lp.present, "warnings": lp.warnings,
+                    "wall": float(walls[i].min()), "cpu": float(cpus[i].min())})
     return out
 
 
