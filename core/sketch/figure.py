@@ -26,7 +26,8 @@ from typing import Mapping
 import numpy as np
 
 from sketchmo.core.model.body import ARMS, JOINT_INDEX, LEGS, N_JOINTS, LimbRole
-from sketchmo.core.sketch.corners import bend_angle_deg, fillet_corner, find_limb_corner, find_limb_corners
+from sketchmo.core.sketch.corners import (bend_angle_deg, fillet_corner, find_limb_corner,
+                                          find_limb_corners)
 from sketchmo.core.sketch.curves import (arc_length, nearest_on_polyline, norm, norms, point_at,
                                          points_at, polyline_length)
 from sketchmo.core.sketch.settings import SketchSettings

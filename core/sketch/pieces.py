@@ -709,6 +709,7 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     own = owner[None, :] == distinct[:, :1]
     touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which.ravel()].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
+    gap = off_figure * tol
     for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
         # A limb never comes back through its root: a run passing its start (both loops
         # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
@@ -717,7 +718,6 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
             continue
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
-        gap = off_figure * tol
         cuts = ([without_return(r.pts, min_return, min_turn_deg)] if loop
                 else _without_return_either_way(r.pts, min_return, min_turn_deg))
         cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
