@@ -145,3 +145,27 @@ def test_sketch_json_carries_the_verdict(tmp_path, capsys):
     p = json.loads(capsys.readouterr().out)["postures"][0]
     assert p["understood"] is False and p["reason"] == NOT_A_STICK_FIGURE
     assert "lr_ambiguous" in p and "warnings" in p
+
+
+def test_the_demo_library_does_not_call_real_postures_misread(tmp_path, capsys, monkeypatch):
+    """The synthetic demo's 12 motions are far from most real postures: there a figure read
+    right often scores below ``understood_min_score`` (measured: 31 % of them), so the demo
+    has its own threshold, and says what a low score there means."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    log = tmp_path / "held_out.jsonl"
+    rng = np.random.default_rng(2)
+    write_simulated_log(log, held_out_frames(6, seed=3), rng.uniform(0, 2 * np.pi, 24), rng)
+    assert cli_main(["query", "--log", str(log), "--top", "4", "--json"]) == 0
+    postures = json.loads(capsys.readouterr().out.splitlines()[0])["postures"]
+    best = np.array([p["candidates"][0]["score"] for p in postures])
+    understood = np.array([p["understood"] for p in postures])
+    cmu_rule = default_config()["verdict"]["understood_min_score"]
+    assert (best < cmu_rule).sum() >= 4       # the CMU library's rule would call these misread
+    assert understood.mean() >= 0.9, [p["reason"] for p in postures]
+    judge = verdict_settings()[0]
+    low = SimpleNamespace(score=judge.demo_understood_min_score - 0.05)
+    lp = label_posture(sim_strokes(simulate_posture(
+        held_out_frames(1, seed=3)[0], 0.3, np.random.default_rng(1), canvas=CANVAS,
+        way=MATRIX_WAYS["rule"], style=STYLES["clean"])), canvas=CANVAS)
+    verdict = posture_verdict(lp, [low], judge, demo_library=True)
+    assert not verdict.understood and "demo" in verdict.reason

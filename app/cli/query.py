@@ -193,7 +193,8 @@ def _search_postures(postures: list[LabelledPosture], retriever: Retriever,
             entry["candidates"] = [c.as_dict() for c in candidates]
         elif not lp.usable:
             entry["warnings"].append("not searched: nothing could be labelled")
-        verdict = posture_verdict(lp, candidates, judge)
+        verdict = posture_verdict(lp, candidates, judge,
+                                  demo_library=retriever.opened.is_demo)
         entry.update(verdict.as_dict())
         entries.append(entry)
         shown.append(candidates if search else None)

@@ -195,7 +195,7 @@ class PostureSearch:
         t2 = time.perf_counter()
         if candidates:
             verdict = posture_verdict(readout.labelled, candidates, self.verdict_settings,
-                                      final=False)
+                                      final=False, demo_library=retriever.opened.is_demo)
         r.version, r.readout, r.candidates, r.verdict = (posture.version, readout, candidates,
                                                          verdict)
         r.label_ms, r.search_ms, r.shown_ms = (t1 - t0) * 1e3, (t2 - t1) * 1e3, None

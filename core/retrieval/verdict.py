@@ -4,7 +4,9 @@ One function, :func:`posture_verdict`, decides it for every front end (the CLI's
 text, the GUI's notes and grid): a drawing that is no stick figure at all -- writing, a
 filled-in box, a scribble -- is "not a stick figure" and its candidates are withheld; a
 complete figure whose best candidate scores below ``understood_min_score`` was most likely
-read wrongly; anything else was understood. The reason is in the user's words.
+read wrongly (``demo_understood_min_score`` in the synthetic demo library, whose few
+motions are far from most postures people draw); anything else was understood. The
+reason is in the user's words.
 
 The settings are read from the ``[verdict]`` table (:class:`VerdictSettings`).
 """
@@ -30,6 +32,7 @@ class VerdictSettings:
     """The ``[verdict]`` table; see config/default.toml for each one."""
 
     understood_min_score: float = field(metadata=limits(0.0, 1.0))
+    demo_understood_min_score: float = field(metadata=limits(0.0, 1.0))
     figure_min_ink: float = field(metadata=limits(0.0, 1.0))
     figure_max_cost: float = field(metadata=limits(0.0, 1000.0))
     figure_max_left_out: int = field(metadata=limits(0, 1000))
@@ -135,7 +138,8 @@ def _figure_size(lp: Any) -> float:
 
 
 def posture_verdict(lp: Any, candidates: Sequence[Any] | None,
-                    settings: VerdictSettings | None = None, *, final: bool = True) -> Verdict:
+                    settings: VerdictSettings | None = None, *, final: bool = True,
+                    demo_library: bool = False) -> Verdict:
     """The engine's verdict on one labelled posture and its candidates.
 
     Parameters
@@ -149,6 +153,8 @@ def posture_verdict(lp: Any, candidates: Sequence[Any] | None,
     final : bool
         The posture is meant to be done; False while it is being drawn (a missing torso
         is no reason yet).
+    demo_library : bool
+        The candidates are of the synthetic demo library (``demo_understood_min_score``).
 
     Returns
     -------
@@ -164,7 +170,12 @@ def posture_verdict(lp: Any, candidates: Sequence[Any] | None,
         return Verdict(False, "no torso found")
     if lp.complete and candidates:
         best = float(candidates[0].score)
-        if best < settings.understood_min_score:
+        if demo_library and best < settings.demo_understood_min_score:
+            return Verdict(False, f"read as a figure, but no posture of the demo library is "
+                                  f"close (best score {best:.2f}): it may be misread, or the "
+                                  f"demo's few motions lack it (open a folder of motions)")
+        if not demo_library and best < settings.understood_min_score:
             return Verdict(False, f"read as a figure, but no library posture is close (best "
-                                  f"score {best:.2f}): it may be misread")
+                                  f"score {best:.2f}): it may be misread, or the library "
+                                  f"lacks it")
     return Verdict(True)
