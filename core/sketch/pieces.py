@@ -106,8 +106,8 @@ class Blob:
     spread: float = 0.0
 
 
-def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float
-               ) -> tuple[list[Blob], list[CleanStroke]]:
+def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float,
+               nested_ratio: float = 1.0) -> tuple[list[Blob], list[CleanStroke]]:
     """Dots and closed loops (head candidates), and the strokes that are not dots (loops
     included: a folded arm can look like one).
 
@@ -115,7 +115,9 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
     is not thin, it is longer than ``2 tol``, and its points are about as far from its
     centre all the way round (their distance to it varies by less than ``spread`` of its
     mean: a drawn circle or oval; a merged-arms stroke with the hands together is not
-    one).
+    one). Of two nested loops, the inner one at least ``nested_ratio`` of the outer's
+    radius, only the inner is a head candidate: the outer is arms joined above the head
+    (a tree pose's), not a head (eyes drawn in a head are far smaller).
     """
     blobs, lines = [], []
     for st in strokes:
@@ -134,7 +136,10 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             if r.std() < spread * r.mean():
                 blobs.append(Blob(st.index, centre, float(r.mean()),
                                   spread=float(r.std() / r.mean())))
-    return blobs, lines
+    outer = {bl.stroke for bl in blobs for inner in blobs
+             if inner is not bl and nested_ratio * bl.radius <= inner.radius < bl.radius
+             and norm(inner.centre - bl.centre) < bl.radius}
+    return [bl for bl in blobs if bl.stroke not in outer], lines
 
 
 def _crossings(a: np.ndarray, b: np.ndarray, s_a: np.ndarray, s_b: np.ndarray

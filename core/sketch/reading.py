@@ -220,7 +220,7 @@ class Drawing:
         Parameters as :meth:`whole`."""
         tol = settings.touch_fraction * size
         blobs, lines = find_blobs(strokes, tol, settings.loop_closure,
-                                  settings.loop_radius_spread)
+                                  settings.loop_radius_spread, settings.nested_head_ratio)
         min_piece = settings.min_piece_fraction * size
         dip = settings.figure_eight_dip
         pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg,
@@ -692,7 +692,7 @@ def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
         return []
     ends = [strokes[0]] + ([strokes[-1]] if len(strokes) > len(STROKES) else [])
     blobs, _ = find_blobs(ends, settings.touch_fraction * size, settings.loop_closure,
-                          settings.loop_radius_spread)
+                          settings.loop_radius_spread, settings.nested_head_ratio)
     return [bl for bl in blobs if bl.spread < settings.head_loop_spread]
 
 

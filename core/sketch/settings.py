@@ -79,6 +79,7 @@ class SketchSettings:
     cusp_chord_fraction: float = field(metadata=_FRACTION)
     loop_closure: float = field(metadata=_FRACTION)
     loop_radius_spread: float = field(metadata=_FRACTION)
+    nested_head_ratio: float = field(metadata=_FRACTION)
     return_turn_deg: float = field(metadata=_DEGREES)
     return_off_figure: float = field(metadata=limits(0.0, 10.0))
     max_run: int = field(metadata=limits(1, 20))
