@@ -79,3 +79,30 @@ def test_eyes_in_a_head_leave_it_the_head():
     assert roles(lp)[0] == {"head"}
     assert roles(lp)[3:] == [{"torso"}, {"right arm"}, {"left arm"}, {"right leg"}, {"left leg"}]
     assert abs(lp.joints_px[J["head"], 1] - 85) < 12        # the top of the drawn head
+
+
+def figure_eight(centre, half_width: float, seed: int = 0) -> np.ndarray:
+    """Crossed legs as one figure-eight (a lemniscate) drawn from the pelvis at its middle:
+    one loop out to a knee and back, on through the pelvis into the other."""
+    t = np.linspace(0.5 * np.pi, 2.5 * np.pi, 80)
+    d = 1 + np.sin(t) ** 2
+    pts = np.stack([centre[0] + half_width * np.cos(t) / d,
+                    centre[1] + half_width * np.sin(t) * np.cos(t) / d], axis=1)
+    return pts + np.random.default_rng(seed).normal(0.0, 0.8, pts.shape)
+
+
+def test_a_lotus_with_the_hands_on_the_knees_keeps_its_torso():
+    """Seated cross-legged: the arms hang from the shoulders to the knees, as long as the
+    torso. A leg running from one loop of the eight on into the other made the arm that
+    reaches the right knee the cheaper trunk (old code: 20 of 20 jitters misread)."""
+    misread = 0
+    for seed in range(6):
+        strokes = [loop((300, 150), 40, 0, 370, seed=seed),
+                   polyline((300, 190), (300, 335), seed=seed + 1),
+                   figure_eight((300, 345), 105, seed=seed + 2),
+                   polyline((300, 210), (250, 270), (230, 330), seed=seed + 3),
+                   polyline((300, 210), (350, 270), (370, 330), seed=seed + 4)]
+        lp = label_posture(strokes, canvas=CANVAS)
+        misread += roles(lp) != [{"head"}, {"torso"}, {"right leg", "left leg"}, {"right arm"},
+                                 {"left arm"}]
+    assert misread == 0

@@ -44,12 +44,16 @@ class Piece:
         Its place along the stroke (0 = where the pen went down).
     pts : array, shape (n, 2)
     length : float
+    at_start : bool
+        It ends where its stroke passes its own start (a figure-eight's pelvis, between
+        its loops): no limb runs on through there.
     """
 
     stroke: int
     order: int
     pts: np.ndarray
     length: float
+    at_start: bool = False
 
 
 @dataclass
@@ -71,6 +75,9 @@ class Run:
     returns : bool
         Drawn on past where it turns back to the figure (a tree pose's foot brought back
         to the other leg): it is also read without its return (:func:`returning_runs`).
+    through_start : bool
+        It runs on through where its stroke passes its own start (a figure-eight's
+        pelvis: one loop and on into the other): no limb does.
     """
 
     pieces: tuple[int, ...]
@@ -80,6 +87,7 @@ class Run:
     key: tuple[int, int]
     strokes: tuple[int, ...]
     returns: bool = False
+    through_start: bool = False
 
 
 @dataclass
@@ -372,10 +380,12 @@ def _touch_cuts(lines: Sequence[CleanStroke], tol: float) -> list[list[float]]:
     return [s_end[k][touch[k]].tolist() for k in range(len(lines))]
 
 
-def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float
-                ) -> list[Piece]:
+def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float,
+                passes_start: Sequence[float] = ()) -> list[Piece]:
     """The pieces of one stroke cut at arc lengths ``cuts`` and at its sharp corners
-    ``apex``; no piece shorter than ``min_piece``."""
+    ``apex``; no piece shorter than ``min_piece``. A piece ending within ``min_piece`` of
+    an arc length ``passes_start`` (where the stroke passes its start: one of ``cuts``)
+    is marked ``at_start``."""
     # A sharp corner is where a merged stroke turns from one limb into the other (an
     # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
     # stub of the other limb, on one of them.
@@ -392,7 +402,8 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
     after = np.searchsorted(s_st, bounds, side="right")        # first point past a cut
     before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
-                                               at[j + 1:j + 2]]), s1 - s0)
+                                               at[j + 1:j + 2]]), s1 - s0,
+                  j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start))
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
@@ -441,9 +452,13 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
     apexes = cusps(coarse, s, cusp_deg, min_chord=cusp_chord)
+    returns = [_return_cut(st, tol, dip) for st in lines]
+    # A closed stroke passing its start in its middle is a figure-eight: its start, middle
+    # and end are the pelvis, and no limb runs on through there.
+    closed = [norm(st.pts[-1] - st.pts[0]) < tol for st in lines]
     return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + _return_cut(st, tol, dip),
-                                     apexes[k], min_piece)]
+            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + returns[k], apexes[k],
+                                     min_piece, returns[k] if closed[k] else ())]
 
 
 def comes_back(st: CleanStroke, tol: float) -> bool:
@@ -541,7 +556,7 @@ def runs_of(pieces: Sequence[Piece], max_run: int) -> list[Run]:
                 pts = np.concatenate([pieces[sel[0]].pts] + [pieces[i].pts[1:] for i in sel[1:]])
                 out.append(Run(tuple(sel), sum(1 << i for i in sel), pts,
                                sum(pieces[i].length for i in sel), (stroke, pieces[sel[0]].order),
-                               (stroke,)))
+                               (stroke,), through_start=any(pieces[i].at_start for i in sel[:-1])))
     return out
 
 
@@ -734,7 +749,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
             cuts.append(_unless_another_limb(
                 without_return(r.pts, min_return, min_turn_deg, closed=True), r.pts,
                 r.strokes[0], all_pts, owner, gap, tol))
-        cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes)
+        cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
+                         through_start=r.through_start)
                      for c in cuts if c is not None]
         if uncut:
             kept.append(dataclasses.replace(r, returns=any(c is not None for c in cuts)))

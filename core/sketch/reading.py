@@ -500,6 +500,8 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     n_pieces = len(drawing.pieces)
     trunk_pieces = _bits([t.mask for t in trunks], n_pieces)                     # (T, P)
     valid = trunk_pieces @ _bits([r.mask for r in drawing.runs], n_pieces).T == 0   # (T, R)
+    # No limb runs on through where its stroke passes its start (a figure-eight's pelvis).
+    valid &= ~np.array([r.through_start for r in drawing.runs])[None, :]
     heads = _head_loop_mask(trunks, settings.head_loop_spread)
     if heads:
         # A head loop is never a limb (the reading with it as the head exists).
