@@ -162,3 +162,44 @@ def test_a_straight_arm_of_a_merged_stroke_has_its_elbow_midway():
         upper = np.linalg.norm(j[JOINT_INDEX[elbow]] - neck)
         fore = np.linalg.norm(j[JOINT_INDEX[hand]] - j[JOINT_INDEX[elbow]])
         assert 0.4 < upper / fore < 2.5, (elbow, upper, fore)
+
+
+def test_simplified_keeps_the_corners_of_a_shaky_line_of_both_arms():
+    """Ramer-Douglas-Peucker: both arms drawn hand to hand through the shoulders, the
+    elbows bent past a right angle and a wiggle of 2 px on every line, simplify to the
+    five points hand, elbow, shoulder, elbow, hand (within a 4 px tolerance)."""
+    from sketchmo.core.sketch.clean import simplified
+
+    corners = np.array([[260.0, 150.0], [230.0, 230.0], [300.0, 180.0], [370.0, 230.0],
+                        [340.0, 150.0]])
+    line = np.concatenate([np.linspace(a, b, 40, endpoint=False)
+                           for a, b in zip(corners[:-1], corners[1:])] + [corners[-1:]])
+    wiggle = 2.0 * np.sin(np.arange(len(line)))[:, None] * np.array([[0.6, 0.8]])
+    kept = simplified(line + wiggle, 4.0)
+    assert len(kept) == 5, kept
+    assert np.abs(line[kept] - corners).max() < 1e-9, line[kept]
+
+
+@pytest.fixture(scope="module")
+def bent_bodies(shared) -> np.ndarray:
+    return held_out_frames(10, seed=84)
+
+
+def test_shaky_merged_arms_bent_at_the_elbows_are_no_scribble(bent_bodies):
+    """Real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in one
+    stroke and both legs in one: a shaky stroke of both arms whose elbows bend past a
+    right angle is neither a V nor long straight lines, yet, simplified, it is four long
+    lines (hand, elbow, shoulder, elbow, hand) and no scribble (measured on these 40: 2 of
+    80 merged strokes scribbles; 4 when the few-lines test is not made), and nearly every
+    one is read as its two limbs (78 of 80; 76)."""
+    rng = np.random.default_rng(85)
+    read, scribbles = [], []
+    for b in bent_bodies:
+        lp, sim = _drawn(b, "merged limbs", "tremor", rng)
+        for i, (kind, parts) in enumerate(zip(sim.kinds, lp.parts)):
+            if kind in ("arms", "legs"):
+                read.append(len(parts) == 2)
+                if "scribble" in lp.ignored.get(i, ""):
+                    scribbles.append(kind)
+    assert len(scribbles) <= 2, scribbles
+    assert np.mean(read) >= 78 / 80, read

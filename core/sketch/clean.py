@@ -24,8 +24,8 @@ from sketchmo.core.sketch.curves import (lengths_and_resampled, norm, norms, pol
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
-           "clean_strokes", "longest_straight", "smooth", "smooth_gaussian", "steadied",
-           "thin"]
+           "clean_strokes", "longest_straight", "simplified", "smooth", "smooth_gaussian",
+           "steadied", "thin"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -327,6 +327,59 @@ def _line_once_steadied(pts: np.ndarray, length: float, size: float,
             >= settings.tremor_line_stretch * size)
 
 
+def simplified(pts: np.ndarray, tolerance: float) -> np.ndarray:
+    """The corners of a polyline simplified by Ramer-Douglas-Peucker: the fewest of its
+    points, ends included, whose polyline every point lies within ``tolerance`` px of
+    (each point's distance to the piece it falls on, not to that piece's line: a stroke
+    running on past a piece's end keeps its turning point).
+
+    Parameters
+    ----------
+    pts : array, shape (n, 2)
+    tolerance : float
+        Px.
+
+    Returns
+    -------
+    array of int, shape (k,)
+        Indices into ``pts``, increasing; 2 <= k <= n (1 for a single point).
+    """
+    if len(pts) < 3:
+        return np.arange(len(pts))
+    keep = np.zeros(len(pts), dtype=bool)
+    keep[[0, -1]] = True
+    spans = [(0, len(pts) - 1)]
+    while spans:
+        first, last = spans.pop()
+        if last - first < 2:
+            continue
+        inner = pts[first + 1:last]                                    # (m, 2)
+        chord = pts[last] - pts[first]
+        along = np.clip((inner - pts[first]) @ chord / max(float(chord @ chord), 1e-12), 0.0, 1.0)
+        off = norms(inner - (pts[first] + along[:, None] * chord))     # (m,)
+        far = int(np.argmax(off))
+        if off[far] > tolerance:
+            split = first + 1 + far
+            keep[split] = True
+            spans += [(first, split), (split, last)]
+    return np.flatnonzero(keep)
+
+
+def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> bool:
+    """Is a stroke (``pts``, shape (k, 2); steadied if shaky) a few long lines: at most
+    ``few_lines_max`` pieces once simplified to within ``few_lines_tolerance`` of the
+    figure's ``size``, at least two corners, each piece at least ``few_lines_min_piece``
+    of the size and the stroke's extent at least ``few_lines_min_extent`` of it? Both
+    arms in one stroke are four such pieces (hand, elbow, shoulder, elbow, hand) however
+    sharply the elbows bend; a scribble is a small tangle of short lines."""
+    if norm(np.ptp(pts, axis=0)) < settings.few_lines_min_extent * size:
+        return False
+    corners = pts[simplified(pts, settings.few_lines_tolerance * size)]
+    pieces = norms(corners[1:] - corners[:-1])
+    return bool(3 <= len(pieces) <= settings.few_lines_max
+                and pieces.min() >= settings.few_lines_min_piece * size)
+
+
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
@@ -368,10 +421,11 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
-        # are no scribble.
+        # or a few long lines (both arms bent at the elbows), are no scribble.
         if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
                             or (pts is not before
-                                and _line_once_steadied(pts, length, size, settings))):
+                                and _line_once_steadied(pts, length, size, settings))
+                            or _few_long_lines(pts, size, settings)):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     line_of = {i: k for k, i in enumerate(lines)}

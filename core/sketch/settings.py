@@ -46,6 +46,10 @@ class SketchSettings:
     tremor_line_path: float = field(metadata=limits(1.0, 100.0))
     tremor_line_stretch: float = field(metadata=_FRACTION)
     tremor_line_straightness: float = field(metadata=_FRACTION)
+    few_lines_tolerance: float = field(metadata=_FRACTION)
+    few_lines_max: int = field(metadata=limits(3, 100))
+    few_lines_min_piece: float = field(metadata=_FRACTION)
+    few_lines_min_extent: float = field(metadata=_FRACTION)
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
