@@ -84,6 +84,9 @@ class Reading:
         A rule reading good enough that no other is looked for.
     capped : bool
         A rule reading with a stroke that fits its part worse than the part missing.
+    misfit : bool
+        A rule reading with a limb that is a far better figure as the other kind of limb
+        ("arms" hanging from the pelvis).
     """
 
     kind: Literal["rule", "inferred"]
@@ -97,6 +100,7 @@ class Reading:
     torso_split: int = 0
     sure: bool = False
     capped: bool = False
+    misfit: bool = False
 
     def roles(self) -> dict[int, list[str]]:
         """Stroke index -> the parts it was read as."""
@@ -379,7 +383,7 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     best = None
     for w in (range(len(ways)) if ways else (None,)):
         c = ignored + (missing * 3 if w is None else ways[w][3])
-        roots, capped = [], False
+        roots, capped, misfit = [], False, False
         for r in limb_runs:
             if r is None or w is None:
                 c += missing if r is None else 0.0
@@ -389,10 +393,11 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
             roots.append(0 if fwd <= rev else 1)
             low = fwd if fwd <= rev else rev
             c += min(low, missing)
-            capped = capped or low > missing or gain > settings.rule_misfit_cost
+            misfit = misfit or gain > settings.rule_misfit_cost
+            capped = capped or low > missing or misfit
         if best is None or c < best[0]:
-            best = (c, w, roots, capped)
-    c, w, roots, capped = best
+            best = (c, w, roots, capped, misfit)
+    c, w, roots, capped, misfit = best
     if head is not None and w is None:
         return Reading("rule", np.inf)
     # Sure: the strokes drawn fit their parts (parts not drawn at all do not count, unless
@@ -408,7 +413,7 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
                         and _meets_midway(drawing, trunk_run, legs))
     # A head loop is no part of the paper's rule: the stroke order names the parts, but
     # the drawing did not follow the rule, so its sides are not taken from the order.
-    rd = Reading("rule" if head is None else "inferred", c, capped=capped,
+    rd = Reading("rule" if head is None else "inferred", c, capped=capped, misfit=misfit,
                  sure=(c - missing * n_missing <= settings.rule_sure_cost and not capped
                        and not hidden))
     if w is not None:
@@ -701,7 +706,8 @@ def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
-    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped).
+    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped,
+    ``misfit_rule_margin`` when its limbs are where the other kind belongs).
 
     Parameters
     ----------
@@ -734,7 +740,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     inferred = infer_reading(Drawing.cut([st for st in strokes
                                           if not st.is_scribble or comes_back(st, tol)],
                                          settings, size), settings)
-    margin = settings.capped_rule_margin if rule.capped else settings.rule_margin
+    margin = (settings.misfit_rule_margin if rule.misfit else
+              settings.capped_rule_margin if rule.capped else settings.rule_margin)
     if inferred is None or rule.cost <= inferred.cost + margin:
         return rule
     return inferred

@@ -115,6 +115,7 @@ class SketchSettings:
     rule_margin: float = field(metadata=_COST)
     rule_sure_cost: float = field(metadata=_COST)
     capped_rule_margin: float = field(metadata=_COST)
+    misfit_rule_margin: float = field(metadata=_COST)
     rule_misfit_cost: float = field(metadata=_COST)
     top_limbs: int = field(metadata=limits(1, 100))
     top_pairs: int = field(metadata=limits(1, 1000))
