@@ -106,3 +106,17 @@ def test_a_lotus_with_the_hands_on_the_knees_keeps_its_torso():
         misread += roles(lp) != [{"head"}, {"torso"}, {"right leg", "left leg"}, {"right arm"},
                                  {"left arm"}]
     assert misread == 0
+
+
+def test_a_figure_without_arms_stands_on_its_legs_under_its_head():
+    """Head circle first, the torso, two legs; no arms drawn (public drawings sometimes
+    lack a part). The rule's order took the legs for arms (hanging from the pelvis: a
+    misfit, but within the margin) and turned the figure upside down; then a reading with
+    the head loop left out made the legs' proportion look more like CMU bodies'."""
+    strokes = [loop((300, 150), 35, 0, 365, seed=1), polyline((300, 185), (300, 330), seed=2),
+               polyline((300, 330), (270, 420), (260, 510), seed=3),
+               polyline((300, 330), (330, 420), (340, 510), seed=4)]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert roles(lp) == [{"head"}, {"torso"}, {"right leg"}, {"left leg"}]
+    assert lp.joints_px[J["head"], 1] < 130 and lp.joints_px[J["pelvis"], 1] > 300
+    assert sorted(lp.missing) == ["left arm", "right arm"]

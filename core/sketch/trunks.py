@@ -158,10 +158,12 @@ def _head_points(tops: np.ndarray, necks: np.ndarray, lengths: np.ndarray,
 
 
 def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
-                neck_fraction: float) -> list[Trunk]:
+                neck_fraction: float, head_spread: float = 0.0) -> list[Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close (costing
     its distance from the top, in ``sd`` trunk lengths, squared); such a trunk is scored
-    with a head of the measured proportion (:func:`standard_head`)."""
+    with a head of the measured proportion (:func:`standard_head`). A trunk with a round
+    head loop (varying less than ``head_spread``) at its top is not also tried without
+    it: a drawn head is not left out for a figure of CMU proportions."""
     out = list(base)
     if not blobs or not base:
         return out
@@ -180,12 +182,15 @@ def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
     lengths = joined_lengths([base[i].pts for i in ti])
     heads = _head_points(head_tops, tops[ti], lengths, neck_fraction)
     costs = (gap / np.maximum(lengths, 1e-6) / sd) ** 2
+    headed = set()
     for i, kb, top, head, cost in zip(ti.tolist(), k.tolist(), head_tops, heads, costs.tolist()):
         t, bl = base[i], blobs[kb]
         out.append(Trunk(np.concatenate([top[None], t.pts]), t.mask | bl.mask, t.strokes,
                          t.cost + cost, bl, t.split + 1 if t.split else 0,
                          np.concatenate([head[None], t.pts])))
-    return out
+        if bl.mask and bl.spread < head_spread:
+            headed.add(i)
+    return [t for i, t in enumerate(base) if i not in headed] + out[len(base):]
 
 
 def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
@@ -206,4 +211,5 @@ def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece
     """
     base = [Trunk(pts, r.mask, r.strokes, 0.0) for r in runs for pts in (r.pts, r.pts[::-1])]
     base += _joined(runs, pieces, tol, settings.join_cost, settings.join_min_cos)
-    return _with_blobs(base, blobs, tol, settings.attach_sd, settings.neck_fraction)
+    return _with_blobs(base, blobs, tol, settings.attach_sd, settings.neck_fraction,
+                       settings.head_loop_spread)
