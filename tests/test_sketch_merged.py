@@ -116,20 +116,28 @@ def shaky_bodies(shared) -> np.ndarray:
     return held_out_frames(6, seed=67)
 
 
-def test_a_shaky_vee_of_both_arms_or_legs_is_no_scribble(shaky_bodies):
-    """Real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in one
-    stroke and both legs in one: a shaky V (two lines meeting at the shoulder or hip) is
-    never left out as a scribble, and nearly every one is read as its two limbs (measured
-    on these 24: 47 of 48, none a scribble; 45 with 2 scribbles when a V could be one)."""
-    rng = np.random.default_rng(59)
+def _shaky_merged_strokes(bodies, seed: int) -> tuple[list[bool], list[str]]:
+    """The postures drawn with a heavy tremor, both arms in one stroke and both legs in
+    one: per merged stroke, whether it was read as two limbs, and the messages of those
+    left out as scribbles."""
+    rng = np.random.default_rng(seed)
     read, scribbles = [], []
-    for b in shaky_bodies:
+    for b in bodies:
         lp, sim = _drawn(b, "merged limbs", "tremor", rng)
         for i, (kind, parts) in enumerate(zip(sim.kinds, lp.parts)):
             if kind in ("arms", "legs"):
                 read.append(len(parts) == 2)
                 if "scribble" in lp.ignored.get(i, ""):
-                    scribbles.append((kind, lp.ignored[i]))
+                    scribbles.append(f"{kind}: {lp.ignored[i]}")
+    return read, scribbles
+
+
+def test_a_shaky_vee_of_both_arms_or_legs_is_no_scribble(shaky_bodies):
+    """Real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in one
+    stroke and both legs in one: a shaky V (two lines meeting at the shoulder or hip) is
+    never left out as a scribble, and nearly every one is read as its two limbs (measured
+    on these 24: 47 of 48, none a scribble; 45 with 2 scribbles when a V could be one)."""
+    read, scribbles = _shaky_merged_strokes(shaky_bodies, seed=59)
     assert not scribbles, scribbles
     assert np.mean(read) >= 47 / 48, read
 
@@ -192,14 +200,6 @@ def test_shaky_merged_arms_bent_at_the_elbows_are_no_scribble(bent_bodies):
     lines (hand, elbow, shoulder, elbow, hand) and no scribble (measured on these 40: 2 of
     80 merged strokes scribbles; 4 when the few-lines test is not made), and nearly every
     one is read as its two limbs (78 of 80; 76)."""
-    rng = np.random.default_rng(85)
-    read, scribbles = [], []
-    for b in bent_bodies:
-        lp, sim = _drawn(b, "merged limbs", "tremor", rng)
-        for i, (kind, parts) in enumerate(zip(sim.kinds, lp.parts)):
-            if kind in ("arms", "legs"):
-                read.append(len(parts) == 2)
-                if "scribble" in lp.ignored.get(i, ""):
-                    scribbles.append(kind)
+    read, scribbles = _shaky_merged_strokes(bent_bodies, seed=85)
     assert len(scribbles) <= 2, scribbles
     assert np.mean(read) >= 78 / 80, read
