@@ -44,12 +44,16 @@ class Piece:
         Its place along the stroke (0 = where the pen went down).
     pts : array, shape (n, 2)
     length : float
+    after_corner : bool
+        It starts at a sharp corner of its stroke (:func:`cusps`: where a merged stroke
+        turns from one limb into the other), not at a crossing or touch.
     """
 
     stroke: int
     order: int
     pts: np.ndarray
     length: float
+    after_corner: bool = False
 
 
 @dataclass
@@ -387,7 +391,7 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
     after = np.searchsorted(s_st, bounds, side="right")        # first point past a cut
     before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
-                                               at[j + 1:j + 2]]), s1 - s0)
+                                               at[j + 1:j + 2]]), s1 - s0, s0 in apex)
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
