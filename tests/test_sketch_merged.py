@@ -162,3 +162,31 @@ def test_a_straight_arm_of_a_merged_stroke_has_its_elbow_midway():
         upper = np.linalg.norm(j[JOINT_INDEX[elbow]] - neck)
         fore = np.linalg.norm(j[JOINT_INDEX[hand]] - j[JOINT_INDEX[elbow]])
         assert 0.4 < upper / fore < 2.5, (elbow, upper, fore)
+
+
+def test_merged_legs_sampled_past_the_hips_are_both_legs():
+    """A real CMU posture (tuning subject 49, motion 49_01, frame 580) drawn in the sparse
+    style with merged limbs (bench_styles sparse, a mouse's whole pixels): the frame loop
+    skipped the hips' apex, so the legs stroke turns on a chord short of the pelvis, and
+    both of its limbs start there. Counted once (the two legs meet at one point), that
+    distance is no reason to read the legs as an arm and the lower trunk (which left the
+    figure upside down)."""
+    torso = np.array([[336.0, 159.0], [335.0, 174.0], [331.0, 227.0], [329.0, 277.0],
+                      [329.0, 292.0]])
+    arms = np.array([[318.0, 311.0], [330.0, 288.0], [338.0, 250.0], [334.0, 255.0],
+                     [326.0, 296.0], [322.0, 307.0]])
+    legs = np.array([[352.0, 490.0], [351.0, 486.0], [333.0, 414.0], [330.0, 362.0],
+                     [322.0, 314.0], [276.0, 387.0], [261.0, 425.0], [264.0, 513.0],
+                     [266.0, 525.0]])
+    # The joints the simulated person meant (JOINTS order), canvas px.
+    intended = np.array([[335.0, 160.0], [333.0, 225.0], [329.0, 277.0], [328.0, 300.0],
+                         [345.0, 270.0], [320.0, 303.0], [333.0, 288.0], [318.0, 316.0],
+                         [334.0, 415.0], [355.0, 504.0], [260.0, 419.0], [266.0, 525.0]])
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert sorted(lp.parts[0]) == ["head", "torso"], lp.parts
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    assert sorted(lp.parts[2]) == ["left leg", "right leg"], lp.parts
+    h = float(figure_height(intended))
+    readings = [lp.joints_px] + ([lp.swapped().joints_px] if lp.lr_ambiguous else [])
+    worst = min(float(np.nanmax(np.linalg.norm(j - intended, axis=1))) / h for j in readings)
+    assert worst < 0.1, worst

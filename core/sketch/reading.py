@@ -41,7 +41,8 @@ import numpy as np
 from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
-                                         nearest_on_polylines, polyline_length, resample_count)
+                                         nearest_on_polylines, norms, polyline_length,
+                                         resample_count)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
                                          find_blobs, returning_runs, runs_of,
                                          split_pieces, without_return)
@@ -147,6 +148,10 @@ class Drawing:
         A figure-eight stroke (both legs in one) -> its two legs' runs
         (:func:`~sketchmo.core.sketch.pieces.figure_eight_halves`), for the rule's
         reading: they come after the whole strokes' runs.
+    merged : array of int, shape (K, 2)
+        Pairs of runs ``(a, b)`` of one stroke meeting where it turns sharply (run a
+        ends where run b starts: both arms or both legs drawn in one stroke), read as
+        a pair of limbs both rooted there (:func:`_merged_pairs`).
     """
 
     strokes: dict[int, CleanStroke]
@@ -162,6 +167,7 @@ class Drawing:
     blob_ignore: float
     tol: float
     halves: dict[int, tuple[int, int]] = field(default_factory=dict)
+    merged: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=int))
 
     @classmethod
     def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float,
@@ -246,7 +252,31 @@ class Drawing:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
         return cls({st.index: st for st in strokes}, blobs, pieces, runs, ends,
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
-                   leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size)
+                   leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size,
+                   merged=_merged_pairs(pieces, runs))
+
+
+def _merged_pairs(pieces: Sequence[Piece], runs: Sequence[Run]) -> np.ndarray:
+    """Pairs of runs of one stroke meeting at a sharp corner of it (a merged stroke's
+    apex, :attr:`Piece.after_corner`): run a's last piece is just before run b's first,
+    and both run from piece end to piece end (not cut without a return).
+
+    Returns
+    -------
+    array of int, shape (K, 2)
+        ``(a, b)``: run a ends where run b starts.
+    """
+    def plain(r: Run) -> bool:
+        return bool((r.pts[0] == pieces[r.pieces[0]].pts[0]).all()
+                    and (r.pts[-1] == pieces[r.pieces[-1]].pts[-1]).all())
+
+    starting: dict[int, list[int]] = {}      # piece after a corner -> the runs starting there
+    for i, r in enumerate(runs):
+        if pieces[r.pieces[0]].after_corner and plain(r):
+            starting.setdefault(r.pieces[0], []).append(i)
+    pairs = [(i, j) for i, r in enumerate(runs) if plain(r)
+             for j in starting.get(r.pieces[-1] + 1, []) if runs[j].strokes == r.strokes]
+    return np.array(pairs, dtype=int).reshape(-1, 2)
 
 
 # -- the rule's reading ----------------------------------------------------------------
@@ -440,6 +470,7 @@ class _TrunkScores:
     valid: np.ndarray           # (T, R) bool: the run shares no piece with the trunk
     base: np.ndarray            # (T,) the trunk's own cost and what it leaves out
     bound: np.ndarray           # (T,) base and the two best arms and legs
+    gains: tuple[np.ndarray, np.ndarray]   # (T, K) each: _merged_gains
 
 
 def _two_best(eff: np.ndarray, missing: float) -> np.ndarray:
@@ -513,16 +544,84 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
             - np.array([drawing.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
                         for t in trunks])
             + fold_cost(coarse, settings.prior_cost_cap))
-    bound = base + _two_best(arm_eff, missing) + _two_best(leg_eff, missing)
-    return _TrunkScores(trunks, coarse, arm, leg, valid, base, bound)
+    gains = _merged_gains(coarse, drawing, settings)
+    arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, valid)
+    bound = (base + np.minimum(_two_best(arm_eff, missing), arm_merged.min(axis=1, initial=np.inf))
+             + np.minimum(_two_best(leg_eff, missing), leg_merged.min(axis=1, initial=np.inf)))
+    return _TrunkScores(trunks, coarse, arm, leg, valid, base, bound, gains)
+
+
+def _merged_gains(coarse: np.ndarray, drawing: Drawing, settings: SketchSettings
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """How much less each merged pair (:attr:`Drawing.merged`) costs as two arms and as
+    two legs of each trunk than its two limbs apart: both limbs start at one point, whose
+    distance from where they belong (the trunk for arms, the pelvis for legs) is paid
+    once, squared in ``merged_attach_sd`` trunk lengths, not twice in ``attach_sd``. A
+    stroke sampled rarely (a slow frame loop) may skip the apex at the shoulders or hips:
+    the two limbs then meet on a chord short of the trunk.
+
+    Parameters
+    ----------
+    coarse : array, shape (T, M, 2)
+        The trunks, head -> pelvis.
+    drawing : Drawing
+    settings : SketchSettings
+
+    Returns
+    -------
+    arm, leg : arrays, shape (T, K)
+        Never negative.
+    """
+    if not len(drawing.merged):
+        return np.zeros((len(coarse), 0)), np.zeros((len(coarse), 0))
+    at = drawing.ends[drawing.merged[:, 0], 1]                                 # (K, 2)
+    L = np.maximum(norms(coarse[:, 1:] - coarse[:, :-1]).sum(axis=1), 1e-6)[:, None]
+    d_trunk = nearest_on_polylines(at, coarse)[0] / L                          # (T, K)
+    d_pelvis = norms(at[None] - coarse[:, None, -1]) / L
+
+    def gain(d: np.ndarray) -> np.ndarray:
+        return np.maximum(2.0 * (d / settings.attach_sd) ** 2
+                          - (d / settings.merged_attach_sd) ** 2, 0.0)
+    return gain(d_trunk), gain(d_pelvis)
+
+
+def _merged_costs(arm: np.ndarray, leg: np.ndarray, gains: tuple[np.ndarray, np.ndarray],
+                  drawing: Drawing, valid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each merged pair's cost as two arms and as two legs, both rooted where they meet
+    (run a at its last point, run b at its first), less what leaving them out costs, as
+    :func:`_score_trunks` counts limbs.
+
+    Parameters
+    ----------
+    arm, leg : arrays, shape (T, R, 2)
+        Limb costs (:func:`~sketchmo.core.sketch.scoring.limb_costs`).
+    gains : (arm, leg) arrays, shape (T, K)
+        :func:`_merged_gains`.
+    drawing : Drawing
+    valid : array of bool, shape (T, R)
+        The runs each trunk may have as limbs.
+
+    Returns
+    -------
+    arm, leg : arrays, shape (T, K)
+        Inf where a run of the pair may not be a limb.
+    """
+    a, b = drawing.merged[:, 0], drawing.merged[:, 1]
+    ok = valid[:, a] & valid[:, b]
+    ignored = drawing.run_ignore[a] + drawing.run_ignore[b]
+    as_arms = arm[:, a, 1] + arm[:, b, 0] - ignored - gains[0]
+    as_legs = (leg[:, a, 1] + leg[:, b, 0] + drawing.leg_cost[a] + drawing.leg_cost[b] - ignored
+               - gains[1])
+    return np.where(ok, as_arms, np.inf), np.where(ok, as_legs, np.inf)
 
 
 def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np.ndarray,
              settings: SketchSettings) -> list[tuple[float, int, tuple[np.ndarray, ...]]]:
     """The overlap cost of a few trunks (one pass): per trunk, its lower bound with it
     (its cheapest arm pair and leg pair of runs ``apart``: :func:`_cheapest_pair`), its
-    index, and its limb costs with it (arm, leg: (R,), each run's cheaper end) and
-    which end of each run is at the trunk (arm, leg: (R,))."""
+    index, and its limb costs with it (arm, leg: (R,), each run's cheaper end), which
+    end of each run is at the trunk (arm, leg: (R,)) and each merged pair's cost as two
+    arms and as two legs (arm, leg: (K,), :func:`_merged_costs`)."""
     arm, leg = scores.arm[batch], scores.leg[batch]
     if drawing.samples.size:
         # The fraction of each run's samples on the trunk (a limb drawn on top of the
@@ -535,27 +634,39 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
     leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
                        np.inf)
     missing = settings.missing_part_cost
-    low = (scores.base[batch] + _cheapest_pair(arm_eff, apart, missing)
-           + _cheapest_pair(leg_eff, apart, missing)).tolist()
+    gains = (scores.gains[0][batch], scores.gains[1][batch])
+    arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, scores.valid[batch])
+    low = (scores.base[batch]
+           + np.minimum(_cheapest_pair(arm_eff, apart, missing),
+                        arm_merged.min(axis=1, initial=np.inf))
+           + np.minimum(_cheapest_pair(leg_eff, apart, missing),
+                        leg_merged.min(axis=1, initial=np.inf))).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
-                          np.argmin(leg[k], axis=1)))
+                          np.argmin(leg[k], axis=1), arm_merged[k], leg_merged[k]))
             for k, ti in enumerate(batch)]
 
 
 def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray,
-                          missing: float, top_limbs: int, keep: int
-                          ) -> Iterator[tuple[float, int, tuple[int, ...]]]:
+                          missing: float, top_limbs: int, keep: int,
+                          merged: np.ndarray | None = None,
+                          merged_cost: np.ndarray | None = None
+                          ) -> Iterator[tuple[float, int, tuple[int, ...], tuple[int, ...] | None]]:
     """The ``keep`` cheapest ways to pick two disjoint runs of the ``top_limbs`` cheapest
-    (or fewer, each absent one costing ``missing``): (cost, mask, run ids), cheapest
-    first, made as they are asked for (the search mostly wants the first few, but the
-    right arm pair may come late when the legs, cut into many runs, are cheap as arms
-    too). Equal costs come in the order none, then per run its single and its pairs
-    with later runs."""
+    (or fewer, each absent one costing ``missing``), or a merged pair (``merged``, shape
+    (K, 2), costing ``merged_cost``, shape (K,): :func:`_merged_costs`): (cost, mask,
+    run ids, which end of each is at the trunk: None for each run's cheaper end),
+    cheapest first, made as they are asked for (the search mostly wants the first few,
+    but the right arm pair may come late when the legs, cut into many runs, are cheap as
+    arms too). Equal costs come in the order merged pairs, none, then per run its single
+    and its pairs with later runs."""
     order = [int(i) for i in np.argsort(cost) if valid[i]][:top_limbs]
     c = [cost[a] for a in order]
-    # (cost, x, y): y = -1 one run (x), x = -1 none, else the pair order[x], order[y];
-    # each pair (x, y) is followed by (x, y + 1).
+    # (cost, x, y): y = -1 one run (x), x = -1 none, x = -2 merged pair y, else the pair
+    # order[x], order[y]; each pair (x, y) is followed by (x, y + 1).
     heap = [(2 * missing, -1, -1)]
+    if merged is not None:
+        heap += [(float(merged_cost[k]), -2, k) for k in range(len(merged))
+                 if np.isfinite(merged_cost[k])]
     for x in range(len(order)):
         heap.append((c[x] + missing, x, -1))
         if x + 1 < len(order):
@@ -564,33 +675,43 @@ def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndar
     given = 0
     while heap and given < keep:
         total, x, y = heapq.heappop(heap)
+        if x == -2:
+            given += 1
+            a, b = int(merged[y, 0]), int(merged[y, 1])
+            yield total, masks[a] | masks[b], (a, b), (1, 0)
+            continue
         if y < 0:
             given += 1
-            yield (total, 0, ()) if x < 0 else (total, masks[order[x]], (order[x],))
+            yield (total, 0, (), None) if x < 0 else (total, masks[order[x]], (order[x],), None)
             continue
         if y + 1 < len(order):
             heapq.heappush(heap, (c[x] + c[y + 1], x, y + 1))
         a, b = order[x], order[y]
         if not masks[a] & masks[b]:
             given += 1
-            yield total, masks[a] | masks[b], (a, b)
+            yield total, masks[a] | masks[b], (a, b), None
 
 
 def _best_limbs(base: float, arm_eff: np.ndarray, leg_eff: np.ndarray, masks: Sequence[int],
-                valid: np.ndarray, settings: SketchSettings, best: float | None
-                ) -> tuple[float, tuple[int, ...], tuple[int, ...]] | None:
+                valid: np.ndarray, settings: SketchSettings, best: float | None,
+                merged: np.ndarray | None = None,
+                merged_costs: tuple[np.ndarray, np.ndarray] | None = None
+                ) -> tuple[float, tuple[int, ...], tuple[int, ...],
+                           tuple[int, ...] | None, tuple[int, ...] | None] | None:
     """The cheapest two arms and two legs of one trunk (``base``: its own cost), of the
-    ``top_pairs`` cheapest arm pairs and leg pairs, if cheaper than ``best``: (cost, arm
-    runs, leg runs), else None."""
+    ``top_pairs`` cheapest arm pairs and leg pairs (and the merged pairs ``merged``, as
+    arms and as legs costing ``merged_costs``), if cheaper than ``best``: (cost, arm
+    runs, leg runs, arm roots, leg roots: :func:`_pairs_cheapest_first`), else None."""
     missing = settings.missing_part_cost
+    arm_merged, leg_merged = merged_costs if merged_costs is not None else (None, None)
     arm_pairs = _pairs_cheapest_first(arm_eff, masks, valid, missing, settings.top_limbs,
-                                      settings.top_pairs)
+                                      settings.top_pairs, merged, arm_merged)
     leg_source = _pairs_cheapest_first(leg_eff, masks, valid, missing, settings.top_limbs,
-                                       settings.top_pairs)
+                                       settings.top_pairs, merged, leg_merged)
     leg_pairs = [next(leg_source)]            # the leg pairs asked for so far
     found = None
     # Both are cheapest first: stop a row (and the rows) once nothing can win.
-    for ca, ma, ia in arm_pairs:
+    for ca, ma, ia, ra in arm_pairs:
         if best is not None and base + ca + leg_pairs[0][0] >= best:
             break
         k = 0
@@ -600,13 +721,13 @@ def _best_limbs(base: float, arm_eff: np.ndarray, leg_eff: np.ndarray, masks: Se
                 if more is None:
                     break
                 leg_pairs.append(more)
-            cl, ml, il = leg_pairs[k]
+            cl, ml, il, rl = leg_pairs[k]
             k += 1
             c = base + ca + cl
             if best is not None and c >= best:
                 break
             if not ma & ml:
-                best, found = c, (c, ia, il)
+                best, found = c, (c, ia, il, ra, rl)
     return found
 
 
@@ -636,7 +757,8 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
     by_bound = np.argsort(scores.bound).tolist()
     measured: dict[int, tuple[np.ndarray, ...]] = {}
     queue: list[tuple[float, int]] = []         # (lower bound with the overlap, trunk)
-    best: tuple[float, int, tuple[int, ...], tuple[int, ...]] | None = None
+    # (cost, trunk, arm runs, leg runs, arm roots, leg roots: None = each run's cheaper end)
+    best: tuple | None = None
     done = 0                                    # trunks of ``by_bound`` measured
     while True:
         # Tried cheapest lower bound first, as if every trunk had been measured: measure
@@ -655,16 +777,17 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
         _, ti = heapq.heappop(queue)
         arm_eff, leg_eff = measured[ti][:2]
         found = _best_limbs(scores.base[ti], arm_eff, leg_eff, masks, scores.valid[ti],
-                            settings, None if best is None else best[0])
+                            settings, None if best is None else best[0], drawing.merged,
+                            measured[ti][4:])
         if found is not None:
-            best = (found[0], ti, found[1], found[2])
+            best = (found[0], ti) + found[1:]
     if best is None:
         # No trunk has a limb reading under the cost cap (a handful of tiny scribbles).
         return None
-    cost, ti, arms, legs = best
-    arm_end, leg_end = measured[ti][2:]
-    return _assemble(cost, scores.trunks[ti], arms, [int(arm_end[i]) for i in arms], legs,
-                     [int(leg_end[i]) for i in legs], drawing)
+    cost, ti, arms, legs, arm_roots, leg_roots = best
+    arm_end, leg_end = measured[ti][2:4]
+    return _assemble(cost, scores.trunks[ti], arms, arm_roots or [int(arm_end[i]) for i in arms],
+                     legs, leg_roots or [int(leg_end[i]) for i in legs], drawing)
 
 
 def _assemble(cost: float, trunk: Trunk, arms: Sequence[int], arm_roots: Sequence[int],

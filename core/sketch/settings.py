@@ -94,6 +94,7 @@ class SketchSettings:
     ground_line_low: float = field(metadata=_FRACTION)
     # -- scoring and searching readings (trunks.py, scoring.py, reading.py) --
     attach_sd: float = field(metadata=limits(0.001, 10.0))
+    merged_attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
     head_loop_spread: float = field(metadata=_FRACTION)
