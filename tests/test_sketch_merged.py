@@ -190,3 +190,21 @@ def test_merged_legs_sampled_past_the_hips_are_both_legs():
     readings = [lp.joints_px] + ([lp.swapped().joints_px] if lp.lr_ambiguous else [])
     worst = min(float(np.nanmax(np.linalg.norm(j - intended, axis=1))) / h for j in readings)
     assert worst < 0.1, worst
+
+
+def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
+    """A real CMU posture (tuning subject 02, motion 02_01, frame 118) drawn in the sparse
+    style with merged limbs: the arms stroke has four samples (hand, elbow, elbow, hand),
+    its turn at the shoulders fell between two of them, and its chord crosses the trunk
+    well below the shoulders (at y 250; the neck was meant at y 199). No pen sample is
+    near that crossing, so the neck is put where it is with no arms drawn."""
+    torso = np.array([[338.0, 128.0], [338.0, 133.0], [331.0, 244.0], [332.0, 273.0]])
+    arms = np.array([[399.0, 312.0], [395.0, 261.0], [305.0, 242.0], [287.0, 298.0]])
+    legs = np.array([[346.0, 493.0], [353.0, 464.0], [344.0, 337.0], [322.0, 362.0],
+                     [323.0, 480.0], [322.0, 485.0]])
+    intended_neck = np.array([336.0, 199.0])
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    neck = lp.joints_px[JOINT_INDEX["neck"]]
+    # A tenth of the figure's height (36 px) at most; the chord crosses 51 px below.
+    assert np.linalg.norm(neck - intended_neck) < 36.0, neck

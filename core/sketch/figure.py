@@ -332,4 +332,33 @@ def place_joints(torso: np.ndarray | None, limbs: dict[str, np.ndarray],
     else:
         place_trunk_without_torso(fig, limbs)
     place_limbs(fig, limbs, raws, settings)
+    if torso is not None and _apex_skipped(fig, raws, settings):
+        _standard_neck(fig, settings)
     return fig
+
+
+def _apex_skipped(fig: Figure, raws: Mapping[str, np.ndarray], settings: SketchSettings
+                  ) -> bool:
+    """Whether both arms start at one point (a stroke of both arms cut where it crosses
+    the trunk) that no pen sample of theirs is near (within ``skipped_apex_gap`` trunk
+    lengths): the stroke's turn at the shoulders fell between two samples (a slow frame
+    loop), so where its chord crosses the trunk does not say where the neck is."""
+    if not all(r in fig.strokes for r in ARMS):
+        return False
+    L = polyline_length(fig.strokes["torso"])
+    start = fig.strokes[ARMS[0]][0]
+    if norm(fig.strokes[ARMS[1]][0] - start) > settings.arm_starts_apart * L:
+        return False
+    samples = np.concatenate([raws[r] for r in ARMS])
+    return bool(norms(samples - start).min() > settings.skipped_apex_gap * L)
+
+
+def _standard_neck(fig: Figure, settings: SketchSettings) -> None:
+    """Neck and spine where they are with no arm drawn: the neck ``neck_fraction`` of the
+    trunk down from the head, the spine ``spine_fraction`` of the way on to the pelvis."""
+    torso = fig.strokes["torso"]
+    s_t = arc_length(torso)
+    s_neck = settings.neck_fraction * s_t[-1]
+    fig.joints[[_J["neck"], _J["spine"]]] = points_at(
+        torso, s_t, np.array([s_neck, s_neck + settings.spine_fraction * (s_t[-1] - s_neck)]))
+    fig.s_neck = s_neck

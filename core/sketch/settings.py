@@ -63,6 +63,7 @@ class SketchSettings:
     # -- joints on the trunk (figure.py) --
     spine_fraction: float = field(metadata=_FRACTION)
     neck_fraction: float = field(metadata=_FRACTION)
+    skipped_apex_gap: float = field(metadata=_FRACTION)
     upper_torso: float = field(metadata=_FRACTION)
     arm_starts_apart: float = field(metadata=_FRACTION)
     arm_line_margin: float = field(metadata=limits(0.0, 10.0))
