@@ -203,3 +203,49 @@ def test_shaky_merged_arms_bent_at_the_elbows_are_no_scribble(bent_bodies):
     read, scribbles = _shaky_merged_strokes(bent_bodies, seed=85)
     assert len(scribbles) <= 2, scribbles
     assert np.mean(read) >= 78 / 80, read
+
+
+def test_merged_legs_sampled_past_the_hips_are_both_legs():
+    """A real CMU posture (tuning subject 49, motion 49_01, frame 580) drawn in the sparse
+    style with merged limbs (bench_styles sparse, a mouse's whole pixels): the frame loop
+    skipped the hips' apex, so the legs stroke turns on a chord short of the pelvis, and
+    both of its limbs start there. Counted once (the two legs meet at one point), that
+    distance is no reason to read the legs as an arm and the lower trunk (which left the
+    figure upside down)."""
+    torso = np.array([[336.0, 159.0], [335.0, 174.0], [331.0, 227.0], [329.0, 277.0],
+                      [329.0, 292.0]])
+    arms = np.array([[318.0, 311.0], [330.0, 288.0], [338.0, 250.0], [334.0, 255.0],
+                     [326.0, 296.0], [322.0, 307.0]])
+    legs = np.array([[352.0, 490.0], [351.0, 486.0], [333.0, 414.0], [330.0, 362.0],
+                     [322.0, 314.0], [276.0, 387.0], [261.0, 425.0], [264.0, 513.0],
+                     [266.0, 525.0]])
+    # The joints the simulated person meant (JOINTS order), canvas px.
+    intended = np.array([[335.0, 160.0], [333.0, 225.0], [329.0, 277.0], [328.0, 300.0],
+                         [345.0, 270.0], [320.0, 303.0], [333.0, 288.0], [318.0, 316.0],
+                         [334.0, 415.0], [355.0, 504.0], [260.0, 419.0], [266.0, 525.0]])
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert sorted(lp.parts[0]) == ["head", "torso"], lp.parts
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    assert sorted(lp.parts[2]) == ["left leg", "right leg"], lp.parts
+    h = float(figure_height(intended))
+    readings = [lp.joints_px] + ([lp.swapped().joints_px] if lp.lr_ambiguous else [])
+    worst = min(float(np.nanmax(np.linalg.norm(j - intended, axis=1))) / h for j in readings)
+    assert worst < 0.1, worst
+
+
+def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
+    """A real CMU posture (tuning subject 02, motion 02_01, frame 118) drawn in the sparse
+    style with merged limbs: the arms stroke has four samples (hand, elbow, elbow, hand),
+    its turn at the shoulders fell between two of them, and its chord crosses the trunk
+    well below the shoulders (at y 250; the neck was meant at y 199). No pen sample is
+    near that crossing, so the neck is put where it is with no arms drawn."""
+    torso = np.array([[338.0, 128.0], [338.0, 133.0], [331.0, 244.0], [332.0, 273.0]])
+    arms = np.array([[399.0, 312.0], [395.0, 261.0], [305.0, 242.0], [287.0, 298.0]])
+    legs = np.array([[346.0, 493.0], [353.0, 464.0], [344.0, 337.0], [322.0, 362.0],
+                     [323.0, 480.0], [322.0, 485.0]])
+    intended_neck = np.array([336.0, 199.0])
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    neck = lp.joints_px[JOINT_INDEX["neck"]]
+    # A tenth of the figure's height (36 px) at most; the chord crosses 51 px below.
+    assert np.linalg.norm(neck - intended_neck) < 36.0, neck

@@ -47,6 +47,9 @@ class Piece:
     at_start : bool
         It ends where its stroke passes its own start (a figure-eight's pelvis, between
         its loops): no limb runs on through there.
+    after_corner : bool
+        It starts at a sharp corner of its stroke (:func:`cusps`: where a merged stroke
+        turns from one limb into the other), not at a crossing or touch.
     """
 
     stroke: int
@@ -54,6 +57,7 @@ class Piece:
     pts: np.ndarray
     length: float
     at_start: bool = False
+    after_corner: bool = False
 
 
 @dataclass
@@ -403,7 +407,8 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
     before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
                                                at[j + 1:j + 2]]), s1 - s0,
-                  j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start))
+                  j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start),
+                  s0 in apex)
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 

@@ -67,6 +67,7 @@ class SketchSettings:
     # -- joints on the trunk (figure.py) --
     spine_fraction: float = field(metadata=_FRACTION)
     neck_fraction: float = field(metadata=_FRACTION)
+    skipped_apex_gap: float = field(metadata=_FRACTION)
     upper_torso: float = field(metadata=_FRACTION)
     arm_starts_apart: float = field(metadata=_FRACTION)
     arm_line_margin: float = field(metadata=limits(0.0, 10.0))
@@ -99,6 +100,7 @@ class SketchSettings:
     ground_line_low: float = field(metadata=_FRACTION)
     # -- scoring and searching readings (trunks.py, scoring.py, reading.py) --
     attach_sd: float = field(metadata=limits(0.001, 10.0))
+    merged_attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
     head_loop_spread: float = field(metadata=_FRACTION)
