@@ -653,11 +653,15 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
             for k, ti in enumerate(batch)]
 
 
+#: A pick of limbs: (cost, bit mask of their pieces, run ids, which end of each run is at
+#: the trunk, or None for each run's cheaper end).
+_Pick = tuple[float, int, tuple[int, ...], tuple[int, ...] | None]
+
+
 def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndarray,
                           missing: float, top_limbs: int, keep: int,
                           merged: np.ndarray | None = None,
-                          merged_cost: np.ndarray | None = None
-                          ) -> Iterator[tuple[float, int, tuple[int, ...], tuple[int, ...] | None]]:
+                          merged_cost: np.ndarray | None = None) -> Iterator[_Pick]:
     """The ``keep`` cheapest ways to pick two disjoint runs of the ``top_limbs`` cheapest
     (or fewer, each absent one costing ``missing``), or a merged pair (``merged``, shape
     (K, 2), costing ``merged_cost``, shape (K,): :func:`_merged_costs`): (cost, mask,
