@@ -170,12 +170,12 @@ def posture_verdict(lp: Any, candidates: Sequence[Any] | None,
         return Verdict(False, "no torso found")
     if lp.complete and candidates:
         best = float(candidates[0].score)
-        if demo_library and best < settings.demo_understood_min_score:
-            return Verdict(False, f"read as a figure, but no posture of the demo library is "
-                                  f"close (best score {best:.2f}): it may be misread, or the "
-                                  f"demo's few motions lack it (open a folder of motions)")
-        if not demo_library and best < settings.understood_min_score:
-            return Verdict(False, f"read as a figure, but no library posture is close (best "
-                                  f"score {best:.2f}): it may be misread, or the library "
-                                  f"lacks it")
+        least = (settings.demo_understood_min_score if demo_library
+                 else settings.understood_min_score)
+        if best < least:
+            library, lacks = (("posture of the demo library", "the demo's few motions lack it "
+                               "(open a folder of motions)") if demo_library
+                              else ("library posture", "the library lacks it"))
+            return Verdict(False, f"read as a figure, but no {library} is close (best score "
+                                  f"{best:.2f}): it may be misread, or {lacks}")
     return Verdict(True)
