@@ -239,6 +239,30 @@ def test_extra_strokes_are_left_out_with_the_reason():
                         ["left leg"], [], []]
 
 
+def _cleaned(strokes):
+    from sketchmo.core.sketch.clean import clean_strokes
+    return clean_strokes(strokes, default_sketch_settings(), 2.0, [])
+
+
+def test_small_doodles_away_from_the_figure_are_not_cut_into_pieces():
+    from sketchmo.core.sketch.pieces import away_from_figure
+    zigzag = line((520, 120), (560, 160), (530, 180), (570, 200), (540, 230))
+    far_pole = line((40, 60), (40, 560))                 # as big as the figure: not a doodle
+    loose_arm = line((315, 150), (350, 200), (400, 260))  # 15 px off the neck: a limb
+    strokes = figure_strokes()[:2] + [loose_arm] + figure_strokes()[3:] + [zigzag, far_pole]
+    s = default_sketch_settings()
+    size = 600.0
+    assert away_from_figure(_cleaned(strokes), s.away_gap * size, s.away_extent * size) == {5}
+    # Drawn in another order (read by inference), the doodle is left out and the figure
+    # read as without it.
+    order = [4, 0, 3, 1, 2]
+    alone = label_posture([strokes[i] for i in order], canvas=CANVAS)
+    with_doodle = label_posture([strokes[i] for i in order] + [zigzag], canvas=CANVAS)
+    assert with_doodle.reading_kind == alone.reading_kind == "inferred"
+    assert with_doodle.parts == alone.parts + [[]] and 5 in with_doodle.ignored
+    np.testing.assert_allclose(with_doodle.joints_px, alone.joints_px)
+
+
 def test_zero_length_and_too_short_strokes():
     strokes = figure_strokes()
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot

@@ -22,11 +22,14 @@ from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, near
                                          norm, norms, offsets, points_at, polyline_length,
                                          resample_count, segment_d2)
 
-__all__ = ["Blob", "Piece", "Run", "comes_back", "cusps", "figure_eight_halves", "find_blobs",
+__all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves", "find_blobs",
            "returning_runs", "runs_of", "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
+#: Points a stroke is cut to when telling how far from the others it is (a ground line's
+#: points are then a fifth of a gap apart: near enough).
+_AWAY_POINTS = 17
 #: Segments per chunk of such a stroke (a divisor of _CROSS_POINTS): crossings and closest
 #: points are looked for only between chunks whose boxes meet.
 _CHUNK = 8
@@ -473,6 +476,56 @@ def comes_back(st: CleanStroke, tol: float) -> bool:
     if len(st.pts) <= 2 or norm(np.ptp(st.pts, axis=0)) < 4 * tol:
         return False
     return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
+
+
+def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> set[int]:
+    """The strokes drawn away from the figure: each no wider than ``small`` px and
+    farther than ``gap`` px from every stroke of the figure, the group of strokes (each
+    within ``gap`` of another of it) with the most ink. No reading could join them to it
+    (a limb that far from the trunk costs more than a missing one), so the reader need
+    not cut them into pieces (a doodle or a word beside the figure).
+
+    Parameters
+    ----------
+    lines : sequence of CleanStroke
+        Strokes that are not dots.
+    gap, small : float
+        Px.
+
+    Returns
+    -------
+    set of int
+        Their stroke indices.
+    """
+    if len(lines) < 2:
+        return set()
+    n = _AWAY_POINTS
+    coarse = lengths_and_resampled([st.pts for st in lines], n)[1].reshape(-1, 2)
+    dx = coarse[:, None, 0] - coarse[None, :, 0]                             # (S n, S n)
+    dy = coarse[:, None, 1] - coarse[None, :, 1]
+    near = (dx * dx + dy * dy < gap * gap).reshape(len(lines), n, len(lines), n)
+    near = near.any(axis=3).any(axis=1)                                      # (S, S)
+    group = _groups(near)
+    ink = np.bincount(group, weights=[st.length for st in lines])
+    figure = int(np.argmax(ink))
+    return {st.index for st, g in zip(lines, group.tolist())
+            if g != figure and norm(np.ptp(st.pts, axis=0)) <= small}
+
+
+def _groups(near: np.ndarray) -> np.ndarray:
+    """The connected groups of a symmetric "near" relation (bool, shape (S, S)): each
+    node's group number, shape (S,)."""
+    group = np.full(len(near), -1)
+    for start in range(len(near)):
+        if group[start] >= 0:
+            continue
+        group[start] = start
+        todo = [start]
+        while todo:
+            for j in np.flatnonzero(near[todo.pop()] & (group < 0)).tolist():
+                group[j] = start
+                todo.append(j)
+    return group
 
 
 def _passes_start(pts: np.ndarray, tol: float, dip: float = 0.0) -> bool:

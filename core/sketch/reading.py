@@ -43,9 +43,9 @@ from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
                                          nearest_on_polylines, norms, polyline_length,
                                          resample_count)
-from sketchmo.core.sketch.pieces import (Blob, Piece, Run, comes_back, figure_eight_halves,
-                                         find_blobs, returning_runs, runs_of,
-                                         split_pieces, without_return)
+from sketchmo.core.sketch.pieces import (Blob, Piece, Run, away_from_figure, comes_back,
+                                         figure_eight_halves, find_blobs, returning_runs,
+                                         runs_of, split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
@@ -248,8 +248,7 @@ class Drawing:
         samples = (lengths_and_resampled([r.pts for r in runs], _OVERLAP_SAMPLES + 2)[1][:, 1:-1]
                    if runs and overlap_samples else np.zeros((len(runs), 0, 2)))
         # A long stroke left out is less likely than a short tick.
-        piece_ignore = np.array([settings.ignore_piece_cost + settings.ignore_length_cost
-                                 * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
+        piece_ignore = np.array([_ignore_cost(p.length, size, settings) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
         leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
         for bl in blobs:
@@ -258,6 +257,12 @@ class Drawing:
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
                    leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size,
                    merged=_merged_pairs(pieces, runs))
+
+
+def _ignore_cost(length: float, size: float, settings: SketchSettings) -> float:
+    """The cost of leaving out a piece ``length`` px long of a figure ``size`` px across."""
+    return settings.ignore_piece_cost + settings.ignore_length_cost * min(length / max(size, 1e-6),
+                                                                          1.0)
 
 
 def _merged_pairs(pieces: Sequence[Piece], runs: Sequence[Run]) -> np.ndarray:
@@ -864,9 +869,16 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     # stroke that comes back to where it started (a head loop, legs as a figure-eight)
     # is no scribble, however much it turns.
     tol = settings.touch_fraction * size
-    inferred = infer_reading(Drawing.cut([st for st in strokes
-                                          if not st.is_scribble or comes_back(st, tol)],
+    kept = [st for st in strokes if not st.is_scribble or comes_back(st, tol)]
+    # Nor is a small stroke away from the figure (a doodle beside it): no limb is that far.
+    away = away_from_figure([st for st in kept if not st.is_dot], settings.away_gap * size,
+                            settings.away_extent * size)
+    inferred = infer_reading(Drawing.cut([st for st in kept if st.index not in away],
                                          settings, size), settings)
+    if inferred is not None:
+        # Left out, as the rule's reading leaves them out: at the same cost.
+        inferred.cost += sum(_ignore_cost(st.length, size, settings) for st in kept
+                             if st.index in away)
     margin = (settings.misfit_rule_margin if rule.misfit else
               settings.capped_rule_margin if rule.capped else settings.rule_margin)
     if inferred is None or rule.cost <= inferred.cost + margin:

@@ -89,6 +89,8 @@ class SketchSettings:
     return_off_figure: float = field(metadata=limits(0.0, 10.0))
     max_run: int = field(metadata=limits(1, 20))
     figure_eight_dip: float = field(metadata=_FRACTION)
+    away_gap: float = field(metadata=_FRACTION)
+    away_extent: float = field(metadata=_FRACTION)
     # -- scenery (scenery.py, messages.py) --
     scenery_straight: float = field(metadata=_FRACTION)
     scenery_level: float = field(metadata=limits(0.0, 10.0))
