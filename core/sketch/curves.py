@@ -6,6 +6,7 @@ way. All points are 2D, shape (n, 2); lengths are in the points' units.
 """
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -23,8 +24,10 @@ def norms(v: np.ndarray) -> np.ndarray:
 
 
 def norm(v: np.ndarray) -> float:
-    """Length of one 2D vector, shape (2,), as a float."""
-    return float(norms(np.asarray(v, dtype=np.float64)))
+    """Length of one 2D vector, shape (2,), as a float (as :func:`norms` computes it, on
+    Python floats: numpy calls on one vector cost more than the arithmetic)."""
+    x, y = np.asarray(v, dtype=np.float64).tolist()
+    return math.sqrt(x * x + y * y)
 
 
 def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:
