@@ -263,6 +263,21 @@ def test_small_doodles_away_from_the_figure_are_not_cut_into_pieces():
     np.testing.assert_allclose(with_doodle.joints_px, alone.joints_px)
 
 
+@pytest.mark.parametrize("order", [[0, 1, 2, 3, 4, 5, 6], [3, 4, 0, 1, 2, 5, 6]])
+def test_a_neck_line_under_a_head_circle_is_part_of_the_head(order):
+    f = {k: np.asarray(v, float) for k, v in FIGURE.items()}
+    centre, r = np.array([300.0, 85.0]), 30.0                # its bottom 25 px over the neck
+    turn = np.linspace(np.pi / 2, np.pi / 2 + 2 * np.pi * 1.03, 40)
+    circle = centre + r * np.stack([np.cos(turn), np.sin(turn)], axis=1)
+    neck = line((300, 115), (301, 140))
+    strokes = [circle, neck, line(f["neck"], f["spine"], f["pelvis"])] + figure_strokes()[1:]
+    lp = label_posture([strokes[i] for i in order], canvas=CANVAS)
+    at = order.index(1)
+    assert lp.parts[at] == ["head"] and lp.ignored == {}, lp.warnings
+    assert lp.parts[order.index(0)] == ["head"] and lp.parts[order.index(2)] == ["torso"]
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=6)
+
+
 def test_zero_length_and_too_short_strokes():
     strokes = figure_strokes()
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot

@@ -151,6 +151,18 @@ def test_torso_in_two_strokes_names_head_and_torso(bodies):
     assert np.mean(named) >= 0.8, named
 
 
+def test_a_neck_line_between_head_circle_and_torso_is_part_of_the_head(bodies):
+    """Cluttered drawings: head circle, a neck line under it, the torso, four limbs, a
+    ground line and scribbles. The neck line was called "extra" in 52 of 60."""
+    rng = np.random.default_rng(17)
+    named = []
+    for b in bodies:
+        lp, sim, _ = drawn(b, "cluttered, 12 strokes", rng)
+        assert sim.kinds[1] == "neck"
+        named.append(lp.parts[1] == ["head"] and 1 not in lp.ignored)
+    assert np.mean(named) >= 0.8, named
+
+
 def _arms_down(shared, n: int) -> np.ndarray:
     """Postures of the held-out motions with both hands hanging below the spine joint."""
     from sketchmo.core.library.scan import load_motion

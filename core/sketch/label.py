@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length
+from sketchmo.core.sketch.curves import arc_length, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -193,6 +193,26 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     return [sorted(set(p), key=PARTS.index) for p in parts]
 
 
+def _neck_lines_to_head(parts: list[list[str]], rd: Reading,
+                        cleaned: Sequence[CleanStroke | None], tol: float) -> None:
+    """A stroke read as no part that runs from the head loop or dot to the trunk's top
+    (within ``tol`` px at both ends) is a neck drawn between them: part of the head (the
+    head-to-neck segment), not a stroke left out. The reader leaves it out, as a head
+    sits on the trunk within touch anyway; ``parts`` is changed in place."""
+    if rd.head_stroke is None or rd.torso is None or len(rd.torso) < 2:
+        return
+    head = cleaned[rd.head_stroke].pts
+    trunk_top = rd.torso[1]                 # rd.torso[0] is the head's top
+    for i, st in enumerate(cleaned):
+        if parts[i] or st is None or st.is_dot or st.is_scribble:
+            continue
+        ends = st.pts[[0, -1]]
+        to_head = norms(head[None] - ends[:, None]).min(axis=1)             # (2,)
+        to_top = norms(ends - trunk_top)
+        if (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol):
+            parts[i] = ["head"]
+
+
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
     h = canvas[1] if canvas is not None else 0.0
     yup = fig.joints.copy()
@@ -254,6 +274,7 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
+    _neck_lines_to_head(parts, rd, cleaned, settings.touch_fraction * size)
     ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len,
                         settings)
     missing = missing_parts(present, rd.torso is not None)
