@@ -278,6 +278,23 @@ def test_a_neck_line_under_a_head_circle_is_part_of_the_head(order):
     np.testing.assert_allclose(lp.joints_px[J["neck"]], FIGURE["neck"], atol=6)
 
 
+def test_an_arms_up_vee_meets_a_trunk_poking_into_it_at_its_apex():
+    """Arms raised at 45 degrees in one stroke of 7 mouse samples (from a kiosk session
+    driven by xdotool), the trunk's top 19 px above the V's apex: the V was cut beside
+    the apex, the neck fell to 45 % of the trunk and an elbow onto the shoulder."""
+    vee = np.array([[223.6, 32.1], [249.3, 70.6], [275.0, 109.1], [300.6, 134.8],
+                    [326.3, 109.1], [352.0, 70.6], [377.7, 32.1], [377.7, 32.1]])
+    legs = [np.array([[300.6, 288.9], [326.3, 353.1], [345.6, 417.3], [355.9, 487.9]]),
+            np.array([[300.6, 288.9], [275.0, 353.1], [258.3, 417.3], [248.0, 487.9]])]
+    trunk = np.array([[300.6, 115.6], [300.6, 173.3], [300.6, 231.1], [300.6, 288.9]])
+    lp = label_posture(legs + [trunk, vee], canvas=CANVAS)
+    assert sorted(lp.parts[3]) == ["left arm", "right arm"]
+    np.testing.assert_allclose(lp.joints_px[J["neck"]], vee[3], atol=4)
+    for elbow, hand in (("r_elbow", "r_hand"), ("l_elbow", "l_hand")):
+        middle = 0.5 * (vee[3] + lp.joints_px[J[hand]])
+        assert np.linalg.norm(lp.joints_px[J[elbow]] - middle) < 10, elbow
+
+
 def test_zero_length_and_too_short_strokes():
     strokes = figure_strokes()
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot

@@ -387,6 +387,18 @@ def _touch_cuts(lines: Sequence[CleanStroke], tol: float) -> list[list[float]]:
     return [s_end[k][touch[k]].tolist() for k in range(len(lines))]
 
 
+def _onto_bends(cuts: list[float], bends: list[float], reach: float) -> list[float]:
+    """Touch cuts (arc lengths along a stroke) moved onto the nearest of its bends
+    (arc lengths) within ``reach`` px: a trunk whose top pokes into an arms-up V touches
+    the V beside its apex, but meets it at the apex (the shoulders), which a V of arms
+    raised at 45 degrees turns too little to be cut at (``cusp_deg``)."""
+    out = []
+    for c in cuts:
+        near = [b for b in bends if abs(b - c) < reach]
+        out.append(min(near, key=lambda b: abs(b - c)) if near else c)
+    return out
+
+
 def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float,
                 passes_start: Sequence[float] = ()) -> list[Piece]:
     """The pieces of one stroke cut at arc lengths ``cuts`` and at its sharp corners
@@ -417,7 +429,7 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                  near_factor: float, cusp_deg: float = 180.0, cusp_chord: float = 0.0,
-                 dip: float = 0.0) -> list[Piece]:
+                 dip: float = 0.0, bend_deg: float = 180.0) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by (within ``near_factor`` times ``tol``), and at sharp corners
     (turning ``cusp_deg`` or more between chords at least ``cusp_chord`` long:
@@ -438,6 +450,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     dip : float
         A closed stroke is also cut where it comes back this close to its start
         (:func:`_return_cut_of`: a figure-eight drawn round at the pelvis).
+    bend_deg : float
+        A cut where another stroke's end touches moves onto a bend turning at least this
+        much within ``min_piece`` of it (:func:`_onto_bends`).
 
     Returns
     -------
@@ -455,7 +470,11 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     ks, ms = np.nonzero(np.triu(meet, 1))
+    # The bends are measured before the touch cuts move onto them.
     cuts_of = _touch_cuts(lines, tol)
+    if bend_deg < cusp_deg:
+        bends = cusps(coarse, s, bend_deg, min_chord=cusp_chord)
+        cuts_of = [_onto_bends(c, b, min_piece) for c, b in zip(cuts_of, bends)]
     crossing: list[list[float]] = [[] for _ in lines]
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)

@@ -82,6 +82,7 @@ class SketchSettings:
     min_piece_fraction: float = field(metadata=_FRACTION)
     cusp_deg: float = field(metadata=_DEGREES)
     cusp_chord_fraction: float = field(metadata=_FRACTION)
+    touch_bend_deg: float = field(metadata=_DEGREES)
     loop_closure: float = field(metadata=_FRACTION)
     loop_radius_spread: float = field(metadata=_FRACTION)
     nested_head_ratio: float = field(metadata=_FRACTION)
