@@ -70,6 +70,24 @@ def test_head_half_the_figure_height_is_the_head(head_last, turns):
     assert lp.joints_px[J["head"], 1] == pytest.approx(70, abs=6)
 
 
+@pytest.mark.parametrize("head_last", [False, True])
+def test_a_small_head_over_a_drawn_neck_is_the_head(head_last):
+    """A running figure whose torso starts at the bottom of a small head circle, the arms
+    40 px lower (a neck drawn under the head: CMU proportions). A standard head put on
+    the drawn trunk made the body too long and its legs too short to pay for the head:
+    the circle was read as extra, the head joint on the torso's top."""
+    strokes = [line((300, 130), (310, 300)), line((300, 170), (250, 230), (280, 280)),
+               line((300, 170), (350, 200), (380, 150)), line((310, 300), (380, 380), (340, 470)),
+               line((310, 300), (260, 390), (200, 430))]
+    head = circle((298, 100), 30, 1.02)
+    strokes = strokes + [head] if head_last else [head] + strokes
+    lp = label_posture(strokes, canvas=CANVAS)
+    h = len(strokes) - 1 if head_last else 0
+    assert lp.parts[h] == ["head"] and lp.ignored == {}, (lp.parts, lp.warnings)
+    assert lp.joints_px[J["head"]] == pytest.approx([298, 70], abs=4)
+    assert lp.joints_px[J["neck"]] == pytest.approx([302, 170], abs=4)
+
+
 def test_arms_hanging_from_the_pelvis_are_legs():
     """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
     order): the rule's slots call them arms, the drawing says legs."""

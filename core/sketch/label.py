@@ -175,8 +175,9 @@ def _head_end(rd: Reading, flipped: bool) -> float:
 
 def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     """Per stroke, the parts it was read as. A trunk stroke is "head" and "torso" when the
-    neck is inside it; of a trunk drawn in two strokes, the one that ends at the neck is
-    the "head", the other the "torso"; a head loop or dot is the "head"."""
+    neck is inside it (and no head loop or dot is drawn); of a trunk drawn in two
+    strokes, the one that ends at the neck is the "head", the other the "torso"; a head
+    loop or dot is the "head"."""
     parts: list[list[str]] = [[] for _ in range(n)]
     for i, roles in rd.roles().items():
         parts[i] = [r for r in roles if r != "torso"]
@@ -185,10 +186,13 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
         order = list(rd.torso_strokes)[::-1] if flipped else list(rd.torso_strokes)
         for k, i in enumerate(order):
             here = ["torso"]
-            if k == 0 and rd.head_stroke is None and fig.neck_ok:
-                # Its part above the neck is the head; all of it if it ends at the neck.
-                here = (["head"] if len(order) > 1 and _head_end(rd, flipped) <= 1.1 * fig.s_neck
-                        else ["head", "torso"])
+            if k == 0 and fig.neck_ok:
+                # Its part above the neck is the head (unless a head loop or dot is); all
+                # of it if it ends at the neck (under a head loop: a neck drawn there).
+                if len(order) > 1 and _head_end(rd, flipped) <= 1.1 * fig.s_neck:
+                    here = ["head"]
+                elif rd.head_stroke is None:
+                    here = ["head", "torso"]
             parts[i] = here + parts[i]
     return [sorted(set(p), key=PARTS.index) for p in parts]
 

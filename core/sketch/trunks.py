@@ -150,11 +150,14 @@ def _head_points(tops: np.ndarray, necks: np.ndarray, lengths: np.ndarray,
                  neck_fraction: float) -> np.ndarray:
     """The top of a head of the measured proportion on each of several trunks
     (:func:`standard_head`): arrays ``tops``, ``necks`` (H, 2), ``lengths`` (H,) of the
-    trunks below the heads; shape (H, 2)."""
+    trunks below the heads; shape (H, 2). A head drawn smaller (its top nearer the trunk)
+    keeps its drawn top: its trunk stroke then starts above the shoulders (a neck drawn
+    under the head), and a standard head on top would make the body too long."""
     up = tops - necks
-    up = up / np.maximum(norms(up), 1e-9)[:, None]
+    drawn = norms(up)
+    up = up / np.maximum(drawn, 1e-9)[:, None]
     head = lengths * neck_fraction / max(1.0 - neck_fraction, 1e-6)
-    return necks + head[:, None] * up
+    return necks + np.minimum(head, drawn)[:, None] * up
 
 
 def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
