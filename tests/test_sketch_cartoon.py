@@ -70,6 +70,24 @@ def test_head_half_the_figure_height_is_the_head(head_last, turns):
     assert lp.joints_px[J["head"], 1] == pytest.approx(70, abs=6)
 
 
+@pytest.mark.parametrize("head_last", [False, True])
+def test_merged_arms_raised_into_a_big_head_start_at_the_shoulders(head_last):
+    """Both arms in one stroke from the shoulders up into a head circle 40 % of the
+    figure's height (the shape of a tuning-subject drawing of bench_styles cartoon merged
+    limbs): the shoulders sit low on the trunk drawn through the head, the hands nearer
+    its upper half, yet the arms start where the stroke turns, not at the hands."""
+    shoulders = (304, 236)
+    strokes = [line((305, 240), (303, 280), (306, 330)),
+               line((250, 140), (238, 186), shoulders, (372, 165), (372, 125)),
+               line((263, 512), (285, 420), (306, 332), (356, 420), (361, 502))]
+    head = circle((300, 140), 97)
+    lp = label_posture(strokes + [head] if head_last else [head] + strokes, canvas=CANVAS)
+    assert lp.complete, lp.warnings
+    assert lp.joints_px[J["neck"]] == pytest.approx(shoulders, abs=6)
+    hands = np.array(sorted(lp.joints_px[[J["r_hand"], J["l_hand"]]].tolist()))
+    assert hands == pytest.approx(np.array([[250, 140], [372, 125]]), abs=3)
+
+
 def test_arms_hanging_from_the_pelvis_are_legs():
     """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
     order): the rule's slots call them arms, the drawing says legs."""

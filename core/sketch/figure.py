@@ -145,6 +145,32 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
     return head_last, s, (costs[:, 0] > costs[:, 1]).tolist()
 
 
+def _shared_starts(limbs: Mapping[str, np.ndarray]) -> dict[str, bool]:
+    """The arms, and the legs, that share an end point (one stroke of both, cut where it
+    turns at the shoulders or hips, or where it crosses the trunk): both start there.
+
+    Parameters
+    ----------
+    limbs : dict role -> array (k, 2)
+
+    Returns
+    -------
+    dict role -> bool
+        For each limb of such a pair, whether to read it from its last point.
+    """
+    out = {}
+    for a, b in (ARMS, LEGS):
+        if a not in limbs or b not in limbs:
+            continue
+        for ra in (False, True):
+            for rb in (False, True):
+                start_a = limbs[a][-1] if ra else limbs[a][0]
+                start_b = limbs[b][-1] if rb else limbs[b][0]
+                if a not in out and np.array_equal(start_a, start_b):
+                    out[a], out[b] = ra, rb
+    return out
+
+
 def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
                 settings: SketchSettings, warns: list[str]) -> None:
     """Head, neck, spine and pelvis on the trunk; orients ``torso`` and ``limbs`` in place
@@ -153,8 +179,11 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
     if head_last:
         torso = torso[::-1].copy()
     L = s_t[-1]
+    # A pair drawn in one stroke starts where the stroke turned, whatever the distances say
+    # (a cartoon's big head puts the shoulders low on the trunk drawn through it).
+    paired = _shared_starts(limbs)
     for role, rev in zip(list(limbs), reverse):
-        if rev:
+        if paired.get(role, rev):
             limbs[role] = limbs[role][::-1].copy()
     arms = [r for r in ARMS if r in limbs]
     if not arms:
@@ -173,7 +202,7 @@ def place_trunk(fig: Figure, torso: np.ndarray, limbs: dict[str, np.ndarray],
         flipped = False
         for r in arms:
             to_start, to_end = norms(limbs[r][[0, -1]] - neck_spine[0])
-            if to_start > to_end:
+            if to_start > to_end and r not in paired:
                 limbs[r] = limbs[r][::-1].copy()
                 flipped = True
         if not flipped:
