@@ -249,3 +249,24 @@ def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
     neck = lp.joints_px[JOINT_INDEX["neck"]]
     # A tenth of the figure's height (36 px) at most; the chord crosses 51 px below.
     assert np.linalg.norm(neck - intended_neck) < 36.0, neck
+
+
+@pytest.mark.parametrize("torso, arms, legs", [
+    ([[200, 126], [204, 187], [195, 251], [196, 264]],
+     [[221, 285], [220, 284], [201, 210], [217, 228], [247, 240]],
+     [[192, 479], [225, 390], [195, 283], [193, 365], [177, 450], [174, 463]]),
+    ([[240, 123], [293, 187], [291, 257]],
+     [[277, 315], [306, 260], [272, 209], [229, 252]],
+     [[398, 495], [301, 433], [292, 280], [246, 383], [279, 521]]),
+])
+def test_a_merged_arms_stroke_folded_by_the_trunk_is_no_trunk(torso, arms, legs):
+    """Both arms in one stroke sampled at 4-15 Hz, hanging by the body (tuning-subject
+    drawings of bench_styles sparse): the stroke goes down from the shoulders and back up,
+    folded on itself, and touches the trunk's line at the shoulders. Read as the trunk,
+    with the straight line cut there as two arms, it cost less than the figure drawn while
+    a folded trunk cost no more than any other unlikely prior."""
+    lp = label_posture([np.array(s, dtype=float) for s in (torso, arms, legs)],
+                       canvas=(600, 600))
+    assert sorted(lp.parts[0]) == ["head", "torso"], lp.parts
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    assert sorted(lp.parts[2]) == ["left leg", "right leg"], lp.parts

@@ -550,7 +550,9 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
             - np.array([drawing.blob_ignore if t.blob is not None and not t.blob.mask else 0.0
                         for t in trunks])
-            + fold_cost(coarse, settings.prior_cost_cap))
+            # Capped apart from the other priors: a trunk folded on itself is a stroke of
+            # both arms hanging by the body far more often than a person drawing a torso so.
+            + fold_cost(coarse, settings.fold_cost_cap))
     gains = _merged_gains(coarse, drawing, settings)
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, valid)
     bound = (base + np.minimum(_two_best(arm_eff, missing), arm_merged.min(axis=1, initial=np.inf))

@@ -103,6 +103,7 @@ class SketchSettings:
     merged_attach_sd: float = field(metadata=limits(0.001, 10.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
+    fold_cost_cap: float = field(metadata=_COST)
     head_loop_spread: float = field(metadata=_FRACTION)
     reverse_limb_cost: float = field(metadata=_COST)
     return_cost: float = field(metadata=_COST)
