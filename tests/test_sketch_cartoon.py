@@ -106,6 +106,18 @@ def test_merged_arms_raised_into_a_big_head_start_at_the_shoulders(head_last):
     assert hands == pytest.approx(np.array([[250, 140], [372, 125]]), abs=3)
 
 
+@pytest.mark.parametrize("head_last", [False, True])
+def test_a_torso_drawn_up_through_the_head_keeps_the_head_on_top(head_last):
+    """The torso line drawn from above the head circle, through it, to the pelvis: the
+    head's top was put across the head from the line's end, i.e. at its bottom."""
+    b = dict(BODY, neck=(300, 200), pelvis=(300, 400))
+    strokes = [line((300, 60), (300, 400))] + body_strokes(b)[1:]
+    head = circle((300, 130), 50)
+    lp = label_posture(strokes + [head] if head_last else [head] + strokes, canvas=CANVAS)
+    assert lp.joints_px[J["head"]] == pytest.approx([300, 80], abs=4)
+    assert lp.joints_px[J["neck"]] == pytest.approx([300, 200], abs=4)
+
+
 def test_arms_hanging_from_the_pelvis_are_legs():
     """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
     order): the rule's slots call them arms, the drawing says legs."""

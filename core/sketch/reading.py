@@ -49,7 +49,7 @@ from sketchmo.core.sketch.pieces import (Blob, Piece, Run, away_from_figure, com
 from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
-from sketchmo.core.sketch.trunks import Trunk, standard_head, trunks_of
+from sketchmo.core.sketch.trunks import Trunk, head_tops_of, standard_head, trunks_of
 
 __all__ = ["Drawing", "Reading", "infer_reading", "read_figure", "rule_reading"]
 
@@ -307,14 +307,14 @@ def _rule_runs(drawing: Drawing, slots: Sequence[int]) -> list[int | None]:
     return used + [None] * (len(STROKES) - len(used))
 
 
-def _head_top(head: Blob, end: np.ndarray, tol: float) -> np.ndarray | None:
-    """The top of head ``head`` sitting on a trunk end (its far side from the end), or
-    None if it does not sit there (within ``2 tol``)."""
-    off = head.centre - end
-    dist = float(np.hypot(*off))
+def _head_top(head: Blob, line: np.ndarray, tol: float) -> np.ndarray | None:
+    """The top of head ``head`` sitting on the first point of trunk ``line`` (head end
+    first; :func:`~sketchmo.core.sketch.trunks.head_tops_of`), or None if it does not
+    sit there (within ``2 tol``)."""
+    dist = float(np.hypot(*(head.centre - line[0])))
     if abs(dist - head.radius) >= 2 * tol or dist < 1e-6:
         return None
-    return head.centre + off / dist * head.radius
+    return head_tops_of(head.centre[None], np.array([head.radius]), [line])[0]
 
 
 def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: SketchSettings
@@ -328,7 +328,7 @@ def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: 
         if head is None:
             out.append((way, line, line, 0.0))
             continue
-        top = _head_top(head, line[0], drawing.tol)
+        top = _head_top(head, line, drawing.tol)
         if top is not None:
             gap = abs(float(np.hypot(*(head.centre - line[0]))) - head.radius)
             L = max(drawing.lengths[trunk_run], 1e-6)

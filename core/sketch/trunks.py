@@ -18,7 +18,7 @@ from sketchmo.core.sketch.curves import joined_lengths, norms, polyline_length
 from sketchmo.core.sketch.pieces import Blob, Piece, Run
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["Trunk", "standard_head", "trunks_of"]
+__all__ = ["Trunk", "head_tops_of", "standard_head", "trunks_of"]
 
 @dataclass
 class Trunk:
@@ -160,6 +160,34 @@ def _head_points(tops: np.ndarray, necks: np.ndarray, lengths: np.ndarray,
     return necks + np.minimum(head, drawn)[:, None] * up
 
 
+def head_tops_of(centres: np.ndarray, radii: np.ndarray, trunks: Sequence[np.ndarray]
+                 ) -> np.ndarray:
+    """The top of each head loop or dot sitting on a trunk's first point: across the head
+    from where the trunk meets it (a head drawn to one side tilts the head that way) --
+    unless the trunk runs on past the head's centre (the torso line drawn up through the
+    head), where it is the head's point the trunk points at.
+
+    Parameters
+    ----------
+    centres : array, shape (H, 2)
+    radii : array, shape (H,)
+    trunks : list of H arrays, shape (n_i, 2)
+        Each from its head end.
+
+    Returns
+    -------
+    array, shape (H, 2)
+    """
+    ends = np.array([t[0] for t in trunks])                                  # (H, 2)
+    # The trunk's way out at its top: from a quarter of it down to its end.
+    out = ends - np.array([t[min(max(len(t) // 4, 1), len(t) - 1)] for t in trunks])
+    out = out / np.maximum(norms(out), 1e-9)[:, None]
+    across = centres - ends
+    across = across / np.maximum(norms(across), 1e-9)[:, None]
+    past = (across * out).sum(axis=1) < 0                                    # (H,)
+    return centres + np.where(past[:, None], out, across) * radii[:, None]
+
+
 def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
                 neck_fraction: float, head_spread: float = 0.0) -> list[Trunk]:
     """The trunks, and each with a head loop / dot at its top where one is close (costing
@@ -181,7 +209,7 @@ def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
     ti, k = np.array(pairs).T
     # Each trunk with its head's top (the blob's far side) and a standard head on top.
     gap = np.abs(dists[ti, k] - radii[k])
-    head_tops = centres[k] + (centres[k] - tops[ti]) / dists[ti, k][:, None] * radii[k][:, None]
+    head_tops = head_tops_of(centres[k], radii[k], [base[i].pts for i in ti])
     lengths = joined_lengths([base[i].pts for i in ti])
     heads = _head_points(head_tops, tops[ti], lengths, neck_fraction)
     costs = (gap / np.maximum(lengths, 1e-6) / sd) ** 2
