@@ -295,6 +295,20 @@ def test_an_arms_up_vee_meets_a_trunk_poking_into_it_at_its_apex():
         assert np.linalg.norm(lp.joints_px[J[elbow]] - middle) < 10, elbow
 
 
+@pytest.mark.parametrize("toes", [-1, 1])
+def test_feet_drawn_as_little_level_strokes_end_the_legs_at_the_ankles(toes):
+    """Bent legs ending in an L (a foot, 30 px): its turn is sharper than the knee's, so
+    it took the knee's place and the shin was read level."""
+    f = {k: np.asarray(v, float) for k, v in FIGURE.items()}
+    strokes = figure_strokes()[:3] + [
+        line(f["pelvis"], f["r_knee"], f["r_foot"], f["r_foot"] + (30 * toes, 0)),
+        line(f["pelvis"], f["l_knee"], (330, 500), (330 + 30 * toes, 500))]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.ok and lp.corner_found["right leg"]
+    for joint, at in (("r_knee", f["r_knee"]), ("r_foot", f["r_foot"]), ("l_foot", (330, 500))):
+        np.testing.assert_allclose(lp.joints_px[J[joint]], at, atol=5, err_msg=joint)
+
+
 def test_zero_length_and_too_short_strokes():
     strokes = figure_strokes()
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot

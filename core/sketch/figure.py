@@ -292,6 +292,43 @@ def _hugs_root(root: np.ndarray, corner: np.ndarray, limb: np.ndarray, gap: floa
                 and bend_angle_deg(limb[0], corner, limb[-1]) < max_bend_deg)
 
 
+def _ankle_before_foot(leg: np.ndarray, settings: SketchSettings) -> int | None:
+    """Where a leg drawn with its foot ends: the index of its ankle, when its far end is a
+    short, straight, nearly level stretch (the foot: at most ``foot_length`` of the leg,
+    within ``foot_level_deg`` of level) turning off the shin by ``foot_turn_deg`` or
+    more; else None. The knee is looked for above it (the foot's turn is sharper than
+    most knees') and the foot joint, an ankle in the data, put there.
+
+    Parameters
+    ----------
+    leg : array, shape (n, 2)
+        From the pelvis, evenly spaced.
+    settings : SketchSettings
+    """
+    s = arc_length(leg)
+    length = s[-1]
+    if len(leg) < 6 or length <= 0:
+        return None
+    # Ankles where the foot would be 5 % .. foot_length of the leg long.
+    ankles = np.flatnonzero((s >= (1.0 - settings.foot_length) * length)
+                            & (s <= 0.95 * length) & (s > 0))
+    if len(ankles) == 0:
+        return None
+    foot = leg[-1] - leg[ankles]                                            # (K, 2)
+    foot_len = norms(foot)
+    # The shin's direction into the ankle: over twice the foot's length (or to the pelvis).
+    shin_from = np.searchsorted(s, np.maximum(s[ankles] - 2.0 * (length - s[ankles]), 0.0))
+    shin = leg[ankles] - leg[np.minimum(shin_from, ankles - 1)]
+    cos = (foot * shin).sum(axis=1) / np.maximum(foot_len * norms(shin), 1e-12)
+    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    level = np.abs(foot[:, 1]) <= np.tan(np.radians(settings.foot_level_deg)) * np.abs(foot[:, 0])
+    straight = foot_len >= 0.9 * (length - s[ankles])
+    ok = (turn >= settings.foot_turn_deg) & level & straight
+    if not ok.any():
+        return None
+    return int(ankles[np.where(ok, turn, -1.0).argmax()])
+
+
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
                 settings: SketchSettings) -> None:
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
@@ -301,6 +338,10 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
         to_start, to_end = norms(limbs[role][[0, -1]] - fig.joints[_J[LIMB_JOINTS[role][2]]])
         if to_start > to_end:
             limbs[role] = limbs[role][::-1].copy()
+        if role in LEGS:
+            ankle = _ankle_before_foot(limbs[role], settings)
+            if ankle is not None:
+                limbs[role] = limbs[role][:ankle + 1]
     method, min_bend = settings.corner_method, settings.min_corner_deg
     if method == "polyline":
         corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend,
