@@ -309,6 +309,27 @@ def test_feet_drawn_as_little_level_strokes_end_the_legs_at_the_ankles(toes):
         np.testing.assert_allclose(lp.joints_px[J[joint]], at, atol=5, err_msg=joint)
 
 
+def test_hands_faces_and_hair_are_named_with_their_part():
+    """Little circles for hands, eyes and a mouth in the head, hair on it: details of a
+    part, not strokes "extra: the figure already has a head, torso, two arms and two
+    legs". A ball beside the hand is still left out."""
+    f = {k: np.asarray(v, float) for k, v in FIGURE.items()}
+    centre, r = np.array([300.0, 110.0]), 30.0
+    turn = np.linspace(np.pi / 2, np.pi / 2 + 2 * np.pi * 1.03, 40)
+    ring = np.stack([np.cos(turn), np.sin(turn)], axis=1)
+    head = centre + r * ring
+    body = [line(f["neck"], f["spine"], f["pelvis"])] + figure_strokes()[1:]
+    hands = [f["r_hand"] + 8 * ring + (-6, -6), f["l_hand"] + 8 * ring + (6, 6)]
+    face = [np.array([[290.0, 102], [291, 103]]), np.array([[310.0, 102], [311, 103]]),
+            line((288, 118), (300, 126), (312, 118))]
+    hair = [line((290, 82), (285, 64)), line((300, 80), (300, 62))]
+    ball = f["l_hand"] + 25 * ring + (40, 10)
+    lp = label_posture([head] + body + hands + face + hair + [ball], canvas=CANVAS)
+    assert lp.parts[6:8] == [["right arm"], ["left arm"]]
+    assert lp.parts[8:13] == [["head"]] * 5
+    assert lp.parts[13] == [] and list(lp.ignored) == [13], lp.warnings
+
+
 def test_zero_length_and_too_short_strokes():
     strokes = figure_strokes()
     strokes[2] = np.array([[300.0, 140.0]] * 4)          # a dot

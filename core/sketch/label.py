@@ -34,13 +34,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import (JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS, N_LIMBS, PARTS,
-                                     mirrored_part)
+from sketchmo.core.model.body import (JOINT_INDEX, JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS,
+                                     N_LIMBS, PARTS, mirrored_part)
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
-from sketchmo.core.sketch.figure import Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norms
+from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
+from sketchmo.core.sketch.curves import arc_length, norm, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -197,24 +197,42 @@ def _stroke_parts(rd: Reading, fig: Figure, n: int) -> list[list[str]]:
     return [sorted(set(p), key=PARTS.index) for p in parts]
 
 
-def _neck_lines_to_head(parts: list[list[str]], rd: Reading,
-                        cleaned: Sequence[CleanStroke | None], tol: float) -> None:
-    """A stroke read as no part that runs from the head loop or dot to the trunk's top
-    (within ``tol`` px at both ends) is a neck drawn between them: part of the head (the
-    head-to-neck segment), not a stroke left out. The reader leaves it out, as a head
-    sits on the trunk within touch anyway; ``parts`` is changed in place."""
-    if rd.head_stroke is None or rd.torso is None or len(rd.torso) < 2:
-        return
-    head = cleaned[rd.head_stroke].pts
-    trunk_top = rd.torso[1]                 # rd.torso[0] is the head's top
+def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
+                      cleaned: Sequence[CleanStroke | None], tol: float) -> None:
+    """Name the strokes read as no part that draw a detail of one (``parts`` is changed
+    in place; ``tol``: the touch distance, px):
+
+    - a neck: from the head loop or dot to the trunk's top (both ends within ``tol``),
+      the reader having seated the head on the trunk anyway: the head (its segment runs
+      to the neck);
+    - a face or hair: every point within ``tol`` of the head loop's circle or inside it
+      (eyes, a mouth, a scribbled fringe): the head;
+    - a hand or foot: no wider than ``tol``, every point within ``1.5 tol`` of the limb's
+      end (a little circle or dot for a hand): that limb.
+    """
     for i, st in enumerate(cleaned):
-        if parts[i] or st is None or st.is_dot or st.is_scribble:
+        if parts[i] or st is None:
             continue
-        ends = st.pts[[0, -1]]
-        to_head = norms(head[None] - ends[:, None]).min(axis=1)             # (2,)
-        to_top = norms(ends - trunk_top)
-        if (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol):
-            parts[i] = ["head"]
+        if rd.head_stroke is not None and rd.torso is not None and len(rd.torso) >= 2:
+            head = cleaned[rd.head_stroke].pts
+            centre = head.mean(axis=0)
+            radius = float(norms(head - centre).mean())
+            ends = st.pts[[0, -1]]
+            to_head = norms(head[None] - ends[:, None]).min(axis=1)         # (2,)
+            to_top = norms(ends - rd.torso[1])          # rd.torso[0] is the head's top
+            neck = not st.is_dot and not st.is_scribble and (
+                (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
+            if neck or (norms(st.pts - centre) < radius + tol).all():
+                parts[i] = ["head"]
+                continue
+        if norm(np.ptp(st.pts, axis=0)) > tol:
+            continue
+        for role in fig.strokes:
+            if role in LIMB_JOINTS:
+                end = fig.joints[JOINT_INDEX[LIMB_JOINTS[role][1]]]
+                if (norms(st.pts - end) < 1.5 * tol).all():
+                    parts[i] = [role]
+                    break
 
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
@@ -278,7 +296,7 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
     parts = _stroke_parts(rd, fig, n)
-    _neck_lines_to_head(parts, rd, cleaned, settings.touch_fraction * size)
+    _details_to_parts(parts, rd, fig, cleaned, settings.touch_fraction * size)
     ignored = _left_out(fig, parts, cleaned, present, settings.touch_fraction * size, min_len,
                         settings)
     missing = missing_parts(present, rd.torso is not None)
