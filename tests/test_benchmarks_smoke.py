@@ -68,8 +68,8 @@ def test_bench_drawing_quick(tmp_path):
 def test_bench_by_hand_quick(tmp_path):
     out = run_bench("bench_by_hand.py", tmp_path)
     whole = re.search(r"every jitter: (\d+) of (\d+)", out)
-    assert whole and int(whole.group(2)) == 14
-    assert int(whole.group(1)) >= 12         # 13 of 14 when measured (docs/benchmarks.md)
+    assert whole and int(whole.group(2)) == 17
+    assert int(whole.group(1)) >= 15         # 16 of 17 when measured (docs/benchmarks.md)
 
 
 def test_bench_scale_quick(tmp_path):

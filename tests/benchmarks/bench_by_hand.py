@@ -1,6 +1,6 @@
 """Figures drawn by hand, not by the simulator: are their strokes read as a person reads them?
 
-Fourteen stick figures written point by point after issue 18's description of drawings by
+Seventeen stick figures written point by point after issue 18's description of drawings by
 members of the public (yoga poses; big, open or dot heads; the head first or last; the
 torso on into the standing leg; a tree pose's foot brought back to the other knee, its
 hands joined above the head; crossed legs as a figure-eight or as two loops; both arms or
@@ -9,7 +9,9 @@ both legs in one stroke; a ground line or a mat; a missing part). Each is drawn 
 every stroke's parts are the ones a person sees (sides aside: an undecided left / right is
 no error). Written this session (2026-12-20): four of them (tree pose, lotus, no arms)
 showed faults that were then fixed, so this set is no held-out measure; "lotus, begun on
-a loop" is a known miss.
+a loop" is a known miss. The last three (2026-12-21: a small head drawn last over a drawn
+neck, a neck line under the head circle, hands, a face and hair) were written after
+faults found drawing in the kiosk.
 
 Run by hand::
 
@@ -136,6 +138,25 @@ FIGURES = {
         p.line((180, 500), (300, 340), (420, 500)), p.line((300, 340), (400, 250)),
         p.line((400, 90), (400, 250), (400, 430)), p.arc((440, 230), 30, 0, 365)],
         [[L, L], [T], [A, A], [H]]),
+    # Written 2026-12-21 after faults found drawing in the kiosk (so no held-out measure).
+    "running, small head drawn last over a drawn neck": (lambda p: [
+        p.line((300, 130), (310, 300)), p.line((300, 170), (250, 230), (280, 280)),
+        p.line((300, 170), (350, 200), (380, 150)), p.line((310, 300), (380, 380), (340, 470)),
+        p.line((310, 300), (260, 390), (200, 430)), p.arc((298, 100), 30, 90, 460)],
+        [[T], [A], [A], [L], [L], [H]]),
+    "head circle, a neck line, then the torso": (lambda p: [
+        p.arc((300, 85), 30, 90, 460), p.line((300, 115), (301, 140)),
+        p.line((300, 140), (300, 220), (300, 300)), p.line((300, 140), (240, 200), (180, 150)),
+        p.line((300, 140), (350, 200), (400, 260)), p.line((300, 300), (260, 400), (280, 500)),
+        p.line((300, 300), (330, 400), (360, 500))],
+        [[H], [H], [T], [A], [A], [L], [L]]),
+    "little circles for hands, a face and hair": (lambda p: [
+        p.arc((300, 110), 30, 90, 460), p.line((300, 140), (300, 220), (300, 300)),
+        p.line((300, 140), (240, 200), (180, 150)), p.line((300, 140), (350, 200), (400, 260)),
+        p.line((300, 300), (260, 400), (280, 500)), p.line((300, 300), (330, 400), (360, 500)),
+        p.arc((174, 144), 8, 0, 370), p.arc((406, 266), 8, 0, 370),
+        p.arc((300, 114), 11, 20, 160), p.line((290, 82), (285, 64)), p.line((300, 80), (300, 62))],
+        [[H], [T], [A], [A], [L], [L], [A], [A], [H], [H], [H]]),
 }
 
 
