@@ -118,6 +118,21 @@ def test_a_torso_drawn_up_through_the_head_keeps_the_head_on_top(head_last):
     assert lp.joints_px[J["neck"]] == pytest.approx([300, 200], abs=4)
 
 
+@pytest.mark.parametrize("head_last", [False, True])
+def test_a_dot_head_filled_in_with_a_little_scribble_is_the_head(head_last):
+    """A head drawn as a dot filled in with a few turns of the pen (12 px across): it was
+    a scribble, left out, and the head joint sat on the torso's top."""
+    rng = np.random.default_rng(3)
+    dot = np.array([300.0, 100.0]) + rng.uniform(-6, 6, (9, 2))
+    strokes = [line((300, 120), (300, 300)), line((300, 160), (250, 220), (210, 270)),
+               line((300, 160), (350, 220), (390, 270)), line((300, 300), (280, 400), (270, 500)),
+               line((300, 300), (330, 400), (340, 500))]
+    lp = label_posture(strokes + [dot] if head_last else [dot] + strokes, canvas=CANVAS)
+    h = len(strokes) if head_last else 0
+    assert lp.parts[h] == ["head"] and lp.ignored == {}, lp.warnings
+    assert lp.joints_px[J["head"], 1] < 112
+
+
 def test_arms_hanging_from_the_pelvis_are_legs():
     """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
     order): the rule's slots call them arms, the drawing says legs."""

@@ -22,7 +22,7 @@ from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, near
                                          norm, norms, offsets, points_at, polyline_length,
                                          resample_count, segment_d2)
 
-__all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves", "find_blobs",
+__all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "filled_dot", "figure_eight_halves", "find_blobs",
            "returning_runs", "runs_of", "split_pieces", "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
@@ -121,12 +121,20 @@ class Blob:
     spread: float = 0.0
 
 
+def filled_dot(st: CleanStroke, tol: float) -> bool:
+    """Is a stroke a dot filled in (a little scribble or coil no wider than half ``tol``,
+    its path at least twice as long as it is wide), as a head is often drawn?"""
+    width = norm(np.ptp(st.pts, axis=0))
+    return bool(0 < width <= 0.5 * tol and st.length >= 2.0 * width)
+
+
 def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float,
                nested_ratio: float = 1.0) -> tuple[list[Blob], list[CleanStroke]]:
     """Dots and closed loops (head candidates), and the strokes that are not dots (loops
     included: a folded arm can look like one).
 
-    A loop's ends are closer than ``closure`` times its length (or half ``tol``), its box
+    A filled dot (:func:`filled_dot`) is a head candidate as a dot is. A loop's ends are
+    closer than ``closure`` times its length (or half ``tol``), its box
     is not thin, it is longer than ``2 tol``, and its points are about as far from its
     centre all the way round (their distance to it varies by less than ``spread`` of its
     mean: a drawn circle or oval; a merged-arms stroke with the hands together is not
@@ -141,6 +149,11 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             continue
         lines.append(st)
         extent = st.pts.max(axis=0) - st.pts.min(axis=0)
+        if filled_dot(st, tol):
+            # A dot filled in with a few turns of the pen: a head candidate as a dot is.
+            blobs.append(Blob(st.index, 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0)),
+                              0.5 * float(extent.max())))
+            continue
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
                   and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
         if closed:

@@ -44,8 +44,8 @@ from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
                                          nearest_on_polylines, norms, polyline_length,
                                          resample_count)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, away_from_figure, comes_back,
-                                         figure_eight_halves, find_blobs, returning_runs,
-                                         runs_of, split_pieces, without_return)
+                                         figure_eight_halves, filled_dot, find_blobs,
+                                         returning_runs, runs_of, split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
 from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
 from sketchmo.core.sketch.settings import SketchSettings
@@ -869,9 +869,10 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
         return rule
     # Scribbles are never a part: left out before reading (the messages say why); but a
     # stroke that comes back to where it started (a head loop, legs as a figure-eight)
-    # is no scribble, however much it turns.
+    # is no scribble, however much it turns; nor is a dot filled in (a head).
     tol = settings.touch_fraction * size
-    kept = [st for st in strokes if not st.is_scribble or comes_back(st, tol)]
+    kept = [st for st in strokes
+            if not st.is_scribble or comes_back(st, tol) or filled_dot(st, tol)]
     # Nor is a small stroke away from the figure (a doodle beside it): no limb is that far.
     away = away_from_figure([st for st in kept if not st.is_dot], settings.away_gap * size,
                             settings.away_extent * size)
