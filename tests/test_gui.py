@@ -1049,3 +1049,27 @@ def test_kiosk_layout_fits_the_screen_with_a_canvas_no_smaller_than_the_desktops
     line_h = max(t[5] - t[3] for t in layout["texts"])
     assert line_h >= 0.016 * h  # text scaled to the screen (17 px on 1000)
     assert side["state"]["results"] >= 1 and len(layout["cells"]) >= 8
+
+
+@pytest.mark.parametrize("source", ["demo", "cmu"])
+def test_the_3d_view_frames_every_frame_of_the_clip_whole(shared, source):
+    """The demo jump's hands, raised at its top, went out of the viewport's top edge: the
+    camera aimed 0.9 m over the ground whatever the clip."""
+    from sketchmo.app.gui.playback import Playback
+    from sketchmo.app.gui.result import Viewport3D
+    from sketchmo.core.library.demo import demo_motions
+    from sketchmo.core.library.scan import load_motion
+    motions = (demo_motions() if source == "demo"
+               else [load_motion(shared / "mocap" / "cmu" / m) for m in ("16/16_01.amc",
+                                                                        "09/09_01.amc")])
+    view = Viewport3D(renderer=None)
+    for motion in motions:
+        playback = Playback(motion, [])
+        for frame in range(0, playback.n_frames, 3):
+            playback.frame = float(frame)
+            vp, _ = view.view(playback, 16 / 9)
+            pts = playback.points[frame]
+            pts = pts[np.isfinite(pts).all(axis=1)]
+            clip = np.c_[pts, np.ones(len(pts))] @ vp.T
+            ndc = clip[:, :2] / clip[:, 3:]
+            assert np.abs(ndc).max() < 1.0, (motion.id, frame, np.abs(ndc).max(axis=0))

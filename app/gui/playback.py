@@ -38,6 +38,9 @@ class Playback:
         self.speed = float(speed)
         foot = self.points[..., 1].min()
         self.ground_y = float(foot) if np.isfinite(foot) else 0.0
+        top = self.points[..., 1].max()
+        #: From the lowest point of the clip to its highest (a jump with the arms up).
+        self.height = float(top - self.ground_y) if np.isfinite(top) else 0.0
 
     @property
     def n_frames(self) -> int:

@@ -24,6 +24,11 @@ if TYPE_CHECKING:
     from sketchmo.core.retrieval.results import SequenceResult
 
 
+#: The clip height (m) the default camera distance shows whole (a 40 degree field of
+#: view at 3.4 m spans 2.5 m; a taller clip is viewed from farther).
+_FITS_AT_DISTANCE = 2.2
+
+
 class Viewport3D:
     """An orbit camera and the offscreen target the playing motion is drawn into."""
 
@@ -64,11 +69,8 @@ class Viewport3D:
         self._drawn = key
         segs = playback.segments()
         root = playback.root()
-        ground = playback.ground_y
-        target = np.array([root[0], ground + 0.9, root[2]])
-        turned, eye_dir = self._camera(width / height)
-        vp = turned @ translation(-target)  # following the root only moves the camera
-        grid = self._ground(float(root[0]), float(root[2]), float(ground))
+        vp, eye_dir = self.view(playback, width / height)
+        grid = self._ground(float(root[0]), float(root[2]), float(playback.ground_y))
         saved = self.target.begin(palette.VIEWPORT_BG)
         try:
             self.renderer.draw_lines(vp, grid)
@@ -81,16 +83,27 @@ class Viewport3D:
         self.render_s += time.perf_counter() - t0
         return self.target.texture
 
-    def _camera(self, aspect: float) -> tuple[np.ndarray, np.ndarray]:
-        """The camera looking at the origin, as a view-projection matrix (4, 4), and its
-        direction from the target (3,): it changes only when the view is orbited, zoomed
-        or resized, so it is worked out then, not every frame."""
-        key = (self.yaw, self.pitch, self.distance, aspect)
+    def view(self, playback: Playback, aspect: float) -> tuple[np.ndarray, np.ndarray]:
+        """The view-projection matrix (4, 4) of the current frame and the camera's direction
+        (3,): the camera follows the root across the ground, and frames the whole clip (a
+        jump with the arms up is viewed from higher and farther)."""
+        root = playback.root()
+        target = np.array([root[0], playback.ground_y + max(0.9, 0.5 * playback.height),
+                           root[2]])
+        fit = max(1.0, playback.height / _FITS_AT_DISTANCE)
+        turned, eye_dir = self._camera(aspect, self.distance * fit)
+        return turned @ translation(-target), eye_dir  # following the root moves the camera
+
+    def _camera(self, aspect: float, distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """The camera looking at the origin from ``distance``, as a view-projection matrix
+        (4, 4), and its direction from the target (3,): it changes only when the view is
+        orbited, zoomed or resized, so it is worked out then, not every frame."""
+        key = (self.yaw, self.pitch, distance, aspect)
         if self._turned is None or self._turned[0] != key:
             eye_dir = np.array([math.sin(self.yaw) * math.cos(self.pitch), math.sin(self.pitch),
                                 math.cos(self.yaw) * math.cos(self.pitch)])
             vp = (perspective(40.0, aspect, 0.05, 100.0)
-                  @ look_at(eye_dir * self.distance, np.zeros(3)))
+                  @ look_at(eye_dir * distance, np.zeros(3)))
             self._turned = (key, vp, eye_dir)
         return self._turned[1], self._turned[2]
 
