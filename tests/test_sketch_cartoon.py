@@ -133,6 +133,20 @@ def test_a_dot_head_filled_in_with_a_little_scribble_is_the_head(head_last):
     assert lp.joints_px[J["head"], 1] < 112
 
 
+def test_a_hip_bar_drawn_before_the_legs_does_not_take_a_legs_slot():
+    """Head, torso, arms, a short bar across the hips, then the legs from its ends: the
+    rule's order gave the bar the right leg's slot and left the last leg out (the
+    reading from the drawing was cheaper, but by less than the rule's margin)."""
+    strokes = [circle((300, 90), 30), line((300, 120), (300, 300)),
+               line((300, 160), (250, 220), (210, 270)), line((300, 160), (350, 220), (390, 270)),
+               line((270, 300), (330, 300)), line((270, 300), (260, 400), (255, 500)),
+               line((330, 300), (340, 400), (345, 500))]
+    lp = label_posture(strokes, canvas=CANVAS)
+    legs = sorted(str(p.value) for p in lp.parts[5] + lp.parts[6])
+    assert legs == ["left leg", "right leg"] and lp.parts[4] == [], lp.parts
+    assert lp.complete
+
+
 def test_arms_hanging_from_the_pelvis_are_legs():
     """Torso then two strokes from its bottom (a figure drawn without arms, in the rule's
     order): the rule's slots call them arms, the drawing says legs."""

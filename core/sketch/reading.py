@@ -841,7 +841,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
     ``rule_margin`` (``capped_rule_margin`` when the rule's is capped,
-    ``misfit_rule_margin`` when its limbs are where the other kind belongs).
+    ``misfit_rule_margin`` when its limbs are where the other kind belongs, or when it
+    leaves out a stroke the inferred one makes a part of).
 
     Parameters
     ----------
@@ -882,7 +883,11 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
         # Left out, as the rule's reading leaves them out: at the same cost.
         inferred.cost += sum(_ignore_cost(st.length, size, settings) for st in kept
                              if st.index in away)
-    margin = (settings.misfit_rule_margin if rule.misfit else
+    # A rule's reading that leaves out a stroke another reading makes a part of (a hip
+    # bar drawn before the legs took a leg's slot, the last leg left over) is no more
+    # plausible than a misfit.
+    fewer = inferred is not None and bool(set(inferred.roles()) - set(rule.roles()))
+    margin = (settings.misfit_rule_margin if rule.misfit or fewer else
               settings.capped_rule_margin if rule.capped else settings.rule_margin)
     if inferred is None or rule.cost <= inferred.cost + margin:
         return rule
