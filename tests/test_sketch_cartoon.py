@@ -143,8 +143,16 @@ def test_a_hip_bar_drawn_before_the_legs_does_not_take_a_legs_slot():
                line((330, 300), (340, 400), (345, 500))]
     lp = label_posture(strokes, canvas=CANVAS)
     legs = sorted(str(p.value) for p in lp.parts[5] + lp.parts[6])
-    assert legs == ["left leg", "right leg"] and lp.parts[4] == [], lp.parts
-    assert lp.complete
+    assert legs == ["left leg", "right leg"] and lp.parts[4] == ["torso"], lp.parts
+    assert lp.complete and lp.ignored == {}
+
+
+def test_a_shoulder_bar_is_the_torso_not_an_extra_stroke():
+    strokes = [circle((300, 90), 30), line((300, 120), (300, 300)), line((250, 160), (350, 160)),
+               line((250, 160), (230, 220), (215, 280)), line((350, 160), (370, 220), (385, 280)),
+               line((300, 300), (280, 400), (270, 500)), line((300, 300), (330, 400), (340, 500))]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert lp.parts[2] == ["torso"] and lp.ignored == {} and lp.complete, lp.warnings
 
 
 def test_arms_hanging_from_the_pelvis_are_legs():

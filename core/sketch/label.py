@@ -34,8 +34,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from sketchmo.core.model.body import (JOINT_INDEX, JOINTS, MIRROR_JOINTS, MIRROR_LIMBS, N_JOINTS,
-                                     N_LIMBS, PARTS, mirrored_part)
+from sketchmo.core.model.body import (ARMS, JOINT_INDEX, JOINTS, LEGS, MIRROR_JOINTS,
+                                     MIRROR_LIMBS, N_JOINTS, N_LIMBS, PARTS, mirrored_part)
 from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
@@ -207,32 +207,60 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
       to the neck);
     - a face or hair: every point within ``tol`` of the head loop's circle or inside it
       (eyes, a mouth, a scribbled fringe): the head;
+    - a shoulder or hip bar: across the trunk, its ends where the two arms (legs) start:
+      the torso;
     - a hand or foot: no wider than ``tol``, every point within ``1.5 tol`` of the limb's
       end (a little circle or dot for a hand): that limb.
     """
     for i, st in enumerate(cleaned):
         if parts[i] or st is None:
             continue
-        if rd.head_stroke is not None and rd.torso is not None and len(rd.torso) >= 2:
-            head = cleaned[rd.head_stroke].pts
-            centre = head.mean(axis=0)
-            radius = float(norms(head - centre).mean())
-            ends = st.pts[[0, -1]]
-            to_head = norms(head[None] - ends[:, None]).min(axis=1)         # (2,)
-            to_top = norms(ends - rd.torso[1])          # rd.torso[0] is the head's top
-            neck = not st.is_dot and not st.is_scribble and (
-                (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
-            if neck or (norms(st.pts - centre) < radius + tol).all():
-                parts[i] = ["head"]
-                continue
-        if norm(np.ptp(st.pts, axis=0)) > tol:
-            continue
-        for role in fig.strokes:
-            if role in LIMB_JOINTS:
-                end = fig.joints[JOINT_INDEX[LIMB_JOINTS[role][1]]]
-                if (norms(st.pts - end) < 1.5 * tol).all():
+        if _of_head(st, rd, cleaned, tol):
+            parts[i] = ["head"]
+        elif _bar_across(st, fig, tol):
+            parts[i] = ["torso"]
+        elif norm(np.ptp(st.pts, axis=0)) <= tol:
+            for role in fig.strokes:
+                end = (fig.joints[JOINT_INDEX[LIMB_JOINTS[role][1]]] if role in LIMB_JOINTS
+                       else None)
+                if end is not None and (norms(st.pts - end) < 1.5 * tol).all():
                     parts[i] = [role]
                     break
+
+
+def _of_head(st: CleanStroke, rd: Reading, cleaned: Sequence[CleanStroke | None],
+             tol: float) -> bool:
+    """Is ``st`` a neck drawn under the head loop or dot, or a face or hair on it
+    (:func:`_details_to_parts`)?"""
+    if rd.head_stroke is None or rd.torso is None or len(rd.torso) < 2:
+        return False
+    head = cleaned[rd.head_stroke].pts
+    centre = head.mean(axis=0)
+    radius = float(norms(head - centre).mean())
+    ends = st.pts[[0, -1]]
+    to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
+    to_top = norms(ends - rd.torso[1])                  # rd.torso[0] is the head's top
+    neck = not st.is_dot and not st.is_scribble and (
+        (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
+    return bool(neck or (norms(st.pts - centre) < radius + tol).all())
+
+
+def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
+    """Is ``st`` a shoulder or hip bar: passing within ``tol`` of the neck (pelvis), each
+    end within ``tol`` of where one of the two arms (legs) starts?"""
+    if st.is_dot or st.is_scribble:
+        return False
+    ends = st.pts[[0, -1]]
+    for pair, root in ((ARMS, "neck"), (LEGS, "pelvis")):
+        at = fig.joints[JOINT_INDEX[root]]
+        if not all(r in fig.strokes for r in pair) or np.isnan(at).any():
+            continue
+        starts = np.array([fig.strokes[r][0] for r in pair])                 # (2, 2)
+        d = norms(ends[:, None] - starts[None])                              # (2 ends, 2 starts)
+        at_starts = (d[0, 0] < tol and d[1, 1] < tol) or (d[0, 1] < tol and d[1, 0] < tol)
+        if at_starts and norms(st.pts - at).min() < tol:
+            return True
+    return False
 
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
