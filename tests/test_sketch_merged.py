@@ -249,3 +249,33 @@ def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
     neck = lp.joints_px[JOINT_INDEX["neck"]]
     # A tenth of the figure's height (36 px) at most; the chord crosses 51 px below.
     assert np.linalg.norm(neck - intended_neck) < 36.0, neck
+
+
+def _polyline(*corners: tuple[float, float], step: float = 3.0) -> np.ndarray:
+    """Straight lines through ``corners``, sampled about every ``step`` px: shape (n, 2)."""
+    out = [np.asarray(corners[0], dtype=float)]
+    for a, b in zip(corners[:-1], corners[1:]):
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        n = max(int(np.linalg.norm(b - a) / step), 1)
+        out += [a + (b - a) * t for t in np.arange(1, n + 1) / n]
+    return np.array(out)
+
+
+def test_an_arm_folded_back_to_the_trunk_keeps_its_forearm():
+    """Both arms in one stroke, its apex just across the trunk; the left forearm folds
+    back and its hand ends on the trunk (a hand on the chest). That arm is read as drawn,
+    the hand where the stroke ends and the elbow at its fold; read without its "return"
+    (as a tree pose's leg is), the forearm was lost and the elbow put on the apex's stub
+    (measured: the hand 54 px from where it was drawn)."""
+    torso = _polyline((300, 100), (300, 300))
+    arms = _polyline((215, 245), (240, 185), (310, 140), (350, 260), (296, 250))
+    legs = _polyline((250, 460), (300, 300), (350, 460))
+    lp = label_posture([torso, arms, legs], canvas=(600, 600))
+    assert sorted(lp.parts[1]) == ["left arm", "right arm"], lp.parts
+    j = lp.joints_px
+    hands = j[[JOINT_INDEX["r_hand"], JOINT_INDEX["l_hand"]]]
+    elbows = j[[JOINT_INDEX["r_elbow"], JOINT_INDEX["l_elbow"]]]
+    folded = int(np.argmin(np.linalg.norm(hands - [296.0, 250.0], axis=1)))
+    assert np.linalg.norm(hands[folded] - [296.0, 250.0]) < 5.0, hands
+    assert np.linalg.norm(elbows[folded] - [350.0, 260.0]) < 10.0, elbows
+

@@ -82,6 +82,9 @@ class Run:
     through_start : bool
         It runs on through where its stroke passes its own start (a figure-eight's
         pelvis: one loop and on into the other): no limb does.
+    return_cut : bool
+        It is a run read without its return (:func:`returning_runs`): its pieces go on
+        past its last point.
     """
 
     pieces: tuple[int, ...]
@@ -92,6 +95,7 @@ class Run:
     strokes: tuple[int, ...]
     returns: bool = False
     through_start: bool = False
+    return_cut: bool = False
 
 
 @dataclass
@@ -755,7 +759,7 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
                 without_return(r.pts, min_return, min_turn_deg, closed=True), r.pts,
                 r.strokes[0], all_pts, owner, gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
-                         through_start=r.through_start)
+                         through_start=r.through_start, return_cut=True)
                      for c in cuts if c is not None]
         if uncut:
             kept.append(dataclasses.replace(r, returns=any(c is not None for c in cuts)))

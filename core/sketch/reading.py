@@ -144,6 +144,10 @@ class Drawing:
         Of reading a run as a leg as drawn: ``return_cost`` for one drawn on past where
         it turns back to the figure (:attr:`Run.returns`: a tree pose's foot brought back
         to the other leg; a hand on the hip is an arm as drawn), else 0.
+    arm_cost : array, shape (R,)
+        Of reading a run as an arm: ``cut_arm_cost`` for one read without its return
+        (:attr:`Run.return_cut`: a folded forearm brought back to the body is the arm's
+        own), else 0.
     blob_ignore : float
         Of leaving a dot out.
     tol : float
@@ -168,6 +172,7 @@ class Drawing:
     piece_ignore: np.ndarray
     run_ignore: np.ndarray
     leg_cost: np.ndarray
+    arm_cost: np.ndarray
     blob_ignore: float
     tol: float
     halves: dict[int, tuple[int, int]] = field(default_factory=dict)
@@ -252,11 +257,12 @@ class Drawing:
                                  * min(p.length / max(size, 1e-6), 1.0) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
         leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
+        arm_cost = np.array([settings.cut_arm_cost if r.return_cut else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
         return cls({st.index: st for st in strokes}, blobs, pieces, runs, ends,
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
-                   leg_cost, settings.ignore_piece_cost, settings.touch_fraction * size,
+                   leg_cost, arm_cost, settings.ignore_piece_cost, settings.touch_fraction * size,
                    merged=_merged_pairs(pieces, runs))
 
 
@@ -543,7 +549,7 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
         # A head loop is never a limb (the reading with it as the head exists).
         valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
                                                    n_pieces).T == 0)
-    arm_eff = np.where(valid, arm.min(axis=2) - drawing.run_ignore, np.inf)
+    arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
     leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
@@ -637,7 +643,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
         over = (settings.overlap_cost
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
-    arm_eff = np.where(scores.valid[batch], arm.min(axis=2) - drawing.run_ignore, np.inf)
+    arm_eff = np.where(scores.valid[batch], arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore,
+                       np.inf)
     leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
                        np.inf)
     missing = settings.missing_part_cost

@@ -106,6 +106,7 @@ class SketchSettings:
     head_loop_spread: float = field(metadata=_FRACTION)
     reverse_limb_cost: float = field(metadata=_COST)
     return_cost: float = field(metadata=_COST)
+    cut_arm_cost: float = field(metadata=_COST)
     missing_part_cost: float = field(metadata=_COST)
     ignore_piece_cost: float = field(metadata=_COST)
     ignore_length_cost: float = field(metadata=_COST)
