@@ -279,3 +279,40 @@ def test_an_arm_folded_back_to_the_trunk_keeps_its_forearm():
     assert np.linalg.norm(hands[folded] - [296.0, 250.0]) < 5.0, hands
     assert np.linalg.norm(elbows[folded] - [350.0, 260.0]) < 10.0, elbows
 
+
+@pytest.fixture(scope="module")
+def shaky_merged_arms(shared) -> tuple[np.ndarray, np.ndarray]:
+    """80 real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in
+    one stroke and both legs in one: each drawing's upper-arm and forearm direction
+    errors, degrees (the better side where left and right are open), shape (80, 2)
+    each; NaN for a limb seen end on."""
+    from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, LIMBS
+
+    rng = np.random.default_rng(73)
+    upper = [LIMBS.index(("neck", "r_elbow")), LIMBS.index(("neck", "l_elbow"))]
+    fore = [LIMBS.index(("r_elbow", "r_hand")), LIMBS.index(("l_elbow", "l_hand"))]
+    uppers, fores = [], []
+    for b in held_out_frames(20, seed=71):
+        lp, sim = _drawn(b, "merged limbs", "tremor", rng)
+        truth = sim.joints_px
+        cands = [lp] + ([lp.swapped()] if lp.lr_ambiguous else [])
+        best = min(cands, key=lambda c: np.nanmedian(np.linalg.norm(c.joints_px - truth, axis=1)))
+        want, got = truth[LIMB_TO] - truth[LIMB_FROM], best.joints_px[LIMB_TO] - best.joints_px[LIMB_FROM]
+        cos = (want * got).sum(axis=1) / np.maximum(
+            np.linalg.norm(want, axis=1) * np.linalg.norm(got, axis=1), 1e-12)
+        err = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        err[np.linalg.norm(want, axis=1) < 0.05 * figure_height(truth)] = np.nan
+        uppers.append(err[upper])
+        fores.append(err[fore])
+    return np.array(uppers), np.array(fores)
+
+
+def test_shaky_merged_arms_point_from_the_neck_not_along_the_apex(shaky_merged_arms):
+    """A merged arms stroke's apex drawn with a tremor lies off the trunk or across it,
+    and each arm's first stretch from it is a stub or an overshoot: no elbow is looked for
+    there (``merged_root_gap``), so the upper arms point where they were drawn. Measured
+    on these 80 drawings (154 upper arms): 2 more than 45 deg off (6 with no more room at
+    the root than a limb drawn alone has)."""
+    upper = shaky_merged_arms[0]
+    assert np.nansum(upper > 45.0) <= 2, np.sort(upper[np.isfinite(upper)])[-8:]
+

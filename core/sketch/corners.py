@@ -17,6 +17,7 @@ All points are 2D canvas pixels, shape (n, 2).
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 
@@ -252,7 +253,8 @@ def _best_corner(points: np.ndarray, coarse: int, first: int = 1) -> int:
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
-                      coarse: int = 32, root_gap: float = 0.0) -> list[int | None]:
+                      coarse: int = 32, root_gap: float | Sequence[float] = 0.0
+                      ) -> list[int | None]:
     """:func:`find_limb_corner` (method "polyline") of several limbs.
 
     Parameters
@@ -265,7 +267,7 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         A limb of more than ``coarse + 8`` points is searched on about ``coarse`` evenly
         spaced candidates first, then on every point within a stride of the best: the
         same answer for a single-bend stroke at a fraction of the cost.
-    root_gap : float
+    root_gap : float, or sequence of float (one per limb)
         No corner is looked for within this fraction of a limb's points (of its length:
         limbs are evenly resampled) from its trunk end: a turn there is where a merged
         stroke, sampled too rarely to keep its apex, turned from the one limb into the
@@ -276,10 +278,11 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
     list of int or None
         Index into each limb; None if it is straight or has fewer than 3 points.
     """
+    root_gaps = [root_gap] * len(limbs) if np.isscalar(root_gap) else list(root_gap)
     out: list[int | None] = []
-    for limb in limbs:
+    for limb, at_root in zip(limbs, root_gaps):
         p = np.asarray(limb, dtype=np.float64)
-        first = math.ceil(root_gap * (len(p) - 1))
+        first = math.ceil(at_root * (len(p) - 1))
         k = _best_corner(p, coarse, first) if len(p) >= 3 else None
         out.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg
                    else None)

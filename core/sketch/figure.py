@@ -263,6 +263,17 @@ def _hugs_root(root: np.ndarray, corner: np.ndarray, limb: np.ndarray, gap: floa
                 and bend_angle_deg(limb[0], corner, limb[-1]) < max_bend_deg)
 
 
+def _merged(role: LimbRole, limbs: Mapping[str, np.ndarray]) -> bool:
+    """Whether a limb starts at the very same point as the other limb of its pair: both
+    arms or both legs drawn in one stroke, cut where they meet. Such a stroke is drawn
+    loosely: its apex lies off the trunk or across it (a hand's tremor, the pen's noise),
+    each limb's first stretch from it being a stub or an overshoot
+    (``merged_root_gap``)."""
+    pair = ARMS if role in ARMS else LEGS
+    other = pair[1] if role == pair[0] else pair[0]
+    return other in limbs and np.array_equal(limbs[role][0], limbs[other][0])
+
+
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
                 settings: SketchSettings) -> None:
     """Elbows / knees and hands / feet: trunk end -> corner -> far end."""
@@ -274,8 +285,11 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
             limbs[role] = limbs[role][::-1].copy()
     method, min_bend = settings.corner_method, settings.min_corner_deg
     if method == "polyline":
-        corners = find_limb_corners([limbs[r] for r in roles], min_bend_deg=min_bend,
-                                    root_gap=settings.corner_root_gap)
+        merged = [_merged(r, limbs) for r in roles]
+        corners = find_limb_corners(
+            [limbs[r] for r in roles], min_bend_deg=min_bend,
+            root_gap=[settings.merged_root_gap if m else settings.corner_root_gap
+                      for m in merged])
     else:
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
                                     window=settings.straw_window,

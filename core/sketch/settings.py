@@ -56,6 +56,7 @@ class SketchSettings:
     straw_ratio: float = field(metadata=limits(0.01, 1.0))
     min_corner_deg: float = field(metadata=_DEGREES)
     corner_root_gap: float = field(metadata=_FRACTION)
+    merged_root_gap: float = field(metadata=_FRACTION)
     slight_root_gap: float = field(metadata=_FRACTION)
     slight_root_bend_deg: float = field(metadata=_DEGREES)
     corner_at: str = field(metadata=limits(choices=("lines", "curve")))
