@@ -190,3 +190,17 @@ def test_a_wobbly_line_is_a_line_and_a_circle_a_loop():
     circle = np.stack([300 + 25 * np.cos(ang), 50 + 25 * np.sin(ang)], axis=1)
     cleaned = _cleaned(*figure, arm, circle)
     assert [c.is_scribble for c in cleaned] == [False, False, False, False]
+
+
+def test_a_hook_at_a_limbs_far_end_is_no_corner():
+    """A straight arm whose stroke ends in a small hook (a hand's tremor as the pen
+    lifts): left out of the fit (``end_gap``), the hook is no elbow; a bent arm ending in
+    one keeps its elbow."""
+    straight = resample(np.array([[300.0, 140.0], [380.0, 152.0], [420.0, 160.0],
+                                  [423.0, 166.0]]), 2.0)
+    assert find_limb_corners([straight], min_bend_deg=15.0)[0] is not None   # the hook
+    assert find_limb_corners([straight], min_bend_deg=15.0, end_gap=0.1) == [None]
+    bent = resample(np.array([[300.0, 140.0], [360.0, 200.0], [300.0, 260.0],
+                              [296.0, 266.0]]), 2.0)
+    k = find_limb_corners([bent], min_bend_deg=15.0, end_gap=0.1)[0]
+    assert k is not None and np.linalg.norm(bent[k] - [360.0, 200.0]) < 4.0, k

@@ -316,3 +316,12 @@ def test_shaky_merged_arms_point_from_the_neck_not_along_the_apex(shaky_merged_a
     upper = shaky_merged_arms[0]
     assert np.nansum(upper > 45.0) <= 2, np.sort(upper[np.isfinite(upper)])[-8:]
 
+
+def test_a_shaky_hands_hook_is_no_forearm(shaky_merged_arms):
+    """A hand's tremor as the pen lifts leaves a hook at the stroke's end; the elbow is
+    not put at its start (``corner_end_gap``), which made a straight arm's forearm the
+    hook. Measured on these 80 drawings (149 forearms): median 4.4 deg, 2 more than 45 deg
+    off (5.0 and 6 with the hook in the corner fit)."""
+    fore = shaky_merged_arms[1]
+    assert np.nanmedian(fore) < 4.8, np.nanmedian(fore)
+    assert np.nansum(fore > 45.0) <= 3, np.sort(fore[np.isfinite(fore)])[-8:]

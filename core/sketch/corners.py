@@ -253,8 +253,8 @@ def _best_corner(points: np.ndarray, coarse: int, first: int = 1) -> int:
 
 
 def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
-                      coarse: int = 32, root_gap: float | Sequence[float] = 0.0
-                      ) -> list[int | None]:
+                      coarse: int = 32, root_gap: float | Sequence[float] = 0.0,
+                      end_gap: float | Sequence[float] = 0.0) -> list[int | None]:
     """:func:`find_limb_corner` (method "polyline") of several limbs.
 
     Parameters
@@ -272,6 +272,10 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         limbs are evenly resampled) from its trunk end: a turn there is where a merged
         stroke, sampled too rarely to keep its apex, turned from the one limb into the
         other (a stub of the other limb's start left by the cut at the trunk).
+    end_gap : float, or sequence of float (one per limb)
+        This fraction of a limb's points at its far end is left out of the fit and of the
+        bend: a hand's tremor as the pen lifts leaves a hook there, which the fit would
+        take for the forearm (and the bend to it for the elbow's).
 
     Returns
     -------
@@ -279,12 +283,15 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
         Index into each limb; None if it is straight or has fewer than 3 points.
     """
     root_gaps = [root_gap] * len(limbs) if np.isscalar(root_gap) else list(root_gap)
+    end_gaps = [end_gap] * len(limbs) if np.isscalar(end_gap) else list(end_gap)
     out: list[int | None] = []
-    for limb, at_root in zip(limbs, root_gaps):
+    for limb, at_root, at_end in zip(limbs, root_gaps, end_gaps):
         p = np.asarray(limb, dtype=np.float64)
         first = math.ceil(at_root * (len(p) - 1))
-        k = _best_corner(p, coarse, first) if len(p) >= 3 else None
-        out.append(k if k is not None and bend_angle_deg(p[0], p[k], p[-1]) >= min_bend_deg
+        fitted = p[:max(len(p) - math.ceil(at_end * (len(p) - 1)), 3)]
+        k = _best_corner(fitted, coarse, first) if len(p) >= 3 else None
+        out.append(k if k is not None
+                   and bend_angle_deg(fitted[0], fitted[k], fitted[-1]) >= min_bend_deg
                    else None)
     return out
 

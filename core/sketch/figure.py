@@ -267,8 +267,8 @@ def _merged(role: LimbRole, limbs: Mapping[str, np.ndarray]) -> bool:
     """Whether a limb starts at the very same point as the other limb of its pair: both
     arms or both legs drawn in one stroke, cut where they meet. Such a stroke is drawn
     loosely: its apex lies off the trunk or across it (a hand's tremor, the pen's noise),
-    each limb's first stretch from it being a stub or an overshoot
-    (``merged_root_gap``)."""
+    each limb's first stretch from it being a stub or an overshoot, and a shaky hand
+    leaves a hook at each end (``merged_root_gap``, ``corner_end_gap``)."""
     pair = ARMS if role in ARMS else LEGS
     other = pair[1] if role == pair[0] else pair[0]
     return other in limbs and np.array_equal(limbs[role][0], limbs[other][0])
@@ -289,7 +289,8 @@ def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np
         corners = find_limb_corners(
             [limbs[r] for r in roles], min_bend_deg=min_bend,
             root_gap=[settings.merged_root_gap if m else settings.corner_root_gap
-                      for m in merged])
+                      for m in merged],
+            end_gap=[settings.corner_end_gap if m else 0.0 for m in merged])
     else:
         corners = [find_limb_corner(limbs[r], method=method, min_bend_deg=min_bend,
                                     window=settings.straw_window,

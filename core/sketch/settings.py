@@ -57,6 +57,7 @@ class SketchSettings:
     min_corner_deg: float = field(metadata=_DEGREES)
     corner_root_gap: float = field(metadata=_FRACTION)
     merged_root_gap: float = field(metadata=_FRACTION)
+    corner_end_gap: float = field(metadata=_FRACTION)
     slight_root_gap: float = field(metadata=_FRACTION)
     slight_root_bend_deg: float = field(metadata=_DEGREES)
     corner_at: str = field(metadata=limits(choices=("lines", "curve")))
