@@ -281,19 +281,21 @@ def test_an_arm_folded_back_to_the_trunk_keeps_its_forearm():
 
 
 @pytest.fixture(scope="module")
-def shaky_merged_arms(shared) -> tuple[np.ndarray, np.ndarray]:
+def shaky_merged_arms(shared) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """80 real CMU postures (held-out subjects) drawn with a heavy tremor, both arms in
     one stroke and both legs in one: each drawing's upper-arm and forearm direction
     errors, degrees (the better side where left and right are open), shape (80, 2)
-    each; NaN for a limb seen end on."""
+    each, NaN for a limb seen end on; and the merged strokes left out as scribbles."""
     from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, LIMBS
 
     rng = np.random.default_rng(73)
     upper = [LIMBS.index(("neck", "r_elbow")), LIMBS.index(("neck", "l_elbow"))]
     fore = [LIMBS.index(("r_elbow", "r_hand")), LIMBS.index(("l_elbow", "l_hand"))]
-    uppers, fores = [], []
+    uppers, fores, scribbles = [], [], []
     for b in held_out_frames(20, seed=71):
         lp, sim = _drawn(b, "merged limbs", "tremor", rng)
+        scribbles += [f"{kind}: {lp.ignored[i]}" for i, kind in enumerate(sim.kinds)
+                      if kind in ("arms", "legs") and "scribble" in lp.ignored.get(i, "")]
         truth = sim.joints_px
         cands = [lp] + ([lp.swapped()] if lp.lr_ambiguous else [])
         best = min(cands, key=lambda c: np.nanmedian(np.linalg.norm(c.joints_px - truth, axis=1)))
@@ -304,24 +306,32 @@ def shaky_merged_arms(shared) -> tuple[np.ndarray, np.ndarray]:
         err[np.linalg.norm(want, axis=1) < 0.05 * figure_height(truth)] = np.nan
         uppers.append(err[upper])
         fores.append(err[fore])
-    return np.array(uppers), np.array(fores)
+    return np.array(uppers), np.array(fores), scribbles
 
 
 def test_shaky_merged_arms_point_from_the_neck_not_along_the_apex(shaky_merged_arms):
     """A merged arms stroke's apex drawn with a tremor lies off the trunk or across it,
     and each arm's first stretch from it is a stub or an overshoot: no elbow is looked for
     there (``merged_root_gap``), so the upper arms point where they were drawn. Measured
-    on these 80 drawings (154 upper arms): 2 more than 45 deg off (6 with no more room at
+    on these 80 drawings (160 upper arms): 3 more than 45 deg off (7 with no more room at
     the root than a limb drawn alone has)."""
     upper = shaky_merged_arms[0]
-    assert np.nansum(upper > 45.0) <= 2, np.sort(upper[np.isfinite(upper)])[-8:]
+    assert np.nansum(upper > 45.0) <= 3, np.sort(upper[np.isfinite(upper)])[-8:]
 
 
 def test_a_shaky_hands_hook_is_no_forearm(shaky_merged_arms):
     """A hand's tremor as the pen lifts leaves a hook at the stroke's end; the elbow is
     not put at its start (``corner_end_gap``), which made a straight arm's forearm the
-    hook. Measured on these 80 drawings (149 forearms): median 4.4 deg, 2 more than 45 deg
-    off (5.0 and 6 with the hook in the corner fit)."""
+    hook. Measured on these 80 drawings (155 forearms): median 4.4 deg, 4 more than 45 deg
+    off (5.0 and 8 with the hook in the corner fit)."""
     fore = shaky_merged_arms[1]
     assert np.nanmedian(fore) < 4.8, np.nanmedian(fore)
-    assert np.nansum(fore > 45.0) <= 3, np.sort(fore[np.isfinite(fore)])[-8:]
+    assert np.nansum(fore > 45.0) <= 5, np.sort(fore[np.isfinite(fore)])[-8:]
+
+
+def test_small_shaky_folded_arms_on_the_trunk_are_no_scribble(shaky_merged_arms):
+    """Both arms folded in one small shaky stroke look like a scribble (path over twice
+    its extent, turning back at every elbow), but its middle lies on the trunk (the
+    shoulders) and it is a few lines: no merged stroke of these 80 drawings is left out
+    as a scribble (3 of 160 without that test)."""
+    assert not shaky_merged_arms[2], shaky_merged_arms[2]

@@ -380,6 +380,39 @@ def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> b
                 and pieces.min() >= settings.few_lines_min_piece * size)
 
 
+def _middle(pts: np.ndarray) -> np.ndarray:
+    """The middle half of an evenly resampled stroke (shape (k, 2)): shape (m, 2)."""
+    return pts[len(pts) // 4:len(pts) - len(pts) // 4]
+
+
+def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
+    """Does the middle half (by arc length) of a stroke (``pts``, shape (k, 2), evenly
+    resampled) come within ``tol`` px of the middle halves of other strokes (``others``:
+    their points, shape (N, 2))? Both arms drawn in one stroke pass the shoulders on
+    the trunk, inside it; a scribble is drawn beside the figure, or by a hand or a foot."""
+    middle = _middle(pts)
+    if len(others) == 0 or len(middle) == 0:
+        return False
+    gap = norms(middle[:, None, :] - others[None, :, :]).min()
+    return bool(gap < tol)
+
+
+def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
+                         settings: SketchSettings) -> bool:
+    """Is a stroke that looks like a scribble (``pts``, shape (k, 2); steadied if shaky)
+    a few lines lying on the figure: its middle on the middle of a figure stroke
+    (``others``: those points, shape (N, 2); :func:`_touches_midway`, within
+    ``touch_fraction`` of the figure's ``size``), at most ``touching_lines_max`` pieces
+    once simplified (``few_lines_tolerance``) and at least ``touching_lines_min_extent``
+    of the size across? Both arms folded in one small shaky stroke are such; a scribble
+    beside the figure is not."""
+    if norm(np.ptp(pts, axis=0)) < settings.touching_lines_min_extent * size:
+        return False
+    pieces = len(simplified(pts, settings.few_lines_tolerance * size)) - 1
+    return (pieces <= settings.touching_lines_max
+            and _touches_midway(pts, others, settings.touch_fraction * size))
+
+
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
@@ -428,6 +461,17 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
                             or _few_long_lines(pts, size, settings)):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
+    still = [k for k, is_scribble in enumerate(scribble) if is_scribble]
+    if still:
+        # On the figure: on the middle of a large stroke that is no scribble (scribbles
+        # drawn over each other touch too, small ones may pass as lines, and one by a
+        # hand touches the arm's end).
+        figure = np.concatenate([np.zeros((0, 2))] + [
+            _middle(pts) for pts, is_scribble in zip(resampled, scribble)
+            if not is_scribble and norm(np.ptp(pts, axis=0)) >= settings.touched_min_extent * size])
+        for k in still:
+            if _few_lines_on_figure(resampled[k], figure, size, settings):
+                scribble[k] = False
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
     for i, raw in enumerate(raws):

@@ -50,6 +50,9 @@ class SketchSettings:
     few_lines_max: int = field(metadata=limits(3, 100))
     few_lines_min_piece: float = field(metadata=_FRACTION)
     few_lines_min_extent: float = field(metadata=_FRACTION)
+    touching_lines_max: int = field(metadata=limits(1, 100))
+    touching_lines_min_extent: float = field(metadata=_FRACTION)
+    touched_min_extent: float = field(metadata=_FRACTION)
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))
