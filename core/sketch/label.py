@@ -219,13 +219,23 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
             parts[i] = ["head"]
         elif _bar_across(st, fig, tol):
             parts[i] = ["torso"]
-        elif norm(np.ptp(st.pts, axis=0)) <= tol:
-            for role in fig.strokes:
-                end = (fig.joints[JOINT_INDEX[LIMB_JOINTS[role][1]]] if role in LIMB_JOINTS
-                       else None)
-                if end is not None and (norms(st.pts - end) < 1.5 * tol).all():
-                    parts[i] = [role]
-                    break
+        else:
+            limb = _at_limb_end(st, fig, tol)
+            if limb is not None:
+                parts[i] = [limb]
+
+
+def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
+    """The limb whose hand or foot ``st`` draws (no wider than ``tol``, every point
+    within ``1.5 tol`` of the limb's end), or None (:func:`_details_to_parts`)."""
+    if norm(np.ptp(st.pts, axis=0)) > tol:
+        return None
+    for role in fig.strokes:
+        if role in LIMB_JOINTS:
+            end = fig.joints[JOINT_INDEX[LIMB_JOINTS[role][1]]]
+            if (norms(st.pts - end) < 1.5 * tol).all():
+                return role
+    return None
 
 
 def _of_head(st: CleanStroke, rd: Reading, cleaned: Sequence[CleanStroke | None],
