@@ -468,7 +468,8 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         # hand touches the arm's end).
         figure = np.concatenate([np.zeros((0, 2))] + [
             _middle(pts) for pts, is_scribble in zip(resampled, scribble)
-            if not is_scribble and norm(np.ptp(pts, axis=0)) >= settings.touched_min_extent * size])
+            if not is_scribble
+            and norm(np.ptp(pts, axis=0)) >= settings.touched_min_extent * size])
         for k in still:
             if _few_lines_on_figure(resampled[k], figure, size, settings):
                 scribble[k] = False

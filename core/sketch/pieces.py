@@ -22,8 +22,9 @@ from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, near
                                          norm, norms, offsets, points_at, polyline_length,
                                          resample_count, segment_d2)
 
-__all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "filled_dot", "figure_eight_halves", "find_blobs",
-           "returning_runs", "runs_of", "split_pieces", "without_return"]
+__all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
+           "filled_dot", "find_blobs", "returning_runs", "runs_of", "split_pieces",
+           "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
 _CROSS_POINTS = 48
@@ -487,9 +488,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     ks, ms = np.nonzero(np.triu(meet, 1))
-    # The bends are measured before the touch cuts move onto them.
     cuts_of = _touch_cuts(lines, tol)
     if bend_deg < cusp_deg:
+        # Touched beside a bend, a stroke is cut at the bend (an arms-up V at its apex).
         bends = cusps(coarse, s, bend_deg, min_chord=cusp_chord)
         cuts_of = [_onto_bends(c, b, min_piece) for c, b in zip(cuts_of, bends)]
     crossing: list[list[float]] = [[] for _ in lines]

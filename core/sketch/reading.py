@@ -650,8 +650,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
         over = (settings.overlap_cost
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
-    arm_eff = np.where(scores.valid[batch], arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore,
-                       np.inf)
+    arm_eff = np.where(scores.valid[batch],
+                       arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
     leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
                        np.inf)
     missing = settings.missing_part_cost
