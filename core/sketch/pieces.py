@@ -233,6 +233,13 @@ def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
     -------
     list of S lists of float
     """
+    return _peaks(*_chord_turns(pts, s, window, min_chord), s, min_turn_deg)
+
+
+def _chord_turns(pts: np.ndarray, s: np.ndarray, window: int, min_chord: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The turn (degrees) at each point of :func:`cusps`'s polylines, shape (S, n), 0
+    where the chords do not fit, and where they fit (bool, shape (S, n))."""
     n = pts.shape[1]
     step = s[:, -1] / max(n - 1, 1)                                          # (S,)
     # A stroke shorter than four chords is measured with chords a quarter of its length (a
@@ -248,9 +255,16 @@ def cusps(pts: np.ndarray, s: np.ndarray, min_turn_deg: float, window: int = 3,
     cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
     turn = np.where(inside, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    return turn, inside
+
+
+def _peaks(turn: np.ndarray, inside: np.ndarray, s: np.ndarray, min_turn_deg: float
+           ) -> list[list[float]]:
+    """Arc lengths ``s`` (S, n) of the local maxima of ``turn`` (:func:`_chord_turns`)
+    turning at least ``min_turn_deg``, per polyline."""
     peak = (inside & (turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
             & (turn >= np.roll(turn, -1, axis=1)))
-    return [s[i][peak[i]].tolist() for i in range(len(pts))]
+    return [s[i][peak[i]].tolist() for i in range(len(turn))]
 
 
 def _chunk_boxes(coarse: np.ndarray, s: np.ndarray
@@ -488,15 +502,16 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     # Strokes whose boxes (grown by the near distance) do not overlap never meet.
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     ks, ms = np.nonzero(np.triu(meet, 1))
+    turn, inside = _chord_turns(coarse, s, 3, cusp_chord)
+    apexes = _peaks(turn, inside, s, cusp_deg)
     cuts_of = _touch_cuts(lines, tol)
     if bend_deg < cusp_deg:
         # Touched beside a bend, a stroke is cut at the bend (an arms-up V at its apex).
-        bends = cusps(coarse, s, bend_deg, min_chord=cusp_chord)
+        bends = _peaks(turn, inside, s, bend_deg)
         cuts_of = [_onto_bends(c, b, min_piece) for c, b in zip(cuts_of, bends)]
     crossing: list[list[float]] = [[] for _ in lines]
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
-    apexes = cusps(coarse, s, cusp_deg, min_chord=cusp_chord)
     returns = [_return_cut(st, tol, dip) for st in lines]
     # A closed stroke passing its start in its middle is a figure-eight: its start, middle
     # and end are the pelvis, and no limb runs on through there.
