@@ -202,9 +202,9 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
     """Name the strokes read as no part that draw a detail of one (``parts`` is changed
     in place; ``tol``: the touch distance, px):
 
-    - a neck: from the head loop or dot to the trunk's top (both ends within ``tol``),
-      the reader having seated the head on the trunk anyway: the head (its segment runs
-      to the neck);
+    - a neck: from the head loop or dot to the drawn trunk's top (``rd.torso[1]``: its
+      first point is the head's top; both ends within ``tol``), the reader having
+      seated the head on the trunk anyway: the head (its segment runs to the neck);
     - a face or hair: every point within ``tol`` of the head loop's circle or inside it
       (eyes, a mouth, a scribbled fringe): the head;
     - a shoulder or hip bar: across the trunk, its ends where the two arms (legs) start:
@@ -212,10 +212,12 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
     - a hand or foot: no wider than ``tol``, every point within ``1.5 tol`` of the limb's
       end (a little circle or dot for a hand): that limb.
     """
+    head = (cleaned[rd.head_stroke].pts if rd.head_stroke is not None and rd.torso is not None
+            and len(rd.torso) >= 2 else None)
     for i, st in enumerate(cleaned):
         if parts[i] or st is None:
             continue
-        if _of_head(st, rd, cleaned, tol):
+        if head is not None and _of_head(st, head, rd.torso[1], tol):
             parts[i] = ["head"]
         elif _bar_across(st, fig, tol):
             parts[i] = ["torso"]
@@ -238,18 +240,15 @@ def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
     return None
 
 
-def _of_head(st: CleanStroke, rd: Reading, cleaned: Sequence[CleanStroke | None],
-             tol: float) -> bool:
-    """Is ``st`` a neck drawn under the head loop or dot, or a face or hair on it
+def _of_head(st: CleanStroke, head: np.ndarray, trunk_top: np.ndarray, tol: float) -> bool:
+    """Is ``st`` a neck drawn under the head loop or dot (points ``head``, shape (h, 2))
+    down to the drawn trunk's top (shape (2,)), or a face or hair on the head
     (:func:`_details_to_parts`)?"""
-    if rd.head_stroke is None or rd.torso is None or len(rd.torso) < 2:
-        return False
-    head = cleaned[rd.head_stroke].pts
     centre = head.mean(axis=0)
     radius = float(norms(head - centre).mean())
     ends = st.pts[[0, -1]]
     to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
-    to_top = norms(ends - rd.torso[1])                  # rd.torso[0] is the head's top
+    to_top = norms(ends - trunk_top)
     neck = not st.is_dot and not st.is_scribble and (
         (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
     return bool(neck or (norms(st.pts - centre) < radius + tol).all())

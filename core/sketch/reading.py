@@ -267,8 +267,8 @@ class Drawing:
 
 def _ignore_cost(length: float, size: float, settings: SketchSettings) -> float:
     """The cost of leaving out a piece ``length`` px long of a figure ``size`` px across."""
-    return settings.ignore_piece_cost + settings.ignore_length_cost * min(length / max(size, 1e-6),
-                                                                          1.0)
+    share = min(length / max(size, 1e-6), 1.0)
+    return settings.ignore_piece_cost + settings.ignore_length_cost * share
 
 
 def _merged_pairs(pieces: Sequence[Piece], runs: Sequence[Run]) -> np.ndarray:
