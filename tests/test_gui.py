@@ -828,17 +828,25 @@ def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, displa
             time.sleep(0.1)
         assert sidecar.exists(), app.stderr.read() if app.poll() is not None else "no screenshot"
         time.sleep(0.2)  # the sidecar is written whole before the next frame
-        x0, y0, x1, y1 = json.loads(sidecar.read_text())["layout"]["canvas"]
-        window = subprocess.run(["xdotool", "search", "--name", "sketchmo"], env=env,
-                                capture_output=True, text=True, check=True).stdout.split()[0]
+        side = json.loads(sidecar.read_text())
+        assert side["mouse_input"] == "callbacks", "no GLFW callbacks: the mouse is sampled per frame"
+        x0, y0, x1, y1 = side["layout"]["canvas"]
+        # The app's own window (GLFW sets its pid), not any window of that name.
+        window = subprocess.run(["xdotool", "search", "--all", "--onlyvisible", "--pid",
+                                 str(app.pid), "--name", "sketchmo"], env=env,
+                                capture_output=True, text=True, timeout=30).stdout.split()
+        assert len(window) == 1, f"windows of the app: {window}"
         moves = [(round(x0 + 60 + 2.5 * i), round((y0 + y1) / 2 + 40 * np.sin(i / 9)))
                  for i in range(1, 121)]
         start = (round(x0 + 60), round((y0 + y1) / 2))
-        cmd = ["xdotool", "mousemove", "--window", window, *map(str, start), "mousedown", "1"]
+        # --sync: the pointer is on the canvas before the button goes down.
+        cmd = ["xdotool", "mousemove", "--sync", "--window", window[0], *map(str, start),
+               "mousedown", "1"]
         for x, y in moves:
-            cmd += ["mousemove", "--window", window, str(x), str(y), "sleep", "0.005"]
-        cmd += ["mouseup", "1"]
-        subprocess.run(cmd, env=env, check=True, timeout=30)
+            cmd += ["mousemove", "--window", window[0], str(x), str(y), "sleep", "0.005"]
+        cmd += ["mouseup", "1", "getmouselocation"]
+        pointer = subprocess.run(cmd, env=env, check=True, timeout=30, capture_output=True,
+                                 text=True).stdout.strip()
         out, err = app.communicate(timeout=60)
     finally:
         if app.poll() is None:
@@ -846,7 +854,9 @@ def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, displa
     assert app.returncode == 0 and "Traceback" not in err, err[-3000:]
     events = _events(work / "recorded.jsonl")
     pen = [e for e in events if e["type"] in ("down", "move", "up")]
-    assert [e["type"] for e in pen] == ["down"] + ["move"] * len(moves) + ["up"]
+    assert [e["type"] for e in pen] == ["down"] + ["move"] * len(moves) + ["up"], (
+        f"{len(pen)} pen events; pointer after the stroke: {pointer}; canvas {x0, y0, x1, y1};"
+        f" app's stderr: {err[-1000:]!r}")
     # Each point where it was sent, in canvas pixels (the layout is rounded to 0.1 px).
     scale = (x1 - x0) / CANVAS[0]
     sent = np.array([start, *moves], float)

@@ -484,6 +484,9 @@ class App:
         thumbnails = self.state.graphics.thumbnails
         side = {"size": [img.shape[1], img.shape[0]], "layout": self.state.screen.layout,
                 "display_size": [imgui.get_io().display_size.x, imgui.get_io().display_size.y],
+                # How mouse samples reach the canvas: every one the window system delivers,
+                # or the mouse as it is once a frame (no GLFW callbacks).
+                "mouse_input": "callbacks" if self.pointer_callbacks else "per-frame",
                 "state": describe_state(self.state),
                 "thumbnails_rendered": thumbnails.rendered if thumbnails else 0}
         Path(f"{path}.json").write_text(json.dumps(side, indent=1))
