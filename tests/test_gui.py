@@ -234,12 +234,13 @@ def test_intents_are_recorded_as_the_log_events_the_reader_applies(tmp_path, mon
 
 @pytest.fixture(scope="session")
 def display_env() -> dict[str, str]:
-    """Environment for the app: the existing DISPLAY, or an Xvfb started here."""
+    """Environment for the app: an Xvfb of 1600x1000 started here (the tests measure the
+    layout at that size), or the existing DISPLAY when there is no Xvfb."""
     env = dict(os.environ)
-    if env.get("DISPLAY"):
-        yield env
-        return
     if shutil.which("Xvfb") is None:
+        if env.get("DISPLAY"):
+            yield env
+            return
         pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
     try:
         proc, env = start_xvfb("1600x1000")

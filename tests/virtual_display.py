@@ -49,6 +49,9 @@ def start_xvfb(size: str = "1600x1000", timeout_s: float = 15.0) -> tuple[subpro
         last = [ln for ln in log.read().decode(errors="replace").splitlines() if ln.strip()][-3:]
         raise RuntimeError(f"Xvfb did not start (display {number or '?'}): {' | '.join(last)}")
     env = dict(os.environ, DISPLAY=f":{number}", LIBGL_ALWAYS_SOFTWARE="1")
+    # GLFW 3.4 takes Wayland when a session offers it; the app must come up on this server.
+    env.pop("WAYLAND_DISPLAY", None)
+    env["XDG_SESSION_TYPE"] = "x11"
     return proc, env
 
 
