@@ -1062,6 +1062,31 @@ def test_kiosk_layout_fits_the_screen_with_a_canvas_no_smaller_than_the_desktops
     assert side["state"]["results"] >= 1 and len(layout["cells"]) >= 8
 
 
+@pytest.mark.gui
+def test_a_laptop_window_puts_the_strip_under_the_results_and_keeps_a_large_canvas(
+        tmp_path, cmu_library, kiosk_session, desktop_canvas_edge):
+    """A desktop window on a 1366x768 laptop screen: with the key-posture strip under the
+    canvas the canvas was 293 px (the strip and the messages took the rest); the strip
+    now goes under the results."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
+    xvfb, env = start_xvfb("1366x768")
+    try:
+        proc, side, work = run_app(tmp_path, env, "--library", str(cmu_library),
+                                   log=kiosk_session, timeout=240)
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=10)
+    layout = side["layout"]
+    assert side["size"] == [1366, 768] and not layout["strip_under_canvas"]
+    assert not _texts_outside_panels(layout)
+    x0, y0, x1, y1 = layout["canvas"]
+    assert y1 - y0 >= 0.6 * 768 and y1 - y0 >= desktop_canvas_edge
+    strip, result = layout["panels"]["strip"], layout["panels"]["result"]
+    assert strip[1] >= result[3] and strip[3] <= 768  # under the results, on the screen
+    assert len(layout["cells"]) >= 8 and side["state"]["results"] >= 1
+
+
 @pytest.mark.parametrize("source", ["demo", "cmu"])
 def test_the_3d_view_frames_every_frame_of_the_clip_whole(shared, source):
     """The demo jump's hands, raised at its top, went out of the viewport's top edge: the

@@ -299,11 +299,6 @@ class App:
         left_w = min(max(avail.x * 0.40, 420.0), avail.x - 420.0)
         spacing = imgui.get_style().item_spacing
         line = imgui.get_text_line_height()
-        # The kiosk's screen is rarely tall enough for the strip under a canvas as large
-        # as the desktop window's: there the strip goes under the results.
-        strip_right = self.options.fullscreen
-        strip_h = (max(line * 12.5, main_h * 0.27) if not strip_right
-                   else max(line * 10.0, main_h * 0.24))  # thumbnails and a row of buttons
         # Left column: guide, canvas, buttons and messages (and the key-posture strip).
         imgui.begin_child("##left", vec2(left_w, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         report_panel(layout, "left")
@@ -312,6 +307,16 @@ class App:
                       + imgui.get_text_line_height_with_spacing() * canvas.MESSAGE_ROWS)
         if not canvas.controls_fit_one_row(imgui.get_content_region_avail().x):
             controls_h += imgui.get_frame_height() * 1.25 + spacing.y  # room for a 2nd row
+        # The strip (thumbnails and a row of buttons) goes under the canvas only where
+        # the canvas stays large: not on a kiosk's or a laptop's short screen, where it
+        # goes under the results.
+        strip_under_h = max(line * 12.5, main_h * 0.27)
+        canvas_over_strip = (imgui.get_content_region_avail().y - controls_h - spacing.y
+                             - strip_under_h)
+        strip_right = (self.options.fullscreen
+                       or canvas_over_strip < st.settings.strip_under_min_canvas_px)
+        strip_h = strip_under_h if not strip_right else max(line * 10.0, main_h * 0.24)
+        layout["strip_under_canvas"] = not strip_right
         below = controls_h + spacing.y + (0.0 if strip_right else strip_h)
         canvas_h = max(100.0, imgui.get_content_region_avail().y - below)
         frame = canvas.gui(st, (imgui.get_content_region_avail().x, canvas_h))

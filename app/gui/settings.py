@@ -34,6 +34,7 @@ class GuiSettings:
     banner_warning_s: float = field(metadata=_NOT_NEGATIVE)
     banner_kiosk_error_s: float = field(metadata=_NOT_NEGATIVE)
     banner_lines: int = field(metadata=_NOT_NEGATIVE)
+    strip_under_min_canvas_px: float = field(metadata=_NOT_NEGATIVE)
 
 
 def gui_settings(cfg: Mapping[str, Any]) -> tuple[GuiSettings, list[str]]:
