@@ -1067,7 +1067,7 @@ def test_a_laptop_window_puts_the_strip_under_the_results_and_keeps_a_large_canv
         tmp_path, cmu_library, kiosk_session, desktop_canvas_edge):
     """A desktop window on a 1366x768 laptop screen: with the key-posture strip under the
     canvas the canvas was 293 px (the strip and the messages took the rest); the strip
-    now goes under the results."""
+    now goes under the results, and the export folder is not cut to a few letters."""
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
     xvfb, env = start_xvfb("1366x768")
@@ -1085,6 +1085,7 @@ def test_a_laptop_window_puts_the_strip_under_the_results_and_keeps_a_large_canv
     strip, result = layout["panels"]["strip"], layout["panels"]["result"]
     assert strip[1] >= result[3] and strip[3] <= 768  # under the results, on the screen
     assert len(layout["cells"]) >= 8 and side["state"]["results"] >= 1
+    assert layout["export_where"].endswith("/exports") and len(layout["export_where"]) >= 16
 
 
 @pytest.mark.parametrize("source", ["demo", "cmu"])

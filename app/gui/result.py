@@ -254,7 +254,10 @@ def _export_controls(state: AppState) -> None:
     imgui.align_text_to_frame_padding()
     imgui.text("Export BVH")
     imgui.same_line()
-    imgui.set_next_item_width(px(260))
+    # A narrow panel shortens the name's box before the folder: "..orts" tells nobody where.
+    button_w = imgui.calc_text_size("Export  (E)").x + imgui.get_style().frame_padding.x * 2
+    room = imgui.get_content_region_avail().x - button_w - px(200)
+    imgui.set_next_item_width(min(px(260), max(px(140), room)))
     changed, text = imgui.input_text("##export_name", mo.export_name)
     if changed:
         state.request(EditExportName(text))
@@ -266,6 +269,7 @@ def _export_controls(state: AppState) -> None:
     imgui.same_line()
     where = f"saved {mo.last_export}" if mo.last_export else f"to {mo.export_dir}"
     shown = fit_text(where, imgui.get_content_region_avail().x, keep_end=True)
+    state.screen.layout["export_where"] = shown
     imgui.text_colored(vec4(palette.TEXT_DIM), shown)
     if imgui.is_item_hovered():
         imgui.set_tooltip(where)
