@@ -817,9 +817,11 @@ def test_pointer_moves_on_the_real_window_are_all_kept_at_5_fps(tmp_path, displa
     work.mkdir()
     env = dict(display_env, SKETCHMO_GUI_FRAME_SLEEP_MS=str(SLOW_FRAME_MS),
                XDG_CACHE_HOME=str(tmp_path / "cache"), XDG_DATA_HOME=str(work / "data"))
+    # The mouse alone: a HID device of the machine taken for a tablet would hold the canvas.
+    (work / "mouse.toml").write_text('[tablet]\ndevice = "mouse"\n')
     argv = [sys.executable, "-m", "sketchmo.app.cli", "gui", "--exit-after-replay",
             "--linger", "10", "--screenshot", str(work / "shot.png"),
-            "--record", str(work / "recorded.jsonl")]
+            "--record", str(work / "recorded.jsonl"), "--config", str(work / "mouse.toml")]
     app = subprocess.Popen(argv, cwd=work, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     try:
