@@ -298,11 +298,13 @@ def test_unplug_mid_stroke_ends_the_stroke_then_mouse_then_replug_resumes():
         assert events[-1]["t"] == events[-2]["t"]
         assert ti.messages == ["tablet: XP-Pen Deco 01 V2", "tablet XP-Pen Deco 01 V2 disconnected; using the mouse"]
         assert not ti.connected and ti.hover is None
-        # The mouse now draws (pressure 1.0, canvas pixels, clamped).
+        # The mouse now draws (pressure 1.0, canvas pixels); off the canvas it draws nothing
+        # (not pressed onto the edge) and goes on when it is back.
         assert ti.poll((10.0, 20.0, True)) == [{"type": "down", "t": pytest.approx(time.monotonic(), abs=5), "x": 10.0, "y": 20.0, "p": 1.0}]
-        assert [e["type"] for e in ti.poll((700.0, 25.0, True))] == ["move"]
-        up = ti.poll((30.0, 25.0, False))
-        assert [(e["type"], e["x"]) for e in up] == [("up", 30.0)]
+        assert ti.poll((700.0, 25.0, True)) == []
+        assert [(e["type"], e["x"]) for e in ti.poll((590.0, 25.0, True))] == [("move", 590.0)]
+        up = ti.poll((730.0, 25.0, False))
+        assert [(e["type"], e["x"]) for e in up] == [("up", 600.0)]
         # Plug it in again: the tablet resumes.
         world.plug(0x28BD, 0x0905)
         again = pump(ti, lambda ev, ti: ti.connected and any(e["type"] == "down" for e in ev))

@@ -270,6 +270,7 @@ class TabletInput:
         x, y, down = float(mouse[0]), float(mouse[1]), bool(mouse[2])
         pressed = down and not self._mouse_prev_down
         self._mouse_prev_down = down
+        inside = 0.0 <= x <= self._width and 0.0 <= y <= self._height
         x = min(max(x, 0.0), self._width)
         y = min(max(y, 0.0), self._height)
         p = self.mouse_pressure
@@ -277,12 +278,13 @@ class TabletInput:
             if not down:
                 self._mouse_active = False
                 return [{"type": "up", "t": t, "x": x, "y": y, "p": p}]
-            if (x, y) != self._mouse_last:
+            # Off the canvas the stroke is not drawn: pressed onto the edge, a leg that
+            # overshoots the bottom would grow a foot along it.
+            if inside and (x, y) != self._mouse_last:
                 self._mouse_last = (x, y)
                 return [{"type": "move", "t": t, "x": x, "y": y, "p": p}]
             return []
         pen_busy = self._tablet_connected and (self._builder.active or self._builder.hover is not None)
-        inside = 0.0 <= float(mouse[0]) <= self._width and 0.0 <= float(mouse[1]) <= self._height
         if pressed and inside and not pen_busy:
             self._mouse_active = True
             self._mouse_last = (x, y)
