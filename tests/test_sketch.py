@@ -525,6 +525,21 @@ def test_cleaned_strokes_are_thinned_then_resampled_evenly(passes):
         assert gaps.max() <= cfg.resample_px + 1e-9
 
 
+def test_self_crossings_are_where_a_polyline_passes_a_point_twice():
+    from sketchmo.core.sketch.curves import arc_length, points_at, self_crossings
+    t = np.linspace(0.25 * np.pi, 2.25 * np.pi, 201)  # a lemniscate begun on a loop
+    d = 1 + np.sin(t) ** 2
+    eight = np.stack([100 * np.cos(t) / d, 100 * np.sin(t) * np.cos(t) / d], axis=1)
+    s = arc_length(eight)
+    (first, second), = self_crossings(eight)
+    np.testing.assert_allclose(points_at(eight, s, np.array([first, second])), 0.0, atol=0.5)
+    assert first < second and second - first == pytest.approx(s[-1] / 2, rel=0.02)
+    # A polyline that never crosses itself, and one whose neighbouring segments only touch.
+    assert len(self_crossings(np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float))) == 0
+    zigzag = np.array([[0, 0], [1, 1], [2, 0], [3, 1]], float)
+    assert len(self_crossings(zigzag)) == 0
+
+
 def test_limb_corners_are_the_best_fitting_corner_of_all():
     """The limbs' corners (a long limb searched coarse to fine) are the best-fitting
     start-corner-end polyline over every interior point, where it bends enough."""

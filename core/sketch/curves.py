@@ -14,7 +14,7 @@ import numpy as np
 __all__ = ["arc_length", "joined_lengths", "lengths_and_resampled", "nearest_on_polyline",
            "nearest_on_polyline_many", "nearest_on_polylines", "norm", "norms", "offsets",
            "point_at", "points_at", "polyline_length", "resample", "resample_count",
-           "resample_many", "segment_d2", "turning_angle_deg"]
+           "resample_many", "segment_d2", "self_crossings", "turning_angle_deg"]
 
 
 def norms(v: np.ndarray) -> np.ndarray:
@@ -112,6 +112,37 @@ def arc_length(points: np.ndarray) -> np.ndarray:
     if len(points) == 0:
         return np.zeros(0)
     return np.concatenate([[0.0], np.cumsum(norms(points[1:] - points[:-1]))])
+
+
+def self_crossings(points: np.ndarray) -> np.ndarray:
+    """Where a polyline crosses itself: for each crossing of two segments that do not
+    share a vertex, the arc lengths of its first and second passage.
+
+    Parameters
+    ----------
+    points : array, shape (n, 2)
+
+    Returns
+    -------
+    array, shape (k, 2)
+        Arc lengths ``(s_first, s_second)``, ``s_first < s_second``.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    if len(points) < 4:
+        return np.zeros((0, 2))
+    s = arc_length(points)
+    p, r = points[:-1], points[1:] - points[:-1]                         # (n-1, 2)
+    qp = p[None, :, :] - p[:, None, :]                                   # q_j - p_i
+    rxs = r[:, None, 0] * r[None, :, 1] - r[:, None, 1] * r[None, :, 0]  # r_i x r_j
+    ok = np.abs(rxs) > 1e-12
+    den = np.where(ok, rxs, 1.0)
+    t = (qp[..., 0] * r[None, :, 1] - qp[..., 1] * r[None, :, 0]) / den  # along segment i
+    u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / den  # along segment j
+    i, j = np.nonzero(ok & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1))
+    later = j > i + 1  # each pair once, neighbours (which share a vertex) never
+    i, j = i[later], j[later]
+    seg = norms(r)
+    return np.stack([s[i] + t[i, j] * seg[i], s[j] + u[i, j] * seg[j]], axis=1)
 
 
 def polyline_length(points: np.ndarray) -> float:
