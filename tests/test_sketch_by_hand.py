@@ -3,6 +3,7 @@ drawings), not by the simulator: each stroke must be read as a person reads it."
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sketchmo.core.model.body import JOINT_INDEX as J
 from sketchmo.core.sketch.label import label_posture
@@ -81,10 +82,11 @@ def test_eyes_in_a_head_leave_it_the_head():
     assert abs(lp.joints_px[J["head"], 1] - 85) < 12        # the top of the drawn head
 
 
-def figure_eight(centre, half_width: float, seed: int = 0) -> np.ndarray:
-    """Crossed legs as one figure-eight (a lemniscate) drawn from the pelvis at its middle:
-    one loop out to a knee and back, on through the pelvis into the other."""
-    t = np.linspace(0.5 * np.pi, 2.5 * np.pi, 80)
+def figure_eight(centre, half_width: float, seed: int = 0, start: float = 0.5) -> np.ndarray:
+    """Crossed legs as one figure-eight (a lemniscate) drawn from the pelvis at its middle
+    (``start`` 0.5 pi): one loop out to a knee and back, on through the pelvis into the
+    other; begun elsewhere, from a point on a loop."""
+    t = np.linspace(start * np.pi, (start + 2) * np.pi, 80)
     d = 1 + np.sin(t) ** 2
     pts = np.stack([centre[0] + half_width * np.cos(t) / d,
                     centre[1] + half_width * np.sin(t) * np.cos(t) / d], axis=1)
@@ -106,6 +108,25 @@ def test_a_lotus_with_the_hands_on_the_knees_keeps_its_torso():
         misread += roles(lp) != [{"head"}, {"torso"}, {"right leg", "left leg"}, {"right arm"},
                                  {"left arm"}]
     assert misread == 0
+
+
+@pytest.mark.parametrize("start", [0.1, 0.25, 0.75, 1.25])
+def test_a_figure_eight_begun_round_a_loop_is_two_legs_from_the_pelvis(start):
+    """The lotus's eight begun on one of its loops, not at the crossing: cut where it
+    passed its start, the legs ran from a knee (old code: the torso and an arm exchanged,
+    the feet at the pen's first point). Restarted at the crossing, both legs hang from the
+    pelvis, the torso's end."""
+    strokes = [loop((300, 150), 40, 0, 370, seed=1), polyline((300, 190), (300, 335), seed=2),
+               figure_eight((300, 345), 105, seed=3, start=start),
+               polyline((300, 210), (250, 270), (230, 330), seed=4),
+               polyline((300, 210), (350, 270), (370, 330), seed=5)]
+    lp = label_posture(strokes, canvas=CANVAS)
+    assert roles(lp) == [{"head"}, {"torso"}, {"right leg", "left leg"}, {"right arm"},
+                         {"left arm"}]
+    assert np.linalg.norm(lp.joints_px[J["pelvis"]] - (300, 340)) < 15
+    knees = lp.joints_px[[J["r_knee"], J["l_knee"]]]
+    assert sorted(np.round(knees[:, 0] - 300).tolist())[0] < -50 < 50 < sorted(
+        np.round(knees[:, 0] - 300).tolist())[1]  # one knee out on each side
 
 
 def test_a_figure_without_arms_stands_on_its_legs_under_its_head():

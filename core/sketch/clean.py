@@ -5,8 +5,10 @@ the stroke is resampled evenly by arc length along the pen's samples (linearly b
 them, :func:`~sketchmo.core.sketch.curves.resample_many`; optionally smoothed first by
 ``smoothing_passes`` of a [1, 2, 1] / 4 filter, :func:`smooth`), from the pen's first to
 its last sample: joints sit where the pen went down and up. A shaky stroke (a hand's
-tremor) is smoothed at the figure's scale (:func:`steadied`). A stroke too short to be a
-part becomes a dot, which may be a head.
+tremor) is smoothed at the figure's scale (:func:`steadied`), and a figure-eight of both
+legs begun round one loop is restarted at its crossing, the pelvis
+(:func:`restarted_at_crossing`). A stroke too short to be a part becomes a dot, which may
+be a head.
 Only positions are used: time and pressure are not carried along.
 """
 from __future__ import annotations
@@ -19,13 +21,14 @@ import numpy as np
 
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
-from sketchmo.core.sketch.curves import (lengths_and_resampled, norm, norms, polyline_length,
-                                         resample, resample_many, turning_angle_deg)
+from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
+                                         points_at, polyline_length, resample, resample_count,
+                                         resample_many, self_crossings, turning_angle_deg)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
-           "clean_strokes", "longest_straight", "simplified", "smooth", "smooth_gaussian",
-           "steadied", "thin"]
+           "clean_strokes", "longest_straight", "restarted_at_crossing", "simplified", "smooth",
+           "smooth_gaussian", "steadied", "thin"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -36,6 +39,8 @@ MAX_POINTS = 400
 _MIN_SMOOTH_SAMPLES = 4
 #: Points the turning is measured on (coarse: a shaky line must not add up to turns).
 _TURN_POINTS = 16
+#: Points a closed stroke is cut to when looking for where it crosses itself.
+_CROSSING_POINTS = 64
 
 
 class SketchError(SketchmoError, ValueError):
@@ -52,8 +57,9 @@ class CleanStroke:
         Position in the posture (0 = first drawn).
     pts : array, shape (m, 2)
         Evenly resampled (smoothed first only with smoothing_passes > 0, and after at the
-        figure's scale if shaky: :func:`steadied`), in drawing order; a single point (the
-        samples' mean) for a dot.
+        figure's scale if shaky: :func:`steadied`), in drawing order (a figure-eight from
+        its crossing: :func:`restarted_at_crossing`); a single point (the samples' mean)
+        for a dot.
     length : float
         Arc length of ``pts``, px (0 for a dot).
     raw : array, shape (n, 2)
@@ -413,6 +419,63 @@ def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
             and _touches_midway(pts, others, settings.touch_fraction * size))
 
 
+def _enclosed_area(loop: np.ndarray) -> float:
+    """Area inside a loop (shape (n, 2)), closed from its last point to its first."""
+    x, y = loop[:, 0], loop[:, 1]
+    return 0.5 * abs(float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()))
+
+
+def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_area: float
+                          ) -> np.ndarray:
+    """A closed stroke that crosses itself between two loops where the rest of the figure
+    meets it, nearer than at the stroke's start (a figure-eight of both legs begun round
+    one loop), restarted at that crossing, as if begun at the pelvis; any other stroke as
+    it is (a pair of crossed legs begun at the pelvis crosses itself between the knees).
+
+    Parameters
+    ----------
+    pts : array, shape (m, 2)
+        Resampled.
+    others : array, shape (k, 2)
+        The points of the posture's other strokes.
+    tol : float
+        Touch distance, px: the stroke ends within it of its start, and the crossing is
+        farther than ``2 tol`` from the start (a figure-eight begun at its crossing, or a
+        head loop closed over its start, is as drawn).
+    min_area : float
+        Each loop encloses at least this part of the stroke's bounding-box diagonal
+        squared ([sketch] eight_loop_area): not a curl on a loop, nor a loop whose way back
+        crosses its way out (what lies between is a sliver).
+
+    Returns
+    -------
+    array, shape (m', 2)
+        From the crossing round to it again, in drawing order.
+    """
+    if len(pts) < 8 or norm(pts[-1] - pts[0]) >= tol or len(others) == 0:
+        return pts
+    s = arc_length(pts)
+    # Looked for on a coarse copy (every head loop is closed: this must cost little).
+    coarse = resample_count(pts, _CROSSING_POINTS)
+    crossings = self_crossings(coarse) * (s[-1] / polyline_length(coarse))
+    far = norms(points_at(pts, s, crossings[:, 0]) - pts[0]) > 2 * tol
+    if not far.any():
+        return pts
+    # Of the crossings far from the start, the one cutting the most even loops.
+    loop = crossings[:, 1] - crossings[:, 0]
+    evenness = np.where(far, np.minimum(loop, s[-1] - loop), -1.0)
+    first, second = crossings[int(np.argmax(evenness))]
+    at = points_at(pts, s, np.array([first]))
+    meets = norms(others - at).min()
+    if meets >= tol or meets >= norms(others - pts[0]).min():
+        return pts  # the figure meets it at its start (the pelvis), or not at the crossing
+    inner = (s > first) & (s < second)
+    smaller = min(_enclosed_area(pts[inner]), _enclosed_area(pts[~inner]))
+    if smaller < min_area * norm(np.ptp(pts, axis=0)) ** 2:
+        return pts
+    return np.concatenate([at, pts[s > first], pts[s < first], at])
+
+
 def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_len: float,
                   warns: list[str]) -> list[CleanStroke | None]:
     """Clean the strokes of one posture; None (with a warning) for one without usable
@@ -461,6 +524,16 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
                             or _few_long_lines(pts, size, settings)):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
+    tol = settings.touch_fraction * size
+    closed = [k for k, pts in enumerate(resampled) if norm(pts[-1] - pts[0]) < tol]
+    for k in closed:
+        # (A figure-eight turns round and round like a scribble: it is kept as one later.)
+        pts = resampled[k]
+        others = np.concatenate([np.zeros((0, 2))] + [p for j, p in enumerate(resampled)
+                                                      if j != k])
+        again = restarted_at_crossing(pts, others, tol, settings.eight_loop_area)
+        if again is not pts:
+            resampled[k], lengths[k] = again, polyline_length(again)
     still = [k for k, is_scribble in enumerate(scribble) if is_scribble]
     if still:
         # On the figure: on the middle of a large stroke that is no scribble (scribbles

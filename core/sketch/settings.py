@@ -53,6 +53,7 @@ class SketchSettings:
     touching_lines_max: int = field(metadata=limits(1, 100))
     touching_lines_min_extent: float = field(metadata=_FRACTION)
     touched_min_extent: float = field(metadata=_FRACTION)
+    eight_loop_area: float = field(metadata=_FRACTION)
     # -- elbows and knees (corners.py) --
     corner_method: str = field(metadata=limits(choices=("shortstraw", "polyline")))
     straw_window: int = field(metadata=limits(1, 50))

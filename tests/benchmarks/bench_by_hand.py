@@ -8,8 +8,8 @@ both legs in one stroke; a ground line or a mat; a missing part). Each is drawn 
 ``--jitters`` different hand jitters (0.8 px) and labelled; a drawing counts as read when
 every stroke's parts are the ones a person sees (sides aside: an undecided left / right is
 no error). Written this session (2026-12-20): four of them (tree pose, lotus, no arms)
-showed faults that were then fixed, so this set is no held-out measure; "lotus, begun on
-a loop" is a known miss. The last three (2026-12-21: a small head drawn last over a drawn
+showed faults that were then fixed, so this set is no held-out measure ("lotus, begun on
+a loop" was fixed on 2026-12-21). The last three (2026-12-21: a small head drawn last over a drawn
 neck, a neck line under the head circle, hands, a face and hair) were written after
 faults found drawing in the kiosk.
 
