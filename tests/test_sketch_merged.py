@@ -4,14 +4,21 @@ a limb's root is not its elbow / knee, and real CMU postures drawn so read withi
 bounds."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from conftest import held_out_frames
 from test_sketch_cartoon import _drawn, _joint_error
 
+from sketchmo.core.io.strokelog import parse_stroke_log
+from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.testing.drawing_styles import STYLES
+from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
+from sketchmo.core.testing.simulate import simulate_posture
 
 CANVAS = (640, 560)
 
@@ -356,3 +363,36 @@ def test_small_shaky_folded_arms_on_the_trunk_are_no_scribble(shaky_merged_arms)
     shoulders) and it is a few lines: no merged stroke of these 80 drawings is left out
     as a scribble (3 of 160 without that test)."""
     assert not shaky_merged_arms[2], shaky_merged_arms[2]
+
+
+def _read_as_drawn(lp) -> bool:
+    """Torso (with or without the head), both arms, both legs: each stroke read as what
+    it draws (left and right not told apart)."""
+    parts = [sorted(str(p).replace("right ", "").replace("left ", "") for p in ps)
+             for ps in lp.parts]
+    return (parts[0] in (["torso"], ["head", "torso"]) and parts[1] == ["arm", "arm"]
+            and parts[2] == ["leg", "leg"])
+
+
+@pytest.mark.parametrize("motion, frame, azimuth, at_least", [
+    # Measured, 12 drawings each, read as drawn: bent over, arms hanging, 6 before this
+    # change, 8 with it; the other 11 before, 12 with it.
+    ("49/49_11.amc", 995, 0.394, 8), ("14/14_31.amc", 1587, 2.261, 12),
+])
+def test_quick_merged_limbs_of_a_bent_posture_read_as_drawn(shared, motion, frame, azimuth,
+                                                            at_least):
+    """Real CMU postures (tuning subjects) drawn quickly, both arms in one stroke and both
+    legs in one: the rounded apex of the legs' V is a corner of the stroke, and no trunk
+    reads one leg up to it (its head on a foot, the real torso an arm), nor the arms'
+    stroke, folded at the shoulders, as a trunk."""
+    body = load_motion(shared / "mocap" / "cmu" / motion).body[frame]
+    read = 0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        sim = simulate_posture(body, azimuth, rng, canvas=CANVAS,
+                               way=MATRIX_WAYS["merged limbs"], style=STYLES["quick"])
+        text = "\n".join([json.dumps({"type": "session", "version": 1, "canvas": list(CANVAS)})]
+                         + [json.dumps(e) for e in sim.events])
+        log = parse_stroke_log(text)
+        read += _read_as_drawn(label_posture(log.postures[0], canvas=log.canvas))
+    assert read >= at_least, read

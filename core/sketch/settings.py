@@ -124,6 +124,7 @@ class SketchSettings:
     ignore_length_cost: float = field(metadata=_COST)
     join_cost: float = field(metadata=_COST)
     join_min_cos: float = field(metadata=limits(-1.0, 1.0))
+    corner_trunk_cost: float = field(metadata=_COST)
     min_trunk_fraction: float = field(metadata=_FRACTION)
     # Never negative: the search's lower bounds leave the overlap cost out.
     overlap_cost: float = field(metadata=_COST)

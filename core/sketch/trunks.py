@@ -224,10 +224,20 @@ def _with_blobs(base: list[Trunk], blobs: Sequence[Blob], tol: float, sd: float,
     return [t for i, t in enumerate(base) if i not in headed] + out[len(base):]
 
 
+def _at_corner(run: Run, pieces: Sequence[Piece]) -> bool:
+    """Does a run start or end at a sharp corner of its stroke (:attr:`Piece.after_corner`:
+    where a merged stroke turns from one limb into the other)?"""
+    after = run.pieces[-1] + 1
+    return bool(pieces[run.pieces[0]].after_corner
+                or (after < len(pieces) and pieces[after].after_corner
+                    and pieces[after].stroke == run.strokes[0]))
+
+
 def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece], tol: float,
               settings: SketchSettings) -> list[Trunk]:
-    """Every trunk the reader tries: each run either way, two runs joined end to end
-    (costing ``join_cost``), each with or without a head blob at its top.
+    """Every trunk the reader tries: each run either way (costing ``corner_trunk_cost``
+    from or to a sharp corner of its stroke; none through one), two runs joined end to
+    end (costing ``join_cost``), each with or without a head blob at its top.
 
     Parameters
     ----------
@@ -240,7 +250,12 @@ def trunks_of(runs: Sequence[Run], blobs: Sequence[Blob], pieces: Sequence[Piece
     -------
     list of Trunk
     """
-    base = [Trunk(pts, r.mask, r.strokes, 0.0) for r in runs for pts in (r.pts, r.pts[::-1])]
+    # No trunk turns at a sharp corner of its stroke: that is a merged stroke's apex (both
+    # arms hanging by the body go down and back up there, two legs part there).
+    runs = [r for r in runs if not any(pieces[i].after_corner for i in r.pieces[1:])]
+    base = [Trunk(pts, r.mask, r.strokes,
+                  settings.corner_trunk_cost if _at_corner(r, pieces) else 0.0)
+            for r in runs for pts in (r.pts, r.pts[::-1])]
     base += _joined(runs, pieces, tol, settings.join_cost, settings.join_min_cos)
     return _with_blobs(base, blobs, tol, settings.attach_sd, settings.neck_fraction,
                        settings.head_loop_spread)
