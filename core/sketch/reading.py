@@ -289,8 +289,9 @@ def _merged_pairs(pieces: Sequence[Piece], runs: Sequence[Run]) -> np.ndarray:
     for i, r in enumerate(runs):
         if pieces[r.pieces[0]].after_corner and plain(r):
             starting.setdefault(r.pieces[0], []).append(i)
-    pairs = [(i, j) for i, r in enumerate(runs) if plain(r)
-             for j in starting.get(r.pieces[-1] + 1, []) if runs[j].strokes == r.strokes]
+    # Only a run ending just before such a piece can pair: the others are not tested.
+    pairs = [(i, j) for i, r in enumerate(runs) if r.pieces[-1] + 1 in starting and plain(r)
+             for j in starting[r.pieces[-1] + 1] if runs[j].strokes == r.strokes]
     return np.array(pairs, dtype=int).reshape(-1, 2)
 
 
