@@ -324,8 +324,15 @@ def _head_top(head: Blob, line: np.ndarray, tol: float) -> np.ndarray | None:
     return head_tops_of(head.centre[None], np.array([head.radius]), [line])[0]
 
 
+#: A way of reading the rule's trunk (:func:`_rule_trunks`).
+_RuleWay = tuple[int, np.ndarray, np.ndarray, float]
+#: Per limb run of a rule's reading, its costs rooted at either end and the gain of the
+#: other kind of limb (:func:`_rule_limb_costs`).
+_RunCosts = dict[int, tuple[list[float], float]]
+
+
 def _rule_trunks(drawing: Drawing, trunk_run: int, head: Blob | None, settings: SketchSettings
-                 ) -> list[tuple[int, np.ndarray, np.ndarray, float]]:
+                 ) -> list[_RuleWay]:
     """The ways of reading the rule's trunk: (way, polyline head -> pelvis, what limbs are
     measured against, cost), way 0 as drawn, 1 reversed; with a head, only the ways whose
     top it sits on (the head's top first)."""
@@ -356,38 +363,74 @@ def _meets_midway(drawing: Drawing, trunk_run: int, runs: Sequence[int]) -> bool
     return bool(((dist[0] < tol) & (along[0] > 2 * tol) & (along[0] < length - 2 * tol)).any())
 
 
-def _rule_limb_costs(drawing: Drawing, measured: Sequence[np.ndarray], limb_runs: list[int | None],
-                     settings: SketchSettings) -> list[dict[int, tuple[list[float], float]]]:
-    """Per way of reading the trunk (polylines ``measured``), each drawn limb run's cost
-    rooted at its first / last point as the part its slot is (an arm or a leg), and how
-    much cheaper where it joins the trunk would be for the other kind of limb."""
-    drawn = [r for r in limb_runs if r is not None]
+def _rule_limb_costs(drawing: Drawing,
+                     tries: Sequence[tuple[Sequence[np.ndarray], list[int | None]]],
+                     settings: SketchSettings) -> list[list[_RunCosts]]:
+    """Per reading the rule tries (without a head, with each head: its trunk's ways, the
+    polylines limbs are measured against, and its limb runs by slot), per way of reading
+    the trunk, each drawn limb run's cost rooted at its first / last point as the part
+    its slot is (an arm or a leg), and how much cheaper where it joins the trunk would be
+    for the other kind of limb. All in one pass: each cost is of one run and one way."""
+    measured = [m for ways, _ in tries for m in ways]
+    drawn = sorted({r for ways, runs in tries if ways for r in runs if r is not None})
     if not drawn or not measured:
-        return [{} for _ in measured]
+        return [[{} for _ in ways] for ways, _ in tries]
     trunks = np.stack([resample_count(m, _TRUNK_POINTS) for m in measured])
     arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
     arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings,
                           (arm_at, leg_at))
-    as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
-    costs = np.where(as_arm[None, :, None], arm, leg)                          # (W, R, 2)
-    # Where it joins the trunk decides arm or leg, whatever its length.
-    at_slot = np.where(as_arm[None, :, None], arm_at, leg_at).min(axis=2)       # (W, R)
-    at_other = np.where(as_arm[None, :, None], leg_at, arm_at).min(axis=2)
-    gain = at_slot - at_other
-    return [{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(drawn)}
-            for way in range(len(measured))]
+    column = {r: k for k, r in enumerate(drawn)}
+    out = []
+    first_way = 0
+    for ways, limb_runs in tries:
+        if not ways:
+            out.append([])
+            continue
+        rows = np.arange(first_way, first_way + len(ways))[:, None]
+        first_way += len(ways)
+        mine = [r for r in limb_runs if r is not None]
+        cols = [column[r] for r in mine]
+        as_arm = np.array([slot < 2 for slot, r in enumerate(limb_runs) if r is not None])
+        as_arm = as_arm[None, :, None]
+        costs = np.where(as_arm, arm[rows, cols], leg[rows, cols])                 # (W, R, 2)
+        # Where it joins the trunk decides arm or leg, whatever its length.
+        at_slot = np.where(as_arm, arm_at[rows, cols], leg_at[rows, cols]).min(axis=2)
+        at_other = np.where(as_arm, leg_at[rows, cols], arm_at[rows, cols]).min(axis=2)
+        gain = at_slot - at_other                                                   # (W, R)
+        out.append([{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(mine)}
+                    for way in range(len(ways))])
+    return out
+
+
+def _rule_try(drawing: Drawing, n_strokes: int, head: Blob | None, scenery: Sequence[int],
+              settings: SketchSettings) -> tuple[list[int], list[int | None], list[_RuleWay]]:
+    """One reading the rule tries (without a head, or with ``head``): the strokes of its
+    slots, the run of each part (:func:`_rule_runs`; None: not drawn) and the ways of
+    reading its trunk (:func:`_rule_trunks`)."""
+    head_stroke = -1 if head is None else head.stroke
+    counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
+    slots = counted[:len(STROKES)]
+    used = _rule_runs(drawing, slots)
+    if used[4] is None and used[3] is not None:
+        # Both legs drawn as one figure-eight stroke (the last one drawn): its two loops.
+        stroke = drawing.runs[used[3]].strokes[0]
+        if stroke in drawing.halves:
+            used[3:5] = drawing.halves[stroke]
+    ways = [] if used[0] is None else _rule_trunks(drawing, used[0], head, settings)
+    return slots, used, ways
 
 
 def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
-                 head: Blob | None = None, scenery: Sequence[int] = ()) -> Reading:
+                 heads: Sequence[Blob] = (), scenery: Sequence[int] = ()) -> Reading:
     """The rule's reading: stroke i is part :data:`~sketchmo.core.model.body.STROKES` [i];
     scored like any other (without the overlap cost: the person said which stroke is
     which, and an arm may hang along the trunk).
 
-    With ``head`` (a head loop or dot drawn before or after the rule's five strokes), the
-    rule's strokes start after it if it was drawn first, and the trunk is read with the
-    head at its top; the reading is then of kind "inferred" (the drawing did not follow
-    the rule, so left and right are not taken from it).
+    It is also read with each of ``heads`` (a head loop or dot drawn before or after the
+    rule's five strokes): the rule's strokes then start after it if it was drawn first,
+    and the trunk is read with the head at its top; such a reading is of kind "inferred"
+    (the drawing did not follow the rule, so left and right are not taken from it). The
+    cheapest wins (without a head on a tie, then the first head).
 
     A stroke drawn as a part costs no more than the part missing; the reading is then
     ``capped`` (and never ``sure``), as it is when a limb is a far better figure as the
@@ -400,28 +443,35 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     n_strokes : int
         How many strokes the posture has (usable or not).
     settings : SketchSettings
-    head : Blob, optional
+    heads : sequence of Blob
     scenery : sequence of int
         Strokes left out as scenery: the rule counts the others.
     """
+    with_heads = [None, *heads]
+    tries = [_rule_try(drawing, n_strokes, head, scenery, settings) for head in with_heads]
+    of_runs = _rule_limb_costs(drawing, [([w[2] for w in ways], used[1:])
+                                         for _, used, ways in tries], settings)
+    best = None
+    for head, (slots, used, ways), of_run in zip(with_heads, tries, of_runs):
+        rd = _rule_scored(drawing, head, slots, used, ways, of_run, settings)
+        if best is None or rd.cost < best.cost:
+            best = rd
+    return best
+
+
+def _rule_scored(drawing: Drawing, head: Blob | None, slots: list[int], used: list[int | None],
+                 ways: list[_RuleWay], of_run: list[_RunCosts], settings: SketchSettings
+                 ) -> Reading:
+    """The rule's reading with ``head`` (or none) of one :func:`_rule_try`, its limb
+    costs ``of_run`` (:func:`_rule_limb_costs`) given: see :func:`rule_reading`."""
     missing = settings.missing_part_cost
     head_stroke = -1 if head is None else head.stroke
-    counted = [i for i in range(n_strokes) if i not in scenery and i != head_stroke]
-    slots = counted[:len(STROKES)]
-    used = _rule_runs(drawing, slots)
-    if used[4] is None and used[3] is not None:
-        # Both legs drawn as one figure-eight stroke (the last one drawn): its two loops.
-        stroke = drawing.runs[used[3]].strokes[0]
-        if stroke in drawing.halves:
-            used[3:5] = drawing.halves[stroke]
     trunk_run, limb_runs = used[0], used[1:]
     first = slots[0] if slots else 0
     ignored = sum(drawing.piece_ignore[i] for i, p in enumerate(drawing.pieces)
                   if p.stroke not in slots and p.stroke != head_stroke)
     ignored += drawing.blob_ignore * sum(b.stroke not in slots and not b.mask
                                          and b.stroke != head_stroke for b in drawing.blobs)
-    ways = [] if trunk_run is None else _rule_trunks(drawing, trunk_run, head, settings)
-    of_run = _rule_limb_costs(drawing, [w[2] for w in ways], limb_runs, settings)
     best = None
     for w in (range(len(ways)) if ways else (None,)):
         c = ignored + (missing * 3 if w is None else ways[w][3])
@@ -869,11 +919,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     # head drawn first: a later stroke is only left out.
     counted = [i for i in range(n_strokes) if i not in scenery]
     whole = Drawing.whole(strokes, settings, size, parts=set(counted[:len(STROKES) + 1]))
-    rule = rule_reading(whole, n_strokes, settings, scenery=tuple(scenery))
-    for head in _rule_heads(strokes, n_strokes, settings, size):
-        with_head = rule_reading(whole, n_strokes, settings, head, tuple(scenery))
-        if with_head.cost < rule.cost:
-            rule = with_head
+    rule = rule_reading(whole, n_strokes, settings, _rule_heads(strokes, n_strokes, settings, size),
+                        tuple(scenery))
     if rule.sure or not whole.runs:
         return rule
     # Scribbles are never a part: left out before reading (the messages say why); but a
