@@ -638,6 +638,24 @@ def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, len
             + _prior_by_hand("log_leg", log_len, min(cap, settings.length_prior_cap)) + reverse)
 
 
+def test_distinct_rows_are_numpys_unique_rows_in_first_come_order():
+    """Run ends shared by runs of consecutive pieces are measured once: the distinct rows
+    are np.unique's (as a set), first come first, and each row maps back to its own."""
+    from sketchmo.core.sketch.curves import distinct_rows
+
+    rng = np.random.default_rng(5)
+    points = rng.uniform(0.0, 600.0, (9, 2))
+    rows = points[rng.integers(0, 9, 30)]                      # each point several times
+    distinct, which = distinct_rows(rows)
+    assert np.array_equal(distinct[which], rows)
+    assert np.array_equal(np.unique(distinct, axis=0), np.unique(rows, axis=0))
+    assert len(distinct) == len(np.unique(rows, axis=0))
+    firsts = [int(np.flatnonzero((rows == d).all(axis=1))[0]) for d in distinct]
+    assert firsts == sorted(firsts)
+    distinct, which = distinct_rows(np.zeros((0, 3)))
+    assert distinct.shape == (0, 3) and which.shape == (0,)
+
+
 def test_limb_costs_are_their_definition():
     """The reader's limb costs, all runs of all trunks at once, against each one worked
     out from its definition: drawn trunks both ways, runs near and far from them, short and

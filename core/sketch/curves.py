@@ -11,8 +11,9 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["arc_length", "joined_lengths", "lengths_and_resampled", "nearest_on_polyline",
-           "nearest_on_polyline_many", "nearest_on_polylines", "norm", "norms", "offsets",
+__all__ = ["arc_length", "distinct_rows", "joined_lengths", "lengths_and_resampled",
+           "nearest_on_polyline", "nearest_on_polyline_many", "nearest_on_polylines", "norm",
+           "norms", "offsets",
            "point_at", "points_at", "polyline_length", "resample", "resample_count",
            "resample_many", "segment_d2", "turning_angle_deg"]
 
@@ -28,6 +29,27 @@ def norm(v: np.ndarray) -> float:
     Python floats: numpy calls on one vector cost more than the arithmetic)."""
     x, y = np.asarray(v, dtype=np.float64).tolist()
     return math.sqrt(x * x + y * y)
+
+
+def distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of an array, in the order they first come, and which of them each
+    row is (``np.unique(rows, axis=0, return_inverse=True)`` up to the order; a dict of
+    the rows is far cheaper than its sort for the few dozen points of a drawing).
+
+    Parameters
+    ----------
+    rows : array, shape (n, k)
+
+    Returns
+    -------
+    distinct : array, shape (d, k)
+    which : array of int, shape (n,)
+        ``rows[i] == distinct[which[i]]``.
+    """
+    index: dict[tuple[float, ...], int] = {}
+    which = [index.setdefault(row, len(index)) for row in map(tuple, rows.tolist())]
+    return (np.array(list(index), dtype=rows.dtype).reshape(-1, rows.shape[1]),
+            np.array(which, dtype=np.intp))
 
 
 def offsets(counts: Sequence[int] | np.ndarray) -> np.ndarray:

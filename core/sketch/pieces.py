@@ -18,9 +18,9 @@ from typing import Sequence
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
-                                         norm, norms, offsets, points_at, polyline_length,
-                                         resample_count, segment_d2)
+from sketchmo.core.sketch.curves import (arc_length, distinct_rows, lengths_and_resampled,
+                                         nearest_on_polylines, norm, norms, offsets, points_at,
+                                         polyline_length, resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
            "filled_dot", "find_blobs", "returning_runs", "runs_of", "split_pieces",
@@ -834,10 +834,10 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
     stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
                                    ends.reshape(-1, 2)])                     # (2R, 3)
-    distinct, which = np.unique(stroke_ends, axis=0, return_inverse=True)    # (D, 3)
+    distinct, which = distinct_rows(stroke_ends)                             # (D, 3)
     d = norms(distinct[:, None, 1:] - all_pts[None])                         # (D, N)
     own = owner[None, :] == distinct[:, :1]
-    touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which.ravel()].reshape(-1, 2)
+    touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
     gap = off_figure * tol
     for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchmo.core.sketch.curves import nearest_on_polylines, norms, segment_d2
+from sketchmo.core.sketch.curves import distinct_rows, nearest_on_polylines, norms, segment_d2
 from sketchmo.core.sketch.priors_table import PRIORS
 from sketchmo.core.sketch.settings import SketchSettings
 
@@ -62,10 +62,10 @@ def _nearest_on_trunks(ends: np.ndarray, trunks: np.ndarray) -> tuple[np.ndarray
     -------
     distances, arc lengths : arrays, shape (T, R, 2)
     """
-    points, which = np.unique(ends.reshape(-1, 2), axis=0, return_inverse=True)
+    points, which = distinct_rows(ends.reshape(-1, 2))
     d, s = nearest_on_polylines(points, trunks)                      # (T, distinct points)
     shape = (len(trunks),) + ends.shape[:2]
-    return d[:, which.ravel()].reshape(shape), s[:, which.ravel()].reshape(shape)
+    return d[:, which].reshape(shape), s[:, which].reshape(shape)
 
 
 def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
