@@ -755,6 +755,18 @@ def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg:
             _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, min_turn_deg)]
 
 
+def _loop_without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
+                         ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """:func:`without_return` of a loop (shape (n, 2), root first) read as an open limb
+    and as a ``closed`` one, of one fit: the fit does not depend on which."""
+    if len(pts) < 4:
+        return None, None
+    q = resample_count(pts, _RETURN_POINTS)
+    i, j = _two_corner_fit(q)
+    return (_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
+            _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed=True))
+
+
 def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: float,
                  min_turn_deg: float, closed: bool = False) -> np.ndarray | None:
     """:func:`without_return` of ``pts`` (shape (n, 2)), resampled as ``q``
@@ -848,17 +860,19 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
             continue
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
-        cuts = ([without_return(r.pts, min_return, min_turn_deg)] if loop
-                else _without_return_either_way(r.pts, min_return, min_turn_deg))
+        if loop:
+            as_open, as_closed = _loop_without_return(r.pts, min_return, min_turn_deg)
+            cuts = [as_open]
+        else:
+            cuts = _without_return_either_way(r.pts, min_return, min_turn_deg)
         cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
                 for c, pts in zip(cuts, (r.pts, r.pts[::-1]))]
         uncut = not loop or r.strokes[0] in heads or all(c is None for c in cuts)
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
             # folded arm (hand back at the shoulder): scoring tells them apart.
-            cuts.append(_unless_another_limb(
-                without_return(r.pts, min_return, min_turn_deg, closed=True), r.pts,
-                r.strokes[0], all_pts, owner, gap, tol))
+            cuts.append(_unless_another_limb(as_closed, r.pts, r.strokes[0], all_pts, owner,
+                                             gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
                          through_start=r.through_start, return_cut=True)
                      for c in cuts if c is not None]
