@@ -11,6 +11,7 @@ Only positions are used: time and pressure are not carried along.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -72,6 +73,23 @@ class CleanStroke:
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
+
+    @functools.cached_property
+    def box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Its bounding box: the least and the greatest x and y of ``pts``, arrays of
+        shape (2,) (measured once: the reader asks for it at every step)."""
+        return self.pts.min(axis=0), self.pts.max(axis=0)
+
+    @property
+    def extent(self) -> np.ndarray:
+        """Its bounding box's size, shape (2,) (``np.ptp(pts, axis=0)``)."""
+        lo, hi = self.box
+        return hi - lo
+
+    @functools.cached_property
+    def width(self) -> float:
+        """Its bounding box's diagonal, px."""
+        return norm(self.extent)
 
 
 def as_points(stroke: Any) -> np.ndarray:

@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norm, norms
+from sketchmo.core.sketch.curves import arc_length, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -230,7 +230,7 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
 def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
     """The limb whose hand or foot ``st`` draws (no wider than ``tol``, every point
     within ``1.5 tol`` of the limb's end), or None (:func:`_details_to_parts`)."""
-    if norm(np.ptp(st.pts, axis=0)) > tol:
+    if st.width > tol:
         return None
     for role in fig.strokes:
         if role in LIMB_JOINTS:

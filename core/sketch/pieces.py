@@ -129,8 +129,7 @@ class Blob:
 def filled_dot(st: CleanStroke, tol: float) -> bool:
     """Is a stroke a dot filled in (a little scribble or coil no wider than half ``tol``,
     its path at least twice as long as it is wide), as a head is often drawn?"""
-    width = norm(np.ptp(st.pts, axis=0))
-    return bool(0 < width <= 0.5 * tol and st.length >= 2.0 * width)
+    return bool(0 < st.width <= 0.5 * tol and st.length >= 2.0 * st.width)
 
 
 def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float,
@@ -153,17 +152,17 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
         lines.append(st)
-        extent = st.pts.max(axis=0) - st.pts.min(axis=0)
+        lo, hi = st.box
+        extent = st.extent
         if filled_dot(st, tol):
             # A dot filled in with a few turns of the pen: a head candidate as a dot is.
-            blobs.append(Blob(st.index, 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0)),
-                              0.5 * float(extent.max())))
+            blobs.append(Blob(st.index, 0.5 * (lo + hi), 0.5 * float(extent.max())))
             continue
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
                   and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
         if closed:
             # The box's centre: an open or overlapping stretch does not pull it over.
-            centre = 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0))
+            centre = 0.5 * (lo + hi)
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < spread * r.mean():
@@ -525,7 +524,7 @@ def comes_back(st: CleanStroke, tol: float) -> bool:
     """Does a stroke end (or, in its middle half, pass) within ``tol`` of where it
     started, reaching at least ``4 tol`` across: a loop, or a figure-eight of both legs
     (not a small scribble)?"""
-    if len(st.pts) <= 2 or norm(np.ptp(st.pts, axis=0)) < 4 * tol:
+    if len(st.pts) <= 2 or st.width < 4 * tol:
         return False
     return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
 
@@ -561,7 +560,7 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
     ink = np.bincount(group, weights=[st.length for st in lines])
     figure = int(np.argmax(ink))
     return {st.index for st, g in zip(lines, group.tolist())
-            if g != figure and norm(np.ptp(st.pts, axis=0)) <= small}
+            if g != figure and st.width <= small}
 
 
 def _groups(near: np.ndarray) -> np.ndarray:

@@ -16,15 +16,16 @@ from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["scenery_kind", "scenery_strokes"]
 
-def _shape(pts: np.ndarray, length: float, settings: SketchSettings) -> str | None:
+def _shape(st: CleanStroke, settings: SketchSettings) -> str | None:
     """"line" for a straight level stroke, "box" for a thin level rectangle, else None
     (``scenery_straight``, ``scenery_level``; ``scenery_closed``, ``scenery_thin``,
     ``scenery_perimeter``)."""
+    pts, length = st.pts, st.length
     d = pts[-1] - pts[0]
     if (norm(d) > settings.scenery_straight * length
             and abs(d[1]) < settings.scenery_level * abs(d[0])):
         return "line"
-    w, h = np.ptp(pts, axis=0)
+    w, h = st.extent
     if (norm(d) < settings.scenery_closed * length and h < settings.scenery_thin * w
             and abs(length - 2 * (w + h)) < settings.scenery_perimeter * 2 * (w + h)):
         return "box"
@@ -44,7 +45,7 @@ def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float, settings: 
     """
     if st.is_dot or len(figure_pts) < 2:
         return None
-    shape = _shape(st.pts, st.length, settings)
+    shape = _shape(st, settings)
     if shape is None:
         return None
     height = float(np.ptp(figure_pts[:, 1]))
@@ -66,7 +67,7 @@ def scenery_strokes(strokes: Sequence[CleanStroke], tol: float, settings: Sketch
     """The strokes of a posture that are scenery (:func:`scenery_kind`), measured against
     the strokes that are not level lines or thin boxes: stroke index -> what it looks
     like."""
-    shaped = {st.index: _shape(st.pts, st.length, settings) for st in strokes if not st.is_dot}
+    shaped = {st.index: _shape(st, settings) for st in strokes if not st.is_dot}
     rest = [st.pts for st in strokes if not st.is_dot and shaped[st.index] is None]
     if not rest:
         return {}
