@@ -582,9 +582,11 @@ def _head_loops_kept(trunks: list[Trunk], blobs: Sequence[Blob], spread: float) 
     return kept or trunks
 
 
-def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | None:
+def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSettings
+                  ) -> _TrunkScores | None:
     """Every trunk long enough (``min_trunk_fraction`` of the longest run) scored at once,
-    without the overlap cost; None if there is none."""
+    without the overlap cost; None if there is none. ``run_pieces``: the pieces of each
+    run, shape (R, P) (:func:`_bits`)."""
     missing = settings.missing_part_cost
     trunks = trunks_of(drawing.runs, drawing.blobs, drawing.pieces, drawing.tol, settings)
     trunk_len = joined_lengths([t.pts for t in trunks])
@@ -597,14 +599,13 @@ def _score_trunks(drawing: Drawing, settings: SketchSettings) -> _TrunkScores | 
     arm, leg = limb_costs(coarse, drawing.ends, drawing.lengths, settings)
     n_pieces = len(drawing.pieces)
     trunk_pieces = _bits([t.mask for t in trunks], n_pieces)                     # (T, P)
-    valid = trunk_pieces @ _bits([r.mask for r in drawing.runs], n_pieces).T == 0   # (T, R)
+    valid = trunk_pieces @ run_pieces.T == 0                                     # (T, R)
     # No limb runs on through where its stroke passes its start (a figure-eight's pelvis).
     valid &= ~np.array([r.through_start for r in drawing.runs])[None, :]
     heads = _head_loop_mask(trunks, settings.head_loop_spread)
     if heads:
         # A head loop is never a limb (the reading with it as the head exists).
-        valid &= (_bits([heads], n_pieces) @ _bits([r.mask for r in drawing.runs],
-                                                   n_pieces).T == 0)
+        valid &= _bits([heads], n_pieces) @ run_pieces.T == 0
     arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
     leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
@@ -824,11 +825,13 @@ def infer_reading(drawing: Drawing, settings: SketchSettings) -> Reading | None:
         Cut into pieces (:meth:`Drawing.cut`).
     settings : SketchSettings
     """
-    scores = _score_trunks(drawing, settings) if drawing.runs else None
-    if scores is None:
+    if not drawing.runs:
         return None
     masks = [r.mask for r in drawing.runs]
-    run_pieces = _bits(masks, len(drawing.pieces))
+    run_pieces = _bits(masks, len(drawing.pieces))                             # (R, P)
+    scores = _score_trunks(drawing, run_pieces, settings)
+    if scores is None:
+        return None
     apart = run_pieces @ run_pieces.T == 0                                     # (R, R)
     by_bound = np.argsort(scores.bound).tolist()
     measured: dict[int, tuple[np.ndarray, ...]] = {}
