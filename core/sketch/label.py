@@ -214,10 +214,13 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
     """
     head = (cleaned[rd.head_stroke].pts if rd.head_stroke is not None and rd.torso is not None
             and len(rd.torso) >= 2 else None)
+    if head is not None:
+        centre = head.mean(axis=0)
+        circle = (centre, float(norms(head - centre).mean()))
     for i, st in enumerate(cleaned):
         if parts[i] or st is None:
             continue
-        if head is not None and _of_head(st, head, rd.torso[1], tol):
+        if head is not None and _of_head(st, head, circle, rd.torso[1], tol):
             parts[i] = ["head"]
         elif _bar_across(st, fig, tol):
             parts[i] = ["torso"]
@@ -240,12 +243,12 @@ def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
     return None
 
 
-def _of_head(st: CleanStroke, head: np.ndarray, trunk_top: np.ndarray, tol: float) -> bool:
-    """Is ``st`` a neck drawn under the head loop or dot (points ``head``, shape (h, 2))
-    down to the drawn trunk's top (shape (2,)), or a face or hair on the head
-    (:func:`_details_to_parts`)?"""
-    centre = head.mean(axis=0)
-    radius = float(norms(head - centre).mean())
+def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float],
+             trunk_top: np.ndarray, tol: float) -> bool:
+    """Is ``st`` a neck drawn under the head loop or dot (points ``head``, shape (h, 2);
+    ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
+    trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
+    centre, radius = circle
     ends = st.pts[[0, -1]]
     to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
     to_top = norms(ends - trunk_top)
