@@ -355,11 +355,11 @@ def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     """The share of the ink (arc length of the raw strokes, arrays (n, 2); steps between
     non-finite samples count nothing) in strokes read as a part; 0 without ink."""
     ink = np.zeros(len(raw))
-    for i, r in enumerate(raw):
-        if len(r) > 1:
-            with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
+    with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
+        for i, r in enumerate(raw):
+            if len(r) > 1:
                 steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
-            ink[i] = steps[np.isfinite(steps)].sum()
+                ink[i] = steps[np.isfinite(steps)].sum()
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
     return float(ink[read].sum() / total) if total > 0 else 0.0
