@@ -225,20 +225,19 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
                      np.convolve(padded[:, 1], kernel, mode="valid")], axis=1)
 
 
-def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], size: float,
-               settings: SketchSettings) -> list[bool]:
-    """Which of the resampled strokes (of those lengths) are scribbles: their path against
-    their extent (``scribble_path``, with ``scribble_back_deg`` of turning back or
-    ``scribble_loop_deg`` of turning) and their turning (``scribble_turn_deg``), the
-    turning measured on :data:`_TURN_POINTS` evenly spaced points of the stroke smoothed
-    over ``scribble_smooth`` of the figure's ``size`` (px); see config/default.toml. Only
-    a stroke that is one on the pen's own samples is smoothed (smoothing takes turning
-    away)."""
+def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], extents: Sequence[float],
+               size: float, settings: SketchSettings) -> list[bool]:
+    """Which of the resampled strokes (of those lengths, and boxes of those diagonals
+    ``extents``) are scribbles: their path against their extent (``scribble_path``, with
+    ``scribble_back_deg`` of turning back or ``scribble_loop_deg`` of turning) and their
+    turning (``scribble_turn_deg``), the turning measured on :data:`_TURN_POINTS` evenly
+    spaced points of the stroke smoothed over ``scribble_smooth`` of the figure's ``size``
+    (px); see config/default.toml. Only a stroke that is one on the pen's own samples is
+    smoothed (smoothing takes turning away)."""
     if not len(lines):
         return []
     lengths = np.asarray(lengths, dtype=np.float64)
-    extent = norms(np.array([np.ptp(pts, axis=0) for pts in lines]))
-    long_path = lengths > settings.scribble_path * np.maximum(extent, 1e-6)
+    long_path = lengths > settings.scribble_path * np.maximum(np.asarray(extents), 1e-6)
     pen_turned = turning_angle_deg(lengths_and_resampled(list(lines), _TURN_POINTS)[1]).sum(axis=-1)
     out = np.zeros(len(lines), dtype=bool)
     maybe = np.flatnonzero(long_path | (pen_turned > settings.scribble_turn_deg))
@@ -465,9 +464,10 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     size = norm(np.ptp(everything, axis=0))
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
-    sigmas = [min(settings.tremor_smooth_fraction * size,
-                  settings.tremor_smooth_extent * norm(np.ptp(pts, axis=0))) for pts in resampled]
-    scribble = _scribbles(resampled, lengths, size, settings)
+    extents = [norm(np.ptp(pts, axis=0)) for pts in resampled]
+    sigmas = [min(settings.tremor_smooth_fraction * size, settings.tremor_smooth_extent * extent)
+              for extent in extents]
+    scribble = _scribbles(resampled, lengths, extents, size, settings)
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
