@@ -656,6 +656,39 @@ def test_distinct_rows_are_numpys_unique_rows_in_first_come_order():
     assert distinct.shape == (0, 3) and which.shape == (0,)
 
 
+def test_limbs_ruled_out_before_the_return_fit_have_no_return_to_cut():
+    """A limb touching the figure at both ends is read without a return only if it turns
+    back; the corner fit is skipped for one that cannot (every step within half the
+    turn of their mean direction). Skipped or not, the cuts are the fit's, either way
+    round: limbs bent from straight to folded, with and without a foot brought back."""
+    from sketchmo.core.sketch.curves import resample_count
+    from sketchmo.core.sketch.pieces import (_RETURN_POINTS, _cut_at_foot, _may_turn_back,
+                                             _two_corner_fit, _without_return_either_way)
+
+    rng = np.random.default_rng(3)
+    turn, min_return = 60.0, 12.0
+    skipped = 0
+    for trial in range(200):
+        knee = np.radians(rng.uniform(0.0, 150.0)) * rng.choice([-1.0, 1.0])
+        hip = np.array([300.0, 200.0])
+        at_knee = hip + 90.0 * np.array([0.0, 1.0])
+        foot = at_knee + 80.0 * np.array([np.sin(knee), np.cos(knee)])
+        points = [hip, at_knee, foot]
+        if trial % 3 == 0:                      # the foot brought back towards the knee
+            points.append(foot + rng.uniform(20.0, 60.0) * (at_knee - foot) / 80.0)
+        pts = line(*points, wobble=rng.uniform(0.0, 1.5), seed=trial)
+        q = resample_count(pts, _RETURN_POINTS)
+        i, j = _two_corner_fit(q)
+        last = _RETURN_POINTS - 1
+        fitted = [_cut_at_foot(pts, q, i, j, min_return, turn),
+                  _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, turn)]
+        got = _without_return_either_way(pts, min_return, turn)
+        assert [c is None for c in got] == [c is None for c in fitted]
+        assert all(np.array_equal(a, b) for a, b in zip(got, fitted) if a is not None)
+        skipped += not _may_turn_back(q, turn)
+    assert 20 < skipped < 180
+
+
 def test_limb_costs_are_their_definition():
     """The reader's limb costs, all runs of all trunks at once, against each one worked
     out from its definition: drawn trunks both ways, runs near and far from them, short and

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -748,6 +749,8 @@ def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg:
     if len(pts) < 4:
         return [None, None]
     q = resample_count(pts, _RETURN_POINTS)
+    if not _may_turn_back(q, min_turn_deg):
+        return [None, None]                 # no foot to cut at, whatever the fit
     i, j = _two_corner_fit(q)
     last = _RETURN_POINTS - 1
     return [_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
@@ -764,6 +767,24 @@ def _loop_without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
     i, j = _two_corner_fit(q)
     return (_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
             _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed=True))
+
+
+def _may_turn_back(q: np.ndarray, min_turn_deg: float) -> bool:
+    """Whether two chords of a polyline (shape (n, 2)) may turn ``min_turn_deg`` or more
+    from one to the other, as a foot that :func:`without_return` cuts at does: not when
+    every step of it points within half that of the steps' mean direction (a chord is a
+    sum of steps, so it does too). A test far cheaper than the corner fit it spares (a
+    straight or gently bent limb touching the figure at both ends)."""
+    steps = q[1:] - q[:-1]
+    lengths = norms(steps)
+    moving = lengths > 0
+    unit = steps[moving] / lengths[moving, None]
+    mean = unit.sum(axis=0)
+    if norm(mean) < 1e-9:
+        return True                         # no steps, or steps that cancel: the fit tells
+    # A hair inside the cone: the foot's turn is compared with min_turn_deg as computed.
+    inside = math.cos(math.radians(0.5 * min_turn_deg)) + 1e-6
+    return bool((unit @ (mean / norm(mean))).min() < inside)
 
 
 def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: float,
