@@ -53,8 +53,9 @@ from sketchmo.core.sketch.trunks import Trunk, head_tops_of, standard_head, trun
 
 __all__ = ["Drawing", "Reading", "infer_reading", "read_figure", "rule_reading"]
 
-#: Trunks whose overlap cost is measured at a time (the search tries about one a drawing).
-_MEASURE_BATCH = 8
+#: Trunks whose overlap cost is measured at a time (the search tries 1.3 a drawing: on
+#: bench_label_speed's drawings 8 at a time measured 8.7 a drawing, 4 measure 5.3).
+_MEASURE_BATCH = 4
 #: Points along a run tested for lying on the trunk.
 _OVERLAP_SAMPLES = 4
 #: Points a trunk is cut to for scoring (where limbs meet it, not its shape, matters).
