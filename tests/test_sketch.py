@@ -653,6 +653,57 @@ def _limb_cost_by_hand(trunk: np.ndarray, root: np.ndarray, far: np.ndarray, len
             + _prior_by_hand("log_leg", log_len, min(cap, settings.length_prior_cap)) + reverse)
 
 
+def test_distinct_rows_are_numpys_unique_rows_in_first_come_order():
+    """Run ends shared by runs of consecutive pieces are measured once: the distinct rows
+    are np.unique's (as a set), first come first, and each row maps back to its own."""
+    from sketchmo.core.sketch.curves import distinct_rows
+
+    rng = np.random.default_rng(5)
+    points = rng.uniform(0.0, 600.0, (9, 2))
+    rows = points[rng.integers(0, 9, 30)]                      # each point several times
+    distinct, which = distinct_rows(rows)
+    assert np.array_equal(distinct[which], rows)
+    assert np.array_equal(np.unique(distinct, axis=0), np.unique(rows, axis=0))
+    assert len(distinct) == len(np.unique(rows, axis=0))
+    firsts = [int(np.flatnonzero((rows == d).all(axis=1))[0]) for d in distinct]
+    assert firsts == sorted(firsts)
+    distinct, which = distinct_rows(np.zeros((0, 3)))
+    assert distinct.shape == (0, 3) and which.shape == (0,)
+
+
+def test_limbs_ruled_out_before_the_return_fit_have_no_return_to_cut():
+    """A limb touching the figure at both ends is read without a return only if it turns
+    back; the corner fit is skipped for one that cannot (every step within half the
+    turn of their mean direction). Skipped or not, the cuts are the fit's, either way
+    round: limbs bent from straight to folded, with and without a foot brought back."""
+    from sketchmo.core.sketch.curves import resample_count
+    from sketchmo.core.sketch.pieces import (_RETURN_POINTS, _cut_at_foot, _may_turn_back,
+                                             _two_corner_fit, _without_return_either_way)
+
+    rng = np.random.default_rng(3)
+    turn, min_return = 60.0, 12.0
+    skipped = 0
+    for trial in range(200):
+        knee = np.radians(rng.uniform(0.0, 150.0)) * rng.choice([-1.0, 1.0])
+        hip = np.array([300.0, 200.0])
+        at_knee = hip + 90.0 * np.array([0.0, 1.0])
+        foot = at_knee + 80.0 * np.array([np.sin(knee), np.cos(knee)])
+        points = [hip, at_knee, foot]
+        if trial % 3 == 0:                      # the foot brought back towards the knee
+            points.append(foot + rng.uniform(20.0, 60.0) * (at_knee - foot) / 80.0)
+        pts = line(*points, wobble=rng.uniform(0.0, 1.5), seed=trial)
+        q = resample_count(pts, _RETURN_POINTS)
+        i, j = _two_corner_fit(q)
+        last = _RETURN_POINTS - 1
+        fitted = [_cut_at_foot(pts, q, i, j, min_return, turn),
+                  _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, turn)]
+        got = _without_return_either_way(pts, min_return, turn)
+        assert [c is None for c in got] == [c is None for c in fitted]
+        assert all(np.array_equal(a, b) for a, b in zip(got, fitted) if a is not None)
+        skipped += not _may_turn_back(q, turn)
+    assert 20 < skipped < 180
+
+
 def test_limb_costs_are_their_definition():
     """The reader's limb costs, all runs of all trunks at once, against each one worked
     out from its definition: drawn trunks both ways, runs near and far from them, short and

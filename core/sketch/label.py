@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norm, norms
+from sketchmo.core.sketch.curves import arc_length, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -214,10 +214,13 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
     """
     head = (cleaned[rd.head_stroke].pts if rd.head_stroke is not None and rd.torso is not None
             and len(rd.torso) >= 2 else None)
+    if head is not None:
+        centre = head.mean(axis=0)
+        circle = (centre, float(norms(head - centre).mean()))
     for i, st in enumerate(cleaned):
         if parts[i] or st is None:
             continue
-        if head is not None and _of_head(st, head, rd.torso[1], tol):
+        if head is not None and _of_head(st, head, circle, rd.torso[1], tol):
             parts[i] = ["head"]
         elif _bar_across(st, fig, tol):
             parts[i] = ["torso"]
@@ -230,7 +233,7 @@ def _details_to_parts(parts: list[list[str]], rd: Reading, fig: Figure,
 def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
     """The limb whose hand or foot ``st`` draws (no wider than ``tol``, every point
     within ``1.5 tol`` of the limb's end), or None (:func:`_details_to_parts`)."""
-    if norm(np.ptp(st.pts, axis=0)) > tol:
+    if st.width > tol:
         return None
     for role in fig.strokes:
         if role in LIMB_JOINTS:
@@ -240,12 +243,12 @@ def _at_limb_end(st: CleanStroke, fig: Figure, tol: float) -> str | None:
     return None
 
 
-def _of_head(st: CleanStroke, head: np.ndarray, trunk_top: np.ndarray, tol: float) -> bool:
-    """Is ``st`` a neck drawn under the head loop or dot (points ``head``, shape (h, 2))
-    down to the drawn trunk's top (shape (2,)), or a face or hair on the head
-    (:func:`_details_to_parts`)?"""
-    centre = head.mean(axis=0)
-    radius = float(norms(head - centre).mean())
+def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float],
+             trunk_top: np.ndarray, tol: float) -> bool:
+    """Is ``st`` a neck drawn under the head loop or dot (points ``head``, shape (h, 2);
+    ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
+    trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
+    centre, radius = circle
     ends = st.pts[[0, -1]]
     to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
     to_top = norms(ends - trunk_top)
@@ -352,11 +355,11 @@ def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     """The share of the ink (arc length of the raw strokes, arrays (n, 2); steps between
     non-finite samples count nothing) in strokes read as a part; 0 without ink."""
     ink = np.zeros(len(raw))
-    for i, r in enumerate(raw):
-        if len(r) > 1:
-            with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
+    with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
+        for i, r in enumerate(raw):
+            if len(r) > 1:
                 steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
-            ink[i] = steps[np.isfinite(steps)].sum()
+                ink[i] = steps[np.isfinite(steps)].sum()
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
     return float(ink[read].sum() / total) if total > 0 else 0.0

@@ -12,15 +12,16 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, nearest_on_polylines,
-                                         norm, norms, offsets, points_at, polyline_length,
-                                         resample_count, segment_d2)
+from sketchmo.core.sketch.curves import (arc_length, distinct_rows, lengths_and_resampled,
+                                         nearest_on_polylines, norm, norms, offsets, points_at,
+                                         polyline_length, resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
            "filled_dot", "find_blobs", "returning_runs", "runs_of", "split_pieces",
@@ -129,8 +130,7 @@ class Blob:
 def filled_dot(st: CleanStroke, tol: float) -> bool:
     """Is a stroke a dot filled in (a little scribble or coil no wider than half ``tol``,
     its path at least twice as long as it is wide), as a head is often drawn?"""
-    width = norm(np.ptp(st.pts, axis=0))
-    return bool(0 < width <= 0.5 * tol and st.length >= 2.0 * width)
+    return bool(0 < st.width <= 0.5 * tol and st.length >= 2.0 * st.width)
 
 
 def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, spread: float,
@@ -153,17 +153,17 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             blobs.append(Blob(st.index, st.pts[0].copy(), 0.0))
             continue
         lines.append(st)
-        extent = st.pts.max(axis=0) - st.pts.min(axis=0)
+        lo, hi = st.box
+        extent = st.extent
         if filled_dot(st, tol):
             # A dot filled in with a few turns of the pen: a head candidate as a dot is.
-            blobs.append(Blob(st.index, 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0)),
-                              0.5 * float(extent.max())))
+            blobs.append(Blob(st.index, 0.5 * (lo + hi), 0.5 * float(extent.max())))
             continue
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
                   and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
         if closed:
             # The box's centre: an open or overlapping stretch does not pull it over.
-            centre = 0.5 * (st.pts.min(axis=0) + st.pts.max(axis=0))
+            centre = 0.5 * (lo + hi)
             r = norms(st.pts - centre)
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
             if r.std() < spread * r.mean():
@@ -525,7 +525,7 @@ def comes_back(st: CleanStroke, tol: float) -> bool:
     """Does a stroke end (or, in its middle half, pass) within ``tol`` of where it
     started, reaching at least ``4 tol`` across: a loop, or a figure-eight of both legs
     (not a small scribble)?"""
-    if len(st.pts) <= 2 or norm(np.ptp(st.pts, axis=0)) < 4 * tol:
+    if len(st.pts) <= 2 or st.width < 4 * tol:
         return False
     return bool(norm(st.pts[-1] - st.pts[0]) < tol or _return_cut(st, tol))
 
@@ -561,7 +561,7 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
     ink = np.bincount(group, weights=[st.length for st in lines])
     figure = int(np.argmax(ink))
     return {st.index for st, g in zip(lines, group.tolist())
-            if g != figure and norm(np.ptp(st.pts, axis=0)) <= small}
+            if g != figure and st.width <= small}
 
 
 def _groups(near: np.ndarray) -> np.ndarray:
@@ -749,10 +749,42 @@ def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg:
     if len(pts) < 4:
         return [None, None]
     q = resample_count(pts, _RETURN_POINTS)
+    if not _may_turn_back(q, min_turn_deg):
+        return [None, None]                 # no foot to cut at, whatever the fit
     i, j = _two_corner_fit(q)
     last = _RETURN_POINTS - 1
     return [_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
             _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, min_turn_deg)]
+
+
+def _loop_without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
+                         ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """:func:`without_return` of a loop (shape (n, 2), root first) read as an open limb
+    and as a ``closed`` one, of one fit: the fit does not depend on which."""
+    if len(pts) < 4:
+        return None, None
+    q = resample_count(pts, _RETURN_POINTS)
+    i, j = _two_corner_fit(q)
+    return (_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
+            _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed=True))
+
+
+def _may_turn_back(q: np.ndarray, min_turn_deg: float) -> bool:
+    """Whether two chords of a polyline (shape (n, 2)) may turn ``min_turn_deg`` or more
+    from one to the other, as a foot that :func:`without_return` cuts at does: not when
+    every step of it points within half that of the steps' mean direction (a chord is a
+    sum of steps, so it does too). A test far cheaper than the corner fit it spares (a
+    straight or gently bent limb touching the figure at both ends)."""
+    steps = q[1:] - q[:-1]
+    lengths = norms(steps)
+    moving = lengths > 0
+    unit = steps[moving] / lengths[moving, None]
+    mean = unit.sum(axis=0)
+    if norm(mean) < 1e-9:
+        return True                         # no steps, or steps that cancel: the fit tells
+    # A hair inside the cone: the foot's turn is compared with min_turn_deg as computed.
+    inside = math.cos(math.radians(0.5 * min_turn_deg)) + 1e-6
+    return bool((unit @ (mean / norm(mean))).min() < inside)
 
 
 def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: float,
@@ -834,10 +866,10 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
     stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
                                    ends.reshape(-1, 2)])                     # (2R, 3)
-    distinct, which = np.unique(stroke_ends, axis=0, return_inverse=True)    # (D, 3)
+    distinct, which = distinct_rows(stroke_ends)                             # (D, 3)
     d = norms(distinct[:, None, 1:] - all_pts[None])                         # (D, N)
     own = owner[None, :] == distinct[:, :1]
-    touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which.ravel()].reshape(-1, 2)
+    touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
     gap = off_figure * tol
     for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
@@ -848,17 +880,19 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
             continue
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
-        cuts = ([without_return(r.pts, min_return, min_turn_deg)] if loop
-                else _without_return_either_way(r.pts, min_return, min_turn_deg))
+        if loop:
+            as_open, as_closed = _loop_without_return(r.pts, min_return, min_turn_deg)
+            cuts = [as_open]
+        else:
+            cuts = _without_return_either_way(r.pts, min_return, min_turn_deg)
         cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
                 for c, pts in zip(cuts, (r.pts, r.pts[::-1]))]
         uncut = not loop or r.strokes[0] in heads or all(c is None for c in cuts)
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
             # folded arm (hand back at the shoulder): scoring tells them apart.
-            cuts.append(_unless_another_limb(
-                without_return(r.pts, min_return, min_turn_deg, closed=True), r.pts,
-                r.strokes[0], all_pts, owner, gap, tol))
+            cuts.append(_unless_another_limb(as_closed, r.pts, r.strokes[0], all_pts, owner,
+                                             gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
                          through_start=r.through_start, return_cut=True)
                      for c in cuts if c is not None]
