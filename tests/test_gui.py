@@ -130,6 +130,26 @@ def test_joint_labels_avoid_each_other_and_the_other_joints():
     assert hits([*first, *(np.array(first) + sizes[1])], [*(pts[0] - rad), *(pts[0] + rad)])
 
 
+def test_a_joint_label_keeps_off_the_figures_lines():
+    """The spine's name, its sides taken by the elbows' dots, went above the joint: onto
+    the torso line, where it is hard to read. It now goes where no line runs."""
+    from sketchmo.app.gui.canvas import place_labels
+
+    rad = 5.0
+    pts = np.array([[300.0, 200.0], [330.0, 198.0], [270.0, 198.0]])  # spine, two elbows
+    sizes = np.array([[40.0, 15.0], [10.0, 15.0], [10.0, 15.0]])
+    torso = np.array([[[300.0, 100.0], [300.0, 300.0]]])
+    corners = place_labels(pts, sizes, rad, np.array([False, False, True]), torso)
+    x0, y0 = corners[0]
+    assert not (x0 < 300.0 < x0 + sizes[0, 0])  # the box does not straddle the line
+    dots = np.vstack([pts[1:] - rad, pts[1:] + rad])
+    assert not ((dots[:, 0] > x0) & (dots[:, 0] < x0 + 40) & (dots[:, 1] > y0)
+                & (dots[:, 1] < y0 + 15)).any()  # nor covers the elbows
+    # Without the lines to keep off, its first free spot is above the joint, on the line.
+    above = place_labels(pts, sizes, rad, np.array([False, False, True]))[0]
+    assert above[0] < 300.0 < above[0] + sizes[0, 0]
+
+
 def test_png_round_trip(tmp_path):
     from sketchmo.app.gui.screenshot import read_png, write_png
 

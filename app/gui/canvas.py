@@ -388,7 +388,8 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
         texts = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i])
                  + (guessed if JOINTS[i][:2] in ("r_", "l_") else "") for i in shown]
         sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in texts])
-        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown))
+        limb_lines = np.array([[(a.x, a.y), (b.x, b.y)] for a, b, _ in lines]).reshape(-1, 2, 2)
+        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown), limb_lines)
         labels = [(vec2(float(x), float(y)), t) for (x, y), t in zip(corners, texts)]
     plan = _OverlayPlan(lines, [vec2(*pts[i]) for i in shown], rad, labels)
     _OVERLAY[:] = [(readout, *key), plan]
@@ -420,8 +421,9 @@ def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:
 
 
 def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
-                 prefer_left: np.ndarray) -> np.ndarray:
-    """Top-left corners of joint labels that do not cover each other or the joints.
+                 prefer_left: np.ndarray, lines: np.ndarray | None = None) -> np.ndarray:
+    """Top-left corners of joint labels that do not cover each other, the joints or the
+    figure's lines.
 
     Parameters
     ----------
@@ -433,16 +435,24 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
         Joint dot radius, pixels.
     prefer_left : array of bool, shape (n,)
         Whether a label's first choice is left of its joint (else right).
+    lines : array, shape (k, 2, 2), optional
+        The figure's limb lines (start and end, screen pixels).
 
     Returns
     -------
     array, shape (n, 2)
         Each label's top-left corner. Labels are placed in order; each takes the first of
         its candidate spots (beside, then above or below, then further out) that overlaps
-        no earlier label and no other joint's dot, else its first choice: knees and hands
-        often meet, and their names written over each other read as neither.
+        no earlier label, no other joint's dot and no line, else the first that overlaps
+        no label or dot, else its first choice: knees and hands often meet, and their
+        names written over each other read as neither; "spine" written over the torso
+        line is hard to read.
     """
     points = np.asarray(points, float)
+    # Points along the lines, for a label box to keep clear of.
+    ink = (np.zeros((0, 2)) if lines is None or len(lines) == 0 else
+           (lines[:, :1] + (lines[:, 1:] - lines[:, :1])
+            * np.linspace(0.0, 1.0, _LINE_SAMPLES)[None, :, None]).reshape(-1, 2))
     placed: list[tuple[float, float, float, float]] = []
     out = np.empty_like(points)
     gap = rad + 3.0
@@ -453,19 +463,34 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
         spots += [(x - w / 2, y - gap - h), (x - w / 2, y + gap)]
         spots += [(sx, y + rad) for sx in sides] + [(sx, y - rad - 4 - h) for sx in sides]
         others = np.delete(points, i, axis=0)
-        for sx, sy in spots:
-            box = (sx - 1, sy, sx + w + 1, sy + h)
-            if any(_overlap(box, b) for b in placed):
-                continue
-            if len(others) and np.any((others[:, 0] + rad > box[0]) & (others[:, 0] - rad < box[2])
-                                      & (others[:, 1] + rad > box[1]) & (others[:, 1] - rad < box[3])):
-                continue
-            break
-        else:
-            sx, sy = spots[0]
+        clear = [spot for spot in spots
+                 if not _covers(spot, w, h, placed, others, rad)]
+        off_lines = [(sx, sy) for sx, sy in clear if not _inside(ink, (sx, sy, sx + w, sy + h))]
+        sx, sy = (off_lines or clear or spots)[0]
         out[i] = sx, sy
         placed.append((sx - 1, sy, sx + w + 1, sy + h))
     return out
+
+
+#: Points per limb line a label is kept off.
+_LINE_SAMPLES = 12
+
+
+def _covers(spot: tuple[float, float], w: float, h: float,
+            placed: list[tuple[float, float, float, float]], others: np.ndarray,
+            rad: float) -> bool:
+    """Would a label at ``spot`` cover an earlier label or another joint's dot?"""
+    box = (spot[0] - 1, spot[1], spot[0] + w + 1, spot[1] + h)
+    if any(_overlap(box, b) for b in placed):
+        return True
+    grown = (box[0] - rad, box[1] - rad, box[2] + rad, box[3] + rad)
+    return _inside(others, grown)
+
+
+def _inside(pts: np.ndarray, box: tuple[float, float, float, float]) -> bool:
+    """Is any of the points (shape (m, 2)) strictly inside the box (x0, y0, x1, y1)?"""
+    return bool(len(pts)) and bool(np.any((pts[:, 0] > box[0]) & (pts[:, 0] < box[2])
+                                          & (pts[:, 1] > box[1]) & (pts[:, 1] < box[3])))
 
 
 def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
