@@ -371,11 +371,12 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
     lp = readout.labelled
     pts = view.to_screen(lp.joints_px)
     present = np.asarray(lp.present, bool)
-    lines = []
+    lines, segments = [], []
     for k in np.flatnonzero(present):
         a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
         if np.isfinite(a).all() and np.isfinite(b).all():
             lines.append((vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55))))
+            segments.append((a, b))
     rad = max(3.0, 5.0 * view.scale)
     # The joints of matched limbs only, as the guide's chips count them.
     matched = readout.matched_joints
@@ -388,8 +389,8 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
         texts = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i])
                  + (guessed if JOINTS[i][:2] in ("r_", "l_") else "") for i in shown]
         sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in texts])
-        limb_lines = np.array([[(a.x, a.y), (b.x, b.y)] for a, b, _ in lines]).reshape(-1, 2, 2)
-        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown), limb_lines)
+        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown),
+                               np.array(segments).reshape(-1, 2, 2))
         labels = [(vec2(float(x), float(y)), t) for (x, y), t in zip(corners, texts)]
     plan = _OverlayPlan(lines, [vec2(*pts[i]) for i in shown], rad, labels)
     _OVERLAY[:] = [(readout, *key), plan]
