@@ -946,7 +946,7 @@ def test_chips_agree_with_the_strokes_and_labels_of_sparse_drawings(cmu_bodies):
     from sketchmo.app.gui.readout import PARTS, read_posture
     from sketchmo.core.config import load_config
     from sketchmo.core.io.strokelog import parse_stroke_log as parse
-    from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, STROKE_LIMBS
+    from sketchmo.core.model.body import LIMB_TO, STROKE_LIMBS
     from sketchmo.core.sketch.settings import sketch_settings
 
     sketch_cfg = sketch_settings(load_config(None))[0]

@@ -23,7 +23,7 @@ from sketchmo.app.gui.readout import PARTS, PostureReadout
 from sketchmo.app.gui.screen import CanvasView
 from sketchmo.app.gui.session import Posture
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, vec4, wrap_lines
+from sketchmo.app.gui.style import TextFlow, button_height, u32, vec2, wrap_lines
 
 #: The hint above the canvas: what to draw, not in which order.
 HINT = "head, body, arms, legs - any order"

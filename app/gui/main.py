@@ -437,7 +437,7 @@ class App:
 
     def _headless(self) -> None:
         """Screenshot when the replay is done (or the app is ready), then exit if asked."""
-        o, st = self.options, self.state
+        o = self.options
         ready = self.replay.finished if self.replay is not None else self._library_ready()
         feed = self.pointer_feed
         if feed is not None and not feed.finished:
