@@ -150,6 +150,27 @@ def test_a_joint_label_keeps_off_the_figures_lines():
     assert above[0] < 300.0 < above[0] + sizes[0, 0]
 
 
+def test_a_joint_label_keeps_off_the_strokes_too():
+    """The head joint on top of a big head circle: the name written beside it, its first
+    choice, lies on the circle. Given the strokes as well as the limb lines, it goes where
+    no ink is."""
+    from sketchmo.app.gui.canvas import place_labels
+
+    rad, r = 5.0, 55.0
+    top = np.array([[300.0, 100.0]])
+    size = np.array([[34.0, 15.0]])
+    angle = np.linspace(0.0, 2.0 * np.pi, 40)
+    circle = np.column_stack([300.0 + r * np.sin(angle), 100.0 + r - r * np.cos(angle)])
+
+    def inked(corner):
+        x0, y0 = corner
+        return ((circle[:, 0] > x0) & (circle[:, 0] < x0 + 34.0)
+                & (circle[:, 1] > y0) & (circle[:, 1] < y0 + 15.0)).any()
+
+    assert inked(place_labels(top, size, rad, np.array([False]))[0])
+    assert not inked(place_labels(top, size, rad, np.array([False]), [circle])[0])
+
+
 def test_png_round_trip(tmp_path):
     from sketchmo.app.gui.screenshot import read_png, write_png
 

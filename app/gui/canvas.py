@@ -11,6 +11,8 @@ the placement :func:`gui` returns and hands it to the tablet layer with the pen'
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
+
 import numpy as np
 from imgui_bundle import imgui
 
@@ -278,7 +280,7 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
     if readout is not None:
         misread = not results.understood()
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
-        state.screen.layout["joint_labels"] = _reading_overlay(dl, view, readout,
+        state.screen.layout["joint_labels"] = _reading_overlay(dl, view, readout, cur.strokes,
                                                                joint_names=not misread)
         if misread:
             _role_labels(dl, view, readout, s.current.strokes)
@@ -364,7 +366,8 @@ class _OverlayPlan:
 _OVERLAY: list = [None, None]
 
 
-def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) -> _OverlayPlan:
+def _overlay_plan(view: CanvasView, readout: PostureReadout, strokes: Sequence[Stroke],
+                  joint_names: bool) -> _OverlayPlan:
     key = (view.origin, view.scale, imgui.get_font_size(), joint_names)
     if _OVERLAY[0] is not None and _OVERLAY[0][0] is readout and _OVERLAY[0][1:] == key:
         return _OVERLAY[1]
@@ -376,7 +379,7 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
         a, b = pts[LIMB_FROM[k]], pts[LIMB_TO[k]]
         if np.isfinite(a).all() and np.isfinite(b).all():
             lines.append((vec2(*a), vec2(*b), u32((*_LIMB_INKS[k][:3], 0.55))))
-            segments.append((a, b))
+            segments.append(np.array([a, b]))
     rad = max(3.0, 5.0 * view.scale)
     # The joints of matched limbs only, as the guide's chips count them.
     matched = readout.matched_joints
@@ -389,8 +392,10 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
         texts = [_JOINT_SHORT.get(JOINTS[i], JOINTS[i])
                  + (guessed if JOINTS[i][:2] in ("r_", "l_") else "") for i in shown]
         sizes = np.array([[imgui.calc_text_size(t).x, imgui.get_text_line_height()] for t in texts])
-        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown),
-                               np.array(segments).reshape(-1, 2, 2))
+        # Off the limb lines and the strokes: a head circle's name written on the circle
+        # is hard to read.
+        ink = segments + [view.to_screen(st.xy) for st in strokes]
+        corners = place_labels(pts[shown], sizes, rad, _prefers_left(pts, shown), ink)
         labels = [(vec2(float(x), float(y)), t) for (x, y), t in zip(corners, texts)]
     plan = _OverlayPlan(lines, [vec2(*pts[i]) for i in shown], rad, labels)
     _OVERLAY[:] = [(readout, *key), plan]
@@ -398,10 +403,10 @@ def _overlay_plan(view: CanvasView, readout: PostureReadout, joint_names: bool) 
 
 
 def _reading_overlay(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
-                     joint_names: bool) -> list[str]:
+                     strokes: Sequence[Stroke], joint_names: bool) -> list[str]:
     """The figure as read: thin limb lines in their part's colour, and the labelled joints;
     returns the joint labels written."""
-    plan = _overlay_plan(view, readout, joint_names)
+    plan = _overlay_plan(view, readout, strokes, joint_names)
     for a, b, col in plan.lines:
         dl.add_line(a, b, col, 2.0)
     col, ring, txt = u32(palette.JOINT), u32((1, 1, 1, 1)), u32(palette.JOINT_TEXT)
@@ -422,9 +427,9 @@ def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:
 
 
 def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
-                 prefer_left: np.ndarray, lines: np.ndarray | None = None) -> np.ndarray:
+                 prefer_left: np.ndarray, lines: Sequence[np.ndarray] = ()) -> np.ndarray:
     """Top-left corners of joint labels that do not cover each other, the joints or the
-    figure's lines.
+    lines drawn.
 
     Parameters
     ----------
@@ -436,8 +441,9 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
         Joint dot radius, pixels.
     prefer_left : array of bool, shape (n,)
         Whether a label's first choice is left of its joint (else right).
-    lines : array, shape (k, 2, 2), optional
-        The figure's limb lines (start and end, screen pixels).
+    lines : sequence of arrays, each of shape (k, 2)
+        Polylines a label keeps off (screen pixels): the figure's limb lines and the
+        strokes themselves.
 
     Returns
     -------
@@ -450,10 +456,7 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
         line is hard to read.
     """
     points = np.asarray(points, float)
-    # Points along the lines, for a label box to keep clear of.
-    ink = (np.zeros((0, 2)) if lines is None or len(lines) == 0 else
-           (lines[:, :1] + (lines[:, 1:] - lines[:, :1])
-            * np.linspace(0.0, 1.0, _LINE_SAMPLES)[None, :, None]).reshape(-1, 2))
+    ink = _points_along(lines, _INK_STEP_PX)
     placed: list[tuple[float, float, float, float]] = []
     out = np.empty_like(points)
     gap = rad + 3.0
@@ -473,8 +476,21 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
     return out
 
 
-#: Points per limb line a label is kept off.
-_LINE_SAMPLES = 12
+#: Spacing of the points along the lines a label is kept off (screen pixels): closer
+#: than a letter is high, so no line slips between two points through a label.
+_INK_STEP_PX = 4.0
+
+
+def _points_along(polylines: Sequence[np.ndarray], step: float) -> np.ndarray:
+    """Points (m, 2) at most ``step`` apart along each polyline (k, 2), ends included."""
+    out = [np.zeros((0, 2))]
+    for line in polylines:
+        line = np.asarray(line, float).reshape(-1, 2)
+        out.append(line[-1:])
+        for a, b in zip(line[:-1], line[1:]):
+            n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
+            out.append(a + (b - a) * (np.arange(n)[:, None] / n))
+    return np.vstack(out)
 
 
 def _covers(spot: tuple[float, float], w: float, h: float,
