@@ -292,7 +292,11 @@ class App:
         st = self.state
         layout = st.screen.layout
         layout["texts"], layout["panels"] = [], {}
+        banner_top = imgui.get_cursor_pos_y()
         status.banner(st)
+        # The arrangement (the strip under the canvas or the results) is chosen as if no message were shown: one coming or
+        # going shrinks the panels, it does not rearrange them.
+        banner_h = imgui.get_cursor_pos_y() - banner_top
         avail = imgui.get_content_region_avail()
         footer_h = self.footer_h or imgui.get_frame_height_with_spacing() * 2 + 14
         main_h = max(200.0, avail.y - footer_h)
@@ -311,8 +315,8 @@ class App:
         # the canvas stays large: not on a kiosk's or a laptop's short screen, where it
         # goes under the results.
         strip_under_h = max(line * 12.5, main_h * 0.27)
-        canvas_over_strip = (imgui.get_content_region_avail().y - controls_h - spacing.y
-                             - strip_under_h)
+        canvas_over_strip = (imgui.get_content_region_avail().y + banner_h - controls_h
+                             - spacing.y - strip_under_h)
         strip_right = (self.options.fullscreen
                        or canvas_over_strip < st.settings.strip_under_min_canvas_px)
         strip_h = strip_under_h if not strip_right else max(line * 10.0, main_h * 0.24)
