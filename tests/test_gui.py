@@ -227,6 +227,46 @@ def test_app_state_library_worker_search_and_kiosk_reset(tmp_path, monkeypatch):
     state.stop_recording()
 
 
+def test_a_short_windows_tabs_follow_the_user(tmp_path, monkeypatch):
+    """Where the right column shows one panel at a time: the candidates while drawing,
+    the motion once Find motion searches, the candidates again when nothing was found or
+    the drawing changes; a tab's click shows its panel."""
+    from sketchmo.app.gui.intents import Retrieve, ShowPanel
+    from sketchmo.app.gui.state import CANDIDATES_PANEL, MOTION_PANEL, AppState
+    from sketchmo.core.config import load_config
+    from sketchmo.core.testing.simulate import example_postures, simulate_posture
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    state = AppState.create(load_config(None))
+
+    def settle() -> None:
+        deadline = time.monotonic() + 60
+        while state.busy and time.monotonic() < deadline:
+            time.sleep(0.02)
+        state.update(0.0)
+
+    state.handle(Retrieve().event(0.0))  # no library yet: nothing searched, nothing shown
+    assert state.right_panel == CANDIDATES_PANEL
+    state.open_library(None)
+    settle()
+    events = simulate_posture(example_postures()[1], 0.0, np.random.default_rng(0),
+                              canvas=CANVAS).events
+    for ev in events:
+        state.handle(ev)
+    assert state.right_panel == CANDIDATES_PANEL
+    state.handle(Retrieve().event(events[-1]["t"] + 1.0))
+    assert state.right_panel == MOTION_PANEL
+    settle()
+    assert state.motions.found and state.right_panel == MOTION_PANEL
+    state.request(ShowPanel(CANDIDATES_PANEL))
+    state.apply_intents()
+    assert state.right_panel == CANDIDATES_PANEL
+    state.request(ShowPanel(MOTION_PANEL))
+    state.apply_intents()
+    state.handle(dict(events[0], t=events[-1]["t"] + 2.0))  # the pen goes down again
+    assert state.right_panel == CANDIDATES_PANEL
+
+
 def test_every_intent_has_a_handler_and_every_log_event_an_intent():
     import typing
 
@@ -1093,7 +1133,11 @@ def test_kiosk_layout_fits_the_screen_with_a_canvas_no_smaller_than_the_desktops
     layout = side["layout"]
     assert len(layout["texts"]) >= 8 and not _texts_outside_panels(layout)
     panels = layout["panels"]
-    for name in ("left", "candidates", "result", "strip", "footer"):
+    # The session ends drawing a new posture: its candidates are shown, stacked over the
+    # result or (too short for both) in their tab.
+    right = ["candidates", "result"] if layout["right_tabs"] is None else ["candidates"]
+    assert [p for p in ("candidates", "result") if p in panels] == right
+    for name in ("left", *right, "strip", "footer"):
         x0, y0, x1, y1 = panels[name]
         assert 0 <= x0 < x1 <= w + 0.5 and 0 <= y0 < y1 <= h + 0.5, (name, panels[name])
     hint = [t for t in layout["texts"] if t[0] == "canvas"]
@@ -1114,9 +1158,9 @@ def test_a_laptop_window_puts_the_strip_under_the_results_and_keeps_a_large_canv
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
     xvfb, env = start_xvfb("1366x768")
-    try:
+    try:  # the session up to its search: the motion found is shown
         proc, side, work = run_app(tmp_path, env, "--library", str(cmu_library),
-                                   log=kiosk_session, timeout=240)
+                                   log=kiosk_session[:-1], timeout=240)
     finally:
         xvfb.terminate()
         xvfb.wait(timeout=10)
@@ -1127,8 +1171,40 @@ def test_a_laptop_window_puts_the_strip_under_the_results_and_keeps_a_large_canv
     assert y1 - y0 >= 0.6 * 768 and y1 - y0 >= desktop_canvas_edge
     strip, result = layout["panels"]["strip"], layout["panels"]["result"]
     assert strip[1] >= result[3] and strip[3] <= 768  # under the results, on the screen
-    assert len(layout["cells"]) >= 8 and side["state"]["results"] >= 1
+    assert side["state"]["results"] >= 1
     assert layout["export_where"].endswith("/exports") and len(layout["export_where"]) >= 16
+
+
+@pytest.mark.gui
+@pytest.mark.parametrize("window", [("1024x600", "--fullscreen"), ("1366x768",)])
+def test_a_short_window_shows_candidates_and_motion_in_turn_each_at_a_usable_size(
+        window, tmp_path, cmu_library, kiosk_session):
+    """A 1024x600 kiosk screen, and a laptop's window: stacked in the right column the
+    candidate tiles were 40-58 px (a thumb's width) and the 3D view a 40-px strip. The
+    two now take the column in turn under two tabs: the candidates while drawing, the
+    motion after Find motion."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (apt-get install xvfb libgl1-mesa-dri libglx-mesa0)")
+    size, *args = window
+    xvfb, env = start_xvfb(size)
+    try:
+        sides = {name: run_app(tmp_path, env, *args, "--library", str(cmu_library), log=log,
+                               name=name, timeout=240)[1]
+                 for name, log in (("drawing", kiosk_session), ("found", kiosk_session[:-1]))}
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=10)
+    drawing, found = sides["drawing"]["layout"], sides["found"]["layout"]
+    assert drawing["right_tabs"]["shown"] == "candidates" and "result" not in drawing["panels"]
+    assert len(drawing["cells"]) >= 8 and not _texts_outside_panels(drawing)
+    assert min(x1 - x0 for x0, _, x1, _ in drawing["cells"]) >= 64
+    assert found["right_tabs"]["shown"] == "motion" and "candidates" not in found["panels"]
+    x0, y0, x1, y1 = found["viewport"]
+    assert y1 - y0 >= 150 and x1 - x0 >= 300 and not _texts_outside_panels(found)
+    w, h = (int(v) for v in size.split("x"))
+    for layout in (drawing, found):
+        for name, (x0, y0, x1, y1) in layout["panels"].items():
+            assert 0 <= x0 < x1 <= w + 0.5 and 0 <= y0 < y1 <= h + 0.5, (name, size)
 
 
 @pytest.mark.parametrize("source", ["demo", "cmu"])

@@ -69,6 +69,28 @@ def _grid_shape(n: int, w: float, h: float, label_h: float, gap: float) -> tuple
     return best
 
 
+def _label_height() -> float:
+    """A tile's label under its image: motion name, then score and description."""
+    return imgui.get_text_line_height() * 2 + 6
+
+
+#: Lines the grid's heading takes at most (title, "so far", how the tiles are ordered and
+#: how to pick, wrapped).
+_HEADING_LINES = 3
+
+
+def min_height(width: float, n: int, min_edge: float) -> float:
+    """The height (screen pixels) a panel ``width`` wide needs to show ``n`` tiles with
+    images at least ``min_edge`` wide, and the heading."""
+    style = imgui.get_style()
+    inner = width - style.window_padding.x * 2
+    cols = max(1, int((inner + _TILE_GAP) // (min_edge + _TILE_GAP)))
+    rows = math.ceil(max(1, n) / cols)
+    return (imgui.get_text_line_height_with_spacing() * _HEADING_LINES
+            + rows * (min_edge + _label_height() + _TILE_GAP) - _TILE_GAP
+            + style.window_padding.y * 2)
+
+
 def _direction(view: int, n_views: int) -> np.ndarray:
     """Camera direction (3,) of index view ``view`` of ``n_views`` (the index's azimuths)."""
     return azimuth_direction(2 * np.pi * view / max(1, n_views))
@@ -172,8 +194,7 @@ def _tiles(state: AppState, posture: Posture, cands: list[Candidate],
            thumbnail_keys: list[tuple[int, str, int, int]]) -> list[list[float]]:
     """Every candidate as a clickable tile (a click picks or unpicks it); returns the
     tiles' image rectangles."""
-    line_h = imgui.get_text_line_height()
-    label_h = line_h * 2 + 6
+    label_h = _label_height()
     avail = imgui.get_content_region_avail()
     cols, edge = _grid_shape(len(cands), avail.x, avail.y, label_h, _TILE_GAP)
     x0, y0 = imgui.get_cursor_screen_pos()

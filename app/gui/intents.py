@@ -160,6 +160,13 @@ class CandidatesShown:
 
 
 @dataclass(frozen=True)
+class ShowPanel:
+    """A tab of a short window's right column: ``"candidates"`` or ``"motion"``."""
+
+    panel: str
+
+
+@dataclass(frozen=True)
 class Reset:
     """Kiosk: a clean canvas for the next visitor."""
 
@@ -205,4 +212,4 @@ LOGGED_INTENTS: tuple[type[LoggedIntent], ...] = (
 Intent = Union[Undo, Clear, NextPosture, SelectPosture, DeletePosture, MovePosture,
                SelectCandidates, SwapSides, Retrieve, ExportMotion, RequestExport,
                OpenLibrary, EditLibraryPath, EditExportName, SelectResult, DismissMessage,
-               CandidatesShown, Reset, PlayPause, Seek, SetSpeed, Orbit, Zoom]
+               CandidatesShown, ShowPanel, Reset, PlayPause, Seek, SetSpeed, Orbit, Zoom]

@@ -33,14 +33,14 @@ from imgui_bundle.imgui import internal as imgui_internal
 
 from sketchmo.core.io.strokelog import StrokeLog, StrokeLogError, read_stroke_log
 
-from sketchmo.app.gui import candidates, canvas, library_panel, result, status, strip
+from sketchmo.app.gui import candidates, canvas, library_panel, result, status, strip, tabs
 from sketchmo.app.gui.intents import (Clear, NextPosture, PlayPause, RequestExport, Reset,
                                       Retrieve, Undo)
 from sketchmo.app.gui.jobs import log_exception
 from sketchmo.app.gui.pointer import (PointerFeed, PointerQueue, canvas_samples,
                                       install_glfw_callbacks)
 from sketchmo.app.gui.replay import Replay, describe_state
-from sketchmo.app.gui.state import AppState
+from sketchmo.app.gui.state import CANDIDATES_PANEL, AppState
 from sketchmo.app.gui.style import report_panel, vec2
 
 if TYPE_CHECKING:
@@ -291,10 +291,11 @@ class App:
             raise RuntimeError("injected fault (SKETCHMO_GUI_FAULT_FRAME)")
         st = self.state
         layout = st.screen.layout
-        layout["texts"], layout["panels"] = [], {}
+        layout["texts"], layout["panels"], layout["cells"] = [], {}, []
         banner_top = imgui.get_cursor_pos_y()
         status.banner(st)
-        # The arrangement (the strip under the canvas or the results) is chosen as if no message were shown: one coming or
+        # The arrangement (the strip under the canvas or the results; the right column's
+        # panels stacked or tabbed) is chosen as if no message were shown: one coming or
         # going shrinks the panels, it does not rearrange them.
         banner_h = imgui.get_cursor_pos_y() - banner_top
         avail = imgui.get_content_region_avail()
@@ -335,17 +336,17 @@ class App:
         imgui.begin_child("##right", vec2(0, main_h), 0, imgui.WindowFlags_.no_scrollbar)
         right_w = imgui.get_content_region_avail().x
         rest_h = main_h - (strip_h + spacing.y if strip_right else 0.0)
-        cand_h = rest_h * 0.5
-        imgui.begin_child("##candidates", vec2(right_w, cand_h), imgui.ChildFlags_.borders,
-                          imgui.WindowFlags_.no_scrollbar)
-        report_panel(layout, "candidates")
-        candidates.gui(st, (right_w, cand_h))
-        imgui.end_child()
-        res_h = rest_h - cand_h - spacing.y
-        imgui.begin_child("##result", vec2(right_w, res_h), 0, imgui.WindowFlags_.no_scrollbar)
-        report_panel(layout, "result")
-        result.gui(st, (right_w, res_h))
-        imgui.end_child()
+        layout["right_tabs"] = None
+        if tabs.stacked_fits(st, right_w, rest_h + banner_h):
+            cand_h = rest_h * 0.5
+            self._candidates_panel(right_w, cand_h)
+            self._result_panel(right_w, rest_h - cand_h - spacing.y)
+        else:  # too short for both: one at a time, under a row of tabs
+            panel_h = rest_h - tabs.gui(st)
+            if st.right_panel == CANDIDATES_PANEL:
+                self._candidates_panel(right_w, panel_h)
+            else:
+                self._result_panel(right_w, panel_h)
         if strip_right:
             imgui.begin_child("##strip_panel", vec2(right_w, strip_h), 0,
                               imgui.WindowFlags_.no_scrollbar)
@@ -365,6 +366,19 @@ class App:
                                       round(imgui.get_item_rect_max().y, 1)]
         # Next frame's room for it: what it took (plus the separator and spacing).
         self.footer_h = imgui.get_item_rect_max().y - top + spacing.y * 2 + 6
+
+    def _candidates_panel(self, w: float, h: float) -> None:
+        imgui.begin_child("##candidates", vec2(w, h), imgui.ChildFlags_.borders,
+                          imgui.WindowFlags_.no_scrollbar)
+        report_panel(self.state.screen.layout, "candidates")
+        candidates.gui(self.state, (w, h))
+        imgui.end_child()
+
+    def _result_panel(self, w: float, h: float) -> None:
+        imgui.begin_child("##result", vec2(w, h), 0, imgui.WindowFlags_.no_scrollbar)
+        report_panel(self.state.screen.layout, "result")
+        result.gui(self.state, (w, h))
+        imgui.end_child()
 
     def _input(self) -> None:
         """Pen and mouse through the tablet layer into the one event handler. Every mouse

@@ -173,12 +173,15 @@ class MotionResults:
         else:
             self._play(job.result)
 
-    def collect(self) -> None:
-        """Take finished workers' results in (once per frame)."""
-        if self.search_job is not None and self.search_job.collect():
+    def collect(self) -> bool:
+        """Take finished workers' results in (once per frame); True when a search's
+        outcome was taken in this frame."""
+        searched = self.search_job is not None and self.search_job.collect()
+        if searched:
             self._searched(self.search_job)
         if self.play_job is not None and self.play_job.collect():
             self._spliced(self.play_job)
+        return searched
 
     def advance(self, dt: float) -> None:
         if self.playback is not None:

@@ -137,6 +137,12 @@ def _result_label(r: SequenceResult, n: int) -> str:
     return f"{n}. {s.motion}  frames {s.start}-{s.end}"
 
 
+def controls_height() -> float:
+    """The playback and export rows under the 3D view (screen pixels): the panel's
+    height less this is the view's."""
+    return button_height() * 2 + imgui.get_style().item_spacing.y * 3 + 22
+
+
 def gui(state: AppState, size: tuple[float, float]) -> None:
     mo = state.motions
     list_w = min(px(360.0), size[0] * 0.36)
@@ -176,9 +182,7 @@ def gui(state: AppState, size: tuple[float, float]) -> None:
     imgui.same_line()
     imgui.begin_group()
     avail = imgui.get_content_region_avail()
-    bh = button_height()
-    controls_h = bh * 2 + imgui.get_style().item_spacing.y * 3 + 22
-    vw, vh = avail.x, max(60.0, size[1] - controls_h)
+    vw, vh = avail.x, max(60.0, size[1] - controls_height())
     pb = mo.playback
     viewport = state.graphics.viewport
     x, y = imgui.get_cursor_screen_pos()

@@ -35,6 +35,8 @@ class GuiSettings:
     banner_kiosk_error_s: float = field(metadata=_NOT_NEGATIVE)
     banner_lines: int = field(metadata=_NOT_NEGATIVE)
     strip_under_min_canvas_px: float = field(metadata=_NOT_NEGATIVE)
+    min_tile_px: float = field(metadata=_NOT_NEGATIVE)
+    min_view_px: float = field(metadata=_NOT_NEGATIVE)
 
 
 def gui_settings(cfg: Mapping[str, Any]) -> tuple[GuiSettings, list[str]]:

@@ -30,7 +30,7 @@ from sketchmo.app.gui.banner import Banner
 from sketchmo.app.gui.intents import (
     LOGGED_INTENTS, CandidatesShown, DismissMessage, EditExportName, EditLibraryPath,
     ExportMotion, Intent, LoggedIntent, OpenLibrary, Orbit, PlayPause, RequestExport, Reset,
-    Retrieve, Seek, SelectResult, SetSpeed, Zoom,
+    Retrieve, Seek, SelectResult, SetSpeed, ShowPanel, Zoom,
 )
 from sketchmo.app.gui.jobs import user_data_dir
 from sketchmo.app.gui.library import Library
@@ -39,6 +39,11 @@ from sketchmo.app.gui.posture_search import Note, PostureResults, PostureSearch,
 from sketchmo.app.gui.screen import Graphics, Screen
 from sketchmo.app.gui.session import Posture, Recording, SketchSession
 from sketchmo.app.gui.settings import GuiSettings, gui_settings
+
+
+#: The right column's two panels, shown as tabs where they do not both fit (the
+#: layout's choice): the candidate grid, and the motion found with its 3D view.
+CANDIDATES_PANEL, MOTION_PANEL = "candidates", "motion"
 
 
 def _folder(configured: str, default_name: str) -> Path:
@@ -65,6 +70,10 @@ class AppState:
         The parts (see the module's docstring).
     intents : list
         Recorded by the panels this frame, applied after it.
+    right_panel : str
+        Which of the right column's panels a short window shows (:data:`CANDIDATES_PANEL`
+        or :data:`MOTION_PANEL`): the candidates once the drawing changes, the motion
+        once Find motion is pressed, back to the candidates if none was found.
     """
 
     cfg: dict[str, Any]
@@ -80,6 +89,7 @@ class AppState:
     screen: Screen = field(default_factory=Screen)
     graphics: Graphics = field(default_factory=Graphics)
     intents: list[Intent] = field(default_factory=list)
+    right_panel: str = CANDIDATES_PANEL
 
     @classmethod
     def create(cls, cfg: dict[str, Any], kiosk: bool = False,
@@ -192,6 +202,7 @@ class AppState:
             self.motions.export(ev.get("path"), ev.get("result"))
         if changed:
             self.posture_search.keep_only(self.session.postures)
+            self.right_panel = CANDIDATES_PANEL  # drawing: its candidates are what matter
 
     def open_library(self, path: str | None, fallback_to_demo: bool = False) -> None:
         """Open (or build) a library's index in a worker thread."""
@@ -210,6 +221,7 @@ class AppState:
             self.banner.add("draw a key posture first (head, body, arms, legs)", "info")
             return
         self.motions.search(features, selections, self.drawing())
+        self.right_panel = MOTION_PANEL
 
     def request_export(self) -> None:
         """The Export button: logs an export event with the chosen path, which writes it."""
@@ -225,7 +237,8 @@ class AppState:
             # Another library: every posture is searched again, the motions found are gone.
             self.posture_search.invalidate()
             self.motions.forget()
-        self.motions.collect()
+        if self.motions.collect() and not self.motions.found:
+            self.right_panel = CANDIDATES_PANEL  # nothing found: pick other candidates
         for note in self.session.notes:
             self.banner.add(note, "warning")
         self.session.notes.clear()
@@ -244,6 +257,7 @@ class AppState:
         self.motions.last_export = None
         self.banner.clear()
         self.intents.clear()
+        self.right_panel = CANDIDATES_PANEL
         if self.recording.active:
             self.recording.start(None)
 
@@ -293,6 +307,7 @@ INTENT_HANDLERS: dict[type, Callable[[AppState, Any], None]] = {
     SelectResult: lambda st, intent: st.motions.select(intent.index),
     DismissMessage: lambda st, intent: st.banner.dismiss(intent.index),
     CandidatesShown: lambda st, intent: st.posture_search.candidates_shown(intent.posture),
+    ShowPanel: lambda st, intent: setattr(st, "right_panel", intent.panel),
     Reset: lambda st, _: st.reset(),
     PlayPause: _toggle_play,
     Seek: _seek,
