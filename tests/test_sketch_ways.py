@@ -115,6 +115,35 @@ def test_ground_line_first_is_left_out_with_its_reason(bodies):
     pytest.fail("no ground line drawn")
 
 
+def test_a_prop_at_a_hand_is_left_out_and_named_a_prop(bodies):
+    """A stick held across a hand and a ball in the other: they were "extra: the figure
+    already has a head, torso, two arms and two legs"; they are named props, and the
+    figure is read as without them."""
+    from sketchmo.core.io.strokelog import Stroke
+
+    rng = np.random.default_rng(12)
+    for b in bodies:
+        lp, sim, strokes = drawn(b, "rule", rng)
+        assert lp.complete
+        h = float(figure_height(sim.joints_px))
+        hand, elbow = sim.joints_px[JOINT_INDEX["r_hand"]], sim.joints_px[JOINT_INDEX["r_elbow"]]
+        forearm = (hand - elbow) / np.linalg.norm(hand - elbow)
+        stick = hand + np.array([-forearm[1], forearm[0]]) * np.linspace(-0.08, 0.3, 30)[:, None] * h
+        angle = np.linspace(0.0, 2.0 * np.pi, 30)[:, None]
+        ball = (sim.joints_px[JOINT_INDEX["l_hand"]] + 0.06 * h
+                * np.hstack([np.cos(angle), np.sin(angle) + 1.0]))
+        t0 = max(float(s.t[-1]) for s in strokes) + 0.3
+        props = [Stroke(xy, np.ones(30), t0 + k + np.linspace(0.0, 0.4, 30))
+                 for k, xy in enumerate((stick, ball))]
+        with_props = label_posture(list(strokes) + props, canvas=CANVAS)
+        assert with_props.parts == lp.parts + [[], []]
+        np.testing.assert_allclose(with_props.joints_px, lp.joints_px)
+        n = len(strokes)
+        assert with_props.ignored == {
+            i: f"stroke {i + 1} looks like a prop held in a hand, not part of the figure"
+            for i in (n, n + 1)}
+
+
 def test_missing_leg_is_named(bodies):
     rng = np.random.default_rng(10)
     lp, sim, strokes = drawn(bodies[2], "any order", rng)

@@ -379,8 +379,10 @@ def _left_out(fig: Figure, parts: list[list[str]], cleaned: Sequence[CleanStroke
     left_out = [i for i, p in enumerate(parts) if not p and cleaned[i] is not None]
     fig_pts = (np.concatenate(list(fig.strokes.values())) if fig.strokes and left_out
                else np.zeros((0, 2)))
-    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()), settings)
-            for i in left_out}
+    hands = fig.joints[[JOINT_INDEX["r_hand"], JOINT_INDEX["l_hand"]]]
+    hands = hands[np.isfinite(hands).all(axis=1)]
+    return {i: ignored_reason(cleaned[i], fig_pts, tol, min_len, bool(present.all()), settings,
+                              hands) for i in left_out}
 
 
 def _matching_message(present: np.ndarray) -> list[str]:

@@ -45,10 +45,12 @@ def missing_parts(present: np.ndarray, has_head: bool) -> list[str]:
 
 
 def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
-                   min_len: float, complete: bool, settings: SketchSettings) -> str:
+                   min_len: float, complete: bool, settings: SketchSettings,
+                   hands: np.ndarray | None = None) -> str:
     """Why stroke ``st`` is not part of the figure, in the user's words (a ground line:
     straight and level as scenery is, on average no higher than ``ground_line_low`` of
-    the figure's height above its lowest point)."""
+    the figure's height above its lowest point; a prop: beside a complete figure, it
+    passes within ``tol`` of one of the ``hands``, shape (k, 2))."""
     name = f"stroke {st.index + 1}" if st is not None else "a stroke"
     if st is None or st.is_dot:
         return f"{name} is too short to be a part (at least {min_len:.0f} px): left out"
@@ -70,6 +72,10 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
         gap = float(np.min(np.linalg.norm(figure_pts[None, :, :] - pts[::4, None, :], axis=-1)))
         if gap > tol:
             return f"{name} does not touch the figure: left out"
+        # A stroke beside a whole figure that runs through a hand is held.
+        if complete and hands is not None and any(float(norms(pts - hand).min()) <= tol
+                                                  for hand in hands):
+            return f"{name} looks like a prop held in a hand, not part of the figure"
     if complete:
         return f"{name} is extra: the figure already has a head, torso, two arms and two legs"
     return f"{name} does not fit the figure as an arm, leg or torso: left out"

@@ -160,7 +160,8 @@ def errors(joints: np.ndarray, sim) -> tuple[np.ndarray, np.ndarray]:
 #: Why the reader left a stroke out, from the start of its message.
 IGNORED = (("looks like a scribble", "a scribble"), ("too short", "too short"),
            ("does not touch", "not touching"), ("is extra", "extra"),
-           ("ground line", "a ground line"), ("does not fit", "not fitting"))
+           ("ground line", "a ground line"), ("a prop", "a prop"),
+           ("does not fit", "not fitting"))
 
 
 def _sideless(parts) -> list[str]:
