@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from sketchmo.app.gui.library import Library
 from sketchmo.app.gui.readout import PostureReadout, read_posture

@@ -7,7 +7,7 @@ from imgui_bundle import imgui
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import DismissMessage
 from sketchmo.app.gui.state import AppState
-from sketchmo.app.gui.style import TextFlow, u32, vec2, vec4
+from sketchmo.app.gui.style import TextFlow, u32, vec2
 
 
 def gui(state: AppState) -> None:
