@@ -825,7 +825,9 @@ def test_a_misread_drawing_is_said_not_understood_with_its_strokes_labelled(
 def test_writing_is_not_a_stick_figure_and_gets_no_candidates(tmp_path, display_env,
                                                               cmu_library):
     """Letters written on the canvas: the engine's verdict says "not a stick figure", the
-    grid shows no tiles and the note under the canvas says why."""
+    grid shows no tiles and the note under the canvas says why. Each stroke's role is
+    written beside it, the labels clear of each other (close letters' labels were written
+    over each other, "1: t 2: r 3: le")."""
     from sketchmo.core.testing.not_figures import drawing_events, written_word
 
     events = drawing_events(written_word("HELLO", (40, 220), 100))
@@ -834,6 +836,12 @@ def test_writing_is_not_a_stick_figure_and_gets_no_candidates(tmp_path, display_
     p = side["state"]["postures"][0]
     assert p["labelled"] and not p["understood"] and p["candidates"] == 0
     assert p["messages"][0].startswith("Not understood: not a stick figure")
+    labels = side["layout"]["role_labels"]
+    assert [text.split(":")[0] for text, *_ in labels] == [str(i + 1) for i in range(p["strokes"])]
+    boxes = [box for _, *box in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not (a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]), labels
 
 
 def test_a_stroke_read_as_the_head_alone_is_labelled_head():

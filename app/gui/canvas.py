@@ -282,8 +282,8 @@ def gui(state: AppState, size: tuple[float, float]) -> CanvasFrame:
         # A misread figure: the strokes' roles are what matters, joint names would clutter.
         state.screen.layout["joint_labels"] = _reading_overlay(dl, view, readout, cur.strokes,
                                                                joint_names=not misread)
-        if misread:
-            _role_labels(dl, view, readout, s.current.strokes)
+        state.screen.layout["role_labels"] = (
+            _role_labels(dl, view, readout, s.current.strokes) if misread else [])
     hover = state.screen.tablet_hover
     if hover is not None:
         c = view.to_screen(np.asarray(hover, float))
@@ -427,7 +427,8 @@ def _prefers_left(pts: np.ndarray, shown: list[int]) -> np.ndarray:
 
 
 def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
-                 prefer_left: np.ndarray, lines: Sequence[np.ndarray] = ()) -> np.ndarray:
+                 prefer_left: np.ndarray, lines: Sequence[np.ndarray] = (),
+                 rings: int = 1) -> np.ndarray:
     """Top-left corners of joint labels that do not cover each other, the joints or the
     lines drawn.
 
@@ -444,36 +445,50 @@ def place_labels(points: np.ndarray, sizes: np.ndarray, rad: float,
     lines : sequence of arrays, each of shape (k, 2)
         Polylines a label keeps off (screen pixels): the figure's limb lines and the
         strokes themselves.
+    rings : int
+        How far out a label may go: ring k puts the spots k label heights further from
+        the point, tried only when no spot of the rings before is free.
 
     Returns
     -------
     array, shape (n, 2)
-        Each label's top-left corner. Labels are placed in order; each takes the first of
-        its candidate spots (beside, then above or below, then further out) that overlaps
-        no earlier label, no other joint's dot and no line, else the first that overlaps
-        no label or dot, else its first choice: knees and hands often meet, and their
-        names written over each other read as neither; "spine" written over the torso
-        line is hard to read.
+        Each label's top-left corner. Labels are placed in order. Each goes to the
+        nearest ring with a spot that overlaps no earlier label and no other joint's dot,
+        and takes there the first spot (beside, then above or below, then further out)
+        that also keeps off the lines, else the first free one; with none free in any
+        ring, its first choice. Knees and hands often meet, and their names written over
+        each other read as neither; "spine" written over the torso line is hard to read.
     """
     points = np.asarray(points, float)
     ink = _points_along(lines, _INK_STEP_PX)
     placed: list[tuple[float, float, float, float]] = []
     out = np.empty_like(points)
-    gap = rad + 3.0
     for i, ((x, y), (w, h)) in enumerate(zip(points, sizes)):
-        left, right = x - gap - w, x + gap
-        sides = (left, right) if prefer_left[i] else (right, left)
-        spots = [(sx, y - rad - 4) for sx in sides]
-        spots += [(x - w / 2, y - gap - h), (x - w / 2, y + gap)]
-        spots += [(sx, y + rad) for sx in sides] + [(sx, y - rad - 4 - h) for sx in sides]
         others = np.delete(points, i, axis=0)
-        clear = [spot for spot in spots
-                 if not _covers(spot, w, h, placed, others, rad)]
-        off_lines = [(sx, sy) for sx, sy in clear if not _inside(ink, (sx, sy, sx + w, sy + h))]
-        sx, sy = (off_lines or clear or spots)[0]
+        first = None
+        for ring in range(rings):
+            spots = _spots(x, y, w, h, rad, rad + 3.0 + ring * h, prefer_left[i])
+            first = first or spots[0]
+            clear = [spot for spot in spots
+                     if not _covers(spot, w, h, placed, others, rad)]
+            off_lines = [(sx, sy) for sx, sy in clear
+                         if not _inside(ink, (sx, sy, sx + w, sy + h))]
+            if clear:
+                break
+        sx, sy = (off_lines or clear or [first])[0]
         out[i] = sx, sy
         placed.append((sx - 1, sy, sx + w + 1, sy + h))
     return out
+
+
+def _spots(x: float, y: float, w: float, h: float, rad: float, gap: float,
+           prefer_left: bool) -> list[tuple[float, float]]:
+    """Where a w x h label of the point (x, y) may go, best first, ``gap`` from it: beside
+    (the preferred side first), above, below, then beside lower and higher."""
+    sides = (x - gap - w, x + gap) if prefer_left else (x + gap, x - gap - w)
+    spots = [(sx, y - rad - 4) for sx in sides]
+    spots += [(x - w / 2, y - gap - h), (x - w / 2, y + gap)]
+    return spots + [(sx, y + rad) for sx in sides] + [(sx, y - rad - 4 - h) for sx in sides]
 
 
 #: Spacing of the points along the lines a label is kept off (screen pixels): closer
@@ -522,18 +537,36 @@ def role_label(i: int, parts: list[str]) -> str:
     return f"{i + 1}: " + (" + ".join(shown) or "left out")
 
 
+#: A misread drawing's strokes are often close together (letters): their labels may go
+#: further from the stroke's middle than a joint's, rather than over each other.
+_ROLE_LABEL_RINGS = 4
+
+
 def _role_labels(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout,
-                 strokes: list[Stroke]) -> None:
-    """Each stroke's role written at its middle (a misread drawing: show what went wrong)."""
-    for i, st in enumerate(strokes):
-        parts = readout.parts[i] if i < len(readout.parts) else []
-        text = role_label(i, parts)
-        mid = view.to_screen(st.xy[len(st.xy) // 2])
-        w = imgui.calc_text_size(text).x
-        h = imgui.get_text_line_height()
-        x, y = float(mid[0]) + 6, float(mid[1]) - h / 2
-        dl.add_rect_filled(vec2(x - 3, y - 1), vec2(x + w + 3, y + h + 1), u32((1, 1, 1, 0.85)), 3.0)
-        dl.add_text(vec2(x, y), u32(palette.stroke_ink(parts)), text)
+                 strokes: list[Stroke]) -> list[list]:
+    """Each stroke's role written by its middle (a misread drawing: show what went wrong),
+    the labels kept off each other and the strokes as the joints' are; returns them as
+    ``[text, x0, y0, x1, y1]`` (screen pixels, backing included)."""
+    if not strokes:
+        return []
+    texts = [role_label(i, readout.parts[i] if i < len(readout.parts) else [])
+             for i in range(len(strokes))]
+    inks = [palette.stroke_ink(readout.parts[i] if i < len(readout.parts) else [])
+            for i in range(len(strokes))]
+    h = imgui.get_text_line_height()
+    pad = 3.0  # the white backing around each text
+    sizes = np.array([[imgui.calc_text_size(t).x + 2 * pad, h + 2] for t in texts])
+    screen = [view.to_screen(st.xy) for st in strokes]
+    mids = np.array([xy[len(xy) // 2] for xy in screen])
+    corners = place_labels(mids, sizes, 3.0, np.zeros(len(strokes), bool), screen,
+                           rings=_ROLE_LABEL_RINGS)
+    boxes = []
+    for (x, y), (w, bh), text, ink in zip(corners, sizes, texts, inks):
+        dl.add_rect_filled(vec2(x, y), vec2(x + w, y + bh), u32((1, 1, 1, 0.85)), 3.0)
+        dl.add_text(vec2(x + pad, y + 1), u32(ink), text)
+        boxes.append([text, round(float(x), 1), round(float(y), 1), round(float(x + w), 1),
+                      round(float(y + bh), 1)])
+    return boxes
 
 
 _CONTROL_LABELS = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
