@@ -171,6 +171,22 @@ def test_a_joint_label_keeps_off_the_strokes_too():
     assert not inked(place_labels(top, size, rad, np.array([False]), [circle])[0])
 
 
+def test_a_posture_thumbnail_shows_a_wide_drawing_whole():
+    """Written letters (wider than tall) in the strip's upright thumbnail: scaled by their
+    height, the first and last letters were cut off at its sides."""
+    from sketchmo.app.gui.strip import fitted_view
+    from sketchmo.core.testing.not_figures import written_word
+
+    strokes = written_word("HELLO", (40, 220), 100)
+    pts = np.vstack([np.asarray(s, float) for s in strokes])
+    box = (100.0, 50.0, 185.0, 150.0)  # 85 x 100, as the strip's thumbnails
+    view = fitted_view(pts.min(0), pts.max(0), box, (600.0, 600.0))
+    on_screen = view.to_screen(pts)
+    assert (on_screen[:, 0] >= box[0]).all() and (on_screen[:, 0] <= box[2]).all()
+    assert (on_screen[:, 1] >= box[1]).all() and (on_screen[:, 1] <= box[3]).all()
+    assert np.ptp(on_screen[:, 0]) > 0.8 * (box[2] - box[0])  # as large as fits
+
+
 def test_png_round_trip(tmp_path):
     from sketchmo.app.gui.screenshot import read_png, write_png
 

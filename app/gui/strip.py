@@ -139,6 +139,23 @@ def _thumbnail(state: AppState, i: int, p: Posture, size: float) -> None:
         getattr(dl, method)(*args)
 
 
+#: Paper left around a thumbnail's drawing (screen pixels, each side).
+_THUMB_MARGIN = 6.0
+
+
+def fitted_view(lo: np.ndarray, hi: np.ndarray, box: tuple[float, float, float, float],
+                canvas_size: tuple[float, float]) -> CanvasView:
+    """The view that shows the canvas rectangle ``lo``..``hi`` (canvas pixels, shape (2,)
+    each) whole and centred in the screen box (x0, y0, x1, y1), a margin inside it: a wide
+    drawing (written words, a figure lying down) fits by its width."""
+    x0, y0, x1, y1 = box
+    span_x, span_y = np.maximum(np.asarray(hi, float) - lo, 1.0)
+    scale = min((x1 - x0 - 2 * _THUMB_MARGIN) / span_x, (y1 - y0 - 2 * _THUMB_MARGIN) / span_y)
+    cx, cy = (np.asarray(lo, float) + hi) / 2
+    return CanvasView(((x0 + x1) / 2 - cx * scale, (y0 + y1) / 2 - cy * scale), scale,
+                      canvas_size)
+
+
 def _thumbnail_face(state: AppState, i: int, p: Posture, results: PostureResults | None,
                     current: bool, drawing: bool, x: float, y: float, w: float, size: float
                     ) -> list[tuple[str, tuple]]:
@@ -155,11 +172,7 @@ def _thumbnail_face(state: AppState, i: int, p: Posture, results: PostureResults
         inks.append(palette.UNREAD_INK)
     if pts:
         lo, hi = _bounds(pts) if drawing else _finished_bounds(p)
-        span = max(float((hi - lo).max()), 1.0)
-        scale = (size - 12) / span
-        center = (lo + hi) / 2
-        view = CanvasView((x + w / 2 - center[0] * scale, y + size / 2 - center[1] * scale), scale,
-                          state.canvas_size)
+        view = fitted_view(lo, hi, (x, y, x + w, y + size), state.canvas_size)
         for k, (xy, ink) in enumerate(zip(pts, inks)):
             parts = readout.parts[k] if readout is not None and k < len(readout.parts) else None
             runs = (stroke_pieces(xy, parts, ink, readout) if k < len(p.strokes)
