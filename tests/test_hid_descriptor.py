@@ -281,6 +281,29 @@ def test_unit_exponent_nibble_and_physical_defaults():
     assert unit_name(0x11, -2) == "cm*1e-2"
 
 
+def test_a_garbage_unit_exponent_leaves_the_size_unknown(shared):
+    """A 4-byte unit exponent (0x300A0002, as the fuzz test wrote one into a descriptor)
+    made 10 ** exponent overflow and the decoder's construction raise: the size is now
+    unknown and the tablet still decodes."""
+    from sketchmo.app.tablet.quirks import load_quirks, make_decoder
+
+    raw = bytes([0x57, 0x02, 0x00, 0x0A, 0x30, 0x65, 0x11, 0x26, 0xE8, 0x03, 0x75, 0x10,
+                 0x95, 0x01, 0x81, 0x02])
+    f = parse_descriptor(raw).fields[0]
+    assert f.unit_exponent == 0x300A0002 and f.unit == 0x11
+    assert length_in_mm(f.physical_max, f.unit, f.unit_exponent) is None
+    recording = read_recording(shared / "tablets" / "recordings" / "xppen_deco01v2_pen_coords.hid")
+    dev = recording.devices[0]
+    quirks = load_quirks().for_device(dev.vendor_id, dev.product_id)
+    assert make_decoder(dev.descriptor, quirks).area_mm == pytest.approx((254.0, 158.75))
+    assert dev.descriptor.count(bytes([0x55, 0x0D])) == 1  # its one unit exponent, -3
+    broken = dev.descriptor.replace(bytes([0x55, 0x0D]), bytes([0x57, 0x02, 0x00, 0x0A, 0x30]))
+    dec = make_decoder(broken, quirks)
+    assert dec.area_mm is None
+    samples = [dec.decode(ev.data, ev.t) for ev in dev.events]
+    assert sum(s is not None for s in samples) > 100
+
+
 def test_nested_collections_record_their_path():
     raw = bytes([0x05, 0x0D, 0x09, 0x02, 0xA1, 0x01, 0x09, 0x20, 0xA1, 0x00, 0x09, 0x42,
                  0xA1, 0x02, 0x75, 0x01, 0x95, 0x01, 0x81, 0x02, 0xC0, 0xC0, 0xC0])

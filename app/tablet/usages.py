@@ -106,9 +106,16 @@ def unit_name(unit: int, exponent: int = 0) -> str:
     return f"unit 0x{unit:x}" + (f" exp {exponent}" if exponent else "")
 
 
+#: The widest unit exponent a descriptor can mean: a signed byte (hid-uclogic's generated
+#: descriptors write one instead of the spec's nibble). A wider item is garbage.
+UNIT_EXPONENT_LIMIT = 127
+
+
 def length_in_mm(value: int, unit: int, exponent: int) -> float | None:
-    """Physical ``value`` in millimetres when ``unit`` is a pure length (cm or inch), else None."""
+    """Physical ``value`` in millimetres when ``unit`` is a pure length (cm or inch) and
+    ``exponent`` one a descriptor can mean, else None (the size is unknown)."""
     system = unit & 0xF
-    if unit >> 4 != UNIT_LENGTH_ONLY or system not in _LENGTH_SYSTEMS:
+    if (unit >> 4 != UNIT_LENGTH_ONLY or system not in _LENGTH_SYSTEMS
+            or abs(exponent) > UNIT_EXPONENT_LIMIT):
         return None
     return value * _MM_PER_LENGTH_UNIT[system] * (10.0 ** exponent)
