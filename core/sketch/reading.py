@@ -89,6 +89,9 @@ class Reading:
     misfit : bool
         A rule reading with a limb that is a far better figure as the other kind of limb
         ("arms" hanging from the pelvis).
+    runs_on : bool
+        A rule reading with a part missing and a leg meeting the trunk's stroke partway
+        down: the stroke may run on through the pelvis into the missing leg.
     """
 
     kind: Literal["rule", "inferred"]
@@ -103,6 +106,7 @@ class Reading:
     sure: bool = False
     capped: bool = False
     misfit: bool = False
+    runs_on: bool = False
 
     def roles(self) -> dict[int, list[str]]:
         """Stroke index -> the parts it was read as."""
@@ -436,6 +440,8 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     A stroke drawn as a part costs no more than the part missing; the reading is then
     ``capped`` (and never ``sure``), as it is when a limb is a far better figure as the
     other kind of limb (``rule_misfit_cost``: "arms" hanging from the pelvis are legs).
+    A reading with a part missing and a leg meeting the trunk's stroke partway down is
+    ``runs_on`` (and never ``sure``): the trunk's stroke may run on into the missing leg.
 
     Parameters
     ----------
@@ -500,15 +506,18 @@ def _rule_scored(drawing: Drawing, head: Blob | None, slots: list[int], used: li
         comes_back(drawing.strokes[drawing.runs[r].strokes[0]], drawing.tol)
         for r in used if r is not None)
     # Nor when a leg meets the trunk's stroke partway down: the stroke may run on through
-    # the pelvis into the missing leg (a tree pose's standing leg).
+    # the pelvis into the missing leg (a tree pose's standing leg). Read as the rule says,
+    # the head and torso then reach down to the foot, a poor figure that still cost less
+    # than a whole one by the rule's margin: it is held to capped_rule_margin.
     legs = [r for r in used[3:] if r is not None]
-    hidden = hidden or (n_missing > 0 and trunk_run is not None and bool(legs)
-                        and _meets_midway(drawing, trunk_run, legs))
+    runs_on = (n_missing > 0 and trunk_run is not None and bool(legs)
+               and _meets_midway(drawing, trunk_run, legs))
     # A head loop is no part of the paper's rule: the stroke order names the parts, but
     # the drawing did not follow the rule, so its sides are not taken from the order.
     rd = Reading("rule" if head is None else "inferred", c, capped=capped, misfit=misfit,
+                 runs_on=runs_on,
                  sure=(c - missing * n_missing <= settings.rule_sure_cost and not capped
-                       and not hidden))
+                       and not hidden and not runs_on))
     if w is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -902,7 +911,7 @@ def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
-    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped,
+    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped or runs on,
     ``misfit_rule_margin`` when its limbs are where the other kind belongs, or when it
     leaves out a stroke the inferred one makes a part of).
 
@@ -947,7 +956,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     # plausible than a misfit.
     fewer = inferred is not None and bool(set(inferred.roles()) - set(rule.roles()))
     margin = (settings.misfit_rule_margin if rule.misfit or fewer else
-              settings.capped_rule_margin if rule.capped else settings.rule_margin)
+              settings.capped_rule_margin if rule.capped or rule.runs_on
+              else settings.rule_margin)
     if inferred is None or rule.cost <= inferred.cost + margin:
         return rule
     return inferred
