@@ -459,6 +459,27 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
 
+def _on_strokes(cuts_of: list[list[float]], s: np.ndarray, lengths: np.ndarray
+                ) -> list[list[float]]:
+    """Arc lengths along the coarse strokes (per stroke) as arc lengths along the strokes
+    themselves, where they are cut. The coarse points are evenly spaced along each
+    stroke, but a tremor's wiggles, cut short between them, make the stroke itself up to
+    a quarter longer: a corner found at 200 px along the coarse stroke lies near 250 px
+    along the stroke.
+
+    Parameters
+    ----------
+    cuts_of : list of S lists of float
+    s : array, shape (S, n)
+        The coarse strokes' cumulative arc lengths.
+    lengths : array, shape (S,)
+        The strokes' own lengths.
+    """
+    along = np.linspace(0.0, 1.0, s.shape[1])[None, :] * lengths[:, None]         # (S, n)
+    return [np.interp(cuts, s[k], along[k]).tolist() if cuts else []
+            for k, cuts in enumerate(cuts_of)]
+
+
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                  near_factor: float, cusp_deg: float = 180.0, cusp_chord: float = 0.0,
                  dip: float = 0.0, bend_deg: float = 180.0) -> list[Piece]:
@@ -494,7 +515,7 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     if not lines:
         return []
     # _CROSS_POINTS segments each (what resampling at a length / _CROSS_POINTS step gives).
-    coarse = lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)[1]
+    lengths, coarse = lengths_and_resampled([st.pts for st in lines], _CROSS_POINTS + 1)
     s = np.concatenate([np.zeros((len(lines), 1)),
                         np.cumsum(norms(coarse[:, 1:] - coarse[:, :-1]), axis=1)], axis=1)
     near = near_factor * tol
@@ -503,15 +524,16 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     meet = (lo[:, None] <= hi[None]).all(-1) & (lo[None] <= hi[:, None]).all(-1)
     ks, ms = np.nonzero(np.triu(meet, 1))
     turn, inside = _chord_turns(coarse, s, 3, cusp_chord)
-    apexes = _peaks(turn, inside, s, cusp_deg)
+    apexes = _on_strokes(_peaks(turn, inside, s, cusp_deg), s, lengths)
     cuts_of = _touch_cuts(lines, tol)
     if bend_deg < cusp_deg:
         # Touched beside a bend, a stroke is cut at the bend (an arms-up V at its apex).
-        bends = _peaks(turn, inside, s, bend_deg)
+        bends = _on_strokes(_peaks(turn, inside, s, bend_deg), s, lengths)
         cuts_of = [_onto_bends(c, b, min_piece) for c, b in zip(cuts_of, bends)]
     crossing: list[list[float]] = [[] for _ in lines]
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
+    crossing = _on_strokes(crossing, s, lengths)
     returns = [_return_cut(st, tol, dip) for st in lines]
     # A closed stroke passing its start in its middle is a figure-eight: its start, middle
     # and end are the pelvis, and no limb runs on through there.
