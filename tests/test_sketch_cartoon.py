@@ -291,14 +291,13 @@ def test_cmu_postures_in_cartoon_style_read_within_joint_bounds(bodies, way, max
     assert np.mean(complete) >= min_complete, complete
 
 
-@pytest.mark.parametrize("style", ["clean", "sparse", "cartoon"])
-def test_cmu_tree_pose_bent_leg_ends_at_its_foot(shared, style):
-    """Real CMU postures (held-out subjects) drawn as a tree pose: the bent leg's stroke
-    runs on from its foot back to the standing leg; the foot is where it turned back (not
-    on the standing leg, with the knee on the foot)."""
+def _bent_leg_errors(style: str, per_motion: int) -> tuple[np.ndarray, np.ndarray]:
+    """Real CMU postures (held-out subjects, ``per_motion`` frames of each motion) drawn
+    as a tree pose in ``style``: the bent leg's (the higher foot's) knee and foot errors,
+    fractions of the figure's height, each shape (n,)."""
     rng = np.random.default_rng(53)
     feet, knees = [], []
-    for b in held_out_frames(4, seed=8):
+    for b in held_out_frames(per_motion, seed=8):
         lp, sim = _drawn(b, "tree pose", style, rng)
         h = float(figure_height(sim.joints_px))
         side = "r" if sim.joints_px[J["r_foot"], 1] < sim.joints_px[J["l_foot"], 1] else "l"
@@ -309,7 +308,28 @@ def test_cmu_tree_pose_bent_leg_ends_at_its_foot(shared, style):
         got = min(options, key=lambda j: float(np.linalg.norm(j - want, axis=1).sum()))
         knees.append(float(np.linalg.norm(got[0] - want[0])) / h)
         feet.append(float(np.linalg.norm(got[1] - want[1])) / h)
+    return np.asarray(knees), np.asarray(feet)
+
+
+@pytest.mark.parametrize("style", ["clean", "sparse", "cartoon"])
+def test_cmu_tree_pose_bent_leg_ends_at_its_foot(shared, style):
+    """Real CMU postures (held-out subjects) drawn as a tree pose: the bent leg's stroke
+    runs on from its foot back to the standing leg; the foot is where it turned back (not
+    on the standing leg, with the knee on the foot)."""
+    knees, feet = _bent_leg_errors(style, 4)
     # Before: the foot off by more than a tenth of the height (on the standing leg, the
     # knee on the foot) in 3-6 of these 16.
     assert (np.asarray(feet) > 0.1).sum() <= 2, np.round(feet, 2)
     assert np.median(knees) < 0.035, np.round(knees, 2)
+
+
+def test_cmu_tree_pose_bent_leg_read_as_drawn_only_from_where_it_turns_back(shared):
+    """Real CMU postures (held-out subjects) drawn as a tree pose in four styles (256
+    drawings): the bent leg read with its return as drawn (the knee on the foot, the foot
+    by the other leg) costs what a corner left unexplained does, but only read from the
+    end it turns back from: a leg whose foot rests on the other leg is a leg as drawn from
+    the hip (read from the foot, its thigh would be the "return"). Feet off by more than a
+    tenth of the height: 17 of these; 22 with the cost at 2.5 and charged at either end."""
+    off = sum(int((_bent_leg_errors(style, 16)[1] > 0.1).sum())
+              for style in ("clean", "quick", "tremor", "sparse"))
+    assert off <= 19, off

@@ -12,10 +12,11 @@ from conftest import held_out_frames
 from test_sketch_cartoon import CANVAS, _drawn, _joint_error
 
 from sketchmo.core.io.strokelog import parse_stroke_log
-from sketchmo.core.sketch.clean import steadied
+from sketchmo.core.model.body import JOINT_INDEX as J, figure_height
+from sketchmo.core.sketch.clean import CleanStroke, steadied
 from sketchmo.core.sketch.curves import arc_length, polyline_length, resample
 from sketchmo.core.sketch.label import label_posture
-from sketchmo.core.sketch.pieces import cusps
+from sketchmo.core.sketch.pieces import cusps, split_pieces
 from sketchmo.core.sketch.settings import default_sketch_settings
 from sketchmo.core.testing.drawing_styles import STYLES
 from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
@@ -133,3 +134,32 @@ def test_a_shaky_trunk_run_on_into_the_standing_leg_of_a_tree_pose_keeps_its_leg
         if not all(_torso_strokes_read_with_a_leg(lp, sim)):
             lost.append((k, lp.parts))
     assert not lost, lost
+
+
+def test_a_shaky_corner_is_cut_where_the_stroke_turns():
+    """A tremor makes a stroke far longer than the coarse copy its corners and crossings
+    are found on: the cut must land where the stroke itself turns (an inverted V drawn
+    shakily, cut at its apex), not as far along the stroke as the corner is along the
+    copy (before: about halfway up the first side)."""
+    meant = np.array([[0.0, 300.0], [100.0, 0.0], [200.0, 300.0]])
+    pts = resample(_shaky(meant, 3.0, 10.0), 1.0)
+    stroke = CleanStroke(0, pts, polyline_length(pts), pts)
+    assert stroke.length > 1.5 * polyline_length(meant)
+    pieces = split_pieces([stroke], 20.0, 15.0, 1.5, cusp_deg=100.0, cusp_chord=60.0)
+    assert len(pieces) == 2 and pieces[1].after_corner
+    assert np.linalg.norm(pieces[0].pts[-1] - meant[1]) < 10.0, pieces[0].pts[-1]
+
+
+def test_cmu_pelvis_of_a_shaky_trunk_run_on_into_the_standing_leg():
+    """Real CMU postures (held-out subjects) drawn with a tremor as a tree pose, the torso
+    drawn on into the standing leg: the stroke is cut at the pelvis where it turns into
+    the leg, so the pelvis is labelled there. Median pelvis error of these 64: 1.1 % of
+    the height; 1.6 % when the corner was cut as far along the stroke as it lies along
+    its coarse copy (a shaky stroke is longer: the cut came 30-40 px up the torso)."""
+    rng = np.random.default_rng(6)
+    errs = []
+    for b in held_out_frames(16, seed=5):
+        lp, sim = _drawn(b, "tree pose", "tremor", rng)
+        h = float(figure_height(sim.joints_px))
+        errs.append(float(np.linalg.norm(lp.joints_px[J["pelvis"]] - sim.joints_px[J["pelvis"]])) / h)
+    assert np.median(errs) < 0.013, np.round(errs, 3)

@@ -81,9 +81,12 @@ class Run:
         (stroke, first piece's order): drawing order.
     strokes : tuple of int
         The stroke it is part of.
-    returns : bool
-        Drawn on past where it turns back to the figure (a tree pose's foot brought back
-        to the other leg): it is also read without its return (:func:`returning_runs`).
+    returns : (bool, bool)
+        Read from its first point, and from its last: drawn on past where it turns back
+        to the figure (a tree pose's foot brought back to the other leg). It is also read
+        without its return (:func:`returning_runs`). A leg hip -> knee -> foot whose foot
+        rests on the other leg turns back only read from the foot (the thigh then being
+        the "return"): read from the hip it is a leg as drawn.
     through_start : bool
         It runs on through where its stroke passes its own start (a figure-eight's
         pelvis: one loop and on into the other): no limb does.
@@ -98,7 +101,7 @@ class Run:
     length: float
     key: tuple[int, int]
     strokes: tuple[int, ...]
-    returns: bool = False
+    returns: tuple[bool, bool] = (False, False)
     through_start: bool = False
     return_cut: bool = False
 
@@ -919,5 +922,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
                          through_start=r.through_start, return_cut=True)
                      for c in cuts if c is not None]
         if uncut:
-            kept.append(dataclasses.replace(r, returns=any(c is not None for c in cuts)))
+            # A loop's ends meet: read from either, it turns back where it does.
+            returns = ((any(c is not None for c in cuts),) * 2 if loop
+                       else (cuts[0] is not None, cuts[1] is not None))
+            kept.append(dataclasses.replace(r, returns=returns))
     return kept + cut_runs

@@ -145,10 +145,11 @@ class Drawing:
         ``ignore_length_cost`` per figure size of its length (at most one).
     run_ignore : array, shape (R,)
         Of leaving a run's pieces out.
-    leg_cost : array, shape (R,)
-        Of reading a run as a leg as drawn: ``return_cost`` for one drawn on past where
-        it turns back to the figure (:attr:`Run.returns`: a tree pose's foot brought back
-        to the other leg; a hand on the hip is an arm as drawn), else 0.
+    leg_cost : array, shape (R, 2)
+        Of reading a run as a leg as drawn, rooted at its first / last point:
+        ``return_cost`` where it then runs on past where it turns back to the figure
+        (:attr:`Run.returns`: a tree pose's foot brought back to the other leg; a hand on
+        the hip is an arm as drawn), else 0.
     arm_cost : array, shape (R,)
         Of reading a run as an arm: ``cut_arm_cost`` for one read without its return
         (:attr:`Run.return_cut`: a folded forearm brought back to the body is the arm's
@@ -260,7 +261,8 @@ class Drawing:
         # A long stroke left out is less likely than a short tick.
         piece_ignore = np.array([_ignore_cost(p.length, size, settings) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
-        leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
+        leg_cost = settings.return_cost * np.array([r.returns for r in runs],
+                                                   dtype=np.float64).reshape(-1, 2)
         arm_cost = np.array([settings.cut_arm_cost if r.return_cut else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
@@ -617,7 +619,7 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
         # A head loop is never a limb (the reading with it as the head exists).
         valid &= _bits([heads], n_pieces) @ run_pieces.T == 0
     arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -692,8 +694,8 @@ def _merged_costs(arm: np.ndarray, leg: np.ndarray, gains: tuple[np.ndarray, np.
     ok = valid[:, a] & valid[:, b]
     ignored = drawing.run_ignore[a] + drawing.run_ignore[b]
     as_arms = arm[:, a, 1] + arm[:, b, 0] - ignored - gains[0]
-    as_legs = (leg[:, a, 1] + leg[:, b, 0] + drawing.leg_cost[a] + drawing.leg_cost[b] - ignored
-               - gains[1])
+    as_legs = (leg[:, a, 1] + leg[:, b, 0] + drawing.leg_cost[a, 1] + drawing.leg_cost[b, 0]
+               - ignored - gains[1])
     return np.where(ok, as_arms, np.inf), np.where(ok, as_legs, np.inf)
 
 
@@ -714,8 +716,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch],
                        arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
-                       np.inf)
+    leg_eff = np.where(scores.valid[batch],
+                       (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
     missing = settings.missing_part_cost
     gains = (scores.gains[0][batch], scores.gains[1][batch])
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, scores.valid[batch])
@@ -725,7 +727,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
            + np.minimum(_cheapest_pair(leg_eff, apart, missing),
                         leg_merged.min(axis=1, initial=np.inf))).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
-                          np.argmin(leg[k], axis=1), arm_merged[k], leg_merged[k]))
+                          np.argmin(leg[k] + drawing.leg_cost, axis=1), arm_merged[k],
+                          leg_merged[k]))
             for k, ti in enumerate(batch)]
 
 
