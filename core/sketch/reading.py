@@ -89,6 +89,9 @@ class Reading:
     misfit : bool
         A rule reading with a limb that is a far better figure as the other kind of limb
         ("arms" hanging from the pelvis).
+    runs_on : bool
+        A rule reading with a part missing and a leg meeting the trunk's stroke partway
+        down: the stroke may run on through the pelvis into the missing leg.
     """
 
     kind: Literal["rule", "inferred"]
@@ -103,6 +106,7 @@ class Reading:
     sure: bool = False
     capped: bool = False
     misfit: bool = False
+    runs_on: bool = False
 
     def roles(self) -> dict[int, list[str]]:
         """Stroke index -> the parts it was read as."""
@@ -141,10 +145,11 @@ class Drawing:
         ``ignore_length_cost`` per figure size of its length (at most one).
     run_ignore : array, shape (R,)
         Of leaving a run's pieces out.
-    leg_cost : array, shape (R,)
-        Of reading a run as a leg as drawn: ``return_cost`` for one drawn on past where
-        it turns back to the figure (:attr:`Run.returns`: a tree pose's foot brought back
-        to the other leg; a hand on the hip is an arm as drawn), else 0.
+    leg_cost : array, shape (R, 2)
+        Of reading a run as a leg as drawn, rooted at its first / last point:
+        ``return_cost`` where it then runs on past where it turns back to the figure
+        (:attr:`Run.returns`: a tree pose's foot brought back to the other leg; a hand on
+        the hip is an arm as drawn), else 0.
     arm_cost : array, shape (R,)
         Of reading a run as an arm: ``cut_arm_cost`` for one read without its return
         (:attr:`Run.return_cut`: a folded forearm brought back to the body is the arm's
@@ -256,7 +261,8 @@ class Drawing:
         # A long stroke left out is less likely than a short tick.
         piece_ignore = np.array([_ignore_cost(p.length, size, settings) for p in pieces])
         run_ignore = np.array([sum(piece_ignore[i] for i in r.pieces) for r in runs])
-        leg_cost = np.array([settings.return_cost if r.returns else 0.0 for r in runs])
+        leg_cost = settings.return_cost * np.array([r.returns for r in runs],
+                                                   dtype=np.float64).reshape(-1, 2)
         arm_cost = np.array([settings.cut_arm_cost if r.return_cut else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
@@ -436,6 +442,8 @@ def rule_reading(drawing: Drawing, n_strokes: int, settings: SketchSettings,
     A stroke drawn as a part costs no more than the part missing; the reading is then
     ``capped`` (and never ``sure``), as it is when a limb is a far better figure as the
     other kind of limb (``rule_misfit_cost``: "arms" hanging from the pelvis are legs).
+    A reading with a part missing and a leg meeting the trunk's stroke partway down is
+    ``runs_on`` (and never ``sure``): the trunk's stroke may run on into the missing leg.
 
     Parameters
     ----------
@@ -500,15 +508,18 @@ def _rule_scored(drawing: Drawing, head: Blob | None, slots: list[int], used: li
         comes_back(drawing.strokes[drawing.runs[r].strokes[0]], drawing.tol)
         for r in used if r is not None)
     # Nor when a leg meets the trunk's stroke partway down: the stroke may run on through
-    # the pelvis into the missing leg (a tree pose's standing leg).
+    # the pelvis into the missing leg (a tree pose's standing leg). Read as the rule says,
+    # the head and torso then reach down to the foot, a poor figure that still cost less
+    # than a whole one by the rule's margin: it is held to capped_rule_margin.
     legs = [r for r in used[3:] if r is not None]
-    hidden = hidden or (n_missing > 0 and trunk_run is not None and bool(legs)
-                        and _meets_midway(drawing, trunk_run, legs))
+    runs_on = (n_missing > 0 and trunk_run is not None and bool(legs)
+               and _meets_midway(drawing, trunk_run, legs))
     # A head loop is no part of the paper's rule: the stroke order names the parts, but
     # the drawing did not follow the rule, so its sides are not taken from the order.
     rd = Reading("rule" if head is None else "inferred", c, capped=capped, misfit=misfit,
+                 runs_on=runs_on,
                  sure=(c - missing * n_missing <= settings.rule_sure_cost and not capped
-                       and not hidden))
+                       and not hidden and not runs_on))
     if w is not None:
         # As drawn: the figure phase decides which end is the head exactly as before
         # (drawing direction breaking ties), and orients the limbs to match.
@@ -608,7 +619,7 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
         # A head loop is never a limb (the reading with it as the head exists).
         valid &= _bits([heads], n_pieces) @ run_pieces.T == 0
     arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -683,8 +694,8 @@ def _merged_costs(arm: np.ndarray, leg: np.ndarray, gains: tuple[np.ndarray, np.
     ok = valid[:, a] & valid[:, b]
     ignored = drawing.run_ignore[a] + drawing.run_ignore[b]
     as_arms = arm[:, a, 1] + arm[:, b, 0] - ignored - gains[0]
-    as_legs = (leg[:, a, 1] + leg[:, b, 0] + drawing.leg_cost[a] + drawing.leg_cost[b] - ignored
-               - gains[1])
+    as_legs = (leg[:, a, 1] + leg[:, b, 0] + drawing.leg_cost[a, 1] + drawing.leg_cost[b, 0]
+               - ignored - gains[1])
     return np.where(ok, as_arms, np.inf), np.where(ok, as_legs, np.inf)
 
 
@@ -705,8 +716,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch],
                        arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(scores.valid[batch], leg.min(axis=2) + drawing.leg_cost - drawing.run_ignore,
-                       np.inf)
+    leg_eff = np.where(scores.valid[batch],
+                       (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
     missing = settings.missing_part_cost
     gains = (scores.gains[0][batch], scores.gains[1][batch])
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, scores.valid[batch])
@@ -716,7 +727,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
            + np.minimum(_cheapest_pair(leg_eff, apart, missing),
                         leg_merged.min(axis=1, initial=np.inf))).tolist()
     return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
-                          np.argmin(leg[k], axis=1), arm_merged[k], leg_merged[k]))
+                          np.argmin(leg[k] + drawing.leg_cost, axis=1), arm_merged[k],
+                          leg_merged[k]))
             for k, ti in enumerate(batch)]
 
 
@@ -902,7 +914,7 @@ def _rule_heads(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
 def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: SketchSettings,
                 size: float) -> Reading:
     """The reading to use: the rule's, unless an inferred one is cheaper by more than
-    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped,
+    ``rule_margin`` (``capped_rule_margin`` when the rule's is capped or runs on,
     ``misfit_rule_margin`` when its limbs are where the other kind belongs, or when it
     leaves out a stroke the inferred one makes a part of).
 
@@ -947,7 +959,8 @@ def read_figure(strokes: Sequence[CleanStroke], n_strokes: int, settings: Sketch
     # plausible than a misfit.
     fewer = inferred is not None and bool(set(inferred.roles()) - set(rule.roles()))
     margin = (settings.misfit_rule_margin if rule.misfit or fewer else
-              settings.capped_rule_margin if rule.capped else settings.rule_margin)
+              settings.capped_rule_margin if rule.capped or rule.runs_on
+              else settings.rule_margin)
     if inferred is None or rule.cost <= inferred.cost + margin:
         return rule
     return inferred
