@@ -442,6 +442,35 @@ def _enclosed_area(loop: np.ndarray) -> float:
     return 0.5 * abs(float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()))
 
 
+def _figure_near_far_side(pts: np.ndarray, others: np.ndarray, far: float, near: float
+                          ) -> bool:
+    """Does another stroke come within ``near`` px of some point of a stroke's polyline
+    more than ``far`` px from its start?
+
+    Tested on the stroke's points, each standing for the polyline up to its longest
+    segment away (so the answer is never "no" where a point between them would say
+    "yes"), against the other strokes' points inside the box of those points.
+
+    Parameters
+    ----------
+    pts : array, shape (m, 2), m >= 2
+    others : array, shape (k, 2)
+    far, near : float
+
+    Returns
+    -------
+    bool
+    """
+    step = norms(pts[1:] - pts[:-1]).max()
+    away = pts[norms(pts - pts[0]) > far - step]
+    if len(away) == 0:
+        return False
+    reach = near + step
+    lo, hi = away.min(axis=0) - reach, away.max(axis=0) + reach
+    close = others[((others >= lo) & (others <= hi)).all(axis=1)]
+    return len(close) > 0 and bool(norms(away[:, None] - close[None]).min() < reach)
+
+
 def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_area: float
                           ) -> np.ndarray:
     """A closed stroke that crosses itself between two loops where the rest of the figure
@@ -471,6 +500,13 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     """
     if len(pts) < 8 or norm(pts[-1] - pts[0]) >= tol or len(others) == 0:
         return pts
+    # The crossing lies over 2 tol from the start, and the figure comes nearer to it than
+    # tol and than to the start: unless the figure comes that near the stroke somewhere
+    # that far out, there is none, and the crossings (their cost is quadratic in the
+    # points) are not looked for. Most closed strokes are head loops and scribbles.
+    start_gap = norms(others - pts[0]).min()
+    if not _figure_near_far_side(pts, others, 2 * tol, min(tol, start_gap)):
+        return pts
     s = arc_length(pts)
     # Looked for on a coarse copy (every head loop is closed: this must cost little).
     coarse = resample_count(pts, _CROSSING_POINTS)
@@ -484,7 +520,7 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     first, second = crossings[int(np.argmax(evenness))]
     at = points_at(pts, s, np.array([first]))
     meets = norms(others - at).min()
-    if meets >= tol or meets >= norms(others - pts[0]).min():
+    if meets >= tol or meets >= start_gap:
         return pts  # the figure meets it at its start (the pelvis), or not at the crossing
     inner = (s > first) & (s < second)
     smaller = min(_enclosed_area(pts[inner]), _enclosed_area(pts[~inner]))
