@@ -403,6 +403,14 @@ def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> b
                 and pieces.min() >= settings.few_lines_min_piece * size)
 
 
+def _near_box(points: np.ndarray, around: np.ndarray, margin: float) -> np.ndarray:
+    """The ``points`` (shape (n, 2)) inside the bounding box of ``around`` (shape (m, 2))
+    grown by ``margin`` on every side, shape (k, 2): no other point is within ``margin``
+    of any of ``around`` (a cheap cut before measuring every pair's distance)."""
+    lo, hi = around.min(axis=0) - margin, around.max(axis=0) + margin
+    return points[((points >= lo) & (points <= hi)).all(axis=1)]
+
+
 def _middle(pts: np.ndarray) -> np.ndarray:
     """The middle half of an evenly resampled stroke (shape (k, 2)): shape (m, 2)."""
     return pts[len(pts) // 4:len(pts) - len(pts) // 4]
@@ -416,8 +424,8 @@ def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
     middle = _middle(pts)
     if len(others) == 0 or len(middle) == 0:
         return False
-    gap = norms(middle[:, None, :] - others[None, :, :]).min()
-    return bool(gap < tol)
+    close = _near_box(others, middle, tol)
+    return len(close) > 0 and bool(norms(middle[:, None, :] - close[None, :, :]).min() < tol)
 
 
 def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
@@ -466,8 +474,7 @@ def _figure_near_far_side(pts: np.ndarray, others: np.ndarray, far: float, near:
     if len(away) == 0:
         return False
     reach = near + step
-    lo, hi = away.min(axis=0) - reach, away.max(axis=0) + reach
-    close = others[((others >= lo) & (others <= hi)).all(axis=1)]
+    close = _near_box(others, away, reach)
     return len(close) > 0 and bool(norms(away[:, None] - close[None]).min() < reach)
 
 
