@@ -439,9 +439,11 @@ def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
     beside the figure is not."""
     if norm(np.ptp(pts, axis=0)) < settings.touching_lines_min_extent * size:
         return False
+    # The touch first: it costs a fraction of the simplifying, and most scribbles fail it.
+    if not _touches_midway(pts, others, settings.touch_fraction * size):
+        return False
     pieces = len(simplified(pts, settings.few_lines_tolerance * size)) - 1
-    return (pieces <= settings.touching_lines_max
-            and _touches_midway(pts, others, settings.touch_fraction * size))
+    return pieces <= settings.touching_lines_max
 
 
 def _enclosed_area(loop: np.ndarray) -> float:
