@@ -403,6 +403,14 @@ def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> b
                 and pieces.min() >= settings.few_lines_min_piece * size)
 
 
+def _near_box(points: np.ndarray, around: np.ndarray, margin: float) -> np.ndarray:
+    """The ``points`` (shape (n, 2)) inside the bounding box of ``around`` (shape (m, 2))
+    grown by ``margin`` on every side, shape (k, 2): no other point is within ``margin``
+    of any of ``around`` (a cheap cut before measuring every pair's distance)."""
+    lo, hi = around.min(axis=0) - margin, around.max(axis=0) + margin
+    return points[((points >= lo) & (points <= hi)).all(axis=1)]
+
+
 def _middle(pts: np.ndarray) -> np.ndarray:
     """The middle half of an evenly resampled stroke (shape (k, 2)): shape (m, 2)."""
     return pts[len(pts) // 4:len(pts) - len(pts) // 4]
@@ -416,8 +424,8 @@ def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
     middle = _middle(pts)
     if len(others) == 0 or len(middle) == 0:
         return False
-    gap = norms(middle[:, None, :] - others[None, :, :]).min()
-    return bool(gap < tol)
+    close = _near_box(others, middle, tol)
+    return len(close) > 0 and bool(norms(middle[:, None, :] - close[None, :, :]).min() < tol)
 
 
 def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
@@ -431,15 +439,45 @@ def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
     beside the figure is not."""
     if norm(np.ptp(pts, axis=0)) < settings.touching_lines_min_extent * size:
         return False
+    # The touch first: it costs a fraction of the simplifying, and most scribbles fail it.
+    if not _touches_midway(pts, others, settings.touch_fraction * size):
+        return False
     pieces = len(simplified(pts, settings.few_lines_tolerance * size)) - 1
-    return (pieces <= settings.touching_lines_max
-            and _touches_midway(pts, others, settings.touch_fraction * size))
+    return pieces <= settings.touching_lines_max
 
 
 def _enclosed_area(loop: np.ndarray) -> float:
     """Area inside a loop (shape (n, 2)), closed from its last point to its first."""
     x, y = loop[:, 0], loop[:, 1]
     return 0.5 * abs(float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()))
+
+
+def _figure_near_far_side(pts: np.ndarray, others: np.ndarray, far: float, near: float
+                          ) -> bool:
+    """Does another stroke come within ``near`` px of some point of a stroke's polyline
+    more than ``far`` px from its start?
+
+    Tested on the stroke's points, each standing for the polyline up to its longest
+    segment away (so the answer is never "no" where a point between them would say
+    "yes"), against the other strokes' points inside the box of those points.
+
+    Parameters
+    ----------
+    pts : array, shape (m, 2), m >= 2
+    others : array, shape (k, 2)
+    far, near : float
+
+    Returns
+    -------
+    bool
+    """
+    step = norms(pts[1:] - pts[:-1]).max()
+    away = pts[norms(pts - pts[0]) > far - step]
+    if len(away) == 0:
+        return False
+    reach = near + step
+    close = _near_box(others, away, reach)
+    return len(close) > 0 and bool(norms(away[:, None] - close[None]).min() < reach)
 
 
 def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_area: float
@@ -471,6 +509,13 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     """
     if len(pts) < 8 or norm(pts[-1] - pts[0]) >= tol or len(others) == 0:
         return pts
+    # The crossing lies over 2 tol from the start, and the figure comes nearer to it than
+    # tol and than to the start: unless the figure comes that near the stroke somewhere
+    # that far out, there is none, and the crossings (their cost is quadratic in the
+    # points) are not looked for. Most closed strokes are head loops and scribbles.
+    start_gap = norms(others - pts[0]).min()
+    if not _figure_near_far_side(pts, others, 2 * tol, min(tol, start_gap)):
+        return pts
     s = arc_length(pts)
     # Looked for on a coarse copy (every head loop is closed: this must cost little).
     coarse = resample_count(pts, _CROSSING_POINTS)
@@ -484,7 +529,7 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     first, second = crossings[int(np.argmax(evenness))]
     at = points_at(pts, s, np.array([first]))
     meets = norms(others - at).min()
-    if meets >= tol or meets >= norms(others - pts[0]).min():
+    if meets >= tol or meets >= start_gap:
         return pts  # the figure meets it at its start (the pelvis), or not at the crossing
     inner = (s > first) & (s < second)
     smaller = min(_enclosed_area(pts[inner]), _enclosed_area(pts[~inner]))
