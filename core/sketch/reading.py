@@ -42,7 +42,7 @@ from sketchmo.core.model.body import ARMS, LEGS, STROKES, LimbRole
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import (joined_lengths, lengths_and_resampled,
                                          nearest_on_polylines, norms, polyline_length,
-                                         resample_count)
+                                         resample_count, segment_d2)
 from sketchmo.core.sketch.pieces import (Blob, Piece, Run, away_from_figure, comes_back,
                                          figure_eight_halves, filled_dot, find_blobs,
                                          returning_runs, runs_of, split_pieces, without_return)
@@ -166,6 +166,10 @@ class Drawing:
         Pairs of runs ``(a, b)`` of one stroke meeting where it turns sharply (run a
         ends where run b starts: both arms or both legs drawn in one stroke), read as
         a pair of limbs both rooted there (:func:`_merged_pairs`).
+    apex_gaps : array, shape (K, 2, 2)
+        The two pen samples either side of each merged pair's apex (:func:`_apex_gaps`).
+    apex_travel : array, shape (K,)
+        How far the pen may have gone between those two samples, px.
     """
 
     strokes: dict[int, CleanStroke]
@@ -183,6 +187,8 @@ class Drawing:
     tol: float
     halves: dict[int, tuple[int, int]] = field(default_factory=dict)
     merged: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=int))
+    apex_gaps: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+    apex_travel: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @classmethod
     def whole(cls, strokes: Sequence[CleanStroke], settings: SketchSettings, size: float,
@@ -266,10 +272,14 @@ class Drawing:
         arm_cost = np.array([settings.cut_arm_cost if r.return_cut else 0.0 for r in runs])
         for bl in blobs:
             bl.mask = sum(1 << i for i, p in enumerate(pieces) if p.stroke == bl.stroke)
-        return cls({st.index: st for st in strokes}, blobs, pieces, runs, ends,
+        by_index = {st.index: st for st in strokes}
+        merged = _merged_pairs(pieces, runs)
+        gaps, travel = _apex_gaps(by_index, runs, merged, ends, settings.skipped_apex_travel,
+                                   settings.skipped_apex_middle)
+        return cls(by_index, blobs, pieces, runs, ends,
                    np.array([r.length for r in runs]), samples, piece_ignore, run_ignore,
                    leg_cost, arm_cost, settings.ignore_piece_cost, settings.touch_fraction * size,
-                   merged=_merged_pairs(pieces, runs))
+                   merged=merged, apex_gaps=gaps, apex_travel=travel)
 
 
 def _ignore_cost(length: float, size: float, settings: SketchSettings) -> float:
@@ -300,6 +310,69 @@ def _merged_pairs(pieces: Sequence[Piece], runs: Sequence[Run]) -> np.ndarray:
     pairs = [(i, j) for i, r in enumerate(runs) if r.pieces[-1] + 1 in starting and plain(r)
              for j in starting[r.pieces[-1] + 1] if runs[j].strokes == r.strokes]
     return np.array(pairs, dtype=int).reshape(-1, 2)
+
+
+def _apex_gaps(strokes: dict[int, CleanStroke], runs: Sequence[Run], merged: np.ndarray,
+               ends: np.ndarray, travel: float, middle: float
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The pen samples either side of each merged pair's apex, and how far the pen may
+    have gone between them: ``travel`` times the longest other step between two samples
+    of its stroke (at least the step itself). A stroke sampled rarely (a slow frame loop)
+    skips the apex at the shoulders or hips: between the two samples the pen went out to
+    it and back, as far as it goes between other samples. An apex cut less than
+    ``middle`` of its step from one of its samples was sampled: both "samples" are then
+    the apex itself and the reach 0.
+
+    Parameters
+    ----------
+    strokes : dict int -> CleanStroke
+    runs : sequence of Run
+    merged : array of int, shape (K, 2)
+        :func:`_merged_pairs`.
+    ends : array, shape (R, 2, 2)
+        Each run's first and last point.
+    travel, middle : float
+
+    Returns
+    -------
+    gaps : array, shape (K, 2, 2)
+    reach : array, shape (K,)
+    """
+    gaps, reach = np.zeros((len(merged), 2, 2)), np.zeros(len(merged))
+    for k, a in enumerate(merged[:, 0]):
+        raw = strokes[runs[a].strokes[0]].raw
+        steps = norms(raw[1:] - raw[:-1])                                     # (n - 1,)
+        at = ends[a, 1]
+        d2 = segment_d2(at[0], at[1], raw[:-1, 0], raw[:-1, 1],
+                        raw[1:, 0] - raw[:-1, 0], raw[1:, 1] - raw[:-1, 1])[0]
+        j = int(np.argmin(d2))
+        from_samples = norms(raw[j:j + 2] - at)                                # (2,)
+        if from_samples.min() <= middle * steps[j]:
+            # Cut at (or by) a sample: the pen was there, the apex is where it is drawn.
+            gaps[k] = at
+            continue
+        gaps[k] = raw[j:j + 2]
+        reach[k] = max(steps[j], travel * float(np.delete(steps, j).max(initial=0.0)))
+    return gaps, reach
+
+
+def _via_gap(qs: np.ndarray, gaps: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """How far points are from where the pen may have been between two samples: half of
+    how much farther than ``reach`` a way from one sample through the point to the other
+    is (0 inside the ellipse such ways within ``reach`` make).
+
+    Parameters
+    ----------
+    qs : array, shape (..., 2)
+    gaps : array, shape (K, 2, 2)
+    reach : array, shape (K,)
+
+    Returns
+    -------
+    array, shape (..., K)
+    """
+    via = (norms(qs[..., None, :] - gaps[:, 0]) + norms(qs[..., None, :] - gaps[:, 1]))
+    return np.maximum(0.5 * (via - reach), 0.0)
 
 
 # -- the rule's reading ----------------------------------------------------------------
@@ -662,11 +735,16 @@ def _merged_gains(coarse: np.ndarray, drawing: Drawing, settings: SketchSettings
     L = np.maximum(norms(coarse[:, 1:] - coarse[:, :-1]).sum(axis=1), 1e-6)[:, None]
     d_trunk = nearest_on_polylines(at, coarse)[0] / L                          # (T, K)
     d_pelvis = norms(at[None] - coarse[:, None, -1]) / L
+    # Where the pen may have gone between the samples either side of the apex (it may have
+    # skipped the shoulders or hips) is where the two limbs may meet.
+    gaps, reach = drawing.apex_gaps, drawing.apex_travel
+    near_trunk = np.minimum(d_trunk, _via_gap(coarse, gaps, reach).min(axis=1) / L)
+    near_pelvis = np.minimum(d_pelvis, _via_gap(coarse[:, -1], gaps, reach) / L)
 
-    def gain(d: np.ndarray) -> np.ndarray:
+    def gain(d: np.ndarray, d_apex: np.ndarray) -> np.ndarray:
         return np.maximum(2.0 * (d / settings.attach_sd) ** 2
-                          - (d / settings.merged_attach_sd) ** 2, 0.0)
-    return gain(d_trunk), gain(d_pelvis)
+                          - (d_apex / settings.merged_attach_sd) ** 2, 0.0)
+    return gain(d_trunk, near_trunk), gain(d_pelvis, near_pelvis)
 
 
 def _merged_costs(arm: np.ndarray, leg: np.ndarray, gains: tuple[np.ndarray, np.ndarray],

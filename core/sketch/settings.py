@@ -113,6 +113,8 @@ class SketchSettings:
     # -- scoring and searching readings (trunks.py, scoring.py, reading.py) --
     attach_sd: float = field(metadata=limits(0.001, 10.0))
     merged_attach_sd: float = field(metadata=limits(0.001, 10.0))
+    skipped_apex_travel: float = field(metadata=limits(0.0, 10.0))
+    skipped_apex_middle: float = field(metadata=limits(0.0, 0.5))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
     fold_cost_cap: float = field(metadata=_COST)
