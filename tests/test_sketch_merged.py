@@ -240,6 +240,44 @@ def test_merged_legs_sampled_past_the_hips_are_both_legs():
     assert worst < 0.1, worst
 
 
+@pytest.mark.parametrize("torso, arms, legs, intended", [
+    # The hips fell between two samples near the knees: the stroke turns sharply on a
+    # chord about 100 px (0.75 trunk lengths) below the pelvis (read by the rule: the
+    # legs as the left arm, no legs).
+    ([[320, 141], [323, 249], [324, 269]],
+     [[273, 277], [293, 248], [367, 243], [364, 282]],
+     [[317, 492], [301, 369], [334, 367], [362, 498]],
+     [[321, 127], [324, 189], [326, 248], [325, 270], [292, 248], [271, 284], [368, 248],
+      [361, 282], [299, 381], [316, 480], [342, 409], [361, 492]]),
+    # ... and turns there in two halves of about 70 degrees, neither a cusp: a U of two
+    # shins (left out as not touching the figure; the torso read on into a leg).
+    ([[340, 174], [337, 209], [333, 294], [333, 302]],
+     [[212, 153], [270, 212], [395, 190], [413, 148]],
+     [[263, 462], [262, 461], [311, 366], [370, 379], [398, 473]],
+     [[340, 167], [333, 231], [335, 280], [333, 303], [215, 200], [214, 157], [410, 185],
+      [410, 146], [301, 404], [258, 469], [386, 408], [402, 481]]),
+])
+def test_merged_legs_whose_hips_fell_between_two_samples_are_both_legs(torso, arms, legs,
+                                                                        intended):
+    """Real CMU postures (tuning subjects) drawn in the sparse style with merged limbs
+    (bench_styles sparse, a mouse's whole pixels, 4 or 5 samples a stroke): the frame
+    loop skipped the hips, so the legs' stroke goes from one knee to the other in one
+    step. Between those two samples the pen went up to the pelvis and back: the two legs
+    meet where it may have gone, and both feet are where the stroke ends."""
+    legs = np.array(legs, dtype=float)
+    lp = label_posture([np.array(torso, dtype=float), np.array(arms, dtype=float), legs],
+                       canvas=(600, 600))
+    assert sorted(lp.parts[0]) == ["head", "torso"], lp.parts
+    assert sorted(lp.parts[2]) == ["left leg", "right leg"], lp.parts
+    intended = np.array(intended, dtype=float)
+    h = float(figure_height(intended))
+    legs_at = [JOINT_INDEX[j] for j in ("r_knee", "r_foot", "l_knee", "l_foot")]
+    readings = [lp.joints_px] + ([lp.swapped().joints_px] if lp.lr_ambiguous else [])
+    worst = min(float(np.max(np.linalg.norm(j[legs_at] - intended[legs_at], axis=1))) / h
+                for j in readings)
+    assert worst < 0.1, worst
+
+
 def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
     """A real CMU posture (tuning subject 02, motion 02_01, frame 118) drawn in the sparse
     style with merged limbs: the arms stroke has four samples (hand, elbow, elbow, hand),

@@ -24,7 +24,7 @@ from sketchmo.core.sketch.curves import (arc_length, distinct_rows, lengths_and_
                                          polyline_length, resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
-           "filled_dot", "find_blobs", "returning_runs", "runs_of", "split_pieces",
+           "filled_dot", "find_blobs", "returning_runs", "runs_of", "skipped_apexes", "split_pieces",
            "without_return"]
 
 #: Points a stroke is cut to when looking for crossings (enough for where, not for shape).
@@ -422,6 +422,38 @@ def _touch_cuts(lines: Sequence[CleanStroke], tol: float) -> list[list[float]]:
     return [s_end[k][touch[k]].tolist() for k in range(len(lines))]
 
 
+def skipped_apexes(raw: np.ndarray, length: float, min_step: float, min_turn_deg: float
+                   ) -> list[float]:
+    """Arc lengths (along a stroke ``length`` px long) of the middles of its pen steps
+    where it turns at least ``min_turn_deg`` over the two corners either end of one step,
+    both turning the same way and neither that much, that step and its neighbours each
+    at least ``min_step`` long: a stroke sampled rarely (a slow frame loop) that skipped
+    its apex (both legs in one stroke, the hips between two samples) turns there in two
+    halves, neither sharp (a sharp one is the apex, sampled).
+
+    Parameters
+    ----------
+    raw : array, shape (n, 2)
+        The pen samples.
+    length : float
+    min_step, min_turn_deg : float
+    """
+    if len(raw) < 4:
+        return []
+    steps = raw[1:] - raw[:-1]                                               # (n - 1, 2)
+    long = norms(steps) >= min_step
+    heading = np.degrees(np.arctan2(steps[:, 1], steps[:, 0]))
+    turn = (heading[1:] - heading[:-1] + 180.0) % 360.0 - 180.0             # (n - 2,)
+    # Step i + 1 between the corners at samples i + 1 and i + 2.
+    both = turn[:-1] + turn[1:]
+    found = (long[:-2] & long[1:-1] & long[2:] & (np.sign(turn[:-1]) == np.sign(turn[1:]))
+             & (np.abs(both) >= min_turn_deg) & (np.abs(turn[:-1]) < min_turn_deg)
+             & (np.abs(turn[1:]) < min_turn_deg))
+    s = arc_length(raw)
+    scale = length / max(float(s[-1]), 1e-12)
+    return [float(0.5 * (s[i + 1] + s[i + 2]) * scale) for i in np.flatnonzero(found)]
+
+
 def _onto_bends(cuts: list[float], bends: list[float], reach: float) -> list[float]:
     """Touch cuts (arc lengths along a stroke) moved onto the nearest of its bends
     (arc lengths) within ``reach`` px: a trunk whose top pokes into an arms-up V touches
@@ -528,6 +560,11 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     ks, ms = np.nonzero(np.triu(meet, 1))
     turn, inside = _chord_turns(coarse, s, 3, cusp_chord)
     apexes = _on_strokes(_peaks(turn, inside, s, cusp_deg), s, lengths)
+    # A rarely sampled stroke's apex skipped between two samples, too flat a turn for a
+    # cusp at the figure's scale.
+    for k, st in enumerate(lines):
+        apexes[k] += [c for c in skipped_apexes(st.raw, st.length, min_piece, cusp_deg)
+                      if all(abs(c - a) >= min_piece for a in apexes[k])]
     cuts_of = _touch_cuts(lines, tol)
     if bend_deg < cusp_deg:
         # Touched beside a bend, a stroke is cut at the bend (an arms-up V at its apex).
