@@ -422,36 +422,43 @@ def _touch_cuts(lines: Sequence[CleanStroke], tol: float) -> list[list[float]]:
     return [s_end[k][touch[k]].tolist() for k in range(len(lines))]
 
 
-def skipped_apexes(raw: np.ndarray, length: float, min_step: float, min_turn_deg: float
-                   ) -> list[float]:
-    """Arc lengths (along a stroke ``length`` px long) of the middles of its pen steps
-    where it turns at least ``min_turn_deg`` over the two corners either end of one step,
-    both turning the same way and neither that much, that step and its neighbours each
-    at least ``min_step`` long: a stroke sampled rarely (a slow frame loop) that skipped
-    its apex (both legs in one stroke, the hips between two samples) turns there in two
-    halves, neither sharp (a sharp one is the apex, sampled).
+def skipped_apexes(raw: np.ndarray, length: float, min_step: float, min_turn_deg: float,
+                   min_share_deg: float) -> list[tuple[float, float]]:
+    """The pen steps of a stroke across which it turns at least ``min_turn_deg`` over the
+    two corners either end, both turning the same way and each at least
+    ``min_share_deg``, that step and its neighbours each at least ``min_step`` long: a
+    stroke sampled rarely (a slow frame loop) that skipped its apex (both legs in one
+    stroke, the hips between two samples) turns there in two parts (a sampled apex turns
+    at its sample, the corners beside it little).
 
     Parameters
     ----------
     raw : array, shape (n, 2)
         The pen samples.
     length : float
-    min_step, min_turn_deg : float
+        The stroke's length, px (arc lengths are scaled to it).
+    min_step, min_turn_deg, min_share_deg : float
+
+    Returns
+    -------
+    list of (float, float)
+        Per such step, the arc length of its middle and half its length.
     """
     if len(raw) < 4:
         return []
     steps = raw[1:] - raw[:-1]                                               # (n - 1, 2)
-    long = norms(steps) >= min_step
+    step_len = norms(steps)
+    long = step_len >= min_step
     heading = np.degrees(np.arctan2(steps[:, 1], steps[:, 0]))
     turn = (heading[1:] - heading[:-1] + 180.0) % 360.0 - 180.0             # (n - 2,)
     # Step i + 1 between the corners at samples i + 1 and i + 2.
-    both = turn[:-1] + turn[1:]
     found = (long[:-2] & long[1:-1] & long[2:] & (np.sign(turn[:-1]) == np.sign(turn[1:]))
-             & (np.abs(both) >= min_turn_deg) & (np.abs(turn[:-1]) < min_turn_deg)
-             & (np.abs(turn[1:]) < min_turn_deg))
+             & (np.abs(turn[:-1] + turn[1:]) >= min_turn_deg)
+             & (np.minimum(np.abs(turn[:-1]), np.abs(turn[1:])) >= min_share_deg))
     s = arc_length(raw)
     scale = length / max(float(s[-1]), 1e-12)
-    return [float(0.5 * (s[i + 1] + s[i + 2]) * scale) for i in np.flatnonzero(found)]
+    return [(float(0.5 * (s[i + 1] + s[i + 2]) * scale), float(0.5 * step_len[i + 1] * scale))
+            for i in np.flatnonzero(found)]
 
 
 def _onto_bends(cuts: list[float], bends: list[float], reach: float) -> list[float]:
@@ -517,7 +524,8 @@ def _on_strokes(cuts_of: list[list[float]], s: np.ndarray, lengths: np.ndarray
 
 def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
                  near_factor: float, cusp_deg: float = 180.0, cusp_chord: float = 0.0,
-                 dip: float = 0.0, bend_deg: float = 180.0) -> list[Piece]:
+                 dip: float = 0.0, bend_deg: float = 180.0, share_deg: float = 180.0
+                 ) -> list[Piece]:
     """Cut strokes where they cross each other, where another stroke's end touches them or
     it passes close by (within ``near_factor`` times ``tol``), and at sharp corners
     (turning ``cusp_deg`` or more between chords at least ``cusp_chord`` long:
@@ -541,6 +549,9 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     bend_deg : float
         A cut where another stroke's end touches moves onto a bend turning at least this
         much within ``min_piece`` of it (:func:`_onto_bends`).
+    share_deg : float
+        A pen step whose two corners turn ``cusp_deg`` together, each at least this much,
+        is cut in its middle (:func:`skipped_apexes`). 180 = never.
 
     Returns
     -------
@@ -560,11 +571,12 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     ks, ms = np.nonzero(np.triu(meet, 1))
     turn, inside = _chord_turns(coarse, s, 3, cusp_chord)
     apexes = _on_strokes(_peaks(turn, inside, s, cusp_deg), s, lengths)
-    # A rarely sampled stroke's apex skipped between two samples, too flat a turn for a
-    # cusp at the figure's scale.
+    # A rarely sampled stroke's apex skipped between two samples (often too flat a turn
+    # for a cusp at the figure's scale): cut in the middle of its step, not at a cusp
+    # found at one of the step's samples.
     for k, st in enumerate(lines):
-        apexes[k] += [c for c in skipped_apexes(st.raw, st.length, min_piece, cusp_deg)
-                      if all(abs(c - a) >= min_piece for a in apexes[k])]
+        for middle, half in skipped_apexes(st.raw, st.length, min_piece, cusp_deg, share_deg):
+            apexes[k] = [a for a in apexes[k] if abs(a - middle) > half + min_piece] + [middle]
     cuts_of = _touch_cuts(lines, tol)
     if bend_deg < cusp_deg:
         # Touched beside a bend, a stroke is cut at the bend (an arms-up V at its apex).

@@ -251,7 +251,8 @@ class Drawing:
         min_piece = settings.min_piece_fraction * size
         dip = settings.figure_eight_dip
         pieces = split_pieces(lines, tol, min_piece, settings.near_factor, settings.cusp_deg,
-                              settings.cusp_chord_fraction * size, dip, settings.touch_bend_deg)
+                              settings.cusp_chord_fraction * size, dip, settings.touch_bend_deg,
+                              settings.skipped_apex_share_deg)
         runs = returning_runs(runs_of(pieces, settings.max_run), pieces, lines, tol, min_piece,
                               settings.return_turn_deg, frozenset(bl.stroke for bl in blobs), dip,
                               settings.return_off_figure)

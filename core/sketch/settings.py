@@ -115,6 +115,7 @@ class SketchSettings:
     merged_attach_sd: float = field(metadata=limits(0.001, 10.0))
     skipped_apex_travel: float = field(metadata=limits(0.0, 10.0))
     skipped_apex_middle: float = field(metadata=limits(0.0, 0.5))
+    skipped_apex_share_deg: float = field(metadata=limits(0.0, 180.0))
     prior_cost_cap: float = field(metadata=_COST)
     length_prior_cap: float = field(metadata=_COST)
     fold_cost_cap: float = field(metadata=_COST)
