@@ -16,6 +16,7 @@ from sketchmo.core.io.strokelog import parse_stroke_log
 from sketchmo.core.library.scan import load_motion
 from sketchmo.core.model.body import JOINT_INDEX, figure_height
 from sketchmo.core.sketch.label import label_posture
+from sketchmo.core.sketch.pieces import skipped_apexes
 from sketchmo.core.testing.drawing_styles import STYLES
 from sketchmo.core.testing.drawing_ways import MATRIX_WAYS
 from sketchmo.core.testing.simulate import simulate_posture
@@ -276,6 +277,29 @@ def test_merged_legs_whose_hips_fell_between_two_samples_are_both_legs(torso, ar
     worst = min(float(np.max(np.linalg.norm(j[legs_at] - intended[legs_at], axis=1))) / h
                 for j in readings)
     assert worst < 0.1, worst
+
+
+@pytest.mark.parametrize("raw, skipped", [
+    # Legs, the hips between the knees' samples: 94 and 82 degrees either end of the step.
+    ([[317, 492], [301, 369], [334, 367], [362, 498]], [1]),
+    # Legs as a U of two shins: 75 and 64 degrees.
+    ([[263, 462], [262, 461], [311, 366], [370, 379], [398, 473]], [2]),
+    # Arms, the neck between the elbows' samples: 125 and 54 degrees (a cusp at one elbow).
+    ([[340, 235], [342, 206], [368, 227], [366, 270]], [1]),
+    # Legs with the hips sampled: the stroke turns 165 degrees there, 22 beside it.
+    ([[267, 435], [243, 382], [219, 290], [228, 219], [210, 355], [240, 469], [241, 472]], []),
+])
+def test_a_sparse_stroke_skipped_its_apex_in_the_step_it_turns_across(raw, skipped):
+    """Merged-limbs strokes of real CMU postures (tuning subjects, bench_styles sparse): the
+    step between two samples across which the stroke turns in two parts is where it
+    skipped its apex; a stroke turning sharply at a sample has its apex there."""
+    raw = np.array(raw, dtype=float)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(raw, axis=0), axis=1))])
+    found = skipped_apexes(raw, float(s[-1]), 15.0, 100.0, 30.0)
+    assert [int(np.searchsorted(s, middle)) - 1 for middle, _ in found] == skipped, found
+    for (middle, half), i in zip(found, skipped):
+        assert middle == pytest.approx(0.5 * (s[i] + s[i + 1]))
+        assert half == pytest.approx(0.5 * (s[i + 1] - s[i]))
 
 
 def test_a_merged_arms_chord_across_the_trunk_does_not_place_the_neck():
