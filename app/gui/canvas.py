@@ -18,6 +18,7 @@ from imgui_bundle import imgui
 
 from sketchmo.core.io.strokelog import Stroke
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_FROM, LIMB_TO
+from sketchmo.core.sketch.curves import resample
 
 from sketchmo.app.gui import palette
 from sketchmo.app.gui.intents import Clear, NextPosture, Retrieve, Undo
@@ -498,14 +499,9 @@ _INK_STEP_PX = 4.0
 
 def _points_along(polylines: Sequence[np.ndarray], step: float) -> np.ndarray:
     """Points (m, 2) at most ``step`` apart along each polyline (k, 2), ends included."""
-    out = [np.zeros((0, 2))]
-    for line in polylines:
-        line = np.asarray(line, float).reshape(-1, 2)
-        out.append(line[-1:])
-        for a, b in zip(line[:-1], line[1:]):
-            n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
-            out.append(a + (b - a) * (np.arange(n)[:, None] / n))
-    return np.vstack(out)
+    return np.vstack([np.zeros((0, 2))]
+                     + [resample(np.asarray(line, float).reshape(-1, 2), step)
+                        for line in polylines])
 
 
 def _covers(spot: tuple[float, float], w: float, h: float,
@@ -549,24 +545,33 @@ def _role_labels(dl: imgui.ImDrawList, view: CanvasView, readout: PostureReadout
     ``[text, x0, y0, x1, y1]`` (screen pixels, backing included)."""
     if not strokes:
         return []
-    texts = [role_label(i, readout.parts[i] if i < len(readout.parts) else [])
-             for i in range(len(strokes))]
-    inks = [palette.stroke_ink(readout.parts[i] if i < len(readout.parts) else [])
-            for i in range(len(strokes))]
-    h = imgui.get_text_line_height()
     pad = 3.0  # the white backing around each text
-    sizes = np.array([[imgui.calc_text_size(t).x + 2 * pad, h + 2] for t in texts])
-    screen = [view.to_screen(st.xy) for st in strokes]
-    mids = np.array([xy[len(xy) // 2] for xy in screen])
-    corners = place_labels(mids, sizes, 3.0, np.zeros(len(strokes), bool), screen,
-                           rings=_ROLE_LABEL_RINGS)
+    key = (view.origin, view.scale, imgui.get_font_size(), len(strokes))
+    cached = _ROLE_PLAN[0]
+    if cached is None or cached[0] is not readout or cached[1:] != key:
+        # Placing them is the costly part: once per reading and placement.
+        parts = [readout.parts[i] if i < len(readout.parts) else [] for i in range(len(strokes))]
+        texts = [role_label(i, p) for i, p in enumerate(parts)]
+        h = imgui.get_text_line_height()
+        sizes = np.array([[imgui.calc_text_size(t).x + 2 * pad, h + 2] for t in texts])
+        screen = [view.to_screen(st.xy) for st in strokes]
+        mids = np.array([xy[len(xy) // 2] for xy in screen])
+        corners = place_labels(mids, sizes, 3.0, np.zeros(len(strokes), bool), screen,
+                               rings=_ROLE_LABEL_RINGS)
+        labels = [(text, u32(palette.stroke_ink(p)), float(x), float(y), float(x + w),
+                   float(y + bh)) for text, p, (x, y), (w, bh) in zip(texts, parts, corners, sizes)]
+        _ROLE_PLAN[:] = [(readout, *key), labels]
     boxes = []
-    for (x, y), (w, bh), text, ink in zip(corners, sizes, texts, inks):
-        dl.add_rect_filled(vec2(x, y), vec2(x + w, y + bh), u32((1, 1, 1, 0.85)), 3.0)
-        dl.add_text(vec2(x + pad, y + 1), u32(ink), text)
-        boxes.append([text, round(float(x), 1), round(float(y), 1), round(float(x + w), 1),
-                      round(float(y + bh), 1)])
+    for text, ink, x0, y0, x1, y1 in _ROLE_PLAN[1]:
+        dl.add_rect_filled(vec2(x0, y0), vec2(x1, y1), u32((1, 1, 1, 0.85)), 3.0)
+        dl.add_text(vec2(x0 + pad, y0 + 1), ink, text)
+        boxes.append([text, round(x0, 1), round(y0, 1), round(x1, 1), round(y1, 1)])
     return boxes
+
+
+#: The last role labels placed: (readout, origin, scale, font size, strokes), then per
+#: stroke (text, ink, x0, y0, x1, y1).
+_ROLE_PLAN: list = [None, []]
 
 
 _CONTROL_LABELS = ("Undo  Ctrl+Z", "Clear  Del", "Next posture  Enter", "Find motion  F")
