@@ -20,6 +20,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -145,6 +146,12 @@ def orient_figure(torso: np.ndarray, limbs: dict[str, np.ndarray], settings: Ske
     return head_last, s, (costs[:, 0] > costs[:, 1]).tolist()
 
 
+def _same_point(p: np.ndarray, q: np.ndarray) -> bool:
+    """Whether two points, shape (2,), are the very same (a stroke cut in two: both pieces
+    keep the cut's point); on Python floats, which compare far cheaper than a numpy call."""
+    return p.tolist() == q.tolist()
+
+
 def _shared_starts(limbs: Mapping[str, np.ndarray]) -> dict[str, bool]:
     """The arms, and the legs, that share an end point (one stroke of both, cut where it
     turns at the shoulders or hips, or where it crosses the trunk): both start there.
@@ -166,7 +173,7 @@ def _shared_starts(limbs: Mapping[str, np.ndarray]) -> dict[str, bool]:
             for rb in (False, True):
                 start_a = limbs[a][-1] if ra else limbs[a][0]
                 start_b = limbs[b][-1] if rb else limbs[b][0]
-                if a not in out and np.array_equal(start_a, start_b):
+                if a not in out and _same_point(start_a, start_b):
                     out[a], out[b] = ra, rb
     return out
 
@@ -286,7 +293,7 @@ def _hugs_root(root: np.ndarray, corner: np.ndarray, limb: np.ndarray, gap: floa
     max_bend_deg : float
         Bends (limb start -> corner -> end) below it count as slight.
     """
-    if np.isnan(root).any():
+    if math.isnan(root[0]) or math.isnan(root[1]):
         return False
     return bool(norm(corner - root) < gap * polyline_length(limb)
                 and bend_angle_deg(limb[0], corner, limb[-1]) < max_bend_deg)
@@ -337,7 +344,7 @@ def _merged(role: LimbRole, limbs: Mapping[str, np.ndarray]) -> bool:
     leaves a hook at each end (``merged_root_gap``, ``corner_end_gap``)."""
     pair = ARMS if role in ARMS else LEGS
     other = pair[1] if role == pair[0] else pair[0]
-    return other in limbs and np.array_equal(limbs[role][0], limbs[other][0])
+    return other in limbs and _same_point(limbs[role][0], limbs[other][0])
 
 
 def place_limbs(fig: Figure, limbs: dict[str, np.ndarray], raws: Mapping[str, np.ndarray],
