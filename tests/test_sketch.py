@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from sketchmo.core.model.body import JOINT_INDEX, JOINTS, LIMB_NAMES
@@ -503,6 +503,18 @@ walk_st = st.lists(st.tuples(step_st, step_st), min_size=0, max_size=60).map(
 def test_thin_keeps_what_the_sample_by_sample_rule_keeps(xy, gap):
     from sketchmo.core.sketch.clean import thin
     np.testing.assert_array_equal(thin(xy, gap), _thin_one_by_one(xy, gap))
+
+
+@pytest.mark.slow
+@settings(max_examples=200, deadline=None)
+@given(st.lists(walk_st, min_size=0, max_size=5), st.sampled_from([0.5, 1.0, 2.5]))
+@example([np.zeros((2, 2)), np.zeros((0, 2))], 1.0)      # an end dropped, then no samples
+def test_thinning_strokes_together_thins_each_as_alone(xys, gap):
+    from sketchmo.core.sketch.clean import thin_all
+    masks = thin_all(xys, gap)
+    assert len(masks) == len(xys)
+    for xy, mask in zip(xys, masks):
+        np.testing.assert_array_equal(mask, _thin_one_by_one(xy, gap))
 
 
 @pytest.mark.parametrize("passes", [0, 2])

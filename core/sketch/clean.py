@@ -13,6 +13,7 @@ Only positions are used: time and pressure are not carried along.
 """
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
            "clean_strokes", "longest_straight", "restarted_at_crossing", "simplified", "smooth",
-           "smooth_gaussian", "steadied", "thin"]
+           "smooth_gaussian", "steadied", "thin", "thin_all"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -126,38 +127,57 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     -------
     array of bool, shape (n,)
     """
-    keep = np.ones(len(xy), dtype=bool)
-    if len(xy) < 2:
-        return keep
-    short = np.abs(xy[1:] - xy[:-1]).sum(axis=1) < gap          # the step into sample i + 1
+    return thin_all([xy], gap)[0]
+
+
+def thin_all(xys: Sequence[np.ndarray], gap: float) -> list[np.ndarray]:
+    """:func:`thin` of each of several strokes (arrays of shape (n_i, 2)), their steps
+    measured in one pass over all their samples (a posture has up to a dozen strokes).
+
+    Returns
+    -------
+    list of arrays of bool, shape (n_i,)
+    """
+    every = np.concatenate([np.zeros((0, 2)), *xys])
+    keep = np.ones(len(every), dtype=bool)
+    # The samples after a short step (the steps between two strokes are never looked at).
+    after_short = (np.flatnonzero(np.abs(every[1:] - every[:-1]).sum(axis=1) < gap) + 1).tolist()
     # Each sample is tested against the last kept one, so one after the other (as Python
     # floats: a numpy scalar per sample would cost far more than the test). A sample whose
     # predecessor is kept is kept unless its step is short, so the test starts at each
     # short step and runs until a sample is kept again; the samples in between are kept.
-    xs, ys = xy.T.tolist()
-    i = 1
-    for start in (np.flatnonzero(short) + 1).tolist():
-        if start < i:
-            continue                # tested already, after a dropped sample
-        last_x, last_y = xs[start - 1], ys[start - 1]
-        i = start
-        while i < len(xs):
-            x, y = xs[i], ys[i]
-            i += 1
-            if abs(x - last_x) + abs(y - last_y) >= gap:
-                break               # kept: the samples after it are kept again
-            keep[i - 1] = False
-    if not keep[-1]:
-        # The stroke's end matters more than the sample before it: it replaces it
-        # (keeping both, a hair apart, makes a wild last step) -- unless that sample is
-        # the start, on which the end then sits (or the end is dropped).
-        before = int(np.flatnonzero(keep)[-1])
-        keep[-1] = True
-        if before > 0:
-            keep[before] = False
-        elif math.hypot(*(xy[-1] - xy[0]).tolist()) <= 1e-6:
-            keep[-1] = False
-    return keep
+    xs, ys = every.T.tolist()
+    dropped = []
+    masks = []
+    first = 0
+    for xy in xys:
+        end = first + len(xy)
+        masks.append(keep[first:end])       # a view: the drops below show in it
+        i = first + 1
+        for start in after_short[bisect.bisect_left(after_short, first + 1):
+                                 bisect.bisect_left(after_short, end)]:
+            if start < i:
+                continue            # tested already, after a dropped sample
+            anchor = start - 1      # the last kept sample
+            last_x, last_y = xs[anchor], ys[anchor]
+            i = start
+            while i < end:
+                x, y = xs[i], ys[i]
+                i += 1
+                if abs(x - last_x) + abs(y - last_y) >= gap:
+                    break           # kept: the samples after it are kept again
+                dropped.append(i - 1)
+        if len(xy) > 1 and dropped and dropped[-1] == end - 1:
+            # The stroke's end matters more than the last kept sample: it replaces it
+            # (keeping both, a hair apart, makes a wild last step) -- unless that sample
+            # is the start, on which the end then sits (or the end is dropped).
+            if anchor > first:
+                dropped[-1] = anchor
+            elif math.hypot(*(xy[-1] - xy[0]).tolist()) > 1e-6:
+                dropped.pop()
+        first = end
+    keep[dropped] = False
+    return masks
 
 
 def smooth(xy: np.ndarray, passes: int) -> np.ndarray:
@@ -559,8 +579,9 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     -------
     list of CleanStroke or None, one per stroke
     """
-    raws = [xy[thin(xy, settings.min_sample_gap_px)] if len(xy) else None
-            for xy in _usable_samples(list(strokes), warns)]
+    samples = _usable_samples(list(strokes), warns)
+    raws = [xy[keep] if len(xy) else None
+            for xy, keep in zip(samples, thin_all(samples, settings.min_sample_gap_px))]
     lines = [i for i, raw in enumerate(raws)
              if raw is not None and len(raw) >= 2 and polyline_length(raw) >= min_len]
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
