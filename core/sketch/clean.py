@@ -245,10 +245,15 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
     half = int(math.ceil(3.0 * sigma))
     kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
     kernel /= kernel.sum()
-    padded = np.concatenate([np.repeat(pts[:1], half, axis=0), pts,
-                             np.repeat(pts[-1:], half, axis=0)])
-    return np.stack([np.convolve(padded[:, 0], kernel, mode="valid"),
-                     np.convolve(padded[:, 1], kernel, mode="valid")], axis=1)
+    # x and y as rows (np.convolve takes one at a time), each padded with copies of its ends.
+    padded = np.empty((2, len(pts) + 2 * half))
+    padded[:, :half] = pts[:1].T
+    padded[:, half:-half] = pts.T
+    padded[:, -half:] = pts[-1:].T
+    out = np.empty(pts.shape)
+    out[:, 0] = np.convolve(padded[0], kernel, mode="valid")
+    out[:, 1] = np.convolve(padded[1], kernel, mode="valid")
+    return out
 
 
 def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], extents: Sequence[float],
