@@ -24,8 +24,9 @@ import numpy as np
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
-                                         points_at, polyline_length, resample, resample_count,
-                                         resample_many, self_crossings, turning_angle_deg)
+                                         offsets, points_at, polyline_length, resample,
+                                         resample_count, resample_many, self_crossings,
+                                         turning_angle_deg)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
@@ -205,6 +206,32 @@ def smooth(xy: np.ndarray, passes: int) -> np.ndarray:
     return out
 
 
+def _path_lengths(polys: Sequence[np.ndarray]) -> list[float]:
+    """The arc length of each polyline (arrays of shape (n_i, 2), n_i >= 1), the same bits
+    as :func:`~sketchmo.core.sketch.curves.polyline_length` gives, its steps measured in
+    one pass over all of them."""
+    if not polys:
+        return []
+    every = np.concatenate(polys)
+    steps = norms(every[1:] - every[:-1])            # steps[j]: every[j] -> every[j + 1]
+    lengths = []
+    first = 0
+    for poly in polys:
+        lengths.append(float(steps[first:first + len(poly) - 1].sum()))
+        first += len(poly)
+    return lengths
+
+
+def _box_diagonals(polys: Sequence[np.ndarray]) -> list[float]:
+    """The diagonal of each polyline's bounding box (arrays of shape (n_i, 2), n_i >= 1),
+    as ``norm(np.ptp(poly, axis=0))`` gives it, in one pass over all of them."""
+    if not polys:
+        return []
+    every = np.concatenate(polys)
+    first = offsets([len(poly) for poly in polys])
+    return norms(np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)).tolist()
+
+
 def _usable_samples(xys: list[np.ndarray], warns: list[str]) -> list[np.ndarray]:
     """Each stroke's samples without the non-finite and absurd ones (a warning for each
     stroke that had some, or has none left)."""
@@ -362,14 +389,15 @@ def _is_vee(pts: np.ndarray, max_path: float) -> bool:
     return bool(bent.min() < max_path)
 
 
-def _line_once_steadied(pts: np.ndarray, length: float, size: float,
+def _line_once_steadied(pts: np.ndarray, length: float, extent: float, size: float,
                         settings: SketchSettings) -> bool:
-    """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
-    scribble on the pen's samples a line after all? Yes when its path is short against its
-    extent (a scribble keeps far more path), or when it has a long straight stretch: a
-    shaky stroke of both arms or both legs turns back at its apex and elbows (its path 2-3
-    times its extent, as a scribble's), but a scribble is a tangle of short lines."""
-    if length < settings.tremor_line_path * norm(np.ptp(pts, axis=0)):
+    """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px long and ``extent`` px
+    across its bounding box) that its wiggles made a scribble on the pen's samples a line
+    after all? Yes when its path is short against its extent (a scribble keeps far more
+    path), or when it has a long straight stretch: a shaky stroke of both arms or both
+    legs turns back at its apex and elbows (its path 2-3 times its extent, as a
+    scribble's), but a scribble is a tangle of short lines."""
+    if length < settings.tremor_line_path * extent:
         return True
     return (longest_straight(pts, settings.tremor_line_straightness)
             >= settings.tremor_line_stretch * size)
@@ -413,14 +441,16 @@ def simplified(pts: np.ndarray, tolerance: float) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
-def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> bool:
-    """Is a stroke (``pts``, shape (k, 2); steadied if shaky) a few long lines: at most
-    ``few_lines_max`` pieces once simplified to within ``few_lines_tolerance`` of the
-    figure's ``size``, at least two corners, each piece at least ``few_lines_min_piece``
-    of the size and the stroke's extent at least ``few_lines_min_extent`` of it? Both
-    arms in one stroke are four such pieces (hand, elbow, shoulder, elbow, hand) however
-    sharply the elbows bend; a scribble is a small tangle of short lines."""
-    if norm(np.ptp(pts, axis=0)) < settings.few_lines_min_extent * size:
+def _few_long_lines(pts: np.ndarray, extent: float, size: float, settings: SketchSettings
+                    ) -> bool:
+    """Is a stroke (``pts``, shape (k, 2); steadied if shaky; ``extent`` px across its
+    bounding box) a few long lines: at most ``few_lines_max`` pieces once simplified to
+    within ``few_lines_tolerance`` of the figure's ``size``, at least two corners, each
+    piece at least ``few_lines_min_piece`` of the size and the stroke's extent at least
+    ``few_lines_min_extent`` of it? Both arms in one stroke are four such pieces (hand,
+    elbow, shoulder, elbow, hand) however sharply the elbows bend; a scribble is a small
+    tangle of short lines."""
+    if extent < settings.few_lines_min_extent * size:
         return False
     corners = pts[simplified(pts, settings.few_lines_tolerance * size)]
     pieces = norms(corners[1:] - corners[:-1])
@@ -453,16 +483,16 @@ def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
     return len(close) > 0 and bool(norms(middle[:, None, :] - close[None, :, :]).min() < tol)
 
 
-def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
+def _few_lines_on_figure(pts: np.ndarray, extent: float, others: np.ndarray, size: float,
                          settings: SketchSettings) -> bool:
-    """Is a stroke that looks like a scribble (``pts``, shape (k, 2); steadied if shaky)
-    a few lines lying on the figure: its middle on the middle of a figure stroke
-    (``others``: those points, shape (N, 2); :func:`_touches_midway`, within
-    ``touch_fraction`` of the figure's ``size``), at most ``touching_lines_max`` pieces
-    once simplified (``few_lines_tolerance``) and at least ``touching_lines_min_extent``
-    of the size across? Both arms folded in one small shaky stroke are such; a scribble
-    beside the figure is not."""
-    if norm(np.ptp(pts, axis=0)) < settings.touching_lines_min_extent * size:
+    """Is a stroke that looks like a scribble (``pts``, shape (k, 2); steadied if shaky;
+    ``extent`` px across its bounding box) a few lines lying on the figure: its middle on
+    the middle of a figure stroke (``others``: those points, shape (N, 2);
+    :func:`_touches_midway`, within ``touch_fraction`` of the figure's ``size``), at most
+    ``touching_lines_max`` pieces once simplified (``few_lines_tolerance``) and at least
+    ``touching_lines_min_extent`` of the size across? Both arms folded in one small shaky
+    stroke are such; a scribble beside the figure is not."""
+    if extent < settings.touching_lines_min_extent * size:
         return False
     # The touch first: it costs a fraction of the simplifying, and most scribbles fail it.
     if not _touches_midway(pts, others, settings.touch_fraction * size):
@@ -587,8 +617,9 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     samples = _usable_samples(list(strokes), warns)
     raws = [xy[keep] if len(xy) else None
             for xy, keep in zip(samples, thin_all(samples, settings.min_sample_gap_px))]
-    lines = [i for i, raw in enumerate(raws)
-             if raw is not None and len(raw) >= 2 and polyline_length(raw) >= min_len]
+    drawn = [i for i, raw in enumerate(raws) if raw is not None]
+    lines = [i for i, length in zip(drawn, _path_lengths([raws[i] for i in drawn]))
+             if len(raws[i]) >= 2 and length >= min_len]
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
     resampled, lengths = (resample_many([smooth(raws[i], settings.smoothing_passes) for i in lines],
                                         settings.resample_px, MAX_POINTS) if lines else ([], []))
@@ -598,19 +629,21 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     size = norm(np.ptp(everything, axis=0))
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
-    extents = [norm(np.ptp(pts, axis=0)) for pts in resampled]
+    extents = _box_diagonals(resampled)
     sigmas = [min(settings.tremor_smooth_fraction * size, settings.tremor_smooth_extent * extent)
               for extent in extents]
     scribble = _scribbles(resampled, lengths, extents, size, settings)
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    steady_extents = _box_diagonals([pts for pts, _ in steady])
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
         # or a few long lines (both arms bent at the elbows), are no scribble.
+        extent = steady_extents[k]
         if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
                             or (pts is not before
-                                and _line_once_steadied(pts, length, size, settings))
-                            or _few_long_lines(pts, size, settings)):
+                                and _line_once_steadied(pts, length, extent, size, settings))
+                            or _few_long_lines(pts, extent, size, settings)):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     tol = settings.touch_fraction * size
@@ -628,12 +661,12 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         # On the figure: on the middle of a large stroke that is no scribble (scribbles
         # drawn over each other touch too, small ones may pass as lines, and one by a
         # hand touches the arm's end).
+        final_extents = _box_diagonals(resampled)
         figure = np.concatenate([np.zeros((0, 2))] + [
-            _middle(pts) for pts, is_scribble in zip(resampled, scribble)
-            if not is_scribble
-            and norm(np.ptp(pts, axis=0)) >= settings.touched_min_extent * size])
+            _middle(pts) for pts, is_scribble, extent in zip(resampled, scribble, final_extents)
+            if not is_scribble and extent >= settings.touched_min_extent * size])
         for k in still:
-            if _few_lines_on_figure(resampled[k], figure, size, settings):
+            if _few_lines_on_figure(resampled[k], final_extents[k], figure, size, settings):
                 scribble[k] = False
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
