@@ -70,6 +70,10 @@ class CleanStroke:
     is_scribble : bool
         At the figure's scale, far more path than extent while turning back and forth, or
         turning round and round: not a body part (a tremor is no wiggle, a loop no scribble).
+    box : (array, array), shapes (2,)
+        Its bounding box: the least and the greatest x and y of ``pts`` (measured once, when
+        not given: the reader asks for it at every step; :func:`clean_strokes` measures
+        all strokes' boxes at once).
     """
 
     index: int
@@ -77,16 +81,15 @@ class CleanStroke:
     length: float
     raw: np.ndarray
     is_scribble: bool = False
+    box: tuple[np.ndarray, np.ndarray] = None  # type: ignore[assignment]  # set below
+
+    def __post_init__(self) -> None:
+        if self.box is None:
+            object.__setattr__(self, "box", (self.pts.min(axis=0), self.pts.max(axis=0)))
 
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
-
-    @functools.cached_property
-    def box(self) -> tuple[np.ndarray, np.ndarray]:
-        """Its bounding box: the least and the greatest x and y of ``pts``, arrays of
-        shape (2,) (measured once: the reader asks for it at every step)."""
-        return self.pts.min(axis=0), self.pts.max(axis=0)
 
     @property
     def extent(self) -> np.ndarray:
@@ -222,14 +225,22 @@ def _path_lengths(polys: Sequence[np.ndarray]) -> list[float]:
     return lengths
 
 
+def _boxes(polys: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The bounding box of each polyline (arrays of shape (n_i, 2), n_i >= 1), in one pass
+    over all of them: the least and the greatest x and y of each, arrays of shape
+    (len(polys), 2)."""
+    if not polys:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    every = np.concatenate(polys)
+    first = offsets([len(poly) for poly in polys])
+    return np.minimum.reduceat(every, first), np.maximum.reduceat(every, first)
+
+
 def _box_diagonals(polys: Sequence[np.ndarray]) -> list[float]:
     """The diagonal of each polyline's bounding box (arrays of shape (n_i, 2), n_i >= 1),
     as ``norm(np.ptp(poly, axis=0))`` gives it, in one pass over all of them."""
-    if not polys:
-        return []
-    every = np.concatenate(polys)
-    first = offsets([len(poly) for poly in polys])
-    return norms(np.maximum.reduceat(every, first) - np.minimum.reduceat(every, first)).tolist()
+    lo, hi = _boxes(polys)
+    return norms(hi - lo).tolist()
 
 
 def _usable_samples(xys: list[np.ndarray], warns: list[str]) -> list[np.ndarray]:
@@ -656,12 +667,13 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         again = restarted_at_crossing(pts, others, tol, settings.eight_loop_area)
         if again is not pts:
             resampled[k], lengths[k] = again, polyline_length(again)
+    lows, highs = _boxes(resampled)
     still = [k for k, is_scribble in enumerate(scribble) if is_scribble]
     if still:
         # On the figure: on the middle of a large stroke that is no scribble (scribbles
         # drawn over each other touch too, small ones may pass as lines, and one by a
         # hand touches the arm's end).
-        final_extents = _box_diagonals(resampled)
+        final_extents = norms(highs - lows).tolist()
         figure = np.concatenate([np.zeros((0, 2))] + [
             _middle(pts) for pts, is_scribble, extent in zip(resampled, scribble, final_extents)
             if not is_scribble and extent >= settings.touched_min_extent * size])
@@ -675,7 +687,8 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
             out.append(None)
         elif i in line_of:
             k = line_of[i]
-            out.append(CleanStroke(i, resampled[k], float(lengths[k]), raw, scribble[k]))
+            out.append(CleanStroke(i, resampled[k], float(lengths[k]), raw, scribble[k],
+                                   (lows[k], highs[k])))
         else:
             out.append(CleanStroke(i, raw.mean(axis=0, keepdims=True), 0.0, raw))
     return out
