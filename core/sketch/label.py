@@ -331,7 +331,10 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len, settings)
-    size = max(_diagonal([c.pts for c in usable]), 1e-6)
+    # The figure's size: the diagonal of the box of every cleaned point (the strokes' boxes).
+    lo = np.min([c.box[0] for c in usable], axis=0)
+    hi = np.max([c.box[1] for c in usable], axis=0)
+    size = max(math.hypot(*(hi - lo).tolist()), 1e-6)
     rd = read_figure(usable, n, settings, size)
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
