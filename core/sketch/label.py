@@ -357,12 +357,16 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
 def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     """The share of the ink (arc length of the raw strokes, arrays (n, 2); steps between
     non-finite samples count nothing) in strokes read as a part; 0 without ink."""
-    ink = np.zeros(len(raw))
+    every = np.concatenate([np.zeros((0, 2)), *raw])
     with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
-        for i, r in enumerate(raw):
-            if len(r) > 1:
-                steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
-                ink[i] = steps[np.isfinite(steps)].sum()
+        steps = norms(every[1:] - every[:-1])          # steps[j]: every[j] -> every[j + 1]
+    ink = np.zeros(len(raw))
+    first = 0
+    for i, r in enumerate(raw):
+        if len(r) > 1:
+            own = steps[first:first + len(r) - 1]
+            ink[i] = own[np.isfinite(own)].sum()
+        first += len(r)
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
     return float(ink[read].sum() / total) if total > 0 else 0.0
