@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norms
+from sketchmo.core.sketch.curves import arc_length, norm, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -249,12 +249,15 @@ def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float]
     ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
     trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
     centre, radius = circle
-    ends = st.pts[[0, -1]]
-    to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
-    to_top = norms(ends - trunk_top)
-    neck = not st.is_dot and not st.is_scribble and (
-        (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
-    return bool(neck or (norms(st.pts - centre) < radius + tol).all())
+    if not st.is_dot and not st.is_scribble:
+        ends = st.pts[[0, -1]]
+        to_top = norms(ends - trunk_top)                                    # (2,)
+        for at_head, at_top in ((0, 1), (1, 0)):
+            if to_top[at_top] < tol and norms(head - ends[at_head]).min() < tol:
+                return True                                                 # a neck
+    # A face or hair: its first point first (most strokes are nowhere near the head).
+    return bool(norm(st.pts[0] - centre) < radius + tol
+                and (norms(st.pts - centre) < radius + tol).all())
 
 
 def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
