@@ -22,11 +22,12 @@ def _shape(st: CleanStroke, settings: SketchSettings) -> str | None:
     ``scenery_perimeter``)."""
     pts, length = st.pts, st.length
     d = pts[-1] - pts[0]
-    if (norm(d) > settings.scenery_straight * length
-            and abs(d[1]) < settings.scenery_level * abs(d[0])):
+    chord = norm(d)
+    dx, dy = d.tolist()
+    if chord > settings.scenery_straight * length and abs(dy) < settings.scenery_level * abs(dx):
         return "line"
-    w, h = st.extent
-    if (norm(d) < settings.scenery_closed * length and h < settings.scenery_thin * w
+    w, h = st.extent.tolist()
+    if (chord < settings.scenery_closed * length and h < settings.scenery_thin * w
             and abs(length - 2 * (w + h)) < settings.scenery_perimeter * 2 * (w + h)):
         return "box"
     return None
