@@ -55,21 +55,21 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
     if st is None or st.is_dot:
         return f"{name} is too short to be a part (at least {min_len:.0f} px): left out"
     pts = st.pts
-    chord = float(np.linalg.norm(pts[-1] - pts[0]))
-    d = pts[-1] - pts[0]
     if len(figure_pts) and scenery_kind(st, figure_pts, tol, settings) == "mat":
         return f"{name} looks like a mat, not part of the figure"
-    if len(figure_pts):
+    d = pts[-1] - pts[0]
+    dx, dy = d.tolist()
+    # Level and straight first: the figure's height is measured for such a stroke only.
+    if (len(figure_pts) and abs(dy) < settings.scenery_level * abs(dx)
+            and float(np.linalg.norm(d)) > settings.scenery_straight * st.length):
         lo_y = float(figure_pts[:, 1].max())
         height = float(np.ptp(figure_pts[:, 1])) or 1.0
-        if (chord > settings.scenery_straight * st.length
-                and abs(d[1]) < settings.scenery_level * abs(d[0])
-                and pts[:, 1].mean() > lo_y - settings.ground_line_low * height):
+        if pts[:, 1].mean() > lo_y - settings.ground_line_low * height:
             return f"{name} looks like a ground line, not part of the figure"
     if st.is_scribble:
         return f"{name} looks like a scribble, not part of the figure"
     if len(figure_pts):
-        gap = float(np.min(np.linalg.norm(figure_pts[None, :, :] - pts[::4, None, :], axis=-1)))
+        gap = float(norms(figure_pts[None, :, :] - pts[::4, None, :]).min())
         if gap > tol:
             return f"{name} does not touch the figure: left out"
         # A stroke beside a whole figure that runs through a hand is held.
