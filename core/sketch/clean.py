@@ -490,8 +490,7 @@ def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
     middle = _middle(pts)
     if len(others) == 0 or len(middle) == 0:
         return False
-    close = _near_box(others, middle, tol)
-    return len(close) > 0 and bool(norms(middle[:, None, :] - close[None, :, :]).min() < tol)
+    return _comes_within(middle, others, tol)
 
 
 def _few_lines_on_figure(pts: np.ndarray, extent: float, others: np.ndarray, size: float,
@@ -518,32 +517,21 @@ def _enclosed_area(loop: np.ndarray) -> float:
     return 0.5 * abs(float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()))
 
 
-def _figure_near_far_side(pts: np.ndarray, others: np.ndarray, far: float, near: float
-                          ) -> bool:
-    """Does another stroke come within ``near`` px of some point of a stroke's polyline
-    more than ``far`` px from its start?
-
-    Tested on the stroke's points, each standing for the polyline up to its longest
-    segment away (so the answer is never "no" where a point between them would say
-    "yes"), against the other strokes' points inside the box of those points.
-
-    Parameters
-    ----------
-    pts : array, shape (m, 2), m >= 2
-    others : array, shape (k, 2)
-    far, near : float
-
-    Returns
-    -------
-    bool
-    """
+def _far_side(pts: np.ndarray, far: float) -> tuple[np.ndarray, float]:
+    """The points of a stroke's polyline (``pts``, shape (m, 2), m >= 2) that stand for
+    its stretches more than ``far`` px from its start, shape (k, 2), and its longest
+    segment, px: each point stands for the polyline up to that far from it (so a test on
+    the points never says "no" where a point between them would say "yes")."""
     step = norms(pts[1:] - pts[:-1]).max()
-    away = pts[norms(pts - pts[0]) > far - step]
-    if len(away) == 0:
-        return False
-    reach = near + step
-    close = _near_box(others, away, reach)
-    return len(close) > 0 and bool(norms(away[:, None] - close[None]).min() < reach)
+    return pts[norms(pts - pts[0]) > far - step], step
+
+
+def _comes_within(pts: np.ndarray, others: np.ndarray, reach: float) -> bool:
+    """Does some point of ``others`` (shape (k, 2)) come within ``reach`` px of some point
+    of ``pts`` (shape (m, 2))? (Measured against the others inside the box of ``pts``
+    only.)"""
+    close = _near_box(others, pts, reach)
+    return len(close) > 0 and bool(norms(pts[:, None, :] - close[None, :, :]).min() < reach)
 
 
 def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_area: float
@@ -579,8 +567,11 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     # tol and than to the start: unless the figure comes that near the stroke somewhere
     # that far out, there is none, and the crossings (their cost is quadratic in the
     # points) are not looked for. Most closed strokes are head loops and scribbles.
+    away, step = _far_side(pts, 2 * tol)
+    if len(away) == 0:
+        return pts
     start_gap = norms(others - pts[0]).min()
-    if not _figure_near_far_side(pts, others, 2 * tol, min(tol, start_gap)):
+    if not _comes_within(away, others, min(tol, start_gap) + step):
         return pts
     s = arc_length(pts)
     # Looked for on a coarse copy (every head loop is closed: this must cost little).
