@@ -15,7 +15,7 @@ from sketchmo.core.model.body import LIMB_FROM, LIMB_TO, N_LIMBS, PARTS, STROKE_
 from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms, polyline_length
 from sketchmo.core.sketch.figure import Figure
-from sketchmo.core.sketch.scenery import scenery_kind
+from sketchmo.core.sketch.scenery import scenery_kind, scenery_shape
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["attach_warnings", "ignored_reason", "missing_parts", "presence"]
@@ -55,7 +55,9 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
     if st is None or st.is_dot:
         return f"{name} is too short to be a part (at least {min_len:.0f} px): left out"
     pts = st.pts
-    if len(figure_pts) and scenery_kind(st, figure_pts, tol, settings) == "mat":
+    # (Only a box can be a mat: its shape first, the figure's measures for a box only.)
+    if (len(figure_pts) and scenery_shape(st, settings) == "box"
+            and scenery_kind(st, figure_pts, tol, settings) == "mat"):
         return f"{name} looks like a mat, not part of the figure"
     d = pts[-1] - pts[0]
     dx, dy = d.tolist()

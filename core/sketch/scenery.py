@@ -14,9 +14,9 @@ from sketchmo.core.sketch.clean import CleanStroke
 from sketchmo.core.sketch.curves import norm, norms
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["scenery_kind", "scenery_strokes"]
+__all__ = ["scenery_kind", "scenery_shape", "scenery_strokes"]
 
-def _shape(st: CleanStroke, settings: SketchSettings) -> str | None:
+def scenery_shape(st: CleanStroke, settings: SketchSettings) -> str | None:
     """"line" for a straight level stroke, "box" for a thin level rectangle, else None
     (``scenery_straight``, ``scenery_level``; ``scenery_closed``, ``scenery_thin``,
     ``scenery_perimeter``)."""
@@ -46,7 +46,7 @@ def scenery_kind(st: CleanStroke, figure_pts: np.ndarray, tol: float, settings: 
     """
     if st.is_dot or len(figure_pts) < 2:
         return None
-    shape = _shape(st, settings)
+    shape = scenery_shape(st, settings)
     if shape is None:
         return None
     height = float(np.ptp(figure_pts[:, 1]))
@@ -68,7 +68,7 @@ def scenery_strokes(strokes: Sequence[CleanStroke], tol: float, settings: Sketch
     """The strokes of a posture that are scenery (:func:`scenery_kind`), measured against
     the strokes that are not level lines or thin boxes: stroke index -> what it looks
     like."""
-    shaped = {st.index: _shape(st, settings) for st in strokes if not st.is_dot}
+    shaped = {st.index: scenery_shape(st, settings) for st in strokes if not st.is_dot}
     rest = [st.pts for st in strokes if not st.is_dot and shaped[st.index] is None]
     if not rest:
         return {}
