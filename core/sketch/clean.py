@@ -283,14 +283,15 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
     half = int(math.ceil(3.0 * sigma))
     kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
     kernel /= kernel.sum()
-    # x and y as rows (np.convolve takes one at a time), each padded with copies of its ends.
+    # x and y as rows (np.correlate takes one at a time), each padded with copies of its
+    # ends. The kernel is symmetric: correlating with it is convolving.
     padded = np.empty((2, len(pts) + 2 * half))
     padded[:, :half] = pts[:1].T
     padded[:, half:-half] = pts.T
     padded[:, -half:] = pts[-1:].T
     out = np.empty(pts.shape)
-    out[:, 0] = np.convolve(padded[0], kernel, mode="valid")
-    out[:, 1] = np.convolve(padded[1], kernel, mode="valid")
+    out[:, 0] = np.correlate(padded[0], kernel, mode="valid")
+    out[:, 1] = np.correlate(padded[1], kernel, mode="valid")
     return out
 
 
