@@ -145,7 +145,8 @@ def thin_all(xys: Sequence[np.ndarray], gap: float) -> list[np.ndarray]:
     every = np.concatenate([np.zeros((0, 2)), *xys])
     keep = np.ones(len(every), dtype=bool)
     # The samples after a short step (the steps between two strokes are never looked at).
-    after_short = (np.flatnonzero(np.abs(every[1:] - every[:-1]).sum(axis=1) < gap) + 1).tolist()
+    steps = np.abs(every[1:] - every[:-1])
+    after_short = (np.flatnonzero(steps[:, 0] + steps[:, 1] < gap) + 1).tolist()
     # Each sample is tested against the last kept one, so one after the other (as Python
     # floats: a numpy scalar per sample would cost far more than the test). A sample whose
     # predecessor is kept is kept unless its step is short, so the test starts at each
