@@ -13,6 +13,7 @@ Only positions are used: time and pressure are not carried along.
 """
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from dataclasses import dataclass
@@ -23,13 +24,14 @@ import numpy as np
 from sketchmo.core.errors import SketchmoError
 from sketchmo.core.io.strokelog import Stroke
 from sketchmo.core.sketch.curves import (arc_length, lengths_and_resampled, norm, norms,
-                                         points_at, polyline_length, resample, resample_count,
-                                         resample_many, self_crossings, turning_angle_deg)
+                                         offsets, points_at, polyline_length, resample,
+                                         resample_count, resample_many, self_crossings,
+                                         turning_angle_deg)
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["MAX_COORD", "MAX_POINTS", "CleanStroke", "SketchError", "as_points",
            "clean_strokes", "longest_straight", "restarted_at_crossing", "simplified", "smooth",
-           "smooth_gaussian", "steadied", "thin"]
+           "smooth_gaussian", "steadied", "thin", "thin_all"]
 
 #: Larger |coordinates| (px) are not a drawing (arithmetic on them would overflow).
 MAX_COORD = 1e6
@@ -68,6 +70,10 @@ class CleanStroke:
     is_scribble : bool
         At the figure's scale, far more path than extent while turning back and forth, or
         turning round and round: not a body part (a tremor is no wiggle, a loop no scribble).
+    box : (array, array), shapes (2,)
+        Its bounding box: the least and the greatest x and y of ``pts`` (measured once, when
+        not given: the reader asks for it at every step; :func:`clean_strokes` measures
+        all strokes' boxes at once).
     """
 
     index: int
@@ -75,16 +81,15 @@ class CleanStroke:
     length: float
     raw: np.ndarray
     is_scribble: bool = False
+    box: tuple[np.ndarray, np.ndarray] = None  # type: ignore[assignment]  # set below
+
+    def __post_init__(self) -> None:
+        if self.box is None:
+            object.__setattr__(self, "box", (self.pts.min(axis=0), self.pts.max(axis=0)))
 
     @property
     def is_dot(self) -> bool:
         return self.length <= 0.0
-
-    @functools.cached_property
-    def box(self) -> tuple[np.ndarray, np.ndarray]:
-        """Its bounding box: the least and the greatest x and y of ``pts``, arrays of
-        shape (2,) (measured once: the reader asks for it at every step)."""
-        return self.pts.min(axis=0), self.pts.max(axis=0)
 
     @property
     def extent(self) -> np.ndarray:
@@ -126,38 +131,58 @@ def thin(xy: np.ndarray, gap: float) -> np.ndarray:
     -------
     array of bool, shape (n,)
     """
-    keep = np.ones(len(xy), dtype=bool)
-    if len(xy) < 2:
-        return keep
-    short = np.abs(xy[1:] - xy[:-1]).sum(axis=1) < gap          # the step into sample i + 1
+    return thin_all([xy], gap)[0]
+
+
+def thin_all(xys: Sequence[np.ndarray], gap: float) -> list[np.ndarray]:
+    """:func:`thin` of each of several strokes (arrays of shape (n_i, 2)), their steps
+    measured in one pass over all their samples (a posture has up to a dozen strokes).
+
+    Returns
+    -------
+    list of arrays of bool, shape (n_i,)
+    """
+    every = np.concatenate([np.zeros((0, 2)), *xys])
+    keep = np.ones(len(every), dtype=bool)
+    # The samples after a short step (the steps between two strokes are never looked at).
+    steps = np.abs(every[1:] - every[:-1])
+    after_short = (np.flatnonzero(steps[:, 0] + steps[:, 1] < gap) + 1).tolist()
     # Each sample is tested against the last kept one, so one after the other (as Python
     # floats: a numpy scalar per sample would cost far more than the test). A sample whose
     # predecessor is kept is kept unless its step is short, so the test starts at each
     # short step and runs until a sample is kept again; the samples in between are kept.
-    xs, ys = xy.T.tolist()
-    i = 1
-    for start in (np.flatnonzero(short) + 1).tolist():
-        if start < i:
-            continue                # tested already, after a dropped sample
-        last_x, last_y = xs[start - 1], ys[start - 1]
-        i = start
-        while i < len(xs):
-            x, y = xs[i], ys[i]
-            i += 1
-            if abs(x - last_x) + abs(y - last_y) >= gap:
-                break               # kept: the samples after it are kept again
-            keep[i - 1] = False
-    if not keep[-1]:
-        # The stroke's end matters more than the sample before it: it replaces it
-        # (keeping both, a hair apart, makes a wild last step) -- unless that sample is
-        # the start, on which the end then sits (or the end is dropped).
-        before = int(np.flatnonzero(keep)[-1])
-        keep[-1] = True
-        if before > 0:
-            keep[before] = False
-        elif math.hypot(*(xy[-1] - xy[0]).tolist()) <= 1e-6:
-            keep[-1] = False
-    return keep
+    xs, ys = every.T.tolist()
+    dropped = []
+    masks = []
+    first = 0
+    for xy in xys:
+        end = first + len(xy)
+        masks.append(keep[first:end])       # a view: the drops below show in it
+        i = first + 1
+        for start in after_short[bisect.bisect_left(after_short, first + 1):
+                                 bisect.bisect_left(after_short, end)]:
+            if start < i:
+                continue            # tested already, after a dropped sample
+            anchor = start - 1      # the last kept sample
+            last_x, last_y = xs[anchor], ys[anchor]
+            i = start
+            while i < end:
+                x, y = xs[i], ys[i]
+                i += 1
+                if abs(x - last_x) + abs(y - last_y) >= gap:
+                    break           # kept: the samples after it are kept again
+                dropped.append(i - 1)
+        if len(xy) > 1 and dropped and dropped[-1] == end - 1:
+            # The stroke's end matters more than the last kept sample: it replaces it
+            # (keeping both, a hair apart, makes a wild last step) -- unless that sample
+            # is the start, on which the end then sits (or the end is dropped).
+            if anchor > first:
+                dropped[-1] = anchor
+            elif math.hypot(*(xy[-1] - xy[0]).tolist()) > 1e-6:
+                dropped.pop()
+        first = end
+    keep[dropped] = False
+    return masks
 
 
 def smooth(xy: np.ndarray, passes: int) -> np.ndarray:
@@ -183,6 +208,40 @@ def smooth(xy: np.ndarray, passes: int) -> np.ndarray:
         # 0.2 ms a stroke and scipy.interpolate 0.15 s of a CLI start).
         out[1:-1] = 0.25 * (out[:-2] + out[2:]) + 0.5 * out[1:-1]
     return out
+
+
+def _path_lengths(polys: Sequence[np.ndarray]) -> list[float]:
+    """The arc length of each polyline (arrays of shape (n_i, 2), n_i >= 1), the same bits
+    as :func:`~sketchmo.core.sketch.curves.polyline_length` gives, its steps measured in
+    one pass over all of them."""
+    if not polys:
+        return []
+    every = np.concatenate(polys)
+    steps = norms(every[1:] - every[:-1])            # steps[j]: every[j] -> every[j + 1]
+    lengths = []
+    first = 0
+    for poly in polys:
+        lengths.append(float(steps[first:first + len(poly) - 1].sum()))
+        first += len(poly)
+    return lengths
+
+
+def _boxes(polys: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The bounding box of each polyline (arrays of shape (n_i, 2), n_i >= 1), in one pass
+    over all of them: the least and the greatest x and y of each, arrays of shape
+    (len(polys), 2)."""
+    if not polys:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    every = np.concatenate(polys)
+    first = offsets([len(poly) for poly in polys])
+    return np.minimum.reduceat(every, first), np.maximum.reduceat(every, first)
+
+
+def _box_diagonals(polys: Sequence[np.ndarray]) -> list[float]:
+    """The diagonal of each polyline's bounding box (arrays of shape (n_i, 2), n_i >= 1),
+    as ``norm(np.ptp(poly, axis=0))`` gives it, in one pass over all of them."""
+    lo, hi = _boxes(polys)
+    return norms(hi - lo).tolist()
 
 
 def _usable_samples(xys: list[np.ndarray], warns: list[str]) -> list[np.ndarray]:
@@ -225,10 +284,16 @@ def smooth_gaussian(pts: np.ndarray, sigma: float) -> np.ndarray:
     half = int(math.ceil(3.0 * sigma))
     kernel = np.exp(-0.5 * (np.arange(-half, half + 1) / sigma) ** 2)
     kernel /= kernel.sum()
-    padded = np.concatenate([np.repeat(pts[:1], half, axis=0), pts,
-                             np.repeat(pts[-1:], half, axis=0)])
-    return np.stack([np.convolve(padded[:, 0], kernel, mode="valid"),
-                     np.convolve(padded[:, 1], kernel, mode="valid")], axis=1)
+    # x and y as rows (np.correlate takes one at a time), each padded with copies of its
+    # ends. The kernel is symmetric: correlating with it is convolving.
+    padded = np.empty((2, len(pts) + 2 * half))
+    padded[:, :half] = pts[:1].T
+    padded[:, half:-half] = pts.T
+    padded[:, -half:] = pts[-1:].T
+    out = np.empty(pts.shape)
+    out[:, 0] = np.correlate(padded[0], kernel, mode="valid")
+    out[:, 1] = np.correlate(padded[1], kernel, mode="valid")
+    return out
 
 
 def _scribbles(lines: Sequence[np.ndarray], lengths: Sequence[float], extents: Sequence[float],
@@ -337,14 +402,15 @@ def _is_vee(pts: np.ndarray, max_path: float) -> bool:
     return bool(bent.min() < max_path)
 
 
-def _line_once_steadied(pts: np.ndarray, length: float, size: float,
+def _line_once_steadied(pts: np.ndarray, length: float, extent: float, size: float,
                         settings: SketchSettings) -> bool:
-    """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px) that its wiggles made a
-    scribble on the pen's samples a line after all? Yes when its path is short against its
-    extent (a scribble keeps far more path), or when it has a long straight stretch: a
-    shaky stroke of both arms or both legs turns back at its apex and elbows (its path 2-3
-    times its extent, as a scribble's), but a scribble is a tangle of short lines."""
-    if length < settings.tremor_line_path * norm(np.ptp(pts, axis=0)):
+    """Is a steadied stroke (``pts``, shape (k, 2), ``length`` px long and ``extent`` px
+    across its bounding box) that its wiggles made a scribble on the pen's samples a line
+    after all? Yes when its path is short against its extent (a scribble keeps far more
+    path), or when it has a long straight stretch: a shaky stroke of both arms or both
+    legs turns back at its apex and elbows (its path 2-3 times its extent, as a
+    scribble's), but a scribble is a tangle of short lines."""
+    if length < settings.tremor_line_path * extent:
         return True
     return (longest_straight(pts, settings.tremor_line_straightness)
             >= settings.tremor_line_stretch * size)
@@ -388,14 +454,16 @@ def simplified(pts: np.ndarray, tolerance: float) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
-def _few_long_lines(pts: np.ndarray, size: float, settings: SketchSettings) -> bool:
-    """Is a stroke (``pts``, shape (k, 2); steadied if shaky) a few long lines: at most
-    ``few_lines_max`` pieces once simplified to within ``few_lines_tolerance`` of the
-    figure's ``size``, at least two corners, each piece at least ``few_lines_min_piece``
-    of the size and the stroke's extent at least ``few_lines_min_extent`` of it? Both
-    arms in one stroke are four such pieces (hand, elbow, shoulder, elbow, hand) however
-    sharply the elbows bend; a scribble is a small tangle of short lines."""
-    if norm(np.ptp(pts, axis=0)) < settings.few_lines_min_extent * size:
+def _few_long_lines(pts: np.ndarray, extent: float, size: float, settings: SketchSettings
+                    ) -> bool:
+    """Is a stroke (``pts``, shape (k, 2); steadied if shaky; ``extent`` px across its
+    bounding box) a few long lines: at most ``few_lines_max`` pieces once simplified to
+    within ``few_lines_tolerance`` of the figure's ``size``, at least two corners, each
+    piece at least ``few_lines_min_piece`` of the size and the stroke's extent at least
+    ``few_lines_min_extent`` of it? Both arms in one stroke are four such pieces (hand,
+    elbow, shoulder, elbow, hand) however sharply the elbows bend; a scribble is a small
+    tangle of short lines."""
+    if extent < settings.few_lines_min_extent * size:
         return False
     corners = pts[simplified(pts, settings.few_lines_tolerance * size)]
     pieces = norms(corners[1:] - corners[:-1])
@@ -424,20 +492,19 @@ def _touches_midway(pts: np.ndarray, others: np.ndarray, tol: float) -> bool:
     middle = _middle(pts)
     if len(others) == 0 or len(middle) == 0:
         return False
-    close = _near_box(others, middle, tol)
-    return len(close) > 0 and bool(norms(middle[:, None, :] - close[None, :, :]).min() < tol)
+    return _comes_within(middle, others, tol)
 
 
-def _few_lines_on_figure(pts: np.ndarray, others: np.ndarray, size: float,
+def _few_lines_on_figure(pts: np.ndarray, extent: float, others: np.ndarray, size: float,
                          settings: SketchSettings) -> bool:
-    """Is a stroke that looks like a scribble (``pts``, shape (k, 2); steadied if shaky)
-    a few lines lying on the figure: its middle on the middle of a figure stroke
-    (``others``: those points, shape (N, 2); :func:`_touches_midway`, within
-    ``touch_fraction`` of the figure's ``size``), at most ``touching_lines_max`` pieces
-    once simplified (``few_lines_tolerance``) and at least ``touching_lines_min_extent``
-    of the size across? Both arms folded in one small shaky stroke are such; a scribble
-    beside the figure is not."""
-    if norm(np.ptp(pts, axis=0)) < settings.touching_lines_min_extent * size:
+    """Is a stroke that looks like a scribble (``pts``, shape (k, 2); steadied if shaky;
+    ``extent`` px across its bounding box) a few lines lying on the figure: its middle on
+    the middle of a figure stroke (``others``: those points, shape (N, 2);
+    :func:`_touches_midway`, within ``touch_fraction`` of the figure's ``size``), at most
+    ``touching_lines_max`` pieces once simplified (``few_lines_tolerance``) and at least
+    ``touching_lines_min_extent`` of the size across? Both arms folded in one small shaky
+    stroke are such; a scribble beside the figure is not."""
+    if extent < settings.touching_lines_min_extent * size:
         return False
     # The touch first: it costs a fraction of the simplifying, and most scribbles fail it.
     if not _touches_midway(pts, others, settings.touch_fraction * size):
@@ -452,32 +519,21 @@ def _enclosed_area(loop: np.ndarray) -> float:
     return 0.5 * abs(float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum()))
 
 
-def _figure_near_far_side(pts: np.ndarray, others: np.ndarray, far: float, near: float
-                          ) -> bool:
-    """Does another stroke come within ``near`` px of some point of a stroke's polyline
-    more than ``far`` px from its start?
-
-    Tested on the stroke's points, each standing for the polyline up to its longest
-    segment away (so the answer is never "no" where a point between them would say
-    "yes"), against the other strokes' points inside the box of those points.
-
-    Parameters
-    ----------
-    pts : array, shape (m, 2), m >= 2
-    others : array, shape (k, 2)
-    far, near : float
-
-    Returns
-    -------
-    bool
-    """
+def _far_side(pts: np.ndarray, far: float) -> tuple[np.ndarray, float]:
+    """The points of a stroke's polyline (``pts``, shape (m, 2), m >= 2) that stand for
+    its stretches more than ``far`` px from its start, shape (k, 2), and its longest
+    segment, px: each point stands for the polyline up to that far from it (so a test on
+    the points never says "no" where a point between them would say "yes")."""
     step = norms(pts[1:] - pts[:-1]).max()
-    away = pts[norms(pts - pts[0]) > far - step]
-    if len(away) == 0:
-        return False
-    reach = near + step
-    close = _near_box(others, away, reach)
-    return len(close) > 0 and bool(norms(away[:, None] - close[None]).min() < reach)
+    return pts[norms(pts - pts[0]) > far - step], step
+
+
+def _comes_within(pts: np.ndarray, others: np.ndarray, reach: float) -> bool:
+    """Does some point of ``others`` (shape (k, 2)) come within ``reach`` px of some point
+    of ``pts`` (shape (m, 2))? (Measured against the others inside the box of ``pts``
+    only.)"""
+    close = _near_box(others, pts, reach)
+    return len(close) > 0 and bool(norms(pts[:, None, :] - close[None, :, :]).min() < reach)
 
 
 def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_area: float
@@ -513,8 +569,11 @@ def restarted_at_crossing(pts: np.ndarray, others: np.ndarray, tol: float, min_a
     # tol and than to the start: unless the figure comes that near the stroke somewhere
     # that far out, there is none, and the crossings (their cost is quadratic in the
     # points) are not looked for. Most closed strokes are head loops and scribbles.
+    away, step = _far_side(pts, 2 * tol)
+    if len(away) == 0:
+        return pts
     start_gap = norms(others - pts[0]).min()
-    if not _figure_near_far_side(pts, others, 2 * tol, min(tol, start_gap)):
+    if not _comes_within(away, others, min(tol, start_gap) + step):
         return pts
     s = arc_length(pts)
     # Looked for on a coarse copy (every head loop is closed: this must cost little).
@@ -559,10 +618,12 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     -------
     list of CleanStroke or None, one per stroke
     """
-    raws = [xy[thin(xy, settings.min_sample_gap_px)] if len(xy) else None
-            for xy in _usable_samples(list(strokes), warns)]
-    lines = [i for i, raw in enumerate(raws)
-             if raw is not None and len(raw) >= 2 and polyline_length(raw) >= min_len]
+    samples = _usable_samples(list(strokes), warns)
+    raws = [xy[keep] if len(xy) else None
+            for xy, keep in zip(samples, thin_all(samples, settings.min_sample_gap_px))]
+    drawn = [i for i, raw in enumerate(raws) if raw is not None]
+    lines = [i for i, length in zip(drawn, _path_lengths([raws[i] for i in drawn]))
+             if len(raws[i]) >= 2 and length >= min_len]
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
     resampled, lengths = (resample_many([smooth(raws[i], settings.smoothing_passes) for i in lines],
                                         settings.resample_px, MAX_POINTS) if lines else ([], []))
@@ -572,19 +633,21 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     size = norm(np.ptp(everything, axis=0))
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
-    extents = [norm(np.ptp(pts, axis=0)) for pts in resampled]
+    extents = _box_diagonals(resampled)
     sigmas = [min(settings.tremor_smooth_fraction * size, settings.tremor_smooth_extent * extent)
               for extent in extents]
     scribble = _scribbles(resampled, lengths, extents, size, settings)
     steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
               for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    steady_extents = _box_diagonals([pts for pts, _ in steady])
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
         # or a few long lines (both arms bent at the elbows), are no scribble.
+        extent = steady_extents[k]
         if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
                             or (pts is not before
-                                and _line_once_steadied(pts, length, size, settings))
-                            or _few_long_lines(pts, size, settings)):
+                                and _line_once_steadied(pts, length, extent, size, settings))
+                            or _few_long_lines(pts, extent, size, settings)):
             scribble[k] = False
     resampled, lengths = [pts for pts, _ in steady], [length for _, length in steady]
     tol = settings.touch_fraction * size
@@ -597,17 +660,18 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         again = restarted_at_crossing(pts, others, tol, settings.eight_loop_area)
         if again is not pts:
             resampled[k], lengths[k] = again, polyline_length(again)
+    lows, highs = _boxes(resampled)
     still = [k for k, is_scribble in enumerate(scribble) if is_scribble]
     if still:
         # On the figure: on the middle of a large stroke that is no scribble (scribbles
         # drawn over each other touch too, small ones may pass as lines, and one by a
         # hand touches the arm's end).
+        final_extents = norms(highs - lows).tolist()
         figure = np.concatenate([np.zeros((0, 2))] + [
-            _middle(pts) for pts, is_scribble in zip(resampled, scribble)
-            if not is_scribble
-            and norm(np.ptp(pts, axis=0)) >= settings.touched_min_extent * size])
+            _middle(pts) for pts, is_scribble, extent in zip(resampled, scribble, final_extents)
+            if not is_scribble and extent >= settings.touched_min_extent * size])
         for k in still:
-            if _few_lines_on_figure(resampled[k], figure, size, settings):
+            if _few_lines_on_figure(resampled[k], final_extents[k], figure, size, settings):
                 scribble[k] = False
     line_of = {i: k for k, i in enumerate(lines)}
     out: list[CleanStroke | None] = []
@@ -616,7 +680,8 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
             out.append(None)
         elif i in line_of:
             k = line_of[i]
-            out.append(CleanStroke(i, resampled[k], float(lengths[k]), raw, scribble[k]))
+            out.append(CleanStroke(i, resampled[k], float(lengths[k]), raw, scribble[k],
+                                   (lows[k], highs[k])))
         else:
             out.append(CleanStroke(i, raw.mean(axis=0, keepdims=True), 0.0, raw))
     return out

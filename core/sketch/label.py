@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norms
+from sketchmo.core.sketch.curves import arc_length, norm, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -249,12 +249,15 @@ def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float]
     ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
     trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
     centre, radius = circle
-    ends = st.pts[[0, -1]]
-    to_head = norms(head[None] - ends[:, None]).min(axis=1)                 # (2,)
-    to_top = norms(ends - trunk_top)
-    neck = not st.is_dot and not st.is_scribble and (
-        (to_head[0] < tol and to_top[1] < tol) or (to_head[1] < tol and to_top[0] < tol))
-    return bool(neck or (norms(st.pts - centre) < radius + tol).all())
+    if not st.is_dot and not st.is_scribble:
+        ends = st.pts[[0, -1]]
+        to_top = norms(ends - trunk_top)                                    # (2,)
+        for at_head, at_top in ((0, 1), (1, 0)):
+            if to_top[at_top] < tol and norms(head - ends[at_head]).min() < tol:
+                return True                                                 # a neck
+    # A face or hair: its first point first (most strokes are nowhere near the head).
+    return bool(norm(st.pts[0] - centre) < radius + tol
+                and (norms(st.pts - centre) < radius + tol).all())
 
 
 def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
@@ -331,7 +334,10 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
         warns.insert(0, "no strokes: draw the figure -- torso (from the top of the head to the "
                         "pelvis), then the right arm, left arm, right leg and left leg")
         return _empty(n, warns, canvas, cleaned, min_len, settings)
-    size = max(_diagonal([c.pts for c in usable]), 1e-6)
+    # The figure's size: the diagonal of the box of every cleaned point (the strokes' boxes).
+    lo = np.min([c.box[0] for c in usable], axis=0)
+    hi = np.max([c.box[1] for c in usable], axis=0)
+    size = max(math.hypot(*(hi - lo).tolist()), 1e-6)
     rd = read_figure(usable, n, settings, size)
     fig = place_joints(rd.torso, rd.limbs, rd.raws, settings, warns)
     directions, lengths, present = _result(fig, canvas)
@@ -354,12 +360,16 @@ def label_posture(strokes: Sequence[Any], settings: SketchSettings | None = None
 def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     """The share of the ink (arc length of the raw strokes, arrays (n, 2); steps between
     non-finite samples count nothing) in strokes read as a part; 0 without ink."""
-    ink = np.zeros(len(raw))
+    every = np.concatenate([np.zeros((0, 2)), *raw])
     with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
-        for i, r in enumerate(raw):
-            if len(r) > 1:
-                steps = np.linalg.norm(np.diff(r, axis=0), axis=1)
-                ink[i] = steps[np.isfinite(steps)].sum()
+        steps = norms(every[1:] - every[:-1])          # steps[j]: every[j] -> every[j + 1]
+    ink = np.zeros(len(raw))
+    first = 0
+    for i, r in enumerate(raw):
+        if len(r) > 1:
+            own = steps[first:first + len(r) - 1]
+            ink[i] = own[np.isfinite(own)].sum()
+        first += len(r)
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
     return float(ink[read].sum() / total) if total > 0 else 0.0
