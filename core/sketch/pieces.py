@@ -449,12 +449,17 @@ def skipped_apexes(raw: np.ndarray, length: float, min_step: float, min_turn_deg
     steps = raw[1:] - raw[:-1]                                               # (n - 1, 2)
     step_len = norms(steps)
     long = step_len >= min_step
+    # Step i + 1 between the corners at samples i + 1 and i + 2.
+    long_three = long[:-2] & long[1:-1] & long[2:]
+    if not long_three.any():
+        return []                       # sampled often enough: no step to look at
     heading = np.degrees(np.arctan2(steps[:, 1], steps[:, 0]))
     turn = (heading[1:] - heading[:-1] + 180.0) % 360.0 - 180.0             # (n - 2,)
-    # Step i + 1 between the corners at samples i + 1 and i + 2.
-    found = (long[:-2] & long[1:-1] & long[2:] & (np.sign(turn[:-1]) == np.sign(turn[1:]))
+    found = (long_three & (np.sign(turn[:-1]) == np.sign(turn[1:]))
              & (np.abs(turn[:-1] + turn[1:]) >= min_turn_deg)
              & (np.minimum(np.abs(turn[:-1]), np.abs(turn[1:])) >= min_share_deg))
+    if not found.any():
+        return []
     s = arc_length(raw)
     scale = length / max(float(s[-1]), 1e-12)
     return [(float(0.5 * (s[i + 1] + s[i + 2]) * scale), float(0.5 * step_len[i + 1] * scale))
