@@ -478,12 +478,13 @@ def _onto_bends(cuts: list[float], bends: list[float], reach: float) -> list[flo
     return out
 
 
-def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float,
-                passes_start: Sequence[float] = ()) -> list[Piece]:
-    """The pieces of one stroke cut at arc lengths ``cuts`` and at its sharp corners
-    ``apex``; no piece shorter than ``min_piece``. A piece ending within ``min_piece`` of
-    an arc length ``passes_start`` (where the stroke passes its start: one of ``cuts``)
-    is marked ``at_start``."""
+def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list[float],
+                min_piece: float, passes_start: Sequence[float] = ()) -> list[Piece]:
+    """The pieces of one stroke (``s_st``: the cumulative arc length of its points, shape
+    (n,)) cut at arc lengths ``cuts`` and at its sharp corners ``apex``; no piece shorter
+    than ``min_piece``. A piece ending within ``min_piece`` of an arc length
+    ``passes_start`` (where the stroke passes its start: one of ``cuts``) is marked
+    ``at_start``."""
     # A sharp corner is where a merged stroke turns from one limb into the other (an
     # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
     # stub of the other limb, on one of them.
@@ -494,11 +495,10 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
         if min_piece < c < st.length - min_piece and c - bounds[-1] >= min_piece:
             bounds.append(float(c))
     bounds.append(st.length)
-    s_st = arc_length(st.pts)
     # Each piece's part of the stroke, its end points interpolated at the cuts.
     at = points_at(st.pts, s_st, np.array(bounds))
-    after = np.searchsorted(s_st, bounds, side="right")        # first point past a cut
-    before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
+    after = np.searchsorted(s_st, bounds, side="right").tolist()   # first point past a cut
+    before = np.searchsorted(s_st, bounds, side="left").tolist()   # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
                                                at[j + 1:j + 2]]), s1 - s0,
                   j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start),
@@ -591,13 +591,16 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
     crossing = _on_strokes(crossing, s, lengths)
-    returns = [_return_cut(st, tol, dip) for st in lines]
-    # A closed stroke passing its start in its middle is a figure-eight: its start, middle
-    # and end are the pelvis, and no limb runs on through there.
-    closed = [norm(st.pts[-1] - st.pts[0]) < tol for st in lines]
-    return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + returns[k], apexes[k],
-                                     min_piece, returns[k] if closed[k] else ())]
+    pieces = []
+    for k, st in enumerate(lines):
+        s_st = arc_length(st.pts)
+        returns = _return_cut_of(st.pts, tol, dip, s_st)
+        # A closed stroke passing its start in its middle is a figure-eight: its start,
+        # middle and end are the pelvis, and no limb runs on through there.
+        closed = norm(st.pts[-1] - st.pts[0]) < tol
+        pieces += _cut_stroke(st, s_st, crossing[k] + cuts_of[k] + returns, apexes[k],
+                              min_piece, returns if closed else ())
+    return pieces
 
 
 def comes_back(st: CleanStroke, tol: float) -> bool:
@@ -671,9 +674,11 @@ def _return_cut(st: CleanStroke, tol: float, dip: float = 0.0) -> list[float]:
     return _return_cut_of(st.pts, tol, dip)
 
 
-def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0) -> list[float]:
-    """:func:`_return_cut` of a polyline (shape (n, 2)) that goes at least ``2 tol`` away
-    from its start (a short one is never cut).
+def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0,
+                   s: np.ndarray | None = None) -> list[float]:
+    """:func:`_return_cut` of a polyline (shape (n, 2); ``s``: its cumulative arc length,
+    shape (n,), if known) that goes at least ``2 tol`` away from its start (a short one is
+    never cut).
 
     Its middle half passes within ``tol`` of its start; or the polyline is closed (ends
     within ``tol`` of its start) and its middle half comes back to less than ``dip``
@@ -681,7 +686,8 @@ def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0) -> list[float]
     quickly: the turn at the pelvis between the two loops is cut round; a single loop
     does not come back in its middle).
     """
-    s = arc_length(pts)
+    if s is None:
+        s = arc_length(pts)
     d = norms(pts - pts[0])
     middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
     if d.max() < 2 * tol or not middle.any():
