@@ -762,32 +762,45 @@ _RETURN_POINTS = 25
 
 @functools.lru_cache(maxsize=4)
 def _segments_and_points(n: int) -> tuple[np.ndarray, ...]:
-    """Every segment ``a -> b`` (a < b) between two of ``n`` points, with each point ``k``
-    it stands for in a fit (``a <= k <= b``): int arrays ``a``, ``b``, ``k`` of one
-    length, ``n (n - 1) (n + 4) / 6`` (about a sixth of all n**3 triples), segment by
-    segment; and per segment (``n (n - 1) / 2``) its ``a``, its ``b`` and where its
-    triples start."""
+    """Every segment ``a -> b`` (a < b) between two of ``n`` points, each point ``k`` it
+    stands for in a fit (``a <= k <= b``), and the three segments of each two-corner fit.
+
+    Returns
+    -------
+    seg_a, seg_b, count : int arrays, shape (n (n - 1) / 2,)
+        Each segment's ends (``np.triu_indices`` order) and how many points it stands for.
+    k : int array, shape (count.sum(),) = (n (n - 1) (n + 4) / 6,)
+        Those points, segment by segment (about a sixth of all n**3 triples).
+    starts : int array, shape (n (n - 1) / 2,)
+        Where each segment's points start in ``k``.
+    first, middle, last : int arrays, shape (F,)
+        Per polyline start -> i -> j -> end (1 <= i < j <= n - 2, in (i, j) order), its
+        three segments.
+    """
     seg_a, seg_b = np.triu_indices(n, 1)
     count = seg_b - seg_a + 1
     starts = offsets(count)
     k = np.repeat(seg_a, count) + np.arange(int(count.sum())) - np.repeat(starts, count)
-    return np.repeat(seg_a, count), np.repeat(seg_b, count), k, seg_a, seg_b, starts
+    index = np.zeros((n, n), dtype=np.intp)
+    index[seg_a, seg_b] = np.arange(len(seg_a))
+    middle = np.flatnonzero((seg_a >= 1) & (seg_b <= n - 2))
+    return (seg_a, seg_b, count, k, starts, index[0, seg_a[middle]], middle,
+            index[seg_b[middle], n - 1])
 
 
 def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     """The two corners (i < j) of the start -> q[i] -> q[j] -> end polyline that fits
     evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
-    to its segment)."""
-    n = len(q)
-    a, b, k, seg_a, seg_b, starts = _segments_and_points(n)
-    d2 = segment_d2(q[k, 0], q[k, 1], q[a, 0], q[a, 1], q[b, 0] - q[a, 0], q[b, 1] - q[a, 1])[0]
-    seg = np.zeros((n, n))
-    seg[seg_a, seg_b] = np.add.reduceat(d2, starts)                  # (n, n): a..b on a-b
-    cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
-    idx = np.arange(n)
-    ok = (idx[:, None] >= 1) & (idx[None, :] > idx[:, None]) & (idx[None, :] <= n - 2)
-    i, j = np.unravel_index(np.where(ok, cost, np.inf).argmin(), cost.shape)
-    return int(i), int(j)
+    to its segment; of equal fits, the first in (i, j) order)."""
+    seg_a, seg_b, count, k, starts, first, middle, last = _segments_and_points(len(q))
+    x, y = q[:, 0], q[:, 1]
+    ax, ay = x[seg_a], y[seg_a]
+    d2 = segment_d2(x[k], y[k], np.repeat(ax, count), np.repeat(ay, count),
+                    np.repeat(x[seg_b] - ax, count), np.repeat(y[seg_b] - ay, count))[0]
+    on_segment = np.add.reduceat(d2, starts)                # per segment a-b: of points a..b
+    cost = on_segment[first] + on_segment[middle] + on_segment[last]
+    best = middle[cost.argmin()]
+    return int(seg_a[best]), int(seg_b[best])
 
 
 def _turn_deg(a: np.ndarray, b: np.ndarray) -> float:
