@@ -162,16 +162,17 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             # A dot filled in with a few turns of the pen: a head candidate as a dot is.
             blobs.append(Blob(st.index, 0.5 * (lo + hi), 0.5 * float(extent.max())))
             continue
+        width, height = extent.tolist()
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
-                  and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
+                  and min(width, height) > 0.4 * max(width, height) and st.length > 2 * tol)
         if closed:
             # The box's centre: an open or overlapping stretch does not pull it over.
             centre = 0.5 * (lo + hi)
             r = norms(st.pts - centre)
+            mean, std = float(r.mean()), float(r.std())
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
-            if r.std() < spread * r.mean():
-                blobs.append(Blob(st.index, centre, float(r.mean()),
-                                  spread=float(r.std() / r.mean())))
+            if std < spread * mean:
+                blobs.append(Blob(st.index, centre, mean, spread=std / mean))
     outer = {bl.stroke for bl in blobs for inner in blobs
              if inner is not bl and nested_ratio * bl.radius <= inner.radius < bl.radius
              and norm(inner.centre - bl.centre) < bl.radius}
