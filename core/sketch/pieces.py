@@ -266,8 +266,10 @@ def _peaks(turn: np.ndarray, inside: np.ndarray, s: np.ndarray, min_turn_deg: fl
            ) -> list[list[float]]:
     """Arc lengths ``s`` (S, n) of the local maxima of ``turn`` (:func:`_chord_turns`)
     turning at least ``min_turn_deg``, per polyline."""
-    peak = (inside & (turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
-            & (turn >= np.roll(turn, -1, axis=1)))
+    # A local maximum: never at an end, where the chords do not fit.
+    peak = np.zeros(turn.shape, dtype=bool)
+    peak[:, 1:-1] = (turn[:, 1:-1] >= turn[:, :-2]) & (turn[:, 1:-1] >= turn[:, 2:])
+    peak &= inside & (turn >= min_turn_deg)
     return [s[i][peak[i]].tolist() for i in range(len(turn))]
 
 
