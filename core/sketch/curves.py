@@ -11,11 +11,11 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["arc_length", "distinct_rows", "joined_lengths", "lengths_and_resampled",
-           "nearest_on_polyline", "nearest_on_polyline_many", "nearest_on_polylines", "norm",
-           "norms", "offsets",
-           "point_at", "points_at", "polyline_length", "resample", "resample_count",
-           "resample_many", "segment_d2", "self_crossings", "turning_angle_deg"]
+__all__ = ["arc_length", "distinct_rows", "evenly_spaced", "joined_lengths",
+           "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
+           "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
+           "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
+           "self_crossings", "turning_angle_deg"]
 
 
 def norms(v: np.ndarray) -> np.ndarray:
@@ -193,6 +193,15 @@ def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) ->
     return out
 
 
+def evenly_spaced(total: float, m: int) -> np.ndarray:
+    """``np.linspace(0.0, total, m)`` for ``total > 0`` and ``m >= 2``, the same numbers
+    (0 .. m - 1 times the step, the last exactly ``total``), shape (m,), without the
+    checks that make linspace cost more than the rest of a resampling."""
+    t = np.arange(m) * (total / (m - 1))
+    t[-1] = total
+    return t
+
+
 def point_at(points: np.ndarray, s: np.ndarray, target: float) -> np.ndarray:
     """The point at arc length ``target``, shape (2,) (see :func:`points_at`)."""
     return points_at(points, s, float(target))
@@ -223,7 +232,7 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
-    return points_at(points, s, np.linspace(0.0, total, m))
+    return points_at(points, s, evenly_spaced(total, m))
 
 
 def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
@@ -281,7 +290,7 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if len(points) < 2 or s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
-    return points_at(points, s, np.linspace(0.0, float(s[-1]), n))
+    return points_at(points, s, evenly_spaced(float(s[-1]), n))
 
 
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:

@@ -19,9 +19,10 @@ from typing import Sequence
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, distinct_rows, lengths_and_resampled,
-                                         nearest_on_polylines, norm, norms, offsets, points_at,
-                                         polyline_length, resample_count, segment_d2)
+from sketchmo.core.sketch.curves import (arc_length, distinct_rows, evenly_spaced,
+                                         lengths_and_resampled, nearest_on_polylines, norm,
+                                         norms, offsets, points_at, polyline_length,
+                                         resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
            "filled_dot", "find_blobs", "returning_runs", "runs_of", "skipped_apexes", "split_pieces",
@@ -525,7 +526,7 @@ def _on_strokes(cuts_of: list[list[float]], s: np.ndarray, lengths: np.ndarray
     lengths : array, shape (S,)
         The strokes' own lengths.
     """
-    along = np.linspace(0.0, 1.0, s.shape[1])[None, :] * lengths[:, None]         # (S, n)
+    along = evenly_spaced(1.0, s.shape[1])[None, :] * lengths[:, None]            # (S, n)
     return [np.interp(cuts, s[k], along[k]).tolist() if cuts else []
             for k, cuts in enumerate(cuts_of)]
 
