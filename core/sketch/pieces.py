@@ -653,17 +653,20 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
 def _groups(near: np.ndarray) -> np.ndarray:
     """The connected groups of a symmetric "near" relation (bool, shape (S, S)): each
     node's group number, shape (S,)."""
-    group = np.full(len(near), -1)
+    # Python lists: the few strokes of a drawing cost less than a numpy call per stroke.
+    neighbours = [[j for j, is_near in enumerate(row) if is_near] for row in near.tolist()]
+    group = [-1] * len(near)
     for start in range(len(near)):
         if group[start] >= 0:
             continue
         group[start] = start
         todo = [start]
         while todo:
-            for j in np.flatnonzero(near[todo.pop()] & (group < 0)).tolist():
-                group[j] = start
-                todo.append(j)
-    return group
+            for j in neighbours[todo.pop()]:
+                if group[j] < 0:
+                    group[j] = start
+                    todo.append(j)
+    return np.array(group)
 
 
 def _passes_start(pts: np.ndarray, tol: float, dip: float = 0.0) -> bool:
