@@ -811,10 +811,15 @@ def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
 
 
 def _turn_deg(a: np.ndarray, b: np.ndarray) -> float:
-    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0)."""
-    if norm(a) < 1e-9 or norm(b) < 1e-9:
+    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0).
+    On Python floats: numpy calls on 2-vectors cost more than the arithmetic."""
+    ax, ay = a.tolist()
+    bx, by = b.tolist()
+    length_a, length_b = math.sqrt(ax * ax + ay * ay), math.sqrt(bx * bx + by * by)
+    if length_a < 1e-9 or length_b < 1e-9:
         return 0.0
-    return float(np.degrees(np.arccos(np.clip(a @ b / (norm(a) * norm(b)), -1.0, 1.0))))
+    cos = (ax * bx + ay * by) / (length_a * length_b)
+    return math.degrees(math.acos(min(max(cos, -1.0), 1.0)))
 
 
 def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float,
@@ -898,8 +903,10 @@ def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: flo
     (:data:`_RETURN_POINTS`, 2), whose best fit has its corners at ``q[i]`` and ``q[j]``."""
     at_j = _turn_deg(q[j] - q[i], q[-1] - q[j])
     foot_at = j
-    if closed and _turn_deg(q[i] - q[0], q[j] - q[i]) > at_j:
-        foot_at, at_j = i, _turn_deg(q[i] - q[0], q[j] - q[i])
+    if closed:
+        at_i = _turn_deg(q[i] - q[0], q[j] - q[i])
+        if at_i > at_j:
+            foot_at, at_j = i, at_i
     if norm(q[-1] - q[foot_at]) < min_return or at_j < min_turn_deg:
         return None
     s = arc_length(pts)
