@@ -696,14 +696,19 @@ def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0,
     if s is None:
         s = arc_length(pts)
     d = norms(pts - pts[0])
-    middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
-    if d.max() < 2 * tol or not middle.any():
+    # The arc length rises along the polyline: its middle half is one stretch of points,
+    # from the first past a quarter of its length to the last before three quarters.
+    total = float(s[-1])
+    first = int(np.searchsorted(s, 0.25 * total, side="right"))
+    end = int(np.searchsorted(s, 0.75 * total, side="left"))
+    if d.max() < 2 * tol or end <= first:
         return []
-    i = int(np.where(middle, d, np.inf).argmin())
-    if d[i] < tol:
+    i = first + int(d[first:end].argmin())
+    nearest = float(d[i])
+    if nearest < tol:
         return [float(s[i])]
     closed = d[-1] < tol
-    if closed and d[i] < dip * min(d[:i + 1].max(), d[i:].max()):
+    if closed and nearest < dip * min(d[:i + 1].max(), d[i:].max()):
         return [float(s[i])]
     return []
 
