@@ -258,7 +258,7 @@ def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
     """
     pts, along, first, last = _joined_arc_length(polys)
     total = along[last] - along[first]
-    m = np.clip(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2, max_points)
+    m = np.minimum(np.maximum(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2), max_points)
     out_first = offsets(m)
     out_last = out_first + m - 1
     owner = np.repeat(np.arange(len(polys)), m)          # the polyline of each new point

@@ -249,17 +249,20 @@ def _chord_turns(pts: np.ndarray, s: np.ndarray, window: int, min_chord: float
     step = s[:, -1] / max(n - 1, 1)                                          # (S,)
     # A stroke shorter than four chords is measured with chords a quarter of its length (a
     # short folded arm still has its apex).
-    spans = np.clip(np.ceil(min_chord / np.maximum(step, 1e-12)), window,
-                    max(window, (n - 1) // 4)).astype(int)
+    # (np.minimum and np.maximum, not np.clip: its checks cost several times as much on
+    # arrays this small.)
+    spans = np.minimum(np.maximum(np.ceil(min_chord / np.maximum(step, 1e-12)), window),
+                       max(window, (n - 1) // 4)).astype(int)
     at = np.arange(n)[None, :]                                               # (1, n)
     inside = (at - spans[:, None] >= 0) & (at + spans[:, None] <= n - 1)    # (S, n)
-    before = np.clip(at - spans[:, None], 0, n - 1)
-    after = np.clip(at + spans[:, None], 0, n - 1)
-    a = pts - np.take_along_axis(pts, before[..., None], axis=1)            # (S, n, 2)
-    b = np.take_along_axis(pts, after[..., None], axis=1) - pts
+    before = np.maximum(at - spans[:, None], 0)
+    after = np.minimum(at + spans[:, None], n - 1)
+    rows = np.arange(len(pts))[:, None]
+    a = pts - pts[rows, before]                                              # (S, n, 2)
+    b = pts[rows, after] - pts
     cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
-    turn = np.where(inside, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    turn = np.where(inside, np.degrees(np.arccos(np.minimum(np.maximum(cos, -1.0), 1.0))), 0.0)
     return turn, inside
 
 
