@@ -354,7 +354,7 @@ def nearest_on_polylines(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray,
     d2, u, dd = segment_d2(qs[None, :, None, 0], qs[None, :, None, 1], ax, ay,
                            polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay)
     nearest = d2.argmin(axis=2)                                          # (T, Q)
-    t, q = np.indices(nearest.shape)
+    t, q = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]   # (T, 1), (1, Q)
     seg_len = np.sqrt(dd[:, 0])                                          # (T, M-1)
     seg_start = np.zeros((len(polys), seg_len.shape[1] + 1))
     seg_start[:, 1:] = np.cumsum(seg_len, axis=1)                        # (T, M)

@@ -409,7 +409,8 @@ def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.
     flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
     pair = k * len(coarse) + m
     order = np.lexsort((flat, low, pair))
-    first = order[np.r_[True, pair[order][1:] != pair[order][:-1]]]       # per stroke pair
+    sorted_pair = pair[order]
+    first = order[np.concatenate([[True], sorted_pair[1:] != sorted_pair[:-1]])]  # per pair
     for h in first[low[first] < near * near].tolist():
         i, j = divmod(int(flat[h]), n_pts)
         cuts_of[k[h]].append(float(s[k[h], i]))
@@ -982,7 +983,7 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     # Which run ends touch another stroke: all at once, each distinct (stroke, end) once
     # (runs of consecutive pieces share the points they were cut at).
     all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
-    owner = np.concatenate([np.full(len(st.pts), st.index) for st in lines])
+    owner = np.repeat([st.index for st in lines], [len(st.pts) for st in lines])
     ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
     stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
                                    ends.reshape(-1, 2)])                     # (2R, 3)
