@@ -11,11 +11,11 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["arc_length", "distinct_rows", "joined_lengths", "lengths_and_resampled",
-           "nearest_on_polyline", "nearest_on_polyline_many", "nearest_on_polylines", "norm",
-           "norms", "offsets",
-           "point_at", "points_at", "polyline_length", "resample", "resample_count",
-           "resample_many", "segment_d2", "self_crossings", "turning_angle_deg"]
+__all__ = ["arc_length", "distinct_rows", "evenly_spaced", "joined_lengths",
+           "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
+           "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
+           "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
+           "self_crossings", "turning_angle_deg"]
 
 
 def norms(v: np.ndarray) -> np.ndarray:
@@ -193,6 +193,15 @@ def points_at(points: np.ndarray, s: np.ndarray, targets: np.ndarray | float) ->
     return out
 
 
+def evenly_spaced(total: float, m: int) -> np.ndarray:
+    """``np.linspace(0.0, total, m)`` for ``total > 0`` and ``m >= 2``, the same numbers
+    (0 .. m - 1 times the step, the last exactly ``total``), shape (m,), without the
+    checks that make linspace cost more than the rest of a resampling."""
+    t = np.arange(m) * (total / (m - 1))
+    t[-1] = total
+    return t
+
+
 def point_at(points: np.ndarray, s: np.ndarray, target: float) -> np.ndarray:
     """The point at arc length ``target``, shape (2,) (see :func:`points_at`)."""
     return points_at(points, s, float(target))
@@ -223,7 +232,7 @@ def resample(points: np.ndarray, spacing: float, max_points: int | None = None) 
     m = max(int(np.ceil(total / spacing - 1e-9)) + 1, 2)
     if max_points is not None:
         m = min(m, max(int(max_points), 2))
-    return points_at(points, s, np.linspace(0.0, total, m))
+    return points_at(points, s, evenly_spaced(total, m))
 
 
 def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
@@ -249,7 +258,7 @@ def resample_many(polys: Sequence[np.ndarray], spacing: float, max_points: int
     """
     pts, along, first, last = _joined_arc_length(polys)
     total = along[last] - along[first]
-    m = np.clip(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2, max_points)
+    m = np.minimum(np.maximum(np.ceil(total / spacing - 1e-9).astype(np.intp) + 1, 2), max_points)
     out_first = offsets(m)
     out_last = out_first + m - 1
     owner = np.repeat(np.arange(len(polys)), m)          # the polyline of each new point
@@ -281,7 +290,7 @@ def resample_count(points: np.ndarray, n: int) -> np.ndarray:
     s = arc_length(points)
     if len(points) < 2 or s[-1] <= 0:
         return np.repeat(points[:1], n, axis=0)
-    return points_at(points, s, np.linspace(0.0, float(s[-1]), n))
+    return points_at(points, s, evenly_spaced(float(s[-1]), n))
 
 
 def nearest_on_polyline(q: np.ndarray, points: np.ndarray) -> tuple[float, float]:
@@ -345,7 +354,7 @@ def nearest_on_polylines(qs: np.ndarray, polys: np.ndarray) -> tuple[np.ndarray,
     d2, u, dd = segment_d2(qs[None, :, None, 0], qs[None, :, None, 1], ax, ay,
                            polys[:, None, 1:, 0] - ax, polys[:, None, 1:, 1] - ay)
     nearest = d2.argmin(axis=2)                                          # (T, Q)
-    t, q = np.indices(nearest.shape)
+    t, q = np.arange(len(polys))[:, None], np.arange(len(qs))[None, :]   # (T, 1), (1, Q)
     seg_len = np.sqrt(dd[:, 0])                                          # (T, M-1)
     seg_start = np.zeros((len(polys), seg_len.shape[1] + 1))
     seg_start[:, 1:] = np.cumsum(seg_len, axis=1)                        # (T, M)

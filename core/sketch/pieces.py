@@ -19,9 +19,10 @@ from typing import Sequence
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, distinct_rows, lengths_and_resampled,
-                                         nearest_on_polylines, norm, norms, offsets, points_at,
-                                         polyline_length, resample_count, segment_d2)
+from sketchmo.core.sketch.curves import (arc_length, distinct_rows, evenly_spaced,
+                                         lengths_and_resampled, nearest_on_polylines, norm,
+                                         norms, offsets, points_at, polyline_length,
+                                         resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
            "filled_dot", "find_blobs", "returning_runs", "runs_of", "skipped_apexes", "split_pieces",
@@ -162,16 +163,17 @@ def find_blobs(strokes: Sequence[CleanStroke], tol: float, closure: float, sprea
             # A dot filled in with a few turns of the pen: a head candidate as a dot is.
             blobs.append(Blob(st.index, 0.5 * (lo + hi), 0.5 * float(extent.max())))
             continue
+        width, height = extent.tolist()
         closed = (norm(st.pts[-1] - st.pts[0]) < max(closure * st.length, 0.5 * tol)
-                  and extent.min() > 0.4 * extent.max() and st.length > 2 * tol)
+                  and min(width, height) > 0.4 * max(width, height) and st.length > 2 * tol)
         if closed:
             # The box's centre: an open or overlapping stretch does not pull it over.
             centre = 0.5 * (lo + hi)
             r = norms(st.pts - centre)
+            mean, std = float(r.mean()), float(r.std())
             # Round: about as far from its centre all the way (not hand-elbow-neck-...).
-            if r.std() < spread * r.mean():
-                blobs.append(Blob(st.index, centre, float(r.mean()),
-                                  spread=float(r.std() / r.mean())))
+            if std < spread * mean:
+                blobs.append(Blob(st.index, centre, mean, spread=std / mean))
     outer = {bl.stroke for bl in blobs for inner in blobs
              if inner is not bl and nested_ratio * bl.radius <= inner.radius < bl.radius
              and norm(inner.centre - bl.centre) < bl.radius}
@@ -247,17 +249,20 @@ def _chord_turns(pts: np.ndarray, s: np.ndarray, window: int, min_chord: float
     step = s[:, -1] / max(n - 1, 1)                                          # (S,)
     # A stroke shorter than four chords is measured with chords a quarter of its length (a
     # short folded arm still has its apex).
-    spans = np.clip(np.ceil(min_chord / np.maximum(step, 1e-12)), window,
-                    max(window, (n - 1) // 4)).astype(int)
+    # (np.minimum and np.maximum, not np.clip: its checks cost several times as much on
+    # arrays this small.)
+    spans = np.minimum(np.maximum(np.ceil(min_chord / np.maximum(step, 1e-12)), window),
+                       max(window, (n - 1) // 4)).astype(int)
     at = np.arange(n)[None, :]                                               # (1, n)
     inside = (at - spans[:, None] >= 0) & (at + spans[:, None] <= n - 1)    # (S, n)
-    before = np.clip(at - spans[:, None], 0, n - 1)
-    after = np.clip(at + spans[:, None], 0, n - 1)
-    a = pts - np.take_along_axis(pts, before[..., None], axis=1)            # (S, n, 2)
-    b = np.take_along_axis(pts, after[..., None], axis=1) - pts
+    before = np.maximum(at - spans[:, None], 0)
+    after = np.minimum(at + spans[:, None], n - 1)
+    rows = np.arange(len(pts))[:, None]
+    a = pts - pts[rows, before]                                              # (S, n, 2)
+    b = pts[rows, after] - pts
     cos = ((a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1])
            / np.maximum(norms(a) * norms(b), 1e-12))
-    turn = np.where(inside, np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))), 0.0)
+    turn = np.where(inside, np.degrees(np.arccos(np.minimum(np.maximum(cos, -1.0), 1.0))), 0.0)
     return turn, inside
 
 
@@ -265,8 +270,10 @@ def _peaks(turn: np.ndarray, inside: np.ndarray, s: np.ndarray, min_turn_deg: fl
            ) -> list[list[float]]:
     """Arc lengths ``s`` (S, n) of the local maxima of ``turn`` (:func:`_chord_turns`)
     turning at least ``min_turn_deg``, per polyline."""
-    peak = (inside & (turn >= min_turn_deg) & (turn >= np.roll(turn, 1, axis=1))
-            & (turn >= np.roll(turn, -1, axis=1)))
+    # A local maximum: never at an end, where the chords do not fit.
+    peak = np.zeros(turn.shape, dtype=bool)
+    peak[:, 1:-1] = (turn[:, 1:-1] >= turn[:, :-2]) & (turn[:, 1:-1] >= turn[:, 2:])
+    peak &= inside & (turn >= min_turn_deg)
     return [s[i][peak[i]].tolist() for i in range(len(turn))]
 
 
@@ -402,7 +409,8 @@ def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.
     flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
     pair = k * len(coarse) + m
     order = np.lexsort((flat, low, pair))
-    first = order[np.r_[True, pair[order][1:] != pair[order][:-1]]]       # per stroke pair
+    sorted_pair = pair[order]
+    first = order[np.concatenate([[True], sorted_pair[1:] != sorted_pair[:-1]])]  # per pair
     for h in first[low[first] < near * near].tolist():
         i, j = divmod(int(flat[h]), n_pts)
         cuts_of[k[h]].append(float(s[k[h], i]))
@@ -449,12 +457,17 @@ def skipped_apexes(raw: np.ndarray, length: float, min_step: float, min_turn_deg
     steps = raw[1:] - raw[:-1]                                               # (n - 1, 2)
     step_len = norms(steps)
     long = step_len >= min_step
+    # Step i + 1 between the corners at samples i + 1 and i + 2.
+    long_three = long[:-2] & long[1:-1] & long[2:]
+    if not long_three.any():
+        return []                       # sampled often enough: no step to look at
     heading = np.degrees(np.arctan2(steps[:, 1], steps[:, 0]))
     turn = (heading[1:] - heading[:-1] + 180.0) % 360.0 - 180.0             # (n - 2,)
-    # Step i + 1 between the corners at samples i + 1 and i + 2.
-    found = (long[:-2] & long[1:-1] & long[2:] & (np.sign(turn[:-1]) == np.sign(turn[1:]))
+    found = (long_three & (np.sign(turn[:-1]) == np.sign(turn[1:]))
              & (np.abs(turn[:-1] + turn[1:]) >= min_turn_deg)
              & (np.minimum(np.abs(turn[:-1]), np.abs(turn[1:])) >= min_share_deg))
+    if not found.any():
+        return []
     s = arc_length(raw)
     scale = length / max(float(s[-1]), 1e-12)
     return [(float(0.5 * (s[i + 1] + s[i + 2]) * scale), float(0.5 * step_len[i + 1] * scale))
@@ -473,12 +486,13 @@ def _onto_bends(cuts: list[float], bends: list[float], reach: float) -> list[flo
     return out
 
 
-def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece: float,
-                passes_start: Sequence[float] = ()) -> list[Piece]:
-    """The pieces of one stroke cut at arc lengths ``cuts`` and at its sharp corners
-    ``apex``; no piece shorter than ``min_piece``. A piece ending within ``min_piece`` of
-    an arc length ``passes_start`` (where the stroke passes its start: one of ``cuts``)
-    is marked ``at_start``."""
+def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list[float],
+                min_piece: float, passes_start: Sequence[float] = ()) -> list[Piece]:
+    """The pieces of one stroke (``s_st``: the cumulative arc length of its points, shape
+    (n,)) cut at arc lengths ``cuts`` and at its sharp corners ``apex``; no piece shorter
+    than ``min_piece``. A piece ending within ``min_piece`` of an arc length
+    ``passes_start`` (where the stroke passes its start: one of ``cuts``) is marked
+    ``at_start``."""
     # A sharp corner is where a merged stroke turns from one limb into the other (an
     # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
     # stub of the other limb, on one of them.
@@ -489,11 +503,10 @@ def _cut_stroke(st: CleanStroke, cuts: list[float], apex: list[float], min_piece
         if min_piece < c < st.length - min_piece and c - bounds[-1] >= min_piece:
             bounds.append(float(c))
     bounds.append(st.length)
-    s_st = arc_length(st.pts)
     # Each piece's part of the stroke, its end points interpolated at the cuts.
     at = points_at(st.pts, s_st, np.array(bounds))
-    after = np.searchsorted(s_st, bounds, side="right")        # first point past a cut
-    before = np.searchsorted(s_st, bounds, side="left")        # first point at or past it
+    after = np.searchsorted(s_st, bounds, side="right").tolist()   # first point past a cut
+    before = np.searchsorted(s_st, bounds, side="left").tolist()   # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
                                                at[j + 1:j + 2]]), s1 - s0,
                   j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start),
@@ -517,7 +530,7 @@ def _on_strokes(cuts_of: list[list[float]], s: np.ndarray, lengths: np.ndarray
     lengths : array, shape (S,)
         The strokes' own lengths.
     """
-    along = np.linspace(0.0, 1.0, s.shape[1])[None, :] * lengths[:, None]         # (S, n)
+    along = evenly_spaced(1.0, s.shape[1])[None, :] * lengths[:, None]            # (S, n)
     return [np.interp(cuts, s[k], along[k]).tolist() if cuts else []
             for k, cuts in enumerate(cuts_of)]
 
@@ -586,13 +599,16 @@ def split_pieces(lines: Sequence[CleanStroke], tol: float, min_piece: float,
     if len(ks):
         _crossing_cuts(coarse, s, ks, ms, near, tol, crossing)
     crossing = _on_strokes(crossing, s, lengths)
-    returns = [_return_cut(st, tol, dip) for st in lines]
-    # A closed stroke passing its start in its middle is a figure-eight: its start, middle
-    # and end are the pelvis, and no limb runs on through there.
-    closed = [norm(st.pts[-1] - st.pts[0]) < tol for st in lines]
-    return [piece for k, st in enumerate(lines)
-            for piece in _cut_stroke(st, crossing[k] + cuts_of[k] + returns[k], apexes[k],
-                                     min_piece, returns[k] if closed[k] else ())]
+    pieces = []
+    for k, st in enumerate(lines):
+        s_st = arc_length(st.pts)
+        returns = _return_cut_of(st.pts, tol, dip, s_st)
+        # A closed stroke passing its start in its middle is a figure-eight: its start,
+        # middle and end are the pelvis, and no limb runs on through there.
+        closed = norm(st.pts[-1] - st.pts[0]) < tol
+        pieces += _cut_stroke(st, s_st, crossing[k] + cuts_of[k] + returns, apexes[k],
+                              min_piece, returns if closed else ())
+    return pieces
 
 
 def comes_back(st: CleanStroke, tol: float) -> bool:
@@ -641,17 +657,20 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
 def _groups(near: np.ndarray) -> np.ndarray:
     """The connected groups of a symmetric "near" relation (bool, shape (S, S)): each
     node's group number, shape (S,)."""
-    group = np.full(len(near), -1)
+    # Python lists: the few strokes of a drawing cost less than a numpy call per stroke.
+    neighbours = [[j for j, is_near in enumerate(row) if is_near] for row in near.tolist()]
+    group = [-1] * len(near)
     for start in range(len(near)):
         if group[start] >= 0:
             continue
         group[start] = start
         todo = [start]
         while todo:
-            for j in np.flatnonzero(near[todo.pop()] & (group < 0)).tolist():
-                group[j] = start
-                todo.append(j)
-    return group
+            for j in neighbours[todo.pop()]:
+                if group[j] < 0:
+                    group[j] = start
+                    todo.append(j)
+    return np.array(group)
 
 
 def _passes_start(pts: np.ndarray, tol: float, dip: float = 0.0) -> bool:
@@ -666,9 +685,11 @@ def _return_cut(st: CleanStroke, tol: float, dip: float = 0.0) -> list[float]:
     return _return_cut_of(st.pts, tol, dip)
 
 
-def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0) -> list[float]:
-    """:func:`_return_cut` of a polyline (shape (n, 2)) that goes at least ``2 tol`` away
-    from its start (a short one is never cut).
+def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0,
+                   s: np.ndarray | None = None) -> list[float]:
+    """:func:`_return_cut` of a polyline (shape (n, 2); ``s``: its cumulative arc length,
+    shape (n,), if known) that goes at least ``2 tol`` away from its start (a short one is
+    never cut).
 
     Its middle half passes within ``tol`` of its start; or the polyline is closed (ends
     within ``tol`` of its start) and its middle half comes back to less than ``dip``
@@ -676,16 +697,22 @@ def _return_cut_of(pts: np.ndarray, tol: float, dip: float = 0.0) -> list[float]
     quickly: the turn at the pelvis between the two loops is cut round; a single loop
     does not come back in its middle).
     """
-    s = arc_length(pts)
+    if s is None:
+        s = arc_length(pts)
     d = norms(pts - pts[0])
-    middle = (s > 0.25 * s[-1]) & (s < 0.75 * s[-1])
-    if d.max() < 2 * tol or not middle.any():
+    # The arc length rises along the polyline: its middle half is one stretch of points,
+    # from the first past a quarter of its length to the last before three quarters.
+    total = float(s[-1])
+    first = int(np.searchsorted(s, 0.25 * total, side="right"))
+    end = int(np.searchsorted(s, 0.75 * total, side="left"))
+    if d.max() < 2 * tol or end <= first:
         return []
-    i = int(np.where(middle, d, np.inf).argmin())
-    if d[i] < tol:
+    i = first + int(d[first:end].argmin())
+    nearest = float(d[i])
+    if nearest < tol:
         return [float(s[i])]
     closed = d[-1] < tol
-    if closed and d[i] < dip * min(d[:i + 1].max(), d[i:].max()):
+    if closed and nearest < dip * min(d[:i + 1].max(), d[i:].max()):
         return [float(s[i])]
     return []
 
@@ -751,39 +778,57 @@ _RETURN_POINTS = 25
 
 @functools.lru_cache(maxsize=4)
 def _segments_and_points(n: int) -> tuple[np.ndarray, ...]:
-    """Every segment ``a -> b`` (a < b) between two of ``n`` points, with each point ``k``
-    it stands for in a fit (``a <= k <= b``): int arrays ``a``, ``b``, ``k`` of one
-    length, ``n (n - 1) (n + 4) / 6`` (about a sixth of all n**3 triples), segment by
-    segment; and per segment (``n (n - 1) / 2``) its ``a``, its ``b`` and where its
-    triples start."""
+    """Every segment ``a -> b`` (a < b) between two of ``n`` points, each point ``k`` it
+    stands for in a fit (``a <= k <= b``), and the three segments of each two-corner fit.
+
+    Returns
+    -------
+    seg_a, seg_b, count : int arrays, shape (n (n - 1) / 2,)
+        Each segment's ends (``np.triu_indices`` order) and how many points it stands for.
+    k : int array, shape (count.sum(),) = (n (n - 1) (n + 4) / 6,)
+        Those points, segment by segment (about a sixth of all n**3 triples).
+    starts : int array, shape (n (n - 1) / 2,)
+        Where each segment's points start in ``k``.
+    first, middle, last : int arrays, shape (F,)
+        Per polyline start -> i -> j -> end (1 <= i < j <= n - 2, in (i, j) order), its
+        three segments.
+    """
     seg_a, seg_b = np.triu_indices(n, 1)
     count = seg_b - seg_a + 1
     starts = offsets(count)
     k = np.repeat(seg_a, count) + np.arange(int(count.sum())) - np.repeat(starts, count)
-    return np.repeat(seg_a, count), np.repeat(seg_b, count), k, seg_a, seg_b, starts
+    index = np.zeros((n, n), dtype=np.intp)
+    index[seg_a, seg_b] = np.arange(len(seg_a))
+    middle = np.flatnonzero((seg_a >= 1) & (seg_b <= n - 2))
+    return (seg_a, seg_b, count, k, starts, index[0, seg_a[middle]], middle,
+            index[seg_b[middle], n - 1])
 
 
 def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
     """The two corners (i < j) of the start -> q[i] -> q[j] -> end polyline that fits
     evenly spaced points ``q`` (shape (n, 2)) best (least squared distance of each point
-    to its segment)."""
-    n = len(q)
-    a, b, k, seg_a, seg_b, starts = _segments_and_points(n)
-    d2 = segment_d2(q[k, 0], q[k, 1], q[a, 0], q[a, 1], q[b, 0] - q[a, 0], q[b, 1] - q[a, 1])[0]
-    seg = np.zeros((n, n))
-    seg[seg_a, seg_b] = np.add.reduceat(d2, starts)                  # (n, n): a..b on a-b
-    cost = seg[0][:, None] + seg + seg[:, -1][None]                  # [i, j]
-    idx = np.arange(n)
-    ok = (idx[:, None] >= 1) & (idx[None, :] > idx[:, None]) & (idx[None, :] <= n - 2)
-    i, j = np.unravel_index(np.where(ok, cost, np.inf).argmin(), cost.shape)
-    return int(i), int(j)
+    to its segment; of equal fits, the first in (i, j) order)."""
+    seg_a, seg_b, count, k, starts, first, middle, last = _segments_and_points(len(q))
+    x, y = q[:, 0], q[:, 1]
+    ax, ay = x[seg_a], y[seg_a]
+    d2 = segment_d2(x[k], y[k], np.repeat(ax, count), np.repeat(ay, count),
+                    np.repeat(x[seg_b] - ax, count), np.repeat(y[seg_b] - ay, count))[0]
+    on_segment = np.add.reduceat(d2, starts)                # per segment a-b: of points a..b
+    cost = on_segment[first] + on_segment[middle] + on_segment[last]
+    best = middle[cost.argmin()]
+    return int(seg_a[best]), int(seg_b[best])
 
 
 def _turn_deg(a: np.ndarray, b: np.ndarray) -> float:
-    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0)."""
-    if norm(a) < 1e-9 or norm(b) < 1e-9:
+    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0).
+    On Python floats: numpy calls on 2-vectors cost more than the arithmetic."""
+    ax, ay = a.tolist()
+    bx, by = b.tolist()
+    length_a, length_b = math.sqrt(ax * ax + ay * ay), math.sqrt(bx * bx + by * by)
+    if length_a < 1e-9 or length_b < 1e-9:
         return 0.0
-    return float(np.degrees(np.arccos(np.clip(a @ b / (norm(a) * norm(b)), -1.0, 1.0))))
+    cos = (ax * bx + ay * by) / (length_a * length_b)
+    return math.degrees(math.acos(min(max(cos, -1.0), 1.0)))
 
 
 def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float,
@@ -867,8 +912,10 @@ def _cut_at_foot(pts: np.ndarray, q: np.ndarray, i: int, j: int, min_return: flo
     (:data:`_RETURN_POINTS`, 2), whose best fit has its corners at ``q[i]`` and ``q[j]``."""
     at_j = _turn_deg(q[j] - q[i], q[-1] - q[j])
     foot_at = j
-    if closed and _turn_deg(q[i] - q[0], q[j] - q[i]) > at_j:
-        foot_at, at_j = i, _turn_deg(q[i] - q[0], q[j] - q[i])
+    if closed:
+        at_i = _turn_deg(q[i] - q[0], q[j] - q[i])
+        if at_i > at_j:
+            foot_at, at_j = i, at_i
     if norm(q[-1] - q[foot_at]) < min_return or at_j < min_turn_deg:
         return None
     s = arc_length(pts)
@@ -936,7 +983,7 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     # Which run ends touch another stroke: all at once, each distinct (stroke, end) once
     # (runs of consecutive pieces share the points they were cut at).
     all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
-    owner = np.concatenate([np.full(len(st.pts), st.index) for st in lines])
+    owner = np.repeat([st.index for st in lines], [len(st.pts) for st in lines])
     ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
     stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
                                    ends.reshape(-1, 2)])                     # (2R, 3)
