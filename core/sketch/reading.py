@@ -372,7 +372,11 @@ def _via_gap(qs: np.ndarray, gaps: np.ndarray, reach: np.ndarray) -> np.ndarray:
     -------
     array, shape (..., K)
     """
-    via = (norms(qs[..., None, :] - gaps[:, 0]) + norms(qs[..., None, :] - gaps[:, 1]))
+    def dist(to: np.ndarray) -> np.ndarray:
+        # x and y apart: numpy is slow at broadcasting over a last axis of two.
+        dx, dy = qs[..., None, 0] - to[:, 0], qs[..., None, 1] - to[:, 1]
+        return np.sqrt(dx * dx + dy * dy)
+    via = dist(gaps[:, 0]) + dist(gaps[:, 1])
     return np.maximum(0.5 * (via - reach), 0.0)
 
 
@@ -475,8 +479,8 @@ def _rule_limb_costs(drawing: Drawing,
         as_arm = as_arm[None, :, None]
         costs = np.where(as_arm, arm[rows, cols], leg[rows, cols])                 # (W, R, 2)
         # Where it joins the trunk decides arm or leg, whatever its length.
-        at_slot = np.where(as_arm, arm_at[rows, cols], leg_at[rows, cols]).min(axis=2)
-        at_other = np.where(as_arm, leg_at[rows, cols], arm_at[rows, cols]).min(axis=2)
+        at_slot = _cheaper_end(np.where(as_arm, arm_at[rows, cols], leg_at[rows, cols]))
+        at_other = _cheaper_end(np.where(as_arm, leg_at[rows, cols], arm_at[rows, cols]))
         gain = at_slot - at_other                                                   # (W, R)
         out.append([{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(mine)}
                     for way in range(len(ways))])
@@ -626,6 +630,12 @@ class _TrunkScores:
     gains: tuple[np.ndarray, np.ndarray]   # (T, K) each: _merged_gains
 
 
+def _cheaper_end(cost: np.ndarray) -> np.ndarray:
+    """Per run, the cost rooted at its cheaper end: ``cost`` (..., R, 2) -> (..., R).
+    (``cost.min(axis=-1)`` is the same, but numpy reduces a last axis of two slowly.)"""
+    return np.minimum(cost[..., 0], cost[..., 1])
+
+
 def _two_best(eff: np.ndarray, missing: float) -> np.ndarray:
     """Per row of limb costs (T, R), the cost of its two cheapest (each at most
     ``missing``; a missing one costs ``missing``), overlaps allowed: shape (T,)."""
@@ -692,8 +702,8 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
     if heads:
         # A head loop is never a limb (the reading with it as the head exists).
         valid &= _bits([heads], n_pieces) @ run_pieces.T == 0
-    arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
+    arm_eff = np.where(valid, _cheaper_end(arm) + drawing.arm_cost - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, _cheaper_end(leg + drawing.leg_cost) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -794,9 +804,9 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch],
-                       arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
+                       _cheaper_end(arm) + drawing.arm_cost - drawing.run_ignore, np.inf)
     leg_eff = np.where(scores.valid[batch],
-                       (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
+                       _cheaper_end(leg + drawing.leg_cost) - drawing.run_ignore, np.inf)
     missing = settings.missing_part_cost
     gains = (scores.gains[0][batch], scores.gains[1][batch])
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, scores.valid[batch])

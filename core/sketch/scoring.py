@@ -88,7 +88,11 @@ def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
     sd = settings.attach_sd
     d_trunk, s_trunk = _nearest_on_trunks(ends, trunks)
     neck_frac = s_trunk / L
-    d_pelvis = norms(ends[None] - trunks[:, None, None, -1])         # (T, R, 2)
+    # x and y apart: numpy is slow at broadcasting over a last axis of two.
+    pelvis = trunks[:, -1]                                           # (T, 2)
+    dx = ends[None, :, :, 0] - pelvis[:, None, None, 0]              # (T, R, 2)
+    dy = ends[None, :, :, 1] - pelvis[:, None, None, 1]
+    d_pelvis = np.sqrt(dx * dx + dy * dy)
     return ((d_trunk / L / sd) ** 2 + prior_cost("neck_frac", neck_frac, settings.prior_cost_cap),
             (d_pelvis / L / sd) ** 2)
 
@@ -130,8 +134,10 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     v = ends[:, ::-1] - ends                                         # root -> far end
     cos_up = (v[None, ..., 0] * up[:, None, None, 0]
               + v[None, ..., 1] * up[:, None, None, 1]) / np.maximum(norms(v), 1e-9)[None]
-    log_len = np.log(np.maximum(lengths[None, :, None] / L, 1e-6))
-    reverse = np.array([0.0, settings.reverse_limb_cost])
+    # Per end of each run, shape (R, 2), like the other terms: numpy adds arrays of one
+    # shape far faster than it broadcasts over a last axis of two.
+    log_len = np.log(np.maximum(np.repeat(lengths[:, None], 2, axis=1)[None] / L, 1e-6))
+    reverse = np.repeat([[0.0, settings.reverse_limb_cost]], len(lengths), axis=0)
     arm = (arm_at + prior_cost("cos_arm", cos_up, cap) + prior_cost("log_arm", log_len, length_cap)
            + reverse)
     leg = (leg_at + prior_cost("cos_leg", -cos_up, cap) + prior_cost("log_leg", log_len, length_cap)
