@@ -97,16 +97,20 @@ def _joined(runs: Sequence[Run], pieces: Sequence[Piece], tol: float, join_cost:
         return []
     firsts = np.array([r.pts[0] for r in ends_at])
     lasts = np.array([r.pts[-1] for r in ends_at])
-    tips = np.stack([firsts, lasts], axis=1)                                 # (E, 2, 2)
-    at_pen = np.array([pe for pe in pen if any(pe)])                         # (E, 2)
-    stroke = np.array([r.strokes[0] for r in ends_at])
+    # Every pen end against every other, x and y apart (numpy is slow at broadcasting over
+    # a last axis of two): tip 2e is run e's first point, 2e + 1 its last.
+    tips = np.stack([firsts, lasts], axis=1).reshape(-1, 2)                  # (2E, 2)
+    at_pen = np.array([pe for pe in pen if any(pe)]).reshape(-1)             # (2E,)
+    stroke = np.repeat([r.strokes[0] for r in ends_at], 2)
+    dx = tips[:, None, 0] - tips[None, :, 0]
+    dy = tips[:, None, 1] - tips[None, :, 1]
+    meet = ((np.sqrt(dx * dx + dy * dy) < tol) & at_pen[:, None] & at_pen[None, :]
+            & (stroke[:, None] != stroke[None, :]))                          # (2E, 2E)
     # ``joins[x, y, i, j]``: run x's tip i (as it ends the first part: 0 = its last point
     # forwards, 1 = its first) meets run y's tip j (0 = its first point forwards, 1 = its
     # last), both pen ends, of two different strokes.
-    tips_x = tips[:, ::-1]
-    joins = ((norms(tips_x[:, None, :, None] - tips[None, :, None, :]) < tol)
-             & at_pen[:, None, ::-1, None] & at_pen[None, :, None, :]
-             & (stroke[:, None] != stroke[None, :])[:, :, None, None])
+    n = len(ends_at)
+    joins = meet.reshape(n, 2, n, 2)[:, ::-1].transpose(0, 2, 1, 3)
     # The chord of the third of each run next to each end: [e, 0] forwards, [e, 1]
     # reversed; "out" into its last point, "in" out of its first.
     third = [max(len(r.pts) // 3, 1) for r in ends_at]
