@@ -33,6 +33,7 @@ Coordinates: canvas pixels, y down.
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass, field
 from typing import Collection, Iterator, Literal, Sequence
 
@@ -636,6 +637,12 @@ def _cheaper_end(cost: np.ndarray) -> np.ndarray:
     return np.minimum(cost[..., 0], cost[..., 1])
 
 
+def _cheaper_end_index(cost: np.ndarray) -> np.ndarray:
+    """Per run, which end (0, 1) it is cheaper rooted at, the first on a tie: ``cost``
+    (..., R, 2) -> int (..., R) (``cost.argmin(axis=-1)``, as :func:`_cheaper_end`)."""
+    return (cost[..., 1] < cost[..., 0]).astype(np.intp)
+
+
 def _two_best(eff: np.ndarray, missing: float) -> np.ndarray:
     """Per row of limb costs (T, R), the cost of its two cheapest (each at most
     ``missing``; a missing one costs ``missing``), overlaps allowed: shape (T,)."""
@@ -815,8 +822,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
                         arm_merged.min(axis=1, initial=np.inf))
            + np.minimum(_cheapest_pair(leg_eff, apart, missing),
                         leg_merged.min(axis=1, initial=np.inf))).tolist()
-    return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
-                          np.argmin(leg[k] + drawing.leg_cost, axis=1), arm_merged[k],
+    arm_end, leg_end = _cheaper_end_index(arm), _cheaper_end_index(leg + drawing.leg_cost)
+    return [(low[k], ti, (arm_eff[k], leg_eff[k], arm_end[k], leg_end[k], arm_merged[k],
                           leg_merged[k]))
             for k, ti in enumerate(batch)]
 
@@ -838,14 +845,15 @@ def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndar
     but the right arm pair may come late when the legs, cut into many runs, are cheap as
     arms too). Equal costs come in the order merged pairs, none, then per run its single
     and its pairs with later runs."""
-    order = [int(i) for i in np.argsort(cost) if valid[i]][:top_limbs]
-    c = [cost[a] for a in order]
+    # On Python floats: the heap adds and compares them one by one.
+    costs, ok = cost.tolist(), valid.tolist()
+    order = [i for i in np.argsort(cost).tolist() if ok[i]][:top_limbs]
+    c = [costs[a] for a in order]
     # (cost, x, y): y = -1 one run (x), x = -1 none, x = -2 merged pair y, else the pair
     # order[x], order[y]; each pair (x, y) is followed by (x, y + 1).
     heap = [(2 * missing, -1, -1)]
     if merged is not None:
-        heap += [(float(merged_cost[k]), -2, k) for k in range(len(merged))
-                 if np.isfinite(merged_cost[k])]
+        heap += [(m, -2, k) for k, m in enumerate(merged_cost.tolist()) if math.isfinite(m)]
     for x in range(len(order)):
         heap.append((c[x] + missing, x, -1))
         if x + 1 < len(order):
