@@ -33,6 +33,7 @@ Coordinates: canvas pixels, y down.
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass, field
 from typing import Collection, Iterator, Literal, Sequence
 
@@ -372,7 +373,11 @@ def _via_gap(qs: np.ndarray, gaps: np.ndarray, reach: np.ndarray) -> np.ndarray:
     -------
     array, shape (..., K)
     """
-    via = (norms(qs[..., None, :] - gaps[:, 0]) + norms(qs[..., None, :] - gaps[:, 1]))
+    def dist(to: np.ndarray) -> np.ndarray:
+        # x and y apart: numpy is slow at broadcasting over a last axis of two.
+        dx, dy = qs[..., None, 0] - to[:, 0], qs[..., None, 1] - to[:, 1]
+        return np.sqrt(dx * dx + dy * dy)
+    via = dist(gaps[:, 0]) + dist(gaps[:, 1])
     return np.maximum(0.5 * (via - reach), 0.0)
 
 
@@ -475,8 +480,8 @@ def _rule_limb_costs(drawing: Drawing,
         as_arm = as_arm[None, :, None]
         costs = np.where(as_arm, arm[rows, cols], leg[rows, cols])                 # (W, R, 2)
         # Where it joins the trunk decides arm or leg, whatever its length.
-        at_slot = np.where(as_arm, arm_at[rows, cols], leg_at[rows, cols]).min(axis=2)
-        at_other = np.where(as_arm, leg_at[rows, cols], arm_at[rows, cols]).min(axis=2)
+        at_slot = _cheaper_end(np.where(as_arm, arm_at[rows, cols], leg_at[rows, cols]))
+        at_other = _cheaper_end(np.where(as_arm, leg_at[rows, cols], arm_at[rows, cols]))
         gain = at_slot - at_other                                                   # (W, R)
         out.append([{r: (costs[way, k].tolist(), float(gain[way, k])) for k, r in enumerate(mine)}
                     for way in range(len(ways))])
@@ -626,6 +631,18 @@ class _TrunkScores:
     gains: tuple[np.ndarray, np.ndarray]   # (T, K) each: _merged_gains
 
 
+def _cheaper_end(cost: np.ndarray) -> np.ndarray:
+    """Per run, the cost rooted at its cheaper end: ``cost`` (..., R, 2) -> (..., R).
+    (``cost.min(axis=-1)`` is the same, but numpy reduces a last axis of two slowly.)"""
+    return np.minimum(cost[..., 0], cost[..., 1])
+
+
+def _cheaper_end_index(cost: np.ndarray) -> np.ndarray:
+    """Per run, which end (0, 1) it is cheaper rooted at, the first on a tie: ``cost``
+    (..., R, 2) -> int (..., R) (``cost.argmin(axis=-1)``, as :func:`_cheaper_end`)."""
+    return (cost[..., 1] < cost[..., 0]).astype(np.intp)
+
+
 def _two_best(eff: np.ndarray, missing: float) -> np.ndarray:
     """Per row of limb costs (T, R), the cost of its two cheapest (each at most
     ``missing``; a missing one costs ``missing``), overlaps allowed: shape (T,)."""
@@ -692,8 +709,8 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
     if heads:
         # A head loop is never a limb (the reading with it as the head exists).
         valid &= _bits([heads], n_pieces) @ run_pieces.T == 0
-    arm_eff = np.where(valid, arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
-    leg_eff = np.where(valid, (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
+    arm_eff = np.where(valid, _cheaper_end(arm) + drawing.arm_cost - drawing.run_ignore, np.inf)
+    leg_eff = np.where(valid, _cheaper_end(leg + drawing.leg_cost) - drawing.run_ignore, np.inf)
     dots = [bl for bl in drawing.blobs if not bl.mask]
     ignore_all = float(drawing.piece_ignore.sum()) + drawing.blob_ignore * len(dots)
     base = (np.array([t.cost for t in trunks]) + ignore_all - trunk_pieces @ drawing.piece_ignore
@@ -794,9 +811,9 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over
     arm_eff = np.where(scores.valid[batch],
-                       arm.min(axis=2) + drawing.arm_cost - drawing.run_ignore, np.inf)
+                       _cheaper_end(arm) + drawing.arm_cost - drawing.run_ignore, np.inf)
     leg_eff = np.where(scores.valid[batch],
-                       (leg + drawing.leg_cost).min(axis=2) - drawing.run_ignore, np.inf)
+                       _cheaper_end(leg + drawing.leg_cost) - drawing.run_ignore, np.inf)
     missing = settings.missing_part_cost
     gains = (scores.gains[0][batch], scores.gains[1][batch])
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, scores.valid[batch])
@@ -805,8 +822,8 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
                         arm_merged.min(axis=1, initial=np.inf))
            + np.minimum(_cheapest_pair(leg_eff, apart, missing),
                         leg_merged.min(axis=1, initial=np.inf))).tolist()
-    return [(low[k], ti, (arm_eff[k], leg_eff[k], np.argmin(arm[k], axis=1),
-                          np.argmin(leg[k] + drawing.leg_cost, axis=1), arm_merged[k],
+    arm_end, leg_end = _cheaper_end_index(arm), _cheaper_end_index(leg + drawing.leg_cost)
+    return [(low[k], ti, (arm_eff[k], leg_eff[k], arm_end[k], leg_end[k], arm_merged[k],
                           leg_merged[k]))
             for k, ti in enumerate(batch)]
 
@@ -828,14 +845,15 @@ def _pairs_cheapest_first(cost: np.ndarray, masks: Sequence[int], valid: np.ndar
     but the right arm pair may come late when the legs, cut into many runs, are cheap as
     arms too). Equal costs come in the order merged pairs, none, then per run its single
     and its pairs with later runs."""
-    order = [int(i) for i in np.argsort(cost) if valid[i]][:top_limbs]
-    c = [cost[a] for a in order]
+    # On Python floats: the heap adds and compares them one by one.
+    costs, ok = cost.tolist(), valid.tolist()
+    order = [i for i in np.argsort(cost).tolist() if ok[i]][:top_limbs]
+    c = [costs[a] for a in order]
     # (cost, x, y): y = -1 one run (x), x = -1 none, x = -2 merged pair y, else the pair
     # order[x], order[y]; each pair (x, y) is followed by (x, y + 1).
     heap = [(2 * missing, -1, -1)]
     if merged is not None:
-        heap += [(float(merged_cost[k]), -2, k) for k in range(len(merged))
-                 if np.isfinite(merged_cost[k])]
+        heap += [(m, -2, k) for k, m in enumerate(merged_cost.tolist()) if math.isfinite(m)]
     for x in range(len(order)):
         heap.append((c[x] + missing, x, -1))
         if x + 1 < len(order):
