@@ -21,7 +21,8 @@ from typing import Sequence
 
 import numpy as np
 
-from sketchmo.core.sketch.curves import norm, norms, resample as resample_polyline, segment_d2
+from sketchmo.core.sketch.curves import (angle_between_deg, norm, norms,
+                                         resample as resample_polyline, segment_d2)
 
 __all__ = ["bend_angle_deg", "best_single_corner", "fillet_corner", "find_limb_corner",
            "find_limb_corners", "polyline_residuals", "shortstraw", "straight_stretch"]
@@ -172,13 +173,8 @@ def best_single_corner(points: np.ndarray) -> int | None:
 
 def bend_angle_deg(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """How far the path a → b → c turns at b, in degrees (0 = straight on, 180 = back)."""
-    u = np.asarray(b, dtype=np.float64) - a
-    v = np.asarray(c, dtype=np.float64) - b
-    nu, nv = norm(u), norm(v)
-    if nu < 1e-12 or nv < 1e-12:
-        return 0.0
-    cos = min(max(float(u[0] * v[0] + u[1] * v[1]) / (nu * nv), -1.0), 1.0)
-    return math.degrees(math.acos(cos))
+    return angle_between_deg(np.asarray(b, dtype=np.float64) - a,
+                             np.asarray(c, dtype=np.float64) - b, 1e-12)
 
 
 def find_limb_corner(points: np.ndarray, *, method: str = "shortstraw", min_bend_deg: float = 20.0,

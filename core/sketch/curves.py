@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["arc_length", "distinct_rows", "evenly_spaced", "joined_lengths",
+__all__ = ["angle_between_deg", "arc_length", "distinct_rows", "evenly_spaced", "joined_lengths",
            "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
            "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
            "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
@@ -29,6 +29,19 @@ def norm(v: np.ndarray) -> float:
     Python floats: numpy calls on one vector cost more than the arithmetic)."""
     x, y = np.asarray(v, dtype=np.float64).tolist()
     return math.sqrt(x * x + y * y)
+
+
+def angle_between_deg(u: np.ndarray, v: np.ndarray, min_length: float) -> float:
+    """How far direction ``v`` turns from ``u`` (2D vectors, shape (2,)), in degrees (0 =
+    the same way, 180 = back); 0 if either is shorter than ``min_length``. On Python
+    floats: numpy calls on one pair of 2-vectors cost more than the arithmetic."""
+    ux, uy = np.asarray(u, dtype=np.float64).tolist()
+    vx, vy = np.asarray(v, dtype=np.float64).tolist()
+    length_u, length_v = math.sqrt(ux * ux + uy * uy), math.sqrt(vx * vx + vy * vy)
+    if length_u < min_length or length_v < min_length:
+        return 0.0
+    cos = (ux * vx + uy * vy) / (length_u * length_v)
+    return math.degrees(math.acos(min(max(cos, -1.0), 1.0)))
 
 
 def distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

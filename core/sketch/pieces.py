@@ -19,10 +19,10 @@ from typing import Sequence
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import (arc_length, distinct_rows, evenly_spaced,
-                                         lengths_and_resampled, nearest_on_polylines, norm,
-                                         norms, offsets, points_at, polyline_length,
-                                         resample_count, segment_d2)
+from sketchmo.core.sketch.curves import (angle_between_deg, arc_length, distinct_rows,
+                                         evenly_spaced, lengths_and_resampled,
+                                         nearest_on_polylines, norm, norms, offsets, points_at,
+                                         polyline_length, resample_count, segment_d2)
 
 __all__ = ["Blob", "Piece", "Run", "away_from_figure", "comes_back", "cusps", "figure_eight_halves",
            "filled_dot", "find_blobs", "returning_runs", "runs_of", "skipped_apexes", "split_pieces",
@@ -820,15 +820,8 @@ def _two_corner_fit(q: np.ndarray) -> tuple[int, int]:
 
 
 def _turn_deg(a: np.ndarray, b: np.ndarray) -> float:
-    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0).
-    On Python floats: numpy calls on 2-vectors cost more than the arithmetic."""
-    ax, ay = a.tolist()
-    bx, by = b.tolist()
-    length_a, length_b = math.sqrt(ax * ax + ay * ay), math.sqrt(bx * bx + by * by)
-    if length_a < 1e-9 or length_b < 1e-9:
-        return 0.0
-    cos = (ax * bx + ay * by) / (length_a * length_b)
-    return math.degrees(math.acos(min(max(cos, -1.0), 1.0)))
+    """How far direction ``b`` (shape (2,)) turns from ``a``, degrees (0 if either is 0)."""
+    return angle_between_deg(a, b, 1e-9)
 
 
 def without_return(pts: np.ndarray, min_return: float, min_turn_deg: float,
