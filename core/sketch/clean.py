@@ -412,8 +412,13 @@ def _line_once_steadied(pts: np.ndarray, length: float, extent: float, size: flo
     scribble's), but a scribble is a tangle of short lines."""
     if length < settings.tremor_line_path * extent:
         return True
-    return (longest_straight(pts, settings.tremor_line_straightness)
-            >= settings.tremor_line_stretch * size)
+    stretch = settings.tremor_line_stretch * size
+    # Such a stretch has a chord of at least tremor_line_straightness of it, and no chord
+    # is longer than the stroke's extent: most scribbles are too small to be measured (a
+    # hair of rounding to spare).
+    if extent * (1.0 + 1e-9) < settings.tremor_line_straightness * stretch:
+        return False
+    return longest_straight(pts, settings.tremor_line_straightness) >= stretch
 
 
 def simplified(pts: np.ndarray, tolerance: float) -> np.ndarray:
