@@ -380,7 +380,15 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
         return pts, length
     # The ends are smoothed too: the pen's first and last samples are shaken as much.
     smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
-    if length <= path_ratio * polyline_length(smoothed):
+    return _steadied_from(pts, length, smoothed, polyline_length(smoothed), path_ratio, spacing)
+
+
+def _steadied_from(pts: np.ndarray, length: float, smoothed: np.ndarray,
+                   smoothed_length: float, path_ratio: float, spacing: float
+                   ) -> tuple[np.ndarray, float]:
+    """:func:`steadied` of a stroke (``pts``, shape (m, 2), ``length`` px long) smoothed
+    already (``smoothed``, shape (m, 2), ``smoothed_length`` px long)."""
+    if length <= path_ratio * smoothed_length:
         return pts, length
     out = resample(smoothed, spacing, MAX_POINTS)
     return out, polyline_length(out)
@@ -642,8 +650,14 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     sigmas = [min(settings.tremor_smooth_fraction * size, settings.tremor_smooth_extent * extent)
               for extent in extents]
     scribble = _scribbles(resampled, lengths, extents, size, settings)
-    steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
-              for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    # Each line steadied (:func:`steadied`), the smoothed lines measured in one pass.
+    smoothed = [smooth_gaussian(pts, sigma * (len(pts) - 1) / float(length))
+                if len(pts) >= 3 and length > 0 else pts
+                for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    steady = [_steadied_from(pts, float(length), smooth_pts, smooth_length,
+                             settings.tremor_path_ratio, settings.resample_px)
+              for pts, length, smooth_pts, smooth_length
+              in zip(resampled, lengths, smoothed, _path_lengths(smoothed))]
     steady_extents = _box_diagonals([pts for pts, _ in steady])
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
