@@ -71,8 +71,12 @@ def ignored_reason(st: CleanStroke | None, figure_pts: np.ndarray, tol: float,
     if st.is_scribble:
         return f"{name} looks like a scribble, not part of the figure"
     if len(figure_pts):
-        gap = float(norms(figure_pts[None, :, :] - pts[::4, None, :]).min())
-        if gap > tol:
+        sampled = pts[::4]
+        # Only the figure's points in the stroke's box grown by tol can come that near
+        # (most strokes left out lie well away from the figure).
+        lo, hi = sampled.min(axis=0) - tol, sampled.max(axis=0) + tol
+        near = figure_pts[((figure_pts >= lo) & (figure_pts <= hi)).all(axis=1)]
+        if len(near) == 0 or float(norms(near[None, :, :] - sampled[:, None, :]).min()) > tol:
             return f"{name} does not touch the figure: left out"
         # A stroke beside a whole figure that runs through a hand is held.
         if complete and hands is not None and any(float(norms(pts - hand).min()) <= tol
