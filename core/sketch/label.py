@@ -249,14 +249,15 @@ def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float]
     ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
     trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
     centre, radius = circle
+    ends = st.pts[[0, -1]].tolist()                 # on Python floats: single points
     if not st.is_dot and not st.is_scribble:
-        ends = st.pts[[0, -1]]
-        to_top = norms(ends - trunk_top)                                    # (2,)
+        top = trunk_top.tolist()
         for at_head, at_top in ((0, 1), (1, 0)):
-            if to_top[at_top] < tol and norms(head - ends[at_head]).min() < tol:
+            if (_distance(ends[at_top], top) < tol
+                    and norms(head - np.array(ends[at_head])).min() < tol):
                 return True                                                 # a neck
     # A face or hair: its first point first (most strokes are nowhere near the head).
-    return bool(norm(st.pts[0] - centre) < radius + tol
+    return bool(_distance(ends[0], centre.tolist()) < radius + tol
                 and (norms(st.pts - centre) < radius + tol).all())
 
 
@@ -265,17 +266,26 @@ def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
     end within ``tol`` of where one of the two arms (legs) starts?"""
     if st.is_dot or st.is_scribble:
         return False
-    ends = st.pts[[0, -1]]
+    first, last = st.pts[[0, -1]].tolist()
     for pair, root in ((ARMS, "neck"), (LEGS, "pelvis")):
-        at = fig.joints[JOINT_INDEX[root]]
-        if not all(r in fig.strokes for r in pair) or np.isnan(at).any():
+        if not all(r in fig.strokes for r in pair):
             continue
-        starts = np.array([fig.strokes[r][0] for r in pair])                 # (2, 2)
-        d = norms(ends[:, None] - starts[None])                              # (2 ends, 2 starts)
-        at_starts = (d[0, 0] < tol and d[1, 1] < tol) or (d[0, 1] < tol and d[1, 0] < tol)
-        if at_starts and norms(st.pts - at).min() < tol:
+        start_a, start_b = (fig.strokes[r][0].tolist() for r in pair)
+        # The ends first, on Python floats: most strokes are nowhere near the starts.
+        if not ((_distance(first, start_a) < tol and _distance(last, start_b) < tol)
+                or (_distance(first, start_b) < tol and _distance(last, start_a) < tol)):
+            continue
+        at = fig.joints[JOINT_INDEX[root]]
+        if not np.isnan(at).any() and norms(st.pts - at).min() < tol:
             return True
     return False
+
+
+def _distance(p: Sequence[float], q: Sequence[float]) -> float:
+    """The distance between two points given as Python floats (x, y), as :func:`norms`
+    computes it (numpy calls on single points cost more than the arithmetic)."""
+    dx, dy = p[0] - q[0], p[1] - q[1]
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:
