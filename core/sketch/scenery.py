@@ -6,6 +6,7 @@ Coordinates: canvas pixels, y down.
 """
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -20,10 +21,12 @@ def scenery_shape(st: CleanStroke, settings: SketchSettings) -> str | None:
     """"line" for a straight level stroke, "box" for a thin level rectangle, else None
     (``scenery_straight``, ``scenery_level``; ``scenery_closed``, ``scenery_thin``,
     ``scenery_perimeter``)."""
-    pts, length = st.pts, st.length
-    d = pts[-1] - pts[0]
-    chord = norm(d)
-    dx, dy = d.tolist()
+    length = st.length
+    # On Python floats (the arithmetic of norm): numpy calls on single points cost more.
+    first_x, first_y = st.pts[0].tolist()
+    last_x, last_y = st.pts[-1].tolist()
+    dx, dy = last_x - first_x, last_y - first_y
+    chord = math.sqrt(dx * dx + dy * dy)
     if chord > settings.scenery_straight * length and abs(dy) < settings.scenery_level * abs(dx):
         return "line"
     w, h = st.extent.tolist()
