@@ -249,7 +249,7 @@ def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float]
     ``circle``: their centre, shape (2,), and mean distance from it) down to the drawn
     trunk's top (shape (2,)), or a face or hair on the head (:func:`_details_to_parts`)?"""
     centre, radius = circle
-    ends = st.pts[[0, -1]].tolist()                 # on Python floats: single points
+    ends = [st.pts[0].tolist(), st.pts[-1].tolist()]    # Python floats: single points
     if not st.is_dot and not st.is_scribble:
         top = trunk_top.tolist()
         for at_head, at_top in ((0, 1), (1, 0)):
@@ -266,7 +266,7 @@ def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
     end within ``tol`` of where one of the two arms (legs) starts?"""
     if st.is_dot or st.is_scribble:
         return False
-    first, last = st.pts[[0, -1]].tolist()
+    first, last = st.pts[0].tolist(), st.pts[-1].tolist()
     for pair, root in ((ARMS, "neck"), (LEGS, "pelvis")):
         if not all(r in fig.strokes for r in pair):
             continue
