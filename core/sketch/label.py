@@ -373,12 +373,13 @@ def _ink_explained(raw: Sequence[np.ndarray], parts: list[list[str]]) -> float:
     every = np.concatenate([np.zeros((0, 2)), *raw])
     with np.errstate(invalid="ignore", over="ignore"):  # inf - inf: left out below
         steps = norms(every[1:] - every[:-1])          # steps[j]: every[j] -> every[j + 1]
+    all_finite = bool(np.isfinite(steps).all())     # the usual case, in one test
     ink = np.zeros(len(raw))
     first = 0
     for i, r in enumerate(raw):
         if len(r) > 1:
             own = steps[first:first + len(r) - 1]
-            ink[i] = own[np.isfinite(own)].sum()
+            ink[i] = own.sum() if all_finite else own[np.isfinite(own)].sum()
         first += len(r)
     read = np.array([bool(p) for p in parts])
     total = ink.sum()
