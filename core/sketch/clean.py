@@ -635,15 +635,20 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     raws = [xy[keep] if len(xy) else None
             for xy, keep in zip(samples, thin_all(samples, settings.min_sample_gap_px))]
     drawn = [i for i, raw in enumerate(raws) if raw is not None]
-    lines = [i for i, length in zip(drawn, _path_lengths([raws[i] for i in drawn]))
-             if len(raws[i]) >= 2 and length >= min_len]
+    raw_lows, raw_highs = _boxes([raws[i] for i in drawn])
+    # A path is at least its box's diagonal: only the smaller strokes' paths are measured
+    # (a hair of rounding to spare).
+    diagonals = norms(raw_highs - raw_lows).tolist()
+    small = [i for i, diagonal in zip(drawn, diagonals) if diagonal <= min_len * (1.0 + 1e-9)]
+    too_short = {i for i, length in zip(small, _path_lengths([raws[i] for i in small]))
+                 if length < min_len}
+    lines = [i for i in drawn if len(raws[i]) >= 2 and i not in too_short]
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
     resampled, lengths = (resample_many([smooth(raws[i], settings.smoothing_passes) for i in lines],
                                         settings.resample_px, MAX_POINTS) if lines else ([], []))
-    # The figure's size: the diagonal of all usable samples' bounding box.
-    usable = [raw for raw in raws if raw is not None and len(raw)]
-    everything = np.concatenate(usable) if usable else np.zeros((1, 2))
-    size = norm(np.ptp(everything, axis=0))
+    # The figure's size: the diagonal of all usable samples' bounding box (every drawn
+    # stroke keeps its last sample at least).
+    size = norm(raw_highs.max(axis=0) - raw_lows.min(axis=0)) if drawn else 0.0
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
     extents = _box_diagonals(resampled)
