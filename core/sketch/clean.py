@@ -165,7 +165,8 @@ def thin_all(xys: Sequence[np.ndarray], gap: float) -> list[np.ndarray]:
                 continue            # tested already, after a dropped sample
             anchor = start - 1      # the last kept sample
             last_x, last_y = xs[anchor], ys[anchor]
-            i = start
+            dropped.append(start)   # its step from the anchor is short
+            i = start + 1
             while i < end:
                 x, y = xs[i], ys[i]
                 i += 1
