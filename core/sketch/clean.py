@@ -395,11 +395,16 @@ def _steadied_from(pts: np.ndarray, length: float, smoothed: np.ndarray,
     return out, polyline_length(out)
 
 
-def _is_vee(pts: np.ndarray, max_path: float) -> bool:
-    """Is a polyline (shape (n, 2)) two lines meeting at an apex (an inverted V: both arms
-    or both legs in one stroke)? Cut somewhere (where the more bent half bends least),
-    each half's path is less than ``max_path`` times its extent (its box's diagonal)."""
+def _is_vee(pts: np.ndarray, length: float, extent: float, max_path: float) -> bool:
+    """Is a polyline (shape (n, 2), ``length`` px long, ``extent`` px across its bounding
+    box) two lines meeting at an apex (an inverted V: both arms or both legs in one
+    stroke)? Cut somewhere (where the more bent half bends least), each half's path is
+    less than ``max_path`` times its extent (its box's diagonal)."""
     if len(pts) < 3:
+        return False
+    # No half is wider than the whole: a stroke of more than twice that much path is none
+    # (most scribbles; a hair of rounding to spare).
+    if length >= 2.0 * max_path * max(extent, 1e-9) * (1.0 + 1e-9):
         return False
     path = np.concatenate([[0.0], np.cumsum(norms(pts[1:] - pts[:-1]))])     # (n,)
     # Each half's box, cut at every point: from the start up to it, and from it to the end.
@@ -669,7 +674,7 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
         # or a few long lines (both arms bent at the elbows), are no scribble.
         extent = steady_extents[k]
-        if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
+        if scribble[k] and (_is_vee(pts, length, extent, settings.scribble_vee_path)
                             or (pts is not before
                                 and _line_once_steadied(pts, length, extent, size, settings))
                             or _few_long_lines(pts, extent, size, settings)):
