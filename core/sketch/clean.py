@@ -165,7 +165,8 @@ def thin_all(xys: Sequence[np.ndarray], gap: float) -> list[np.ndarray]:
                 continue            # tested already, after a dropped sample
             anchor = start - 1      # the last kept sample
             last_x, last_y = xs[anchor], ys[anchor]
-            i = start
+            dropped.append(start)   # its step from the anchor is short
+            i = start + 1
             while i < end:
                 x, y = xs[i], ys[i]
                 i += 1
@@ -380,17 +381,30 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
         return pts, length
     # The ends are smoothed too: the pen's first and last samples are shaken as much.
     smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
-    if length <= path_ratio * polyline_length(smoothed):
+    return _steadied_from(pts, length, smoothed, polyline_length(smoothed), path_ratio, spacing)
+
+
+def _steadied_from(pts: np.ndarray, length: float, smoothed: np.ndarray,
+                   smoothed_length: float, path_ratio: float, spacing: float
+                   ) -> tuple[np.ndarray, float]:
+    """:func:`steadied` of a stroke (``pts``, shape (m, 2), ``length`` px long) smoothed
+    already (``smoothed``, shape (m, 2), ``smoothed_length`` px long)."""
+    if length <= path_ratio * smoothed_length:
         return pts, length
     out = resample(smoothed, spacing, MAX_POINTS)
     return out, polyline_length(out)
 
 
-def _is_vee(pts: np.ndarray, max_path: float) -> bool:
-    """Is a polyline (shape (n, 2)) two lines meeting at an apex (an inverted V: both arms
-    or both legs in one stroke)? Cut somewhere (where the more bent half bends least),
-    each half's path is less than ``max_path`` times its extent (its box's diagonal)."""
+def _is_vee(pts: np.ndarray, length: float, extent: float, max_path: float) -> bool:
+    """Is a polyline (shape (n, 2), ``length`` px long, ``extent`` px across its bounding
+    box) two lines meeting at an apex (an inverted V: both arms or both legs in one
+    stroke)? Cut somewhere (where the more bent half bends least), each half's path is
+    less than ``max_path`` times its extent (its box's diagonal)."""
     if len(pts) < 3:
+        return False
+    # No half is wider than the whole: a stroke of more than twice that much path is none
+    # (most scribbles; a hair of rounding to spare).
+    if length >= 2.0 * max_path * max(extent, 1e-9) * (1.0 + 1e-9):
         return False
     path = np.concatenate([[0.0], np.cumsum(norms(pts[1:] - pts[:-1]))])     # (n,)
     # Each half's box, cut at every point: from the start up to it, and from it to the end.
@@ -412,8 +426,13 @@ def _line_once_steadied(pts: np.ndarray, length: float, extent: float, size: flo
     scribble's), but a scribble is a tangle of short lines."""
     if length < settings.tremor_line_path * extent:
         return True
-    return (longest_straight(pts, settings.tremor_line_straightness)
-            >= settings.tremor_line_stretch * size)
+    stretch = settings.tremor_line_stretch * size
+    # Such a stretch has a chord of at least tremor_line_straightness of it, and no chord
+    # is longer than the stroke's extent: most scribbles are too small to be measured (a
+    # hair of rounding to spare).
+    if extent * (1.0 + 1e-9) < settings.tremor_line_straightness * stretch:
+        return False
+    return longest_straight(pts, settings.tremor_line_straightness) >= stretch
 
 
 def simplified(pts: np.ndarray, tolerance: float) -> np.ndarray:
@@ -622,29 +641,40 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
     raws = [xy[keep] if len(xy) else None
             for xy, keep in zip(samples, thin_all(samples, settings.min_sample_gap_px))]
     drawn = [i for i, raw in enumerate(raws) if raw is not None]
-    lines = [i for i, length in zip(drawn, _path_lengths([raws[i] for i in drawn]))
-             if len(raws[i]) >= 2 and length >= min_len]
+    raw_lows, raw_highs = _boxes([raws[i] for i in drawn])
+    # A path is at least its box's diagonal: only the smaller strokes' paths are measured
+    # (a hair of rounding to spare).
+    diagonals = norms(raw_highs - raw_lows).tolist()
+    small = [i for i, diagonal in zip(drawn, diagonals) if diagonal <= min_len * (1.0 + 1e-9)]
+    too_short = {i for i, length in zip(small, _path_lengths([raws[i] for i in small]))
+                 if length < min_len}
+    lines = [i for i in drawn if len(raws[i]) >= 2 and i not in too_short]
     # All lines resampled in one pass (resample_many): a posture has up to a dozen.
     resampled, lengths = (resample_many([smooth(raws[i], settings.smoothing_passes) for i in lines],
                                         settings.resample_px, MAX_POINTS) if lines else ([], []))
-    # The figure's size: the diagonal of all usable samples' bounding box.
-    usable = [raw for raw in raws if raw is not None and len(raw)]
-    everything = np.concatenate(usable) if usable else np.zeros((1, 2))
-    size = norm(np.ptp(everything, axis=0))
+    # The figure's size: the diagonal of all usable samples' bounding box (every drawn
+    # stroke keeps its last sample at least).
+    size = norm(raw_highs.max(axis=0) - raw_lows.min(axis=0)) if drawn else 0.0
     # Smoothed at the figure's scale, but never over much of a small stroke (a small head
     # circle shrinks, a short tick shortens: neither is a tremor).
     extents = _box_diagonals(resampled)
     sigmas = [min(settings.tremor_smooth_fraction * size, settings.tremor_smooth_extent * extent)
               for extent in extents]
     scribble = _scribbles(resampled, lengths, extents, size, settings)
-    steady = [steadied(pts, float(length), sigma, settings.tremor_path_ratio, settings.resample_px)
-              for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    # Each line steadied (:func:`steadied`), the smoothed lines measured in one pass.
+    smoothed = [smooth_gaussian(pts, sigma * (len(pts) - 1) / float(length))
+                if len(pts) >= 3 and length > 0 else pts
+                for pts, length, sigma in zip(resampled, lengths, sigmas)]
+    steady = [_steadied_from(pts, float(length), smooth_pts, smooth_length,
+                             settings.tremor_path_ratio, settings.resample_px)
+              for pts, length, smooth_pts, smooth_length
+              in zip(resampled, lengths, smoothed, _path_lengths(smoothed))]
     steady_extents = _box_diagonals([pts for pts, _ in steady])
     for k, ((pts, length), before) in enumerate(zip(steady, resampled)):
         # Two lines meeting at an apex (both arms or both legs in one stroke), shaky or not,
         # or a few long lines (both arms bent at the elbows), are no scribble.
         extent = steady_extents[k]
-        if scribble[k] and (_is_vee(pts, settings.scribble_vee_path)
+        if scribble[k] and (_is_vee(pts, length, extent, settings.scribble_vee_path)
                             or (pts is not before
                                 and _line_once_steadied(pts, length, extent, size, settings))
                             or _few_long_lines(pts, extent, size, settings)):
