@@ -42,8 +42,9 @@ def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     h, costs = PRIORS[name], _PRIOR_COSTS[name]
     x = np.asarray(x, dtype=np.float64)
     bins = len(costs)
-    idx = np.clip(((x - h["lo"]) / (h["hi"] - h["lo"]) * bins).astype(np.intp), 0, bins - 1)
-    return np.minimum(costs[idx], cap)
+    idx = ((x - h["lo"]) / (h["hi"] - h["lo"]) * bins).astype(np.intp)
+    # take's "clip" clamps the bin to the first and last (cheaper than np.clip and index).
+    return np.minimum(costs.take(idx, mode="clip"), cap)
 
 
 def _nearest_on_trunks(ends: np.ndarray, trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
