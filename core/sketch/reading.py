@@ -48,7 +48,8 @@ from sketchmo.core.sketch.pieces import (Blob, Piece, Run, away_from_figure, com
                                          figure_eight_halves, filled_dot, find_blobs,
                                          returning_runs, runs_of, split_pieces, without_return)
 from sketchmo.core.sketch.scenery import scenery_strokes
-from sketchmo.core.sketch.scoring import attach_costs, fold_cost, limb_costs, on_trunk
+from sketchmo.core.sketch.scoring import (attach_costs, fold_cost, limb_costs, on_trunk,
+                                          trunk_lengths)
 from sketchmo.core.sketch.settings import SketchSettings
 from sketchmo.core.sketch.trunks import Trunk, head_tops_of, standard_head, trunks_of
 
@@ -462,9 +463,10 @@ def _rule_limb_costs(drawing: Drawing,
     if not drawn or not measured:
         return [[{} for _ in ways] for ways, _ in tries]
     trunks = np.stack([resample_count(m, _TRUNK_POINTS) for m in measured])
-    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings)
+    length = trunk_lengths(trunks)
+    arm_at, leg_at = attach_costs(trunks, drawing.ends[drawn], settings, length)
     arm, leg = limb_costs(trunks, drawing.ends[drawn], drawing.lengths[drawn], settings,
-                          (arm_at, leg_at))
+                          (arm_at, leg_at), length)
     column = {r: k for k, r in enumerate(drawn)}
     out = []
     first_way = 0
@@ -699,7 +701,8 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
     trunks = [t for t, ok in zip(trunks, long_enough) if ok]
     trunks = _head_loops_kept(trunks, drawing.blobs, settings.head_loop_spread)
     coarse = lengths_and_resampled([t.measured for t in trunks], _TRUNK_POINTS)[1]
-    arm, leg = limb_costs(coarse, drawing.ends, drawing.lengths, settings)
+    coarse_len = trunk_lengths(coarse)
+    arm, leg = limb_costs(coarse, drawing.ends, drawing.lengths, settings, length=coarse_len)
     n_pieces = len(drawing.pieces)
     trunk_pieces = _bits([t.mask for t in trunks], n_pieces)                     # (T, P)
     valid = trunk_pieces @ run_pieces.T == 0                                     # (T, R)
@@ -718,16 +721,16 @@ def _score_trunks(drawing: Drawing, run_pieces: np.ndarray, settings: SketchSett
                         for t in trunks])
             # Capped apart from the other priors: a trunk folded on itself is a stroke of
             # both arms hanging by the body far more often than a person drawing a torso so.
-            + fold_cost(coarse, settings.fold_cost_cap))
-    gains = _merged_gains(coarse, drawing, settings)
+            + fold_cost(coarse, settings.fold_cost_cap, coarse_len))
+    gains = _merged_gains(coarse, coarse_len, drawing, settings)
     arm_merged, leg_merged = _merged_costs(arm, leg, gains, drawing, valid)
     bound = (base + np.minimum(_two_best(arm_eff, missing), arm_merged.min(axis=1, initial=np.inf))
              + np.minimum(_two_best(leg_eff, missing), leg_merged.min(axis=1, initial=np.inf)))
     return _TrunkScores(trunks, coarse, arm, leg, valid, base, bound, gains)
 
 
-def _merged_gains(coarse: np.ndarray, drawing: Drawing, settings: SketchSettings
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def _merged_gains(coarse: np.ndarray, length: np.ndarray, drawing: Drawing,
+                  settings: SketchSettings) -> tuple[np.ndarray, np.ndarray]:
     """How much less each merged pair (:attr:`Drawing.merged`) costs as two arms and as
     two legs of each trunk than its two limbs apart: both limbs start at one point, whose
     distance from where they belong (the trunk for arms, the pelvis for legs) is paid
@@ -739,6 +742,8 @@ def _merged_gains(coarse: np.ndarray, drawing: Drawing, settings: SketchSettings
     ----------
     coarse : array, shape (T, M, 2)
         The trunks, head -> pelvis.
+    length : array, shape (T,)
+        Their lengths (:func:`~sketchmo.core.sketch.scoring.trunk_lengths`).
     drawing : Drawing
     settings : SketchSettings
 
@@ -750,7 +755,7 @@ def _merged_gains(coarse: np.ndarray, drawing: Drawing, settings: SketchSettings
     if not len(drawing.merged):
         return np.zeros((len(coarse), 0)), np.zeros((len(coarse), 0))
     at = drawing.ends[drawing.merged[:, 0], 1]                                 # (K, 2)
-    L = np.maximum(norms(coarse[:, 1:] - coarse[:, :-1]).sum(axis=1), 1e-6)[:, None]
+    L = np.maximum(length, 1e-6)[:, None]
     d_trunk = nearest_on_polylines(at, coarse)[0] / L                          # (T, K)
     d_pelvis = norms(at[None] - coarse[:, None, -1]) / L
     # Where the pen may have gone between the samples either side of the apex (it may have

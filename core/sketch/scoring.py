@@ -16,7 +16,7 @@ from sketchmo.core.sketch.curves import distinct_rows, nearest_on_polylines, nor
 from sketchmo.core.sketch.priors_table import PRIORS
 from sketchmo.core.sketch.settings import SketchSettings
 
-__all__ = ["attach_costs", "fold_cost", "limb_costs", "on_trunk", "prior_cost"]
+__all__ = ["attach_costs", "fold_cost", "limb_costs", "on_trunk", "prior_cost", "trunk_lengths"]
 
 #: Each prior's histogram of costs, as an array.
 _PRIOR_COSTS = {name: np.asarray(h["cost"], dtype=np.float64) for name, h in PRIORS.items()}
@@ -47,6 +47,12 @@ def prior_cost(name: str, x: np.ndarray, cap: float) -> np.ndarray:
     return np.minimum(costs.take(idx, mode="clip"), cap)
 
 
+def trunk_lengths(trunks: np.ndarray) -> np.ndarray:
+    """Arc length of each trunk polyline: ``trunks`` (T, M, 2) -> (T,). The scoring
+    functions take it from a caller that has it (their unit of distance and length)."""
+    return norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1)
+
+
 def _nearest_on_trunks(ends: np.ndarray, trunks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distance from each run end to each trunk, and the arc length along the trunk of
     the nearest point (:func:`~sketchmo.core.sketch.curves.nearest_on_polylines`).
@@ -69,8 +75,8 @@ def _nearest_on_trunks(ends: np.ndarray, trunks: np.ndarray) -> tuple[np.ndarray
     return d[:, which].reshape(shape), s[:, which].reshape(shape)
 
 
-def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
-                 ) -> tuple[np.ndarray, np.ndarray]:
+def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings,
+                 length: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The part of :func:`limb_costs` that says where a run joins the trunk: as an arm,
     the squared distance of its root from the trunk (in ``attach_sd`` trunk lengths) and
     the prior of where along the trunk it is; as a leg, that of its root from the pelvis.
@@ -80,12 +86,15 @@ def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
     trunks : array, shape (T, M, 2)
     ends : array, shape (R, 2, 2)
     settings : SketchSettings
+    length : array, shape (T,), optional
+        :func:`trunk_lengths` of ``trunks``, when the caller has it.
 
     Returns
     -------
     arm, leg : arrays, shape (T, R, 2)
     """
-    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
+    length = trunk_lengths(trunks) if length is None else length
+    L = np.maximum(length, 1e-6)[:, None, None]
     sd = settings.attach_sd
     d_trunk, s_trunk = _nearest_on_trunks(ends, trunks)
     neck_frac = s_trunk / L
@@ -100,8 +109,8 @@ def attach_costs(trunks: np.ndarray, ends: np.ndarray, settings: SketchSettings
 
 def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
                settings: SketchSettings,
-               attach: tuple[np.ndarray, np.ndarray] | None = None
-               ) -> tuple[np.ndarray, np.ndarray]:
+               attach: tuple[np.ndarray, np.ndarray] | None = None,
+               length: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Cost of each run as an arm and as a leg, rooted at either end, for several trunks:
     where it joins the trunk (:func:`attach_costs`), which way it points and how long it
     is.
@@ -116,6 +125,8 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     settings : SketchSettings
     attach : (arm, leg) arrays, shape (T, R, 2), optional
         :func:`attach_costs` of these trunks and ends, when the caller has them already.
+    length : array, shape (T,), optional
+        :func:`trunk_lengths` of ``trunks``, when the caller has it.
 
     Returns
     -------
@@ -123,9 +134,10 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
         ``[t, r, k]``: run r as a limb of trunk t with its end k at the trunk. Without
         the overlap cost (:func:`on_trunk`).
     """
-    arm_at, leg_at = attach_costs(trunks, ends, settings) if attach is None else attach
+    length = trunk_lengths(trunks) if length is None else length
+    arm_at, leg_at = attach_costs(trunks, ends, settings, length) if attach is None else attach
     # The trunk's length is the unit of every distance and length.
-    L = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-6)[:, None, None]
+    L = np.maximum(length, 1e-6)[:, None, None]
     up = trunks[:, 0] - trunks[:, -1]
     up = up / np.maximum(norms(up), 1e-9)[:, None]                   # (T, 2)
     cap = settings.prior_cost_cap
@@ -179,7 +191,7 @@ def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
     return out
 
 
-def fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
+def fold_cost(trunks: np.ndarray, cap: float, length: np.ndarray | None = None) -> np.ndarray:
     """Measured cost (prior ``torso_chord``) of how far each trunk folds back on itself:
     a body's head-to-pelvis distance is nearly its torso's length; a stroke that goes
     down and back up (both arms in one stroke hanging by the sides) is no trunk.
@@ -189,10 +201,12 @@ def fold_cost(trunks: np.ndarray, cap: float) -> np.ndarray:
     trunks : array, shape (T, M, 2)
         Evenly resampled (coarsely: a wobble or tremor does not make a trunk shorter).
     cap : float
+    length : array, shape (T,), optional
+        :func:`trunk_lengths` of ``trunks``, when the caller has it.
 
     Returns
     -------
     array, shape (T,)
     """
-    length = np.maximum(norms(trunks[:, 1:] - trunks[:, :-1]).sum(axis=1), 1e-9)
+    length = np.maximum(trunk_lengths(trunks) if length is None else length, 1e-9)
     return prior_cost("torso_chord", norms(trunks[:, 0] - trunks[:, -1]) / length, cap)
