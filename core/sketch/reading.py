@@ -810,8 +810,11 @@ def _measure(scores: _TrunkScores, batch: list[int], drawing: Drawing, apart: np
     arm, leg = scores.arm[batch], scores.leg[batch]
     if drawing.samples.size:
         # The fraction of each run's samples on the trunk (a limb drawn on top of the
-        # trunk is more likely a trunk piece).
-        on = on_trunk(drawing.samples.reshape(-1, 2), scores.coarse[batch], drawing.tol)
+        # trunk is more likely a trunk piece). Only of the runs each trunk may have as
+        # limbs: the others' costs are never used.
+        wanted = np.repeat(scores.valid[batch], drawing.samples.shape[1], axis=1)
+        on = on_trunk(drawing.samples.reshape(-1, 2), scores.coarse[batch], drawing.tol,
+                      wanted)
         over = (settings.overlap_cost
                 * on.reshape(len(batch), len(drawing.runs), -1).mean(axis=2)[..., None])
         arm, leg = arm + over, leg + over

@@ -158,8 +158,9 @@ def limb_costs(trunks: np.ndarray, ends: np.ndarray, lengths: np.ndarray,
     return arm, leg
 
 
-def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
-    """Which points lie within ``tol`` of which trunk polyline.
+def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float,
+             wanted: np.ndarray | None = None) -> np.ndarray:
+    """Which points lie within ``tol`` of which trunk polyline (of the ``wanted`` pairs).
 
     Only the (trunk, point) pairs whose point is inside the trunk's box grown by ``tol``
     are measured (about half of them in a cluttered drawing): a point outside is
@@ -171,6 +172,8 @@ def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
     qs : array, shape (Q, 2)
     trunks : array, shape (T, M, 2), M >= 2
     tol : float
+    wanted : array of bool, shape (T, Q), optional
+        The (trunk, point) pairs to measure (None: all); the others are False.
 
     Returns
     -------
@@ -179,8 +182,9 @@ def on_trunk(qs: np.ndarray, trunks: np.ndarray, tol: float) -> np.ndarray:
     margin = tol * (1.0 + 1e-9) + 1e-9
     lo, hi = trunks.min(axis=1) - margin, trunks.max(axis=1) + margin         # (T, 2)
     qx, qy = qs[None, :, 0], qs[None, :, 1]
-    ti, qi = np.nonzero((qx >= lo[:, None, 0]) & (qx <= hi[:, None, 0])
-                        & (qy >= lo[:, None, 1]) & (qy <= hi[:, None, 1]))
+    inside = ((qx >= lo[:, None, 0]) & (qx <= hi[:, None, 0])
+              & (qy >= lo[:, None, 1]) & (qy <= hi[:, None, 1]))               # (T, Q)
+    ti, qi = np.nonzero(inside if wanted is None else inside & wanted)
     out = np.zeros((len(trunks), len(qs)), dtype=bool)
     if len(ti):
         near = trunks[ti]                                                    # (P, M, 2)
