@@ -323,13 +323,15 @@ def _ankle_before_foot(leg: np.ndarray, settings: SketchSettings) -> int | None:
         return None
     foot = leg[-1] - leg[ankles]                                            # (K, 2)
     foot_len = norms(foot)
+    level = np.abs(foot[:, 1]) <= np.tan(np.radians(settings.foot_level_deg)) * np.abs(foot[:, 0])
+    straight = foot_len >= 0.9 * (length - s[ankles])
+    if not (level & straight).any():        # most legs: no foot, whatever the turn
+        return None
     # The shin's direction into the ankle: over twice the foot's length (or to the pelvis).
     shin_from = np.searchsorted(s, np.maximum(s[ankles] - 2.0 * (length - s[ankles]), 0.0))
     shin = leg[ankles] - leg[np.minimum(shin_from, ankles - 1)]
     cos = (foot * shin).sum(axis=1) / np.maximum(foot_len * norms(shin), 1e-12)
     turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    level = np.abs(foot[:, 1]) <= np.tan(np.radians(settings.foot_level_deg)) * np.abs(foot[:, 0])
-    straight = foot_len >= 0.9 * (length - s[ankles])
     ok = (turn >= settings.foot_turn_deg) & level & straight
     if not ok.any():
         return None
