@@ -295,7 +295,7 @@ def find_limb_corners(limbs: list[np.ndarray], *, min_bend_deg: float = 20.0,
 def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Total-least-squares line of points, shape (m, 2), m >= 2: (centroid (2,), unit
     direction (2,), rms distance of the points from it)."""
-    centre = points.mean(axis=0)
+    centre = points.sum(axis=0) / len(points)        # the mean, without its overhead
     dx, dy = points[:, 0] - centre[0], points[:, 1] - centre[1]
     # The principal axis of the 2 x 2 scatter matrix, in closed form.
     angle = 0.5 * math.atan2(2.0 * float(dx @ dy), float(dx @ dx) - float(dy @ dy))
