@@ -642,11 +642,15 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
     if len(lines) < 2:
         return set()
     n = _AWAY_POINTS
-    coarse = lengths_and_resampled([st.pts for st in lines], n)[1].reshape(-1, 2)
-    dx = coarse[:, None, 0] - coarse[None, :, 0]                             # (S n, S n)
-    dy = coarse[:, None, 1] - coarse[None, :, 1]
-    near = (dx * dx + dy * dy < gap * gap).reshape(len(lines), n, len(lines), n)
-    near = near.any(axis=3).any(axis=1)                                      # (S, S)
+    coarse = lengths_and_resampled([st.pts for st in lines], n)[1]            # (S, n, 2)
+    # Each coordinate contiguous: arithmetic on a strided column costs half as much again.
+    x, y = coarse[..., 0].ravel(), coarse[..., 1].ravel()                    # (S n,)
+    dx = x[:, None] - x[None, :]                                             # (S n, S n)
+    dy = y[:, None] - y[None, :]
+    near = (dx * dx + dy * dy < gap * gap).reshape(len(lines), n, len(lines) * n)
+    # A stroke's own points first: numpy reduces an axis with others after it several
+    # times faster than a short last axis.
+    near = near.any(axis=1).reshape(len(lines), len(lines), n).any(axis=2)   # (S, S)
     group = _groups(near)
     ink = np.bincount(group, weights=[st.length for st in lines])
     figure = int(np.argmax(ink))
