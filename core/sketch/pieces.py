@@ -331,7 +331,11 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     at, chunks, chunk_s, clo, chi = _chunk_boxes(coarse, s)
     lo_k, hi_k = clo[ks][:, :, None], chi[ks][:, :, None]                  # (P, C, 1, 2)
     lo_m, hi_m = clo[ms][:, None], chi[ms][:, None]                        # (P, 1, C, 2)
-    p_i, ca, cb = np.nonzero(((lo_k <= hi_m) & (lo_m <= hi_k)).all(axis=-1))
+    # How far apart two chunks' boxes are in x and in y: 0 in both where they overlap
+    # (one array op for both tests: numpy's reductions over a last axis of 2 are slow).
+    gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)            # (P, C, C, 2)
+    gap_x, gap_y = gap[..., 0], gap[..., 1]
+    p_i, ca, cb = np.nonzero((gap_x == 0) & (gap_y == 0))
     if len(p_i):
         hit, on_k, on_m = _crossings(chunks[ks[p_i], ca], chunks[ms[p_i], cb],
                                      chunk_s[ks[p_i], ca], chunk_s[ms[p_i], cb])
@@ -343,11 +347,11 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
             for x, y in _meeting_crossings(coarse[k], s[k], coarse[m], hits, tol):
                 cuts_of[k].append(x)
                 cuts_of[m].append(y)
-    gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
-    gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
+    gap2 = gap_x * gap_x + gap_y * gap_y                                   # (P, C, C)
     chunk_ends = coarse[:, ::_CHUNK]                                       # (S, C+1, 2)
-    rx = chunk_ends[ks][:, :, None, 0] - chunk_ends[ms][:, None, :, 0]
-    ry = chunk_ends[ks][:, :, None, 1] - chunk_ends[ms][:, None, :, 1]
+    ends_k, ends_m = chunk_ends[ks], chunk_ends[ms]                        # (P, C+1, 2)
+    rx = ends_k[:, :, None, 0] - ends_m[:, None, :, 0]
+    ry = ends_k[:, :, None, 1] - ends_m[:, None, :, 1]
     bound = (rx * rx + ry * ry).reshape(len(ks), -1).min(axis=1)           # (P,)
     p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
     if len(p_i):
@@ -403,10 +407,13 @@ def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.
     ex = a[:, :, None, 0] - b[:, None, :, 0]
     ey = a[:, :, None, 1] - b[:, None, :, 1]
     d2 = (ex * ex + ey * ey).reshape(len(k), -1)
+    # The first closest in a chunk pair is the first in the whole strokes' order too: a
+    # chunk's points are in the stroke's order.
+    closest = d2.argmin(axis=1)
+    low = d2[np.arange(len(k)), closest]
+    on_a, on_b = np.divmod(closest, _CHUNK + 1)                          # (H,)
     # The flat index (i * n_pts + j) the whole-stroke argmin would give.
-    flat = (at[ca][:, :, None] * n_pts + at[cb][:, None, :]).reshape(len(k), -1)
-    low = d2.min(axis=1)
-    flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
+    flat = at[ca, on_a] * n_pts + at[cb, on_b]
     pair = k * len(coarse) + m
     order = np.lexsort((flat, low, pair))
     sorted_pair = pair[order]
