@@ -503,7 +503,8 @@ def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list
     # A sharp corner is where a merged stroke turns from one limb into the other (an
     # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
     # stub of the other limb, on one of them.
-    cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
+    if apex:                    # (most strokes have none: no test per cut then)
+        cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
     cuts = sorted(cuts + apex)
     bounds = [0.0]
     for c in cuts:
@@ -516,7 +517,8 @@ def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list
     before = np.searchsorted(s_st, bounds, side="left").tolist()   # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
                                                at[j + 1:j + 2]]), s1 - s0,
-                  j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start),
+                  bool(passes_start) and j < len(bounds) - 2
+                  and any(abs(s1 - c) < min_piece for c in passes_start),
                   s0 in apex)
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
