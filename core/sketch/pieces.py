@@ -984,25 +984,32 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     """
     kept: list[Run] = []
     cut_runs: list[Run] = []
-    if not runs or not lines:
+    # Only a run longer than 4 tol may have a return (most runs are shorter).
+    long = [r for r in runs if r.length >= 4 * tol]
+    if not long or not lines:
         return list(runs)
-    # Which run ends touch another stroke: all at once, each distinct (stroke, end) once
-    # (runs of consecutive pieces share the points they were cut at).
+    # Which long run ends touch another stroke: all at once, each distinct (stroke, end)
+    # once (runs of consecutive pieces share the points they were cut at).
     all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
     owner = np.repeat([st.index for st in lines], [len(st.pts) for st in lines])
-    ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
-    stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
-                                   ends.reshape(-1, 2)])                     # (2R, 3)
+    ends = np.array([r.pts[[0, -1]] for r in long])                          # (L, 2, 2)
+    stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in long], 2),
+                                   ends.reshape(-1, 2)])                     # (2L, 3)
     distinct, which = distinct_rows(stroke_ends)                             # (D, 3)
     d = norms(distinct[:, None, 1:] - all_pts[None])                         # (D, N)
     own = owner[None, :] == distinct[:, :1]
     touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
+    looks = iter(zip(loops.tolist(), touches.all(axis=1).tolist()))           # per long run
     gap = off_figure * tol
-    for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
+    for r in runs:
+        if r.length < 4 * tol:
+            kept.append(r)
+            continue
+        loop, touch = next(looks)
         # A limb never comes back through its root: a run passing its start (both loops
         # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
-        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol, dip):
+        if not (loop or touch) or _passes_start(r.pts, tol, dip):
             kept.append(r)
             continue
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
