@@ -882,16 +882,16 @@ def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg:
             _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, min_turn_deg)]
 
 
-def _loop_without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
-                         ) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """:func:`without_return` of a loop (shape (n, 2), root first) read as an open limb
-    and as a ``closed`` one, of one fit: the fit does not depend on which."""
+def _loop_fit(pts: np.ndarray) -> tuple[np.ndarray, int, int] | None:
+    """A loop (shape (n, 2), root first) resampled as :func:`without_return` does
+    (shape (:data:`_RETURN_POINTS`, 2)) and the corners of its best fit, or None for
+    fewer than 4 points: read as an open limb or as a ``closed`` one, the fit is the same
+    (:func:`_cut_at_foot` of it)."""
     if len(pts) < 4:
-        return None, None
+        return None
     q = resample_count(pts, _RETURN_POINTS)
     i, j = _two_corner_fit(q)
-    return (_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
-            _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed=True))
+    return q, i, j
 
 
 def _may_turn_back(q: np.ndarray, min_turn_deg: float) -> bool:
@@ -1015,8 +1015,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
         if loop:
-            as_open, as_closed = _loop_without_return(r.pts, min_return, min_turn_deg)
-            cuts = [as_open]
+            fit = _loop_fit(r.pts)
+            cuts = [None if fit is None else _cut_at_foot(r.pts, *fit, min_return, min_turn_deg)]
         else:
             cuts = _without_return_either_way(r.pts, min_return, min_turn_deg)
         cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
@@ -1025,6 +1025,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
             # folded arm (hand back at the shoulder): scoring tells them apart.
+            as_closed = (None if fit is None else
+                         _cut_at_foot(r.pts, *fit, min_return, min_turn_deg, closed=True))
             cuts.append(_unless_another_limb(as_closed, r.pts, r.strokes[0], all_pts, owner,
                                              gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
