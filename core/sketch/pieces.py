@@ -331,7 +331,11 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
     at, chunks, chunk_s, clo, chi = _chunk_boxes(coarse, s)
     lo_k, hi_k = clo[ks][:, :, None], chi[ks][:, :, None]                  # (P, C, 1, 2)
     lo_m, hi_m = clo[ms][:, None], chi[ms][:, None]                        # (P, 1, C, 2)
-    p_i, ca, cb = np.nonzero(((lo_k <= hi_m) & (lo_m <= hi_k)).all(axis=-1))
+    # How far apart two chunks' boxes are in x and in y: 0 in both where they overlap
+    # (one array op for both tests: numpy's reductions over a last axis of 2 are slow).
+    gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)            # (P, C, C, 2)
+    gap_x, gap_y = gap[..., 0], gap[..., 1]
+    p_i, ca, cb = np.nonzero((gap_x == 0) & (gap_y == 0))
     if len(p_i):
         hit, on_k, on_m = _crossings(chunks[ks[p_i], ca], chunks[ms[p_i], cb],
                                      chunk_s[ks[p_i], ca], chunk_s[ms[p_i], cb])
@@ -343,11 +347,11 @@ def _crossing_cuts(coarse: np.ndarray, s: np.ndarray, ks: np.ndarray, ms: np.nda
             for x, y in _meeting_crossings(coarse[k], s[k], coarse[m], hits, tol):
                 cuts_of[k].append(x)
                 cuts_of[m].append(y)
-    gap = np.maximum(np.maximum(lo_m - hi_k, lo_k - hi_m), 0.0)
-    gap2 = (gap * gap).sum(axis=-1)                                        # (P, C, C)
+    gap2 = gap_x * gap_x + gap_y * gap_y                                   # (P, C, C)
     chunk_ends = coarse[:, ::_CHUNK]                                       # (S, C+1, 2)
-    rx = chunk_ends[ks][:, :, None, 0] - chunk_ends[ms][:, None, :, 0]
-    ry = chunk_ends[ks][:, :, None, 1] - chunk_ends[ms][:, None, :, 1]
+    ends_k, ends_m = chunk_ends[ks], chunk_ends[ms]                        # (P, C+1, 2)
+    rx = ends_k[:, :, None, 0] - ends_m[:, None, :, 0]
+    ry = ends_k[:, :, None, 1] - ends_m[:, None, :, 1]
     bound = (rx * rx + ry * ry).reshape(len(ks), -1).min(axis=1)           # (P,)
     p_i, ca, cb = np.nonzero((gap2 < near * near) & (gap2 <= bound[:, None, None]))
     if len(p_i):
@@ -403,10 +407,13 @@ def _closest_cuts(coarse: np.ndarray, s: np.ndarray, at: np.ndarray, chunks: np.
     ex = a[:, :, None, 0] - b[:, None, :, 0]
     ey = a[:, :, None, 1] - b[:, None, :, 1]
     d2 = (ex * ex + ey * ey).reshape(len(k), -1)
+    # The first closest in a chunk pair is the first in the whole strokes' order too: a
+    # chunk's points are in the stroke's order.
+    closest = d2.argmin(axis=1)
+    low = d2[np.arange(len(k)), closest]
+    on_a, on_b = np.divmod(closest, _CHUNK + 1)                          # (H,)
     # The flat index (i * n_pts + j) the whole-stroke argmin would give.
-    flat = (at[ca][:, :, None] * n_pts + at[cb][:, None, :]).reshape(len(k), -1)
-    low = d2.min(axis=1)
-    flat = np.where(d2 == low[:, None], flat, flat.max() + 1).min(axis=1)
+    flat = at[ca, on_a] * n_pts + at[cb, on_b]
     pair = k * len(coarse) + m
     order = np.lexsort((flat, low, pair))
     sorted_pair = pair[order]
@@ -496,7 +503,8 @@ def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list
     # A sharp corner is where a merged stroke turns from one limb into the other (an
     # inverted V's apex): a touch or crossing cut beside it would leave the apex, and a
     # stub of the other limb, on one of them.
-    cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
+    if apex:                    # (most strokes have none: no test per cut then)
+        cuts = [c for c in cuts if not any(abs(a - c) < min_piece for a in apex)]
     cuts = sorted(cuts + apex)
     bounds = [0.0]
     for c in cuts:
@@ -509,7 +517,8 @@ def _cut_stroke(st: CleanStroke, s_st: np.ndarray, cuts: list[float], apex: list
     before = np.searchsorted(s_st, bounds, side="left").tolist()   # first point at or past it
     return [Piece(st.index, j, np.concatenate([at[j:j + 1], st.pts[after[j]:before[j + 1]],
                                                at[j + 1:j + 2]]), s1 - s0,
-                  j < len(bounds) - 2 and any(abs(s1 - c) < min_piece for c in passes_start),
+                  bool(passes_start) and j < len(bounds) - 2
+                  and any(abs(s1 - c) < min_piece for c in passes_start),
                   s0 in apex)
             for j, (s0, s1) in enumerate(zip(bounds[:-1], bounds[1:]))]
 
@@ -642,11 +651,15 @@ def away_from_figure(lines: Sequence[CleanStroke], gap: float, small: float) -> 
     if len(lines) < 2:
         return set()
     n = _AWAY_POINTS
-    coarse = lengths_and_resampled([st.pts for st in lines], n)[1].reshape(-1, 2)
-    dx = coarse[:, None, 0] - coarse[None, :, 0]                             # (S n, S n)
-    dy = coarse[:, None, 1] - coarse[None, :, 1]
-    near = (dx * dx + dy * dy < gap * gap).reshape(len(lines), n, len(lines), n)
-    near = near.any(axis=3).any(axis=1)                                      # (S, S)
+    coarse = lengths_and_resampled([st.pts for st in lines], n)[1]            # (S, n, 2)
+    # Each coordinate contiguous: arithmetic on a strided column costs half as much again.
+    x, y = coarse[..., 0].ravel(), coarse[..., 1].ravel()                    # (S n,)
+    dx = x[:, None] - x[None, :]                                             # (S n, S n)
+    dy = y[:, None] - y[None, :]
+    near = (dx * dx + dy * dy < gap * gap).reshape(len(lines), n, len(lines) * n)
+    # A stroke's own points first: numpy reduces an axis with others after it several
+    # times faster than a short last axis.
+    near = near.any(axis=1).reshape(len(lines), len(lines), n).any(axis=2)   # (S, S)
     group = _groups(near)
     ink = np.bincount(group, weights=[st.length for st in lines])
     figure = int(np.argmax(ink))
@@ -869,16 +882,16 @@ def _without_return_either_way(pts: np.ndarray, min_return: float, min_turn_deg:
             _cut_at_foot(pts[::-1], q[::-1], last - j, last - i, min_return, min_turn_deg)]
 
 
-def _loop_without_return(pts: np.ndarray, min_return: float, min_turn_deg: float
-                         ) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """:func:`without_return` of a loop (shape (n, 2), root first) read as an open limb
-    and as a ``closed`` one, of one fit: the fit does not depend on which."""
+def _loop_fit(pts: np.ndarray) -> tuple[np.ndarray, int, int] | None:
+    """A loop (shape (n, 2), root first) resampled as :func:`without_return` does
+    (shape (:data:`_RETURN_POINTS`, 2)) and the corners of its best fit, or None for
+    fewer than 4 points: read as an open limb or as a ``closed`` one, the fit is the same
+    (:func:`_cut_at_foot` of it)."""
     if len(pts) < 4:
-        return None, None
+        return None
     q = resample_count(pts, _RETURN_POINTS)
     i, j = _two_corner_fit(q)
-    return (_cut_at_foot(pts, q, i, j, min_return, min_turn_deg),
-            _cut_at_foot(pts, q, i, j, min_return, min_turn_deg, closed=True))
+    return q, i, j
 
 
 def _may_turn_back(q: np.ndarray, min_turn_deg: float) -> bool:
@@ -971,32 +984,39 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
     """
     kept: list[Run] = []
     cut_runs: list[Run] = []
-    if not runs or not lines:
+    # Only a run longer than 4 tol may have a return (most runs are shorter).
+    long = [r for r in runs if r.length >= 4 * tol]
+    if not long or not lines:
         return list(runs)
-    # Which run ends touch another stroke: all at once, each distinct (stroke, end) once
-    # (runs of consecutive pieces share the points they were cut at).
+    # Which long run ends touch another stroke: all at once, each distinct (stroke, end)
+    # once (runs of consecutive pieces share the points they were cut at).
     all_pts = np.concatenate([st.pts for st in lines])                       # (N, 2)
     owner = np.repeat([st.index for st in lines], [len(st.pts) for st in lines])
-    ends = np.array([r.pts[[0, -1]] for r in runs])                          # (R, 2, 2)
-    stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in runs], 2),
-                                   ends.reshape(-1, 2)])                     # (2R, 3)
+    ends = np.array([r.pts[[0, -1]] for r in long])                          # (L, 2, 2)
+    stroke_ends = np.column_stack([np.repeat([r.strokes[0] for r in long], 2),
+                                   ends.reshape(-1, 2)])                     # (2L, 3)
     distinct, which = distinct_rows(stroke_ends)                             # (D, 3)
     d = norms(distinct[:, None, 1:] - all_pts[None])                         # (D, N)
     own = owner[None, :] == distinct[:, :1]
     touches = (np.where(own, np.inf, d).min(axis=1) < tol)[which].reshape(-1, 2)
     loops = norms(ends[:, 0] - ends[:, 1]) < tol
+    looks = iter(zip(loops.tolist(), touches.all(axis=1).tolist()))           # per long run
     gap = off_figure * tol
-    for r, loop, touch in zip(runs, loops.tolist(), touches.all(axis=1).tolist()):
+    for r in runs:
+        if r.length < 4 * tol:
+            kept.append(r)
+            continue
+        loop, touch = next(looks)
         # A limb never comes back through its root: a run passing its start (both loops
         # of a figure-eight, a loop and on) is read as its parts (the stroke is cut there).
-        if r.length < 4 * tol or not (loop or touch) or _passes_start(r.pts, tol, dip):
+        if not (loop or touch) or _passes_start(r.pts, tol, dip):
             kept.append(r)
             continue
         # A stroke turning back on the figure (a merged-arms stroke's apex on the trunk)
         # is two limbs meeting there, not one and its return.
         if loop:
-            as_open, as_closed = _loop_without_return(r.pts, min_return, min_turn_deg)
-            cuts = [as_open]
+            fit = _loop_fit(r.pts)
+            cuts = [None if fit is None else _cut_at_foot(r.pts, *fit, min_return, min_turn_deg)]
         else:
             cuts = _without_return_either_way(r.pts, min_return, min_turn_deg)
         cuts = [_unless_another_limb(c, pts, r.strokes[0], all_pts, owner, gap, tol)
@@ -1005,6 +1025,8 @@ def returning_runs(runs: Sequence[Run], pieces: Sequence[Piece], lines: Sequence
         if loop and cuts[0] is None:
             # A leg loop whose fit spent a corner on a foot or return drawn round, or a
             # folded arm (hand back at the shoulder): scoring tells them apart.
+            as_closed = (None if fit is None else
+                         _cut_at_foot(r.pts, *fit, min_return, min_turn_deg, closed=True))
             cuts.append(_unless_another_limb(as_closed, r.pts, r.strokes[0], all_pts, owner,
                                              gap, tol))
         cut_runs += [Run(r.pieces, r.mask, c, polyline_length(c), r.key, r.strokes,
