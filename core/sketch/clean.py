@@ -377,11 +377,17 @@ def steadied(pts: np.ndarray, length: float, sigma: float, path_ratio: float,
     pts : array, shape (k, 2)
     length : float
     """
-    if len(pts) < 3 or length <= 0:
-        return pts, length
-    # The ends are smoothed too: the pen's first and last samples are shaken as much.
-    smoothed = smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
+    smoothed = _smoothed(pts, length, sigma)
     return _steadied_from(pts, length, smoothed, polyline_length(smoothed), path_ratio, spacing)
+
+
+def _smoothed(pts: np.ndarray, length: float, sigma: float) -> np.ndarray:
+    """:func:`steadied`'s Gaussian smoothing of a stroke (shape (m, 2), ``length`` px
+    long), shape (m, 2); the stroke itself if it has under 3 points or no length."""
+    if len(pts) < 3 or length <= 0:
+        return pts
+    # The ends are smoothed too: the pen's first and last samples are shaken as much.
+    return smooth_gaussian(pts, sigma * (len(pts) - 1) / length)
 
 
 def _steadied_from(pts: np.ndarray, length: float, smoothed: np.ndarray,
@@ -662,8 +668,7 @@ def clean_strokes(strokes: Sequence[np.ndarray], settings: SketchSettings, min_l
               for extent in extents]
     scribble = _scribbles(resampled, lengths, extents, size, settings)
     # Each line steadied (:func:`steadied`), the smoothed lines measured in one pass.
-    smoothed = [smooth_gaussian(pts, sigma * (len(pts) - 1) / float(length))
-                if len(pts) >= 3 and length > 0 else pts
+    smoothed = [_smoothed(pts, float(length), sigma)
                 for pts, length, sigma in zip(resampled, lengths, sigmas)]
     steady = [_steadied_from(pts, float(length), smooth_pts, smooth_length,
                              settings.tremor_path_ratio, settings.resample_px)
