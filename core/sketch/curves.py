@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["angle_between_deg", "arc_length", "distinct_rows", "evenly_spaced", "joined_lengths",
+__all__ = ["angle_between_deg", "arc_length", "distance", "distinct_rows", "evenly_spaced", "joined_lengths",
            "lengths_and_resampled", "nearest_on_polyline", "nearest_on_polyline_many",
            "nearest_on_polylines", "norm", "norms", "offsets", "point_at", "points_at",
            "polyline_length", "resample", "resample_count", "resample_many", "segment_d2",
@@ -29,6 +29,14 @@ def norm(v: np.ndarray) -> float:
     Python floats: numpy calls on one vector cost more than the arithmetic)."""
     x, y = np.asarray(v, dtype=np.float64).tolist()
     return math.sqrt(x * x + y * y)
+
+
+def distance(p: Sequence[float], q: Sequence[float]) -> float:
+    """The distance between two points given as Python floats (x, y), as :func:`norms`
+    computes it (for points taken out of arrays once, e.g. a stroke's ends, tested many
+    times)."""
+    dx, dy = p[0] - q[0], p[1] - q[1]
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def angle_between_deg(u: np.ndarray, v: np.ndarray, min_length: float) -> float:

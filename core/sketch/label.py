@@ -40,7 +40,7 @@ from sketchmo.core.io.strokelog import StrokeLog
 from sketchmo.core.search.features import limb_directions
 from sketchmo.core.sketch.clean import CleanStroke, SketchError, as_points, clean_strokes
 from sketchmo.core.sketch.figure import LIMB_JOINTS, Figure, place_joints
-from sketchmo.core.sketch.curves import arc_length, norm, norms
+from sketchmo.core.sketch.curves import arc_length, distance, norms
 from sketchmo.core.sketch.messages import attach_warnings, ignored_reason, missing_parts, presence
 from sketchmo.core.sketch.reading import Reading, read_figure
 from sketchmo.core.sketch.settings import SketchSettings, default_sketch_settings, sketch_settings
@@ -253,11 +253,11 @@ def _of_head(st: CleanStroke, head: np.ndarray, circle: tuple[np.ndarray, float]
     if not st.is_dot and not st.is_scribble:
         top = trunk_top.tolist()
         for at_head, at_top in ((0, 1), (1, 0)):
-            if (_distance(ends[at_top], top) < tol
+            if (distance(ends[at_top], top) < tol
                     and norms(head - np.array(ends[at_head])).min() < tol):
                 return True                                                 # a neck
     # A face or hair: its first point first (most strokes are nowhere near the head).
-    return bool(_distance(ends[0], centre.tolist()) < radius + tol
+    return bool(distance(ends[0], centre.tolist()) < radius + tol
                 and (norms(st.pts - centre) < radius + tol).all())
 
 
@@ -272,20 +272,13 @@ def _bar_across(st: CleanStroke, fig: Figure, tol: float) -> bool:
             continue
         start_a, start_b = (fig.strokes[r][0].tolist() for r in pair)
         # The ends first, on Python floats: most strokes are nowhere near the starts.
-        if not ((_distance(first, start_a) < tol and _distance(last, start_b) < tol)
-                or (_distance(first, start_b) < tol and _distance(last, start_a) < tol)):
+        if not ((distance(first, start_a) < tol and distance(last, start_b) < tol)
+                or (distance(first, start_b) < tol and distance(last, start_a) < tol)):
             continue
         at = fig.joints[JOINT_INDEX[root]]
         if not np.isnan(at).any() and norms(st.pts - at).min() < tol:
             return True
     return False
-
-
-def _distance(p: Sequence[float], q: Sequence[float]) -> float:
-    """The distance between two points given as Python floats (x, y), as :func:`norms`
-    computes it (numpy calls on single points cost more than the arithmetic)."""
-    dx, dy = p[0] - q[0], p[1] - q[1]
-    return math.sqrt(dx * dx + dy * dy)
 
 
 def _result(fig: Figure, canvas: tuple[float, float] | None) -> tuple[np.ndarray, ...]:

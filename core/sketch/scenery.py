@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from sketchmo.core.sketch.clean import CleanStroke
-from sketchmo.core.sketch.curves import norm, norms
+from sketchmo.core.sketch.curves import norms
 from sketchmo.core.sketch.settings import SketchSettings
 
 __all__ = ["scenery_kind", "scenery_shape", "scenery_strokes"]
